@@ -1,0 +1,29 @@
+"""Exceptions raised by stickslip; each message names the bad value and what is allowed."""
+
+
+class StickSlipError(Exception):
+    """Base class of all stickslip errors."""
+
+
+class ModelError(StickSlipError, ValueError):
+    """An invalid model specification (number of subsystems, unknown coordinate, ...)."""
+
+
+class ParameterError(StickSlipError, ValueError):
+    """An unknown, missing, non-finite or out-of-range parameter."""
+
+
+class StateError(StickSlipError, ValueError):
+    """A state vector of the wrong length, non-finite entries or an unknown state name."""
+
+
+class SimulationError(StickSlipError, RuntimeError):
+    """A run that diverged or could not be carried out."""
+
+
+class FileFormatError(StickSlipError, ValueError):
+    """A truncated, foreign or malformed file."""
+
+
+class StaleGeneratedError(StickSlipError, RuntimeError):
+    """generated/ does not match what the derivation produces now."""
