@@ -1,0 +1,403 @@
+"""DimensionlessSystem (or any SymPy ODE) -> CasADi Functions -> ``generated/``.
+
+Writes the serialised CasADi functions (``*.casadi``), one C source and header
+(``c/stickslip_model.{c,h}``: the CasADi-generated functions plus fixed-step RK4 time loops,
+compiled with a plain C compiler and no CasADi), ``manifest.json`` and ``equations.md``.
+Regeneration is deterministic: the same inputs give the same bytes.
+"""
+from __future__ import annotations
+
+import filecmp
+import hashlib
+import json
+import os
+import shutil
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import sympy as sp
+
+from stickslip.errors import ModelError, StaleGeneratedError
+
+from .laws import Indicator, Laws, stribeck_tanh
+from .nondim import DimensionlessSystem
+
+C_NAME = "stickslip_model"
+FUNCTIONS = ("rhs", "jacobian", "rk4_step", "tangent_step", "equilibrium_residual",
+             "equilibrium_jacobian")
+CASADI_MODULES = [{"tanh": ca.tanh, "Indicator": lambda n: ca.if_else(n > 0, 1, 0),
+                   "sqrt": ca.sqrt, "exp": ca.exp, "sin": ca.sin, "cos": ca.cos,
+                   "Abs": ca.fabs, "sign": ca.sign, "log": ca.log}, "math"]
+NUMPY_MODULES = [{"Indicator": lambda n: np.where(np.asarray(n) > 0, 1.0, 0.0)}, "numpy"]
+
+
+@dataclass
+class OdeSpec:
+    """A first-order ODE x' = f(x, p) in SymPy, ready for code generation."""
+
+    states: list[sp.Symbol]
+    rhs: list[sp.Expr]
+    parameters: list[sp.Symbol]
+    defaults: dict[str, float]
+    n_positions: int = 0  # > 0: x = [q, q'] and the equilibria are solved in q only
+    description: str = ""
+    groups: list[list[str]] | None = None  # equivalent states of identical subsystems
+
+
+def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
+               defaults: dict[str, float] | None = None) -> OdeSpec:
+    """First-order form of eq. (34) with the regularised laws of eqs. (35)-(38)."""
+    laws = laws or stribeck_tanh()
+    from .model import H
+
+    acc = []
+    for a in system.accelerations:
+        a = a.replace(H, lambda n: laws.contact(n))
+        for f in system.friction_functions:
+            a = a.replace(f, lambda v: laws.friction(v))
+        acc.append(a)
+    coeffs = sorted((c.symbol for c in system.coefficients.values()), key=_paper_order)
+    params = coeffs + list(laws.parameters) + [c.symbol for c in system.belt_speeds.values()]
+    free = set().union(*(a.free_symbols for a in acc)) - set(system.states)
+    missing = free - set(params)
+    if missing:
+        raise ModelError(f"accelerations contain unknown symbols {sorted(map(str, missing))}")
+    vals = {s.name: v for s, v in laws.parameters.items()}
+    vals.update(defaults or {})
+    unknown = [p.name for p in params if p.name not in vals]
+    if unknown:
+        raise ModelError(f"no default value for parameter(s) {unknown}")
+    labels = [s.label for s in system.model.subsystems]
+    per = len(system.states) // len(labels)
+    groups = None
+    if len(labels) == 2:
+        names = system.state_names
+        groups = [[names[i], names[i + per // 2]] for i in range(per // 2)]
+        groups += [[names[len(names) // 2 + i], names[len(names) // 2 + i + per // 2]]
+                   for i in range(per // 2)]
+    return OdeSpec(system.states, system.velocities + acc, params,
+                   {p.name: float(vals[p.name]) for p in params}, len(system.positions),
+                   f"{len(labels)} coupled 4-DOF stick-slip systems (paper eq. 34, laws eqs. 35-38)",
+                   groups)
+
+
+def _paper_order(sym: sp.Symbol) -> tuple:
+    """Subsystem by subsystem a1 a2 a3 b1 b2 c1 .. c4 d1 d2 e1 e2 k, then f_g, then extras."""
+    from .model import ROMAN
+
+    name = sym.name
+    if name == "f_g":
+        return (len(ROMAN), "", name)
+    if name.startswith("p_"):
+        return (len(ROMAN) + 1, "", name)
+    letter, _, rest = name.partition("_")
+    label = rest.rstrip("0123456789").split("_")[0]
+    return (ROMAN.index(label) if label in ROMAN else len(ROMAN), letter, name)
+
+
+def casadi_functions(spec: OdeSpec) -> dict[str, ca.Function]:
+    """rhs, jacobian, rk4_step, tangent_step and the equilibrium residual/Jacobian."""
+    nx, npar = len(spec.states), len(spec.parameters)
+    if len(spec.rhs) != nx:
+        raise ModelError(f"{len(spec.rhs)} right-hand sides for {nx} states")
+    x, p, h = ca.SX.sym("x", nx), ca.SX.sym("p", npar), ca.SX.sym("h")
+    f_sym = sp.lambdify([spec.states, spec.parameters], spec.rhs, modules=CASADI_MODULES)
+    f = ca.vertcat(*[ca.SX(e) for e in f_sym(ca.vertsplit(x), ca.vertsplit(p))])
+    rhs = ca.Function("rhs", [x, p], [f], ["x", "p"], ["dx"])
+    jac = ca.Function("jacobian", [x, p], [ca.jacobian(f, x)], ["x", "p"], ["J"])
+
+    def rk4(fun, y):
+        k1 = fun(y)
+        k2 = fun(y + h / 2 * k1)
+        k3 = fun(y + h / 2 * k2)
+        k4 = fun(y + h * k3)
+        return y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    step = ca.Function("rk4_step", [x, p, h], [rk4(lambda y: rhs(y, p), x)],
+                       ["x", "p", "h"], ["x_next"])
+    Q = ca.SX.sym("Q", nx, nx)
+    z = ca.vertcat(x, ca.vec(Q))
+
+    def tangent(y):
+        xs, Qs = y[:nx], ca.reshape(y[nx:], nx, nx)
+        return ca.vertcat(rhs(xs, p), ca.vec(ca.mtimes(jac(xs, p), Qs)))
+
+    zn = rk4(tangent, z)
+    tan = ca.Function("tangent_step", [x, Q, p, h], [zn[:nx], ca.reshape(zn[nx:], nx, nx)],
+                      ["x", "Q", "p", "h"], ["x_next", "Q_next"])
+    nq = spec.n_positions or nx
+    q = ca.SX.sym("q", nq)
+    full = ca.vertcat(q, ca.DM.zeros(nx - nq)) if spec.n_positions else q
+    r = rhs(full, p)[nx - nq:] if spec.n_positions else rhs(full, p)
+    res = ca.Function("equilibrium_residual", [q, p], [r], ["q", "p"], ["r"])
+    eqj = ca.Function("equilibrium_jacobian", [q, p], [ca.jacobian(r, q)], ["q", "p"], ["J"])
+    return {"rhs": rhs, "jacobian": jac, "rk4_step": step, "tangent_step": tan,
+            "equilibrium_residual": res, "equilibrium_jacobian": eqj}
+
+
+_DRIVER = r"""
+/* ---- fixed-step RK4 time loops (emitted by derivation/codegen.py) ---------------------------
+ * Variable-length loops around the CasADi-generated rk4_step / tangent_step, so that whole runs
+ * stay in C.  Return 0 on success, or the 1-based step number at which the state first became
+ * non-finite (the state is then left in x). */
+#include <stdlib.h>
+#include <string.h>
+
+#define SS_NX %(nx)d
+
+static int ss_work(int (*work)(casadi_int*, casadi_int*, casadi_int*, casadi_int*),
+                   const casadi_real*** arg, casadi_real*** res, casadi_int** iw, casadi_real** w) {
+  casadi_int sz_arg, sz_res, sz_iw, sz_w;
+  work(&sz_arg, &sz_res, &sz_iw, &sz_w);
+  *arg = (const casadi_real**) calloc(sz_arg + 1, sizeof(casadi_real*));
+  *res = (casadi_real**) calloc(sz_res + 1, sizeof(casadi_real*));
+  *iw = (casadi_int*) calloc(sz_iw + 1, sizeof(casadi_int));
+  *w = (casadi_real*) calloc(sz_w + 1, sizeof(casadi_real));
+  return (*arg && *res && *iw && *w) ? 0 : -1;
+}
+
+static void ss_free(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w) {
+  free((void*) arg); free(res); free(iw); free(w);
+}
+
+/* Integrate nsteps RK4 steps of size h from x (updated in place).  The state after step s
+ * (s = 0 is the initial state) is written to out[k*SS_NX ...] for s = first, first + every, ...
+ * Returns 0, the failing step number, or -1 when out of memory. */
+CASADI_SYMBOL_EXPORT long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h,
+    long long nsteps, long long first, long long every, casadi_real* out) {
+  const casadi_real** arg; casadi_real** res; casadi_int* iw; casadi_real* w;
+  casadi_real xn[SS_NX];
+  long long s, k = 0, status = 0;
+  int i;
+  if (ss_work(rk4_step_work, &arg, &res, &iw, &w)) { ss_free(arg, res, iw, w); return -1; }
+  arg[1] = p; arg[2] = &h; res[0] = xn;
+  if (first == 0 && out) { memcpy(out, x, sizeof(casadi_real) * SS_NX); k = 1; }
+  for (s = 1; s <= nsteps; ++s) {
+    casadi_real sum = 0;
+    arg[0] = x;
+    rk4_step(arg, res, iw, w, 0);
+    for (i = 0; i < SS_NX; ++i) { x[i] = xn[i]; sum += xn[i]; }
+    if (!isfinite(sum)) { status = s; break; }
+    if (out && s >= first && (s - first) %% every == 0) {
+      memcpy(out + k * SS_NX, x, sizeof(casadi_real) * SS_NX); ++k;
+    }
+  }
+  ss_free(arg, res, iw, w);
+  return status;
+}
+
+/* A batch of nb independent runs: x[nb*SS_NX], p[nb*np], out[nb * nrec * SS_NX]. */
+CASADI_SYMBOL_EXPORT long long %(prefix)srun_batch(long long nb, casadi_real* x, const casadi_real* p,
+    long long np, casadi_real h, long long nsteps, long long first, long long every, long long nrec,
+    casadi_real* out, long long* status) {
+  long long b, worst = 0;
+  for (b = 0; b < nb; ++b) {
+    status[b] = %(prefix)srun(x + b * SS_NX, p + b * np, h, nsteps, first, every,
+                              out ? out + b * nrec * SS_NX : 0);
+    if (status[b]) worst = status[b];
+  }
+  return worst;
+}
+
+/* nsteps RK4 steps of the state x and the tangent matrix Q (column-major, SS_NX x SS_NX). */
+CASADI_SYMBOL_EXPORT long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q,
+    const casadi_real* p, casadi_real h, long long nsteps) {
+  const casadi_real** arg; casadi_real** res; casadi_int* iw; casadi_real* w;
+  casadi_real xn[SS_NX], Qn[SS_NX * SS_NX];
+  long long s, status = 0;
+  int i;
+  if (ss_work(tangent_step_work, &arg, &res, &iw, &w)) { ss_free(arg, res, iw, w); return -1; }
+  arg[0] = x; arg[1] = Q; arg[2] = p; arg[3] = &h; res[0] = xn; res[1] = Qn;
+  for (s = 1; s <= nsteps; ++s) {
+    casadi_real sum = 0;
+    tangent_step(arg, res, iw, w, 0);
+    memcpy(x, xn, sizeof(xn));
+    memcpy(Q, Qn, sizeof(Qn));
+    for (i = 0; i < SS_NX; ++i) sum += xn[i];
+    if (!isfinite(sum)) { status = s; break; }
+  }
+  ss_free(arg, res, iw, w);
+  return status;
+}
+"""
+
+_DRIVER_HEADER = """
+/* fixed-step RK4 time loops (see the .c file) */
+long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
+    long long first, long long every, casadi_real* out);
+long long %(prefix)srun_batch(long long nb, casadi_real* x, const casadi_real* p, long long np,
+    casadi_real h, long long nsteps, long long first, long long every, long long nrec,
+    casadi_real* out, long long* status);
+long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
+    long long nsteps);
+"""
+
+
+def c_source(funcs: dict[str, ca.Function], nx: int, prefix: str = "stickslip_") -> tuple[str, str]:
+    """One C source and header: CasADi-generated functions plus the RK4 time loops."""
+    with tempfile.TemporaryDirectory() as tmp:
+        cwd = os.getcwd()
+        os.chdir(tmp)
+        try:
+            cg = ca.CodeGenerator(f"{C_NAME}.c", {"with_header": True, "casadi_int": "long long int"})
+            for name in funcs:
+                cg.add(funcs[name])
+            cg.generate()
+            src = Path(f"{C_NAME}.c").read_text()
+            hdr = Path(f"{C_NAME}.h").read_text()
+        finally:
+            os.chdir(cwd)
+    src += _DRIVER % {"nx": nx, "prefix": prefix}
+    guard = "#ifdef __cplusplus\n} /* extern \"C\" */"
+    hdr = hdr.replace(guard, _DRIVER_HEADER % {"prefix": prefix} + "\n" + guard) if guard in hdr \
+        else hdr + _DRIVER_HEADER % {"prefix": prefix}
+    return src, hdr
+
+
+def _signature(f: ca.Function) -> dict:
+    return {"inputs": [[f.name_in(i), list(f.size_in(i))] for i in range(f.n_in())],
+            "outputs": [[f.name_out(i), list(f.size_out(i))] for i in range(f.n_out())]}
+
+
+def equations_markdown(spec: OdeSpec) -> str:
+    lines = [f"# Generated equations\n\n{spec.description}\n",
+             "First-order form $x' = f(x, p)$, dimensionless time $\\tau$. Written by "
+             "`stickslip derive`; do not edit.\n"]
+    for s, e in zip(spec.states, spec.rhs):
+        lines.append(f"$$ {sp.latex(s)}' = {sp.latex(e)} $$\n")
+    lines.append("\n## Parameters (defaults)\n")
+    lines += [f"- ${sp.latex(p)}$ = {spec.defaults[p.name]!r}" for p in spec.parameters]
+    return "\n".join(lines) + "\n"
+
+
+def physical_function(system: DimensionlessSystem, spec: OdeSpec) -> tuple[ca.Function, list[str], list[str]]:
+    """``from_physical``: SI parameters of eq. (8) -> the model's coefficients and belt speeds."""
+    phys = system.model.parameters
+    defs = system.definitions()
+    targets = [p for p in spec.parameters if p in defs]
+    f = sp.lambdify([phys], [defs[p] for p in targets], modules=CASADI_MODULES)
+    x = ca.SX.sym("physical", len(phys))
+    out = ca.vertcat(*[ca.SX(e) for e in f(ca.vertsplit(x))])
+    fun = ca.Function("from_physical", [x], [out], ["physical"], ["dimensionless"])
+    return fun, [p.name for p in phys], [p.name for p in targets]
+
+
+def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str] | None = None,
+          extra: dict[str, ca.Function] | None = None, manifest_extra: dict | None = None) -> None:
+    """Write the whole generated folder for ``spec`` into ``out`` (created or replaced)."""
+    funcs = casadi_functions(spec)
+    funcs.update(extra or {})
+    out = Path(out)
+    tmp = Path(tempfile.mkdtemp(prefix=".gen-", dir=out.parent if out.parent.exists() else None))
+    try:
+        (tmp / "c").mkdir()
+        for name, f in funcs.items():
+            f.save(str(tmp / f"{name}.casadi"))
+        src, hdr = c_source(funcs, len(spec.states))
+        (tmp / "c" / f"{C_NAME}.c").write_text(src)
+        (tmp / "c" / f"{C_NAME}.h").write_text(hdr)
+        (tmp / "equations.md").write_text(equations_markdown(spec))
+        (tmp / "__init__.py").write_text('"""Generated by `stickslip derive`; do not edit."""\n')
+        manifest = {
+            "description": spec.description,
+            "states": [s.name for s in spec.states],
+            "n_positions": spec.n_positions,
+            "parameters": [p.name for p in spec.parameters],
+            "defaults": {p.name: spec.defaults[p.name] for p in spec.parameters},
+            "definitions": definitions or {},
+            "groups": spec.groups,
+            "functions": {name: _signature(f) for name, f in funcs.items()},
+            "c": {"source": f"c/{C_NAME}.c", "header": f"c/{C_NAME}.h", "prefix": "stickslip_",
+                  "loops": ["stickslip_run", "stickslip_run_batch", "stickslip_tangent_run"]},
+            **(manifest_extra or {}),
+            "inputs_hash": inputs_hash,
+            "source_hash": hashlib.sha256(src.encode()).hexdigest(),
+            "tools": {"casadi": ca.__version__, "sympy": sp.__version__,
+                      "python": ".".join(map(str, sys.version_info[:2]))},
+        }
+        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=1, sort_keys=False) + "\n")
+        if out.exists():
+            shutil.rmtree(out)
+        os.chmod(tmp, 0o755)
+        os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _inputs_hash(**options) -> str:
+    """sha256 of the derivation sources and the builder options: what generated/ depends on."""
+    h = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        h.update(path.name.encode() + path.read_bytes())
+    h.update(json.dumps(options, sort_keys=True).encode())
+    return h.hexdigest()
+
+
+def derive_paper(out: Path, n: int = 2) -> None:
+    """The packaged model: eq. (34) with section 4's values (k = 0.1 is ours)."""
+    from .lagrange import lagrange_equations
+    from .model import build_model
+    from .nondim import nondimensionalise
+    from .paper import section4_value
+
+    system = nondimensionalise(lagrange_equations(build_model(n)))
+    defaults = {}
+    for name in system.coefficients:
+        if name.startswith("k_"):
+            defaults[name] = DEFAULT_COUPLING
+        else:
+            defaults[name] = section4_value(name)
+    for name in system.belt_speeds:
+        defaults[name] = DEFAULT_BELT_SPEED
+    definitions = {c.name: str(c.definition) for c in system.coefficients.values()}
+    definitions.update({c.name: str(c.definition) for c in system.belt_speeds.values()})
+    spec = paper_spec(system, defaults=defaults)
+    fun, phys, targets = physical_function(system, spec)
+    write(spec, out, _inputs_hash(n=n), definitions, {"from_physical": fun},
+          {"physical_parameters": phys, "from_physical_outputs": targets})
+
+
+#: Not given in the paper: our default dimensionless coupling k_I = k_II (see README).
+DEFAULT_COUPLING = 0.1
+#: The paper's first case (section 5).
+DEFAULT_BELT_SPEED = 0.002
+
+
+def default_out() -> Path:
+    return Path(__file__).resolve().parent.parent / "generated"
+
+
+def diff_folders(a: Path, b: Path) -> list[str]:
+    """Relative paths that differ, or exist in only one of the two folders."""
+    names = lambda root: {str(p.relative_to(root)) for p in root.rglob("*")
+                          if p.is_file() and "__pycache__" not in p.parts}
+    na, nb = names(a), names(b)
+    return sorted((na ^ nb) | {n for n in na & nb if not filecmp.cmp(a / n, b / n, shallow=False)})
+
+
+def check(out: Path) -> list[str]:
+    """Regenerate into a temporary folder and return the files of ``out`` that are stale."""
+    with tempfile.TemporaryDirectory() as tmp:
+        fresh = Path(tmp) / "generated"
+        derive_paper(fresh)
+        return diff_folders(fresh, out) if out.exists() else ["(folder missing)"]
+
+
+def cli(out: str | None = None, check: bool = False) -> int:
+    target = Path(out) if out else default_out()
+    if check:
+        stale = globals()["check"](target)
+        if stale:
+            print(f"generated/ is stale: {', '.join(stale)} differ; run `stickslip derive`",
+                  file=sys.stderr)
+            return 1
+        print(f"{target}: up to date")
+        return 0
+    derive_paper(target)
+    print(f"wrote {target}")
+    return 0

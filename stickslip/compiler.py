@@ -1,0 +1,69 @@
+"""Compile the generated C source once, cache the shared library by a hash of source + flags."""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import warnings
+from pathlib import Path
+
+FLAGS = ("-O3", "-fPIC", "-shared")
+_warned = False
+
+
+def cache_dir() -> Path:
+    """$STICKSLIP_CACHE, else $XDG_CACHE_HOME/stickslip, else ~/.cache/stickslip."""
+    if os.environ.get("STICKSLIP_CACHE"):
+        return Path(os.environ["STICKSLIP_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "stickslip"
+
+
+def find_compiler() -> str | None:
+    for cand in (os.environ.get("CC"), "cc", "gcc", "clang"):
+        if cand and shutil.which(cand):
+            return shutil.which(cand)
+    return None
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def compiled_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path | None:
+    """Path of the shared library built from ``source``; None (with one warning) without a compiler.
+
+    The library lives in ``cache_dir()/<sha256(source, flags, compiler)>/`` next to a
+    ``.sha256`` of its bytes; a library whose bytes do not match is rebuilt, never loaded.
+    """
+    global _warned
+    cc = find_compiler()
+    if cc is None:
+        if not _warned:
+            warnings.warn("no C compiler found (set CC): falling back to CasADi's virtual "
+                          "machine, which is ~5-10x slower", RuntimeWarning, stacklevel=3)
+            _warned = True
+        return None
+    key = hashlib.sha256(source.read_bytes() + " ".join((cc, *flags)).encode()).hexdigest()[:24]
+    folder = cache_dir() / key
+    lib, stamp = folder / f"{source.stem}.so", folder / f"{source.stem}.so.sha256"
+    if lib.exists() and stamp.exists() and stamp.read_text().strip() == _digest(lib):
+        return lib
+    folder.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".so", dir=folder)
+    os.close(fd)
+    try:
+        proc = subprocess.run([cc, *flags, str(source), "-o", tmp, "-lm"], capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"compiling {source} with {cc} failed:\n{proc.stderr[-2000:]}")
+        digest = _digest(Path(tmp))
+        os.replace(tmp, lib)
+        stamp_tmp = stamp.with_suffix(".tmp")
+        stamp_tmp.write_text(digest + "\n")
+        os.replace(stamp_tmp, stamp)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return lib

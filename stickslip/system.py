@@ -1,0 +1,211 @@
+"""System: the generated model functions, compiled C cached by hash, names <-> indices.
+
+Everything the runtime knows about a model (state and parameter names, order, defaults,
+functions) is read from a generated folder's ``manifest.json``.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import json
+import math
+import tempfile
+from collections.abc import Mapping, Sequence
+from importlib import resources
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .compiler import cache_dir, compiled_library
+from .errors import FileFormatError, ParameterError, StateError
+
+_LOADED: dict[Path, "System"] = {}
+_DP = ctypes.POINTER(ctypes.c_double)
+_LLP = ctypes.POINTER(ctypes.c_longlong)
+
+
+def packaged_folder() -> Path:
+    """The paper model's generated folder, shipped as package data ``stickslip.generated``."""
+    return Path(str(resources.files("stickslip.generated")))
+
+
+def _ptr(a: np.ndarray):
+    return a.ctypes.data_as(_DP)
+
+
+class System:
+    """A generated model: ``rhs``, ``jacobian``, RK4 steps and loops, equilibrium functions."""
+
+    def __init__(self, folder: Path, compile: bool = True) -> None:
+        self.folder = Path(folder)
+        try:
+            self.manifest = json.loads((self.folder / "manifest.json").read_text())
+            self.state_names: list[str] = list(self.manifest["states"])
+            self.parameter_names: list[str] = list(self.manifest["parameters"])
+            self.defaults: dict[str, float] = dict(self.manifest["defaults"])
+        except (OSError, ValueError, KeyError) as exc:
+            raise FileFormatError(f"{self.folder} is not a generated stickslip folder: {exc}") from None
+        self.n_states = len(self.state_names)
+        self.n_parameters = len(self.parameter_names)
+        self.n_positions = int(self.manifest.get("n_positions", 0))
+        self.groups = self.manifest.get("groups")
+        self.generated_hash = self.manifest.get("source_hash", "")
+        source = self.folder / self.manifest["c"]["source"]
+        self.library = compiled_library(source) if compile else None
+        self._lib = None
+        if self.library is not None:
+            self._lib = ctypes.CDLL(str(self.library))
+            for name in ("run", "tangent_run", "run_batch"):
+                getattr(self._lib, "stickslip_" + name).restype = ctypes.c_longlong
+        self._functions: dict[str, ca.Function] = {}
+
+    # ---- construction ---------------------------------------------------------------------
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> System:
+        """The packaged paper model, or the generated folder at ``path``."""
+        folder = Path(path).resolve() if path is not None else packaged_folder()
+        if folder not in _LOADED:
+            if not (folder / "manifest.json").exists():
+                raise FileFormatError(f"no manifest.json in {folder}: not a generated stickslip folder")
+            _LOADED[folder] = cls(folder)
+        return _LOADED[folder]
+
+    @classmethod
+    def from_sympy(cls, states: Sequence, rhs: Sequence, parameters: Mapping,
+                   description: str = "user model") -> System:
+        """Build a System from any ODE x' = rhs(x, p) given in SymPy, via the same code generator.
+
+        ``states``: SymPy symbols; ``rhs``: expressions; ``parameters``: {symbol: default}.
+        Generated into the cache folder under a hash of the model, then loaded.
+        """
+        from derivation.codegen import OdeSpec, write  # lazy: SymPy only here
+
+        params = list(parameters)
+        spec = OdeSpec(list(states), list(rhs), params, {p.name: float(v) for p, v in parameters.items()},
+                       description=description)
+        key = hashlib.sha256(repr((spec.states, spec.rhs, params, spec.defaults)).encode()).hexdigest()[:24]
+        folder = cache_dir() / "models" / key
+        if not (folder / "manifest.json").exists():
+            folder.parent.mkdir(parents=True, exist_ok=True)
+            write(spec, folder, key)
+        return cls.load(folder)
+
+    # ---- names ----------------------------------------------------------------------------
+    def index(self, name: str) -> int:
+        """Index of a state by name (``system.index("X_I2")``)."""
+        try:
+            return self.state_names.index(name)
+        except ValueError:
+            raise StateError(f"unknown state {name!r}; allowed: {self.state_names}") from None
+
+    @property
+    def compiled(self) -> bool:
+        return self._lib is not None
+
+    # ---- checked arrays -------------------------------------------------------------------
+    def check_state(self, x, what: str = "state") -> np.ndarray:
+        x = np.ascontiguousarray(x, dtype=float)
+        if x.shape != (self.n_states,):
+            raise StateError(f"{what} has shape {x.shape}; expected ({self.n_states},) "
+                             f"for states {self.state_names}")
+        if not np.all(np.isfinite(x)):
+            bad = [self.state_names[i] for i in np.flatnonzero(~np.isfinite(x))]
+            raise StateError(f"{what} has non-finite entries {bad}")
+        return x
+
+    def check_parameters(self, p) -> np.ndarray:
+        from .params import Parameters
+
+        if isinstance(p, Parameters):
+            if list(p.names) != self.parameter_names:
+                raise ParameterError("Parameters belong to another system (names differ)")
+            p = p.vector()
+        p = np.ascontiguousarray(p, dtype=float)
+        if p.shape != (self.n_parameters,):
+            raise ParameterError(f"parameter vector has shape {p.shape}; expected "
+                                 f"({self.n_parameters},) for {self.parameter_names}")
+        if not np.all(np.isfinite(p)):
+            bad = [self.parameter_names[i] for i in np.flatnonzero(~np.isfinite(p))]
+            raise ParameterError(f"non-finite parameter(s) {bad}; allowed: finite numbers")
+        return p
+
+    @staticmethod
+    def check_step(h: float) -> float:
+        if not (isinstance(h, (int, float, np.floating)) and math.isfinite(h) and h > 0):
+            raise ParameterError(f"step h={h!r} is invalid; allowed: a finite number > 0")
+        return float(h)
+
+    # ---- functions ------------------------------------------------------------------------
+    def function(self, name: str) -> ca.Function:
+        """A generated CasADi Function: compiled (``casadi.external``) or the serialised one."""
+        if name not in self._functions:
+            if name not in self.manifest["functions"]:
+                raise KeyError(f"no generated function {name!r}; have {sorted(self.manifest['functions'])}")
+            if self.library is not None:
+                self._functions[name] = ca.external(name, str(self.library))
+            else:
+                self._functions[name] = ca.Function.load(str(self.folder / f"{name}.casadi"))
+        return self._functions[name]
+
+    def rhs(self, x, p) -> np.ndarray:
+        """f(x, p) of x' = f(x, p)."""
+        return np.asarray(self.function("rhs")(self.check_state(x), self.check_parameters(p))).ravel()
+
+    def jacobian(self, x, p) -> np.ndarray:
+        """df/dx, shape (n_states, n_states)."""
+        return np.asarray(self.function("jacobian")(self.check_state(x), self.check_parameters(p)))
+
+    def rk4_step(self, x, p, h: float) -> np.ndarray:
+        return np.asarray(self.function("rk4_step")(self.check_state(x), self.check_parameters(p),
+                                                    self.check_step(h))).ravel()
+
+    def tangent_step(self, x, Q, p, h: float) -> tuple[np.ndarray, np.ndarray]:
+        xn, Qn = self.function("tangent_step")(self.check_state(x), np.asarray(Q, float),
+                                               self.check_parameters(p), self.check_step(h))
+        return np.asarray(xn).ravel(), np.asarray(Qn)
+
+    # ---- time loops -----------------------------------------------------------------------
+    def run_steps(self, x: np.ndarray, p: np.ndarray, h: float, nsteps: int, first: int,
+                  every: int, out: np.ndarray | None) -> int:
+        """``nsteps`` RK4 steps from x (in place), recording into ``out`` from step ``first``
+        every ``every`` steps.  Returns 0 or the 1-based step at which x became non-finite."""
+        if self._lib is not None:
+            return int(self._lib.stickslip_run(_ptr(x), _ptr(p), ctypes.c_double(h),
+                                               ctypes.c_longlong(nsteps), ctypes.c_longlong(first),
+                                               ctypes.c_longlong(every),
+                                               _ptr(out) if out is not None else None))
+        return self._run_vm(x, p, h, nsteps, first, every, out)
+
+    def _run_vm(self, x, p, h, nsteps, first, every, out) -> int:
+        step = self.function("rk4_step")
+        k = 0
+        if first == 0 and out is not None:
+            out[0] = x
+            k = 1
+        for s in range(1, nsteps + 1):
+            x[:] = np.asarray(step(x, p, h)).ravel()
+            if not np.all(np.isfinite(x)):
+                return s
+            if out is not None and s >= first and (s - first) % every == 0:
+                out[k] = x
+                k += 1
+        return 0
+
+    def tangent_steps(self, x: np.ndarray, Q: np.ndarray, p: np.ndarray, h: float, nsteps: int) -> int:
+        """``nsteps`` steps of state and tangent matrix (Fortran-ordered Q), in place."""
+        if self._lib is not None:
+            return int(self._lib.stickslip_tangent_run(_ptr(x), _ptr(Q), _ptr(p), ctypes.c_double(h),
+                                                       ctypes.c_longlong(nsteps)))
+        f = self.function("tangent_step")
+        for s in range(1, nsteps + 1):
+            xn, Qn = f(x, Q, p, h)
+            x[:] = np.asarray(xn).ravel()
+            Q[:] = np.asarray(Qn)
+            if not np.all(np.isfinite(x)):
+                return s
+        return 0
+
+    def __repr__(self) -> str:
+        mode = "compiled C" if self.compiled else "CasADi VM"
+        return f"System({self.manifest.get('description', '')!r}, {self.n_states} states, {mode})"
