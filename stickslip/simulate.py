@@ -1,0 +1,106 @@
+"""Fixed-step RK4 runs and batches in generated C (paper section 4: h = 0.001, zero start)."""
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import __version__
+from .errors import ParameterError, SimulationError, StateError
+from .params import Parameters
+from .system import System
+from .trajectory import Trajectory
+
+CHUNK_STEPS = 1_000_000  # steps per compiled call: progress updates, no Python per step
+
+
+def _progress(total: int, quiet: bool | None):
+    """tqdm on stderr for long runs; off when stderr is no terminal or ``quiet``."""
+    if quiet or (quiet is None and not sys.stderr.isatty()) or total < 10 * CHUNK_STEPS:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="step", unit_scale=True, file=sys.stderr, leave=False)
+
+
+def _plan(t_end: float, h: float, record_from: float, record_every: int) -> tuple[int, int, int]:
+    """(total steps, first recorded step, number of records), validating the arguments."""
+    System.check_step(h)
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+        raise ParameterError(f"t_end={t_end!r} is invalid; allowed: a finite number > 0")
+    if not (isinstance(record_from, (int, float)) and math.isfinite(record_from) and 0 <= record_from < t_end):
+        raise ParameterError(f"record_from={record_from!r} is invalid; allowed: 0 <= record_from < t_end={t_end}")
+    if not (isinstance(record_every, (int, np.integer)) and record_every >= 1):
+        raise ParameterError(f"record_every={record_every!r} is invalid; allowed: an integer >= 1")
+    nsteps = int(round(t_end / h))
+    first = int(math.ceil(record_from / h - 1e-9))
+    nrec = (nsteps - first) // record_every + 1
+    return nsteps, first, nrec
+
+
+def _diverged(system: System, x: np.ndarray, step: int, h: float) -> SimulationError:
+    bad = [system.state_names[i] for i in np.flatnonzero(~np.isfinite(x))]
+    return SimulationError(f"the run diverged at tau = {step * h:.6g} (step {step}): state(s) {bad} "
+                           f"became non-finite; try a smaller step than h = {h}")
+
+
+def simulate(system: System, params: Parameters | Sequence[Parameters] | np.ndarray, t_end: float = 12000.0,
+             h: float = 1e-3, x0=None, record_from: float = 0.0, record_every: int = 10,
+             quiet: bool | None = None) -> Trajectory | list[Trajectory]:
+    """Integrate x' = f(x, p) with RK4 from ``x0`` (zeros) and record every ``record_every`` steps
+    for tau >= ``record_from``.  A list of Parameters (or an x0 of shape (B, n)) runs a batch and
+    returns one Trajectory per member.  The loop runs in compiled C in chunks; memory is what is
+    recorded.  A non-finite state raises SimulationError naming the time and the states.
+    """
+    batch = isinstance(params, (list, tuple)) or (x0 is not None and np.ndim(x0) == 2)
+    if batch:
+        return _simulate_batch(system, params, t_end, h, x0, record_from, record_every, quiet)
+    nsteps, first, nrec = _plan(t_end, h, record_from, record_every)
+    p = system.check_parameters(params)
+    x = system.check_state(np.zeros(system.n_states) if x0 is None else x0, "x0").copy()
+    start = x.copy()
+    out = np.empty((nrec, system.n_states))
+    bar = _progress(nsteps, quiet)
+    done, k = 0, 0
+    while done < nsteps:
+        n = min(CHUNK_STEPS, nsteps - done)
+        # records in this chunk: steps s (relative to the chunk start) with done + s >= first
+        rel_first = first - done
+        if rel_first < 0:
+            rel_first = (-rel_first) % record_every and record_every - (-rel_first) % record_every
+        if done > 0 and rel_first == 0:
+            rel_first = record_every  # step 0 of this chunk was recorded by the previous one
+        nk = 0 if rel_first > n else (n - rel_first) // record_every + 1
+        status = system.run_steps(x, p, h, n, rel_first, record_every, out[k:k + nk] if nk else None)
+        if status:
+            raise _diverged(system, x, done + status, h)
+        k += nk
+        done += n
+        if bar is not None:
+            bar.update(n)
+    if bar is not None:
+        bar.close()
+    if k != nrec:
+        raise SimulationError(f"internal error: recorded {k} samples, planned {nrec}")
+    t = (first + record_every * np.arange(nrec)) * h
+    return Trajectory(t, out, list(system.state_names), _meta(system, p, h, t_end, record_from, record_every, start))
+
+
+def _meta(system: System, p: np.ndarray, h, t_end, record_from, record_every, x0) -> dict:
+    return {"parameters": dict(zip(system.parameter_names, map(float, p))), "h": h, "t_end": t_end,
+            "record_from": record_from, "record_every": record_every, "x0": list(map(float, x0)),
+            "version": __version__, "generated_hash": system.generated_hash}
+
+
+def _simulate_batch(system, params, t_end, h, x0, record_from, record_every, quiet) -> list[Trajectory]:
+    plist = list(params) if isinstance(params, (list, tuple)) else None
+    if x0 is not None and np.ndim(x0) == 2:
+        xs = [system.check_state(r, f"x0[{i}]") for i, r in enumerate(np.asarray(x0, float))]
+        plist = plist or [params] * len(xs)
+    else:
+        xs = [system.check_state(np.zeros(system.n_states) if x0 is None else x0, "x0")] * len(plist)
+    if len(xs) != len(plist):
+        raise StateError(f"batch of {len(plist)} parameter sets but {len(xs)} initial states")
+    return [simulate(system, p, t_end, h, x, record_from, record_every, quiet) for p, x in zip(plist, xs)]
