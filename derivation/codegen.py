@@ -333,32 +333,58 @@ def _inputs_hash(**options) -> str:
     """sha256 of the derivation sources and the builder options: what generated/ depends on."""
     h = hashlib.sha256()
     for path in sorted(Path(__file__).parent.glob("*.py")):
+        if path.name in ("verify.py", "__init__.py"):
+            continue
         h.update(path.name.encode() + path.read_bytes())
     h.update(json.dumps(options, sort_keys=True).encode())
     return h.hexdigest()
 
 
-def derive_paper(out: Path, n: int = 2) -> None:
-    """The packaged model: eq. (34) with section 4's values (k = 0.1 is ours)."""
+def build(n: int = 2, *, laws: Laws | None = None, extra_forces=None, extra_parameters: tuple = (),
+          defaults: dict[str, float] | None = None) -> tuple[DimensionlessSystem, OdeSpec]:
+    """Build the model (``build_model``), derive it (eqs. 1, 34) and make its OdeSpec.
+
+    Extension points: ``n`` subsystems, ``laws`` (friction and contact, eqs. 35-38),
+    ``extra_forces`` (generalised forces such as viscous damping, with their physical
+    ``extra_parameters``) and ``defaults`` for coefficients the paper does not name.
+    Defaults otherwise: section 4's values, k = 0.1 (ours), V0 = 0.002.
+    """
     from .lagrange import lagrange_equations
     from .model import build_model
     from .nondim import nondimensionalise
     from .paper import section4_value
 
-    system = nondimensionalise(lagrange_equations(build_model(n)))
-    defaults = {}
-    for name in system.coefficients:
-        if name.startswith("k_"):
-            defaults[name] = DEFAULT_COUPLING
+    system = nondimensionalise(lagrange_equations(
+        build_model(n, extra_forces=extra_forces, extra_parameters=tuple(extra_parameters))))
+    given = dict(defaults or {})
+    values = {}
+    for name in list(system.coefficients) + list(system.belt_speeds):
+        if name in given:
+            values[name] = given.pop(name)
+        elif name.startswith("k_"):
+            values[name] = DEFAULT_COUPLING
+        elif name.startswith("V_"):
+            values[name] = DEFAULT_BELT_SPEED
         else:
-            defaults[name] = section4_value(name)
-    for name in system.belt_speeds:
-        defaults[name] = DEFAULT_BELT_SPEED
+            try:
+                values[name] = section4_value(name)
+            except KeyError:
+                raise ModelError(f"coefficient {name} has no default: pass defaults={{{name!r}: ...}}") from None
+    values.update(given)  # friction-law parameters
+    return system, paper_spec(system, laws, defaults=values)
+
+
+def derive(out: Path, n: int = 2, **options) -> None:
+    """Derive the model (see :func:`build`) and write ``out``; ``derive(out)`` is the packaged model."""
+    system, spec = build(n, **options)
     definitions = {c.name: str(c.definition) for c in system.coefficients.values()}
     definitions.update({c.name: str(c.definition) for c in system.belt_speeds.values()})
-    spec = paper_spec(system, defaults=defaults)
     fun, phys, targets = physical_function(system, spec)
-    write(spec, out, _inputs_hash(n=n), definitions, {"from_physical": fun},
+    extra = options.get("extra_forces")
+    laws = options.get("laws")
+    key = {"n": n, "laws": None if laws is None else repr(laws.parameters),
+           "extra": None if extra is None else repr(extra(system.model)), "defaults": options.get("defaults")}
+    write(spec, out, _inputs_hash(**key), definitions, {"from_physical": fun},
           {"physical_parameters": phys, "from_physical_outputs": targets})
 
 
@@ -369,7 +395,13 @@ DEFAULT_BELT_SPEED = 0.002
 
 
 def default_out() -> Path:
-    return Path(__file__).resolve().parent.parent / "generated"
+    """``./generated`` inside a project checkout, else the installed package data folder."""
+    here = Path.cwd()
+    if (here / "pyproject.toml").exists() and (here / "derivation").is_dir():
+        return here / "generated"
+    from stickslip.system import packaged_folder
+
+    return packaged_folder()
 
 
 def diff_folders(a: Path, b: Path) -> list[str]:
@@ -384,11 +416,11 @@ def check(out: Path) -> list[str]:
     """Regenerate into a temporary folder and return the files of ``out`` that are stale."""
     with tempfile.TemporaryDirectory() as tmp:
         fresh = Path(tmp) / "generated"
-        derive_paper(fresh)
+        derive(fresh)
         return diff_folders(fresh, out) if out.exists() else ["(folder missing)"]
 
 
-def cli(out: str | None = None, check: bool = False) -> int:
+def cli(out: str | None = None, check: bool = False, n: int = 2) -> int:
     target = Path(out) if out else default_out()
     if check:
         stale = globals()["check"](target)
@@ -398,6 +430,8 @@ def cli(out: str | None = None, check: bool = False) -> int:
             return 1
         print(f"{target}: up to date")
         return 0
-    derive_paper(target)
+    if n != 2 and out is None:
+        raise ModelError(f"n={n} differs from the packaged model (n=2): give --out DIR")
+    derive(target, n)
     print(f"wrote {target}")
     return 0

@@ -16,6 +16,9 @@ class Indicator(sp.Function):
 
     nargs = 1
 
+    def fdiff(self, argindex: int = 1) -> sp.Expr:
+        return sp.S.Zero  # a step: zero derivative wherever it is differentiable
+
 
 @dataclass
 class Laws:

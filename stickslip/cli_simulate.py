@@ -1,0 +1,58 @@
+"""``stickslip simulate``: one RK4 run to an .npz trajectory file."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .cli_common import add_model_options, emit_json, model_from_args, parse_state
+from .simulate import simulate
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    system, params = model_from_args(args)
+    x0 = parse_state(system, args.x0)
+    traj = simulate(system, params, args.t_end, args.h, x0, args.record_from, args.every, quiet=args.quiet)
+    out = {"file": None, "samples": len(traj), "t": [float(traj.t[0]), float(traj.t[-1])],
+           "final_state": dict(zip(traj.names, map(float, traj.x[-1])))}
+    if args.output:
+        out["file"] = str(traj.save(args.output))
+    if args.check_step:
+        from .stepcheck import check_step
+
+        out["step_check"] = check_step(system, params, traj).to_dict()
+    if args.plot:
+        from .plots import phase_portraits
+
+        Path(args.plot).mkdir(parents=True, exist_ok=True)
+        out["figure"] = str(phase_portraits(traj, Path(args.plot) / "phase_portraits.png"))
+    if args.json:
+        emit_json(out)
+    else:
+        print(f"{out['samples']} samples, tau {out['t'][0]:g} .. {out['t'][1]:g}"
+              + (f", written to {out['file']}" if out["file"] else ""))
+        if "step_check" in out:
+            sc = out["step_check"]
+            verdict = "agree" if sc["agree"] else "DISAGREE"
+            print(f"step check (h vs h/2): {verdict} by {sc['mode']} "
+                  f"(pointwise {sc['max_pointwise_difference']:.2e}, "
+                  f"statistics {sc['max_statistics_difference']:.2e})")
+    if args.check_step and not out["step_check"]["agree"]:
+        print("the run is not converged in h: use a smaller --h", file=sys.stderr)
+        return 1
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("simulate", help="fixed-step RK4 run of the model to an .npz file")
+    add_model_options(p)
+    p.add_argument("--t-end", type=float, default=12000.0, help="final dimensionless time (12000)")
+    p.add_argument("--h", type=float, default=1e-3, help="RK4 step (0.001, as the paper)")
+    p.add_argument("--record-from", type=float, default=0.0, help="first recorded time (0)")
+    p.add_argument("--every", type=int, default=10, help="record every N steps (10)")
+    p.add_argument("--x0", default=None,
+                   help="initial state: 16 comma-separated numbers or NAME=VALUE,... (zeros)")
+    p.add_argument("-o", "--output", default=None, help="trajectory file (.npz)")
+    p.add_argument("--plot", default=None, metavar="DIR", help="write phase portraits into DIR")
+    p.add_argument("--check-step", action="store_true", help="repeat at h/2 and compare")
+    p.set_defaults(func=_simulate)

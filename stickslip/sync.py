@@ -1,0 +1,264 @@
+"""Synchronisation of the I/II subsystems and stick-slip statistics.
+
+Also the small helpers the other analyses share about subsystems: the swap permutation of the
+synchronisation groups (``system.groups``: pairs of equivalent states), orthonormal bases of the
+in-phase (x_I = x_II) and transverse (x_I = -x_II) subspaces, and the paper model's normal forces
+n_j = f_g - (e_j1 Y_j1 - e_j2 phi_j) (eqs. 32-33; contact while n_j > 0).
+"""
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ParameterError, StateError
+from .trajectory import Trajectory
+
+# ---- groups and symmetry subspaces -----------------------------------------------------------
+
+
+def check_groups(names: Sequence[str], groups) -> list[tuple[int, int]]:
+    """Index pairs of the synchronisation groups; every group must be a pair of known states."""
+    if groups is None:
+        raise StateError("no synchronisation groups: this system has none (system.groups is None); "
+                         "pass groups=[[state_I, state_II], ...]")
+    names = list(names)
+    pairs, seen = [], set()
+    for g in groups:
+        g = list(g)
+        if len(g) != 2:
+            raise StateError(f"synchronisation group {g!r} is invalid; allowed: pairs [state_I, state_II]")
+        idx = []
+        for s in g:
+            if s not in names:
+                raise StateError(f"unknown state {s!r} in synchronisation groups; allowed: {names}")
+            i = names.index(s)
+            if i in seen:
+                raise StateError(f"state {s!r} appears in two synchronisation groups")
+            seen.add(i)
+            idx.append(i)
+        pairs.append((idx[0], idx[1]))
+    return pairs
+
+
+def swap_permutation(names: Sequence[str], groups) -> np.ndarray:
+    """perm with (P x)[i] = x[perm[i]]: exchanges the two members of every group."""
+    perm = np.arange(len(names))
+    for i, j in check_groups(names, groups):
+        perm[i], perm[j] = j, i
+    return perm
+
+
+def symmetry_bases(names: Sequence[str], groups) -> tuple[np.ndarray, np.ndarray]:
+    """Orthonormal bases (B_s, B_a) of the in-phase subspace (P v = v; also every ungrouped state)
+    and of the transverse subspace (P v = -v); together they span the whole state space."""
+    n = len(names)
+    pairs = check_groups(names, groups)
+    grouped = {i for pr in pairs for i in pr}
+    r = 1 / np.sqrt(2.0)
+    bs, ba = [], []
+    for i, j in pairs:
+        v = np.zeros(n); v[i] = v[j] = r; bs.append(v)
+        w = np.zeros(n); w[i], w[j] = r, -r; ba.append(w)
+    for i in range(n):
+        if i not in grouped:
+            v = np.zeros(n); v[i] = 1.0; bs.append(v)
+    return np.array(bs).T.reshape(n, len(bs)), np.array(ba).T.reshape(n, len(ba))
+
+
+def is_equivariant(system, p, groups=None, tol: float = 1e-9, samples: int = 4) -> bool:
+    """Whether f(P x) = P f(x) (identical subsystems) at a few deterministic random states."""
+    groups = system.groups if groups is None else groups
+    perm = swap_permutation(system.state_names, groups)
+    rng = np.random.default_rng(12345)
+    for _ in range(samples):
+        x = rng.normal(scale=0.01, size=system.n_states)
+        f, fp = system.rhs(x, p), system.rhs(x[perm], p)
+        if np.max(np.abs(fp - f[perm])) > tol * (1 + np.max(np.abs(f))):
+            return False
+    return True
+
+
+# ---- normal forces (paper model) -------------------------------------------------------------
+
+_LABEL = re.compile(r"^dX_([IVX]+)2$")
+
+
+def subsystem_labels(state_names: Sequence[str], parameter_names: Sequence[str]) -> list[str]:
+    """Labels j (``I``, ``II``) of subsystems that have the paper's contact structure:
+    states dX_j2, Y_j1, phi_j and parameters e_j1, e_j2, f_g, V_j0."""
+    labels = []
+    for s in state_names:
+        m = _LABEL.match(s)
+        if not m:
+            continue
+        j = m.group(1)
+        if ({f"Y_{j}1", f"phi_{j}", f"X_{j}2"} <= set(state_names)
+                and {f"e_{j}1", f"e_{j}2", "f_g", f"V_{j}0"} <= set(parameter_names)):
+            labels.append(j)
+    return labels
+
+
+def normal_forces(state_names: Sequence[str], x: np.ndarray, params: dict[str, float]) -> dict | None:
+    """n_j = f_g - (e_j1 Y_j1 - e_j2 phi_j) per subsystem j, for one state (floats) or a sample
+    array (samples, states) (arrays); None when the system has no such structure."""
+    labels = subsystem_labels(state_names, list(params))
+    if not labels:
+        return None
+    names = list(state_names)
+    x = np.asarray(x, float)
+    out = {}
+    for j in labels:
+        y, phi = x[..., names.index(f"Y_{j}1")], x[..., names.index(f"phi_{j}")]
+        nj = params["f_g"] - (params[f"e_{j}1"] * y - params[f"e_{j}2"] * phi)
+        out[f"n_{j}"] = float(nj) if np.ndim(nj) == 0 else nj
+    return out
+
+
+# ---- synchronisation measures ----------------------------------------------------------------
+
+
+@dataclass
+class SyncMeasures:
+    """Synchronisation of the grouped states over a trajectory.
+
+    ``error``: |x_I - x_II| (Euclidean over all groups) at every sample; ``rms``/``max`` of it;
+    ``correlation``: Pearson r per group (keyed ``"A~B"``; NaN for a constant series);
+    ``phase_difference``: unwrapped Hilbert phase of ``phase_pair[0]`` minus that of
+    ``phase_pair[1]`` (after removing the means); ``phase_locking``: |<exp(i dphi)>| in [0, 1]."""
+
+    t: np.ndarray
+    error: np.ndarray
+    rms: float
+    max: float
+    correlation: dict[str, float]
+    phase_pair: tuple[str, str]
+    phase_difference: np.ndarray
+    phase_locking: float
+    groups: list[list[str]] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"rms": self.rms, "max": self.max, "correlation": self.correlation,
+                "phase_pair": list(self.phase_pair), "phase_locking": self.phase_locking,
+                "mean_phase_difference": float(np.mean(self.phase_difference)) if len(self.t) else None}
+
+
+def _default_groups(names: Sequence[str]):
+    from .system import System
+
+    packaged = System.load()
+    if list(names) == packaged.state_names:
+        return packaged.groups
+    raise StateError("this trajectory is not of the packaged model; pass groups=[[state_I, state_II], ...]")
+
+
+def synchronisation(trajectory: Trajectory, groups=None, phase_pair: Sequence[str] | None = None,
+                    t_from: float | None = None) -> SyncMeasures:
+    """Synchronisation measures of ``trajectory`` (samples with t >= ``t_from``) for the groups
+    (default: the packaged model's I/II pairs).  ``phase_pair`` defaults to the group of
+    ``dX_I2`` when present, else the first group."""
+    names = list(trajectory.names)
+    groups = _default_groups(names) if groups is None else groups
+    pairs = check_groups(names, groups)
+    if not pairs:
+        raise StateError("synchronisation needs at least one group")
+    sel = slice(None) if t_from is None else trajectory.t >= t_from
+    t, x = trajectory.t[sel], trajectory.x[sel]
+    if len(t) < 2:
+        raise StateError(f"synchronisation needs at least 2 samples; got {len(t)} (t_from={t_from})")
+    a = np.array([i for i, _ in pairs]); b = np.array([j for _, j in pairs])
+    err = np.sqrt(np.sum((x[:, a] - x[:, b]) ** 2, axis=1))
+    corr = {}
+    for i, j in pairs:
+        u, v = x[:, i] - x[:, i].mean(), x[:, j] - x[:, j].mean()
+        den = np.sqrt(np.sum(u * u) * np.sum(v * v))
+        corr[f"{names[i]}~{names[j]}"] = float(np.sum(u * v) / den) if den > 0 else float("nan")
+    if phase_pair is None:
+        hit = [pr for pr in pairs if names[pr[0]] == "dX_I2"]
+        i, j = hit[0] if hit else pairs[0]
+    else:
+        if len(phase_pair) != 2:
+            raise StateError(f"phase_pair={phase_pair!r}; allowed: two state names")
+        for s in phase_pair:
+            if s not in names:
+                raise StateError(f"unknown state {s!r}; allowed: {names}")
+        i, j = names.index(phase_pair[0]), names.index(phase_pair[1])
+    from scipy.signal import hilbert
+
+    pa = np.unwrap(np.angle(hilbert(x[:, i] - x[:, i].mean())))
+    pb = np.unwrap(np.angle(hilbert(x[:, j] - x[:, j].mean())))
+    dphi = pa - pb
+    lock = float(np.abs(np.mean(np.exp(1j * dphi))))
+    return SyncMeasures(t, err, float(np.sqrt(np.mean(err ** 2))), float(err.max()), corr,
+                        (names[i], names[j]), dphi, lock, [[names[i], names[j]] for i, j in pairs])
+
+
+# ---- stick-slip statistics -------------------------------------------------------------------
+
+
+def _runs(mask: np.ndarray, t: np.ndarray) -> list[float]:
+    """Durations of the maximal runs of True in ``mask`` (open runs at either end included)."""
+    if not mask.any():
+        return []
+    m = np.concatenate([[False], mask, [False]]).astype(np.int8)
+    d = np.diff(m)
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+    dt = np.median(np.diff(t)) if len(t) > 1 else 0.0
+    return [float(t[e] - t[s] + dt) for s, e in zip(starts, ends)]
+
+
+def _summary(durations: list[float]) -> dict:
+    if not durations:
+        return {"count": 0, "mean": None, "max": None, "min": None}
+    d = np.asarray(durations)
+    return {"count": int(d.size), "mean": float(d.mean()), "max": float(d.max()), "min": float(d.min())}
+
+
+def stick_slip_statistics(trajectory: Trajectory, params=None, tol: float = 1e-4,
+                          t_from: float | None = None) -> dict:
+    """Per subsystem j: fraction of time stuck (|V_j0 - dX_j2| < ``tol``), stick and slip
+    durations (count, mean, max, min; runs cut by the ends of the record are included),
+    and contact loss (n_j <= 0): fraction of time and number of events (entries into n_j <= 0).
+
+    ``params``: Parameters or a name -> value mapping; default the trajectory's metadata.
+    The default ``tol`` = 1e-4 is the friction law's smoothing scale eps of the paper (a stuck
+    mass moves with the belt to within ~eps)."""
+    if not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol > 0):
+        raise ParameterError(f"tol={tol!r} is invalid; allowed: a finite number > 0")
+    if params is None:
+        pdict = dict(trajectory.meta.get("parameters") or {})
+        if not pdict:
+            raise ParameterError("the trajectory carries no parameters; pass params")
+    elif hasattr(params, "to_dict"):
+        pdict = params.to_dict()
+    else:
+        pdict = dict(params)
+    names = list(trajectory.names)
+    labels = subsystem_labels(names, list(pdict))
+    if not labels:
+        raise StateError(f"no stick-slip subsystems (states dX_j2, Y_j1, phi_j with parameters "
+                         f"e_j1, e_j2, f_g, V_j0) in states {names}")
+    sel = slice(None) if t_from is None else trajectory.t >= t_from
+    t, x = trajectory.t[sel], trajectory.x[sel]
+    if len(t) < 2:
+        raise StateError(f"stick_slip_statistics needs at least 2 samples; got {len(t)}")
+    forces = normal_forces(names, x, pdict)
+    out = {"tol": tol, "t_from": float(t[0]), "t_to": float(t[-1]), "subsystems": {}}
+    for j in labels:
+        v = x[:, names.index(f"dX_{j}2")]
+        stuck = np.abs(pdict[f"V_{j}0"] - v) < tol
+        nj = forces[f"n_{j}"]
+        lost = nj <= 0
+        events = int(np.count_nonzero(lost[1:] & ~lost[:-1]) + (1 if lost[0] else 0))
+        out["subsystems"][j] = {
+            "stuck_fraction": float(stuck.mean()),
+            "stick": _summary(_runs(stuck, t)),
+            "slip": _summary(_runs(~stuck, t)),
+            "contact_loss_fraction": float(lost.mean()),
+            "contact_loss_events": events,
+            "normal_force_min": float(nj.min()),
+            "normal_force_max": float(nj.max()),
+        }
+    return out
