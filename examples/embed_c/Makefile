@@ -1,0 +1,12 @@
+# Build the embedding example from the generated C source alone (no CasADi needed).
+GENERATED ?= ../../generated/c
+CC ?= cc
+CFLAGS ?= -O3 -std=c99 -Wall
+
+embed: main.c $(GENERATED)/stickslip_model.c $(GENERATED)/stickslip_model.h
+	$(CC) $(CFLAGS) -I$(GENERATED) main.c $(GENERATED)/stickslip_model.c -o $@ -lm
+
+clean:
+	rm -f embed
+
+.PHONY: clean
