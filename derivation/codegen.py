@@ -23,6 +23,7 @@ import sympy as sp
 
 from stickslip.errors import ModelError, StaleGeneratedError
 
+from .lanes import LANES, lanes_source
 from .laws import Indicator, Laws, stribeck_tanh
 from .nondim import DimensionlessSystem
 
@@ -234,11 +235,16 @@ long long %(prefix)srun_batch(long long nb, casadi_real* x, const casadi_real* p
     casadi_real* out, long long* status);
 long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps);
+/* LANES trajectories at once, stored x[state][lane], p[parameter][lane] */
+long long %(prefix)srun_lanes(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
+    long long first, long long every, casadi_real* out, long long* status);
 """
 
 
-def c_source(funcs: dict[str, ca.Function], nx: int, prefix: str = "stickslip_") -> tuple[str, str]:
-    """One C source and header: CasADi-generated functions plus the RK4 time loops."""
+def c_source(funcs: dict[str, ca.Function], spec: OdeSpec, prefix: str = "stickslip_") -> tuple[str, str]:
+    """One C source and header: CasADi-generated functions, the RK4 time loops and the
+    batched (lanes) RK4 of :mod:`derivation.lanes`."""
+    nx = len(spec.states)
     with tempfile.TemporaryDirectory() as tmp:
         cwd = os.getcwd()
         os.chdir(tmp)
@@ -252,6 +258,7 @@ def c_source(funcs: dict[str, ca.Function], nx: int, prefix: str = "stickslip_")
         finally:
             os.chdir(cwd)
     src += _DRIVER % {"nx": nx, "prefix": prefix}
+    src += lanes_source(spec.states, spec.rhs, spec.parameters, prefix)
     guard = "#ifdef __cplusplus\n} /* extern \"C\" */"
     hdr = hdr.replace(guard, _DRIVER_HEADER % {"prefix": prefix} + "\n" + guard) if guard in hdr \
         else hdr + _DRIVER_HEADER % {"prefix": prefix}
@@ -297,7 +304,7 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
         (tmp / "c").mkdir()
         for name, f in funcs.items():
             f.save(str(tmp / f"{name}.casadi"))
-        src, hdr = c_source(funcs, len(spec.states))
+        src, hdr = c_source(funcs, spec)
         (tmp / "c" / f"{C_NAME}.c").write_text(src)
         (tmp / "c" / f"{C_NAME}.h").write_text(hdr)
         (tmp / "equations.md").write_text(equations_markdown(spec))
@@ -312,7 +319,8 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
             "groups": spec.groups,
             "functions": {name: _signature(f) for name, f in funcs.items()},
             "c": {"source": f"c/{C_NAME}.c", "header": f"c/{C_NAME}.h", "prefix": "stickslip_",
-                  "loops": ["stickslip_run", "stickslip_run_batch", "stickslip_tangent_run"]},
+                  "loops": ["stickslip_run", "stickslip_run_batch", "stickslip_tangent_run",
+                            "stickslip_run_lanes"], "lanes": LANES},
             **(manifest_extra or {}),
             "inputs_hash": inputs_hash,
             "source_hash": hashlib.sha256(src.encode()).hexdigest(),
@@ -330,12 +338,14 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
 
 
 def _inputs_hash(**options) -> str:
-    """sha256 of the derivation sources and the builder options: what generated/ depends on."""
+    """sha256 of what generated/ depends on: the derivation modules that build it, section 4's
+    values (the defaults) and the builder options."""
+    from .paper import SECTION4
+
     h = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("*.py")):
-        if path.name in ("verify.py", "__init__.py"):
-            continue
-        h.update(path.name.encode() + path.read_bytes())
+    for name in ("model", "lagrange", "nondim", "laws", "lanes", "codegen"):
+        h.update(name.encode() + (Path(__file__).parent / f"{name}.py").read_bytes())
+    h.update(json.dumps({k: v[0] for k, v in SECTION4.items()}, sort_keys=True).encode())
     h.update(json.dumps(options, sort_keys=True).encode())
     return h.hexdigest()
 

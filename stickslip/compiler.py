@@ -10,7 +10,22 @@ import warnings
 from pathlib import Path
 
 FLAGS = ("-O3", "-fPIC", "-shared")
+#: The batched (lanes) kernel: vectorised for this CPU, tanh from glibc's libmvec.
+LANES_FLAGS = ("-O3", "-march=native", "-fopenmp-simd", "-DSS_SIMD", "-fPIC", "-shared", "-lmvec")
+LANES_FALLBACK_FLAGS = ("-O3", "-fopenmp-simd", "-DSS_SIMD_LOOP", "-fPIC", "-shared")
 _warned = False
+
+
+def _cpu_signature() -> bytes:
+    """What -march=native depends on: the CPU model and feature flags."""
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        import platform
+
+        return platform.processor().encode()
+    keep = [ln for ln in text.splitlines() if ln.startswith(("model name", "flags"))][:2]
+    return "\n".join(keep).encode()
 
 
 def cache_dir() -> Path:
@@ -46,16 +61,20 @@ def compiled_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path | Non
                           "machine, which is ~5-10x slower", RuntimeWarning, stacklevel=3)
             _warned = True
         return None
-    key = hashlib.sha256(source.read_bytes() + " ".join((cc, *flags)).encode()).hexdigest()[:24]
+    native = _cpu_signature() if "-march=native" in flags else b""
+    key = hashlib.sha256(source.read_bytes() + " ".join((cc, *flags)).encode() + native).hexdigest()[:24]
     folder = cache_dir() / key
-    lib, stamp = folder / f"{source.stem}.so", folder / f"{source.stem}.so.sha256"
+    lib = folder / f"{source.stem}{'-lanes' if '-fopenmp-simd' in flags else ''}.so"
+    stamp = lib.with_name(lib.name + ".sha256")
     if lib.exists() and stamp.exists() and stamp.read_text().strip() == _digest(lib):
         return lib
     folder.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=folder)
     os.close(fd)
     try:
-        proc = subprocess.run([cc, *flags, str(source), "-o", tmp, "-lm"], capture_output=True, text=True)
+        opts = [f for f in flags if not f.startswith("-l")]
+        libs = [f for f in flags if f.startswith("-l")]
+        proc = subprocess.run([cc, *opts, str(source), "-o", tmp, *libs, "-lm"], capture_output=True, text=True)
         if proc.returncode != 0:
             raise RuntimeError(f"compiling {source} with {cc} failed:\n{proc.stderr[-2000:]}")
         digest = _digest(Path(tmp))

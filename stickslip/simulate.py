@@ -2,8 +2,10 @@
 from __future__ import annotations
 
 import math
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -40,19 +42,61 @@ def _plan(t_end: float, h: float, record_from: float, record_every: int) -> tupl
     return nsteps, first, nrec
 
 
-def _diverged(system: System, x: np.ndarray, step: int, h: float) -> SimulationError:
+def _chunks(nsteps: int, first: int, every: int) -> Iterator[tuple[int, int, int, int, int]]:
+    """(steps done, steps in chunk, first record step within it, record offset, records)."""
+    done, k = 0, 0
+    while done < nsteps:
+        n = min(CHUNK_STEPS, nsteps - done)
+        rel = first - done
+        if rel < 0:
+            rel = (-rel) % every and every - (-rel) % every
+        if done > 0 and rel == 0:
+            rel = every  # step 0 of this chunk was the last step of the previous one
+        nk = 0 if rel > n else (n - rel) // every + 1
+        yield done, n, rel, k, nk
+        done += n
+        k += nk
+
+
+def _integrate(run: Callable, out: np.ndarray, nsteps: int, first: int, every: int, quiet,
+               on_fail: Callable[[int, int], Exception]) -> None:
+    """Drive a compiled loop ``run(n, first, every, out_slice) -> status`` chunk by chunk."""
+    bar = _progress(nsteps, quiet)
+    try:
+        for done, n, rel, k, nk in _chunks(nsteps, first, every):
+            status = run(n, rel, every, out[k:k + nk] if nk else None)
+            if status:
+                raise on_fail(done, status)
+            if bar is not None:
+                bar.update(n)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _diverged(system: System, x: np.ndarray, step: int, h: float, member: str = "") -> SimulationError:
     bad = [system.state_names[i] for i in np.flatnonzero(~np.isfinite(x))]
-    return SimulationError(f"the run diverged at tau = {step * h:.6g} (step {step}): state(s) {bad} "
+    return SimulationError(f"the run{member} diverged at tau = {step * h:.6g} (step {step}): state(s) {bad} "
                            f"became non-finite; try a smaller step than h = {h}")
+
+
+def _meta(system: System, p: np.ndarray, h, t_end, record_from, record_every, x0) -> dict:
+    return {"parameters": dict(zip(system.parameter_names, map(float, p))), "h": h, "t_end": t_end,
+            "record_from": record_from, "record_every": record_every, "x0": list(map(float, x0)),
+            "version": __version__, "generated_hash": system.generated_hash}
 
 
 def simulate(system: System, params: Parameters | Sequence[Parameters] | np.ndarray, t_end: float = 12000.0,
              h: float = 1e-3, x0=None, record_from: float = 0.0, record_every: int = 10,
              quiet: bool | None = None) -> Trajectory | list[Trajectory]:
     """Integrate x' = f(x, p) with RK4 from ``x0`` (zeros) and record every ``record_every`` steps
-    for tau >= ``record_from``.  A list of Parameters (or an x0 of shape (B, n)) runs a batch and
-    returns one Trajectory per member.  The loop runs in compiled C in chunks; memory is what is
+    for tau >= ``record_from``.  The loop runs in compiled C in chunks; memory is what is
     recorded.  A non-finite state raises SimulationError naming the time and the states.
+
+    A list of Parameters (or an x0 of shape (B, n)) runs a batch and returns one Trajectory per
+    member: the batched kernel advances ``system.lanes`` members per vector instruction
+    (SIMD, its own compiled library), blocks of lanes run on all cores.  Batch members agree
+    with single runs to round-off (vectorised tanh), not bit for bit.
     """
     batch = isinstance(params, (list, tuple)) or (x0 is not None and np.ndim(x0) == 2)
     if batch:
@@ -62,39 +106,14 @@ def simulate(system: System, params: Parameters | Sequence[Parameters] | np.ndar
     x = system.check_state(np.zeros(system.n_states) if x0 is None else x0, "x0").copy()
     start = x.copy()
     out = np.empty((nrec, system.n_states))
-    bar = _progress(nsteps, quiet)
-    done, k = 0, 0
-    while done < nsteps:
-        n = min(CHUNK_STEPS, nsteps - done)
-        # records in this chunk: steps s (relative to the chunk start) with done + s >= first
-        rel_first = first - done
-        if rel_first < 0:
-            rel_first = (-rel_first) % record_every and record_every - (-rel_first) % record_every
-        if done > 0 and rel_first == 0:
-            rel_first = record_every  # step 0 of this chunk was recorded by the previous one
-        nk = 0 if rel_first > n else (n - rel_first) // record_every + 1
-        status = system.run_steps(x, p, h, n, rel_first, record_every, out[k:k + nk] if nk else None)
-        if status:
-            raise _diverged(system, x, done + status, h)
-        k += nk
-        done += n
-        if bar is not None:
-            bar.update(n)
-    if bar is not None:
-        bar.close()
-    if k != nrec:
-        raise SimulationError(f"internal error: recorded {k} samples, planned {nrec}")
+    _integrate(lambda n, rel, every, o: system.run_steps(x, p, h, n, rel, every, o), out, nsteps, first,
+               record_every, quiet, lambda done, status: _diverged(system, x, done + status, h))
     t = (first + record_every * np.arange(nrec)) * h
     return Trajectory(t, out, list(system.state_names), _meta(system, p, h, t_end, record_from, record_every, start))
 
 
-def _meta(system: System, p: np.ndarray, h, t_end, record_from, record_every, x0) -> dict:
-    return {"parameters": dict(zip(system.parameter_names, map(float, p))), "h": h, "t_end": t_end,
-            "record_from": record_from, "record_every": record_every, "x0": list(map(float, x0)),
-            "version": __version__, "generated_hash": system.generated_hash}
-
-
 def _simulate_batch(system, params, t_end, h, x0, record_from, record_every, quiet) -> list[Trajectory]:
+    nsteps, first, nrec = _plan(t_end, h, record_from, record_every)
     plist = list(params) if isinstance(params, (list, tuple)) else None
     if x0 is not None and np.ndim(x0) == 2:
         xs = [system.check_state(r, f"x0[{i}]") for i, r in enumerate(np.asarray(x0, float))]
@@ -103,4 +122,34 @@ def _simulate_batch(system, params, t_end, h, x0, record_from, record_every, qui
         xs = [system.check_state(np.zeros(system.n_states) if x0 is None else x0, "x0")] * len(plist)
     if len(xs) != len(plist):
         raise StateError(f"batch of {len(plist)} parameter sets but {len(xs)} initial states")
-    return [simulate(system, p, t_end, h, x, record_from, record_every, quiet) for p, x in zip(plist, xs)]
+    if not plist:
+        return []
+    ps = [system.check_parameters(p) for p in plist]
+    W = system.lanes
+    blocks = [list(range(i, min(i + W, len(ps)))) for i in range(0, len(ps), W)]
+
+    def run_block(members: list[int]) -> np.ndarray:
+        lanes = members + [members[-1]] * (W - len(members))  # pad with copies of the last
+        X = np.ascontiguousarray(np.stack([xs[m] for m in lanes], axis=1))
+        P = np.ascontiguousarray(np.stack([ps[m] for m in lanes], axis=1))
+        out = np.empty((nrec, system.n_states, W))
+        status = np.zeros(W, dtype=np.int64)
+
+        def fail(done: int, _worst: int) -> Exception:
+            lane = int(np.flatnonzero(status)[0])
+            return _diverged(system, X[:, lane], done + int(status[lane]), h, f" of batch member {lanes[lane]}")
+
+        _integrate(lambda n, rel, every, o: system.run_lanes(X, P, h, n, rel, every, o, status), out,
+                   nsteps, first, record_every, True, fail)
+        return out
+
+    workers = min(len(blocks), os.cpu_count() or 1)
+    with ThreadPoolExecutor(max_workers=workers) as pool:  # ctypes releases the GIL
+        outs = list(pool.map(run_block, blocks))
+    t = (first + record_every * np.arange(nrec)) * h
+    trajs = []
+    for members, out in zip(blocks, outs):
+        for lane, m in enumerate(members):
+            trajs.append(Trajectory(t, np.ascontiguousarray(out[:, :, lane]), list(system.state_names),
+                                    _meta(system, ps[m], h, t_end, record_from, record_every, xs[m])))
+    return trajs

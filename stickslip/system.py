@@ -17,7 +17,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .compiler import cache_dir, compiled_library
+from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, cache_dir, compiled_library
 from .errors import FileFormatError, ParameterError, StateError
 
 _LOADED: dict[Path, "System"] = {}
@@ -59,6 +59,8 @@ class System:
             for name in ("run", "tangent_run", "run_batch"):
                 getattr(self._lib, "stickslip_" + name).restype = ctypes.c_longlong
         self._functions: dict[str, ca.Function] = {}
+        self.lanes = int(self.manifest["c"].get("lanes", 0))
+        self._lanes_lib = None
 
     # ---- construction ---------------------------------------------------------------------
     @classmethod
@@ -191,6 +193,28 @@ class System:
                 out[k] = x
                 k += 1
         return 0
+
+    def _lanes(self):
+        """The batched kernel's library, compiled on first use (vectorised for this CPU)."""
+        if self._lanes_lib is None:
+            source = self.folder / self.manifest["c"]["source"]
+            try:
+                lib = compiled_library(source, LANES_FLAGS)
+            except RuntimeError:  # no -march=native or no libmvec here: plain -O3 lanes
+                lib = compiled_library(source, LANES_FALLBACK_FLAGS)
+            self._lanes_lib = ctypes.CDLL(str(lib))
+            self._lanes_lib.stickslip_run_lanes.restype = ctypes.c_longlong
+        return self._lanes_lib
+
+    def run_lanes(self, x: np.ndarray, p: np.ndarray, h: float, nsteps: int, first: int, every: int,
+                  out: np.ndarray | None, status: np.ndarray) -> int:
+        """Like :meth:`run_steps` for ``self.lanes`` trajectories at once: x (n_states, lanes) and
+        p (n_parameters, lanes) C-ordered, out (records, n_states, lanes); per-lane ``status``."""
+        lib = self._lanes()
+        return int(lib.stickslip_run_lanes(_ptr(x), _ptr(p), ctypes.c_double(h), ctypes.c_longlong(nsteps),
+                                           ctypes.c_longlong(first), ctypes.c_longlong(every),
+                                           _ptr(out) if out is not None else None,
+                                           status.ctypes.data_as(_LLP)))
 
     def tangent_steps(self, x: np.ndarray, Q: np.ndarray, p: np.ndarray, h: float, nsteps: int) -> int:
         """``nsteps`` steps of state and tangent matrix (Fortran-ordered Q), in place."""

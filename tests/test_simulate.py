@@ -99,11 +99,25 @@ def test_recording_is_independent_of_chunking(system, monkeypatch):
     assert a.t[0] == pytest.approx(7.0) and a.t[-1] <= 30.0 and np.allclose(np.diff(a.t), 0.007)
 
 
-def test_batch_equals_single_runs(system):
-    ps = [Parameters.paper(V0=v) for v in (0.002, 0.01, 0.05)]
-    batch = simulate(system, ps, 50.0, record_every=50)
-    for p, tr in zip(ps, batch):
-        assert np.array_equal(tr.x, simulate(system, p, 50.0, record_every=50).x)
+def test_batch_agrees_with_single_runs(system):
+    """The SIMD kernel (vectorised tanh) agrees with the scalar runs to round-off over 10^4
+    steps, for a batch that is not a multiple of the lane count."""
+    ps = [Parameters.paper(V0=v) for v in np.linspace(0.002, 0.06, system.lanes + 3)]
+    x0 = np.zeros((len(ps), 16))
+    x0[:, system.index("X_II1")] = np.linspace(0, 1e-3, len(ps))
+    batch = simulate(system, ps, 10.0, x0=x0, record_every=50)
+    assert len(batch) == len(ps)
+    for p, x, tr in zip(ps, x0, batch):
+        single = simulate(system, p, 10.0, x0=x, record_every=50)
+        assert np.array_equal(tr.t, single.t)
+        assert np.abs(tr.x - single.x).max() <= 1e-12 * np.abs(single.x).max()
+        assert tr.meta["parameters"]["V_I0"] == p["V_I0"]
+
+
+def test_batch_divergence_names_the_member(system):
+    ps = [Parameters.paper(V0=0.05), Parameters.paper(V0=0.05, a1=-50.0)]
+    with pytest.raises(SimulationError, match="batch member 1 diverged"):
+        simulate(system, ps, 200.0)
 
 
 def test_divergence_names_time_and_state(system):

@@ -11180,3 +11180,79 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run(casadi_real* x, casadi_real
   ss_free(arg, res, iw, w);
   return status;
 }
+
+/* ---- batched RK4 across 8 lanes (emitted by derivation/lanes.py) ------------------------ */
+#if defined(SS_SIMD) && defined(__GNUC__) && defined(__x86_64__)
+__attribute__((__simd__("notinbranch"))) extern double tanh(double);
+#endif
+#define SS_W 8
+#define SS_NP 33
+static inline casadi_real ss_pow2(casadi_real a) { return a * a; }
+static inline casadi_real ss_pow3(casadi_real a) { return a * a * a; }
+static inline casadi_real ss_pow4(casadi_real a) { return (a * a) * (a * a); }
+
+static void ss_lanes_rhs(casadi_real (*y)[SS_W], const casadi_real (*p)[SS_W], casadi_real (*dy)[SS_W]) {
+  int b;
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#pragma omp simd
+#endif
+  for (b = 0; b < SS_W; ++b) {
+    const casadi_real w0 = -y[1][b]*p[9][b] + p[10][b]*y[2][b] + p[26][b];
+    const casadi_real w1 = (1.0/(p[30][b]));
+    const casadi_real w2 = p[31][b] - y[11][b];
+    const casadi_real w3 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
+    const casadi_real w4 = p[32][b] - y[15][b];
+    dy[0][b] = y[8][b];
+    dy[1][b] = y[9][b];
+    dy[2][b] = y[10][b];
+    dy[3][b] = y[11][b];
+    dy[4][b] = y[12][b];
+    dy[5][b] = y[13][b];
+    dy[6][b] = y[14][b];
+    dy[7][b] = y[15][b];
+    dy[8][b] = -y[0][b]*p[0][b] + y[3][b]*p[2][b] - p[1][b]*y[2][b];
+    dy[9][b] = -y[1][b]*p[3][b] + p[4][b]*y[2][b] - p[26][b];
+    dy[10][b] = -y[0][b]*p[5][b] + y[3][b]*p[8][b] + y[1][b]*p[6][b] + p[11][b]*y[6][b] - y[2][b]*(p[7][b] + p[11][b]);
+    dy[11][b] = y[0][b] - y[3][b] + y[2][b] + w0*(-p[28][b]*w2 + p[29][b]*ss_pow3(w2) + p[27][b]*tanh(w1*w2))*ss_pow3(tanh(w0*w1))*((w0) > 0 ? 1.0 : 0.0);
+    dy[12][b] = -y[4][b]*p[12][b] + y[7][b]*p[14][b] - p[13][b]*y[6][b];
+    dy[13][b] = -y[5][b]*p[15][b] + p[16][b]*y[6][b] - p[26][b];
+    dy[14][b] = -y[4][b]*p[17][b] + y[7][b]*p[20][b] + y[5][b]*p[18][b] + p[25][b]*y[2][b] - y[6][b]*(p[19][b] + p[25][b]);
+    dy[15][b] = y[4][b]*p[21][b] - y[7][b]*p[21][b] + p[22][b]*y[6][b] + w3*(-p[28][b]*w4 + p[29][b]*ss_pow3(w4) + p[27][b]*tanh(w1*w4))*ss_pow3(tanh(w1*w3))*((w3) > 0 ? 1.0 : 0.0);
+  }
+}
+
+/* RK4 of SS_W trajectories: x[SS_NX][SS_W] (updated in place), p[SS_NP][SS_W]; the states after
+ * steps first, first + every, ... go to out[k][SS_NX][SS_W].  status[b] is 0 or the first step at
+ * which lane b became non-finite; returns the largest status. */
+CASADI_SYMBOL_EXPORT long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real h,
+    long long nsteps, long long first, long long every, casadi_real* out, long long* status) {
+  casadi_real (*y)[SS_W] = (casadi_real (*)[SS_W]) x;
+  const casadi_real (*pp)[SS_W] = (const casadi_real (*)[SS_W]) p;
+  static const long long block = SS_NX * SS_W;
+  casadi_real k1[SS_NX][SS_W], k2[SS_NX][SS_W], k3[SS_NX][SS_W], k4[SS_NX][SS_W], z[SS_NX][SS_W];
+  long long s, k = 0, worst = 0;
+  int i, b;
+  for (b = 0; b < SS_W; ++b) status[b] = 0;
+  if (first == 0 && out) { memcpy(out, x, sizeof(casadi_real) * block); k = 1; }
+  for (s = 1; s <= nsteps; ++s) {
+    ss_lanes_rhs(y, pp, k1);
+    for (i = 0; i < SS_NX; ++i) for (b = 0; b < SS_W; ++b) z[i][b] = y[i][b] + h / 2 * k1[i][b];
+    ss_lanes_rhs(z, pp, k2);
+    for (i = 0; i < SS_NX; ++i) for (b = 0; b < SS_W; ++b) z[i][b] = y[i][b] + h / 2 * k2[i][b];
+    ss_lanes_rhs(z, pp, k3);
+    for (i = 0; i < SS_NX; ++i) for (b = 0; b < SS_W; ++b) z[i][b] = y[i][b] + h * k3[i][b];
+    ss_lanes_rhs(z, pp, k4);
+    for (i = 0; i < SS_NX; ++i)
+      for (b = 0; b < SS_W; ++b) y[i][b] += h / 6 * (k1[i][b] + 2 * k2[i][b] + 2 * k3[i][b] + k4[i][b]);
+    for (b = 0; b < SS_W; ++b) {
+      casadi_real sum = 0;
+      for (i = 0; i < SS_NX; ++i) sum += y[i][b];
+      if (!isfinite(sum) && !status[b]) { status[b] = s; worst = s; }
+    }
+    if (worst) break;
+    if (out && s >= first && (s - first) % every == 0) {
+      memcpy(out + k * block, x, sizeof(casadi_real) * block); ++k;
+    }
+  }
+  return worst;
+}

@@ -155,6 +155,9 @@ long long stickslip_run_batch(long long nb, casadi_real* x, const casadi_real* p
     casadi_real* out, long long* status);
 long long stickslip_tangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps);
+/* LANES trajectories at once, stored x[state][lane], p[parameter][lane] */
+long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
+    long long first, long long every, casadi_real* out, long long* status);
 
 #ifdef __cplusplus
 } /* extern "C" */
