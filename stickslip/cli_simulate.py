@@ -36,7 +36,7 @@ def _simulate(args: argparse.Namespace) -> int:
             verdict = "agree" if sc["agree"] else "DISAGREE"
             print(f"step check (h vs h/2): {verdict} by {sc['mode']} "
                   f"(pointwise {sc['max_pointwise_difference']:.2e}, "
-                  f"statistics {sc['max_statistics_difference']:.2e})")
+                  f"statistics z = {sc['max_statistics_z']:.2f})")
     if args.check_step and not out["step_check"]["agree"]:
         print("the run is not converged in h: use a smaller --h", file=sys.stderr)
         return 1

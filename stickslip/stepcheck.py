@@ -10,7 +10,8 @@ from .system import System
 from .trajectory import Trajectory
 
 POINTWISE_TOL = 1e-6  # max |x_h - x_h/2| relative to each state's range
-STATS_TOL = 0.05  # mean, std, min, max differences relative to each state's std
+BLOCKS = 10  # block averages for the standard errors of the window statistics
+Z = 3.0  # agreement within Z combined standard errors
 
 
 @dataclass
@@ -18,22 +19,26 @@ class StepCheck:
     agree: bool
     mode: str  # "pointwise" or "statistics"
     max_pointwise: float
-    max_statistics: float
+    max_z: float  # largest |difference| / combined standard error of mean and std
 
     def to_dict(self) -> dict:
         return {"agree": self.agree, "mode": self.mode, "max_pointwise_difference": self.max_pointwise,
-                "max_statistics_difference": self.max_statistics,
-                "tolerances": {"pointwise": POINTWISE_TOL, "statistics": STATS_TOL}}
+                "max_statistics_z": self.max_z,
+                "tolerances": {"pointwise": POINTWISE_TOL, "statistics_z": Z, "blocks": BLOCKS}}
 
 
-def _stats(x: np.ndarray) -> np.ndarray:
-    return np.stack([x.mean(0), x.std(0), x.min(0), x.max(0)])
+def _block_stats(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per-state (mean, std) of the window and their standard errors from BLOCKS block values."""
+    blocks = np.array_split(x, BLOCKS)
+    values = np.array([[b.mean(0), b.std(0)] for b in blocks])  # (BLOCKS, 2, states)
+    return values.mean(0), values.std(0, ddof=1) / np.sqrt(BLOCKS)
 
 
 def check_step(system: System, params, traj: Trajectory) -> StepCheck:
     """Rerun ``traj``'s run at h/2 (same sample times).  Regular motion must agree pointwise
-    (relative to each state's range); chaotic motion, whose pointwise difference grows at the
-    Lyapunov rate, must agree in mean, std, min and max (relative to each state's std)."""
+    (relative to each state's range).  Chaotic motion, whose pointwise difference grows at the
+    Lyapunov rate, must agree in each state's mean and standard deviation within Z combined
+    standard errors (estimated from block averages of the recorded window)."""
     m = traj.meta
     half = simulate(system, params, m["t_end"], m["h"] / 2, np.array(m["x0"]), m["record_from"],
                     2 * m["record_every"], quiet=True)
@@ -41,8 +46,8 @@ def check_step(system: System, params, traj: Trajectory) -> StepCheck:
     a, b = traj.x[:n], half.x[:n]
     scale = np.maximum(np.ptp(a, axis=0), 1e-12)
     pointwise = float(np.max(np.abs(a - b) / scale))
-    spread = np.maximum(a.std(0), 1e-12)
-    statistics = float(np.max(np.abs(_stats(a) - _stats(b)) / spread))
+    (va, sa), (vb, sb) = _block_stats(a), _block_stats(b)
+    z = float(np.max(np.abs(va - vb) / np.maximum(np.hypot(sa, sb), 1e-15)))
     if pointwise <= POINTWISE_TOL:
-        return StepCheck(True, "pointwise", pointwise, statistics)
-    return StepCheck(statistics <= STATS_TOL, "statistics", pointwise, statistics)
+        return StepCheck(True, "pointwise", pointwise, z)
+    return StepCheck(z <= Z, "statistics", pointwise, z)

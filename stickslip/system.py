@@ -26,8 +26,12 @@ _LLP = ctypes.POINTER(ctypes.c_longlong)
 
 
 def packaged_folder() -> Path:
-    """The paper model's generated folder, shipped as package data ``stickslip.generated``."""
-    return Path(str(resources.files("stickslip.generated")))
+    """The paper model's generated folder: package data ``stickslip.generated`` when installed,
+    the checkout's ``generated/`` when ``stickslip`` is imported from a source tree."""
+    try:
+        return Path(str(resources.files("stickslip.generated")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parent.parent / "generated"
 
 
 def _ptr(a: np.ndarray):

@@ -1,0 +1,37 @@
+"""`stickslip simulate` end to end: file, JSON, step check, clear errors."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+from stickslip.trajectory import Trajectory
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "stickslip.cli", "simulate", *args],
+                          capture_output=True, text=True)
+
+
+def test_simulate_writes_a_trajectory_and_checks_the_step(tmp_path):
+    out = tmp_path / "run.npz"
+    proc = run("--V0", "0.05", "--k", "0.1", "--t-end", "60", "--record-from", "50", "--every", "5",
+               "--x0", "X_I1=0.01,dX_II2=0.002", "-o", str(out), "--check-step", "--json", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout)
+    traj = Trajectory.load(out)
+    assert report["samples"] == len(traj) == 2001
+    assert traj.meta["x0"][0] == 0.01 and traj.meta["parameters"]["k_II"] == 0.1
+    assert report["step_check"]["mode"] == "pointwise" and report["step_check"]["agree"]
+    assert np.isclose(report["final_state"]["X_I1"], traj["X_I1"][-1])
+
+
+def test_simulate_bad_input_is_a_clear_error(tmp_path):
+    for args, needle in ((["--h", "-0.001"], "step h=-0.001"), (["--set", "mu9=1"], "unknown parameter 'mu9'"),
+                         (["--x0", "X_I7=1"], "unknown state 'X_I7'"), (["--every", "0"], "record_every=0"),
+                         (["--set", "V0=nan"], "not finite")):
+        proc = run("--t-end", "1", *args)
+        assert proc.returncode == 2 and needle in proc.stderr, (args, proc.stderr)
+        assert "Traceback" not in proc.stderr
