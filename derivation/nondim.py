@@ -244,23 +244,26 @@ def _normal_force(model: MechanicalModel, namer: _Namer, s, lead: sp.Expr,
 
 
 def physical_to_dimensionless(system: DimensionlessSystem, values: dict[str, float]) -> dict[str, float]:
-    """Evaluate eqs. (10)-(29) (and V_j0) for physical parameters given in SI by eq. (8) names."""
+    """Evaluate eqs. (10)-(29) (and V_j0 when the v_j0 are given) for physical parameters in SI,
+    named as in eq. (8)."""
     import math
+    from numbers import Real
 
     known = {p.name: p for p in system.model.parameters}
     unknown = sorted(set(values) - set(known))
     if unknown:
         raise ParameterError(f"unknown physical parameter(s) {unknown}; allowed: {sorted(known)}")
     for name, v in values.items():
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+        if isinstance(v, bool) or not (isinstance(v, Real) and math.isfinite(v) and v > 0):
             raise ParameterError(f"physical parameter {name}={v!r} is invalid; allowed: a finite number > 0")
-    subs = {known[k]: v for k, v in values.items()}
     out = {}
     for c in list(system.coefficients.values()) + list(system.belt_speeds.values()):
-        missing = sorted(p.name for p in c.definition.free_symbols if p not in subs)
+        needed = sorted(c.definition.free_symbols, key=lambda s: s.name)
+        missing = [p.name for p in needed if p.name not in values]
         if missing:
             if c.name.startswith("V_"):
                 continue
             raise ParameterError(f"coefficient {c.name} needs physical parameter(s) {missing}")
-        out[c.name] = float(c.definition.subs(subs))
+        f = sp.lambdify(needed, c.definition, modules="math")
+        out[c.name] = float(f(*(float(values[p.name]) for p in needed)))
     return out
