@@ -86,6 +86,16 @@ def _meta(system: System, p: np.ndarray, h, t_end, record_from, record_every, x0
             "version": __version__, "generated_hash": system.generated_hash}
 
 
+def _is_batch(params, x0) -> bool:
+    """A list of Parameters or of vectors, or initial states of shape (B, n), is a batch;
+    a list of numbers is one parameter vector."""
+    if x0 is not None and np.ndim(x0) == 2:
+        return True
+    if isinstance(params, (list, tuple)):
+        return not params or isinstance(params[0], Parameters) or np.ndim(params[0]) > 0
+    return False
+
+
 def simulate(system: System, params: Parameters | Sequence[Parameters] | np.ndarray, t_end: float = 12000.0,
              h: float = 1e-3, x0=None, record_from: float = 0.0, record_every: int = 10,
              quiet: bool | None = None) -> Trajectory | list[Trajectory]:
@@ -98,7 +108,7 @@ def simulate(system: System, params: Parameters | Sequence[Parameters] | np.ndar
     (SIMD, its own compiled library), blocks of lanes run on all cores.  Batch members agree
     with single runs to round-off (vectorised tanh), not bit for bit.
     """
-    batch = isinstance(params, (list, tuple)) or (x0 is not None and np.ndim(x0) == 2)
+    batch = _is_batch(params, x0)
     if batch:
         return _simulate_batch(system, params, t_end, h, x0, record_from, record_every, quiet)
     nsteps, first, nrec = _plan(t_end, h, record_from, record_every)

@@ -1,0 +1,112 @@
+"""``stickslip equilibria``, ``stickslip continuation`` and ``stickslip lyapunov``."""
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from .cli_common import add_model_options, emit_json, model_from_args
+
+
+def _equilibria(args: argparse.Namespace) -> int:
+    from .equilibria import fixed_points
+
+    system, params = model_from_args(args)
+    fps = fixed_points(system, params, box=args.box, n_random=args.random)
+    out = {"parameters": params.to_dict(), "equilibria": [f.to_dict() for f in fps]}
+    if args.json:
+        emit_json(out)
+        return 0
+    if not fps:
+        print("no equilibrium found")
+    for i, f in enumerate(fps):
+        lead = f.eigenvalues[0]
+        print(f"equilibrium {i}: {'stable' if f.stable else 'unstable'}, leading eigenvalue "
+              f"{lead.real:.6g}{lead.imag:+.6g}i, residual {f.residual:.2e}")
+        for name, v in f.state.items():
+            if v != 0.0:
+                print(f"  {name:10s} {v: .10g}")
+        if f.normal_forces:
+            print("  normal forces: " + ", ".join(f"{k} = {v:.6g}" for k, v in f.normal_forces.items()))
+        for label, ev in (("symmetric", f.symmetric_eigenvalues), ("antisymmetric", f.antisymmetric_eigenvalues)):
+            if ev is not None:
+                print(f"  {label:13s} max Re = {np.max(ev.real):.6g}")
+    return 0
+
+
+def _continuation(args: argparse.Namespace) -> int:
+    from .equilibria import continuation
+
+    system, params = model_from_args(args)
+    c = continuation(system, params, param=args.param, start=args.start, stop=args.stop, n=args.n,
+                     tol=args.tol)
+    if args.json:
+        emit_json(c.to_dict())
+        return 0
+    print(f"{len(c.branch)} points of {args.param} from {c.values[0]:.6g} to {c.values[-1]:.6g}"
+          + (f"; stopped: {c.stopped}" if c.stopped else ""))
+    for b in c.bifurcations:
+        print(f"  {b['type']:5s} at {args.param} = {b[args.param]:.7g} ({b['subspace']}), "
+              f"frequency {b['frequency']:.6g} per unit tau, {b['unstable_before']} -> "
+              f"{b['unstable_after']} unstable eigenvalues")
+    return 0
+
+
+def _lyapunov(args: argparse.Namespace) -> int:
+    from .cli_common import parse_state
+    from .lyapunov import lyapunov_spectrum, synchronisation_stable, transverse_exponents
+
+    system, params = model_from_args(args)
+    x0 = parse_state(system, args.x0)
+    kw = dict(t_transient=args.t_transient, t=args.t, h=args.h, x0=x0, renorm_every=args.renorm_every,
+              tol=args.tol)
+    full = lyapunov_spectrum(system, params, n=args.n, **kw)
+    out = {"parameters": params.to_dict(), "exponents": full.exponents, "stderr": full.stderr,
+           "sum": full.sum, "kaplan_yorke": full.kaplan_yorke, "regime": full.regime, "at_rest": full.at_rest,
+           "t_transient": full.t_transient, "t": full.t, "h": full.h, "renorm_every": full.renorm_every,
+           "transverse_exponents": None, "tangential_exponents": None, "synchronisation_stable": None}
+    if system.groups and not args.no_transverse:
+        tr = transverse_exponents(system, params, **kw)
+        out.update(transverse_exponents=tr.exponents, transverse_stderr=tr.stderr,
+                   tangential_exponents=tr.tangential.exponents, tangential_regime=tr.tangential.regime,
+                   synchronisation_stable=synchronisation_stable(tr, args.tol))
+    if args.json:
+        emit_json(out)
+        return 0
+    print(f"Lyapunov exponents over tau in [{full.t_transient:g}, {full.t:g}] (h = {full.h:g}):")
+    for lam, se in zip(full.exponents, full.stderr):
+        print(f"  {lam: .6e} +- {se:.1e}")
+    print(f"sum {full.sum:.6g}; Kaplan-Yorke dimension {full.kaplan_yorke:.4f}; regime: {full.regime}")
+    if out["transverse_exponents"] is not None:
+        print("transverse exponents: " + " ".join(f"{v:.4e}" for v in out["transverse_exponents"]))
+        print(f"synchronisation stable: {out['synchronisation_stable']}")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("equilibria", help="fixed points, eigenvalues and stability")
+    add_model_options(p)
+    p.add_argument("--box", type=float, default=1.0, help="half-width of the box of random Newton guesses")
+    p.add_argument("--random", type=int, default=8, help="number of random guesses besides the origin")
+    p.set_defaults(func=_equilibria)
+
+    p = sub.add_parser("continuation", help="follow an equilibrium in a parameter; fold and Hopf points")
+    add_model_options(p)
+    p.add_argument("--param", default="V0", help="parameter or group name (default V0)")
+    p.add_argument("--from", dest="start", type=float, default=None, help="first value (default: current)")
+    p.add_argument("--to", dest="stop", type=float, required=True, help="last value")
+    p.add_argument("--n", type=int, default=51, help="number of values (default 51)")
+    p.add_argument("--tol", type=float, default=1e-6, help="bifurcation location tolerance (default 1e-6)")
+    p.set_defaults(func=_continuation)
+
+    p = sub.add_parser("lyapunov", help="Lyapunov spectrum, transverse exponents, regime")
+    add_model_options(p)
+    p.add_argument("--n", type=int, default=None, help="number of exponents (default all)")
+    p.add_argument("--t-transient", type=float, default=1000.0, help="transient, not averaged (default 1000)")
+    p.add_argument("--t", type=float, default=11000.0, help="end time of the run (default 11000)")
+    p.add_argument("--h", type=float, default=1e-3, help="RK4 step (default 0.001)")
+    p.add_argument("--renorm-every", type=float, default=0.1, help="longest time between QR steps")
+    p.add_argument("--tol", type=float, default=1e-3, help="an exponent within tol of 0 counts as zero")
+    p.add_argument("--x0", default=None, help="initial state: 16 numbers or NAME=VALUE pairs (default zeros)")
+    p.add_argument("--no-transverse", action="store_true", help="skip the transverse exponents")
+    p.set_defaults(func=_lyapunov)

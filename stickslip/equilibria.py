@@ -1,0 +1,308 @@
+"""Fixed points, their Jacobians, eigenvalues and stability; continuation in one parameter.
+
+The unknowns are those of the generated ``equilibrium_residual`` / ``equilibrium_jacobian``:
+the positions q (velocities zero) for a mechanical model (``system.n_positions > 0``), else the
+whole state.  Each guess is solved by a damped Newton iteration on these generated functions;
+converged roots are deduplicated.  For two identical subsystems (``system.groups``) a symmetric
+fixed point's Jacobian commutes with the I <-> II swap and splits into the in-phase
+(x_I = x_II) and transverse (x_I = -x_II) blocks, whose eigenvalues are reported separately.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ParameterError, StateError
+from .params import Parameters
+from .sync import is_equivariant, normal_forces, swap_permutation, symmetry_bases
+
+
+def _pairs(ev) -> list[list[float]] | None:
+    return None if ev is None else [[float(np.real(v)), float(np.imag(v))] for v in ev]
+
+
+def _sorted_eig(J: np.ndarray) -> np.ndarray:
+    ev = np.linalg.eigvals(J) if J.size else np.zeros(0, complex)
+    return ev[np.lexsort((-np.imag(ev), -np.real(ev)))].astype(complex)
+
+
+@dataclass
+class FixedPoint:
+    """One equilibrium x* (full state) with f(x*) = 0.
+
+    ``eigenvalues`` of the Jacobian, sorted by decreasing real part; ``stable``: all real parts
+    < 0.  ``symmetric_eigenvalues`` / ``antisymmetric_eigenvalues``: those of the in-phase and
+    transverse blocks (None unless the system has groups, identical subsystems and x* is
+    symmetric).  ``normal_forces``: n_j per subsystem (paper model) or None."""
+
+    x: np.ndarray
+    jacobian: np.ndarray
+    eigenvalues: np.ndarray
+    stable: bool
+    normal_forces: dict | None
+    symmetric_eigenvalues: np.ndarray | None
+    antisymmetric_eigenvalues: np.ndarray | None
+    residual: float = 0.0
+    names: list[str] = field(default_factory=list)
+
+    @property
+    def state(self) -> dict[str, float]:
+        return dict(zip(self.names, map(float, self.x)))
+
+    def to_dict(self) -> dict:
+        """JSON-ready; eigenvalues as [re, im] pairs."""
+        return {"x": [float(v) for v in self.x], "state": self.state,
+                "eigenvalues": _pairs(self.eigenvalues), "stable": bool(self.stable),
+                "max_real_part": float(np.max(np.real(self.eigenvalues))) if self.eigenvalues.size else None,
+                "normal_forces": self.normal_forces,
+                "contact": (None if self.normal_forces is None
+                            else {k: bool(v > 0) for k, v in self.normal_forces.items()}),
+                "symmetric_eigenvalues": _pairs(self.symmetric_eigenvalues),
+                "antisymmetric_eigenvalues": _pairs(self.antisymmetric_eigenvalues),
+                "residual": float(self.residual)}
+
+
+# ---- Newton ----------------------------------------------------------------------------------
+
+
+def _full_state(system, q: np.ndarray) -> np.ndarray:
+    if system.n_positions:
+        return np.concatenate([q, np.zeros(system.n_states - system.n_positions)])
+    return q.copy()
+
+
+def _newton(res, jac, q0: np.ndarray, p: np.ndarray, tol: float, maxiter: int) -> tuple[np.ndarray, float] | None:
+    """Damped Newton (backtracking on |r|); None when it does not converge."""
+    q = np.array(q0, float)
+    r = np.asarray(res(q, p)).ravel()
+    nr = np.linalg.norm(r)
+    for _ in range(maxiter):
+        if not np.isfinite(nr):
+            return None
+        if nr <= tol:
+            return q, nr
+        J = np.asarray(jac(q, p))
+        try:
+            dq = np.linalg.solve(J, -r)
+        except np.linalg.LinAlgError:
+            dq = np.linalg.lstsq(J, -r, rcond=None)[0]
+        lam = 1.0
+        while lam > 1e-6:
+            qn = q + lam * dq
+            rn = np.asarray(res(qn, p)).ravel()
+            nrn = np.linalg.norm(rn)
+            if np.isfinite(nrn) and nrn < (1 - 1e-4 * lam) * nr:
+                break
+            lam /= 2
+        else:
+            # no decrease: accept a full step if it is tiny (already at round-off level)
+            if np.linalg.norm(dq) <= 1e-13 * (1 + np.linalg.norm(q)):
+                return q, nr
+            return None
+        if np.linalg.norm(qn - q) <= 1e-15 * (1 + np.linalg.norm(q)) and nrn <= 1e3 * tol:
+            return qn, nrn
+        q, r, nr = qn, rn, nrn
+    return (q, nr) if nr <= 1e3 * tol else None
+
+
+def _analyse(system, x: np.ndarray, p: np.ndarray, residual: float, groups) -> FixedPoint:
+    J = system.jacobian(x, p)
+    ev = _sorted_eig(J)
+    stable = bool(ev.size and np.max(np.real(ev)) < 0)
+    pd = dict(zip(system.parameter_names, map(float, p)))
+    nf = normal_forces(system.state_names, x, pd)
+    sym = anti = None
+    if groups:
+        perm = swap_permutation(system.state_names, groups)
+        scale = 1 + np.max(np.abs(x))
+        if np.max(np.abs(x - x[perm])) <= 1e-9 * scale and is_equivariant(system, p, groups):
+            Bs, Ba = symmetry_bases(system.state_names, groups)
+            sym, anti = _sorted_eig(Bs.T @ J @ Bs), _sorted_eig(Ba.T @ J @ Ba)
+    return FixedPoint(x, J, ev, stable, nf, sym, anti, residual, list(system.state_names))
+
+
+def _default_guesses(system, n: int, box: float, count: int) -> list[np.ndarray]:
+    rng = np.random.default_rng(0)
+    return [np.zeros(n)] + [rng.uniform(-box, box, n) for _ in range(count)]
+
+
+def _unknowns(system, g) -> np.ndarray:
+    g = np.asarray(g, float).ravel()
+    nq = system.n_positions or system.n_states
+    if g.shape == (system.n_states,) and system.n_positions:
+        g = g[:nq]
+    if g.shape != (nq,):
+        what = "positions" if system.n_positions else "states"
+        raise StateError(f"guess has shape {g.shape}; expected ({nq},) {what} or ({system.n_states},) states")
+    if not np.all(np.isfinite(g)):
+        raise StateError(f"guess has non-finite entries: {g}")
+    return g
+
+
+def fixed_points(system, params, guesses=None, tol: float = 1e-12, maxiter: int = 50,
+                 box: float = 1.0, n_random: int = 8, groups=None) -> list[FixedPoint]:
+    """Equilibria of ``system`` at ``params``, one Newton solve per guess, deduplicated.
+
+    ``guesses``: a list of unknown vectors (positions, or full states whose velocities are
+    ignored, for mechanical models); default the origin plus ``n_random`` seeded points uniform
+    in [-box, box].  ``tol``: residual norm.  Sorted: stable first, then by |x|.
+    ``groups`` default ``system.groups`` (symmetric / antisymmetric eigenvalue split)."""
+    p = system.check_parameters(params)
+    nq = system.n_positions or system.n_states
+    if guesses is None:
+        guesses = _default_guesses(system, nq, box, n_random)
+    elif isinstance(guesses, np.ndarray) and guesses.ndim == 1:
+        guesses = [guesses]
+    guesses = [_unknowns(system, g) for g in guesses]
+    res, jac = system.function("equilibrium_residual"), system.function("equilibrium_jacobian")
+    groups = system.groups if groups is None else groups
+    roots: list[tuple[np.ndarray, float]] = []
+    for g in guesses:
+        sol = _newton(res, jac, g, p, tol, maxiter)
+        if sol is None:
+            continue
+        q, nr = sol
+        if any(np.linalg.norm(q - r) <= 1e-7 * (1 + np.linalg.norm(r)) for r, _ in roots):
+            continue
+        roots.append((q, nr))
+    out = [_analyse(system, _full_state(system, q), p, nr, groups) for q, nr in roots]
+    out.sort(key=lambda f: (not f.stable, float(np.linalg.norm(f.x))))
+    return out
+
+
+# ---- continuation ----------------------------------------------------------------------------
+
+
+@dataclass
+class Continuation:
+    """A branch of equilibria over ``values`` of ``param``, and the bifurcations on it.
+
+    ``branch``: one dict per solved value (FixedPoint.to_dict() plus the parameter value);
+    ``bifurcations``: {"type": "fold"|"hopf", param: value, "frequency" (cycles per unit tau of
+    the critical pair, 0 for a fold), "omega" (its angular frequency), "subspace":
+    "symmetric"|"antisymmetric"|None}; ``stopped``: why the branch ended early, or None."""
+
+    param: str
+    values: np.ndarray
+    branch: list[dict]
+    bifurcations: list[dict]
+    stopped: str | None = None
+
+    def to_dict(self) -> dict:
+        return {"param": self.param, "branch": self.branch, "bifurcations": self.bifurcations,
+                "stopped": self.stopped}
+
+
+def _param_value(params: Parameters, name: str) -> float:
+    if name in params.names:
+        return params[name]
+    sentinel = 1.234567e300
+    probe = params.replace(**{name: sentinel})  # raises ParameterError for unknown names
+    targets = [n for n, b in zip(params.names, probe.values) if b == sentinel]
+    values = {params[n] for n in targets}
+    if len(values) != 1:
+        raise ParameterError(f"group {name!r} sets {targets} which differ now ({sorted(values)}); "
+                             f"pass start=<value>")
+    return values.pop()
+
+
+def _blocks(fp: FixedPoint) -> dict[str | None, np.ndarray]:
+    if fp.symmetric_eigenvalues is not None:
+        return {"symmetric": fp.symmetric_eigenvalues, "antisymmetric": fp.antisymmetric_eigenvalues}
+    return {None: fp.eigenvalues}
+
+
+def _unstable(ev: np.ndarray) -> int:
+    return int(np.count_nonzero(np.real(ev) > 0))
+
+
+def continuation(system, params, param: str = "V0", start: float | None = None, stop: float | None = None,
+                 n: int = 51, guess=None, tol: float = 1e-6, groups=None) -> Continuation:
+    """Natural-parameter continuation of one equilibrium branch in ``param`` (a parameter or
+    group name such as ``V0``) over ``n`` equally spaced values from ``start`` (default: the
+    current value) to ``stop``; each step is seeded from the previous solution (the first from
+    ``guess`` or the origin).  A change in the number of eigenvalues with positive real part
+    (per symmetric / antisymmetric block when the system splits) marks a bifurcation, located
+    by bisection to ``tol`` in the parameter; the critical eigenvalue decides fold (real) or
+    Hopf (complex pair)."""
+    if not isinstance(params, Parameters):
+        raise ParameterError("continuation needs Parameters (to change a parameter by name)")
+    if stop is None:
+        raise ParameterError("continuation needs stop=<value> (the end of the parameter range)")
+    start = _param_value(params, param) if start is None else start
+    for nm, v in (("start", start), ("stop", stop)):
+        if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v)):
+            raise ParameterError(f"{nm}={v!r} is invalid; allowed: a finite number")
+    if not (isinstance(n, (int, np.integer)) and n >= 2):
+        raise ParameterError(f"n={n!r} is invalid; allowed: an integer >= 2")
+    if not (tol > 0):
+        raise ParameterError(f"tol={tol!r} is invalid; allowed: a number > 0")
+    params.replace(**{param: start})  # validates the name
+    values = np.linspace(float(start), float(stop), int(n))
+    groups = system.groups if groups is None else groups
+
+    def solve(v, seed):
+        fps = fixed_points(system, params.replace(**{param: float(v)}), guesses=[seed], groups=groups)
+        return fps[0] if fps else None
+
+    seed = _unknowns(system, guess) if guess is not None else np.zeros(system.n_positions or system.n_states)
+    branch, points, stopped = [], [], None
+    for v in values:
+        fp = solve(v, seed)
+        if fp is None:
+            stopped = f"Newton did not converge at {param} = {v:.6g} (a fold or the end of the branch)"
+            break
+        seed = fp.x
+        points.append((float(v), fp))
+        d = fp.to_dict()
+        d[param] = float(v)
+        branch.append(d)
+    bifs = []
+    for (va, fa), (vb, fb) in zip(points, points[1:]):
+        ba, bb = _blocks(fa), _blocks(fb)
+        for key in ba:
+            if key not in bb or _unstable(ba[key]) == _unstable(bb[key]):
+                continue
+            bifs.append(_refine(solve, param, key, va, fa, vb, fb, tol))
+    return Continuation(param, values[:len(points)], branch, bifs, stopped)
+
+
+def _refine(solve, param, key, va, fa, vb, fb, tol) -> dict:
+    """Bisection on the count of unstable eigenvalues of block ``key`` between va and vb."""
+    count_a = _unstable(_blocks(fa)[key])
+    lo, hi, flo, fhi = va, vb, fa, fb
+    while abs(hi - lo) > tol:
+        mid = 0.5 * (lo + hi)
+        fm = solve(mid, flo.x)
+        if fm is None or key not in _blocks(fm):
+            break
+        if _unstable(_blocks(fm)[key]) == count_a:
+            lo, flo = mid, fm
+        else:
+            hi, fhi = mid, fm
+    v = 0.5 * (lo + hi)
+    ev = np.concatenate([_blocks(flo)[key], _blocks(fhi)[key]])
+    crit = ev[np.argmin(np.abs(np.real(ev)))]
+    omega = abs(float(np.imag(crit)))
+    kind = "hopf" if omega > 1e-8 else "fold"
+    # all eigenvalues that cross in the final interval (several at once in a degenerate case)
+    ea, eb = _blocks(flo)[key], _blocks(fhi)[key]
+    ncross = abs(_unstable(ea) - _unstable(eb))
+    near = eb[np.argsort(np.abs(np.real(eb)))][:ncross]
+    omegas = sorted({round(abs(float(np.imag(e))), 12) for e in near})
+    return {"type": kind, param: float(v), "frequency": omega / (2 * np.pi), "omega": omega,
+            "subspace": key, "interval": [float(min(lo, hi)), float(max(lo, hi))],
+            "unstable_before": count_a, "unstable_after": _unstable(_blocks(fb)[key]),
+            "crossing": ncross, "frequencies": [w / (2 * np.pi) for w in omegas]}
+
+
+def equilibrium_summary(fp: FixedPoint) -> str:
+    """One line: stability and the leading eigenvalue."""
+    lead = fp.eigenvalues[0] if fp.eigenvalues.size else complex("nan")
+    return (f"{'stable' if fp.stable else 'unstable'}; leading eigenvalue "
+            f"{lead.real:.6g}{lead.imag:+.6g}i; residual {fp.residual:.2e}")
+
+
+__all__ = ["FixedPoint", "Continuation", "fixed_points", "continuation"]

@@ -1,0 +1,344 @@
+"""Lyapunov spectra (Benettin / Shimada-Nagashima), transverse exponents of the I/II
+synchronisation manifold, the Kaplan-Yorke dimension and a regime classification.
+
+The state and the tangent matrix are advanced together by the compiled ``tangent_steps`` loop
+(RK4 of x' = f, Q' = J Q, i.e. exactly the derivative of the RK4 map); every ``renorm_every``
+time units Python re-orthonormalises Q by a QR factorisation and accumulates log|R_ii|.
+The exponents are these sums divided by the averaged span ``t - t_transient``.
+
+Time arguments follow :func:`stickslip.simulate.simulate`: the run goes from tau = 0 to ``t``;
+the state alone is integrated up to ``t_transient`` and the exponents are averaged over
+[t_transient, t].
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ParameterError, SimulationError, StateError
+from .sync import check_groups, is_equivariant, swap_permutation, symmetry_bases
+
+REGIMES = ("fixed point", "periodic", "quasi-periodic", "chaotic", "hyperchaotic")
+DEFAULT_TOL = 1e-3
+MAX_RECORDS = 2000
+SPREAD_MAX = 24.0  # e^24 ~ 3e10: the spread of |R_ii| in one chunk that still leaves ~6 digits
+SPREAD_MIN = 8.0
+
+
+@dataclass
+class LyapunovResult:
+    """``exponents`` sorted descending; ``times`` and ``running`` (len(times), n): running
+    estimates; ``stderr``: standard error of each exponent from ``blocks`` equal block averages;
+    ``kaplan_yorke`` dimension; ``regime`` from :func:`classify`; ``subspace``: "full",
+    "transverse" or "tangential" (in-manifold)."""
+
+    exponents: np.ndarray
+    times: np.ndarray
+    running: np.ndarray
+    stderr: np.ndarray
+    kaplan_yorke: float
+    regime: str
+    subspace: str = "full"
+    h: float = 1e-3
+    t_transient: float = 0.0
+    t: float = 0.0
+    renorm_every: float = 0.0
+    blocks: int = 0
+    x_final: np.ndarray | None = None
+    names: list[str] = field(default_factory=list)
+    at_rest: bool = False
+
+    @property
+    def sum(self) -> float:
+        return float(np.sum(self.exponents))
+
+    def to_dict(self) -> dict:
+        return {"exponents": [float(v) for v in self.exponents], "stderr": [float(v) for v in self.stderr],
+                "sum": self.sum, "kaplan_yorke": float(self.kaplan_yorke), "regime": self.regime,
+                "subspace": self.subspace, "h": self.h, "t_transient": self.t_transient, "t": self.t,
+                "renorm_every": self.renorm_every, "at_rest": self.at_rest}
+
+
+# ---- classification --------------------------------------------------------------------------
+
+
+def kaplan_yorke(exponents) -> float:
+    """D_KY = j + (l_1 + ... + l_j) / |l_{j+1}|, j the largest index with a non-negative partial
+    sum (0 when l_1 < 0; the number of exponents when every partial sum is >= 0)."""
+    lam = np.sort(np.asarray(exponents, float))[::-1]
+    if lam.size == 0 or lam[0] < 0:
+        return 0.0
+    c = np.cumsum(lam)
+    j = int(np.flatnonzero(c >= 0)[-1]) + 1
+    if j == lam.size:
+        return float(j)
+    return float(j + c[j - 1] / abs(lam[j]))
+
+
+def classify(exponents, tol: float = DEFAULT_TOL, stderr=None, at_rest: bool = False) -> str:
+    """The regime from the signs of the exponents of a flow.
+
+    An exponent counts as zero when |l| <= max(tol, 3 stderr) (``stderr`` optional, per
+    exponent; by default only tol is used), positive above, negative below.  Then: two or more positive -> "hyperchaotic";
+    one -> "chaotic"; none: no zero exponent -> "fixed point", one -> "periodic", two or more
+    -> "quasi-periodic".  Default tol = 1e-3 (per unit tau): the accuracy of a zero exponent
+    over spans of ~10^4; exponents smaller than tol cannot be told from zero.
+
+    ``at_rest``: the orbit has come to rest (|f(x)| ~ 0 at the end of the run) -> "fixed point"
+    whatever the signs: a moving orbit has an exact zero exponent along the flow, a resting one
+    has none, and weakly stable or unstable eigenvalues (|Re| < tol) would otherwise read as zeros."""
+    lam = np.asarray(exponents, float).ravel()
+    if lam.size == 0:
+        raise ParameterError("classify needs at least one exponent")
+    if not np.all(np.isfinite(lam)):
+        raise ParameterError(f"non-finite exponents {lam}")
+    if not (isinstance(tol, (int, float, np.floating)) and tol >= 0):
+        raise ParameterError(f"tol={tol!r} is invalid; allowed: a number >= 0")
+    if at_rest:
+        return "fixed point"
+    thr = np.full(lam.shape, float(tol))
+    if stderr is not None:
+        thr = np.maximum(thr, 3 * np.abs(np.asarray(stderr, float).ravel()))
+    pos = int(np.count_nonzero(lam > thr))
+    zero = int(np.count_nonzero(np.abs(lam) <= thr))
+    if pos >= 2:
+        return "hyperchaotic"
+    if pos == 1:
+        return "chaotic"
+    return "fixed point" if zero == 0 else ("periodic" if zero == 1 else "quasi-periodic")
+
+
+def synchronisation_stable(transverse, tol: float = DEFAULT_TOL) -> bool:
+    """Whether the synchronised motion attracts transverse perturbations: the largest transverse
+    exponent (a LyapunovResult from :func:`transverse_exponents`, or the exponents) is < -tol
+    (a transverse exponent within tol of zero is neutral, not stable)."""
+    lam = transverse.exponents if isinstance(transverse, LyapunovResult) else np.asarray(transverse, float)
+    if np.size(lam) == 0:
+        raise ParameterError("synchronisation_stable needs at least one transverse exponent")
+    return bool(np.max(lam) < -tol)
+
+
+# ---- the Benettin loop -----------------------------------------------------------------------
+
+
+def _check_times(t_transient, t, h, renorm_every):
+    for name, v in (("t", t), ("t_transient", t_transient), ("renorm_every", renorm_every)):
+        if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v)):
+            raise ParameterError(f"{name}={v!r} is invalid; allowed: a finite number")
+    if t <= 0:
+        raise ParameterError(f"t={t!r} is invalid; allowed: the end time of the run, > 0")
+    if not (0 <= t_transient < t):
+        raise ParameterError(f"t_transient={t_transient!r} is invalid; allowed: 0 <= t_transient < t={t} "
+                             f"(the exponents are averaged over [t_transient, t])")
+    if not (renorm_every > 0):
+        raise ParameterError(f"renorm_every={renorm_every!r} is invalid; allowed: a time > 0")
+    n_tr = int(round(t_transient / h))
+    nsteps = int(round(t / h)) - n_tr
+    m = max(1, int(round(renorm_every / h)))
+    if nsteps < m:
+        raise ParameterError(f"the averaged span t - t_transient = {t - t_transient:g} is shorter than "
+                             f"renorm_every = {renorm_every:g}; allowed: a longer span")
+    return n_tr, nsteps, m
+
+
+def _transient(system, x, p, h, n_tr):
+    from .simulate import CHUNK_STEPS
+
+    done = 0
+    while done < n_tr:
+        k = min(CHUNK_STEPS, n_tr - done)
+        status = system.run_steps(x, p, h, k, k + 1, 1, None)
+        if status:
+            raise SimulationError(f"the transient diverged at tau = {(done + status) * h:.6g}; "
+                                  f"try a smaller step than h = {h}")
+        done += k
+
+
+def _qr_block(Q: np.ndarray, cols: slice) -> np.ndarray:
+    """Orthonormalise Q[:, cols] in place; return log|diag R|."""
+    q, r = np.linalg.qr(Q[:, cols])
+    d = np.diag(r)
+    s = np.where(d < 0, -1.0, 1.0)
+    Q[:, cols] = q * s
+    with np.errstate(divide="ignore"):
+        return np.log(np.abs(d))
+
+
+def _benettin(system, p, x, Q, h, nsteps, m, col_groups, project=None, blocks=10, t0=0.0):
+    """Advance x, Q for nsteps in chunks of at most m steps with QR per column group.
+
+    The chunk shrinks (halves, down to one step) while the spread of log|R_ii| within a chunk
+    exceeds SPREAD_MAX, so strongly contracted directions (a stuck mass, eps = 1e-4) stay
+    resolved in double precision, and grows back to m when it falls below SPREAD_MIN.
+    Returns the summed logs per column, running estimates, record times and block sums."""
+    ncol = sum(c.stop - c.start for c in col_groups)
+    single = len(col_groups) == 1
+    rec_every = max(h * m, nsteps * h / MAX_RECORDS)
+    logs = np.zeros(ncol)
+    rec_t, rec_v = [], []
+    blocks = max(1, min(blocks, nsteps // m))
+    edges = np.linspace(0, nsteps, blocks + 1).round().astype(int)
+    block_sums = np.zeros((blocks, ncol))
+    done, b, mk, next_rec = 0, 0, m, rec_every
+    while done < nsteps:
+        k = min(mk, nsteps - done, edges[b + 1] - done)
+        status = system.tangent_steps(x, Q, p, h, k)
+        if status:
+            raise SimulationError(f"the tangent run diverged at tau = {t0 + (done + status) * h:.6g}; "
+                                  f"try a smaller step than h = {h}")
+        if project is not None:
+            project(x, Q)
+        inc = _qr_block(Q, col_groups[0]) if single else np.concatenate([_qr_block(Q, cs) for cs in col_groups])
+        lo, hi = inc.min(), inc.max()
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            raise SimulationError(f"tangent vectors degenerated at tau = {t0 + (done + k) * h:.6g} "
+                                  f"(log|R_ii| not finite); try a smaller renorm_every")
+        logs += inc
+        block_sums[b] += inc
+        done += k
+        if done >= edges[b + 1] and b < blocks - 1:
+            b += 1
+        spread = hi - lo
+        if spread > SPREAD_MAX and mk > 1:
+            mk = max(1, mk // 2)
+        elif spread < SPREAD_MIN and mk < m:
+            mk = min(m, 2 * mk)
+        if done * h >= next_rec - 1e-12 or done == nsteps:
+            rec_t.append(t0 + done * h)
+            rec_v.append(logs / (done * h))
+            next_rec += rec_every
+    widths = np.diff(edges) * h
+    return logs, np.array(rec_t), np.array(rec_v), block_sums, widths
+
+
+def _at_rest(system, x, p) -> bool:
+    """The orbit has stopped: |f(x)| negligible against |x|."""
+    return bool(np.linalg.norm(system.rhs(x, p)) <= 1e-9 * (1 + np.linalg.norm(x)))
+
+
+def _finish(logs, rec_t, rec_v, block_sums, widths, span, sel, tol, subspace, meta,
+            at_rest: bool = False) -> LyapunovResult:
+    order = np.argsort(-logs[sel])
+    idx = np.asarray(sel)[order] if not isinstance(sel, slice) else np.arange(len(logs))[sel][order]
+    lam = logs[idx] / span
+    running = rec_v[:, idx] if len(rec_v) else np.zeros((0, len(idx)))
+    nb = block_sums.shape[0]
+    if nb >= 2:
+        bm = block_sums[:, idx] / widths[:, None]
+        stderr = bm.std(axis=0, ddof=1) / np.sqrt(nb)
+    else:
+        stderr = np.full(len(idx), np.nan)
+    regime = classify(lam, tol, at_rest=at_rest)
+    return LyapunovResult(lam, rec_t, running, stderr, kaplan_yorke(lam), regime, subspace, blocks=nb,
+                          at_rest=at_rest, **meta)
+
+
+def _start(system, params, x0, h):
+    p = system.check_parameters(params)
+    h = system.check_step(h)
+    x = system.check_state(np.zeros(system.n_states) if x0 is None else x0, "x0").copy()
+    return p, h, x
+
+
+def lyapunov_spectrum(system, params, n: int | None = None, t_transient: float = 1000.0,
+                      t: float = 11000.0, h: float = 1e-3, x0=None, renorm_every: float = 0.1,
+                      blocks: int = 10, tol: float = DEFAULT_TOL, Q0=None) -> LyapunovResult:
+    """The ``n`` largest Lyapunov exponents (default all) of x' = f(x, p) from ``x0`` (zeros).
+
+    The state is integrated alone to ``t_transient``; state and n tangent vectors (``Q0``:
+    n_states x n, default the first n unit vectors) from there to ``t``, with QR
+    re-orthonormalisation every ``renorm_every`` (keep (l_1 - l_n) * renorm_every well below
+    ~30 so the smallest exponents stay resolved in double precision)."""
+    N = system.n_states
+    if n is None:
+        n = N
+    if not (isinstance(n, (int, np.integer)) and 1 <= n <= N):
+        raise ParameterError(f"n={n!r} exponents requested; allowed: 1 <= n <= {N} (the state dimension)")
+    p, h, x = _start(system, params, x0, h)
+    n_tr, nsteps, m = _check_times(t_transient, t, h, renorm_every)
+    _transient(system, x, p, h, n_tr)
+    Q = np.zeros((N, N), order="F")
+    if Q0 is None:
+        Q[:n, :n] = np.eye(n)
+    else:
+        Q0 = np.asarray(Q0, float)
+        if Q0.shape != (N, n):
+            raise StateError(f"Q0 has shape {Q0.shape}; expected ({N}, {n})")
+        Q[:, :n] = Q0
+    _qr_block(Q, slice(0, n))
+    logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, [slice(0, n)], blocks=blocks, t0=n_tr * h)
+    meta = dict(h=h, t_transient=n_tr * h, t=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
+                names=list(system.state_names))
+    return _finish(logs, rt, rv, bs, w, nsteps * h, slice(0, n), tol, "full", meta, _at_rest(system, x, p))
+
+
+@dataclass
+class TransverseResult(LyapunovResult):
+    """Transverse exponents (``exponents``) plus ``tangential``: the in-manifold exponents of the
+    synchronised motion itself (a LyapunovResult), from the same run."""
+
+    tangential: LyapunovResult | None = None
+
+    def to_dict(self) -> dict:
+        d = super().to_dict()
+        d["tangential"] = self.tangential.to_dict() if self.tangential is not None else None
+        return d
+
+
+def transverse_exponents(system, params, groups=None, t_transient: float = 1000.0, t: float = 11000.0,
+                         h: float = 1e-3, x0=None, renorm_every: float = 0.1, blocks: int = 10,
+                         tol: float = DEFAULT_TOL, n: int | None = None) -> TransverseResult:
+    """Lyapunov exponents transverse to the synchronisation manifold x_I = x_II.
+
+    As jitcode's ``jitcode_transversal_lyap`` (groups of equivalent states): the motion is kept
+    exactly on the manifold (x0 and, after every block, x are projected onto it, x <- (x + Px)/2)
+    and the tangent vectors are restricted to the transverse subspace P v = -v (re-projected
+    every block).  The in-manifold subspace is carried along in the remaining columns, giving
+    the tangential exponents (``.tangential``) of the synchronised orbit from the same run.
+    Needs identical subsystems: f(Px) = P f(x), else ParameterError.  ``n``: how many
+    transverse exponents (default all)."""
+    groups = system.groups if groups is None else groups
+    names = system.state_names
+    pairs = check_groups(names, groups)
+    if not pairs:
+        raise StateError("transverse_exponents needs at least one group")
+    p, h, x = _start(system, params, x0, h)
+    if not is_equivariant(system, p, groups):
+        raise ParameterError("the subsystems are not identical at these parameters (f(Px) != P f(x)); "
+                             "the synchronisation manifold is not invariant: set the I and II "
+                             "parameters equal (e.g. V0=..., k=...)")
+    n_tr, nsteps, m = _check_times(t_transient, t, h, renorm_every)
+    perm = swap_permutation(names, groups)
+    Bs, Ba = symmetry_bases(names, groups)
+    na, ns = Ba.shape[1], Bs.shape[1]
+    if n is None:
+        n = na
+    if not (isinstance(n, (int, np.integer)) and 1 <= n <= na):
+        raise ParameterError(f"n={n!r} transverse exponents requested; allowed: 1 <= n <= {na}")
+    x[:] = 0.5 * (x + x[perm])
+    _transient(system, x, p, h, n_tr)
+    x[:] = 0.5 * (x + x[perm])
+    Q = np.zeros((len(names), len(names)), order="F")
+    Q[:, :na], Q[:, na:] = Ba, Bs
+
+    def project(xx, QQ):
+        xx[:] = 0.5 * (xx + xx[perm])
+        QQ[:, :na] = 0.5 * (QQ[:, :na] - QQ[perm, :na])
+        QQ[:, na:] = 0.5 * (QQ[:, na:] + QQ[perm, na:])
+
+    logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, [slice(0, na), slice(na, na + ns)],
+                                    project=project, blocks=blocks, t0=n_tr * h)
+    meta = dict(h=h, t_transient=n_tr * h, t=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
+                names=list(names))
+    span = nsteps * h
+    rest = _at_rest(system, x, p)
+    trans = _finish(logs, rt, rv, bs, w, span, np.arange(na), tol, "transverse", meta, rest)
+    tang = _finish(logs, rt, rv, bs, w, span, np.arange(na, na + ns), tol, "tangential", meta, rest)
+    keep = slice(0, n)
+    fields = {k: getattr(trans, k) for k in trans.__dataclass_fields__}
+    fields.update(exponents=trans.exponents[keep], running=trans.running[:, keep], stderr=trans.stderr[keep])
+    fields["kaplan_yorke"] = kaplan_yorke(fields["exponents"])
+    fields["regime"] = classify(fields["exponents"], tol, at_rest=rest)
+    return TransverseResult(**fields, tangential=tang)

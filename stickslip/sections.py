@@ -1,0 +1,243 @@
+"""Poincaré sections: crossings of a hyperplane c . x = value, located to the integrator's order.
+
+Between two bracketing samples the motion is the cubic Hermite interpolant built from the
+samples and the right-hand side f there (error O(dt^4), like RK4 itself); the crossing is the
+root of the resulting cubic in the interval (safeguarded Newton), and the section point is the
+interpolant evaluated there.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ParameterError, StateError
+from .trajectory import Trajectory
+
+
+@dataclass
+class Section:
+    """Crossing times ``t`` (k,) and points ``points`` (k, states) of the plane
+    ``coefficients . x = value`` in ``direction`` (+1 increasing, -1 decreasing, 0 both)."""
+
+    t: np.ndarray
+    points: np.ndarray
+    names: list[str]
+    coefficients: np.ndarray
+    value: float
+    direction: int
+    meta: dict = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.points[:, self.names.index(name)]
+        except ValueError:
+            raise StateError(f"unknown state {name!r}; allowed: {self.names}") from None
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def to_dict(self) -> dict:
+        return {"t": self.t.tolist(), "points": self.points.tolist(), "names": self.names,
+                "coefficients": self.coefficients.tolist(), "value": self.value, "direction": self.direction}
+
+
+def linear_form(names, plane) -> np.ndarray:
+    """Coefficient vector of a state name, a {name: coefficient} mapping or a vector."""
+    names = list(names)
+    c = np.zeros(len(names))
+    if isinstance(plane, str):
+        if plane not in names:
+            raise StateError(f"unknown state {plane!r} for the section; allowed: {names}")
+        c[names.index(plane)] = 1.0
+    elif isinstance(plane, Mapping):
+        for k, v in plane.items():
+            if k not in names:
+                raise StateError(f"unknown state {k!r} in the section's linear form; allowed: {names}")
+            c[names.index(k)] = float(v)
+    else:
+        try:
+            c = np.asarray(plane, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise StateError(f"section plane {plane!r} is invalid; allowed: a state name, "
+                             f"a {{name: coefficient}} mapping or {len(names)} coefficients") from None
+        if c.shape != (len(names),):
+            raise StateError(f"section coefficients have shape {c.shape}; expected ({len(names)},) "
+                             f"for states {names}")
+    if not np.all(np.isfinite(c)) or not np.any(c):
+        raise StateError(f"section coefficients {c.tolist()} are invalid; allowed: finite, not all zero")
+    return c
+
+
+def _resolve(source, system, params, sim_kwargs):
+    """(trajectory, system, parameter vector) from the accepted kinds of source."""
+    from .system import System
+
+    if isinstance(source, Trajectory):
+        traj = source
+        if system is None:
+            packaged = System.load()
+            if list(traj.names) != packaged.state_names:
+                raise ParameterError("this trajectory is not of the packaged model; pass system=<System>")
+            system = packaged
+        if params is None:
+            pd = traj.meta.get("parameters")
+            if not pd:
+                raise ParameterError("the trajectory carries no parameters; pass params=")
+            try:
+                params = [pd[n] for n in system.parameter_names]
+            except KeyError as exc:
+                raise ParameterError(f"the trajectory's parameters lack {exc}; pass params=") from None
+        if list(traj.names) != system.state_names:
+            raise StateError(f"trajectory states {traj.names} are not the system's {system.state_names}")
+        return traj, system, system.check_parameters(params)
+    if isinstance(source, tuple):
+        if len(source) not in (2, 3):
+            raise ParameterError("source tuple must be (system, params) or (system, params, simulate_kwargs)")
+        system, params = source[0], source[1]
+        if len(source) == 3:
+            sim_kwargs = {**dict(source[2]), **sim_kwargs}
+    elif isinstance(source, System):
+        system = source
+        if params is None:
+            raise ParameterError("poincare_section(system, ...) needs params=")
+    else:
+        raise ParameterError(f"poincare_section source {type(source).__name__} is invalid; allowed: a "
+                             f"Trajectory, (system, params[, simulate_kwargs]) or a System with params=")
+    from .simulate import simulate
+
+    traj = simulate(system, params, **sim_kwargs)
+    return traj, system, system.check_parameters(params)
+
+
+def _rhs_many(system, X: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """f at each row of X (k, n) -> (k, n), with one mapped CasADi call."""
+    if len(X) == 0:
+        return np.zeros_like(X)
+    f = system.function("rhs").map(len(X))
+    return np.asarray(f(X.T, np.repeat(p[:, None], len(X), axis=1))).T.reshape(X.shape)
+
+
+def _hermite(y0, y1, f0, f1, dt, s):
+    s = s[..., None] if np.ndim(y0) > np.ndim(s) else s
+    s2, s3 = s * s, s * s * s
+    return ((2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * dt * f0
+            + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * dt * f1)
+
+
+def _cubic_roots(g0, g1, d0, d1, dt):
+    """Root s in [0, 1] of the Hermite cubic of g with g(0)=g0, g(1)=g1, g'=d*dt (vectorised):
+    Newton from the secant guess, kept inside a shrinking bracket (bisection fallback)."""
+    lo, hi = np.zeros_like(g0), np.ones_like(g0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(g1 != g0, g0 / (g0 - g1), 0.5)
+    s = np.clip(np.nan_to_num(s, nan=0.5), 0, 1)
+    a, b = d0 * dt, d1 * dt
+    # g(s) = c3 s^3 + c2 s^2 + c1 s + c0
+    c0, c1 = g0, a
+    c2 = -3 * g0 - 2 * a + 3 * g1 - b
+    c3 = 2 * g0 + a - 2 * g1 + b
+    sign0 = np.sign(g0)
+    for _ in range(60):
+        gs = ((c3 * s + c2) * s + c1) * s + c0
+        same = np.sign(gs) == sign0
+        lo = np.where(same, s, lo)
+        hi = np.where(same, hi, s)
+        ds = (3 * c3 * s + 2 * c2) * s + c1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sn = s - gs / ds
+        bad = ~np.isfinite(sn) | (sn <= lo) | (sn >= hi)
+        sn = np.where(bad, 0.5 * (lo + hi), sn)
+        if np.all(np.abs(sn - s) <= 1e-15):
+            s = sn
+            break
+        s = sn
+    return s
+
+
+def _refine(system, p, y0, sigma, c, value, h, iterations: int = 4):
+    """Newton on sigma in c . Phi_sigma(y0) = value, Phi by M equal RK4 sub-steps <= h
+    (one mapped CasADi call per sub-step for all crossings at once)."""
+    K = len(y0)
+    M = max(1, int(np.ceil(np.max(sigma) / h - 1e-9)) if np.max(sigma) > 0 else 1)
+    step = system.function("rk4_step").map(K)
+    f = system.function("rhs").map(K)
+    P = np.repeat(p[:, None], K, axis=1)
+    X0 = y0.T.copy()
+    sigma = sigma.copy()
+    X = X0
+    for _ in range(iterations):
+        X = X0
+        hs = (sigma / M)[None, :]
+        for _m in range(M):
+            X = step(X, P, hs)
+        X = np.asarray(X)
+        g = c @ X - value
+        d = c @ np.asarray(f(X, P))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ds = np.where(d != 0, g / d, 0.0)
+        sigma = sigma - ds
+        if np.all(np.abs(ds) <= 1e-15 * (1 + np.abs(sigma))):
+            break
+    X = X0
+    hs = (sigma / M)[None, :]
+    for _m in range(M):
+        X = step(X, P, hs)
+    return sigma, np.asarray(X).T.reshape(y0.shape)
+
+
+def poincare_section(source, plane, value: float = 0.0, direction: int = +1, system=None, params=None,
+                     t_from: float | None = None, refine: bool = True, **simulate_kwargs) -> Section:
+    """Crossings of ``plane . x = value`` by a trajectory.
+
+    ``source``: a Trajectory (``system`` default: the packaged model when the state names
+    match; ``params`` default: the trajectory's metadata), or ``(system, params)`` /
+    ``(system, params, simulate_kwargs)``, or a System with ``params=`` — these are run with
+    :func:`stickslip.simulate.simulate` (``simulate_kwargs``: t_end, h, x0, record_from,
+    record_every).  ``plane``: a state name, a {name: coefficient} mapping or a coefficient
+    vector.  ``direction``: +1 (c.x increasing through ``value``), -1 (decreasing) or 0 (both).
+    ``t_from``: ignore crossings before this time.
+
+    ``refine`` (default): after the Hermite estimate, polish each crossing by re-integrating
+    from its left sample with RK4 sub-steps no longer than the run's step h and a few Newton
+    iterations on the crossing time, so the points carry the integrator's own accuracy
+    (``refine=False``: the Hermite estimate alone, error O(dt^4) in the sample spacing dt)."""
+    if direction not in (-1, 0, 1):
+        raise ParameterError(f"direction={direction!r} is invalid; allowed: +1, -1 or 0")
+    if not (isinstance(value, (int, float, np.floating)) and np.isfinite(value)):
+        raise ParameterError(f"value={value!r} is invalid; allowed: a finite number")
+    names = source.names if isinstance(source, Trajectory) else (
+        source[0].state_names if isinstance(source, tuple) else getattr(source, "state_names", None))
+    if names is None:
+        raise ParameterError(f"poincare_section source {type(source).__name__} is invalid; allowed: a "
+                             f"Trajectory, (system, params[, simulate_kwargs]) or a System with params=")
+    c = linear_form(names, plane)  # validate before any simulation
+    traj, system, p = _resolve(source, system, params, simulate_kwargs)
+    t, x = traj.t, traj.x
+    g = x @ c - value
+    a, b = g[:-1], g[1:]
+    if direction == 1:
+        hit = (a < 0) & (b >= 0)
+    elif direction == -1:
+        hit = (a > 0) & (b <= 0)
+    else:
+        hit = ((a < 0) & (b >= 0)) | ((a > 0) & (b <= 0))
+    k = np.flatnonzero(hit)
+    if t_from is not None:
+        k = k[t[k + 1] >= t_from]
+    y0, y1 = x[k], x[k + 1]
+    f0, f1 = _rhs_many(system, y0, p), _rhs_many(system, y1, p)
+    dt = (t[k + 1] - t[k])
+    s = _cubic_roots(a[k], b[k], f0 @ c, f1 @ c, dt)
+    pts = _hermite(y0, y1, f0, f1, dt[:, None], s[:, None]) if len(k) else np.zeros((0, x.shape[1]))
+    tc = t[k] + s * dt
+    if refine and len(k):
+        h = float(traj.meta.get("h") or np.median(dt) / 10)
+        sig, pts = _refine(system, p, y0, s * dt, c, value, h)
+        tc = t[k] + sig
+    if t_from is not None:
+        keep = tc >= t_from
+        tc, pts = tc[keep], pts[keep]
+    return Section(tc, pts, list(traj.names), c, float(value), int(direction),
+                   {"samples": len(t), "interpolation": "cubic Hermite with f at the bracketing samples"})

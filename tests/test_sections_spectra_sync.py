@@ -1,0 +1,162 @@
+"""Poincaré sections (exact linear oscillator), power spectra, synchronisation, stick-slip stats."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from stickslip.errors import ParameterError, StateError
+from stickslip.params import Parameters
+from stickslip.sections import poincare_section
+from stickslip.simulate import simulate
+from stickslip.spectra import power_spectrum
+from stickslip.sync import stick_slip_statistics, synchronisation
+from stickslip.system import System
+from stickslip.trajectory import Trajectory
+
+W = 1.3
+X0 = np.array([1.0, 0.5])
+
+
+@pytest.fixture(scope="module")
+def oscillator():
+    x, y, w = sp.symbols("x y omega")
+    return System.from_sympy([x, y], [y, -w**2 * x], {w: W})
+
+
+@pytest.fixture(scope="module")
+def osc_traj(oscillator):
+    return simulate(oscillator, np.array([W]), t_end=100.0, h=1e-3, x0=X0, record_every=10)
+
+
+def exact(t):
+    amp, ph = np.hypot(X0[0], X0[1] / W), np.arctan2(X0[1] / W, X0[0])
+    return np.c_[amp * np.cos(W * t - ph), -amp * W * np.sin(W * t - ph)]
+
+
+@pytest.mark.parametrize("direction", [1, -1, 0])
+def test_crossings_lie_on_the_exact_solution(oscillator, osc_traj, direction):
+    sec = poincare_section(osc_traj, "x", 0.3, direction=direction, system=oscillator)
+    assert len(sec) == {1: 20, -1: 21, 0: 41}[direction]
+    np.testing.assert_allclose(sec.points, exact(sec.t), rtol=0, atol=1e-10)
+    np.testing.assert_allclose(sec["x"], 0.3, atol=1e-14)
+    if direction:
+        assert np.all(np.sign(sec["y"]) == direction)
+    # crossing times against the closed form: W t - ph = +-acos(0.3 / amp) + 2 pi k
+    amp, ph = np.hypot(X0[0], X0[1] / W), np.arctan2(X0[1] / W, X0[0])
+    th = (W * sec.t - ph) % (2 * np.pi)
+    a = np.arccos(0.3 / amp)
+    assert np.all(np.minimum(np.abs(th - a), np.abs(th - (2 * np.pi - a))) < 1e-10)
+
+
+def test_hermite_alone_is_fourth_order_and_beats_linear(oscillator, osc_traj):
+    sec = poincare_section(osc_traj, "x", 0.3, system=oscillator, refine=False)
+    err = np.abs(sec.points - exact(sec.t)).max()
+    assert err < 3e-10  # dt = 0.01: (W dt)^4 / 384 ~ 7e-11 per unit amplitude
+    i = np.flatnonzero((osc_traj["x"][:-1] < 0.3) & (osc_traj["x"][1:] >= 0.3))
+    s = (0.3 - osc_traj["x"][i]) / (osc_traj["x"][i + 1] - osc_traj["x"][i])
+    lin_t = osc_traj.t[i] + s * 0.01
+    assert np.abs(lin_t - sec.t).max() > 100 * err
+
+
+def test_linear_forms_and_sources(oscillator, osc_traj):
+    a = poincare_section(osc_traj, {"x": 1.0, "y": 2.0}, 0.1, system=oscillator)
+    b = poincare_section(osc_traj, [1.0, 2.0], 0.1, system=oscillator)
+    np.testing.assert_array_equal(a.t, b.t)
+    np.testing.assert_allclose(a.points @ [1.0, 2.0], 0.1, atol=1e-13)
+    np.testing.assert_allclose(a.points, exact(a.t), atol=1e-10)
+    c = poincare_section((oscillator, np.array([W]), dict(t_end=100.0, x0=X0)), [1.0, 2.0], 0.1)
+    np.testing.assert_allclose(c.t, a.t, atol=1e-12)
+    d = poincare_section(oscillator, "x", 0.3, params=np.array([W]), t_end=100.0, x0=X0, t_from=50.0)
+    assert len(d) and np.all(d.t >= 50.0)
+
+
+def test_section_bad_input(oscillator, osc_traj):
+    with pytest.raises(StateError, match="unknown state 'q'"):
+        poincare_section(osc_traj, "q", 0.0, system=oscillator)
+    with pytest.raises(StateError, match="unknown state 'q'"):
+        poincare_section(osc_traj, {"q": 1.0}, 0.0, system=oscillator)
+    with pytest.raises(StateError, match="shape"):
+        poincare_section(osc_traj, [1.0, 0.0, 0.0], 0.0, system=oscillator)
+    with pytest.raises(StateError, match="not all zero"):
+        poincare_section(osc_traj, [0.0, 0.0], 0.0, system=oscillator)
+    with pytest.raises(ParameterError, match="direction"):
+        poincare_section(osc_traj, "x", 0.0, direction=2, system=oscillator)
+    with pytest.raises(ParameterError, match="packaged model"):
+        poincare_section(osc_traj, "x", 0.0)
+
+
+def test_paper_model_section(system):
+    tr = simulate(system, Parameters.paper(V0=0.002, k=0.1), t_end=300.0, record_every=10)
+    sec = poincare_section(tr, "dX_I2", 0.0, direction=-1)
+    assert len(sec) > 0 and sec.points.shape[1] == 16
+    np.testing.assert_allclose(sec["dX_I2"], 0.0, atol=1e-12)
+    with pytest.raises(StateError):
+        poincare_section(tr, "X_III2", 0.0)
+
+
+def _traj(t, cols, names, meta=None):
+    return Trajectory(t, np.column_stack(cols), list(names), meta or {})
+
+
+def test_power_spectrum_peaks():
+    t = np.arange(0, 2000.0, 0.05)
+    y = np.sin(2 * np.pi * 0.1 * t) + 0.5 * np.sin(2 * np.pi * 0.37 * t)
+    tr = _traj(t, [y, np.cos(t)], ["a", "b"])
+    for method in ("welch", "periodogram"):
+        s = power_spectrum(tr, "a", method=method)
+        assert s.fs == pytest.approx(20.0)
+        f = [p[0] for p in s.peaks[:2]]
+        assert f[0] == pytest.approx(0.1, abs=2e-3) and f[1] == pytest.approx(0.37, abs=2e-3)
+        assert s.peaks[0][1] > s.peaks[1][1]
+    s = power_spectrum(tr, "b", nperseg=4096)
+    assert s.peaks[0][0] == pytest.approx(1 / (2 * np.pi), abs=0.01)
+    with pytest.raises(StateError, match="unknown state"):
+        power_spectrum(tr, "c")
+    with pytest.raises(ParameterError, match="method"):
+        power_spectrum(tr, "a", method="fft")
+
+
+def test_synchronisation_measures():
+    t = np.linspace(0, 100, 5001)
+    u = np.sin(t)
+    groups = [["u1", "u2"], ["v1", "v2"]]
+    same = synchronisation(_traj(t, [u, np.cos(t), u, np.cos(t)], ["u1", "v1", "u2", "v2"]), groups)
+    assert same.max == 0.0 and same.rms == 0.0
+    assert same.correlation["u1~u2"] == pytest.approx(1.0) and same.phase_locking == pytest.approx(1.0)
+    anti = synchronisation(_traj(t, [u, np.cos(t), -u, -np.cos(t)], ["u1", "v1", "u2", "v2"]), groups)
+    assert anti.correlation["u1~u2"] == pytest.approx(-1.0)
+    assert anti.rms == pytest.approx(2.0, rel=1e-3)
+    mid = np.abs(np.angle(np.exp(1j * anti.phase_difference[500:-500])))
+    np.testing.assert_allclose(mid, np.pi, atol=0.05)
+    with pytest.raises(StateError, match="unknown state"):
+        synchronisation(_traj(t, [u, u], ["u1", "u2"]), [["u1", "w"]])
+
+
+def test_paper_model_zero_start_stays_synchronised(system):
+    tr = simulate(system, Parameters.paper(V0=0.002, k=0.1), t_end=200.0, record_every=10)
+    s = synchronisation(tr)
+    assert s.max == 0.0 and s.phase_pair == ("dX_I2", "dX_II2")
+
+
+def test_stick_slip_statistics(system):
+    p = Parameters.paper(V0=0.002, k=0.1)
+    n = 1000
+    t = np.arange(n) * 0.1
+    x = np.zeros((n, 16))
+    i2, ii2 = system.index("dX_I2"), system.index("dX_II2")
+    x[:, i2] = np.where((np.arange(n) // 100) % 2 == 0, 0.002, -0.01)  # stuck, slipping, ... 100 each
+    x[:, ii2] = 0.002
+    y = system.index("Y_II1")
+    x[300:350, y] = 1.0  # n_II = f_g - e1 * 1 < 0: contact lost for 50 samples
+    tr = Trajectory(t, x, list(system.state_names), {"parameters": p.to_dict()})
+    st = stick_slip_statistics(tr, p)
+    a, b = st["subsystems"]["I"], st["subsystems"]["II"]
+    assert a["stuck_fraction"] == 0.5 and b["stuck_fraction"] == 1.0
+    assert a["stick"]["count"] == 5 and a["slip"]["count"] == 5
+    assert a["stick"]["mean"] == pytest.approx(10.0)
+    assert a["contact_loss_events"] == 0 and b["contact_loss_events"] == 1
+    assert b["contact_loss_fraction"] == pytest.approx(0.05)
+    assert stick_slip_statistics(tr)["subsystems"]["I"] == a  # parameters from the metadata
+    with pytest.raises(ParameterError, match="tol"):
+        stick_slip_statistics(tr, p, tol=-1.0)
