@@ -142,9 +142,12 @@ def casadi_functions(spec: OdeSpec) -> dict[str, ca.Function]:
 
 _DRIVER = r"""
 /* ---- fixed-step RK4 time loops (emitted by derivation/codegen.py) ---------------------------
- * Variable-length loops around the CasADi-generated rk4_step / tangent_step, so that whole runs
- * stay in C.  Return 0 on success, or the 1-based step number at which the state first became
- * non-finite (the state is then left in x). */
+ * Variable-length loops, so that whole runs stay in C: stickslip_tangent_run around the
+ * CasADi-generated tangent_step; stickslip_run (see derivation/lanes.py below) and
+ * stickslip_run_batch.  Return 0 on success, or the 1-based step number at which the state first
+ * became non-finite (the state is then left in x). */
+CASADI_SYMBOL_EXPORT long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h,
+    long long nsteps, long long first, long long every, casadi_real* out);
 #include <stdlib.h>
 #include <string.h>
 
@@ -163,32 +166,6 @@ static int ss_work(int (*work)(casadi_int*, casadi_int*, casadi_int*, casadi_int
 
 static void ss_free(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w) {
   free((void*) arg); free(res); free(iw); free(w);
-}
-
-/* Integrate nsteps RK4 steps of size h from x (updated in place).  The state after step s
- * (s = 0 is the initial state) is written to out[k*SS_NX ...] for s = first, first + every, ...
- * Returns 0, the failing step number, or -1 when out of memory. */
-CASADI_SYMBOL_EXPORT long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h,
-    long long nsteps, long long first, long long every, casadi_real* out) {
-  const casadi_real** arg; casadi_real** res; casadi_int* iw; casadi_real* w;
-  casadi_real xn[SS_NX];
-  long long s, k = 0, status = 0;
-  int i;
-  if (ss_work(rk4_step_work, &arg, &res, &iw, &w)) { ss_free(arg, res, iw, w); return -1; }
-  arg[1] = p; arg[2] = &h; res[0] = xn;
-  if (first == 0 && out) { memcpy(out, x, sizeof(casadi_real) * SS_NX); k = 1; }
-  for (s = 1; s <= nsteps; ++s) {
-    casadi_real sum = 0;
-    arg[0] = x;
-    rk4_step(arg, res, iw, w, 0);
-    for (i = 0; i < SS_NX; ++i) { x[i] = xn[i]; sum += xn[i]; }
-    if (!isfinite(sum)) { status = s; break; }
-    if (out && s >= first && (s - first) %% every == 0) {
-      memcpy(out + k * SS_NX, x, sizeof(casadi_real) * SS_NX); ++k;
-    }
-  }
-  ss_free(arg, res, iw, w);
-  return status;
 }
 
 /* A batch of nb independent runs: x[nb*SS_NX], p[nb*np], out[nb * nrec * SS_NX]. */

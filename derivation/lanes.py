@@ -1,9 +1,11 @@
-"""SIMD-friendly batched RK4 in C: W trajectories advance in lock-step, lane index innermost.
+"""RK4 kernels printed from SymPy: one trajectory, and W in lock-step (SIMD, lane innermost).
 
 CasADi generates scalar code (``map`` loops over calls), which compilers do not vectorise
 across a batch; this emitter prints the SymPy right-hand side once (common subexpressions
 shared) inside a ``#pragma omp simd`` loop over the lanes, so that with ``-fopenmp-simd`` every
 operation, ``tanh`` included (glibc's libmvec), runs on a vector register of W trajectories.
+The same printed body with W = 1 is the scalar run: ~30 % faster than looping over CasADi's
+``rk4_step`` (no argument-pointer checks, the whole step inlined), equal to it to round-off.
 """
 from __future__ import annotations
 
@@ -41,64 +43,66 @@ class _LanePrinter(C99CodePrinter):
 
 def lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
                  prefix: str = "stickslip_") -> str:
-    """C text of ``<prefix>run_lanes``: RK4 of LANES trajectories stored as x[state][lane]."""
+    """C text of ``<prefix>run`` (one trajectory) and ``<prefix>run_lanes`` (LANES trajectories
+    stored x[state][lane]): RK4 around the SymPy right-hand side printed once."""
     names = {s: f"y[{i}][b]" for i, s in enumerate(states)}
     names.update({q: f"p[{j}][b]" for j, q in enumerate(parameters)})
     temps, reduced = sp.cse(rhs, symbols=sp.numbered_symbols("w"), optimizations=None)
     printer = _LanePrinter(names)
     body = [f"    const casadi_real {printer._print(t)} = {printer._print(e)};" for t, e in temps]
     body += [f"    dy[{i}][b] = {printer._print(e)};" for i, e in enumerate(reduced)]
-    return _TEMPLATE % {"w": LANES, "nx": len(states), "np": len(parameters), "prefix": prefix,
-                        "body": "\n".join(body)}
+    kernels = "".join(_KERNEL % {"w": w, "nx": len(states), "body": "\n".join(body)} for w in (1, LANES))
+    return _HEADER + kernels + _EXPORTS % {"w": LANES, "prefix": prefix}
 
 
-_TEMPLATE = r"""
-/* ---- batched RK4 across %(w)d lanes (emitted by derivation/lanes.py) ------------------------ */
+_HEADER = r"""
+/* ---- RK4 kernels printed from SymPy (emitted by derivation/lanes.py) ------------------------
+ * W trajectories advance in lock-step, stored x[state][lane]; W = 1 is the scalar run. */
 #if defined(SS_SIMD) && defined(__GNUC__) && defined(__x86_64__)
 __attribute__((__simd__("notinbranch"))) extern double tanh(double);
 #endif
-#define SS_W %(w)d
-#define SS_NP %(np)d
 static inline casadi_real ss_pow2(casadi_real a) { return a * a; }
 static inline casadi_real ss_pow3(casadi_real a) { return a * a * a; }
 static inline casadi_real ss_pow4(casadi_real a) { return (a * a) * (a * a); }
+"""
 
-static void ss_lanes_rhs(casadi_real (*y)[SS_W], const casadi_real (*p)[SS_W], casadi_real (*dy)[SS_W]) {
+_KERNEL = r"""
+static void ss_rhs_%(w)d(casadi_real (*y)[%(w)d], const casadi_real (*p)[%(w)d], casadi_real (*dy)[%(w)d]) {
   int b;
 #if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
 #pragma omp simd
 #endif
-  for (b = 0; b < SS_W; ++b) {
+  for (b = 0; b < %(w)d; ++b) {
 %(body)s
   }
 }
 
-/* RK4 of SS_W trajectories: x[SS_NX][SS_W] (updated in place), p[SS_NP][SS_W]; the states after
- * steps first, first + every, ... go to out[k][SS_NX][SS_W].  status[b] is 0 or the first step at
- * which lane b became non-finite; returns the largest status. */
-CASADI_SYMBOL_EXPORT long long %(prefix)srun_lanes(casadi_real* x, const casadi_real* p, casadi_real h,
-    long long nsteps, long long first, long long every, casadi_real* out, long long* status) {
-  casadi_real (*y)[SS_W] = (casadi_real (*)[SS_W]) x;
-  const casadi_real (*pp)[SS_W] = (const casadi_real (*)[SS_W]) p;
-  static const long long block = SS_NX * SS_W;
-  casadi_real k1[SS_NX][SS_W], k2[SS_NX][SS_W], k3[SS_NX][SS_W], k4[SS_NX][SS_W], z[SS_NX][SS_W];
+/* RK4 of %(w)d trajectories: x[NX][%(w)d] (updated in place), p[NP][%(w)d]; the states after steps
+ * first, first + every, ... go to out[k][NX][%(w)d].  status[b] is 0 or the first step at which
+ * lane b became non-finite; returns the largest status. */
+static long long ss_run_%(w)d(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
+    long long first, long long every, casadi_real* out, long long* status) {
+  casadi_real (*y)[%(w)d] = (casadi_real (*)[%(w)d]) x;
+  const casadi_real (*pp)[%(w)d] = (const casadi_real (*)[%(w)d]) p;
+  static const long long block = %(nx)d * %(w)d;
+  casadi_real k1[%(nx)d][%(w)d], k2[%(nx)d][%(w)d], k3[%(nx)d][%(w)d], k4[%(nx)d][%(w)d], z[%(nx)d][%(w)d];
   long long s, k = 0, worst = 0;
   int i, b;
-  for (b = 0; b < SS_W; ++b) status[b] = 0;
+  for (b = 0; b < %(w)d; ++b) status[b] = 0;
   if (first == 0 && out) { memcpy(out, x, sizeof(casadi_real) * block); k = 1; }
   for (s = 1; s <= nsteps; ++s) {
-    ss_lanes_rhs(y, pp, k1);
-    for (i = 0; i < SS_NX; ++i) for (b = 0; b < SS_W; ++b) z[i][b] = y[i][b] + h / 2 * k1[i][b];
-    ss_lanes_rhs(z, pp, k2);
-    for (i = 0; i < SS_NX; ++i) for (b = 0; b < SS_W; ++b) z[i][b] = y[i][b] + h / 2 * k2[i][b];
-    ss_lanes_rhs(z, pp, k3);
-    for (i = 0; i < SS_NX; ++i) for (b = 0; b < SS_W; ++b) z[i][b] = y[i][b] + h * k3[i][b];
-    ss_lanes_rhs(z, pp, k4);
-    for (i = 0; i < SS_NX; ++i)
-      for (b = 0; b < SS_W; ++b) y[i][b] += h / 6 * (k1[i][b] + 2 * k2[i][b] + 2 * k3[i][b] + k4[i][b]);
-    for (b = 0; b < SS_W; ++b) {
+    ss_rhs_%(w)d(y, pp, k1);
+    for (i = 0; i < %(nx)d; ++i) for (b = 0; b < %(w)d; ++b) z[i][b] = y[i][b] + h / 2 * k1[i][b];
+    ss_rhs_%(w)d(z, pp, k2);
+    for (i = 0; i < %(nx)d; ++i) for (b = 0; b < %(w)d; ++b) z[i][b] = y[i][b] + h / 2 * k2[i][b];
+    ss_rhs_%(w)d(z, pp, k3);
+    for (i = 0; i < %(nx)d; ++i) for (b = 0; b < %(w)d; ++b) z[i][b] = y[i][b] + h * k3[i][b];
+    ss_rhs_%(w)d(z, pp, k4);
+    for (i = 0; i < %(nx)d; ++i)
+      for (b = 0; b < %(w)d; ++b) y[i][b] += h / 6 * (k1[i][b] + 2 * k2[i][b] + 2 * k3[i][b] + k4[i][b]);
+    for (b = 0; b < %(w)d; ++b) {
       casadi_real sum = 0;
-      for (i = 0; i < SS_NX; ++i) sum += y[i][b];
+      for (i = 0; i < %(nx)d; ++i) sum += y[i][b];
       if (!isfinite(sum) && !status[b]) { status[b] = s; worst = s; }
     }
     if (worst) break;
@@ -107,5 +111,21 @@ CASADI_SYMBOL_EXPORT long long %(prefix)srun_lanes(casadi_real* x, const casadi_
     }
   }
   return worst;
+}
+"""
+
+_EXPORTS = r"""
+/* One trajectory: x[NX] in place; states after steps first, first + every, ... to out[k][NX].
+ * Returns 0 or the 1-based step at which the state first became non-finite. */
+CASADI_SYMBOL_EXPORT long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h,
+    long long nsteps, long long first, long long every, casadi_real* out) {
+  long long status;
+  return ss_run_1(x, p, h, nsteps, first, every, out, &status);
+}
+
+/* LANES trajectories at once (see ss_run_%(w)d). */
+CASADI_SYMBOL_EXPORT long long %(prefix)srun_lanes(casadi_real* x, const casadi_real* p, casadi_real h,
+    long long nsteps, long long first, long long every, casadi_real* out, long long* status) {
+  return ss_run_%(w)d(x, p, h, nsteps, first, every, out, status);
 }
 """

@@ -11098,9 +11098,12 @@ CASADI_SYMBOL_EXPORT int from_physical_work_bytes(casadi_int *sz_arg, casadi_int
 #endif
 
 /* ---- fixed-step RK4 time loops (emitted by derivation/codegen.py) ---------------------------
- * Variable-length loops around the CasADi-generated rk4_step / tangent_step, so that whole runs
- * stay in C.  Return 0 on success, or the 1-based step number at which the state first became
- * non-finite (the state is then left in x). */
+ * Variable-length loops, so that whole runs stay in C: stickslip_tangent_run around the
+ * CasADi-generated tangent_step; stickslip_run (see derivation/lanes.py below) and
+ * stickslip_run_batch.  Return 0 on success, or the 1-based step number at which the state first
+ * became non-finite (the state is then left in x). */
+CASADI_SYMBOL_EXPORT long long stickslip_run(casadi_real* x, const casadi_real* p, casadi_real h,
+    long long nsteps, long long first, long long every, casadi_real* out);
 #include <stdlib.h>
 #include <string.h>
 
@@ -11119,32 +11122,6 @@ static int ss_work(int (*work)(casadi_int*, casadi_int*, casadi_int*, casadi_int
 
 static void ss_free(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w) {
   free((void*) arg); free(res); free(iw); free(w);
-}
-
-/* Integrate nsteps RK4 steps of size h from x (updated in place).  The state after step s
- * (s = 0 is the initial state) is written to out[k*SS_NX ...] for s = first, first + every, ...
- * Returns 0, the failing step number, or -1 when out of memory. */
-CASADI_SYMBOL_EXPORT long long stickslip_run(casadi_real* x, const casadi_real* p, casadi_real h,
-    long long nsteps, long long first, long long every, casadi_real* out) {
-  const casadi_real** arg; casadi_real** res; casadi_int* iw; casadi_real* w;
-  casadi_real xn[SS_NX];
-  long long s, k = 0, status = 0;
-  int i;
-  if (ss_work(rk4_step_work, &arg, &res, &iw, &w)) { ss_free(arg, res, iw, w); return -1; }
-  arg[1] = p; arg[2] = &h; res[0] = xn;
-  if (first == 0 && out) { memcpy(out, x, sizeof(casadi_real) * SS_NX); k = 1; }
-  for (s = 1; s <= nsteps; ++s) {
-    casadi_real sum = 0;
-    arg[0] = x;
-    rk4_step(arg, res, iw, w, 0);
-    for (i = 0; i < SS_NX; ++i) { x[i] = xn[i]; sum += xn[i]; }
-    if (!isfinite(sum)) { status = s; break; }
-    if (out && s >= first && (s - first) % every == 0) {
-      memcpy(out + k * SS_NX, x, sizeof(casadi_real) * SS_NX); ++k;
-    }
-  }
-  ss_free(arg, res, iw, w);
-  return status;
 }
 
 /* A batch of nb independent runs: x[nb*SS_NX], p[nb*np], out[nb * nrec * SS_NX]. */
@@ -11181,22 +11158,21 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run(casadi_real* x, casadi_real
   return status;
 }
 
-/* ---- batched RK4 across 8 lanes (emitted by derivation/lanes.py) ------------------------ */
+/* ---- RK4 kernels printed from SymPy (emitted by derivation/lanes.py) ------------------------
+ * W trajectories advance in lock-step, stored x[state][lane]; W = 1 is the scalar run. */
 #if defined(SS_SIMD) && defined(__GNUC__) && defined(__x86_64__)
 __attribute__((__simd__("notinbranch"))) extern double tanh(double);
 #endif
-#define SS_W 8
-#define SS_NP 33
 static inline casadi_real ss_pow2(casadi_real a) { return a * a; }
 static inline casadi_real ss_pow3(casadi_real a) { return a * a * a; }
 static inline casadi_real ss_pow4(casadi_real a) { return (a * a) * (a * a); }
 
-static void ss_lanes_rhs(casadi_real (*y)[SS_W], const casadi_real (*p)[SS_W], casadi_real (*dy)[SS_W]) {
+static void ss_rhs_1(casadi_real (*y)[1], const casadi_real (*p)[1], casadi_real (*dy)[1]) {
   int b;
 #if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
 #pragma omp simd
 #endif
-  for (b = 0; b < SS_W; ++b) {
+  for (b = 0; b < 1; ++b) {
     const casadi_real w0 = -y[1][b]*p[9][b] + p[10][b]*y[2][b] + p[26][b];
     const casadi_real w1 = (1.0/(p[30][b]));
     const casadi_real w2 = p[31][b] - y[11][b];
@@ -11221,32 +11197,32 @@ static void ss_lanes_rhs(casadi_real (*y)[SS_W], const casadi_real (*p)[SS_W], c
   }
 }
 
-/* RK4 of SS_W trajectories: x[SS_NX][SS_W] (updated in place), p[SS_NP][SS_W]; the states after
- * steps first, first + every, ... go to out[k][SS_NX][SS_W].  status[b] is 0 or the first step at
- * which lane b became non-finite; returns the largest status. */
-CASADI_SYMBOL_EXPORT long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real h,
-    long long nsteps, long long first, long long every, casadi_real* out, long long* status) {
-  casadi_real (*y)[SS_W] = (casadi_real (*)[SS_W]) x;
-  const casadi_real (*pp)[SS_W] = (const casadi_real (*)[SS_W]) p;
-  static const long long block = SS_NX * SS_W;
-  casadi_real k1[SS_NX][SS_W], k2[SS_NX][SS_W], k3[SS_NX][SS_W], k4[SS_NX][SS_W], z[SS_NX][SS_W];
+/* RK4 of 1 trajectories: x[NX][1] (updated in place), p[NP][1]; the states after steps
+ * first, first + every, ... go to out[k][NX][1].  status[b] is 0 or the first step at which
+ * lane b became non-finite; returns the largest status. */
+static long long ss_run_1(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
+    long long first, long long every, casadi_real* out, long long* status) {
+  casadi_real (*y)[1] = (casadi_real (*)[1]) x;
+  const casadi_real (*pp)[1] = (const casadi_real (*)[1]) p;
+  static const long long block = 16 * 1;
+  casadi_real k1[16][1], k2[16][1], k3[16][1], k4[16][1], z[16][1];
   long long s, k = 0, worst = 0;
   int i, b;
-  for (b = 0; b < SS_W; ++b) status[b] = 0;
+  for (b = 0; b < 1; ++b) status[b] = 0;
   if (first == 0 && out) { memcpy(out, x, sizeof(casadi_real) * block); k = 1; }
   for (s = 1; s <= nsteps; ++s) {
-    ss_lanes_rhs(y, pp, k1);
-    for (i = 0; i < SS_NX; ++i) for (b = 0; b < SS_W; ++b) z[i][b] = y[i][b] + h / 2 * k1[i][b];
-    ss_lanes_rhs(z, pp, k2);
-    for (i = 0; i < SS_NX; ++i) for (b = 0; b < SS_W; ++b) z[i][b] = y[i][b] + h / 2 * k2[i][b];
-    ss_lanes_rhs(z, pp, k3);
-    for (i = 0; i < SS_NX; ++i) for (b = 0; b < SS_W; ++b) z[i][b] = y[i][b] + h * k3[i][b];
-    ss_lanes_rhs(z, pp, k4);
-    for (i = 0; i < SS_NX; ++i)
-      for (b = 0; b < SS_W; ++b) y[i][b] += h / 6 * (k1[i][b] + 2 * k2[i][b] + 2 * k3[i][b] + k4[i][b]);
-    for (b = 0; b < SS_W; ++b) {
+    ss_rhs_1(y, pp, k1);
+    for (i = 0; i < 16; ++i) for (b = 0; b < 1; ++b) z[i][b] = y[i][b] + h / 2 * k1[i][b];
+    ss_rhs_1(z, pp, k2);
+    for (i = 0; i < 16; ++i) for (b = 0; b < 1; ++b) z[i][b] = y[i][b] + h / 2 * k2[i][b];
+    ss_rhs_1(z, pp, k3);
+    for (i = 0; i < 16; ++i) for (b = 0; b < 1; ++b) z[i][b] = y[i][b] + h * k3[i][b];
+    ss_rhs_1(z, pp, k4);
+    for (i = 0; i < 16; ++i)
+      for (b = 0; b < 1; ++b) y[i][b] += h / 6 * (k1[i][b] + 2 * k2[i][b] + 2 * k3[i][b] + k4[i][b]);
+    for (b = 0; b < 1; ++b) {
       casadi_real sum = 0;
-      for (i = 0; i < SS_NX; ++i) sum += y[i][b];
+      for (i = 0; i < 16; ++i) sum += y[i][b];
       if (!isfinite(sum) && !status[b]) { status[b] = s; worst = s; }
     }
     if (worst) break;
@@ -11255,4 +11231,84 @@ CASADI_SYMBOL_EXPORT long long stickslip_run_lanes(casadi_real* x, const casadi_
     }
   }
   return worst;
+}
+
+static void ss_rhs_8(casadi_real (*y)[8], const casadi_real (*p)[8], casadi_real (*dy)[8]) {
+  int b;
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#pragma omp simd
+#endif
+  for (b = 0; b < 8; ++b) {
+    const casadi_real w0 = -y[1][b]*p[9][b] + p[10][b]*y[2][b] + p[26][b];
+    const casadi_real w1 = (1.0/(p[30][b]));
+    const casadi_real w2 = p[31][b] - y[11][b];
+    const casadi_real w3 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
+    const casadi_real w4 = p[32][b] - y[15][b];
+    dy[0][b] = y[8][b];
+    dy[1][b] = y[9][b];
+    dy[2][b] = y[10][b];
+    dy[3][b] = y[11][b];
+    dy[4][b] = y[12][b];
+    dy[5][b] = y[13][b];
+    dy[6][b] = y[14][b];
+    dy[7][b] = y[15][b];
+    dy[8][b] = -y[0][b]*p[0][b] + y[3][b]*p[2][b] - p[1][b]*y[2][b];
+    dy[9][b] = -y[1][b]*p[3][b] + p[4][b]*y[2][b] - p[26][b];
+    dy[10][b] = -y[0][b]*p[5][b] + y[3][b]*p[8][b] + y[1][b]*p[6][b] + p[11][b]*y[6][b] - y[2][b]*(p[7][b] + p[11][b]);
+    dy[11][b] = y[0][b] - y[3][b] + y[2][b] + w0*(-p[28][b]*w2 + p[29][b]*ss_pow3(w2) + p[27][b]*tanh(w1*w2))*ss_pow3(tanh(w0*w1))*((w0) > 0 ? 1.0 : 0.0);
+    dy[12][b] = -y[4][b]*p[12][b] + y[7][b]*p[14][b] - p[13][b]*y[6][b];
+    dy[13][b] = -y[5][b]*p[15][b] + p[16][b]*y[6][b] - p[26][b];
+    dy[14][b] = -y[4][b]*p[17][b] + y[7][b]*p[20][b] + y[5][b]*p[18][b] + p[25][b]*y[2][b] - y[6][b]*(p[19][b] + p[25][b]);
+    dy[15][b] = y[4][b]*p[21][b] - y[7][b]*p[21][b] + p[22][b]*y[6][b] + w3*(-p[28][b]*w4 + p[29][b]*ss_pow3(w4) + p[27][b]*tanh(w1*w4))*ss_pow3(tanh(w1*w3))*((w3) > 0 ? 1.0 : 0.0);
+  }
+}
+
+/* RK4 of 8 trajectories: x[NX][8] (updated in place), p[NP][8]; the states after steps
+ * first, first + every, ... go to out[k][NX][8].  status[b] is 0 or the first step at which
+ * lane b became non-finite; returns the largest status. */
+static long long ss_run_8(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
+    long long first, long long every, casadi_real* out, long long* status) {
+  casadi_real (*y)[8] = (casadi_real (*)[8]) x;
+  const casadi_real (*pp)[8] = (const casadi_real (*)[8]) p;
+  static const long long block = 16 * 8;
+  casadi_real k1[16][8], k2[16][8], k3[16][8], k4[16][8], z[16][8];
+  long long s, k = 0, worst = 0;
+  int i, b;
+  for (b = 0; b < 8; ++b) status[b] = 0;
+  if (first == 0 && out) { memcpy(out, x, sizeof(casadi_real) * block); k = 1; }
+  for (s = 1; s <= nsteps; ++s) {
+    ss_rhs_8(y, pp, k1);
+    for (i = 0; i < 16; ++i) for (b = 0; b < 8; ++b) z[i][b] = y[i][b] + h / 2 * k1[i][b];
+    ss_rhs_8(z, pp, k2);
+    for (i = 0; i < 16; ++i) for (b = 0; b < 8; ++b) z[i][b] = y[i][b] + h / 2 * k2[i][b];
+    ss_rhs_8(z, pp, k3);
+    for (i = 0; i < 16; ++i) for (b = 0; b < 8; ++b) z[i][b] = y[i][b] + h * k3[i][b];
+    ss_rhs_8(z, pp, k4);
+    for (i = 0; i < 16; ++i)
+      for (b = 0; b < 8; ++b) y[i][b] += h / 6 * (k1[i][b] + 2 * k2[i][b] + 2 * k3[i][b] + k4[i][b]);
+    for (b = 0; b < 8; ++b) {
+      casadi_real sum = 0;
+      for (i = 0; i < 16; ++i) sum += y[i][b];
+      if (!isfinite(sum) && !status[b]) { status[b] = s; worst = s; }
+    }
+    if (worst) break;
+    if (out && s >= first && (s - first) % every == 0) {
+      memcpy(out + k * block, x, sizeof(casadi_real) * block); ++k;
+    }
+  }
+  return worst;
+}
+
+/* One trajectory: x[NX] in place; states after steps first, first + every, ... to out[k][NX].
+ * Returns 0 or the 1-based step at which the state first became non-finite. */
+CASADI_SYMBOL_EXPORT long long stickslip_run(casadi_real* x, const casadi_real* p, casadi_real h,
+    long long nsteps, long long first, long long every, casadi_real* out) {
+  long long status;
+  return ss_run_1(x, p, h, nsteps, first, every, out, &status);
+}
+
+/* LANES trajectories at once (see ss_run_8). */
+CASADI_SYMBOL_EXPORT long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real h,
+    long long nsteps, long long first, long long every, casadi_real* out, long long* status) {
+  return ss_run_8(x, p, h, nsteps, first, every, out, status);
 }
