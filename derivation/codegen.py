@@ -21,15 +21,13 @@ import casadi as ca
 import numpy as np
 import sympy as sp
 
-from stickslip.errors import ModelError, StaleGeneratedError
+from stickslip.errors import ModelError
 
-from .lanes import LANES, lanes_source
-from .laws import Indicator, Laws, stribeck_tanh
+from .lanes import LANES, lanes_source, tangent_source
+from .laws import Laws, stribeck_tanh
 from .nondim import DimensionlessSystem
 
 C_NAME = "stickslip_model"
-FUNCTIONS = ("rhs", "jacobian", "rk4_step", "tangent_step", "equilibrium_residual",
-             "equilibrium_jacobian")
 CASADI_MODULES = [{"tanh": ca.tanh, "Indicator": lambda n: ca.if_else(n > 0, 1, 0),
                    "sqrt": ca.sqrt, "exp": ca.exp, "sin": ca.sin, "cos": ca.cos,
                    "Abs": ca.fabs, "sign": ca.sign, "log": ca.log}, "math"]
@@ -140,88 +138,20 @@ def casadi_functions(spec: OdeSpec) -> dict[str, ca.Function]:
             "equilibrium_residual": res, "equilibrium_jacobian": eqj}
 
 
-_DRIVER = r"""
-/* ---- fixed-step RK4 time loops (emitted by derivation/codegen.py) ---------------------------
- * Variable-length loops, so that whole runs stay in C: stickslip_tangent_run around the
- * CasADi-generated tangent_step; stickslip_run (see derivation/lanes.py below) and
- * stickslip_run_batch.  Return 0 on success, or the 1-based step number at which the state first
- * became non-finite (the state is then left in x). */
-CASADI_SYMBOL_EXPORT long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h,
-    long long nsteps, long long first, long long every, casadi_real* out);
-#include <stdlib.h>
-#include <string.h>
-
-#define SS_NX %(nx)d
-
-static int ss_work(int (*work)(casadi_int*, casadi_int*, casadi_int*, casadi_int*),
-                   const casadi_real*** arg, casadi_real*** res, casadi_int** iw, casadi_real** w) {
-  casadi_int sz_arg, sz_res, sz_iw, sz_w;
-  work(&sz_arg, &sz_res, &sz_iw, &sz_w);
-  *arg = (const casadi_real**) calloc(sz_arg + 1, sizeof(casadi_real*));
-  *res = (casadi_real**) calloc(sz_res + 1, sizeof(casadi_real*));
-  *iw = (casadi_int*) calloc(sz_iw + 1, sizeof(casadi_int));
-  *w = (casadi_real*) calloc(sz_w + 1, sizeof(casadi_real));
-  return (*arg && *res && *iw && *w) ? 0 : -1;
-}
-
-static void ss_free(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w) {
-  free((void*) arg); free(res); free(iw); free(w);
-}
-
-/* A batch of nb independent runs: x[nb*SS_NX], p[nb*np], out[nb * nrec * SS_NX]. */
-CASADI_SYMBOL_EXPORT long long %(prefix)srun_batch(long long nb, casadi_real* x, const casadi_real* p,
-    long long np, casadi_real h, long long nsteps, long long first, long long every, long long nrec,
-    casadi_real* out, long long* status) {
-  long long b, worst = 0;
-  for (b = 0; b < nb; ++b) {
-    status[b] = %(prefix)srun(x + b * SS_NX, p + b * np, h, nsteps, first, every,
-                              out ? out + b * nrec * SS_NX : 0);
-    if (status[b]) worst = status[b];
-  }
-  return worst;
-}
-
-/* nsteps RK4 steps of the state x and the tangent matrix Q (column-major, SS_NX x SS_NX). */
-CASADI_SYMBOL_EXPORT long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q,
-    const casadi_real* p, casadi_real h, long long nsteps) {
-  const casadi_real** arg; casadi_real** res; casadi_int* iw; casadi_real* w;
-  casadi_real xn[SS_NX], Qn[SS_NX * SS_NX];
-  long long s, status = 0;
-  int i;
-  if (ss_work(tangent_step_work, &arg, &res, &iw, &w)) { ss_free(arg, res, iw, w); return -1; }
-  arg[0] = x; arg[1] = Q; arg[2] = p; arg[3] = &h; res[0] = xn; res[1] = Qn;
-  for (s = 1; s <= nsteps; ++s) {
-    casadi_real sum = 0;
-    tangent_step(arg, res, iw, w, 0);
-    memcpy(x, xn, sizeof(xn));
-    memcpy(Q, Qn, sizeof(Qn));
-    for (i = 0; i < SS_NX; ++i) sum += xn[i];
-    if (!isfinite(sum)) { status = s; break; }
-  }
-  ss_free(arg, res, iw, w);
-  return status;
-}
-"""
-
-_DRIVER_HEADER = """
-/* fixed-step RK4 time loops (see the .c file) */
+_HEADER_EXTRA = """
+/* fixed-step RK4 time loops printed from SymPy (derivation/lanes.py) */
 long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
     long long first, long long every, casadi_real* out);
-long long %(prefix)srun_batch(long long nb, casadi_real* x, const casadi_real* p, long long np,
-    casadi_real h, long long nsteps, long long first, long long every, long long nrec,
-    casadi_real* out, long long* status);
-long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
-    long long nsteps);
-/* LANES trajectories at once, stored x[state][lane], p[parameter][lane] */
 long long %(prefix)srun_lanes(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
     long long first, long long every, casadi_real* out, long long* status);
+long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
+    long long nsteps);
 """
 
 
 def c_source(funcs: dict[str, ca.Function], spec: OdeSpec, prefix: str = "stickslip_") -> tuple[str, str]:
-    """One C source and header: CasADi-generated functions, the RK4 time loops and the
-    batched (lanes) RK4 of :mod:`derivation.lanes`."""
-    nx = len(spec.states)
+    """One C source and header: the CasADi-generated functions and the RK4 time loops of
+    :mod:`derivation.lanes` (scalar, lanes, tangent)."""
     with tempfile.TemporaryDirectory() as tmp:
         cwd = os.getcwd()
         os.chdir(tmp)
@@ -234,11 +164,12 @@ def c_source(funcs: dict[str, ca.Function], spec: OdeSpec, prefix: str = "sticks
             hdr = Path(f"{C_NAME}.h").read_text()
         finally:
             os.chdir(cwd)
-    src += _DRIVER % {"nx": nx, "prefix": prefix}
+    src += "\n#include <string.h>\n"
     src += lanes_source(spec.states, spec.rhs, spec.parameters, prefix)
+    src += tangent_source(spec.states, spec.rhs, spec.parameters, prefix)
     guard = "#ifdef __cplusplus\n} /* extern \"C\" */"
-    hdr = hdr.replace(guard, _DRIVER_HEADER % {"prefix": prefix} + "\n" + guard) if guard in hdr \
-        else hdr + _DRIVER_HEADER % {"prefix": prefix}
+    extra = _HEADER_EXTRA % {"prefix": prefix}
+    hdr = hdr.replace(guard, extra + "\n" + guard) if guard in hdr else hdr + extra
     return src, hdr
 
 
@@ -296,8 +227,8 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
             "groups": spec.groups,
             "functions": {name: _signature(f) for name, f in funcs.items()},
             "c": {"source": f"c/{C_NAME}.c", "header": f"c/{C_NAME}.h", "prefix": "stickslip_",
-                  "loops": ["stickslip_run", "stickslip_run_batch", "stickslip_tangent_run",
-                            "stickslip_run_lanes"], "lanes": LANES},
+                  "loops": ["stickslip_run", "stickslip_run_lanes", "stickslip_tangent_run"],
+                  "lanes": LANES},
             **(manifest_extra or {}),
             "inputs_hash": inputs_hash,
             "source_hash": hashlib.sha256(src.encode()).hexdigest(),
@@ -314,14 +245,20 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
         raise
 
 
-def _inputs_hash(**options) -> str:
-    """sha256 of what generated/ depends on: the derivation modules that build it, section 4's
-    values (the defaults) and the builder options."""
-    from .paper import SECTION4
-
+def generator_hash() -> str:
+    """sha256 of the derivation modules that build a generated folder."""
     h = hashlib.sha256()
     for name in ("model", "lagrange", "nondim", "laws", "lanes", "codegen"):
         h.update(name.encode() + (Path(__file__).parent / f"{name}.py").read_bytes())
+    return h.hexdigest()
+
+
+def _inputs_hash(**options) -> str:
+    """sha256 of what generated/ depends on: the generator, section 4's values (the defaults)
+    and the builder options."""
+    from .paper import SECTION4
+
+    h = hashlib.sha256(generator_hash().encode())
     h.update(json.dumps({k: v[0] for k, v in SECTION4.items()}, sort_keys=True).encode())
     h.update(json.dumps(options, sort_keys=True).encode())
     return h.hexdigest()

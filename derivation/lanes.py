@@ -55,6 +55,68 @@ def lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[s
     return _HEADER + kernels + _EXPORTS % {"w": LANES, "prefix": prefix}
 
 
+def tangent_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
+                   prefix: str = "stickslip_") -> str:
+    """C text of ``<prefix>tangent_run``: RK4 of x' = f(x) with the tangent matrix
+    Q' = J(x) Q (variational equations), Q stored Q[state][column].  J is printed once per stage
+    from SymPy (only its non-zero entries, sharing common subexpressions with f); each row of
+    J Q is then a loop over the columns, which the compiler vectorises."""
+    n = len(states)
+    J = sp.Matrix(rhs).jacobian(states)
+    entries = [(i, k) for i in range(n) for k in range(n) if J[i, k] != 0]
+    names = {s: f"y[{i}]" for i, s in enumerate(states)}
+    names.update({q: f"p[{j}]" for j, q in enumerate(parameters)})
+    temps, reduced = sp.cse(list(rhs) + [J[i, k] for i, k in entries],
+                            symbols=sp.numbered_symbols("w"), optimizations=None)
+    printer = _LanePrinter(names)
+    body = [f"  const casadi_real {printer._print(t)} = {printer._print(e)};" for t, e in temps]
+    body += [f"  dy[{i}] = {printer._print(e)};" for i, e in enumerate(reduced[:n])]
+    jac = {ik: printer._print(e) for ik, e in zip(entries, reduced[n:])}
+    for i, e in enumerate(reduced[n:]):
+        body.append(f"  const casadi_real j{entries[i][0]}_{entries[i][1]} = {jac[entries[i]]};")
+    for i in range(n):
+        row = [f"j{i}_{k} * Q[{k}][c]" for (r, k) in entries if r == i]
+        body.append(f"  for (c = 0; c < {n}; ++c) dQ[{i}][c] = {' + '.join(row) if row else '0'};")
+    return _TANGENT % {"nx": n, "prefix": prefix, "body": "\n".join(body)}
+
+
+_TANGENT = r"""
+static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_real (*Q)[%(nx)d],
+                           casadi_real* dy, casadi_real (*dQ)[%(nx)d]) {
+  int c;
+%(body)s
+}
+
+/* nsteps RK4 steps of the state x[NX] and the tangent matrix Q[NX][NX] (row = state component,
+ * column = tangent vector), both in place.  Returns 0 or the first non-finite step. */
+CASADI_SYMBOL_EXPORT long long %(prefix)stangent_run(casadi_real* x, casadi_real* Qflat,
+    const casadi_real* p, casadi_real h, long long nsteps) {
+  casadi_real (*Q)[%(nx)d] = (casadi_real (*)[%(nx)d]) Qflat;
+  casadi_real k1[%(nx)d], k2[%(nx)d], k3[%(nx)d], k4[%(nx)d], z[%(nx)d];
+  casadi_real K1[%(nx)d][%(nx)d], K2[%(nx)d][%(nx)d], K3[%(nx)d][%(nx)d], K4[%(nx)d][%(nx)d], Z[%(nx)d][%(nx)d];
+  long long s;
+  int i, c;
+  for (s = 1; s <= nsteps; ++s) {
+    casadi_real sum = 0;
+    ss_tangent_rhs(x, p, Q, k1, K1);
+    for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h / 2 * k1[i]; for (c = 0; c < %(nx)d; ++c) Z[i][c] = Q[i][c] + h / 2 * K1[i][c]; }
+    ss_tangent_rhs(z, p, Z, k2, K2);
+    for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h / 2 * k2[i]; for (c = 0; c < %(nx)d; ++c) Z[i][c] = Q[i][c] + h / 2 * K2[i][c]; }
+    ss_tangent_rhs(z, p, Z, k3, K3);
+    for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h * k3[i]; for (c = 0; c < %(nx)d; ++c) Z[i][c] = Q[i][c] + h * K3[i][c]; }
+    ss_tangent_rhs(z, p, Z, k4, K4);
+    for (i = 0; i < %(nx)d; ++i) {
+      x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+      for (c = 0; c < %(nx)d; ++c) Q[i][c] += h / 6 * (K1[i][c] + 2 * K2[i][c] + 2 * K3[i][c] + K4[i][c]);
+      sum += x[i];
+    }
+    if (!isfinite(sum)) return s;
+  }
+  return 0;
+}
+"""
+
+
 _HEADER = r"""
 /* ---- RK4 kernels printed from SymPy (emitted by derivation/lanes.py) ------------------------
  * W trajectories advance in lock-step, stored x[state][lane]; W = 1 is the scalar run. */

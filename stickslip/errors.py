@@ -23,7 +23,3 @@ class SimulationError(StickSlipError, RuntimeError):
 
 class FileFormatError(StickSlipError, ValueError):
     """A truncated, foreign or malformed file."""
-
-
-class StaleGeneratedError(StickSlipError, RuntimeError):
-    """generated/ does not match what the derivation produces now."""

@@ -60,8 +60,7 @@ class System:
         self._lib = None
         if self.library is not None:
             self._lib = ctypes.CDLL(str(self.library))
-            for name in ("run", "tangent_run", "run_batch"):
-                getattr(self._lib, "stickslip_" + name).restype = ctypes.c_longlong
+            self._lib.stickslip_run.restype = ctypes.c_longlong
         self._functions: dict[str, ca.Function] = {}
         self.lanes = int(self.manifest["c"].get("lanes", 0))
         self._lanes_lib = None
@@ -85,12 +84,13 @@ class System:
         ``states``: SymPy symbols; ``rhs``: expressions; ``parameters``: {symbol: default}.
         Generated into the cache folder under a hash of the model, then loaded.
         """
-        from derivation.codegen import OdeSpec, write  # lazy: SymPy only here
+        from derivation.codegen import OdeSpec, generator_hash, write  # lazy: SymPy only here
 
         params = list(parameters)
         spec = OdeSpec(list(states), list(rhs), params, {p.name: float(v) for p, v in parameters.items()},
                        description=description)
-        key = hashlib.sha256(repr((spec.states, spec.rhs, params, spec.defaults)).encode()).hexdigest()[:24]
+        model = repr((spec.states, spec.rhs, params, spec.defaults, description))
+        key = hashlib.sha256((model + generator_hash()).encode()).hexdigest()[:24]
         folder = cache_dir() / "models" / key
         if not (folder / "manifest.json").exists():
             folder.parent.mkdir(parents=True, exist_ok=True)
@@ -208,6 +208,7 @@ class System:
                 lib = compiled_library(source, LANES_FALLBACK_FLAGS)
             self._lanes_lib = ctypes.CDLL(str(lib))
             self._lanes_lib.stickslip_run_lanes.restype = ctypes.c_longlong
+            self._lanes_lib.stickslip_tangent_run.restype = ctypes.c_longlong
         return self._lanes_lib
 
     def run_lanes(self, x: np.ndarray, p: np.ndarray, h: float, nsteps: int, first: int, every: int,
@@ -221,10 +222,15 @@ class System:
                                            status.ctypes.data_as(_LLP)))
 
     def tangent_steps(self, x: np.ndarray, Q: np.ndarray, p: np.ndarray, h: float, nsteps: int) -> int:
-        """``nsteps`` steps of state and tangent matrix (Fortran-ordered Q), in place."""
+        """``nsteps`` RK4 steps of the state and the tangent matrix (columns = tangent vectors),
+        both in place; the compiled loop (vectorised over the columns) when a compiler exists."""
         if self._lib is not None:
-            return int(self._lib.stickslip_tangent_run(_ptr(x), _ptr(Q), _ptr(p), ctypes.c_double(h),
-                                                       ctypes.c_longlong(nsteps)))
+            Qc = np.ascontiguousarray(Q)
+            status = int(self._lanes().stickslip_tangent_run(_ptr(x), _ptr(Qc), _ptr(p), ctypes.c_double(h),
+                                                              ctypes.c_longlong(nsteps)))
+            if Qc is not Q:
+                Q[...] = Qc
+            return status
         f = self.function("tangent_step")
         for s in range(1, nsteps + 1):
             xn, Qn = f(x, Q, p, h)

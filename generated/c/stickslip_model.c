@@ -11097,66 +11097,7 @@ CASADI_SYMBOL_EXPORT int from_physical_work_bytes(casadi_int *sz_arg, casadi_int
 } /* extern "C" */
 #endif
 
-/* ---- fixed-step RK4 time loops (emitted by derivation/codegen.py) ---------------------------
- * Variable-length loops, so that whole runs stay in C: stickslip_tangent_run around the
- * CasADi-generated tangent_step; stickslip_run (see derivation/lanes.py below) and
- * stickslip_run_batch.  Return 0 on success, or the 1-based step number at which the state first
- * became non-finite (the state is then left in x). */
-CASADI_SYMBOL_EXPORT long long stickslip_run(casadi_real* x, const casadi_real* p, casadi_real h,
-    long long nsteps, long long first, long long every, casadi_real* out);
-#include <stdlib.h>
 #include <string.h>
-
-#define SS_NX 16
-
-static int ss_work(int (*work)(casadi_int*, casadi_int*, casadi_int*, casadi_int*),
-                   const casadi_real*** arg, casadi_real*** res, casadi_int** iw, casadi_real** w) {
-  casadi_int sz_arg, sz_res, sz_iw, sz_w;
-  work(&sz_arg, &sz_res, &sz_iw, &sz_w);
-  *arg = (const casadi_real**) calloc(sz_arg + 1, sizeof(casadi_real*));
-  *res = (casadi_real**) calloc(sz_res + 1, sizeof(casadi_real*));
-  *iw = (casadi_int*) calloc(sz_iw + 1, sizeof(casadi_int));
-  *w = (casadi_real*) calloc(sz_w + 1, sizeof(casadi_real));
-  return (*arg && *res && *iw && *w) ? 0 : -1;
-}
-
-static void ss_free(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w) {
-  free((void*) arg); free(res); free(iw); free(w);
-}
-
-/* A batch of nb independent runs: x[nb*SS_NX], p[nb*np], out[nb * nrec * SS_NX]. */
-CASADI_SYMBOL_EXPORT long long stickslip_run_batch(long long nb, casadi_real* x, const casadi_real* p,
-    long long np, casadi_real h, long long nsteps, long long first, long long every, long long nrec,
-    casadi_real* out, long long* status) {
-  long long b, worst = 0;
-  for (b = 0; b < nb; ++b) {
-    status[b] = stickslip_run(x + b * SS_NX, p + b * np, h, nsteps, first, every,
-                              out ? out + b * nrec * SS_NX : 0);
-    if (status[b]) worst = status[b];
-  }
-  return worst;
-}
-
-/* nsteps RK4 steps of the state x and the tangent matrix Q (column-major, SS_NX x SS_NX). */
-CASADI_SYMBOL_EXPORT long long stickslip_tangent_run(casadi_real* x, casadi_real* Q,
-    const casadi_real* p, casadi_real h, long long nsteps) {
-  const casadi_real** arg; casadi_real** res; casadi_int* iw; casadi_real* w;
-  casadi_real xn[SS_NX], Qn[SS_NX * SS_NX];
-  long long s, status = 0;
-  int i;
-  if (ss_work(tangent_step_work, &arg, &res, &iw, &w)) { ss_free(arg, res, iw, w); return -1; }
-  arg[0] = x; arg[1] = Q; arg[2] = p; arg[3] = &h; res[0] = xn; res[1] = Qn;
-  for (s = 1; s <= nsteps; ++s) {
-    casadi_real sum = 0;
-    tangent_step(arg, res, iw, w, 0);
-    memcpy(x, xn, sizeof(xn));
-    memcpy(Q, Qn, sizeof(Qn));
-    for (i = 0; i < SS_NX; ++i) sum += xn[i];
-    if (!isfinite(sum)) { status = s; break; }
-  }
-  ss_free(arg, res, iw, w);
-  return status;
-}
 
 /* ---- RK4 kernels printed from SymPy (emitted by derivation/lanes.py) ------------------------
  * W trajectories advance in lock-step, stored x[state][lane]; W = 1 is the scalar run. */
@@ -11311,4 +11252,135 @@ CASADI_SYMBOL_EXPORT long long stickslip_run(casadi_real* x, const casadi_real* 
 CASADI_SYMBOL_EXPORT long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real h,
     long long nsteps, long long first, long long every, casadi_real* out, long long* status) {
   return ss_run_8(x, p, h, nsteps, first, every, out, status);
+}
+
+static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_real (*Q)[16],
+                           casadi_real* dy, casadi_real (*dQ)[16]) {
+  int c;
+  const casadi_real w0 = p[7] + p[11];
+  const casadi_real w1 = -y[1]*p[9] + p[10]*y[2] + p[26];
+  const casadi_real w2 = (1.0/(p[30]));
+  const casadi_real w3 = w1*w2;
+  const casadi_real w4 = tanh(w3);
+  const casadi_real w5 = ss_pow3(w4);
+  const casadi_real w6 = p[31] - y[11];
+  const casadi_real w7 = tanh(w2*w6);
+  const casadi_real w8 = ((w1) > 0 ? 1.0 : 0.0);
+  const casadi_real w9 = w8*(-p[28]*w6 + p[29]*ss_pow3(w6) + p[27]*w7);
+  const casadi_real w10 = w5*w9;
+  const casadi_real w11 = p[19] + p[25];
+  const casadi_real w12 = -y[5]*p[23] + p[24]*y[6] + p[26];
+  const casadi_real w13 = w12*w2;
+  const casadi_real w14 = tanh(w13);
+  const casadi_real w15 = ss_pow3(w14);
+  const casadi_real w16 = p[32] - y[15];
+  const casadi_real w17 = tanh(w16*w2);
+  const casadi_real w18 = ((w12) > 0 ? 1.0 : 0.0);
+  const casadi_real w19 = w18*(-p[28]*w16 + p[29]*ss_pow3(w16) + p[27]*w17);
+  const casadi_real w20 = w15*w19;
+  const casadi_real w21 = ss_pow2(w4);
+  const casadi_real w22 = 3*w21*w3*w9*(1 - w21);
+  const casadi_real w23 = -p[28];
+  const casadi_real w24 = 3*p[29];
+  const casadi_real w25 = p[27]*w2;
+  const casadi_real w26 = ss_pow2(w14);
+  const casadi_real w27 = 3*w13*w19*w26*(1 - w26);
+  dy[0] = y[8];
+  dy[1] = y[9];
+  dy[2] = y[10];
+  dy[3] = y[11];
+  dy[4] = y[12];
+  dy[5] = y[13];
+  dy[6] = y[14];
+  dy[7] = y[15];
+  dy[8] = -y[0]*p[0] + y[3]*p[2] - p[1]*y[2];
+  dy[9] = -y[1]*p[3] + p[4]*y[2] - p[26];
+  dy[10] = -y[0]*p[5] + y[3]*p[8] + y[1]*p[6] + p[11]*y[6] - y[2]*w0;
+  dy[11] = y[0] - y[3] + y[2] + w1*w10;
+  dy[12] = -y[4]*p[12] + y[7]*p[14] - p[13]*y[6];
+  dy[13] = -y[5]*p[15] + p[16]*y[6] - p[26];
+  dy[14] = -y[4]*p[17] + y[7]*p[20] + y[5]*p[18] + p[25]*y[2] - y[6]*w11;
+  dy[15] = y[4]*p[21] - y[7]*p[21] + p[22]*y[6] + w12*w20;
+  const casadi_real j0_8 = 1;
+  const casadi_real j1_9 = 1;
+  const casadi_real j2_10 = 1;
+  const casadi_real j3_11 = 1;
+  const casadi_real j4_12 = 1;
+  const casadi_real j5_13 = 1;
+  const casadi_real j6_14 = 1;
+  const casadi_real j7_15 = 1;
+  const casadi_real j8_0 = -p[0];
+  const casadi_real j8_2 = -p[1];
+  const casadi_real j8_3 = p[2];
+  const casadi_real j9_1 = -p[3];
+  const casadi_real j9_2 = p[4];
+  const casadi_real j10_0 = -p[5];
+  const casadi_real j10_1 = p[6];
+  const casadi_real j10_2 = -w0;
+  const casadi_real j10_3 = p[8];
+  const casadi_real j10_6 = p[11];
+  const casadi_real j11_0 = 1;
+  const casadi_real j11_1 = -p[9]*w10 - p[9]*w22;
+  const casadi_real j11_2 = p[10]*w10 + p[10]*w22 + 1;
+  const casadi_real j11_3 = -1;
+  const casadi_real j11_11 = w1*w5*w8*(-w23 - w24*ss_pow2(w6) - w25*(1 - ss_pow2(w7)));
+  const casadi_real j12_4 = -p[12];
+  const casadi_real j12_6 = -p[13];
+  const casadi_real j12_7 = p[14];
+  const casadi_real j13_5 = -p[15];
+  const casadi_real j13_6 = p[16];
+  const casadi_real j14_2 = p[25];
+  const casadi_real j14_4 = -p[17];
+  const casadi_real j14_5 = p[18];
+  const casadi_real j14_6 = -w11;
+  const casadi_real j14_7 = p[20];
+  const casadi_real j15_4 = p[21];
+  const casadi_real j15_5 = -p[23]*w20 - p[23]*w27;
+  const casadi_real j15_6 = p[22] + p[24]*w20 + p[24]*w27;
+  const casadi_real j15_7 = -p[21];
+  const casadi_real j15_15 = w12*w15*w18*(-ss_pow2(w16)*w24 - w23 - w25*(1 - ss_pow2(w17)));
+  for (c = 0; c < 16; ++c) dQ[0][c] = j0_8 * Q[8][c];
+  for (c = 0; c < 16; ++c) dQ[1][c] = j1_9 * Q[9][c];
+  for (c = 0; c < 16; ++c) dQ[2][c] = j2_10 * Q[10][c];
+  for (c = 0; c < 16; ++c) dQ[3][c] = j3_11 * Q[11][c];
+  for (c = 0; c < 16; ++c) dQ[4][c] = j4_12 * Q[12][c];
+  for (c = 0; c < 16; ++c) dQ[5][c] = j5_13 * Q[13][c];
+  for (c = 0; c < 16; ++c) dQ[6][c] = j6_14 * Q[14][c];
+  for (c = 0; c < 16; ++c) dQ[7][c] = j7_15 * Q[15][c];
+  for (c = 0; c < 16; ++c) dQ[8][c] = j8_0 * Q[0][c] + j8_2 * Q[2][c] + j8_3 * Q[3][c];
+  for (c = 0; c < 16; ++c) dQ[9][c] = j9_1 * Q[1][c] + j9_2 * Q[2][c];
+  for (c = 0; c < 16; ++c) dQ[10][c] = j10_0 * Q[0][c] + j10_1 * Q[1][c] + j10_2 * Q[2][c] + j10_3 * Q[3][c] + j10_6 * Q[6][c];
+  for (c = 0; c < 16; ++c) dQ[11][c] = j11_0 * Q[0][c] + j11_1 * Q[1][c] + j11_2 * Q[2][c] + j11_3 * Q[3][c] + j11_11 * Q[11][c];
+  for (c = 0; c < 16; ++c) dQ[12][c] = j12_4 * Q[4][c] + j12_6 * Q[6][c] + j12_7 * Q[7][c];
+  for (c = 0; c < 16; ++c) dQ[13][c] = j13_5 * Q[5][c] + j13_6 * Q[6][c];
+  for (c = 0; c < 16; ++c) dQ[14][c] = j14_2 * Q[2][c] + j14_4 * Q[4][c] + j14_5 * Q[5][c] + j14_6 * Q[6][c] + j14_7 * Q[7][c];
+  for (c = 0; c < 16; ++c) dQ[15][c] = j15_4 * Q[4][c] + j15_5 * Q[5][c] + j15_6 * Q[6][c] + j15_7 * Q[7][c] + j15_15 * Q[15][c];
+}
+
+/* nsteps RK4 steps of the state x[NX] and the tangent matrix Q[NX][NX] (row = state component,
+ * column = tangent vector), both in place.  Returns 0 or the first non-finite step. */
+CASADI_SYMBOL_EXPORT long long stickslip_tangent_run(casadi_real* x, casadi_real* Qflat,
+    const casadi_real* p, casadi_real h, long long nsteps) {
+  casadi_real (*Q)[16] = (casadi_real (*)[16]) Qflat;
+  casadi_real k1[16], k2[16], k3[16], k4[16], z[16];
+  casadi_real K1[16][16], K2[16][16], K3[16][16], K4[16][16], Z[16][16];
+  long long s;
+  int i, c;
+  for (s = 1; s <= nsteps; ++s) {
+    casadi_real sum = 0;
+    ss_tangent_rhs(x, p, Q, k1, K1);
+    for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k1[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h / 2 * K1[i][c]; }
+    ss_tangent_rhs(z, p, Z, k2, K2);
+    for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k2[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h / 2 * K2[i][c]; }
+    ss_tangent_rhs(z, p, Z, k3, K3);
+    for (i = 0; i < 16; ++i) { z[i] = x[i] + h * k3[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h * K3[i][c]; }
+    ss_tangent_rhs(z, p, Z, k4, K4);
+    for (i = 0; i < 16; ++i) {
+      x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+      for (c = 0; c < 16; ++c) Q[i][c] += h / 6 * (K1[i][c] + 2 * K2[i][c] + 2 * K3[i][c] + K4[i][c]);
+      sum += x[i];
+    }
+    if (!isfinite(sum)) return s;
+  }
+  return 0;
 }

@@ -147,17 +147,13 @@ void stickslip_model_casadi_version(int* major, int* minor, int* patch);
 int stickslip_model_casadi_int_size(void);
 int stickslip_model_casadi_real_size(void);
 
-/* fixed-step RK4 time loops (see the .c file) */
+/* fixed-step RK4 time loops printed from SymPy (derivation/lanes.py) */
 long long stickslip_run(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
     long long first, long long every, casadi_real* out);
-long long stickslip_run_batch(long long nb, casadi_real* x, const casadi_real* p, long long np,
-    casadi_real h, long long nsteps, long long first, long long every, long long nrec,
-    casadi_real* out, long long* status);
-long long stickslip_tangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
-    long long nsteps);
-/* LANES trajectories at once, stored x[state][lane], p[parameter][lane] */
 long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
     long long first, long long every, casadi_real* out, long long* status);
+long long stickslip_tangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
+    long long nsteps);
 
 #ifdef __cplusplus
 } /* extern "C" */
