@@ -174,7 +174,6 @@ def nondimensionalise(eom: EquationsOfMotion) -> DimensionlessSystem:
     accelerations, normals, scaled = [], [], []
     for i, (res, a_i) in enumerate(zip(eom.residuals(), acc)):
         j, role = divmod(i, 4)
-        sub = model.subsystems[j]
         expr = sp.expand(_scale(model, res, states, acc))
         lead = expr.coeff(a_i)
         divided = sp.expand(expr / lead)

@@ -9,7 +9,6 @@ import ctypes
 import hashlib
 import json
 import math
-import tempfile
 from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
