@@ -32,7 +32,6 @@ NORMAL_GROUPS = {"const": ("f_g", None, 1), 1: ("e", 1, -1), 2: ("e", 2, 1)}
 
 POSITION_PREFIX = ("X", "Y", "phi", "X")
 POSITION_SUFFIX = ("1", "1", "", "2")
-friction_law = sp.Function  # f_jk(v): dimensionless kinetic friction (eqs. 30-31)
 
 
 def state_names(labels: list[str]) -> list[str]:
