@@ -192,7 +192,7 @@ def nondimensionalise(eom: EquationsOfMotion) -> DimensionlessSystem:
             v = belt[f"V_{s.label}0"].symbol - velocities[4 * k + 3]
             terms.append(-f_funcs[k](v) * n_j * H(n_j))
             normals.append(n_j)
-        accelerations.append(-sp.Add(*terms))
+        accelerations.append(_coupling_form(-sp.Add(*terms), namer))
     return DimensionlessSystem(model, positions, velocities, namer.coefficients, belt,
                                accelerations, normals, f_funcs, scaled)
 
@@ -216,6 +216,21 @@ def _name_term(model, namer, j, role, mono, coeff, states, names) -> sp.Expr:
         spec = PAPER_GROUPS[(role, "const")]
         return spec[2] * namer.name("f_g", spec[2] * coeff)
     return namer.name(f"p_{names[4 * j + role]}_{mono}", coeff)
+
+
+def _coupling_form(expr: sp.Expr, namer: _Namer) -> sp.Expr:
+    """Write the coupling terms as k_j (phi_m - phi_j), the form of eq. (34): on the synchronous
+    manifold the difference is exactly zero in floating point, whatever k is.  Only the terms
+    holding a coupling are rewritten; the rest keeps its form."""
+    for c in namer.coefficients.values():
+        if not (c.name.startswith("k_") and expr.has(c.symbol)):
+            continue
+        args = sp.Add.make_args(expr)
+        coupled = sp.expand(sp.Add(*(a for a in args if a.has(c.symbol))))
+        part = coupled.coeff(c.symbol)
+        rest = sp.Add(*(a for a in args if not a.has(c.symbol)))
+        expr = rest + sp.expand(coupled - c.symbol * part) + c.symbol * sp.factor(part)
+    return expr
 
 
 def _coupling_sum(model: MechanicalModel, namer: _Namer, j: int, coeff: sp.Expr) -> sp.Expr:

@@ -81,7 +81,7 @@ def classify(exponents, tol: float = DEFAULT_TOL, stderr=None, at_rest: bool = F
     """The regime from the signs of the exponents of a flow.
 
     An exponent counts as zero when |l| <= max(tol, 3 stderr) (``stderr`` optional, per
-    exponent; by default only tol is used), positive above, negative below.  Then: two or more positive -> "hyperchaotic";
+    exponent; spectra pass their block-average standard errors), positive above, negative below.  Then: two or more positive -> "hyperchaotic";
     one -> "chaotic"; none: no zero exponent -> "fixed point", one -> "periodic", two or more
     -> "quasi-periodic".  Default tol = 1e-3 (per unit tau): the accuracy of a zero exponent
     over spans of ~10^4; exponents smaller than tol cannot be told from zero.
@@ -230,7 +230,7 @@ def _finish(logs, rec_t, rec_v, block_sums, widths, span, sel, tol, subspace, me
         stderr = bm.std(axis=0, ddof=1) / np.sqrt(nb)
     else:
         stderr = np.full(len(idx), np.nan)
-    regime = classify(lam, tol, at_rest=at_rest)
+    regime = classify(lam, tol, None if nb < 2 else stderr, at_rest=at_rest)
     return LyapunovResult(lam, rec_t, running, stderr, kaplan_yorke(lam), regime, subspace, blocks=nb,
                           at_rest=at_rest, **meta)
 
@@ -340,5 +340,6 @@ def transverse_exponents(system, params, groups=None, t_transient: float = 1000.
     fields = {k: getattr(trans, k) for k in trans.__dataclass_fields__}
     fields.update(exponents=trans.exponents[keep], running=trans.running[:, keep], stderr=trans.stderr[keep])
     fields["kaplan_yorke"] = kaplan_yorke(fields["exponents"])
-    fields["regime"] = classify(fields["exponents"], tol, at_rest=rest)
+    fields["regime"] = classify(fields["exponents"], tol, None if trans.blocks < 2 else fields["stderr"],
+                                at_rest=rest)
     return TransverseResult(**fields, tangential=tang)

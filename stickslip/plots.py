@@ -1,0 +1,486 @@
+"""One function per figure kind; each returns a matplotlib Figure on an Agg canvas.
+
+Figures are built without pyplot (``matplotlib.figure.Figure`` with ``FigureCanvasAgg``), so
+they never touch the global backend or open windows, and work in worker processes, threads and
+notebooks alike (display one with ``IPython.display.display(fig)``).
+
+All quantities are dimensionless (the paper's section 3 scaling): axis labels carry the
+paper's symbols with ``[-]``; time is tau and frequency is per unit tau.  :func:`save` writes a
+figure atomically (temporary file, then rename).
+"""
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+SUBSYSTEM_COLOURS = {"I": "tab:blue", "II": "tab:orange"}
+REGIME_COLOURS = {"fixed point": "#4c72b0", "periodic": "#55a868", "quasi-periodic": "#c4ad66",
+                  "chaotic": "#dd8452", "hyperchaotic": "#c44e52", "divergent": "#333333",
+                  "failed": "#999999", "irregular": "#dd8452"}
+
+
+# ---- names and labels ---------------------------------------------------------------------
+def symbol(name: str, dimensionless: bool = True) -> str:
+    """Mathtext for a state name: ``X_I1`` -> ``$X_{I1}$ [-]``, ``dphi_II`` -> ``$\\dot{\\varphi}_{II}$ [-]``."""
+    dot = name.startswith("d") and name[1:2] in ("X", "Y", "p")
+    base = name[1:] if dot else name
+    letter, _, sub = base.partition("_")
+    letter = {"phi": r"\varphi"}.get(letter, letter)
+    core = rf"{letter}_{{{sub}}}" if sub else letter
+    if dot:
+        core = rf"\dot{{{letter}}}_{{{sub}}}" if sub else rf"\dot{{{letter}}}"
+    return f"${core}$" + (" [-]" if dimensionless else "")
+
+
+def subsystem(name: str) -> str:
+    """``X_I1`` -> ``I``, ``phi_II`` -> ``II``, ``dX_II2`` -> ``II``."""
+    sub = name.partition("_")[2]
+    return re.sub(r"\d+$", "", sub)
+
+
+def coordinates(names: Sequence[str]) -> dict[str, list[str]]:
+    """Position names per subsystem, in order: ``{"I": [X_I1, Y_I1, phi_I, X_I2], "II": [...]}``."""
+    out: dict[str, list[str]] = {}
+    for n in names:
+        if n.startswith("d") and n[1:] in names:
+            continue
+        out.setdefault(subsystem(n), []).append(n)
+    return out
+
+
+def _velocity(name: str) -> str:
+    return "d" + name
+
+
+def _new(nrows: int, ncols: int, w: float = 3.4, h: float = 2.9, **kw):
+    """A Figure on its own Agg canvas (no pyplot state, no GUI, safe in threads and notebooks)."""
+    fig = Figure(figsize=(w * ncols, h * nrows))
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
+    return fig, axes
+
+
+def save(fig, path: str | Path, dpi: int = 110) -> Path:
+    """Write ``fig`` to ``path`` atomically (temporary file in the same folder, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=path.suffix or ".png", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=(path.suffix[1:] or "png"))
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def _span(t) -> str:
+    t = np.asarray(t)
+    return rf"$\tau \in [{t[0]:.0f}, {t[-1]:.0f}]$" if t.size else ""
+
+
+# ---- figures 2 and 5: phase trajectories --------------------------------------------------
+def phase_portraits(traj, title: str | None = None, max_points: int = 40000):
+    """Phase trajectories (q, dq/dtau) of every coordinate, one row per subsystem (Figs. 2, 5)."""
+    groups = coordinates(traj.names)
+    ncols = max(len(v) for v in groups.values())
+    fig, axes = _new(len(groups), ncols)
+    step = max(1, len(traj.t) // max_points)
+    for r, (sub, names) in enumerate(groups.items()):
+        for c, n in enumerate(names):
+            ax = axes[r, c]
+            q, dq = traj[n][::step], traj[_velocity(n)][::step]
+            ax.plot(q, dq, lw=0.4, color=SUBSYSTEM_COLOURS.get(sub, "k"))
+            ax.plot(q[-1:], dq[-1:], "o", ms=3, color="k")
+            ax.set_xlabel(symbol(n))
+            ax.set_ylabel(symbol(_velocity(n)))
+            ax.set_title(f"subsystem {sub}", fontsize=9)
+            _flat_note(ax, q, dq)
+        for c in range(len(names), ncols):
+            axes[r, c].axis("off")
+    fig.suptitle((title or "Phase trajectories") + f"  ({_span(traj.t)}, dimensionless)")
+    fig.tight_layout()
+    return fig
+
+
+def _flat_note(ax, q, dq) -> None:
+    amp = max(np.ptp(q), np.ptp(dq)) if len(q) else 0.0
+    if amp < 1e-8 * max(1.0, float(np.max(np.abs(q))) if len(q) else 1.0):
+        ax.text(0.5, 0.85, f"at rest (amplitude {amp:.1e})", transform=ax.transAxes,
+                ha="center", fontsize=8, color="tab:red")
+
+
+# ---- figures 3 and 6: Poincare maps --------------------------------------------------------
+def poincare_map(points: np.ndarray, names: Sequence[str], title: str | None = None,
+                 section_label: str = "", rest_state: np.ndarray | None = None):
+    """Poincare-section points (rows: crossings, columns: states named ``names``) in the
+    (q, dq/dtau) plane of every coordinate, one row per subsystem (Figs. 3, 6).  With no
+    crossings (an orbit at rest) the ``rest_state`` is drawn as one marked point."""
+    pts = np.asarray(points, float).reshape(-1, len(names))
+    names = list(names)
+    groups = coordinates(names)
+    ncols = max(len(v) for v in groups.values())
+    fig, axes = _new(len(groups), ncols)
+    for r, (sub, coords) in enumerate(groups.items()):
+        for c, n in enumerate(coords):
+            ax = axes[r, c]
+            i, j = names.index(n), names.index(_velocity(n))
+            col = SUBSYSTEM_COLOURS.get(sub, "k")
+            if len(pts) and np.ptp(pts[:, j]) <= 1e-12 * (1 + np.max(np.abs(pts[:, j]))):
+                # the section is on this velocity: draw the first-return map of the coordinate
+                ax.plot(pts[:-1, i], pts[1:, i], ".", ms=3, color=col)
+                ax.set_xlabel(f"{symbol(n, False)} at crossing $n$ [-]")
+                ax.set_ylabel(f"{symbol(n, False)} at crossing $n+1$ [-]")
+                ax.set_title(f"subsystem {sub}: first-return map", fontsize=9)
+                continue
+            if len(pts):
+                ax.plot(pts[:, i], pts[:, j], ".", ms=3, color=col)
+            elif rest_state is not None:
+                ax.plot([rest_state[i]], [rest_state[j]], "x", ms=9, mew=2, color="tab:red")
+                ax.text(0.5, 0.85, "no crossings: fixed point", transform=ax.transAxes,
+                        ha="center", fontsize=8, color="tab:red")
+            else:
+                ax.text(0.5, 0.5, "no crossings", transform=ax.transAxes, ha="center")
+            ax.set_xlabel(symbol(n))
+            ax.set_ylabel(symbol(_velocity(n)))
+            ax.set_title(f"subsystem {sub}", fontsize=9)
+        for c in range(len(coords), ncols):
+            axes[r, c].axis("off")
+    extra = f"; section {section_label}" if section_label else ""
+    fig.suptitle((title or "Poincaré map") + f"  ({len(pts)} crossings{extra})")
+    fig.tight_layout()
+    return fig
+
+
+# ---- figures 4 and 7: power spectra --------------------------------------------------------
+def power_spectra(spectra: Mapping[str, object], title: str | None = None, fmax: float | None = None):
+    """Power spectra (``{state: Spectrum}``, each with ``freq``, ``power``, optional ``peaks``),
+    one panel per coordinate with subsystems I and II overlaid (Figs. 4, 7)."""
+    names = list(spectra)
+    groups = coordinates(names) if all(not n.startswith("d") for n in names) else {"": names}
+    first = next(iter(groups.values()))
+    n_panels = len(first)
+    ncols = min(2, n_panels)
+    nrows = int(np.ceil(n_panels / ncols))
+    fig, axes = _new(nrows, ncols, w=5.2, h=3.2)
+    if fmax is None:
+        fmax = _auto_fmax(spectra.values())
+    for c in range(n_panels):
+        ax = axes.flat[c]
+        top = 0.0
+        for sub, coords in groups.items():
+            if c >= len(coords):
+                continue
+            s = spectra[coords[c]]
+            f, pw = np.asarray(s.freq), np.asarray(s.power)
+            keep = (f > 0) & (f <= fmax)
+            top = max(top, float(np.max(pw[keep])) if keep.any() else 0.0)
+            style = "-" if sub in ("I", "") else "--"
+            ax.semilogy(f[keep], np.maximum(pw[keep], 1e-300), style, lw=0.8,
+                        color=SUBSYSTEM_COLOURS.get(sub, "k"), label=f"{symbol(coords[c], False)}")
+            peaks = getattr(s, "peaks", None)
+            if peaks is not None and sub in ("I", ""):
+                pk = [pp[0] if np.ndim(pp) else pp for pp in list(peaks)[:3]]
+                for fp in pk:
+                    if np.isfinite(fp) and fp > 0:
+                        ax.axvline(fp, color="0.6", lw=0.6, ls=":")
+        ax.set_xlabel(r"frequency $f$ [1/$\tau$]")
+        ax.set_ylabel("power spectral density [-]")
+        ax.set_xlim(0, fmax)
+        if top > 0:
+            ax.set_ylim(top * 1e-12, top * 10)
+        ax.legend(fontsize=7, loc="upper right")
+    for c in range(n_panels, nrows * ncols):
+        axes.flat[c].axis("off")
+    fig.suptitle(title or "Power spectra")
+    fig.tight_layout()
+    return fig
+
+
+def _auto_fmax(spectra) -> float:
+    """Twice the frequency below which 99.999 % of the power lies (at least 5 x the top peak)."""
+    best = 0.0
+    for s in spectra:
+        f, pw = np.asarray(s.freq), np.asarray(s.power)
+        if f.size < 2 or not np.any(pw > 0):
+            continue
+        c = np.cumsum(pw) / np.sum(pw)
+        f99 = float(f[min(np.searchsorted(c, 0.99999), f.size - 1)])
+        peaks = getattr(s, "peaks", None) or []
+        fp = float(peaks[0][0]) if peaks and np.ndim(peaks[0]) else 0.0
+        best = max(best, 2 * f99, 5 * fp)
+    return best if best > 0 else 1.0
+
+
+# ---- sweeps ---------------------------------------------------------------------------------
+def bifurcation_diagram(result, title: str | None = None, show_exponents: bool = True):
+    """Section points (or maxima) against the swept parameter; follow-mode branches up and
+    down in two colours; the largest and transverse exponents below when measured."""
+    spec = result.spec
+    has_l = show_exponents and any(p.get("lambda1") is not None or p.get("lambda_t") is not None
+                                   for p in result.points)
+    fig, axes = _new(2 if has_l else 1, 1, w=9, h=4.2 if has_l else 5,
+                     gridspec_kw={"height_ratios": [3, 1.3]} if has_l else None, sharex=True)
+    ax = axes[0, 0]
+    branches = sorted({p["branch"] for p in result.points}) or ["fresh"]
+    colours = {"fresh": "k", "up": "tab:blue", "down": "tab:red"}
+    for b in branches:
+        x, y = result.scatter(b)
+        ax.plot(x, y, ",", ms=1, color=colours.get(b, "k"), alpha=0.8, rasterized=True)
+        ax.plot(x, y, ".", ms=1.2, color=colours.get(b, "k"), alpha=0.6, rasterized=True,
+                label={"up": f"{spec.param} increasing", "down": f"{spec.param} decreasing"}.get(b, b))
+    if len(branches) > 1:
+        ax.legend(markerscale=8, fontsize=8)
+    what = "local maxima of" if spec.method == "maxima" else "section points of"
+    ax.set_ylabel(f"{what} {symbol(spec.state)}")
+    pname = symbol(spec.param) if "_" in spec.param else f"${spec.param}$ [-]"
+    failed = result.failed
+    for p in failed:
+        ax.axvline(p["values"][spec.param], color="tab:red", lw=0.5, alpha=0.5)
+    if has_l:
+        ax2 = axes[1, 0]
+        for key, lab, col in (("lambda1", r"$\lambda_1$", "k"), ("lambda_t", r"$\lambda_\perp$", "tab:green")):
+            xs = [p["values"][spec.param] for p in result.points if p.get(key) is not None]
+            ys = [p[key] for p in result.points if p.get(key) is not None]
+            if xs:
+                ax2.plot(xs, ys, ".-", ms=3, lw=0.6, color=col, label=lab)
+        ax2.axhline(0, color="0.5", lw=0.6)
+        ax2.set_ylabel("exponent [1/$\\tau$]")
+        ax2.legend(fontsize=8)
+        ax2.set_xlabel(pname)
+    else:
+        ax.set_xlabel(pname)
+    span = f"$\\tau \\in [{spec.t_transient:,.0f}, {spec.t_transient + spec.t_record:,.0f}]$"
+    ax.set_title(title or f"Bifurcation diagram over {pname} ({spec.mode} start; {span}; "
+                 f"{len(result.points)} points{'; ' + str(len(failed)) + ' failed' if failed else ''})",
+                 fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def regime_map(result, title: str | None = None):
+    """The regime and the largest Lyapunov exponent over a 2-D parameter grid."""
+    spec = result.spec
+    v1, v2 = np.asarray(spec.values), np.asarray(spec.values2)
+    reg = result.grid("regime")
+    lam = result.grid("lambda1")
+    names = sorted({str(r) for r in reg.ravel() if r is not None})
+    code = np.full(reg.shape, np.nan)
+    for i, n in enumerate(names):
+        code[reg == n] = i
+    lam_t = result.grid("lambda_t")
+    has_t = bool(np.isfinite(lam_t).any())
+    fig, axes = _new(1, 3 if has_t else 2, w=5.5, h=4.5)
+    from matplotlib.colors import ListedColormap
+
+    cmap = ListedColormap([REGIME_COLOURS.get(n, f"C{i}") for i, n in enumerate(names)] or ["w"])
+    ext = _extent(v1, v2)
+    log2 = _is_log(v2)
+    ax = axes[0, 0]
+    ax.imshow(code.T, origin="lower", aspect="auto", extent=ext, cmap=cmap, vmin=-0.5,
+              vmax=max(len(names) - 0.5, 0.5), interpolation="nearest")
+    from matplotlib.patches import Patch
+
+    ax.legend(handles=[Patch(color=cmap(i), label=n) for i, n in enumerate(names)], fontsize=7,
+              loc="upper right")
+    ax.set_title("regime", fontsize=10)
+    ax = axes[0, 1]
+    im = ax.imshow(lam.T, origin="lower", aspect="auto", extent=ext, cmap="RdBu_r",
+                   vmin=-np.nanmax(np.abs(lam)) if np.isfinite(lam).any() else -1,
+                   vmax=np.nanmax(np.abs(lam)) if np.isfinite(lam).any() else 1, interpolation="nearest")
+    fig.colorbar(im, ax=ax, label=r"$\lambda_1$ [1/$\tau$]")
+    ax.set_title(r"largest Lyapunov exponent $\lambda_1$", fontsize=10)
+    if has_t:
+        ax = axes[0, 2]
+        vt = float(np.nanmax(np.abs(lam_t)))
+        im = ax.imshow(lam_t.T, origin="lower", aspect="auto", extent=ext, cmap="RdBu_r", vmin=-vt, vmax=vt,
+                       interpolation="nearest")
+        fig.colorbar(im, ax=ax, label=r"$\lambda_\perp$ [1/$\tau$]")
+        ax.set_title(r"largest transverse exponent $\lambda_\perp$ (> 0: synchrony unstable)", fontsize=9)
+    log1 = _is_log(v1)
+    for a in axes.flat:
+        a.set_xlabel(f"${spec.param}$ [-]" + (" (log grid)" if log1 else ""))
+        a.set_ylabel(f"${spec.param2}$ [-]" + (" (log grid)" if log2 else ""))
+        for vals, is_log, axis in ((v1, log1, a.xaxis), (v2, log2, a.yaxis)):
+            if is_log:  # the image is drawn on the grid index: label the ticks with the values
+                idx = np.unique(np.linspace(0, len(vals) - 1, min(len(vals), 6)).round().astype(int))
+                axis.set_ticks(idx)
+                axis.set_ticklabels([f"{vals[i]:.3g}" for i in idx])
+    fig.suptitle(title or f"Regime map over (${spec.param}$, ${spec.param2}$)")
+    fig.tight_layout()
+    return fig
+
+
+def _is_log(v) -> bool:
+    v = np.asarray(v, float)
+    return v.size > 2 and np.all(v > 0) and not np.allclose(np.diff(v), np.diff(v)[0]) and \
+        np.allclose(np.diff(np.log(v)), np.log(v[1] / v[0]))
+
+
+def _extent(v1, v2):
+    def edges(v):
+        v = np.asarray(v, float)
+        if _is_log(v):
+            return -0.5, len(v) - 0.5
+        d = (v[1] - v[0]) / 2 if v.size > 1 else 0.5
+        return v[0] - d, v[-1] + d
+    a, b = edges(v1)
+    c, d = edges(v2)
+    return (a, b, c, d)
+
+
+# ---- equilibria -----------------------------------------------------------------------------
+def _max_real(ev) -> float:
+    if ev is None:
+        return np.nan
+    ev = np.asarray(ev)
+    if ev.size == 0:
+        return np.nan
+    if ev.dtype.kind != "c" and ev.ndim == 2 and ev.shape[-1] == 2:
+        return float(np.max(ev[:, 0]))
+    return float(np.max(np.real(ev)))
+
+
+def _branch_columns(branch: Sequence[Mapping], param: str):
+    """Columns of a continuation branch (a list of dicts): parameter values, X_I2 of the
+    equilibrium, and the largest real part of the eigenvalues (all / in-phase / transverse)."""
+    p = np.array([b.get(param, np.nan) for b in branch], float)
+    coord, full, sym, anti = [], [], [], []
+    for b in branch:
+        full.append(_max_real(b.get("eigenvalues")) if b.get("eigenvalues") is not None
+                    else float(b.get("max_real_part", np.nan)))
+        sym.append(_max_real(b.get("symmetric_eigenvalues")))
+        anti.append(_max_real(b.get("antisymmetric_eigenvalues")))
+        x = b.get("state") or b.get("x")
+        if isinstance(x, Mapping):
+            coord.append(float(x.get("X_I2", next(iter(x.values())))))
+        elif x is not None:
+            coord.append(float(np.asarray(x, float).ravel()[3]))
+        else:
+            coord.append(np.nan)
+    return p, np.array(coord), np.array(full), np.array(sym), np.array(anti)
+
+
+def equilibrium_stability(continuation, param: str = "V0", title: str | None = None,
+                          cases: Sequence[float] = ()):
+    """The equilibrium (its X_I2) along the parameter, marked stable / stable only within the
+    synchronisation manifold / unstable, and the largest real part of the in-phase and the
+    transverse eigenvalues (symlog axis); bifurcation points as dotted lines."""
+    branch = list(getattr(continuation, "branch", continuation))
+    bifs = list(getattr(continuation, "bifurcations", []) or [])
+    p, coord, full, sym, anti = _branch_columns(branch, param)
+    fig, axes = _new(2, 1, w=8.5, h=3.4, sharex=True)
+    ax = axes[0, 0]
+    ax.plot(p, coord, "-", color="0.75", lw=1, zorder=1)
+    insym = np.where(np.isfinite(sym), sym, full)
+    cats = [(full < 0, "stable", "tab:blue", "o"),
+            ((full >= 0) & (insym < 0), "stable in-phase only (transversally unstable)", "tab:purple", "s"),
+            (insym >= 0, "unstable", "tab:red", "x")]
+    for mask, lab, col, mk in cats:
+        if mask.any():
+            ax.plot(p[mask], coord[mask], mk, ms=3.5, color=col, label=lab, zorder=2)
+    ax.set_ylabel(symbol("X_I2") + " at the equilibrium")
+    ax.legend(fontsize=8, loc="best")
+    ax2 = axes[1, 0]
+    if np.isfinite(sym).any():
+        ax2.plot(p, sym, "-", color="tab:blue", label="in-phase block (x_I = x_II)")
+        ax2.plot(p, anti, "--", color="tab:orange", label="transverse block (x_I = -x_II)")
+    else:
+        ax2.plot(p, full, "-", color="k", label="all eigenvalues")
+    ax2.set_yscale("symlog", linthresh=1e-3)
+    ax2.axhline(0, color="0.4", lw=0.7)
+    ax2.set_ylabel(r"max Re $\lambda(J)$ [1/$\tau$]")
+    ax2.legend(fontsize=8, loc="best")
+    ax2.set_xlabel(f"${param}$ [-]")
+    for a in (ax, ax2):
+        for b in bifs:
+            v = b.get(param, b.get("value"))
+            if v is not None:
+                a.axvline(v, color="k", lw=0.7, ls=":")
+        for c in cases:
+            a.axvline(c, color="tab:green", lw=1.0, alpha=0.6)
+    for j, b in enumerate(bifs):
+        v = b.get(param, b.get("value"))
+        if v is None:
+            continue
+        txt = f"{b.get('type', 'bifurcation')} {v:.4f}"
+        if b.get("subspace"):
+            txt += f" ({b['subspace'][:4]}.)"
+        ax.annotate(txt, (v, 1.0), xycoords=("data", "axes fraction"), fontsize=7, ha="left", va="top",
+                    xytext=(3, -3 - 10 * (j % 4)), textcoords="offset points")
+    fig.suptitle(title or f"Equilibrium and its stability along ${param}$"
+                 + (" (green lines: the paper's cases)" if len(cases) else ""))
+    fig.tight_layout()
+    return fig
+
+
+# ---- Lyapunov ---------------------------------------------------------------------------------
+def lyapunov_running(results: Mapping[str, object], title: str | None = None, n_show: int = 6,
+                     offset: float = 0.0):
+    """Running Lyapunov estimates against time, one panel per result (``{label: LyapunovResult}``
+    with ``times``, ``running`` (times x exponents) and ``exponents``)."""
+    fig, axes = _new(1, len(results), w=5.2, h=3.8)
+    for ax, (label, r) in zip(axes.flat, results.items()):
+        t = np.asarray(r.times, float) + offset
+        run = np.asarray(r.running, float).reshape(len(t), -1)
+        ex = np.asarray(r.exponents, float)
+        for i in range(min(n_show, run.shape[1])):
+            ax.plot(t, run[:, i], lw=1, label=f"$\\lambda_{{{i + 1}}}$ = {ex[i]:+.2e}")
+        ax.axhline(0, color="0.4", lw=0.6)
+        ax.set_xlabel(r"$\tau$ [-]")
+        ax.set_ylabel(r"running estimate [1/$\tau$]")
+        reg = getattr(r, "regime", "")
+        ax.set_title(f"{label}" + (f" — {reg}" if reg else ""), fontsize=10)
+        lim = max(5 * np.nanmax(np.abs(ex[: min(n_show, ex.size)])), 1e-4) if ex.size else 1
+        ax.set_ylim(-lim, lim)
+        ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle(title or "Lyapunov exponents (running estimates)")
+    fig.tight_layout()
+    return fig
+
+
+def transverse_vs_k(ks: Sequence[float], exps: Mapping[str, Sequence[float]], title: str | None = None,
+                    errors: Mapping[str, Sequence[float]] | None = None,
+                    exact: Mapping[str, Sequence[float]] | None = None):
+    """Largest transverse (desynchronising) exponent against the coupling k, one line per case,
+    with standard errors (``errors``) and, where known, the exact value at an equilibrium
+    (``exact``: the largest real part of its transverse eigenvalues) as open markers."""
+    fig, axes = _new(1, 1, w=6.5, h=4.2)
+    ax = axes[0, 0]
+    for i, (label, ys) in enumerate(exps.items()):
+        col = f"C{i}"
+        err = None if errors is None else errors.get(label)
+        ax.errorbar(ks, ys, yerr=err, fmt="o-", color=col, capsize=3, label=f"{label}: transverse exponent")
+        if exact is not None and exact.get(label) is not None:
+            ax.plot(ks, exact[label], "s", mfc="none", ms=8, color=col,
+                    label=f"{label}: equilibrium, max Re of transverse eigenvalues")
+    ax.set_xscale("log")
+    ax.axhline(0, color="0.4", lw=0.6)
+    ax.set_xlabel("coupling $k$ [-]")
+    ax.set_ylabel(r"largest transverse exponent $\lambda_\perp$ [1/$\tau$]")
+    ax.legend(fontsize=7)
+    ax.set_title(title or r"Stability of synchronisation against the coupling ($\lambda_\perp > 0$: unstable)",
+                 fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def time_series(traj, states: Sequence[str], title: str | None = None):
+    """Time series of some states (e.g. the synchronisation error)."""
+    fig, axes = _new(len(states), 1, w=8, h=2.2, sharex=True)
+    for ax, n in zip(axes[:, 0], states):
+        ax.plot(traj.t, traj[n], lw=0.6)
+        ax.set_ylabel(symbol(n))
+    axes[-1, 0].set_xlabel(r"$\tau$ [-]")
+    fig.suptitle(title or "Time series")
+    fig.tight_layout()
+    return fig

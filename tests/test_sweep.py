@@ -1,0 +1,175 @@
+"""Sweeps: bifurcation diagrams and maps, resumable, on process pools, threads and Dask."""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import json
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from stickslip.errors import ParameterError
+from stickslip.sweep import (
+    SweepSpec,
+    classify_points,
+    grid,
+    load_sweep,
+    local_maxima,
+    run_sweep,
+)
+
+# tiny spans: each point is a few thousand RK4 steps
+FAST = dict(t_transient=30.0, t_record=30.0, record_every=10)
+
+
+def _log(folder) -> list[dict]:
+    return [json.loads(line) for line in (folder / "log.jsonl").read_text().splitlines()]
+
+
+def _png_has_data(path) -> bool:
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(str(path))[..., :3]
+    return img.std() > 0.02 and (img < 0.9).mean() > 0.005
+
+
+def test_local_maxima_of_a_sine_and_a_constant():
+    t = np.linspace(0, 20 * np.pi, 20001)
+    tm, v = local_maxima(t, np.sin(t))
+    assert len(v) == 10
+    assert np.allclose(v, 1.0, atol=1e-7)
+    assert np.allclose(np.sin(tm), 1.0, atol=1e-7)
+    tm, v = local_maxima(t, np.full_like(t, 0.25))
+    assert v.tolist() == [0.25]  # a fixed point: its one value
+    assert classify_points(v) == "fixed point"
+    assert classify_points(np.tile([0.1, 0.2, 0.3], 10)) == "period-3"
+    assert classify_points(np.random.default_rng(0).uniform(size=200)) == "irregular"
+
+
+def test_grid_and_spec_validation():
+    assert grid(0.001, 0.08, 3) == (0.001, 0.0405, 0.08)
+    assert np.allclose(grid(0.01, 1.0, 3, log=True), (0.01, 0.1, 1.0))
+    with pytest.raises(ParameterError, match="mode"):
+        SweepSpec(values=(0.01,), mode="sideways")
+    with pytest.raises(ParameterError, match="param2"):
+        SweepSpec(values=(0.01,), kind="map")
+    with pytest.raises(ParameterError, match="at least one"):
+        SweepSpec(values=())
+    spec = SweepSpec(values=(0.01, 0.02), **FAST)
+    assert SweepSpec.from_dict(spec.to_dict()) == spec
+    assert SweepSpec.from_dict(spec.to_dict()).key() == spec.key()
+
+
+def test_interrupted_sweep_resumes_without_losing_or_repeating_points(tmp_path):
+    spec = SweepSpec(values=grid(0.002, 0.06, 8), **FAST)
+    out = tmp_path / "bif"
+    # interrupted after 3 points (one thread: the queued points are cancelled exactly)
+    with cf.ThreadPoolExecutor(max_workers=1) as ex:
+        first = run_sweep(spec, out, executor=ex, batch=1, limit=3, quiet=True)
+    # a point already running when the limit is hit is finished and kept, not thrown away
+    assert 3 <= first.computed <= 4 and len(first.points) == first.computed
+    assert len(first.missing) == 8 - first.computed and not first.complete
+    # a callback can stop a sweep too
+    with cf.ThreadPoolExecutor(max_workers=1) as ex:
+        second = run_sweep(spec, out, executor=ex, batch=1, callback=lambda r: False, quiet=True)
+    assert 1 <= second.computed <= 2 and len(second.points) == first.computed + second.computed
+    # the rerun with the same arguments on a process pool finishes the rest
+    rest = run_sweep(spec, out, workers=2, batch=2, quiet=True)
+    assert rest.complete and first.computed + second.computed + rest.computed == 8
+    ids = [e["id"] for e in _log(out)]
+    assert Counter(ids) == Counter({p["id"]: 1 for p in spec.point_list()})  # each point exactly once
+    again = run_sweep(spec, out, workers=2, quiet=True)
+    assert again.computed == 0 and again.complete
+    assert len(_log(out)) == 8
+    loaded = load_sweep(out)
+    assert [p["id"] for p in loaded.points] == [p["id"] for p in spec.point_list()]
+    assert all(p["points"].size >= 1 and p["x_end"].shape == (16,) for p in loaded.points)
+    assert not list((out / "points").glob(".tmp-*"))
+    # the same folder refuses another sweep
+    with pytest.raises(ParameterError, match="another sweep"):
+        run_sweep(SweepSpec(values=grid(0.002, 0.06, 9), **FAST), out, workers=1, quiet=True)
+
+
+def test_a_failing_point_is_recorded_and_does_not_stop_the_sweep(tmp_path):
+    spec = SweepSpec(values=(0.01, float("nan"), 0.03), **FAST)
+    res = run_sweep(spec, tmp_path / "f", workers=2, batch=3, quiet=True)
+    assert res.complete and len(res.points) == 3
+    assert [p["id"] for p in res.failed] == ["p00001"]
+    assert "ParameterError" in res.failed[0]["error"] and "V0" in res.failed[0]["error"]
+    assert all(not p.get("error") for p in res.points if p["id"] != "p00001")
+    assert res.summary()["failed"][0]["id"] == "p00001"
+    assert run_sweep(spec, tmp_path / "f", workers=1, quiet=True).computed == 0
+    retry = run_sweep(spec, tmp_path / "f", workers=1, quiet=True, retry_failed=True)
+    assert retry.computed == 1 and len(retry.failed) == 1
+
+
+def test_follow_mode_walks_both_directions_seeded_from_the_previous_point(tmp_path):
+    values = grid(0.01, 0.05, 4)
+    spec = SweepSpec(values=values, mode="follow", **FAST)
+    res = run_sweep(spec, tmp_path / "fol", workers=2, quiet=True)
+    up, down = res.branch("up"), res.branch("down")
+    assert [p["values"]["V0"] for p in up] == list(values)
+    assert [p["values"]["V0"] for p in down] == list(reversed(values))
+    # the second point of the up branch continued from the first one's final state
+    from stickslip.sweep import compute_batch
+
+    again = compute_batch(spec.to_dict(), [spec.point_list()[1]], [up[0]["x_end"].tolist()])[0]
+    assert np.array_equal(again["x_end"], up[1]["x_end"])
+    fresh = compute_batch(spec.to_dict(), [spec.point_list()[1]])[0]
+    assert not np.array_equal(fresh["x_end"], up[1]["x_end"])
+    # interrupted follow sweeps resume each chain where it stopped
+    spec2 = SweepSpec(values=values, mode="follow", t_transient=20.0, t_record=20.0)
+    with cf.ThreadPoolExecutor(max_workers=1) as ex:
+        part = run_sweep(spec2, tmp_path / "fol2", executor=ex, limit=3, quiet=True)
+    assert 3 <= part.computed < 8
+    full = run_sweep(spec2, tmp_path / "fol2", workers=2, quiet=True)
+    assert full.complete and part.computed + full.computed == 8
+    assert Counter(e["id"] for e in _log(tmp_path / "fol2")).most_common(1)[0][1] == 1
+
+
+def test_sweep_on_a_dask_local_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    spec = SweepSpec(values=grid(0.005, 0.05, 4), **FAST)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1")
+        res = run_sweep(spec, tmp_path / "dask", scheduler=cluster.scheduler_address, batch=1, quiet=True)
+    assert res.complete and res.computed == 4 and not res.failed
+    ref = run_sweep(spec, tmp_path / "local", workers=1, batch=1, quiet=True)
+    for a, b in zip(res.points, ref.points):  # the same numbers whatever the executor
+        assert np.array_equal(a["points"], b["points"])
+
+
+def test_lyapunov_on_request_and_a_regime_map_with_plots(tmp_path):
+    from stickslip import plots
+
+    spec = SweepSpec(values=(0.002, 0.05), lyapunov=True, transverse=True, t_lyapunov=20.0, **FAST)
+    res = run_sweep(spec, tmp_path / "ly", workers=2, batch=1, quiet=True)
+    for p in res.points:
+        assert np.isfinite(p["lambda1"]) and np.isfinite(p["lambda_t"])
+        assert p["exponents"].shape == (4,) and p["transverse"].shape == (8,)
+    png = plots.save(plots.bifurcation_diagram(res), tmp_path / "bif.png")
+    assert _png_has_data(png)
+    mspec = SweepSpec(kind="map", values=(0.002, 0.05), param2="k", values2=(0.05, 0.5), n_exponents=2,
+                      t_lyapunov=20.0, **FAST)
+    m = run_sweep(mspec, tmp_path / "map", workers=2, batch=2, quiet=True)
+    assert m.complete and m.grid("lambda1").shape == (2, 2)
+    assert np.isfinite(m.grid("lambda1")).all() and all(r is not None for r in m.grid("regime").ravel())
+    assert _png_has_data(plots.save(plots.regime_map(m), tmp_path / "map.png"))
+
+
+def test_sweep_command_line(tmp_path, capsys):
+    from stickslip.cli import main
+
+    out, png = tmp_path / "cli", tmp_path / "cli.png"
+    args = ["sweep", "--param", "V0", "--from", "0.002", "--to", "0.06", "--n", "6", "-o", str(out),
+            "--plot", str(png), "--t-transient", "30", "--t-record", "30", "--workers", "2", "--quiet",
+            "--mode", "follow", "--json"]
+    assert main(args) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["finished"] == 12 and summary["missing"] == 0 and summary["mode"] == "follow"
+    assert _png_has_data(png)
+    assert main(args) == 0  # resumed: nothing left to do
+    assert json.loads(capsys.readouterr().out)["computed_now"] == 0
+    assert main(["sweep", "--state", "nope", "-o", str(tmp_path / "x"), "--n", "2"]) == 2
+    assert "unknown state" in capsys.readouterr().err
