@@ -752,11 +752,14 @@ def report_markdown(s: dict) -> str:
           "synchronous motion is stable.", "",
           f"**Coupling.** {s['coupling']['note']}. From the paper's zero initial state the two identical "
           "subsystems stay exactly equal (phi_I = phi_II), so the coupling term k (phi_I - phi_II) vanishes: "
-          "mathematically the trajectory does not depend on k. Numerically, zero-start runs with k in "
-          f"{kc['k_values']} over tau <= {kc['span']:g} differ by at most {kc['max_difference']:.1e} "
-          f"(while I and II stay equal to {kc['sync_error']:.1e}): k enters only through the rounding of the "
-          "generated expressions, which a chaotic orbit amplifies without changing its statistics. "
-          "What depends on k is whether the synchronous motion is stable to asymmetric perturbations "
+          "mathematically the trajectory does not depend on k. "
+          + (f"Numerically too: zero-start runs with k in {kc['k_values']} over tau <= {kc['span']:g} are "
+             "bit-identical (the generated code forms the difference phi_I - phi_II first, exactly 0 here). "
+             if kc["max_difference"] == 0 and kc["sync_error"] == 0 else
+             f"Numerically, zero-start runs with k in {kc['k_values']} over tau <= {kc['span']:g} differ by at "
+             f"most {kc['max_difference']:.1e} (while I and II stay equal to {kc['sync_error']:.1e}): k enters "
+             "only through rounding, which a chaotic orbit amplifies without changing its statistics. ")
+          + "What depends on k is whether the synchronous motion is stable to asymmetric perturbations "
           "(transverse exponents) and what a slightly asymmetric start does — see *Coupling* below.", ""]
     L += ["## Verdicts", "", "| case | paper's claim | measured | verdict |", "|---|---|---|---|"]
     for c in s["cases"]:
@@ -830,9 +833,8 @@ def report_markdown(s: dict) -> str:
         scan = c["coupling_scan"]
         regs = sorted({e["perturbed_regime"] for e in scan})
         zero = sorted({e["zero_start_regime_full_space"] for e in scan})
-        inm = sorted({e["zero_start_regime_in_manifold"] or "?" for e in scan})
         stab = sorted({e["synchronisation"] for e in scan})
-        L.append(f"- V0 = {c['V0']:g}: zero start — the motion itself ({', '.join(inm)} within the synchronisation "
+        L.append(f"- V0 = {c['V0']:g}: zero start — the motion itself ({c['regime']}, within the synchronisation "
                  f"manifold) does not depend on k; its classification in the full phase space, which counts the "
                  f"transverse exponents, is {' / '.join(zero)} "
                  f"({'depends on k' if len(zero) > 1 else 'the same for every k tried'}); synchronisation is "
