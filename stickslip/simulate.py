@@ -160,6 +160,6 @@ def _simulate_batch(system, params, t_end, h, x0, record_from, record_every, qui
     trajs = []
     for members, out in zip(blocks, outs):
         for lane, m in enumerate(members):
-            trajs.append(Trajectory(t, np.ascontiguousarray(out[:, :, lane]), list(system.state_names),
+            trajs.append(Trajectory(t, out[:, :, lane], list(system.state_names),  # a view: no copy
                                     _meta(system, ps[m], h, t_end, record_from, record_every, xs[m])))
     return trajs
