@@ -22,10 +22,11 @@ def _simulate(args: argparse.Namespace) -> int:
 
         out["step_check"] = check_step(system, params, traj).to_dict()
     if args.plot:
-        from .plots import phase_portraits
+        from .plots import phase_portraits, save
 
         Path(args.plot).mkdir(parents=True, exist_ok=True)
-        out["figure"] = str(phase_portraits(traj, Path(args.plot) / "phase_portraits.png"))
+        title = f"Phase trajectories, V0 = {params['V_I0']:g}"
+        out["figure"] = str(save(phase_portraits(traj, title), Path(args.plot) / "phase_portraits.png"))
     if args.json:
         emit_json(out)
     else:

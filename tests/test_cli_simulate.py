@@ -5,6 +5,10 @@ import json
 import subprocess
 import sys
 
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np
 
 from stickslip.trajectory import Trajectory
@@ -18,7 +22,8 @@ def run(*args: str) -> subprocess.CompletedProcess:
 def test_simulate_writes_a_trajectory_and_checks_the_step(tmp_path):
     out = tmp_path / "run.npz"
     proc = run("--V0", "0.05", "--k", "0.1", "--t-end", "60", "--record-from", "50", "--every", "5",
-               "--x0", "X_I1=0.01,dX_II2=0.002", "-o", str(out), "--check-step", "--json", "--quiet")
+               "--x0", "X_I1=0.01,dX_II2=0.002", "-o", str(out), "--check-step", "--json", "--quiet",
+               "--plot", str(tmp_path / "fig"))
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout)
     traj = Trajectory.load(out)
@@ -26,6 +31,8 @@ def test_simulate_writes_a_trajectory_and_checks_the_step(tmp_path):
     assert traj.meta["x0"][0] == 0.01 and traj.meta["parameters"]["k_II"] == 0.1
     assert report["step_check"]["mode"] == "pointwise" and report["step_check"]["agree"]
     assert np.isclose(report["final_state"]["X_I1"], traj["X_I1"][-1])
+    image = plt.imread(report["figure"])
+    assert image.shape[0] > 300 and image[..., :3].std() > 0.05  # a figure with something drawn on it
 
 
 def test_simulate_bad_input_is_a_clear_error(tmp_path):

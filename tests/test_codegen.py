@@ -162,3 +162,21 @@ def test_generated_c_compiles_alone(tmp_path):
     proc = subprocess.run(["cc", "-std=c99", "-Wall", "-Werror", "-c", str(src), "-o", str(tmp_path / "m.o")],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-2000:]
+
+
+def test_friction_law_extension_point(tmp_path, system):
+    """A different friction law (Coulomb-like tanh, no Stribeck terms) through ``laws``."""
+    from derivation.laws import Laws, eps, mu0, stribeck_tanh
+
+    paper = stribeck_tanh()
+    coulomb = Laws(friction=lambda v: mu0 * sp.tanh(v / eps), contact=paper.contact,
+                   parameters={mu0: 0.8, eps: 1e-4})
+    codegen.derive(tmp_path / "coulomb", laws=coulomb)
+    other = System.load(tmp_path / "coulomb")
+    assert "alpha" not in other.parameter_names and "beta" not in other.parameter_names
+    xs, ps = random_points(system, 20)
+    for x, p in zip(xs, ps):
+        values = dict(zip(system.parameter_names, p))
+        expected = system.rhs(x, Parameters.defaults(system, **{**values, "alpha": 0.0, "beta": 0.0}))
+        mine = Parameters.defaults(other, **{k: v for k, v in values.items() if k in other.parameter_names})
+        np.testing.assert_allclose(other.rhs(x, mine), expected, rtol=1e-12, atol=1e-15)
