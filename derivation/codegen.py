@@ -45,6 +45,7 @@ class OdeSpec:
     n_positions: int = 0  # > 0: x = [q, q'] and the equilibria are solved in q only
     description: str = ""
     groups: list[list[str]] | None = None  # equivalent states of identical subsystems
+    positive: tuple[str, ...] = ()  # parameters that must be > 0
 
 
 def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
@@ -81,7 +82,7 @@ def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
     return OdeSpec(system.states, system.velocities + acc, params,
                    {p.name: float(vals[p.name]) for p in params}, len(system.positions),
                    f"{len(labels)} coupled 4-DOF stick-slip systems (paper eq. 34, laws eqs. 35-38)",
-                   groups)
+                   groups, tuple(p.name for p in laws.positive))
 
 
 def _paper_order(sym: sp.Symbol) -> tuple:
@@ -225,6 +226,7 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
             "defaults": {p.name: spec.defaults[p.name] for p in spec.parameters},
             "definitions": definitions or {},
             "groups": spec.groups,
+            "positive": list(spec.positive),
             "functions": {name: _signature(f) for name, f in funcs.items()},
             "c": {"source": f"c/{C_NAME}.c", "header": f"c/{C_NAME}.h", "prefix": "stickslip_",
                   "loops": ["stickslip_run", "stickslip_run_lanes", "stickslip_tangent_run"],
@@ -341,16 +343,20 @@ def check(out: Path) -> list[str]:
     with tempfile.TemporaryDirectory() as tmp:
         fresh = Path(tmp) / "generated"
         derive(fresh)
-        return diff_folders(fresh, out) if out.exists() else ["(folder missing)"]
+        return diff_folders(fresh, out)
 
 
 def cli(out: str | None = None, check: bool = False, n: int = 2) -> int:
     target = Path(out) if out else default_out()
     if check:
+        if not (target / "manifest.json").exists():
+            print(f"{target} holds no generated model; run `stickslip derive"
+                  f"{'' if out is None else ' --out ' + str(out)}`", file=sys.stderr)
+            return 1
         stale = globals()["check"](target)
         if stale:
-            print(f"generated/ is stale: {', '.join(stale)} differ; run `stickslip derive`",
-                  file=sys.stderr)
+            print(f"{target} is stale: {', '.join(stale)} differ from a fresh derivation; run `stickslip derive"
+                  f"{'' if out is None else ' --out ' + str(out)}`", file=sys.stderr)
             return 1
         print(f"{target}: up to date")
         return 0

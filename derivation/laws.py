@@ -27,6 +27,7 @@ class Laws:
     friction: Callable[[sp.Expr], sp.Expr]
     contact: Callable[[sp.Expr], sp.Expr]
     parameters: dict[sp.Symbol, float] = field(default_factory=dict)
+    positive: tuple[sp.Symbol, ...] = ()  # parameters that must be > 0 (regularisation widths)
 
 
 mu0, alpha, beta, eps = sp.symbols("mu0 alpha beta eps", real=True)
@@ -41,4 +42,5 @@ def stribeck_tanh() -> Laws:
         friction=lambda v: mu0 * sp.tanh(v / eps) - alpha * v + beta * v**3,
         contact=lambda n: sp.tanh(n / eps) ** 3 * Indicator(n),
         parameters={mu0: 0.8, alpha: 15.59, beta: 4252.12, eps: 1e-4},
+        positive=(eps,),
     )

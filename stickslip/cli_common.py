@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 
+from .errors import ParameterError, StateError
 from .params import Parameters
 from .system import System
 
@@ -32,23 +33,38 @@ def model_from_args(args: argparse.Namespace) -> tuple[System, Parameters]:
     for item in args.set:
         name, sep, value = item.partition("=")
         if not sep:
-            raise SystemExit(f"--set expects NAME=VALUE, got {item!r}")
+            raise ParameterError(f"--set expects NAME=VALUE, got {item!r}")
         overrides[name] = value
     return system, Parameters.defaults(system, **overrides)
 
 
 def parse_state(system: System, text: str | None) -> np.ndarray | None:
-    """``--x0`` as 16 comma-separated numbers or NAME=VALUE pairs (others zero)."""
+    """``--x0`` as n comma-separated numbers or NAME=VALUE pairs (the others zero)."""
     if text is None:
         return None
-    x = np.zeros(system.n_states)
-    items = [s for s in text.split(",") if s.strip()]
-    if all("=" in s for s in items):
+    items = [s.strip() for s in text.split(",") if s.strip()]
+    if any("=" in s for s in items):
+        x = np.zeros(system.n_states)
+        seen = set()
         for s in items:
-            name, _, value = s.partition("=")
-            x[system.index(name.strip())] = float(value)
-        return x
-    return system.check_state([float(s) for s in items], "x0")
+            name, sep, value = s.partition("=")
+            if not sep:
+                raise StateError(f"--x0 item {s!r} is not NAME=VALUE")
+            i = system.index(name.strip())
+            if i in seen:
+                raise StateError(f"--x0 sets {name.strip()} twice")
+            seen.add(i)
+            x[i] = _number(value, f"--x0 {name.strip()}")
+        return system.check_state(x, "x0")
+    return system.check_state([_number(s, f"--x0 entry (give {system.n_states} numbers or NAME=VALUE pairs)")
+                               for s in items], "x0")
+
+
+def _number(text: str, what: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise StateError(f"{what}: {text!r} is not a number") from None
 
 
 def emit_json(obj) -> None:

@@ -22,9 +22,10 @@ def _simulate(args: argparse.Namespace) -> int:
 
         out["step_check"] = check_step(system, params, traj).to_dict()
     if args.plot:
+        from .atomic import make_folder
         from .plots import phase_portraits, save
 
-        Path(args.plot).mkdir(parents=True, exist_ok=True)
+        make_folder(args.plot)
         title = f"Phase trajectories, V0 = {params['V_I0']:g}"
         out["figure"] = str(save(phase_portraits(traj, title), Path(args.plot) / "phase_portraits.png"))
     if args.json:

@@ -23,3 +23,7 @@ class SimulationError(StickSlipError, RuntimeError):
 
 class FileFormatError(StickSlipError, ValueError):
     """A truncated, foreign or malformed file."""
+
+
+class OutputError(StickSlipError, OSError):
+    """A result file or folder that cannot be written."""

@@ -22,7 +22,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -30,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .atomic import write_text
 
 #: the paper's claims (section 5), used when derivation/paper.py is not importable
 CASES_FALLBACK = {0.002: "chaotic (Figs. 2-4: phase trajectories, Poincare map, power spectrum)",
@@ -300,7 +300,7 @@ def task_verify(use_cache: bool = True) -> dict:
     if cache is not None:
         try:
             cache.parent.mkdir(parents=True, exist_ok=True)
-            _atomic_write_text(cache, json.dumps(out))
+            write_text(cache, json.dumps(out))
         except OSError:
             pass
     out["cached"] = False
@@ -322,18 +322,6 @@ def _swap(system) -> list[int]:
 
 
 # ---- helpers --------------------------------------------------------------------------------------
-def _atomic_write_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=path.suffix, dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def _jsonable(o):
     if isinstance(o, dict):
         return {str(k): _jsonable(v) for k, v in o.items()}
@@ -581,8 +569,8 @@ def reproduce(out: str | Path = "results", quick: bool = False, workers: int | N
     summary["claims"] = claim_comparison(summary)
     summary["seconds"] = time.perf_counter() - t_start
     summary["timeline"] = timeline
-    _atomic_write_text(out / "summary.json", json.dumps(_jsonable(summary), indent=1))
-    _atomic_write_text(out / "report.md", report_markdown(_jsonable(summary)))
+    write_text(out / "summary.json", json.dumps(_jsonable(summary), indent=1))
+    write_text(out / "report.md", report_markdown(_jsonable(summary)))
     return _jsonable(summary)
 
 

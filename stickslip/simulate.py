@@ -16,6 +16,7 @@ from .system import System
 from .trajectory import Trajectory
 
 CHUNK_STEPS = 1_000_000  # steps per compiled call: progress updates, no Python per step
+MAX_RECORD_BYTES = 8 * 2**30  # a run's recorded samples stay well inside memory
 
 
 def _progress(total: int, quiet: bool | None):
@@ -39,6 +40,11 @@ def _plan(t_end: float, h: float, record_from: float, record_every: int) -> tupl
     nsteps = int(round(t_end / h))
     first = int(math.ceil(record_from / h - 1e-9))
     nrec = (nsteps - first) // record_every + 1
+    size = nrec * 16 * 8  # bytes per recorded trajectory (16 states)
+    if size > MAX_RECORD_BYTES:
+        raise ParameterError(f"recording {nrec:,} samples (t_end={t_end:g}, record_from={record_from:g}, "
+                             f"record_every={record_every}) needs ~{size / 2**30:.1f} GiB; allowed: at most "
+                             f"{MAX_RECORD_BYTES / 2**30:.0f} GiB: record later or less often")
     return nsteps, first, nrec
 
 

@@ -33,7 +33,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
 import traceback
 from collections.abc import Callable, Sequence
@@ -43,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .atomic import write_npz, write_text
 from .errors import FileFormatError, ParameterError, StateError
 
 SPEC_FORMAT = "stickslip-sweep-1"
@@ -338,18 +338,6 @@ def compute_batch(spec_dict: dict, points: list[dict], x0s: list | None = None) 
 
 
 # ---- files -----------------------------------------------------------------------------------
-def _atomic_write_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=path.suffix, dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def write_point(folder: Path, res: dict, key: str) -> Path:
     """``points/<id>.npz`` with the arrays and a JSON metadata entry, atomically."""
     arrays = {"points": np.asarray(res.get("points", []), float),
@@ -360,15 +348,7 @@ def write_point(folder: Path, res: dict, key: str) -> Path:
     meta = {k: v for k, v in res.items() if k not in arrays and k not in ("points", "times")}
     meta.update(format=POINT_FORMAT, key=key, version=__version__)
     path = folder / "points" / f"{res['id']}.npz"
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".npz", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, meta=np.array(json.dumps(meta, default=_json_default)), **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_npz(path, meta=np.array(json.dumps(meta, default=_json_default)), **arrays)
     return path
 
 
@@ -405,7 +385,7 @@ def _prepare_folder(folder: Path, spec: SweepSpec) -> None:
             raise ParameterError(f"{folder} holds another sweep (key {theirs.get('key')} != {spec.key()}); "
                                  "use the same arguments to resume it, or another output folder")
         return
-    _atomic_write_text(path, json.dumps(mine, indent=1, default=_json_default))
+    write_text(path, json.dumps(mine, indent=1, default=_json_default))
 
 
 def _finished(folder: Path, key: str) -> dict[str, dict]:

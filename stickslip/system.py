@@ -70,6 +70,8 @@ class System:
         """The packaged paper model, or the generated folder at ``path``."""
         folder = Path(path).resolve() if path is not None else packaged_folder()
         if folder not in _LOADED:
+            if not folder.is_dir():
+                raise FileFormatError(f"model folder {folder} does not exist")
             if not (folder / "manifest.json").exists():
                 raise FileFormatError(f"no manifest.json in {folder}: not a generated stickslip folder")
             _LOADED[folder] = cls(folder)
@@ -133,6 +135,10 @@ class System:
         if not np.all(np.isfinite(p)):
             bad = [self.parameter_names[i] for i in np.flatnonzero(~np.isfinite(p))]
             raise ParameterError(f"non-finite parameter(s) {bad}; allowed: finite numbers")
+        for name in self.manifest.get("positive", []):
+            v = float(p[self.parameter_names.index(name)])
+            if not v > 0:
+                raise ParameterError(f"parameter {name}={v!r} is invalid; allowed: a number > 0")
         return p
 
     @staticmethod

@@ -2,14 +2,13 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .atomic import write_npz
 from .errors import FileFormatError, StateError
 
 FORMAT = "stickslip-trajectory-1"
@@ -38,28 +37,24 @@ class Trajectory:
         """Write ``.npz`` with a JSON metadata entry, atomically (temporary file, then rename)."""
         path = Path(path)
         meta = dict(self.meta, format=FORMAT, names=list(self.names))
-        fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent if str(path.parent) else ".")
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, t=self.t, x=self.x, meta=np.array(json.dumps(meta)))
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        write_npz(path, t=self.t, x=self.x, meta=np.array(json.dumps(meta)))
         return path
 
     @classmethod
     def load(cls, path: str | Path) -> Trajectory:
         """Read a file written by :meth:`save`; a truncated or foreign file is a FileFormatError."""
         try:
-            with np.load(path, allow_pickle=False) as data:
+            data = np.load(path, allow_pickle=False)
+            if not isinstance(data, np.lib.npyio.NpzFile):
+                raise ValueError("a single array, not an .npz archive")
+            with data:
                 meta = json.loads(str(data["meta"]))
                 t, x = np.array(data["t"]), np.array(data["x"])
         except FileNotFoundError:
-            raise
+            raise FileFormatError(f"no trajectory file {path}") from None
         except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
-            raise FileFormatError(f"{path} is not a stickslip trajectory file: {exc}") from None
+            reason = "not an .npz archive" if "pickle" in str(exc) else str(exc)
+            raise FileFormatError(f"{path} is not a stickslip trajectory file: {reason}") from None
         if meta.get("format") != FORMAT:
             raise FileFormatError(f"{path} has format {meta.get('format')!r}; expected {FORMAT!r}")
         names = meta.pop("names")

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
@@ -42,3 +43,23 @@ def test_simulate_bad_input_is_a_clear_error(tmp_path):
         proc = run("--t-end", "1", *args)
         assert proc.returncode == 2 and needle in proc.stderr, (args, proc.stderr)
         assert "Traceback" not in proc.stderr
+
+
+def test_more_bad_input_is_a_clear_error(tmp_path):
+    for args, needle in ((["--x0", "X_I1=abc"], "'abc' is not a number"), (["--x0", "X_I1=1,X_I1=2"], "X_I1 twice"),
+                         (["--set", "eps=0"], "eps=0.0 is invalid"), (["--set", "mu0"], "NAME=VALUE"),
+                         (["-o", str(tmp_path / "no" / "run.npz")], "does not exist"),
+                         (["--t-end", "1e12"], "GiB"), (["--t", "5"], "unrecognized arguments")):
+        proc = run("--t-end", "1", *args) if "--t-end" not in args else run(*args)
+        assert proc.returncode == 2 and needle in proc.stderr, (args, proc.stderr)
+        assert "Traceback" not in proc.stderr
+
+
+def test_output_files_get_normal_permissions(tmp_path):
+    out = tmp_path / "run.npz"
+    old = os.umask(0o022)
+    try:
+        assert run("--t-end", "1", "-o", str(out)).returncode == 0
+    finally:
+        os.umask(old)
+    assert out.stat().st_mode & 0o777 == 0o644  # 0666 less the umask, not mkstemp's 0600
