@@ -79,7 +79,7 @@ def _sweep(args: argparse.Namespace) -> int:
               f"{len(summary['failed'])} failed)" + (f"; plot {args.plot}" if args.plot else ""))
         for f in summary["failed"][:5]:
             print(f"  failed {f['values']}: {f['error']}", file=sys.stderr)
-    return 0 if res.complete or args.limit else 1
+    return 0 if (res.complete or args.limit) and not summary["failed"] else 1
 
 
 def register(sub) -> None:

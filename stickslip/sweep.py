@@ -102,6 +102,9 @@ class SweepSpec:
             raise ParameterError(f"a map runs in mode 'fresh'; got {self.mode!r}")
         if not self.values:
             raise ParameterError("a sweep needs at least one parameter value")
+        bad = [v for v in (*self.values, *self.values2) if not math.isfinite(float(v))]
+        if bad:
+            raise ParameterError(f"sweep values {bad} are not finite; allowed: finite numbers")
         if self.direction not in (1, -1, 0):
             raise ParameterError(f"direction={self.direction!r} is invalid; allowed: +1, -1, 0")
         for name, v in (("t_transient", self.t_transient), ("t_record", self.t_record),
@@ -504,7 +507,7 @@ def make_executor(workers: int | None = None, scheduler: str | None = None):
             ex.shutdown(wait=False)
             client.close()
         return ex, close
-    n = workers or os.cpu_count() or 1
+    n = (os.cpu_count() or 1) if workers is None else workers
     if not (isinstance(n, int) and n >= 1):
         raise ParameterError(f"workers={workers!r} is invalid; allowed: an integer >= 1")
     ex = cf.ProcessPoolExecutor(max_workers=n)
@@ -517,6 +520,17 @@ def _progress(total: int, quiet: bool | None):
     from tqdm import tqdm
 
     return tqdm(total=total, unit="pt", file=sys.stderr, leave=False, desc="sweep")
+
+
+def validate(spec: SweepSpec) -> None:
+    """Fail before any work (and before any folder is written) on a spec no point could run:
+    unknown parameter or state names, non-finite values."""
+    from .system import System
+
+    system = System.load(spec.model)
+    for p in (spec.point_list()[0], spec.point_list()[-1]):
+        system.check_parameters(_make_params(system, spec, p["values"]))
+    _initial_state(system, spec)
 
 
 def run_sweep(spec: SweepSpec, out: str | Path, executor: cf.Executor | None = None,
@@ -533,6 +547,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor: cf.Executor | None = N
     the batched kernel, ``system.lanes`` members, or fewer to give every worker work).
     """
     folder = Path(out)
+    validate(spec)
     _prepare_folder(folder, spec)
     key = spec.key()
     done = _finished(folder, key)

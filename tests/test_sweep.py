@@ -8,7 +8,7 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from stickslip.errors import ParameterError
+from stickslip.errors import ParameterError, StateError
 from stickslip.sweep import (
     SweepSpec,
     classify_points,
@@ -90,12 +90,21 @@ def test_interrupted_sweep_resumes_without_losing_or_repeating_points(tmp_path):
         run_sweep(SweepSpec(values=grid(0.002, 0.06, 9), **FAST), out, workers=1, quiet=True)
 
 
+def test_a_spec_no_point_could_run_fails_before_any_work(tmp_path):
+    for kwargs, err in (({"param": "foo"}, ParameterError), ({"perturb": {"X_I9": 1.0}}, StateError)):
+        with pytest.raises(err):
+            run_sweep(SweepSpec(values=(0.01, 0.02), **{**FAST, **kwargs}), tmp_path / "bad", workers=1, quiet=True)
+        assert not (tmp_path / "bad").exists()
+    with pytest.raises(ParameterError, match="not finite"):
+        SweepSpec(values=(0.01, float("nan")), **FAST)
+
+
 def test_a_failing_point_is_recorded_and_does_not_stop_the_sweep(tmp_path):
-    spec = SweepSpec(values=(0.01, float("nan"), 0.03), **FAST)
+    spec = SweepSpec(param="a1", values=(0.07, -50.0, 0.08), **FAST)  # a1 = -50: the run diverges
     res = run_sweep(spec, tmp_path / "f", workers=2, batch=3, quiet=True)
     assert res.complete and len(res.points) == 3
     assert [p["id"] for p in res.failed] == ["p00001"]
-    assert "ParameterError" in res.failed[0]["error"] and "V0" in res.failed[0]["error"]
+    assert "SimulationError" in res.failed[0]["error"] and "diverged" in res.failed[0]["error"]
     assert all(not p.get("error") for p in res.points if p["id"] != "p00001")
     assert res.summary()["failed"][0]["id"] == "p00001"
     assert run_sweep(spec, tmp_path / "f", workers=1, quiet=True).computed == 0
