@@ -19,6 +19,8 @@ def _reproduce(args: argparse.Namespace) -> int:
         return 0
     print(f"stickslip reproduce: wrote {Path(args.out) / 'report.md'}, summary.json and figures "
           f"in {time.perf_counter() - t0:.1f} s")
+    if args.quick:
+        print("  --quick: short spans, the verdicts below are indicative only (run without --quick)")
     for c in s["cases"]:
         print(f"  V0 = {c['V0']:g}: paper claims {c['claimed_regime']}, measured {c['regime']} -> "
               f"{c['verdict']}")

@@ -181,9 +181,13 @@ def task_case(index: int, V0: float, k: float, s: dict, out: str) -> dict:
         "V0": V0, "k": k, "x_T": traj.x[0].copy(), "x_end": traj.x[-1].copy(), "amplitude": amp,
         "maxima": maxima, "maxima_class": classify_points(maxima),
         "span": [float(traj.t[0]), float(traj.t[-1])],
-        "section": {"plane": plane, "value": value, "direction": direction, "crossings": len(sec),
-                    "X_I2_values": classify_points(sec_vals) if len(sec) else "no crossings"},
-        "spectra": {n: {"peaks": [[float(f), float(pw)] for f, pw in sp.peaks[:3]]} for n, sp in spectra.items()},
+        # at rest, crossings and spectral peaks are round-off: report none
+        "section": {"plane": plane, "value": value, "direction": direction,
+                    "crossings": 0 if at_rest else len(sec),
+                    "X_I2_values": "none: at rest" if at_rest else
+                    (classify_points(sec_vals) if len(sec) else "no crossings")},
+        "spectra": {n: {"peaks": [] if at_rest else [[float(f), float(pw)] for f, pw in sp.peaks[:3]]}
+                    for n, sp in spectra.items()},
         "synchronisation": sync.to_dict(), "stick_slip": stats,
         "equilibria": [f.to_dict() for f in fps], "figures": figs,
         "seconds": {"simulate": t_sim, "total": time.perf_counter() - t0},
@@ -393,7 +397,8 @@ def _evidence(case: dict) -> str:
         ky, which = case["kaplan_yorke"], "Lyapunov exponent"
     n = _n_significant(ex, se)
     return (f"{sp[0].upper() + sp[1:]} the largest {which} is {ex[0]:+.4f} ± {se[0]:.4f}, and "
-            f"{n} of these exponents lie more than 3 standard errors (and 0.001) above zero (Kaplan-Yorke dimension "
+            f"{n} of these exponents {'lies' if n == 1 else 'lie'} more than 3 standard errors (and 0.001) above "
+            f"zero (Kaplan-Yorke dimension "
             f"{ky:.1f}): {case['regime']} motion, where the paper claims {claim} motion.")
 
 
@@ -556,7 +561,7 @@ def reproduce(out: str | Path = "results", quick: bool = False, workers: int | N
     summary = {
         "paper": "Dynamics of two coupled 4-DOF mechanical linear sliding systems with dry friction",
         "version": __version__, "generated_hash": system.generated_hash, "quick": st.quick,
-        "settings": sd,
+        "settings": sd, "parameters": Parameters.defaults(system, k=st.k).to_dict(),
         "coupling": {"k": st.k, "note": "The paper gives no value for the coupling k (eq. 39); "
                      f"{st.k:g} is ours", "zero_start_check": k_check,
                      "k_values": list(st.k_values)},
@@ -604,11 +609,13 @@ class _Exponents:
         self.exponents, self.stderr = exponents, stderr
 
 
-def _union(tr) -> _Exponents:
+def _union(tr, tangential=None) -> _Exponents:
     """The full spectrum along a synchronous orbit: the in-manifold and the transverse exponents
-    (the Jacobian splits into the two blocks there)."""
-    ex = np.concatenate([tr.exponents, tr.tangential.exponents])
-    se = np.concatenate([tr.stderr, tr.tangential.stderr])
+    (the Jacobian splits into the two blocks there).  ``tangential``: in-manifold exponents to use
+    instead of ``tr``'s own (they do not depend on k, so the longest run's serve every k)."""
+    tangential = tangential or tr.tangential
+    ex = np.concatenate([tr.exponents, tangential.exponents])
+    se = np.concatenate([tr.stderr, tangential.stderr])
     o = np.argsort(-ex)
     return _Exponents(ex[o], se[o])
 
@@ -634,16 +641,17 @@ def _scan_entry(results, i, k, st, equilibria_k) -> dict:
     tr = results[("transverse", i, k)]
     pr = results[("perturbed", i, k)]
     amp, mx = results[("case", i)]["amplitude"], results[("case", i)]["maxima"]
+    main = results[("transverse", i, st.k)].tangential  # the in-manifold motion is the same for every k
     if k == st.k:  # the case's own full spectrum (a longer run)
         zero = regime_of(results[("lyapunov", i)], amp, mx)
     elif tr.tangential is not None:
-        zero = regime_of(_union(tr), amp, mx)
+        zero = regime_of(_union(tr, main), amp, mx)
     else:
         zero = regime_of(tr, amp, mx)
     eq = equilibria_k.get((i, k))
     sync_state, basis = sync_stability(tr, amp, eq)
     return {"k": k, "zero_start_regime_full_space": zero,
-            "zero_start_regime_in_manifold": regime_of(tr.tangential, amp, mx) if tr.tangential else None,
+            "zero_start_regime_in_manifold": regime_of(main, amp, mx) if main else None,
             "transverse_max": float(np.max(tr.exponents)), "transverse_stderr": float(tr.stderr[0]),
             "equilibrium_transverse_max_real": eq.get("max_real_part_transverse") if eq else None,
             "synchronisation": sync_state, "synchronisation_basis": basis,
@@ -676,7 +684,8 @@ def claim_comparison(summary: dict) -> list[dict]:
     stable_ranges = _stable_ranges(summary)
     out.append({"claim": "fixed points", "found": bool(eq_rest) or bool(stable_ranges), "where": eq_rest,
                 "statement": "one equilibrium at every V0 on the branch; "
-                + (f"in-phase stable for V0 in {stable_ranges}" if stable_ranges else "never in-phase stable")
+                + ("in-phase stable for V0 in " + ", ".join(f"[{a:g}, {b:g}]" for a, b in stable_ranges)
+                   if stable_ranges else "never in-phase stable")
                 + (f"; the paper-protocol run comes to rest at {', '.join(eq_rest)}" if eq_rest else "")})
     sync_parts = []
     for c in cases:
@@ -788,6 +797,8 @@ def report_markdown(s: dict) -> str:
         pk = c["spectral_peaks"].get("X_I2", {}).get("peaks", [])
         if pk:
             L.append("Strongest spectral peaks of X_I2 at f = " + ", ".join(f"{p[0]:.4f}" for p in pk) + " per unit tau.")
+        else:
+            L.append("No spectral peaks: the orbit is at rest (the spectra show round-off, ~1e-22).")
         ss = c["stick_slip"]["subsystems"].get("I", {})
         if ss:
             L.append(f"Stick-slip (subsystem I): stuck {100 * ss['stuck_fraction']:.1f} % of the time, "
@@ -797,11 +808,23 @@ def report_markdown(s: dict) -> str:
             L += [f"![{cap}, V0 = {c['V0']:g}]({f[key]})", ""]
     L += ["## Equilibria and stability along V0", "", "![Equilibria](fig_equilibria.png)", ""]
     if s["bifurcations"]:
-        L += ["| type | V0 | frequency [1/tau] | subspace | unstable eigenvalues before -> after |", "|---|---|---|---|---|"]
+        L += ["| type | V0 | frequency [1/tau] | subspace | unstable eigenvalues before -> after |",
+              "|---|---|---|---|---|"]
+        degenerate = False
         for b in s["bifurcations"]:
-            L.append(f"| {b['type']} | {b['V0']:.5f} | {b.get('frequency', 0):.4f} | {b.get('subspace')} | "
+            n_cross = abs((b.get("unstable_before") or 0) - (b.get("unstable_after") or 0))
+            degenerate |= n_cross > 2
+            L.append(f"| {b['type']}{' (degenerate)' if n_cross > 2 else ''} | {b['V0']:.5f} | "
+                     f"{b.get('frequency', 0):.4f} | {b.get('subspace')} | "
                      f"{b.get('unstable_before')} -> {b.get('unstable_after')} |")
         L.append("")
+        if degenerate:
+            p = s.get("parameters", {})
+            v_flat = math.sqrt(p["alpha"] / (3 * p["beta"])) if p.get("alpha") and p.get("beta") else None
+            L += ["*Degenerate* marks crossings of more than one complex pair at once: not a generic Hopf "
+                  "bifurcation. " + (f"At V0 = sqrt(alpha / (3 beta)) = {v_flat:.5f} the friction slope "
+                                     "-alpha + 3 beta V0^2 vanishes, and the model has no other damping, so every "
+                                     "pair reaches the imaginary axis together." if v_flat else ""), ""]
     if s.get("continuation_stopped"):
         L += [f"The branch stopped early: {s['continuation_stopped']}.", ""]
     L += ["## Lyapunov spectra", "", "![Lyapunov](fig_lyapunov.png)", ""]
