@@ -1,4 +1,4 @@
-"""Atomic file output: write to a temporary file in the target folder, then rename.
+"""Result files: atomic output (a temporary file in the target folder, then rename), JSON of NumPy.
 
 A reader never sees a half-written file; an interrupted write leaves the old file (or none).
 Files get the usual permissions (0666 less the umask), not mkstemp's 0600.
@@ -65,3 +65,12 @@ def write_npz(path: str | Path, **arrays) -> Path:
         with open(tmp, "wb") as fh:
             np.savez(fh, **arrays)
     return Path(path)
+
+
+def json_default(o):
+    """``json.dump(..., default=json_default)``: NumPy arrays and scalars as plain JSON."""
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        return o.item()
+    raise TypeError(f"not JSON serialisable: {type(o)}")

@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 
+from .atomic import json_default
 from .errors import ParameterError, StateError
 from .params import Parameters
 from .system import System
@@ -68,13 +69,5 @@ def _number(text: str, what: str) -> float:
 
 
 def emit_json(obj) -> None:
-    json.dump(obj, sys.stdout, default=_default)
+    json.dump(obj, sys.stdout, default=json_default)
     sys.stdout.write("\n")
-
-
-def _default(o):
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, (np.floating, np.integer, np.bool_)):
-        return o.item()
-    raise TypeError(f"not JSON serialisable: {type(o)}")

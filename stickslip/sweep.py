@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .atomic import write_npz, write_text
+from .atomic import json_default, write_npz, write_text
 from .errors import FileFormatError, ParameterError, StateError
 
 SPEC_FORMAT = "stickslip-sweep-1"
@@ -351,7 +351,7 @@ def write_point(folder: Path, res: dict, key: str) -> Path:
     meta = {k: v for k, v in res.items() if k not in arrays and k not in ("points", "times")}
     meta.update(format=POINT_FORMAT, key=key, version=__version__)
     path = folder / "points" / f"{res['id']}.npz"
-    write_npz(path, meta=np.array(json.dumps(meta, default=_json_default)), **arrays)
+    write_npz(path, meta=np.array(json.dumps(meta, default=json_default)), **arrays)
     return path
 
 
@@ -367,14 +367,6 @@ def read_point(path: Path) -> dict:
     return {**meta, **arrays}
 
 
-def _json_default(o):
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, (np.floating, np.integer, np.bool_)):
-        return o.item()
-    raise TypeError(f"not JSON serialisable: {type(o)}")
-
-
 def _prepare_folder(folder: Path, spec: SweepSpec) -> None:
     (folder / "points").mkdir(parents=True, exist_ok=True)
     path = folder / "sweep.json"
@@ -388,7 +380,7 @@ def _prepare_folder(folder: Path, spec: SweepSpec) -> None:
             raise ParameterError(f"{folder} holds another sweep (key {theirs.get('key')} != {spec.key()}); "
                                  "use the same arguments to resume it, or another output folder")
         return
-    write_text(path, json.dumps(mine, indent=1, default=_json_default))
+    write_text(path, json.dumps(mine, indent=1, default=json_default))
 
 
 def _finished(folder: Path, key: str) -> dict[str, dict]:
