@@ -77,7 +77,8 @@ def kaplan_yorke(exponents) -> float:
     return float(j + c[j - 1] / abs(lam[j]))
 
 
-def classify(exponents, tol: float = DEFAULT_TOL, stderr=None, at_rest: bool = False) -> str:
+def classify(exponents, tol: float = DEFAULT_TOL, stderr=None, at_rest: bool = False,
+             conserved: int = 0) -> str:
     """The regime from the signs of the exponents of a flow.
 
     An exponent counts as zero when |l| <= max(tol, 3 stderr) (``stderr`` optional, per
@@ -88,7 +89,11 @@ def classify(exponents, tol: float = DEFAULT_TOL, stderr=None, at_rest: bool = F
 
     ``at_rest``: the orbit has come to rest (|f(x)| ~ 0 at the end of the run) -> "fixed point"
     whatever the signs: a moving orbit has an exact zero exponent along the flow, a resting one
-    has none, and weakly stable or unstable eigenvalues (|Re| < tol) would otherwise read as zeros."""
+    has none, and weakly stable or unstable eigenvalues (|Re| < tol) would otherwise read as zeros.
+
+    ``conserved``: the number of independent conserved quantities (energy of a conservative
+    flow, ...); each adds a zero exponent that is not a direction of the orbit, so they are
+    discounted before counting (an undamped periodic orbit has two zeros, one is the energy's)."""
     lam = np.asarray(exponents, float).ravel()
     if lam.size == 0:
         raise ParameterError("classify needs at least one exponent")
@@ -101,8 +106,10 @@ def classify(exponents, tol: float = DEFAULT_TOL, stderr=None, at_rest: bool = F
     thr = np.full(lam.shape, float(tol))
     if stderr is not None:
         thr = np.maximum(thr, 3 * np.abs(np.asarray(stderr, float).ravel()))
+    if not (isinstance(conserved, (int, np.integer)) and 0 <= conserved < lam.size):
+        raise ParameterError(f"conserved={conserved!r} is invalid; allowed: an integer 0 <= conserved < {lam.size}")
     pos = int(np.count_nonzero(lam > thr))
-    zero = int(np.count_nonzero(np.abs(lam) <= thr))
+    zero = max(0, int(np.count_nonzero(np.abs(lam) <= thr)) - int(conserved))
     if pos >= 2:
         return "hyperchaotic"
     if pos == 1:
@@ -219,7 +226,7 @@ def _at_rest(system, x, p) -> bool:
 
 
 def _finish(logs, rec_t, rec_v, block_sums, widths, span, sel, tol, subspace, meta,
-            at_rest: bool = False) -> LyapunovResult:
+            at_rest: bool = False, conserved: int = 0) -> LyapunovResult:
     order = np.argsort(-logs[sel])
     idx = np.asarray(sel)[order] if not isinstance(sel, slice) else np.arange(len(logs))[sel][order]
     lam = logs[idx] / span
@@ -230,7 +237,8 @@ def _finish(logs, rec_t, rec_v, block_sums, widths, span, sel, tol, subspace, me
         stderr = bm.std(axis=0, ddof=1) / np.sqrt(nb)
     else:
         stderr = np.full(len(idx), np.nan)
-    regime = classify(lam, tol, None if nb < 2 else stderr, at_rest=at_rest)
+    regime = classify(lam, tol, None if nb < 2 else stderr, at_rest=at_rest,
+                      conserved=conserved if lam.size > conserved else 0)
     return LyapunovResult(lam, rec_t, running, stderr, kaplan_yorke(lam), regime, subspace, blocks=nb,
                           at_rest=at_rest, **meta)
 
@@ -244,8 +252,9 @@ def _start(system, params, x0, h):
 
 def lyapunov_spectrum(system, params, n: int | None = None, t_transient: float = 1000.0,
                       t: float = 11000.0, h: float = 1e-3, x0=None, renorm_every: float = 0.1,
-                      blocks: int = 10, tol: float = DEFAULT_TOL, Q0=None) -> LyapunovResult:
-    """The ``n`` largest Lyapunov exponents (default all) of x' = f(x, p) from ``x0`` (zeros).
+                      blocks: int = 10, tol: float = DEFAULT_TOL, Q0=None, conserved: int = 0) -> LyapunovResult:
+    """The ``n`` largest Lyapunov exponents (default all) of x' = f(x, p) from ``x0`` (zeros);
+    ``conserved`` as in :func:`classify`.
 
     The state is integrated alone to ``t_transient``; state and n tangent vectors (``Q0``:
     n_states x n, default the first n unit vectors) from there to ``t``, with QR
@@ -271,7 +280,8 @@ def lyapunov_spectrum(system, params, n: int | None = None, t_transient: float =
     logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, [slice(0, n)], blocks=blocks, t0=n_tr * h)
     meta = dict(h=h, t_transient=n_tr * h, t=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
                 names=list(system.state_names))
-    return _finish(logs, rt, rv, bs, w, nsteps * h, slice(0, n), tol, "full", meta, _at_rest(system, x, p))
+    return _finish(logs, rt, rv, bs, w, nsteps * h, slice(0, n), tol, "full", meta, _at_rest(system, x, p),
+                   conserved)
 
 
 @dataclass

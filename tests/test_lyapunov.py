@@ -150,3 +150,19 @@ def test_cli_lyapunov_json_paper_model(capsys):
     assert {"kaplan_yorke", "regime", "synchronisation_stable"} <= set(out)
     assert isinstance(out["synchronisation_stable"], bool)
     assert main(["lyapunov", "--n", "17", "--t", "5", "--json"]) == 2
+
+
+def test_conserved_quantities_are_discounted_in_the_classification():
+    """An undamped pendulum's libration: two zero exponents, one of them the energy's."""
+    import sympy as sp
+
+    from stickslip.system import System
+
+    th, om, w = sp.symbols("theta omega w")
+    pend = System.from_sympy([th, om], [om, -w**2 * sp.sin(th)], {w: 1.0})
+    r = lyapunov_spectrum(pend, np.array([1.0]), t_transient=10.0, t=20010.0, h=0.05, x0=[1.0, 0.0], renorm_every=5.0)
+    assert np.all(np.abs(r.exponents) < 1e-3)  # neutral shear: ~ ln(t)/t
+    assert r.regime == "quasi-periodic"
+    assert classify(r.exponents, stderr=r.stderr, conserved=1) == "periodic"
+    again = lyapunov_spectrum(pend, np.array([1.0]), t_transient=10.0, t=20010.0, h=0.05, x0=[1.0, 0.0], renorm_every=5.0, conserved=1)
+    assert again.regime == "periodic"
