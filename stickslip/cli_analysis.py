@@ -60,7 +60,7 @@ def _lyapunov(args: argparse.Namespace) -> int:
     x0 = parse_state(system, args.x0)
     kw = dict(t_transient=args.t_transient, t=args.t, h=args.h, x0=x0, renorm_every=args.renorm_every,
               tol=args.tol)
-    full = lyapunov_spectrum(system, params, n=args.n, **kw)
+    full = lyapunov_spectrum(system, params, n=args.n, conserved=args.conserved, **kw)
     out = {"parameters": params.to_dict(), "exponents": full.exponents, "stderr": full.stderr,
            "sum": full.sum, "kaplan_yorke": full.kaplan_yorke, "regime": full.regime, "at_rest": full.at_rest,
            "t_transient": full.t_transient, "t": full.t, "h": full.h, "renorm_every": full.renorm_every,
@@ -109,4 +109,6 @@ def register(sub) -> None:
     p.add_argument("--tol", type=float, default=1e-3, help="an exponent within tol of 0 counts as zero")
     p.add_argument("--x0", default=None, help="initial state: 16 numbers or NAME=VALUE pairs (default zeros)")
     p.add_argument("--no-transverse", action="store_true", help="skip the transverse exponents")
+    p.add_argument("--conserved", type=int, default=0,
+                   help="number of conserved quantities of the flow (0 for the friction model)")
     p.set_defaults(func=_lyapunov)
