@@ -237,8 +237,7 @@ def _finish(logs, rec_t, rec_v, block_sums, widths, span, sel, tol, subspace, me
         stderr = bm.std(axis=0, ddof=1) / np.sqrt(nb)
     else:
         stderr = np.full(len(idx), np.nan)
-    regime = classify(lam, tol, None if nb < 2 else stderr, at_rest=at_rest,
-                      conserved=conserved if lam.size > conserved else 0)
+    regime = classify(lam, tol, None if nb < 2 else stderr, at_rest=at_rest, conserved=conserved)
     return LyapunovResult(lam, rec_t, running, stderr, kaplan_yorke(lam), regime, subspace, blocks=nb,
                           at_rest=at_rest, **meta)
 
@@ -265,6 +264,8 @@ def lyapunov_spectrum(system, params, n: int | None = None, t_transient: float =
         n = N
     if not (isinstance(n, (int, np.integer)) and 1 <= n <= N):
         raise ParameterError(f"n={n!r} exponents requested; allowed: 1 <= n <= {N} (the state dimension)")
+    if not (isinstance(conserved, (int, np.integer)) and 0 <= conserved < n):
+        raise ParameterError(f"conserved={conserved!r} is invalid; allowed: an integer 0 <= conserved < n={n}")
     p, h, x = _start(system, params, x0, h)
     n_tr, nsteps, m = _check_times(t_transient, t, h, renorm_every)
     _transient(system, x, p, h, n_tr)
