@@ -55,17 +55,24 @@ def _continuation(args: argparse.Namespace) -> int:
 def _lyapunov(args: argparse.Namespace) -> int:
     from .cli_common import parse_state
     from .lyapunov import lyapunov_spectrum, synchronisation_stable, transverse_exponents
+    from .sync import is_equivariant
 
     system, params = model_from_args(args)
     x0 = parse_state(system, args.x0)
     kw = dict(t_transient=args.t_transient, t=args.t, h=args.h, x0=x0, renorm_every=args.renorm_every,
               tol=args.tol)
+    transverse = bool(system.groups) and not args.no_transverse
+    note = None
+    if transverse and not is_equivariant(system, system.check_parameters(params)):
+        transverse = False
+        note = "subsystems not identical at these parameters: no synchronisation manifold, no transverse exponents"
     full = lyapunov_spectrum(system, params, n=args.n, conserved=args.conserved, **kw)
     out = {"parameters": params.to_dict(), "exponents": full.exponents, "stderr": full.stderr,
            "sum": full.sum, "kaplan_yorke": full.kaplan_yorke, "regime": full.regime, "at_rest": full.at_rest,
            "t_transient": full.t_transient, "t": full.t, "h": full.h, "renorm_every": full.renorm_every,
-           "transverse_exponents": None, "tangential_exponents": None, "synchronisation_stable": None}
-    if system.groups and not args.no_transverse:
+           "transverse_exponents": None, "tangential_exponents": None, "synchronisation_stable": None,
+           "note": note}
+    if transverse:
         tr = transverse_exponents(system, params, **kw)
         out.update(transverse_exponents=tr.exponents, transverse_stderr=tr.stderr,
                    tangential_exponents=tr.tangential.exponents, tangential_regime=tr.tangential.regime,
@@ -80,6 +87,8 @@ def _lyapunov(args: argparse.Namespace) -> int:
     if out["transverse_exponents"] is not None:
         print("transverse exponents: " + " ".join(f"{v:.4e}" for v in out["transverse_exponents"]))
         print(f"synchronisation stable: {out['synchronisation_stable']}")
+    if note:
+        print(note)
     return 0
 
 

@@ -79,8 +79,9 @@ def compiled_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path | Non
             raise RuntimeError(f"compiling {source} with {cc} failed:\n{proc.stderr[-2000:]}")
         digest = _digest(Path(tmp))
         os.replace(tmp, lib)
-        stamp_tmp = stamp.with_suffix(".tmp")
-        stamp_tmp.write_text(digest + "\n")
+        sfd, stamp_tmp = tempfile.mkstemp(suffix=".sha256", dir=folder)  # unique: workers may race
+        with os.fdopen(sfd, "w") as fh:
+            fh.write(digest + "\n")
         os.replace(stamp_tmp, stamp)
     finally:
         if os.path.exists(tmp):

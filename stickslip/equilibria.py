@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import linear_sum_assignment
 
 from .errors import ParameterError, StateError
 from .params import Parameters
@@ -283,19 +284,22 @@ def _refine(solve, param, key, va, fa, vb, fb, tol) -> dict:
         else:
             hi, fhi = mid, fm
     v = 0.5 * (lo + hi)
-    ev = np.concatenate([_blocks(flo)[key], _blocks(fhi)[key]])
-    crit = ev[np.argmin(np.abs(np.real(ev)))]
+    # pair the eigenvalues across the final interval; the crossing ones change the sign of Re
+    ea, eb = _blocks(flo)[key], _blocks(fhi)[key]
+    ia, ib = linear_sum_assignment(np.abs(ea[:, None] - eb[None, :]))
+    crossing = [eb[j] for i, j in zip(ia, ib) if (ea[i].real > 0) != (eb[j].real > 0)]
+    if not crossing:  # pairing ambiguous: fall back to the eigenvalues nearest the axis
+        crossing = list(eb[np.argsort(np.abs(eb.real))][:max(1, abs(_unstable(ea) - _unstable(eb)))])
+    crit = min(crossing, key=lambda e: abs(e.real))
     omega = abs(float(np.imag(crit)))
     kind = "hopf" if omega > 1e-8 else "fold"
-    # all eigenvalues that cross in the final interval (several at once in a degenerate case)
-    ea, eb = _blocks(flo)[key], _blocks(fhi)[key]
-    ncross = abs(_unstable(ea) - _unstable(eb))
-    near = eb[np.argsort(np.abs(np.real(eb)))][:ncross]
-    omegas = sorted({round(abs(float(np.imag(e))), 12) for e in near})
+    ncross = len(crossing)
+    omegas = sorted({round(abs(float(np.imag(e))), 12) for e in crossing})
     return {"type": kind, param: float(v), "frequency": omega / (2 * np.pi), "omega": omega,
             "subspace": key, "interval": [float(min(lo, hi)), float(max(lo, hi))],
             "unstable_before": count_a, "unstable_after": _unstable(_blocks(fb)[key]),
-            "crossing": ncross, "frequencies": [w / (2 * np.pi) for w in omegas]}
+            "crossing": ncross, "frequencies": [w / (2 * np.pi) for w in omegas],
+            "converged": bool(abs(hi - lo) <= tol)}
 
 
 def equilibrium_summary(fp: FixedPoint) -> str:

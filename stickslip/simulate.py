@@ -38,7 +38,13 @@ def _plan(t_end: float, h: float, record_from: float, record_every: int) -> tupl
     if not (isinstance(record_every, (int, np.integer)) and record_every >= 1):
         raise ParameterError(f"record_every={record_every!r} is invalid; allowed: an integer >= 1")
     nsteps = int(round(t_end / h))
+    if nsteps < 1 or abs(nsteps * h - t_end) > 1e-6 * h:
+        raise ParameterError(f"t_end={t_end:g} is not a whole number (>= 1) of steps h={h:g}; "
+                             f"allowed: t_end = N h, e.g. {max(nsteps, 1) * h:g}")
     first = int(math.ceil(record_from / h - 1e-9))
+    if first > nsteps:
+        raise ParameterError(f"record_from={record_from:g} lies after the last step (t_end={t_end:g}); "
+                             f"allowed: record_from <= t_end")
     nrec = (nsteps - first) // record_every + 1
     size = nrec * 16 * 8  # bytes per recorded trajectory (16 states)
     if size > MAX_RECORD_BYTES:

@@ -35,6 +35,7 @@ import os
 import sys
 import time
 import traceback
+import zipfile
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -187,13 +188,13 @@ def local_maxima(t: np.ndarray, y: np.ndarray, amp_tol: float = 1e-9) -> tuple[n
     return t[i] + s * dt, b - 0.25 * (a - c) * s
 
 
-def _section_points(traj, spec: SweepSpec) -> tuple[np.ndarray, np.ndarray]:
+def _section_points(system, traj, spec: SweepSpec) -> tuple[np.ndarray, np.ndarray]:
     if spec.method == "maxima":
         return local_maxima(traj.t, traj[spec.state])
     from .sections import poincare_section
 
     sec = poincare_section(traj, spec.section_state or "d" + spec.state, spec.section_value,
-                           direction=spec.direction)
+                           direction=spec.direction, system=system)
     pts = np.asarray(sec.points)
     col = traj.names.index(spec.state)
     vals = pts[:, col] if pts.ndim == 2 and pts.shape[1] == len(traj.names) else pts.ravel()
@@ -273,7 +274,7 @@ def _exponents(system, params, x0, spec: SweepSpec, synchronous: bool, amp: floa
 
 
 def _finish(system, spec: SweepSpec, point: dict, params, traj, t0: float) -> dict:
-    ts, vals = _section_points(traj, spec)
+    ts, vals = _section_points(system, traj, spec)
     if vals.size > spec.max_points:
         ts, vals = ts[-spec.max_points:], vals[-spec.max_points:]
     x_end = np.array(traj.x[-1], float)
@@ -360,7 +361,7 @@ def read_point(path: Path) -> dict:
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
             arrays = {k: np.array(data[k]) for k in data.files if k != "meta"}
-    except (OSError, ValueError, KeyError, EOFError) as exc:
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
         raise FileFormatError(f"{path} is not a sweep point file: {exc}") from None
     if meta.get("format") != POINT_FORMAT:
         raise FileFormatError(f"{path} has format {meta.get('format')!r}; expected {POINT_FORMAT!r}")
@@ -386,8 +387,6 @@ def _prepare_folder(folder: Path, spec: SweepSpec) -> None:
 def _finished(folder: Path, key: str) -> dict[str, dict]:
     done = {}
     for f in sorted((folder / "points").glob("*.npz")):
-        if f.name.startswith(".tmp-"):
-            continue
         try:
             r = read_point(f)
         except FileFormatError:
@@ -516,13 +515,20 @@ def _progress(total: int, quiet: bool | None):
 
 def validate(spec: SweepSpec) -> None:
     """Fail before any work (and before any folder is written) on a spec no point could run:
-    unknown parameter or state names, non-finite values."""
+    unknown parameter or state names, non-finite values, no recording, no Lyapunov span."""
     from .system import System
 
     system = System.load(spec.model)
     for p in (spec.point_list()[0], spec.point_list()[-1]):
         system.check_parameters(_make_params(system, spec, p["values"]))
     _initial_state(system, spec)
+    system.index(spec.state)
+    if spec.method == "section":
+        system.index(spec.section_state or "d" + spec.state)
+    if not (isinstance(spec.record_every, int) and spec.record_every >= 1):
+        raise ParameterError(f"record_every={spec.record_every!r} is invalid; allowed: an integer >= 1")
+    if (spec.lyapunov or spec.transverse) and not spec.t_lyapunov > 0:
+        raise ParameterError(f"t_lyapunov={spec.t_lyapunov!r} is invalid with exponents on; allowed: > 0")
 
 
 def run_sweep(spec: SweepSpec, out: str | Path, executor: cf.Executor | None = None,

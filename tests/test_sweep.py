@@ -182,3 +182,19 @@ def test_sweep_command_line(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["computed_now"] == 0
     assert main(["sweep", "--state", "nope", "-o", str(tmp_path / "x"), "--n", "2"]) == 2
     assert "unknown state" in capsys.readouterr().err
+
+
+def test_a_truncated_point_file_is_computed_again(tmp_path):
+    spec = SweepSpec(values=(0.01, 0.02), **FAST)
+    run_sweep(spec, tmp_path / "c", workers=1, quiet=True)
+    victim = sorted((tmp_path / "c" / "points").glob("*.npz"))[0]
+    victim.write_bytes(victim.read_bytes()[:100])
+    again = run_sweep(spec, tmp_path / "c", workers=1, quiet=True)
+    assert again.computed == 1 and again.complete and not again.failed
+
+
+def test_bad_state_names_fail_before_any_work(tmp_path):
+    for kwargs in ({"state": "bogus"}, {"method": "section", "section_state": "dX_I9"}):
+        with pytest.raises(StateError):
+            run_sweep(SweepSpec(values=(0.01,), **{**FAST, **kwargs}), tmp_path / "s", workers=1, quiet=True)
+        assert not (tmp_path / "s").exists()
