@@ -329,13 +329,14 @@ def compute_batch(spec_dict: dict, points: list[dict], x0s: list | None = None) 
             trajs = None  # one member failed: redo them one by one to find which
     else:
         trajs = None
+    share = (time.perf_counter() - t0) / max(1, len(ready)) if trajs is not None else 0.0
     for j, (k, pt, p, x) in enumerate(ready):
         t1 = time.perf_counter()
         try:
             traj = trajs[j] if trajs is not None else simulate(
                 system, p, t_end=t_end, h=spec.h, x0=x, record_from=spec.t_transient,
                 record_every=spec.record_every, quiet=True)
-            out[k] = _finish(system, spec, pt, p, traj, t1 if trajs is None else t0)
+            out[k] = _finish(system, spec, pt, p, traj, t1 - share)  # its share of the batched run
         except Exception as exc:
             out[k] = _failed(pt, exc, t1)
     return [out[k] for k in range(len(points))]
