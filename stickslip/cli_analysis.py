@@ -60,7 +60,7 @@ def _lyapunov(args: argparse.Namespace) -> int:
     system, params = model_from_args(args)
     x0 = parse_state(system, args.x0)
     kw = dict(t_transient=args.t_transient, t=args.t, h=args.h, x0=x0, renorm_every=args.renorm_every,
-              tol=args.tol)
+              tol=args.tol, quiet=args.quiet or None)
     transverse = bool(system.groups) and not args.no_transverse
     note = None
     if transverse and not is_equivariant(system, system.check_parameters(params)):

@@ -13,11 +13,13 @@ the state alone is integrated up to ``t_transient`` and the exponents are averag
 from __future__ import annotations
 
 import math
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .errors import ParameterError, SimulationError, StateError
+from .simulate import progress
 from .sync import check_groups, is_equivariant, swap_permutation, symmetry_bases
 
 REGIMES = ("fixed point", "periodic", "quasi-periodic", "chaotic", "hyperchaotic")
@@ -173,7 +175,7 @@ def _qr_block(Q: np.ndarray, cols: slice) -> np.ndarray:
         return np.log(np.abs(d))
 
 
-def _benettin(system, p, x, Q, h, nsteps, m, col_groups, project=None, blocks=10, t0=0.0):
+def _benettin(system, p, x, Q, h, nsteps, m, col_groups, project=None, blocks=10, t0=0.0, quiet=None):
     """Advance x, Q for nsteps in chunks of at most m steps with QR per column group.
 
     The chunk shrinks (halves, down to one step) while the spread of log|R_ii| within a chunk
@@ -189,33 +191,37 @@ def _benettin(system, p, x, Q, h, nsteps, m, col_groups, project=None, blocks=10
     edges = np.linspace(0, nsteps, blocks + 1).round().astype(int)
     block_sums = np.zeros((blocks, ncol))
     done, b, mk, next_rec = 0, 0, m, rec_every
-    while done < nsteps:
-        k = min(mk, nsteps - done, edges[b + 1] - done)
-        status = system.tangent_steps(x, Q, p, h, k)
-        if status:
-            raise SimulationError(f"the tangent run diverged at tau = {t0 + (done + status) * h:.6g}; "
-                                  f"try a smaller step than h = {h}")
-        if project is not None:
-            project(x, Q)
-        inc = _qr_block(Q, col_groups[0]) if single else np.concatenate([_qr_block(Q, cs) for cs in col_groups])
-        lo, hi = inc.min(), inc.max()
-        if not (np.isfinite(lo) and np.isfinite(hi)):
-            raise SimulationError(f"tangent vectors degenerated at tau = {t0 + (done + k) * h:.6g} "
-                                  f"(log|R_ii| not finite); try a smaller renorm_every")
-        logs += inc
-        block_sums[b] += inc
-        done += k
-        if done >= edges[b + 1] and b < blocks - 1:
-            b += 1
-        spread = hi - lo
-        if spread > SPREAD_MAX and mk > 1:
-            mk = max(1, mk // 2)
-        elif spread < SPREAD_MIN and mk < m:
-            mk = min(m, 2 * mk)
-        if done * h >= next_rec - 1e-12 or done == nsteps:
-            rec_t.append(t0 + done * h)
-            rec_v.append(logs / (done * h))
-            next_rec += rec_every
+    bar = progress(nsteps, quiet, min_total=1_000_000)  # ~2 s of tangent steps
+    with bar if bar is not None else nullcontext():  # closed on errors too
+        while done < nsteps:
+            k = min(mk, nsteps - done, edges[b + 1] - done)
+            if bar is not None:
+                bar.update(k)
+            status = system.tangent_steps(x, Q, p, h, k)
+            if status:
+                raise SimulationError(f"the tangent run diverged at tau = {t0 + (done + status) * h:.6g}; "
+                                      f"try a smaller step than h = {h}")
+            if project is not None:
+                project(x, Q)
+            inc = _qr_block(Q, col_groups[0]) if single else np.concatenate([_qr_block(Q, cs) for cs in col_groups])
+            lo, hi = inc.min(), inc.max()
+            if not (np.isfinite(lo) and np.isfinite(hi)):
+                raise SimulationError(f"tangent vectors degenerated at tau = {t0 + (done + k) * h:.6g} "
+                                      f"(log|R_ii| not finite); try a smaller renorm_every")
+            logs += inc
+            block_sums[b] += inc
+            done += k
+            if done >= edges[b + 1] and b < blocks - 1:
+                b += 1
+            spread = hi - lo
+            if spread > SPREAD_MAX and mk > 1:
+                mk = max(1, mk // 2)
+            elif spread < SPREAD_MIN and mk < m:
+                mk = min(m, 2 * mk)
+            if done * h >= next_rec - 1e-12 or done == nsteps:
+                rec_t.append(t0 + done * h)
+                rec_v.append(logs / (done * h))
+                next_rec += rec_every
     widths = np.diff(edges) * h
     return logs, np.array(rec_t), np.array(rec_v), block_sums, widths
 
@@ -251,9 +257,10 @@ def _start(system, params, x0, h):
 
 def lyapunov_spectrum(system, params, n: int | None = None, t_transient: float = 1000.0,
                       t: float = 11000.0, h: float = 1e-3, x0=None, renorm_every: float = 0.1,
-                      blocks: int = 10, tol: float = DEFAULT_TOL, Q0=None, conserved: int = 0) -> LyapunovResult:
+                      blocks: int = 10, tol: float = DEFAULT_TOL, Q0=None, conserved: int = 0,
+                      quiet: bool | None = None) -> LyapunovResult:
     """The ``n`` largest Lyapunov exponents (default all) of x' = f(x, p) from ``x0`` (zeros);
-    ``conserved`` as in :func:`classify`.
+    ``conserved`` as in :func:`classify`; ``quiet`` turns the progress bar of long runs off.
 
     The state is integrated alone to ``t_transient``; state and n tangent vectors (``Q0``:
     n_states x n, default the first n unit vectors) from there to ``t``, with QR
@@ -278,7 +285,8 @@ def lyapunov_spectrum(system, params, n: int | None = None, t_transient: float =
             raise StateError(f"Q0 has shape {Q0.shape}; expected ({N}, {n})")
         Q[:, :n] = Q0
     _qr_block(Q, slice(0, n))
-    logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, [slice(0, n)], blocks=blocks, t0=n_tr * h)
+    logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, [slice(0, n)], blocks=blocks, t0=n_tr * h,
+                                    quiet=quiet)
     meta = dict(h=h, t_transient=n_tr * h, t=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
                 names=list(system.state_names))
     return _finish(logs, rt, rv, bs, w, nsteps * h, slice(0, n), tol, "full", meta, _at_rest(system, x, p),
@@ -300,7 +308,7 @@ class TransverseResult(LyapunovResult):
 
 def transverse_exponents(system, params, groups=None, t_transient: float = 1000.0, t: float = 11000.0,
                          h: float = 1e-3, x0=None, renorm_every: float = 0.1, blocks: int = 10,
-                         tol: float = DEFAULT_TOL, n: int | None = None) -> TransverseResult:
+                         tol: float = DEFAULT_TOL, n: int | None = None, quiet: bool | None = None) -> TransverseResult:
     """Lyapunov exponents transverse to the synchronisation manifold x_I = x_II.
 
     As jitcode's ``jitcode_transversal_lyap`` (groups of equivalent states): the motion is kept
@@ -340,7 +348,7 @@ def transverse_exponents(system, params, groups=None, t_transient: float = 1000.
         QQ[:, na:] = 0.5 * (QQ[:, na:] + QQ[perm, na:])
 
     logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, [slice(0, na), slice(na, na + ns)],
-                                    project=project, blocks=blocks, t0=n_tr * h)
+                                    project=project, blocks=blocks, t0=n_tr * h, quiet=quiet)
     meta = dict(h=h, t_transient=n_tr * h, t=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
                 names=list(names))
     span = nsteps * h

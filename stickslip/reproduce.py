@@ -30,6 +30,7 @@ import numpy as np
 
 from . import __version__
 from .atomic import write_text
+from .simulate import progress
 
 #: the paper's claims (section 5), used when derivation/paper.py is not importable
 CASES_FALLBACK = {0.002: "chaotic (Figs. 2-4: phase trajectories, Poincare map, power spectrum)",
@@ -201,9 +202,9 @@ def task_exponents(V0: float, k: float, x0, t: float, h: float, kind: str):
     system, p = _model(V0, k)
     t0 = time.perf_counter()
     if kind == "full":
-        res = lyapunov_spectrum(system, p, t_transient=0.0, t=t, h=h, x0=np.asarray(x0))
+        res = lyapunov_spectrum(system, p, t_transient=0.0, t=t, h=h, x0=np.asarray(x0), quiet=True)
     else:
-        res = transverse_exponents(system, p, t_transient=0.0, t=t, h=h, x0=np.asarray(x0))
+        res = transverse_exponents(system, p, t_transient=0.0, t=t, h=h, x0=np.asarray(x0), quiet=True)
     res.seconds = time.perf_counter() - t0
     return res
 
@@ -236,13 +237,13 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
     if sync.max == 0.0 and system.groups:
         # exactly synchronous (the symmetric zero start): the motion lives on the manifold; its
         # regime is that of the in-manifold exponents, the transverse ones say whether it is stable
-        tr = transverse_exponents(system, p, t_transient=0.0, t=st.t_lyapunov_scan, h=st.h, x0=traj.x[0])
+        tr = transverse_exponents(system, p, t_transient=0.0, t=st.t_lyapunov_scan, h=st.h, x0=traj.x[0], quiet=True)
         lyap = tr.tangential
         extra = {"in_manifold": True, "transverse_max": float(tr.exponents[0]),
                  "transverse_stderr": float(tr.stderr[0]),
                  "regime_full_space": regime_of(_union(tr), amp, maxima)}
     else:
-        lyap = lyapunov_spectrum(system, p, t_transient=0.0, t=st.t_lyapunov_scan, h=st.h, x0=traj.x[0])
+        lyap = lyapunov_spectrum(system, p, t_transient=0.0, t=st.t_lyapunov_scan, h=st.h, x0=traj.x[0], quiet=True)
         extra = {"in_manifold": False}
     return {"V0": V0, "k": k, "perturbation": perturbation, "perturb_state": st.perturb_state,
             "amplitude": amp, "regime": regime_of(lyap, amp, maxima), "lyapunov_regime": lyap.regime,
@@ -345,14 +346,6 @@ def _jsonable(o):
     return o
 
 
-def _progress(total: int, quiet: bool | None):
-    if quiet or (quiet is None and not sys.stderr.isatty()):
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit="task", file=sys.stderr, leave=False, desc="reproduce")
-
-
 def _equilibrium_entry(equilibria: list[dict]) -> dict | None:
     if not equilibria:
         return None
@@ -447,7 +440,7 @@ def reproduce(out: str | Path = "results", quick: bool = False, workers: int | N
     for V0 in st.probes:
         push(3, T + 4 * st.t_lyapunov_scan, ("probe", V0), task_regime, V0, st.k, sd, 0.0)
     n_tasks = len(queue) + len(st.cases) * (1 + len(st.k_values))
-    bar = _progress(n_tasks, quiet)
+    bar = progress(n_tasks, quiet, 1, "task", "reproduce")
     running: dict = {}
 
     def fill():

@@ -19,13 +19,15 @@ CHUNK_STEPS = 1_000_000  # steps per compiled call: progress updates, no Python 
 MAX_RECORD_BYTES = 8 * 2**30  # a run's recorded samples stay well inside memory
 
 
-def _progress(total: int, quiet: bool | None):
-    """tqdm on stderr for long runs; off when stderr is no terminal or ``quiet``."""
-    if quiet or (quiet is None and not sys.stderr.isatty()) or total < 10 * CHUNK_STEPS:
+def progress(total: int, quiet: bool | None, min_total: int = 10 * CHUNK_STEPS, unit: str = "step",
+             desc: str | None = None):
+    """tqdm on stderr for work of at least ``min_total`` units (default: steps, ~2 s); off when
+    stderr is no terminal or ``quiet``."""
+    if quiet or (quiet is None and not sys.stderr.isatty()) or total < max(min_total, 1):
         return None
     from tqdm import tqdm
 
-    return tqdm(total=total, unit="step", unit_scale=True, file=sys.stderr, leave=False)
+    return tqdm(total=total, unit=unit, unit_scale=unit == "step", file=sys.stderr, leave=False, desc=desc)
 
 
 def _plan(t_end: float, h: float, record_from: float, record_every: int) -> tuple[int, int, int]:
@@ -73,7 +75,7 @@ def _chunks(nsteps: int, first: int, every: int) -> Iterator[tuple[int, int, int
 def _integrate(run: Callable, out: np.ndarray, nsteps: int, first: int, every: int, quiet,
                on_fail: Callable[[int, int], Exception]) -> None:
     """Drive a compiled loop ``run(n, first, every, out_slice) -> status`` chunk by chunk."""
-    bar = _progress(nsteps, quiet)
+    bar = progress(nsteps, quiet)
     try:
         for done, n, rel, k, nk in _chunks(nsteps, first, every):
             status = run(n, rel, every, out[k:k + nk] if nk else None)

@@ -32,7 +32,6 @@ import hashlib
 import json
 import math
 import os
-import sys
 import time
 import traceback
 import zipfile
@@ -45,6 +44,7 @@ import numpy as np
 from . import __version__
 from .atomic import json_default, write_npz, write_text
 from .errors import FileFormatError, ParameterError, StateError
+from .simulate import progress
 
 SPEC_FORMAT = "stickslip-sweep-1"
 POINT_FORMAT = "stickslip-sweep-point-1"
@@ -251,7 +251,7 @@ def _exponents(system, params, x0, spec: SweepSpec, synchronous: bool, amp: floa
 
     n = max(1, min(spec.n_exponents, system.n_states))
     if synchronous and system.groups:
-        tr = transverse_exponents(system, params, t_transient=0.0, t=spec.t_lyapunov, h=spec.h, x0=x0)
+        tr = transverse_exponents(system, params, t_transient=0.0, t=spec.t_lyapunov, h=spec.h, x0=x0, quiet=True)
         if want_l and tr.tangential is not None:
             out["exponents"] = np.asarray(tr.tangential.exponents[:n], float)
             out["lambda1"] = float(tr.tangential.exponents[0])
@@ -262,12 +262,12 @@ def _exponents(system, params, x0, spec: SweepSpec, synchronous: bool, amp: floa
             np.nan_to_num(tr.stderr[0]))) else "not stable"
         return out
     if want_l:
-        res = lyapunov_spectrum(system, params, n=n, t_transient=0.0, t=spec.t_lyapunov, h=spec.h, x0=x0)
+        res = lyapunov_spectrum(system, params, n=n, t_transient=0.0, t=spec.t_lyapunov, h=spec.h, x0=x0, quiet=True)
         out["exponents"] = np.asarray(res.exponents, float)
         out["lambda1"] = float(res.exponents[0])
         out["regime"] = regime_of(res, amp, section)
     if spec.transverse:
-        tr = transverse_exponents(system, params, t_transient=0.0, t=spec.t_lyapunov, h=spec.h, x0=x0)
+        tr = transverse_exponents(system, params, t_transient=0.0, t=spec.t_lyapunov, h=spec.h, x0=x0, quiet=True)
         out["transverse"] = np.asarray(tr.exponents, float)
         out["lambda_t"] = float(tr.exponents[0])
     return out
@@ -506,14 +506,6 @@ def make_executor(workers: int | None = None, scheduler: str | None = None):
     return ex, lambda: ex.shutdown(wait=False, cancel_futures=True)
 
 
-def _progress(total: int, quiet: bool | None):
-    if quiet or (quiet is None and not sys.stderr.isatty()) or total == 0:
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit="pt", file=sys.stderr, leave=False, desc="sweep")
-
-
 def validate(spec: SweepSpec) -> None:
     """Fail before any work (and before any folder is written) on a spec no point could run:
     unknown parameter or state names, non-finite values, no recording, no Lyapunov span."""
@@ -558,7 +550,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor: cf.Executor | None = N
         executor, closer = make_executor(workers, scheduler)
     n_workers = workers or getattr(executor, "_max_workers", None) or os.cpu_count() or 1
     todo = [p for p in spec.point_list() if p["id"] not in done]
-    bar = _progress(len(todo), quiet)
+    bar = progress(len(todo), quiet, 1, "pt", "sweep")
     state = {"computed": 0, "stop": False}
     t0 = time.perf_counter()
 
