@@ -111,15 +111,22 @@ class System:
         return self._lib is not None
 
     # ---- checked arrays -------------------------------------------------------------------
+    @staticmethod
+    def _vector(v, names: list[str], error: type, shape_msg, finite_msg) -> np.ndarray:
+        """A contiguous float vector of len(names), finite; ``shape_msg(shape)`` and
+        ``finite_msg(bad names)`` say what is wrong."""
+        v = np.ascontiguousarray(v, dtype=float)
+        if v.shape != (len(names),):
+            raise error(shape_msg(v.shape))
+        if not np.all(np.isfinite(v)):
+            raise error(finite_msg([names[i] for i in np.flatnonzero(~np.isfinite(v))]))
+        return v
+
     def check_state(self, x, what: str = "state") -> np.ndarray:
-        x = np.ascontiguousarray(x, dtype=float)
-        if x.shape != (self.n_states,):
-            raise StateError(f"{what} has shape {x.shape}; expected ({self.n_states},) "
-                             f"for states {self.state_names}")
-        if not np.all(np.isfinite(x)):
-            bad = [self.state_names[i] for i in np.flatnonzero(~np.isfinite(x))]
-            raise StateError(f"{what} has non-finite entries {bad}")
-        return x
+        return self._vector(x, self.state_names, StateError,
+                            lambda shape: f"{what} has shape {shape}; expected ({self.n_states},) "
+                                          f"for states {self.state_names}",
+                            lambda bad: f"{what} has non-finite entries {bad}")
 
     def check_parameters(self, p) -> np.ndarray:
         from .params import Parameters
@@ -128,13 +135,10 @@ class System:
             if list(p.names) != self.parameter_names:
                 raise ParameterError("Parameters belong to another system (names differ)")
             p = p.vector()
-        p = np.ascontiguousarray(p, dtype=float)
-        if p.shape != (self.n_parameters,):
-            raise ParameterError(f"parameter vector has shape {p.shape}; expected "
-                                 f"({self.n_parameters},) for {self.parameter_names}")
-        if not np.all(np.isfinite(p)):
-            bad = [self.parameter_names[i] for i in np.flatnonzero(~np.isfinite(p))]
-            raise ParameterError(f"non-finite parameter(s) {bad}; allowed: finite numbers")
+        p = self._vector(p, self.parameter_names, ParameterError,
+                         lambda shape: f"parameter vector has shape {shape}; expected "
+                                       f"({self.n_parameters},) for {self.parameter_names}",
+                         lambda bad: f"non-finite parameter(s) {bad}; allowed: finite numbers")
         for name in self.manifest.get("positive", []):
             v = float(p[self.parameter_names.index(name)])
             if not v > 0:
