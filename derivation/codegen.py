@@ -325,9 +325,43 @@ def default_out() -> Path:
     here = Path.cwd()
     if (here / "pyproject.toml").exists() and (here / "derivation").is_dir():
         return here / "generated"
-    from stickslip.system import packaged_folder
+    from stickslip.paths import packaged_folder
 
     return packaged_folder()
+
+
+def build_system(states, rhs, parameters, description: str = "user model"):
+    """Build a System from any ODE x' = rhs(x, p) given in SymPy, via the same code generator.
+
+    Parameters
+    ----------
+    states : sequence of sympy.Symbol
+        The state variables, in order.
+    rhs : sequence of sympy.Expr
+        dx/dtau for each state.
+    parameters : mapping sympy.Symbol -> float
+        The parameters with their default values.
+    description : str
+        Shown in the System's repr and manifest.
+
+    Returns
+    -------
+    stickslip.System
+        Generated into the cache folder under a hash of the model (once), then loaded.
+    """
+    from stickslip.paths import cache_dir
+    from stickslip.system import System
+
+    params = list(parameters)
+    spec = OdeSpec(list(states), list(rhs), params, {p.name: float(v) for p, v in parameters.items()},
+                   description=description)
+    model = repr((spec.states, spec.rhs, params, spec.defaults, description))
+    key = hashlib.sha256((model + generator_hash()).encode()).hexdigest()[:24]
+    folder = cache_dir() / "models" / key
+    if not (folder / "manifest.json").exists():
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        write(spec, folder, key)
+    return System.load(folder)
 
 
 def diff_folders(a: Path, b: Path) -> list[str]:

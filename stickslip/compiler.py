@@ -9,6 +9,8 @@ import tempfile
 import warnings
 from pathlib import Path
 
+from .paths import cache_dir
+
 FLAGS = ("-O3", "-fPIC", "-shared")
 #: The batched (lanes) kernel: vectorised for this CPU, tanh from glibc's libmvec.
 LANES_FLAGS = ("-O3", "-march=native", "-fopenmp-simd", "-DSS_SIMD", "-fPIC", "-shared", "-lmvec")
@@ -26,14 +28,6 @@ def _cpu_signature() -> bytes:
         return platform.processor().encode()
     keep = [ln for ln in text.splitlines() if ln.startswith(("model name", "flags"))][:2]
     return "\n".join(keep).encode()
-
-
-def cache_dir() -> Path:
-    """$STICKSLIP_CACHE, else $XDG_CACHE_HOME/stickslip, else ~/.cache/stickslip."""
-    if os.environ.get("STICKSLIP_CACHE"):
-        return Path(os.environ["STICKSLIP_CACHE"])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "stickslip"
 
 
 def find_compiler() -> str | None:

@@ -261,7 +261,7 @@ def _verify_cache_path() -> Path | None:
         import derivation
     except Exception:
         return None
-    from .compiler import cache_dir
+    from .paths import cache_dir
 
     h = hashlib.sha256()
     for f in sorted(Path(derivation.__file__).parent.glob("*.py")):

@@ -6,31 +6,20 @@ functions) is read from a generated folder's ``manifest.json``.
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import json
 import math
-from collections.abc import Mapping, Sequence
-from importlib import resources
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
-from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, cache_dir, compiled_library
+from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, compiled_library
 from .errors import FileFormatError, ParameterError, StateError
+from .paths import packaged_folder
 
 _LOADED: dict[Path, "System"] = {}
 _DP = ctypes.POINTER(ctypes.c_double)
 _LLP = ctypes.POINTER(ctypes.c_longlong)
-
-
-def packaged_folder() -> Path:
-    """The paper model's generated folder: package data ``stickslip.generated`` when installed,
-    the checkout's ``generated/`` when ``stickslip`` is imported from a source tree."""
-    try:
-        return Path(str(resources.files("stickslip.generated")))
-    except ModuleNotFoundError:
-        return Path(__file__).resolve().parent.parent / "generated"
 
 
 def _ptr(a: np.ndarray):
@@ -76,27 +65,6 @@ class System:
                 raise FileFormatError(f"no manifest.json in {folder}: not a generated stickslip folder")
             _LOADED[folder] = cls(folder)
         return _LOADED[folder]
-
-    @classmethod
-    def from_sympy(cls, states: Sequence, rhs: Sequence, parameters: Mapping,
-                   description: str = "user model") -> System:
-        """Build a System from any ODE x' = rhs(x, p) given in SymPy, via the same code generator.
-
-        ``states``: SymPy symbols; ``rhs``: expressions; ``parameters``: {symbol: default}.
-        Generated into the cache folder under a hash of the model, then loaded.
-        """
-        from derivation.codegen import OdeSpec, generator_hash, write  # lazy: SymPy only here
-
-        params = list(parameters)
-        spec = OdeSpec(list(states), list(rhs), params, {p.name: float(v) for p, v in parameters.items()},
-                       description=description)
-        model = repr((spec.states, spec.rhs, params, spec.defaults, description))
-        key = hashlib.sha256((model + generator_hash()).encode()).hexdigest()[:24]
-        folder = cache_dir() / "models" / key
-        if not (folder / "manifest.json").exists():
-            folder.parent.mkdir(parents=True, exist_ok=True)
-            write(spec, folder, key)
-        return cls.load(folder)
 
     # ---- names ----------------------------------------------------------------------------
     def index(self, name: str) -> int:

@@ -12,10 +12,12 @@ import pytest
 import sympy as sp
 
 from derivation import codegen
+from derivation.codegen import build_system
 from stickslip.compiler import compiled_library
 from stickslip.errors import ParameterError, StateError
 from stickslip.params import Parameters
-from stickslip.system import System, packaged_folder
+from stickslip.paths import packaged_folder
+from stickslip.system import System
 
 ROOT = Path(__file__).resolve().parent.parent
 rng = np.random.default_rng(20261212)
@@ -121,7 +123,7 @@ def test_modified_model_end_to_end(tmp_path, system):
 
 def test_from_sympy_user_model():
     x, v, w = sp.symbols("x v w")
-    sysm = System.from_sympy([x, v], [v, -w**2 * sp.sin(x)], {w: 2.0})
+    sysm = build_system([x, v], [v, -w**2 * sp.sin(x)], {w: 2.0})
     assert sysm.state_names == ["x", "v"] and sysm.parameter_names == ["w"]
     np.testing.assert_allclose(sysm.rhs([0.3, 0.1], [2.0]), [0.1, -4 * np.sin(0.3)], rtol=1e-14)
     assert sysm.jacobian([0.3, 0.1], [2.0])[1, 0] == pytest.approx(-4 * np.cos(0.3), rel=1e-14)

@@ -9,7 +9,7 @@ import numpy as np
 
 from stickslip.params import Parameters
 from stickslip.simulate import simulate
-from stickslip.system import packaged_folder
+from stickslip.paths import packaged_folder
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "embed_c"
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from derivation.codegen import build_system
 from stickslip.cli import main
 from stickslip.equilibria import continuation, fixed_points
 from stickslip.errors import ParameterError, StateError
@@ -18,7 +19,7 @@ from stickslip.system import System
 def lorenz():
     x, y, z = sp.symbols("x y z")
     s, r, b = sp.symbols("sigma rho beta")
-    return System.from_sympy([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z],
+    return build_system([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z],
                              {s: 10.0, r: 28.0, b: sp.Rational(8, 3)})
 
 
@@ -83,7 +84,7 @@ def test_fixed_points_bad_guess(lorenz):
 def hopf_normal_form():
     x, y, mu, w = sp.symbols("x y mu omega")
     r2 = x**2 + y**2
-    return System.from_sympy([x, y], [mu * x - w * y - x * r2, w * x + mu * y - y * r2], {mu: -1.0, w: 2.0})
+    return build_system([x, y], [mu * x - w * y - x * r2, w * x + mu * y - y * r2], {mu: -1.0, w: 2.0})
 
 
 def test_continuation_finds_hopf_with_frequency(hopf_normal_form):
@@ -101,7 +102,7 @@ def test_continuation_finds_hopf_with_frequency(hopf_normal_form):
 def test_continuation_finds_real_crossing_as_fold():
     """x' = mu x - x^3 on the branch x = 0: a real eigenvalue mu crosses zero at mu = 0."""
     x, mu = sp.symbols("x mu")
-    s = System.from_sympy([x], [mu * x - x**3], {mu: -1.0})
+    s = build_system([x], [mu * x - x**3], {mu: -1.0})
     c = continuation(s, Parameters.defaults(s), "mu", -0.5, 0.77, n=6)
     assert [b["type"] for b in c.bifurcations] == ["fold"]
     b = c.bifurcations[0]

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from derivation.codegen import build_system
 from stickslip.cli import main
 from stickslip.equilibria import fixed_points
 from stickslip.errors import ParameterError, StateError
@@ -21,7 +22,7 @@ SIGMA, RHO, BETA = 10.0, 28.0, 8.0 / 3.0
 def lorenz():
     x, y, z = sp.symbols("x y z")
     s, r, b = sp.symbols("sigma rho beta")
-    return System.from_sympy([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z],
+    return build_system([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z],
                              {s: SIGMA, r: RHO, b: sp.Rational(8, 3)})
 
 
@@ -46,7 +47,7 @@ def test_lorenz_sum_is_the_constant_trace(lorenz_spectrum):
 
 def test_van_der_pol_limit_cycle_is_periodic():
     x, y, mu = sp.symbols("x y mu")
-    vdp = System.from_sympy([x, y], [y, mu * (1 - x**2) * y - x], {mu: 1.0})
+    vdp = build_system([x, y], [y, mu * (1 - x**2) * y - x], {mu: 1.0})
     r = lyapunov_spectrum(vdp, np.array([1.0]), t_transient=100.0, t=1100.0, x0=[2.0, 0.0])
     assert abs(r.exponents[0]) < 1e-3
     assert r.exponents[1] < -0.5
@@ -57,7 +58,7 @@ def test_van_der_pol_limit_cycle_is_periodic():
 
 def test_stable_equilibrium_exponents_are_the_eigenvalue_real_parts():
     x, y, z, c = sp.symbols("x y z c")
-    s = System.from_sympy([x, y, z], [y, -x - c * y + y * z, -z + x**2], {c: 0.2})
+    s = build_system([x, y, z], [y, -x - c * y + y * z, -z + x**2], {c: 0.2})
     p = np.array([0.2])
     fp = fixed_points(s, p, guesses=[np.zeros(3)])[0]
     r = lyapunov_spectrum(s, p, t_transient=0.0, t=2000.0, x0=[0.1, 0.0, 0.05])
@@ -83,7 +84,7 @@ def coupled_lorenz():
         return [s * (y - x) + c * (xo - x), x * (RHO - z) - y, x * y - sp.Rational(8, 3) * z]
 
     rhs = f(x1, y1, z1, x2, s1) + f(x2, y2, z2, x1, s2)
-    return System.from_sympy([x1, y1, z1, x2, y2, z2], rhs, {c: 0.0, s1: SIGMA, s2: SIGMA})
+    return build_system([x1, y1, z1, x2, y2, z2], rhs, {c: 0.0, s1: SIGMA, s2: SIGMA})
 
 
 GROUPS = [["x1", "x2"], ["y1", "y2"], ["z1", "z2"]]
@@ -159,7 +160,7 @@ def test_conserved_quantities_are_discounted_in_the_classification():
     from stickslip.system import System
 
     th, om, w = sp.symbols("theta omega w")
-    pend = System.from_sympy([th, om], [om, -w**2 * sp.sin(th)], {w: 1.0})
+    pend = build_system([th, om], [om, -w**2 * sp.sin(th)], {w: 1.0})
     r = lyapunov_spectrum(pend, np.array([1.0]), t_transient=10.0, t=20010.0, h=0.05, x0=[1.0, 0.0], renorm_every=5.0)
     assert np.all(np.abs(r.exponents) < 1e-3)  # neutral shear: ~ ln(t)/t
     assert r.regime == "quasi-periodic"

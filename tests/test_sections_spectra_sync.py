@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from derivation.codegen import build_system
 from stickslip.errors import ParameterError, StateError
 from stickslip.params import Parameters
 from stickslip.sections import poincare_section
@@ -21,7 +22,7 @@ X0 = np.array([1.0, 0.5])
 @pytest.fixture(scope="module")
 def oscillator():
     x, y, w = sp.symbols("x y omega")
-    return System.from_sympy([x, y], [y, -w**2 * x], {w: W})
+    return build_system([x, y], [y, -w**2 * x], {w: W})
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,26 @@
+"""Where things live: the packaged model folder and the user's compile/model cache.
+
+A leaf module: both ``derivation`` and the runtime import it, it imports nothing of theirs.
+"""
+from __future__ import annotations
+
+import os
+from importlib import resources
+from pathlib import Path
+
+
+def packaged_folder() -> Path:
+    """The paper model's generated folder: package data ``stickslip.generated`` when installed,
+    the checkout's ``generated/`` when ``stickslip`` is imported from a source tree."""
+    try:
+        return Path(str(resources.files("stickslip.generated")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parent.parent / "generated"
+
+
+def cache_dir() -> Path:
+    """$STICKSLIP_CACHE, else $XDG_CACHE_HOME/stickslip, else ~/.cache/stickslip."""
+    if os.environ.get("STICKSLIP_CACHE"):
+        return Path(os.environ["STICKSLIP_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "stickslip"
