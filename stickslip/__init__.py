@@ -1,2 +1,49 @@
-"""stickslip: verified equations, generated code and dynamics of coupled stick-slip systems."""
-__version__ = "0.1.0"
+"""stickslip: verified equations, generated code and dynamics of coupled stick-slip oscillators.
+
+``import stickslip as ss`` gives the main objects, loaded on first use (the import stays light
+and never loads SymPy)::
+
+    system = ss.System.load()                               # the paper's model (eq. 39)
+    traj = ss.simulate(system, {"V0": 0.05}, t_end=12000, t_transient=10000)
+    ss.lyapunov_spectrum(system, {"V0": 0.002}, t_transient=10000, t_end=12000)
+
+Times are dimensionless tau; ``t_transient`` and ``t_end`` are times from the start of a run.
+"""
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.2.0"
+
+#: public name -> module that defines it
+_API = {
+    "System": "system", "Parameters": "params", "PhysicalParameters": "params", "Trajectory": "trajectory",
+    "simulate": "simulate", "check_step": "stepcheck",
+    "fixed_points": "equilibria", "continuation": "equilibria", "FixedPoint": "equilibria",
+    "Continuation": "equilibria",
+    "lyapunov_spectrum": "lyapunov", "transverse_exponents": "lyapunov", "LyapunovResult": "lyapunov",
+    "kaplan_yorke": "lyapunov",
+    "classify": "regimes", "regime_of": "regimes",
+    "poincare_section": "sections", "Section": "sections", "local_maxima": "sections",
+    "power_spectrum": "spectra", "Spectrum": "spectra",
+    "synchronisation": "sync", "stick_slip_statistics": "sync",
+    "sweep": "sweeps", "bifurcation": "sweeps", "regime_map": "sweeps", "load_sweep": "sweeps",
+    "SweepSpec": "sweeps", "SweepResult": "sweeps",
+    "reproduce": "paper",
+    "plots": None, "errors": None,
+}
+
+__all__ = sorted(_API) + ["__version__"]
+
+
+def __getattr__(name: str):
+    if name not in _API:
+        raise AttributeError(f"module 'stickslip' has no attribute {name!r}")
+    module = importlib.import_module(f".{_API[name] or name}", __name__)
+    value = module if _API[name] is None else getattr(module, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

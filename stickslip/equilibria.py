@@ -17,7 +17,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .errors import ParameterError, StateError
 from .params import Parameters
-from .sync import is_equivariant, normal_forces, swap_permutation, symmetry_bases
+from .symmetry import is_equivariant, normal_forces, swap_permutation, symmetry_bases
 
 
 def _pairs(ev) -> list[list[float]] | None:
@@ -148,7 +148,7 @@ def fixed_points(system, params, guesses=None, tol: float = 1e-12, maxiter: int 
 
     ``guesses``: a list of unknown vectors (positions, or full states whose velocities are
     ignored, for mechanical models); default the origin plus ``n_random`` seeded points uniform
-    in [-box, box].  ``tol``: residual norm.  Sorted: stable first, then by |x|.
+    in [-box, box].  ``tol``: residual norm.  Sorted: stable first, then by ``|x|``.
     ``groups`` default ``system.groups`` (symmetric / antisymmetric eigenvalue split)."""
     p = system.check_parameters(params)
     nq = system.n_positions or system.n_states
@@ -181,9 +181,9 @@ class Continuation:
     """A branch of equilibria over ``values`` of ``param``, and the bifurcations on it.
 
     ``branch``: one dict per solved value (FixedPoint.to_dict() plus the parameter value);
-    ``bifurcations``: {"type": "fold"|"hopf", param: value, "frequency" (cycles per unit tau of
-    the critical pair, 0 for a fold), "omega" (its angular frequency), "subspace":
-    "symmetric"|"antisymmetric"|None}; ``stopped``: why the branch ended early, or None."""
+    ``bifurcations``: ``{"type": "fold" or "hopf", param: value, "frequency" (cycles per unit tau
+    of the critical pair, 0 for a fold), "omega" (its angular frequency), "subspace": "symmetric",
+    "antisymmetric" or None}``; ``stopped``: why the branch ended early, or None."""
 
     param: str
     values: np.ndarray

@@ -4,11 +4,12 @@ synchronisation manifold, the Kaplan-Yorke dimension and a regime classification
 The state and the tangent matrix are advanced together by the compiled ``tangent_steps`` loop
 (RK4 of x' = f, Q' = J Q, i.e. exactly the derivative of the RK4 map); every ``renorm_every``
 time units Python re-orthonormalises Q by a QR factorisation and accumulates log|R_ii|.
-The exponents are these sums divided by the averaged span ``t - t_transient``.
+The exponents are these sums divided by the averaged span ``t_end - t_transient``.
 
-Time arguments follow :func:`stickslip.simulate.simulate`: the run goes from tau = 0 to ``t``;
+Time arguments follow :func:`stickslip.simulate.simulate`: the run goes from tau = 0 to ``t_end``;
 the state alone is integrated up to ``t_transient`` and the exponents are averaged over
-[t_transient, t].
+[t_transient, t_end].  Exponents are per unit of dimensionless time tau (1/tau); divide by the
+time scale of a :class:`~stickslip.params.PhysicalParameters` set for 1/s.
 """
 from __future__ import annotations
 
@@ -19,11 +20,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ParameterError, SimulationError, StateError
-from .simulate import progress
-from .sync import check_groups, is_equivariant, swap_permutation, symmetry_bases
+from .regimes import DEFAULT_TOL, classify
+from .simulate import CHUNK_STEPS
+from .support import check_number, progress
+from .symmetry import check_groups, is_equivariant, swap_permutation, symmetry_bases
 
-REGIMES = ("fixed point", "periodic", "quasi-periodic", "chaotic", "hyperchaotic")
-DEFAULT_TOL = 1e-3
 MAX_RECORDS = 2000
 SPREAD_MAX = 24.0  # e^24 ~ 3e10: the spread of |R_ii| in one chunk that still leaves ~6 digits
 SPREAD_MIN = 8.0
@@ -45,7 +46,7 @@ class LyapunovResult:
     subspace: str = "full"
     h: float = 1e-3
     t_transient: float = 0.0
-    t: float = 0.0
+    t_end: float = 0.0
     renorm_every: float = 0.0
     blocks: int = 0
     x_final: np.ndarray | None = None
@@ -59,15 +60,29 @@ class LyapunovResult:
     def to_dict(self) -> dict:
         return {"exponents": [float(v) for v in self.exponents], "stderr": [float(v) for v in self.stderr],
                 "sum": self.sum, "kaplan_yorke": float(self.kaplan_yorke), "regime": self.regime,
-                "subspace": self.subspace, "h": self.h, "t_transient": self.t_transient, "t": self.t,
+                "subspace": self.subspace, "h": self.h, "t_transient": self.t_transient, "t_end": self.t_end,
                 "renorm_every": self.renorm_every, "at_rest": self.at_rest}
+
+    def __repr__(self) -> str:
+        n = len(self.exponents)
+        shown = ", ".join(f"{v:+.4f}±{s:.4f}" for v, s in zip(self.exponents[:4], np.nan_to_num(self.stderr[:4])))
+        return (f"LyapunovResult({self.subspace}, {n} exponent{'s' if n != 1 else ''} [1/tau]: {shown}"
+                f"{', ...' if n > 4 else ''}; regime {self.regime!r}; averaged over tau in "
+                f"[{self.t_transient:g}, {self.t_end:g}], h = {self.h:g}, {self.blocks} blocks)")
+
+    def _repr_html_(self) -> str:
+        rows = "".join(f"<tr><td>{i + 1}</td><td>{v:+.5f}</td><td>{s:.5f}</td></tr>"
+                       for i, (v, s) in enumerate(zip(self.exponents, np.nan_to_num(self.stderr))))
+        return (f"<b>LyapunovResult</b> ({self.subspace}): regime <b>{self.regime}</b>, Kaplan–Yorke "
+                f"{self.kaplan_yorke:.2f}; tau in [{self.t_transient:g}, {self.t_end:g}], h = {self.h:g}"
+                f"<table><tr><th>i</th><th>λ_i [1/τ]</th><th>std. error</th></tr>{rows}</table>")
 
 
 # ---- classification --------------------------------------------------------------------------
 
 
 def kaplan_yorke(exponents) -> float:
-    """D_KY = j + (l_1 + ... + l_j) / |l_{j+1}|, j the largest index with a non-negative partial
+    """``D_KY = j + (l_1 + ... + l_j) / |l_(j+1)|``, j the largest index with a non-negative partial
     sum (0 when l_1 < 0; the number of exponents when every partial sum is >= 0)."""
     lam = np.sort(np.asarray(exponents, float))[::-1]
     if lam.size == 0 or lam[0] < 0:
@@ -79,82 +94,27 @@ def kaplan_yorke(exponents) -> float:
     return float(j + c[j - 1] / abs(lam[j]))
 
 
-def classify(exponents, tol: float = DEFAULT_TOL, stderr=None, at_rest: bool = False,
-             conserved: int = 0) -> str:
-    """The regime from the signs of the exponents of a flow.
-
-    An exponent counts as zero when |l| <= max(tol, 3 stderr) (``stderr`` optional, per
-    exponent; spectra pass their block-average standard errors), positive above, negative below.  Then: two or more positive -> "hyperchaotic";
-    one -> "chaotic"; none: no zero exponent -> "fixed point", one -> "periodic", two or more
-    -> "quasi-periodic".  Default tol = 1e-3 (per unit tau): the accuracy of a zero exponent
-    over spans of ~10^4; exponents smaller than tol cannot be told from zero.
-
-    ``at_rest``: the orbit has come to rest (|f(x)| ~ 0 at the end of the run) -> "fixed point"
-    whatever the signs: a moving orbit has an exact zero exponent along the flow, a resting one
-    has none, and weakly stable or unstable eigenvalues (|Re| < tol) would otherwise read as zeros.
-
-    ``conserved``: the number of independent conserved quantities (energy of a conservative
-    flow, ...); each adds a zero exponent that is not a direction of the orbit, so they are
-    discounted before counting (an undamped periodic orbit has two zeros, one is the energy's)."""
-    lam = np.asarray(exponents, float).ravel()
-    if lam.size == 0:
-        raise ParameterError("classify needs at least one exponent")
-    if not np.all(np.isfinite(lam)):
-        raise ParameterError(f"non-finite exponents {lam}")
-    if not (isinstance(tol, (int, float, np.floating)) and tol >= 0):
-        raise ParameterError(f"tol={tol!r} is invalid; allowed: a number >= 0")
-    if at_rest:
-        return "fixed point"
-    thr = np.full(lam.shape, float(tol))
-    if stderr is not None:
-        thr = np.maximum(thr, 3 * np.abs(np.asarray(stderr, float).ravel()))
-    if not (isinstance(conserved, (int, np.integer)) and 0 <= conserved < lam.size):
-        raise ParameterError(f"conserved={conserved!r} is invalid; allowed: an integer 0 <= conserved < {lam.size}")
-    pos = int(np.count_nonzero(lam > thr))
-    zero = max(0, int(np.count_nonzero(np.abs(lam) <= thr)) - int(conserved))
-    if pos >= 2:
-        return "hyperchaotic"
-    if pos == 1:
-        return "chaotic"
-    return "fixed point" if zero == 0 else ("periodic" if zero == 1 else "quasi-periodic")
-
-
-def synchronisation_stable(transverse, tol: float = DEFAULT_TOL) -> bool:
-    """Whether the synchronised motion attracts transverse perturbations: the largest transverse
-    exponent (a LyapunovResult from :func:`transverse_exponents`, or the exponents) is < -tol
-    (a transverse exponent within tol of zero is neutral, not stable)."""
-    lam = transverse.exponents if isinstance(transverse, LyapunovResult) else np.asarray(transverse, float)
-    if np.size(lam) == 0:
-        raise ParameterError("synchronisation_stable needs at least one transverse exponent")
-    return bool(np.max(lam) < -tol)
-
 
 # ---- the Benettin loop -----------------------------------------------------------------------
 
 
-def _check_times(t_transient, t, h, renorm_every):
-    for name, v in (("t", t), ("t_transient", t_transient), ("renorm_every", renorm_every)):
-        if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v)):
-            raise ParameterError(f"{name}={v!r} is invalid; allowed: a finite number")
-    if t <= 0:
-        raise ParameterError(f"t={t!r} is invalid; allowed: the end time of the run, > 0")
-    if not (0 <= t_transient < t):
-        raise ParameterError(f"t_transient={t_transient!r} is invalid; allowed: 0 <= t_transient < t={t} "
-                             f"(the exponents are averaged over [t_transient, t])")
-    if not (renorm_every > 0):
-        raise ParameterError(f"renorm_every={renorm_every!r} is invalid; allowed: a time > 0")
+def _check_times(t_transient, t_end, h, renorm_every):
+    t_end = check_number("t_end", t_end, low=0, low_open=True)
+    t_transient = check_number("t_transient", t_transient, low=0)
+    renorm_every = check_number("renorm_every", renorm_every, low=0, low_open=True)
+    if not t_transient < t_end:
+        raise ParameterError(f"t_transient={t_transient!r} is invalid; allowed: 0 <= t_transient < t_end={t_end} "
+                             f"(the exponents are averaged over [t_transient, t_end])")
     n_tr = int(round(t_transient / h))
-    nsteps = int(round(t / h)) - n_tr
+    nsteps = int(round(t_end / h)) - n_tr
     m = max(1, int(round(renorm_every / h)))
     if nsteps < m:
-        raise ParameterError(f"the averaged span t - t_transient = {t - t_transient:g} is shorter than "
-                             f"renorm_every = {renorm_every:g}; allowed: a longer span")
+        raise ParameterError(f"the averaged span t_end - t_transient = {t_end - t_transient:g} is shorter than "
+                             f"renorm_every = {renorm_every:g} (or than one step h = {h:g}); allowed: a longer span")
     return n_tr, nsteps, m
 
 
 def _transient(system, x, p, h, n_tr):
-    from .simulate import CHUNK_STEPS
-
     done = 0
     while done < n_tr:
         k = min(CHUNK_STEPS, n_tr - done)
@@ -255,15 +215,15 @@ def _start(system, params, x0, h):
     return p, h, x
 
 
-def lyapunov_spectrum(system, params, n: int | None = None, t_transient: float = 1000.0,
-                      t: float = 11000.0, h: float = 1e-3, x0=None, renorm_every: float = 0.1,
+def lyapunov_spectrum(system, params, n: int | None = None, *, t_transient: float = 1000.0,
+                      t_end: float = 11000.0, h: float = 1e-3, x0=None, renorm_every: float = 0.1,
                       blocks: int = 10, tol: float = DEFAULT_TOL, Q0=None, conserved: int = 0,
                       quiet: bool | None = None) -> LyapunovResult:
     """The ``n`` largest Lyapunov exponents (default all) of x' = f(x, p) from ``x0`` (zeros);
-    ``conserved`` as in :func:`classify`; ``quiet`` turns the progress bar of long runs off.
+    ``conserved`` as in :func:`stickslip.regimes.classify`; ``quiet`` turns the progress bar off.
 
     The state is integrated alone to ``t_transient``; state and n tangent vectors (``Q0``:
-    n_states x n, default the first n unit vectors) from there to ``t``, with QR
+    n_states x n, default the first n unit vectors) from there to ``t_end``, with QR
     re-orthonormalisation every ``renorm_every`` (keep (l_1 - l_n) * renorm_every well below
     ~30 so the smallest exponents stay resolved in double precision)."""
     N = system.n_states
@@ -274,7 +234,7 @@ def lyapunov_spectrum(system, params, n: int | None = None, t_transient: float =
     if not (isinstance(conserved, (int, np.integer)) and 0 <= conserved < n):
         raise ParameterError(f"conserved={conserved!r} is invalid; allowed: an integer 0 <= conserved < n={n}")
     p, h, x = _start(system, params, x0, h)
-    n_tr, nsteps, m = _check_times(t_transient, t, h, renorm_every)
+    n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every)
     _transient(system, x, p, h, n_tr)
     Q = np.zeros((N, N), order="F")
     if Q0 is None:
@@ -287,7 +247,7 @@ def lyapunov_spectrum(system, params, n: int | None = None, t_transient: float =
     _qr_block(Q, slice(0, n))
     logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, [slice(0, n)], blocks=blocks, t0=n_tr * h,
                                     quiet=quiet)
-    meta = dict(h=h, t_transient=n_tr * h, t=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
+    meta = dict(h=h, t_transient=n_tr * h, t_end=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
                 names=list(system.state_names))
     return _finish(logs, rt, rv, bs, w, nsteps * h, slice(0, n), tol, "full", meta, _at_rest(system, x, p),
                    conserved)
@@ -306,7 +266,7 @@ class TransverseResult(LyapunovResult):
         return d
 
 
-def transverse_exponents(system, params, groups=None, t_transient: float = 1000.0, t: float = 11000.0,
+def transverse_exponents(system, params, groups=None, *, t_transient: float = 1000.0, t_end: float = 11000.0,
                          h: float = 1e-3, x0=None, renorm_every: float = 0.1, blocks: int = 10,
                          tol: float = DEFAULT_TOL, n: int | None = None, quiet: bool | None = None) -> TransverseResult:
     """Lyapunov exponents transverse to the synchronisation manifold x_I = x_II.
@@ -328,7 +288,7 @@ def transverse_exponents(system, params, groups=None, t_transient: float = 1000.
         raise ParameterError("the subsystems are not identical at these parameters (f(Px) != P f(x)); "
                              "the synchronisation manifold is not invariant: set the I and II "
                              "parameters equal (e.g. V0=..., k=...)")
-    n_tr, nsteps, m = _check_times(t_transient, t, h, renorm_every)
+    n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every)
     perm = swap_permutation(names, groups)
     Bs, Ba = symmetry_bases(names, groups)
     na, ns = Ba.shape[1], Bs.shape[1]
@@ -349,7 +309,7 @@ def transverse_exponents(system, params, groups=None, t_transient: float = 1000.
 
     logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, [slice(0, na), slice(na, na + ns)],
                                     project=project, blocks=blocks, t0=n_tr * h, quiet=quiet)
-    meta = dict(h=h, t_transient=n_tr * h, t=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
+    meta = dict(h=h, t_transient=n_tr * h, t_end=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
                 names=list(names))
     span = nsteps * h
     rest = _at_rest(system, x, p)

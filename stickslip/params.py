@@ -1,17 +1,27 @@
 """Dimensionless parameters (section 4 defaults) and physical parameters (SI, eq. 8 names)."""
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import numpy as np
 
 from .errors import ParameterError
+from .paths import packaged_folder
+from .support import check_number
 
-if TYPE_CHECKING:
-    from .system import System
+
+class Model(Protocol):
+    """What parameters need of a :class:`stickslip.system.System` (names, defaults, functions)."""
+
+    parameter_names: list[str]
+    defaults: dict[str, float]
+    manifest: dict[str, Any]
+
+    def function(self, name: str) -> Any: ...
 
 
 def _aliases(names: tuple[str, ...]) -> dict[str, list[str]]:
@@ -26,7 +36,7 @@ def _aliases(names: tuple[str, ...]) -> dict[str, list[str]]:
         letter, sep, rest = n.partition("_")
         if sep and len(letter) == 1 and rest[:1] in "IVX" and rest[-1:].isdigit():
             groups.setdefault(letter + rest.lstrip("IVX"), []).append(n)
-    return {k: v for k, v in groups.items() if v and k not in names}
+    return {k: list(dict.fromkeys(v)) for k, v in groups.items() if v and k not in names}
 
 
 @dataclass(frozen=True)
@@ -37,10 +47,9 @@ class Parameters:
     values: tuple[float, ...]
 
     @classmethod
-    def defaults(cls, system: System, **overrides: float) -> Parameters:
+    def defaults(cls, system: Model, **overrides: float) -> Parameters:
         """The system's default values (the paper's section 4 for the packaged model)."""
-        p = cls(tuple(system.parameter_names), tuple(system.defaults[n] for n in system.parameter_names))
-        return p.replace(**overrides)
+        return cls._from_manifest(system.parameter_names, system.defaults, overrides)
 
     @classmethod
     def paper(cls, **overrides: float) -> Parameters:
@@ -48,37 +57,52 @@ class Parameters:
 
         The coupling ``k`` is not given in the paper; the default 0.1 is ours.
         """
-        from .system import System
+        manifest = json.loads((packaged_folder() / "manifest.json").read_text())
+        return cls._from_manifest(manifest["parameters"], manifest["defaults"], overrides)
 
-        return cls.defaults(System.load(), **overrides)
+    @classmethod
+    def _from_manifest(cls, names, defaults: Mapping[str, float], overrides: Mapping[str, float]) -> Parameters:
+        return cls(tuple(names), tuple(float(defaults[n]) for n in names)).replace(**overrides)
 
     def replace(self, **overrides: float) -> Parameters:
         """A copy with some values changed; group names (``V0``, ``k``, ``a1``) set several."""
         values = dict(zip(self.names, self.values))
-        aliases = _aliases(self.names)
         for key, v in overrides.items():
-            targets = [key] if key in values else aliases.get(key)
-            if targets is None:
-                raise ParameterError(f"unknown parameter {key!r}; allowed: {list(self.names)} "
-                                     f"or group names {sorted(aliases)}")
-            try:
-                v = float(v)
-            except (TypeError, ValueError):
-                raise ParameterError(f"parameter {key}={v!r} is not a number") from None
-            if not math.isfinite(v):
-                raise ParameterError(f"parameter {key}={v!r} is not finite; allowed: a finite number")
+            targets = self.targets(key)
+            v = _number(key, v)
             for t in targets:
                 values[t] = v
         return Parameters(self.names, tuple(values[n] for n in self.names))
 
+    def targets(self, key: str) -> list[str]:
+        """The parameters a name or group name sets (``"V0"`` -> ``["V_I0", "V_II0"]``)."""
+        targets = [key] if key in self.names else _aliases(self.names).get(key)
+        if targets is None:
+            raise ParameterError(f"unknown parameter {key!r}; allowed: {list(self.names)} "
+                                 f"or group names {sorted(_aliases(self.names))}")
+        return targets
+
     def vector(self) -> np.ndarray:
+        """The values in the system's order (a new array)."""
         return np.array(self.values, dtype=float)
 
     def __getitem__(self, name: str) -> float:
-        try:
+        """A value by name, or by group name when all its members agree (``p["V0"]``)."""
+        if name in self.names:
             return self.values[self.names.index(name)]
-        except ValueError:
-            raise ParameterError(f"unknown parameter {name!r}; allowed: {list(self.names)}") from None
+        members = _aliases(self.names).get(name)
+        if members is None:
+            raise ParameterError(f"unknown parameter {name!r}; allowed: {list(self.names)} "
+                                 f"or group names {sorted(_aliases(self.names))}")
+        values = {self[m] for m in members}
+        if len(values) > 1:
+            raise ParameterError(f"group {name!r} has different values {dict((m, self[m]) for m in members)}; "
+                                 f"ask for one of {members}")
+        return values.pop()
+
+    def __repr__(self) -> str:
+        shown = ", ".join(f"{n}={v:g}" for n, v in list(zip(self.names, self.values))[:6])
+        return f"Parameters({len(self.names)} values: {shown}{', ...' if len(self.names) > 6 else ''})"
 
     def to_dict(self) -> dict[str, float]:
         return dict(zip(self.names, self.values))
@@ -90,12 +114,9 @@ class PhysicalParameters:
 
     values: Mapping[str, float]
 
-    def to_dimensionless(self, system: System | None = None, **friction: float) -> Parameters:
+    def to_dimensionless(self, system: Model, **friction: float) -> Parameters:
         """Eqs. (10)-(29) and V_j0 = v_j0 sqrt(m_I2/(k_I1x+k_I2x))/l_I1 via the generated
         ``from_physical``; friction parameters (mu0, alpha, beta, eps) are dimensionless already."""
-        from .system import System
-
-        system = system or System.load()
         names = system.manifest.get("physical_parameters")
         if not names:
             raise ParameterError("this system has no physical parameterisation (from_physical)")
@@ -105,9 +126,32 @@ class PhysicalParameters:
             raise ParameterError(f"physical parameters: unknown {unknown}, missing {missing}; "
                                  f"allowed: {names}")
         for n in names:
-            v = self.values[n]
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ParameterError(f"physical parameter {n}={v!r} is invalid; allowed: a finite number > 0")
+            check_number(f"physical parameter {n}", self.values[n], low=0, low_open=True)
         out = system.function("from_physical")(np.array([self.values[n] for n in names], float))
         vals = dict(zip(system.manifest["from_physical_outputs"], np.asarray(out).ravel()))
         return Parameters.defaults(system, **vals, **friction)
+
+    @property
+    def time_scale(self) -> float:
+        """T0 = sqrt(m_I2 / (k_I1x + k_I2x)) in s: t = T0 tau (section 3's scaling)."""
+        v = {n: check_number(f"physical parameter {n}", self.values.get(n), low=0, low_open=True)
+             for n in ("m_I2", "k_I1x", "k_I2x")}
+        return math.sqrt(v["m_I2"] / (v["k_I1x"] + v["k_I2x"]))
+
+    def seconds(self, tau: float | np.ndarray) -> float | np.ndarray:
+        """Dimensionless time tau in seconds."""
+        return np.asarray(tau) * self.time_scale
+
+    def hertz(self, frequency: float | np.ndarray) -> float | np.ndarray:
+        """A frequency in cycles per unit tau (spectra) or a rate in 1/tau (exponents) in 1/s."""
+        return np.asarray(frequency) / self.time_scale
+
+
+def _number(key: str, v) -> float:
+    """A parameter value: a real number (Python or NumPy, or a numeric string from the CLI)."""
+    if isinstance(v, str):
+        try:
+            v = float(v)
+        except ValueError:
+            raise ParameterError(f"parameter {key}={v!r} is not a number") from None
+    return check_number(f"parameter {key}", v)

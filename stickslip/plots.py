@@ -18,7 +18,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .atomic import atomic_path, make_folder
+from .support import atomic_path, make_folder
 
 SUBSYSTEM_COLOURS = {"I": "tab:blue", "II": "tab:orange"}
 REGIME_COLOURS = {"fixed point": "#4c72b0", "periodic": "#55a868", "quasi-periodic": "#c4ad66",
@@ -252,7 +252,7 @@ def bifurcation_diagram(result, title: str | None = None, show_exponents: bool =
         ax2.set_xlabel(pname)
     else:
         ax.set_xlabel(pname)
-    span = f"$\\tau \\in [{spec.t_transient:,.0f}, {spec.t_transient + spec.t_record:,.0f}]$"
+    span = f"$\\tau \\in [{spec.t_transient:,.0f}, {spec.t_end:,.0f}]$"
     ax.set_title(title or f"Bifurcation diagram over {pname} ({spec.mode} start; {span}; "
                  f"{len(result.points)} points{'; ' + str(len(failed)) + ' failed' if failed else ''})",
                  fontsize=10)

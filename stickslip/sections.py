@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ParameterError, StateError
+from .simulate import simulate
+from .system import System
 from .trajectory import Trajectory
 
 
@@ -41,6 +43,25 @@ class Section:
     def to_dict(self) -> dict:
         return {"t": self.t.tolist(), "points": self.points.tolist(), "names": self.names,
                 "coefficients": self.coefficients.tolist(), "value": self.value, "direction": self.direction}
+
+
+def local_maxima(t: np.ndarray, y: np.ndarray, amp_tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+    """Times and values of the strict local maxima of a sampled series, refined by a parabola
+    through each maximum and its neighbours.  A (numerically) constant series -- a fixed
+    point -- gives its one value at the last time."""
+    y = np.asarray(y, float)
+    if y.size < 3 or np.ptp(y) <= amp_tol * max(1.0, float(np.max(np.abs(y)))):
+        return np.array([t[-1]]), np.array([y[-1] if y.size else np.nan])
+    i = np.flatnonzero((y[1:-1] > y[:-2]) & (y[1:-1] >= y[2:])) + 1
+    if i.size == 0:
+        return np.empty(0), np.empty(0)
+    a, b, c = y[i - 1], y[i], y[i + 1]
+    den = a - 2 * b + c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(den != 0, 0.5 * (a - c) / den, 0.0)
+    s = np.clip(s, -1, 1)
+    dt = t[1] - t[0]
+    return t[i] + s * dt, b - 0.25 * (a - c) * s
 
 
 def linear_form(names, plane) -> np.ndarray:
@@ -72,8 +93,6 @@ def linear_form(names, plane) -> np.ndarray:
 
 def _resolve(source, system, params, sim_kwargs):
     """(trajectory, system, parameter vector) from the accepted kinds of source."""
-    from .system import System
-
     if isinstance(source, Trajectory):
         traj = source
         if system is None:
@@ -105,8 +124,6 @@ def _resolve(source, system, params, sim_kwargs):
     else:
         raise ParameterError(f"poincare_section source {type(source).__name__} is invalid; allowed: a "
                              f"Trajectory, (system, params[, simulate_kwargs]) or a System with params=")
-    from .simulate import simulate
-
     traj = simulate(system, params, **sim_kwargs)
     return traj, system, system.check_parameters(params)
 
@@ -194,7 +211,7 @@ def poincare_section(source, plane, value: float = 0.0, direction: int = +1, sys
     ``source``: a Trajectory (``system`` default: the packaged model when the state names
     match; ``params`` default: the trajectory's metadata), or ``(system, params)`` /
     ``(system, params, simulate_kwargs)``, or a System with ``params=`` — these are run with
-    :func:`stickslip.simulate.simulate` (``simulate_kwargs``: t_end, h, x0, record_from,
+    :func:`stickslip.simulate.simulate` (``simulate_kwargs``: t_end, h, x0, t_transient,
     record_every).  ``plane``: a state name, a {name: coefficient} mapping or a coefficient
     vector.  ``direction``: +1 (c.x increasing through ``value``), -1 (decreasing) or 0 (both).
     ``t_from``: ignore crossings before this time.

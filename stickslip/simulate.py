@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 
@@ -12,6 +11,7 @@ import numpy as np
 from . import __version__
 from .errors import ParameterError, SimulationError, StateError
 from .params import Parameters
+from .support import check_integer, check_number, progress
 from .system import System
 from .trajectory import Trajectory
 
@@ -19,38 +19,30 @@ CHUNK_STEPS = 1_000_000  # steps per compiled call: progress updates, no Python 
 MAX_RECORD_BYTES = 8 * 2**30  # a run's recorded samples stay well inside memory
 
 
-def progress(total: int, quiet: bool | None, min_total: int = 10 * CHUNK_STEPS, unit: str = "step",
-             desc: str | None = None):
-    """tqdm on stderr for work of at least ``min_total`` units (default: steps, ~2 s); off when
-    stderr is no terminal or ``quiet``."""
-    if quiet or (quiet is None and not sys.stderr.isatty()) or total < max(min_total, 1):
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit=unit, unit_scale=unit == "step", file=sys.stderr, leave=False, desc=desc)
-
-
-def _plan(t_end: float, h: float, record_from: float, record_every: int) -> tuple[int, int, int]:
+def _plan(t_end: float, h: float, t_transient: float, record_every: int, n_states: int) -> tuple[int, int, int]:
     """(total steps, first recorded step, number of records), validating the arguments."""
-    System.check_step(h)
-    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
-        raise ParameterError(f"t_end={t_end!r} is invalid; allowed: a finite number > 0")
-    if not (isinstance(record_from, (int, float)) and math.isfinite(record_from) and 0 <= record_from < t_end):
-        raise ParameterError(f"record_from={record_from!r} is invalid; allowed: 0 <= record_from < t_end={t_end}")
-    if not (isinstance(record_every, (int, np.integer)) and record_every >= 1):
-        raise ParameterError(f"record_every={record_every!r} is invalid; allowed: an integer >= 1")
+    h = System.check_step(h)
+    t_end = check_number("t_end", t_end, low=0, low_open=True)
+    t_transient = check_number("t_transient", t_transient, low=0)
+    record_every = check_integer("record_every", record_every, low=1)
+    if not t_transient < t_end:
+        raise ParameterError(f"t_transient={t_transient!r} is invalid; allowed: 0 <= t_transient < t_end={t_end:g}")
     nsteps = int(round(t_end / h))
-    if nsteps < 1 or abs(nsteps * h - t_end) > 1e-6 * h:
-        raise ParameterError(f"t_end={t_end:g} is not a whole number (>= 1) of steps h={h:g}; "
-                             f"allowed: t_end = N h, e.g. {max(nsteps, 1) * h:g}")
-    first = int(math.ceil(record_from / h - 1e-9))
-    if first > nsteps:
-        raise ParameterError(f"record_from={record_from:g} lies after the last step (t_end={t_end:g}); "
-                             f"allowed: record_from <= t_end")
+    if nsteps < 1:
+        raise ParameterError(f"h={h:g} is longer than the run (t_end={t_end:g}); allowed: h <= t_end")
+    if abs(nsteps * h - t_end) > 1e-6 * h:
+        raise ParameterError(f"t_end={t_end:g} is not a whole number of steps h={h:g}; "
+                             f"allowed: t_end = N h, e.g. {nsteps * h:g}")
+    first = int(math.ceil(t_transient / h - 1e-9))
+    if (nsteps - first) % record_every:
+        raise ParameterError(f"record_every={record_every} does not divide the {nsteps - first} recorded steps "
+                             f"(t_transient={t_transient:g} to t_end={t_end:g}, h={h:g}), so the last record "
+                             f"would not be the end state; allowed: a divisor, e.g. "
+                             f"{math.gcd(nsteps - first, record_every) or 1}")
     nrec = (nsteps - first) // record_every + 1
-    size = nrec * 16 * 8  # bytes per recorded trajectory (16 states)
+    size = nrec * n_states * 8  # bytes per recorded trajectory
     if size > MAX_RECORD_BYTES:
-        raise ParameterError(f"recording {nrec:,} samples (t_end={t_end:g}, record_from={record_from:g}, "
+        raise ParameterError(f"recording {nrec:,} samples (t_end={t_end:g}, t_transient={t_transient:g}, "
                              f"record_every={record_every}) needs ~{size / 2**30:.1f} GiB; allowed: at most "
                              f"{MAX_RECORD_BYTES / 2**30:.0f} GiB: record later or less often")
     return nsteps, first, nrec
@@ -94,9 +86,9 @@ def _diverged(system: System, x: np.ndarray, step: int, h: float, member: str = 
                            f"became non-finite; try a smaller step than h = {h}")
 
 
-def _meta(system: System, p: np.ndarray, h, t_end, record_from, record_every, x0) -> dict:
+def _meta(system: System, p: np.ndarray, h, t_end, t_transient, record_every, x0) -> dict:
     return {"parameters": dict(zip(system.parameter_names, map(float, p))), "h": h, "t_end": t_end,
-            "record_from": record_from, "record_every": record_every, "x0": list(map(float, x0)),
+            "t_transient": t_transient, "record_every": record_every, "x0": list(map(float, x0)),
             "version": __version__, "generated_hash": system.generated_hash}
 
 
@@ -106,49 +98,71 @@ def _is_batch(params, x0) -> bool:
     if x0 is not None and np.ndim(x0) == 2:
         return True
     if isinstance(params, (list, tuple)):
-        return not params or isinstance(params[0], Parameters) or np.ndim(params[0]) > 0
+        return not params or isinstance(params[0], (Parameters, dict)) or np.ndim(params[0]) > 0
     return False
 
 
-def simulate(system: System, params: Parameters | Sequence[Parameters] | np.ndarray, t_end: float = 12000.0,
-             h: float = 1e-3, x0=None, record_from: float = 0.0, record_every: int = 10,
+def simulate(system: System, params=None, *, t_end: float = 12000.0, t_transient: float = 0.0,
+             h: float = 1e-3, x0=None, record_every: int = 10,
              quiet: bool | None = None) -> Trajectory | list[Trajectory]:
-    """Integrate x' = f(x, p) with RK4 from ``x0`` (zeros) and record every ``record_every`` steps
-    for tau >= ``record_from``.  The loop runs in compiled C in chunks; memory is what is
-    recorded.  A non-finite state raises SimulationError naming the time and the states.
+    """Integrate x' = f(x, p) (eq. 39 for the paper model) with fixed-step RK4 in compiled C.
 
-    A list of Parameters (or an x0 of shape (B, n)) runs a batch and returns one Trajectory per
-    member: the batched kernel advances ``system.lanes`` members per vector instruction
-    (SIMD, its own compiled library), blocks of lanes run on all cores.  Batch members agree
-    with single runs to round-off (vectorised tanh), not bit for bit.
+    Parameters
+    ----------
+    system : System
+        The model (``System.load()`` is the paper's).
+    params : Parameters, dict, vector or a list of them
+        Parameter values: a :class:`Parameters`, ``{"V0": 0.05, "k": 0.1}`` (names or group
+        names over the system's defaults), a vector, or None for the defaults.  A list runs a batch.
+    t_end : float
+        End time of the run, tau (dimensionless; the paper's is 12,000).
+    t_transient : float
+        Samples are recorded for tau >= t_transient (the paper discards tau < 10,000).
+    h : float
+        RK4 step, tau (the paper's is 0.001); t_end must be a whole number of steps.
+    x0 : vector, dict or array (B, n_states), optional
+        Initial state (zeros, the paper's); ``{"X_II1": 1e-6}`` sets states by name.
+    record_every : int
+        Record every this many steps; it must divide the recorded steps, so the last record is
+        the state at t_end.
+    quiet : bool, optional
+        No progress bar (default: a bar on a terminal for runs over ~2 s).
+
+    Returns
+    -------
+    Trajectory or list of Trajectory
+        Times ``t`` (tau) and states ``x`` (samples, n_states); a batch gives one per member.
+
+    A non-finite state raises SimulationError naming the time and the states.  A batch runs
+    ``system.lanes`` members per vector instruction (SIMD), blocks of lanes on all cores; batch
+    members agree with single runs to round-off (vectorised tanh), not bit for bit.
     """
-    batch = _is_batch(params, x0)
-    if batch:
-        return _simulate_batch(system, params, t_end, h, x0, record_from, record_every, quiet)
-    nsteps, first, nrec = _plan(t_end, h, record_from, record_every)
-    p = system.check_parameters(params)
-    x = system.check_state(np.zeros(system.n_states) if x0 is None else x0, "x0").copy()
+    if _is_batch(params, x0):
+        return _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, quiet)
+    nsteps, first, nrec = _plan(t_end, h, t_transient, record_every, system.n_states)
+    p = system.check_parameters(params).copy()  # a copy: the run reads what it was given at the start
+    x = system.check_state(x0, "x0").copy()
     start = x.copy()
     out = np.empty((nrec, system.n_states))
     _integrate(lambda n, rel, every, o: system.run_steps(x, p, h, n, rel, every, o), out, nsteps, first,
                record_every, quiet, lambda done, status: _diverged(system, x, done + status, h))
     t = (first + record_every * np.arange(nrec)) * h
-    return Trajectory(t, out, list(system.state_names), _meta(system, p, h, t_end, record_from, record_every, start))
+    return Trajectory(t, out, list(system.state_names), _meta(system, p, h, t_end, t_transient, record_every, start))
 
 
-def _simulate_batch(system, params, t_end, h, x0, record_from, record_every, quiet) -> list[Trajectory]:
-    nsteps, first, nrec = _plan(t_end, h, record_from, record_every)
+def _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, quiet) -> list[Trajectory]:
+    nsteps, first, nrec = _plan(t_end, h, t_transient, record_every, system.n_states)
     plist = list(params) if isinstance(params, (list, tuple)) else None
     if x0 is not None and np.ndim(x0) == 2:
         xs = [system.check_state(r, f"x0[{i}]") for i, r in enumerate(np.asarray(x0, float))]
         plist = plist or [params] * len(xs)
     else:
-        xs = [system.check_state(np.zeros(system.n_states) if x0 is None else x0, "x0")] * len(plist)
+        xs = [system.check_state(x0, "x0")] * len(plist)
     if len(xs) != len(plist):
         raise StateError(f"batch of {len(plist)} parameter sets but {len(xs)} initial states")
     if not plist:
         return []
-    ps = [system.check_parameters(p) for p in plist]
+    ps = [system.check_parameters(p).copy() for p in plist]
     W = system.lanes
     blocks = [list(range(i, min(i + W, len(ps)))) for i in range(0, len(ps), W)]
 
@@ -175,5 +189,5 @@ def _simulate_batch(system, params, t_end, h, x0, record_from, record_every, qui
     for members, out in zip(blocks, outs):
         for lane, m in enumerate(members):
             trajs.append(Trajectory(t, out[:, :, lane], list(system.state_names),  # a view: no copy
-                                    _meta(system, ps[m], h, t_end, record_from, record_every, xs[m])))
+                                    _meta(system, ps[m], h, t_end, t_transient, record_every, xs[m])))
     return trajs

@@ -40,8 +40,8 @@ def check_step(system: System, params, traj: Trajectory) -> StepCheck:
     Lyapunov rate, must agree in each state's mean and standard deviation within Z combined
     standard errors (estimated from block averages of the recorded window)."""
     m = traj.meta
-    half = simulate(system, params, m["t_end"], m["h"] / 2, np.array(m["x0"]), m["record_from"],
-                    2 * m["record_every"], quiet=True)
+    half = simulate(system, params, t_end=m["t_end"], h=m["h"] / 2, x0=np.array(m["x0"]),
+                    t_transient=m["t_transient"], record_every=2 * m["record_every"], quiet=True)
     n = min(len(half.t), len(traj.t))
     a, b = traj.x[:n], half.x[:n]
     scale = np.maximum(np.ptp(a, axis=0), 1e-12)

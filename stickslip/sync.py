@@ -1,121 +1,15 @@
-"""Synchronisation of the I/II subsystems and stick-slip statistics.
-
-Also the small helpers the other analyses share about subsystems: the swap permutation of the
-synchronisation groups (``system.groups``: pairs of equivalent states), orthonormal bases of the
-in-phase (x_I = x_II) and transverse (x_I = -x_II) subspaces, and the paper model's normal forces
-n_j = f_g - (e_j1 Y_j1 - e_j2 phi_j) (eqs. 32-33; contact while n_j > 0).
-"""
+"""Synchronisation of the I/II subsystems and stick-slip statistics (symmetry helpers: :mod:`.symmetry`)."""
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .errors import ParameterError, StateError
+from .system import System
+from .symmetry import check_groups, normal_forces, subsystem_labels
 from .trajectory import Trajectory
-
-# ---- groups and symmetry subspaces -----------------------------------------------------------
-
-
-def check_groups(names: Sequence[str], groups) -> list[tuple[int, int]]:
-    """Index pairs of the synchronisation groups; every group must be a pair of known states."""
-    if groups is None:
-        raise StateError("no synchronisation groups: this system has none (system.groups is None); "
-                         "pass groups=[[state_I, state_II], ...]")
-    names = list(names)
-    pairs, seen = [], set()
-    for g in groups:
-        g = list(g)
-        if len(g) != 2:
-            raise StateError(f"synchronisation group {g!r} is invalid; allowed: pairs [state_I, state_II]")
-        idx = []
-        for s in g:
-            if s not in names:
-                raise StateError(f"unknown state {s!r} in synchronisation groups; allowed: {names}")
-            i = names.index(s)
-            if i in seen:
-                raise StateError(f"state {s!r} appears in two synchronisation groups")
-            seen.add(i)
-            idx.append(i)
-        pairs.append((idx[0], idx[1]))
-    return pairs
-
-
-def swap_permutation(names: Sequence[str], groups) -> np.ndarray:
-    """perm with (P x)[i] = x[perm[i]]: exchanges the two members of every group."""
-    perm = np.arange(len(names))
-    for i, j in check_groups(names, groups):
-        perm[i], perm[j] = j, i
-    return perm
-
-
-def symmetry_bases(names: Sequence[str], groups) -> tuple[np.ndarray, np.ndarray]:
-    """Orthonormal bases (B_s, B_a) of the in-phase subspace (P v = v; also every ungrouped state)
-    and of the transverse subspace (P v = -v); together they span the whole state space."""
-    n = len(names)
-    pairs = check_groups(names, groups)
-    grouped = {i for pr in pairs for i in pr}
-    r = 1 / np.sqrt(2.0)
-    bs, ba = [], []
-    for i, j in pairs:
-        v = np.zeros(n); v[i] = v[j] = r; bs.append(v)
-        w = np.zeros(n); w[i], w[j] = r, -r; ba.append(w)
-    for i in range(n):
-        if i not in grouped:
-            v = np.zeros(n); v[i] = 1.0; bs.append(v)
-    return np.array(bs).T.reshape(n, len(bs)), np.array(ba).T.reshape(n, len(ba))
-
-
-def is_equivariant(system, p, groups=None, tol: float = 1e-9, samples: int = 4) -> bool:
-    """Whether f(P x) = P f(x) (identical subsystems) at a few deterministic random states."""
-    groups = system.groups if groups is None else groups
-    perm = swap_permutation(system.state_names, groups)
-    rng = np.random.default_rng(12345)
-    for _ in range(samples):
-        x = rng.normal(scale=0.01, size=system.n_states)
-        f, fp = system.rhs(x, p), system.rhs(x[perm], p)
-        if np.max(np.abs(fp - f[perm])) > tol * (1 + np.max(np.abs(f))):
-            return False
-    return True
-
-
-# ---- normal forces (paper model) -------------------------------------------------------------
-
-_LABEL = re.compile(r"^dX_([IVX]+)2$")
-
-
-def subsystem_labels(state_names: Sequence[str], parameter_names: Sequence[str]) -> list[str]:
-    """Labels j (``I``, ``II``) of subsystems that have the paper's contact structure:
-    states dX_j2, Y_j1, phi_j and parameters e_j1, e_j2, f_g, V_j0."""
-    labels = []
-    for s in state_names:
-        m = _LABEL.match(s)
-        if not m:
-            continue
-        j = m.group(1)
-        if ({f"Y_{j}1", f"phi_{j}", f"X_{j}2"} <= set(state_names)
-                and {f"e_{j}1", f"e_{j}2", "f_g", f"V_{j}0"} <= set(parameter_names)):
-            labels.append(j)
-    return labels
-
-
-def normal_forces(state_names: Sequence[str], x: np.ndarray, params: dict[str, float]) -> dict | None:
-    """n_j = f_g - (e_j1 Y_j1 - e_j2 phi_j) per subsystem j, for one state (floats) or a sample
-    array (samples, states) (arrays); None when the system has no such structure."""
-    labels = subsystem_labels(state_names, list(params))
-    if not labels:
-        return None
-    names = list(state_names)
-    x = np.asarray(x, float)
-    out = {}
-    for j in labels:
-        y, phi = x[..., names.index(f"Y_{j}1")], x[..., names.index(f"phi_{j}")]
-        nj = params["f_g"] - (params[f"e_{j}1"] * y - params[f"e_{j}2"] * phi)
-        out[f"n_{j}"] = float(nj) if np.ndim(nj) == 0 else nj
-    return out
-
 
 # ---- synchronisation measures ----------------------------------------------------------------
 
@@ -124,10 +18,10 @@ def normal_forces(state_names: Sequence[str], x: np.ndarray, params: dict[str, f
 class SyncMeasures:
     """Synchronisation of the grouped states over a trajectory.
 
-    ``error``: |x_I - x_II| (Euclidean over all groups) at every sample; ``rms``/``max`` of it;
+    ``error``: ``|x_I - x_II|`` (Euclidean over all groups) at every sample; ``rms``/``max`` of it;
     ``correlation``: Pearson r per group (keyed ``"A~B"``; NaN for a constant series);
     ``phase_difference``: unwrapped Hilbert phase of ``phase_pair[0]`` minus that of
-    ``phase_pair[1]`` (after removing the means); ``phase_locking``: |<exp(i dphi)>| in [0, 1]."""
+    ``phase_pair[1]`` (after removing the means); ``phase_locking``: ``|<exp(i dphi)>|`` in [0, 1]."""
 
     t: np.ndarray
     error: np.ndarray
@@ -146,8 +40,6 @@ class SyncMeasures:
 
 
 def _default_groups(names: Sequence[str]):
-    from .system import System
-
     packaged = System.load()
     if list(names) == packaged.state_names:
         return packaged.groups
@@ -218,7 +110,7 @@ def _summary(durations: list[float]) -> dict:
 
 def stick_slip_statistics(trajectory: Trajectory, params=None, tol: float = 1e-4,
                           t_from: float | None = None) -> dict:
-    """Per subsystem j: fraction of time stuck (|V_j0 - dX_j2| < ``tol``), stick and slip
+    """Per subsystem j: fraction of time stuck (``|V_j0 - dX_j2| < tol``), stick and slip
     durations (count, mean, max, min; runs cut by the ends of the record are included),
     and contact loss (n_j <= 0): fraction of time and number of events (entries into n_j <= 0).
 

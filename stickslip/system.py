@@ -6,8 +6,9 @@ functions) is read from a generated folder's ``manifest.json``.
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import json
-import math
+from collections.abc import Mapping
 from pathlib import Path
 
 import casadi as ca
@@ -15,9 +16,11 @@ import numpy as np
 
 from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, compiled_library
 from .errors import FileFormatError, ParameterError, StateError
+from .params import Parameters
 from .paths import packaged_folder
+from .support import check_number
 
-_LOADED: dict[Path, "System"] = {}
+_LOADED: dict[tuple[Path, str], "System"] = {}
 _DP = ctypes.POINTER(ctypes.c_double)
 _LLP = ctypes.POINTER(ctypes.c_longlong)
 
@@ -56,15 +59,20 @@ class System:
     # ---- construction ---------------------------------------------------------------------
     @classmethod
     def load(cls, path: str | Path | None = None) -> System:
-        """The packaged paper model, or the generated folder at ``path``."""
+        """The packaged paper model, or the generated folder at ``path`` (a folder of native
+        code: load only folders you trust).  Loaded once per folder and manifest content, so a
+        folder re-derived in a running program is loaded afresh."""
         folder = Path(path).resolve() if path is not None else packaged_folder()
-        if folder not in _LOADED:
-            if not folder.is_dir():
-                raise FileFormatError(f"model folder {folder} does not exist")
-            if not (folder / "manifest.json").exists():
-                raise FileFormatError(f"no manifest.json in {folder}: not a generated stickslip folder")
-            _LOADED[folder] = cls(folder)
-        return _LOADED[folder]
+        if not folder.is_dir():
+            raise FileFormatError(f"model folder {folder} is not a folder" if folder.exists()
+                                  else f"model folder {folder} does not exist")
+        try:
+            key = (folder, hashlib.sha256((folder / "manifest.json").read_bytes()).hexdigest())
+        except OSError:
+            raise FileFormatError(f"no readable manifest.json in {folder}: not a generated stickslip folder") from None
+        if key not in _LOADED:
+            _LOADED[key] = cls(folder)
+        return _LOADED[key]
 
     # ---- names ----------------------------------------------------------------------------
     def index(self, name: str) -> int:
@@ -80,44 +88,54 @@ class System:
 
     # ---- checked arrays -------------------------------------------------------------------
     @staticmethod
-    def _vector(v, names: list[str], error: type, shape_msg, finite_msg) -> np.ndarray:
-        """A contiguous float vector of len(names), finite; ``shape_msg(shape)`` and
-        ``finite_msg(bad names)`` say what is wrong."""
-        v = np.ascontiguousarray(v, dtype=float)
-        if v.shape != (len(names),):
-            raise error(shape_msg(v.shape))
-        if not np.all(np.isfinite(v)):
-            raise error(finite_msg([names[i] for i in np.flatnonzero(~np.isfinite(v))]))
-        return v
+    def _vector(v, names: list[str], error: type, what: str) -> np.ndarray:
+        """A contiguous float vector of len(names), real and finite, or ``error`` saying what is wrong."""
+        try:
+            a = np.asarray(v)
+            if a.dtype.kind not in "biuf":
+                raise TypeError(f"entries of type {a.dtype}")
+            a = np.ascontiguousarray(a, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise error(f"{what} {v!r} is invalid ({exc}); allowed: {len(names)} real numbers "
+                        f"for {names}, or a dict of them by name") from None
+        if a.shape != (len(names),):
+            raise error(f"{what} has shape {a.shape}; expected ({len(names)},) for {names}")
+        if not np.all(np.isfinite(a)):
+            raise error(f"{what} has non-finite entries {[names[i] for i in np.flatnonzero(~np.isfinite(a))]}; "
+                        f"allowed: finite numbers")
+        return a
 
-    def check_state(self, x, what: str = "state") -> np.ndarray:
-        return self._vector(x, self.state_names, StateError,
-                            lambda shape: f"{what} has shape {shape}; expected ({self.n_states},) "
-                                          f"for states {self.state_names}",
-                            lambda bad: f"{what} has non-finite entries {bad}")
+    def check_state(self, x=None, what: str = "state") -> np.ndarray:
+        """A state vector from a vector, ``{"X_I1": 0.01, ...}`` (others zero) or None (zeros)."""
+        if x is None:
+            return np.zeros(self.n_states)
+        if isinstance(x, Mapping):
+            v = np.zeros(self.n_states)
+            for name, value in x.items():
+                v[self.index(name)] = check_number(f"{what} {name}", value, error=StateError)
+            return v
+        return self._vector(x, self.state_names, StateError, what)
 
-    def check_parameters(self, p) -> np.ndarray:
-        from .params import Parameters
-
+    def check_parameters(self, p=None) -> np.ndarray:
+        """A parameter vector from Parameters, ``{"V0": 0.05}`` (names or group names over the
+        defaults), a vector, or None (the defaults); positive parameters are checked."""
+        if p is None or isinstance(p, Mapping):
+            p = Parameters.defaults(self, **(p or {}))
         if isinstance(p, Parameters):
             if list(p.names) != self.parameter_names:
-                raise ParameterError("Parameters belong to another system (names differ)")
+                differ = sorted(set(p.names) ^ set(self.parameter_names))
+                raise ParameterError(f"these Parameters belong to another system: names {differ} differ "
+                                     f"(or the order does); use Parameters.defaults(system, ...)")
             p = p.vector()
-        p = self._vector(p, self.parameter_names, ParameterError,
-                         lambda shape: f"parameter vector has shape {shape}; expected "
-                                       f"({self.n_parameters},) for {self.parameter_names}",
-                         lambda bad: f"non-finite parameter(s) {bad}; allowed: finite numbers")
+        p = self._vector(p, self.parameter_names, ParameterError, "parameter vector")
         for name in self.manifest.get("positive", []):
-            v = float(p[self.parameter_names.index(name)])
-            if not v > 0:
-                raise ParameterError(f"parameter {name}={v!r} is invalid; allowed: a number > 0")
+            check_number(f"parameter {name}", float(p[self.parameter_names.index(name)]), low=0, low_open=True)
         return p
 
     @staticmethod
     def check_step(h: float) -> float:
-        if not (isinstance(h, (int, float, np.floating)) and math.isfinite(h) and h > 0):
-            raise ParameterError(f"step h={h!r} is invalid; allowed: a finite number > 0")
-        return float(h)
+        """The RK4 step h (tau), a finite number > 0."""
+        return check_number("step h", h, low=0, low_open=True)
 
     # ---- functions ------------------------------------------------------------------------
     def function(self, name: str) -> ca.Function:

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import write_npz
 from .errors import FileFormatError, StateError
+from .support import optional_import, write_npz
 
 FORMAT = "stickslip-trajectory-1"
 
@@ -32,6 +32,36 @@ class Trajectory:
 
     def __len__(self) -> int:
         return len(self.t)
+
+    def __repr__(self) -> str:
+        span = f"tau in [{self.t[0]:g}, {self.t[-1]:g}]" if len(self.t) else "no samples"
+        h, every = self.meta.get("h"), self.meta.get("record_every")
+        step = f", h = {h:g}" if h else ""
+        rec = f", every {every} steps" if every else ""
+        return f"Trajectory({len(self.t):,} samples x {len(self.names)} states, {span}{step}{rec})"
+
+    def _repr_html_(self) -> str:
+        head = "".join(f"<th>{n}</th>" for n in self.names[:8])
+        last = "".join(f"<td>{v:.4g}</td>" for v in (self.x[-1, :8] if len(self.t) else []))
+        return (f"<b>Trajectory</b>: {self!r}"
+                f"<table><tr><th></th>{head}</tr><tr><td>end</td>{last}</tr></table>")
+
+    @property
+    def final_state(self) -> np.ndarray:
+        """The state at the last sample (``simulate`` records the end of the run last)."""
+        return self.x[-1].copy()
+
+    def to_xarray(self):
+        """An ``xarray.DataArray`` (dims ``t``, ``state``; attrs: the metadata as JSON).
+        Needs the optional ``xarray`` (``pip install 'stickslip[xarray]'``)."""
+        xr = optional_import("xarray")
+        return xr.DataArray(self.x, coords={"t": self.t, "state": list(self.names)}, dims=("t", "state"),
+                            name="x", attrs={"meta": json.dumps(self.meta, default=str)})
+
+    def to_dataframe(self):
+        """A ``pandas.DataFrame`` indexed by t, one column per state (needs the optional pandas)."""
+        pd = optional_import("pandas")
+        return pd.DataFrame(self.x, index=pd.Index(self.t, name="t"), columns=list(self.names))
 
     def save(self, path: str | Path) -> Path:
         """Write ``.npz`` with a JSON metadata entry, atomically (temporary file, then rename)."""
@@ -62,3 +92,4 @@ class Trajectory:
         if x.ndim != 2 or x.shape != (len(t), len(names)):
             raise FileFormatError(f"{path}: x has shape {x.shape}, t {t.shape}, {len(names)} names")
         return cls(t, x, names, meta)
+

@@ -23,6 +23,6 @@ def test_embed_example_matches_python(tmp_path, system):
     out = subprocess.run([str(work / "embed"), "p.txt", "10000", "0.001"], cwd=work, check=True,
                          capture_output=True, text=True).stdout
     c_final = np.array([float(v) for v in out.split()])
-    py_final = simulate(system, params, 10.0, 1e-3, record_every=10_000).x[-1]
+    py_final = simulate(system, params, t_end=10.0, h=1e-3, record_every=10_000).x[-1]
     assert c_final.shape == (16,)
     assert np.abs(c_final - py_final).max() <= 1e-12 * max(1.0, np.abs(py_final).max())

@@ -11,8 +11,8 @@ from derivation.codegen import build_system
 from stickslip.cli import main
 from stickslip.equilibria import fixed_points
 from stickslip.errors import ParameterError, StateError
-from stickslip.lyapunov import (classify, kaplan_yorke, lyapunov_spectrum, synchronisation_stable,
-                                transverse_exponents)
+from stickslip.lyapunov import kaplan_yorke, lyapunov_spectrum, transverse_exponents
+from stickslip.regimes import classify, sync_stability
 from stickslip.system import System
 
 SIGMA, RHO, BETA = 10.0, 28.0, 8.0 / 3.0
@@ -28,7 +28,7 @@ def lorenz():
 
 @pytest.fixture(scope="module")
 def lorenz_spectrum(lorenz):
-    return lyapunov_spectrum(lorenz, np.array([SIGMA, RHO, BETA]), t_transient=10.0, t=1010.0, x0=[1.0, 1.0, 1.0])
+    return lyapunov_spectrum(lorenz, np.array([SIGMA, RHO, BETA]), t_transient=10.0, t_end=1010.0, x0=[1.0, 1.0, 1.0])
 
 
 def test_lorenz_spectrum(lorenz_spectrum):
@@ -48,7 +48,7 @@ def test_lorenz_sum_is_the_constant_trace(lorenz_spectrum):
 def test_van_der_pol_limit_cycle_is_periodic():
     x, y, mu = sp.symbols("x y mu")
     vdp = build_system([x, y], [y, mu * (1 - x**2) * y - x], {mu: 1.0})
-    r = lyapunov_spectrum(vdp, np.array([1.0]), t_transient=100.0, t=1100.0, x0=[2.0, 0.0])
+    r = lyapunov_spectrum(vdp, np.array([1.0]), t_transient=100.0, t_end=1100.0, x0=[2.0, 0.0])
     assert abs(r.exponents[0]) < 1e-3
     assert r.exponents[1] < -0.5
     assert r.regime == "periodic" and not r.at_rest
@@ -61,14 +61,14 @@ def test_stable_equilibrium_exponents_are_the_eigenvalue_real_parts():
     s = build_system([x, y, z], [y, -x - c * y + y * z, -z + x**2], {c: 0.2})
     p = np.array([0.2])
     fp = fixed_points(s, p, guesses=[np.zeros(3)])[0]
-    r = lyapunov_spectrum(s, p, t_transient=0.0, t=2000.0, x0=[0.1, 0.0, 0.05])
+    r = lyapunov_spectrum(s, p, t_transient=0.0, t_end=2000.0, x0=[0.1, 0.0, 0.05])
     np.testing.assert_allclose(r.exponents, np.sort(fp.eigenvalues.real)[::-1], atol=1e-3)
     np.testing.assert_allclose(r.exponents, [-0.1, -0.1, -1.0], atol=1e-3)
     assert np.all(r.exponents < 0) and r.regime == "fixed point" and r.at_rest
 
 
 def test_fewer_exponents_are_the_leading_ones(lorenz, lorenz_spectrum):
-    r = lyapunov_spectrum(lorenz, np.array([SIGMA, RHO, BETA]), n=1, t_transient=10.0, t=1010.0,
+    r = lyapunov_spectrum(lorenz, np.array([SIGMA, RHO, BETA]), n=1, t_transient=10.0, t_end=1010.0,
                           x0=[1.0, 1.0, 1.0])
     assert r.exponents.shape == (1,)
     assert r.exponents[0] == pytest.approx(lorenz_spectrum.exponents[0], abs=1e-9)
@@ -91,14 +91,14 @@ GROUPS = [["x1", "x2"], ["y1", "y2"], ["z1", "z2"]]
 
 
 def test_transverse_exponents_of_coupled_lorenz(coupled_lorenz):
-    kw = dict(groups=GROUPS, t_transient=10.0, t=510.0, x0=[1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+    kw = dict(groups=GROUPS, t_transient=10.0, t_end=510.0, x0=[1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
     weak = transverse_exponents(coupled_lorenz, np.array([0.0, SIGMA, SIGMA]), **kw)
     # uncoupled: the transverse dynamics is a Lorenz system's own tangent dynamics
     np.testing.assert_allclose(weak.exponents, [0.906, 0.0, -14.57], atol=0.05)
     np.testing.assert_allclose(weak.tangential.exponents, [0.906, 0.0, -14.57], atol=0.05)
-    assert not synchronisation_stable(weak)
+    assert sync_stability(weak)[0] != "stable"
     strong = transverse_exponents(coupled_lorenz, np.array([5.0, SIGMA, SIGMA]), **kw)
-    assert np.all(strong.exponents < -0.1) and synchronisation_stable(strong)
+    assert np.all(strong.exponents < -0.1) and sync_stability(strong)[0] == "stable"
     # the transverse trace is that of Lorenz minus 2c; the motion stays exactly synchronised
     assert abs(strong.sum + (SIGMA + 1 + BETA + 2 * 5.0)) < 1e-6
     x = strong.x_final
@@ -107,50 +107,34 @@ def test_transverse_exponents_of_coupled_lorenz(coupled_lorenz):
 
 def test_transverse_needs_identical_subsystems(coupled_lorenz):
     with pytest.raises(ParameterError, match="not identical"):
-        transverse_exponents(coupled_lorenz, np.array([1.0, SIGMA, 11.0]), groups=GROUPS, t_transient=0.0, t=1.0)
+        transverse_exponents(coupled_lorenz, np.array([1.0, SIGMA, 11.0]), groups=GROUPS, t_transient=0.0, t_end=1.0)
     with pytest.raises(StateError, match="no synchronisation groups"):
-        transverse_exponents(coupled_lorenz, np.array([1.0, SIGMA, SIGMA]), t_transient=0.0, t=1.0)
+        transverse_exponents(coupled_lorenz, np.array([1.0, SIGMA, SIGMA]), t_transient=0.0, t_end=1.0)
     with pytest.raises(StateError, match="unknown state"):
         transverse_exponents(coupled_lorenz, np.array([1.0, SIGMA, SIGMA]), groups=[["x1", "w"]],
-                             t_transient=0.0, t=1.0)
+                             t_transient=0.0, t_end=1.0)
 
 
 def test_bad_input(lorenz):
     p = np.array([SIGMA, RHO, BETA])
     with pytest.raises(ParameterError, match=r"n=4 exponents requested; allowed: 1 <= n <= 3"):
-        lyapunov_spectrum(lorenz, p, n=4, t_transient=0.0, t=1.0)
+        lyapunov_spectrum(lorenz, p, n=4, t_transient=0.0, t_end=1.0)
     with pytest.raises(ParameterError, match="t_transient=20"):
-        lyapunov_spectrum(lorenz, p, t_transient=20.0, t=10.0)
+        lyapunov_spectrum(lorenz, p, t_transient=20.0, t_end=10.0)
     with pytest.raises(ParameterError, match="renorm_every"):
-        lyapunov_spectrum(lorenz, p, t_transient=0.0, t=1.0, renorm_every=0.0)
+        lyapunov_spectrum(lorenz, p, t_transient=0.0, t_end=1.0, renorm_every=0.0)
     with pytest.raises(StateError, match="x0"):
-        lyapunov_spectrum(lorenz, p, t_transient=0.0, t=1.0, x0=[1.0, 2.0])
-
-
-def test_classify_and_kaplan_yorke():
-    assert classify([-0.1, -0.5]) == "fixed point"
-    assert classify([0.0004, -0.5]) == "periodic"
-    assert classify([0.0002, -0.0003, -1.0]) == "quasi-periodic"
-    assert classify([0.9, 0.0, -14.6]) == "chaotic"
-    assert classify([0.2, 0.05, 0.0, -3.0]) == "hyperchaotic"
-    assert classify([0.0004, 0.0004, -1.0], at_rest=True) == "fixed point"
-    assert classify([0.02, -0.3, -1.0], tol=0.05) == "periodic"
-    assert classify([0.02, 0.0, -1.0], stderr=[0.01, 0.001, 0.1]) == "quasi-periodic"
-    with pytest.raises(ParameterError):
-        classify([])
-    assert kaplan_yorke([-1.0, -2.0]) == 0.0
-    assert kaplan_yorke([0.9, 0.0, -14.5]) == pytest.approx(2 + 0.9 / 14.5)
-    assert kaplan_yorke([0.1, 0.1]) == 2.0
+        lyapunov_spectrum(lorenz, p, t_transient=0.0, t_end=1.0, x0=[1.0, 2.0])
 
 
 def test_cli_lyapunov_json_paper_model(capsys):
     assert main(["lyapunov", "--V0", "0.05", "--k", "0.1", "--n", "16", "--t-transient", "5",
-                 "--t", "25", "--json"]) == 0
+                 "--t-end", "25", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert len(out["exponents"]) == 16 and len(out["transverse_exponents"]) == 8
     assert {"kaplan_yorke", "regime", "synchronisation_stable"} <= set(out)
-    assert isinstance(out["synchronisation_stable"], bool)
-    assert main(["lyapunov", "--n", "17", "--t", "5", "--json"]) == 2
+    assert out["synchronisation"] in ("stable", "unstable", "undecided")
+    assert main(["lyapunov", "--n", "17", "--t-end", "5", "--json"]) == 2
 
 
 def test_conserved_quantities_are_discounted_in_the_classification():
@@ -161,9 +145,9 @@ def test_conserved_quantities_are_discounted_in_the_classification():
 
     th, om, w = sp.symbols("theta omega w")
     pend = build_system([th, om], [om, -w**2 * sp.sin(th)], {w: 1.0})
-    r = lyapunov_spectrum(pend, np.array([1.0]), t_transient=10.0, t=20010.0, h=0.05, x0=[1.0, 0.0], renorm_every=5.0)
+    r = lyapunov_spectrum(pend, np.array([1.0]), t_transient=10.0, t_end=20010.0, h=0.05, x0=[1.0, 0.0], renorm_every=5.0)
     assert np.all(np.abs(r.exponents) < 1e-3)  # neutral shear: ~ ln(t)/t
     assert r.regime == "quasi-periodic"
     assert classify(r.exponents, stderr=r.stderr, conserved=1) == "periodic"
-    again = lyapunov_spectrum(pend, np.array([1.0]), t_transient=10.0, t=20010.0, h=0.05, x0=[1.0, 0.0], renorm_every=5.0, conserved=1)
+    again = lyapunov_spectrum(pend, np.array([1.0]), t_transient=10.0, t_end=20010.0, h=0.05, x0=[1.0, 0.0], renorm_every=5.0, conserved=1)
     assert again.regime == "periodic"

@@ -16,8 +16,8 @@ def test_rk4_convergence_order_is_four(system):
     """Smooth regime (slip velocity and normal force stay away from zero): error ~ h^4."""
     p = Parameters.paper(V0=0.05)
     T = 20.0
-    ref = simulate(system, p, T, T / 2**14, record_every=2**14).x[-1]
-    errors = [np.abs(simulate(system, p, T, T / 2**k, record_every=2**k).x[-1] - ref).max()
+    ref = simulate(system, p, t_end=T, h=T / 2**14, record_every=2**14).x[-1]
+    errors = [np.abs(simulate(system, p, t_end=T, h=T / 2**k, record_every=2**k).x[-1] - ref).max()
               for k in (6, 7, 8, 9)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all((orders > 3.8) & (orders < 4.2)), orders
@@ -42,7 +42,7 @@ def test_energy_is_conserved_without_friction(system, sympy_model):
     params = PhysicalParameters(phys).to_dimensionless(system, mu0=0.0, alpha=0.0, beta=0.0)
     x0 = np.zeros(16)
     x0[[0, 1, 2, 3, 8, 13]] = [0.05, -0.02, 0.01, 0.03, 0.01, -0.02]
-    traj = simulate(system, params, 1000.0, 1e-3, x0, record_every=1000)
+    traj = simulate(system, params, t_end=1000.0, h=1e-3, x0=x0, record_every=1000)
     energy = sp.lambdify([dimless.states], dimless.energy().subs(
         {s: phys[s.name] for s in dimless.model.parameters}))
     E = np.array([energy(x) for x in traj.x])
@@ -65,12 +65,12 @@ def test_physical_parameters_give_the_derived_coefficients(system, sympy_model):
 
 def test_symmetric_subsystems_stay_bit_identical(system):
     p = Parameters.paper(V0=0.002)
-    traj = simulate(system, p, 500.0, record_every=100)
+    traj = simulate(system, p, t_end=500.0, record_every=100)
     assert np.array_equal(traj.x[:, 0:4], traj.x[:, 4:8])
     assert np.array_equal(traj.x[:, 8:12], traj.x[:, 12:16])
     x0 = np.zeros(16)
     x0[system.index("X_II1")] = 1e-9
-    asym = simulate(system, p, 500.0, x0=x0, record_every=100)
+    asym = simulate(system, p, t_end=500.0, x0=x0, record_every=100)
     assert not np.array_equal(asym.x[:, 0:4], asym.x[:, 4:8])
 
 
@@ -80,7 +80,7 @@ def test_compiled_run_matches_numpy_reference_rk4(system, sympy_rhs, paper_param
     h, n = 1e-3, 10_000
     x = np.zeros(16)
     x[system.index("dX_I2")] = 0.001
-    traj = simulate(system, paper_params, n * h, h, x, record_every=n)
+    traj = simulate(system, paper_params, t_end=n * h, h=h, x0=x, record_every=n)
     for _ in range(n):
         k1 = f(x, p)
         k2 = f(x + h / 2 * k1, p)
@@ -92,9 +92,9 @@ def test_compiled_run_matches_numpy_reference_rk4(system, sympy_rhs, paper_param
 
 def test_recording_is_independent_of_chunking(system, monkeypatch):
     p = Parameters.paper(V0=0.05)
-    a = simulate(system, p, 30.0, record_from=7.0, record_every=7)
+    a = simulate(system, p, t_end=28.0, t_transient=7.0, record_every=7)
     monkeypatch.setattr(simulate_module, "CHUNK_STEPS", 997)
-    b = simulate(system, p, 30.0, record_from=7.0, record_every=7)
+    b = simulate(system, p, t_end=28.0, t_transient=7.0, record_every=7)
     assert np.array_equal(a.t, b.t) and np.array_equal(a.x, b.x)
     assert a.t[0] == pytest.approx(7.0) and a.t[-1] <= 30.0 and np.allclose(np.diff(a.t), 0.007)
 
@@ -105,10 +105,10 @@ def test_batch_agrees_with_single_runs(system):
     ps = [Parameters.paper(V0=v) for v in np.linspace(0.002, 0.06, system.lanes + 3)]
     x0 = np.zeros((len(ps), 16))
     x0[:, system.index("X_II1")] = np.linspace(0, 1e-3, len(ps))
-    batch = simulate(system, ps, 10.0, x0=x0, record_every=50)
+    batch = simulate(system, ps, t_end=10.0, x0=x0, record_every=50)
     assert len(batch) == len(ps)
     for p, x, tr in zip(ps, x0, batch):
-        single = simulate(system, p, 10.0, x0=x, record_every=50)
+        single = simulate(system, p, t_end=10.0, x0=x, record_every=50)
         assert np.array_equal(tr.t, single.t)
         assert np.abs(tr.x - single.x).max() <= 1e-12 * np.abs(single.x).max()
         assert tr.meta["parameters"]["V_I0"] == p["V_I0"]
@@ -117,18 +117,18 @@ def test_batch_agrees_with_single_runs(system):
 def test_batch_divergence_names_the_member(system):
     ps = [Parameters.paper(V0=0.05), Parameters.paper(V0=0.05, a1=-50.0)]
     with pytest.raises(SimulationError, match="batch member 1 diverged"):
-        simulate(system, ps, 200.0)
+        simulate(system, ps, t_end=200.0)
 
 
 def test_divergence_names_time_and_state(system):
     p = Parameters.paper(V0=0.05)
     with pytest.raises(SimulationError, match=r"diverged at tau = .*smaller step"):
-        simulate(system, p, 2000.0, h=2.5)
+        simulate(system, p, t_end=2000.0, h=2.5)
 
 
 @pytest.mark.parametrize("kwargs, match", [
     ({"h": 0.0}, "step h"), ({"h": -1e-3}, "step h"), ({"h": float("nan")}, "step h"),
-    ({"t_end": 10.0, "record_from": 10.0}, "record_from"), ({"record_every": 0}, "record_every"),
+    ({"t_end": 10.0, "t_transient": 10.0}, "t_transient"), ({"record_every": 0}, "record_every"),
     ({"x0": np.zeros(15)}, r"x0 has shape \(15,\)"),
 ])
 def test_bad_run_arguments(system, kwargs, match):
@@ -138,7 +138,7 @@ def test_bad_run_arguments(system, kwargs, match):
 
 
 def test_trajectory_roundtrip_and_bad_files(tmp_path, system):
-    traj = simulate(system, Parameters.paper(V0=0.05), 10.0, record_every=100)
+    traj = simulate(system, Parameters.paper(V0=0.05), t_end=10.0, record_every=100)
     path = traj.save(tmp_path / "run.npz")
     back = Trajectory.load(path)
     assert np.array_equal(back.x, traj.x) and back.names == traj.names

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from stickslip import reproduce as rp
+from stickslip.paper.claims import claimed_regime, paper_cases, verdict
 
 CASE_KEYS = {"V0", "k", "regime", "exponents", "transverse_exponents", "synchronisation_error",
              "equilibrium", "claim", "claimed_regime", "verdict", "evidence", "coupling_scan", "figures"}
@@ -57,7 +57,7 @@ def test_summary_has_one_entry_per_case_with_the_keys(quick_run):
         assert isinstance(c["equilibrium"]["stable"], bool)
         assert c["verdict"] in ("reproduced", "not reproduced", "partly")
         # the verdict is computed from the measured regime against the claim
-        assert c["verdict"] == rp.verdict(rp.claimed_regime(c["claim"]), c["regime"])
+        assert c["verdict"] == verdict(claimed_regime(c["claim"]), c["regime"])
         assert c["regime"] in c["evidence"] and c["claimed_regime"] in c["evidence"]
         assert {e["k"] for e in c["coupling_scan"]} == set(s["coupling"]["k_values"])
     assert s["cases"][0]["claimed_regime"] == "chaotic" and s["cases"][1]["claimed_regime"] == "periodic"
@@ -79,50 +79,16 @@ def test_report_embeds_the_figures_and_compares_the_claims(quick_run):
     for word in ("chaos", "periodicity", "quasi-periodicity", "hyperchaos", "fixed points", "synchronisation",
                  "Coupling", "Errata"):
         assert word in text
-    if s["verify"].get("available"):
-        assert "change the mathematics" in text
-    else:
-        assert "unavailable" in text
+    assert "change the mathematics" in text
 
 
 def test_claims_and_verdicts():
-    assert rp.claimed_regime("chaotic (Figs. 2-4)") == "chaotic"
-    assert rp.claimed_regime("periodic (Figs. 5-7)") == "periodic"
-    assert rp.claimed_regime("quasi-periodic orbits") == "quasi-periodic"
-    assert rp.claimed_regime("hyperchaotic") == "hyperchaotic"
-    assert rp.verdict("chaotic", "hyperchaotic") == "reproduced"
-    assert rp.verdict("periodic", "quasi-periodic") == "partly"
-    assert rp.verdict("periodic", "fixed point") == "not reproduced"
-    assert rp.verdict("chaotic", "periodic") == "not reproduced"
-    assert rp.measured_regime(1e-12, "quasi-periodic") == "fixed point"
-    assert rp.measured_regime(0.1, "chaotic") == "chaotic"
-    assert set(rp.paper_cases()) == {0.002, 0.05}
-
-
-def test_verify_unavailable_is_reported_not_fatal(monkeypatch, quick_run):
-    monkeypatch.setitem(sys.modules, "derivation.verify", None)  # import raises ImportError
-    v = rp.task_verify()
-    assert v["available"] is False and "not importable" in v["reason"]
-    _, s = quick_run
-    text = rp.report_markdown(dict(s, verify=v))
-    assert "verify summary is unavailable" in text
-
-
-def test_regime_from_exponents_uses_the_standard_errors():
-    class R:
-        exponents = np.array([0.02, 0.004, -0.1])
-        stderr = np.array([0.002, 0.002, 0.01])
-    assert rp.regime_of(R, 0.1) == "chaotic"  # 0.004 is within 3 standard errors of zero
-    R.stderr = np.array([0.001, 0.0005, 0.01])
-    assert rp.regime_of(R, 0.1) == "hyperchaotic"
-    assert rp.regime_of(R, 0.0) == "fixed point"
-
-
-def test_without_a_positive_exponent_the_section_tells_periodic_from_quasi_periodic():
-    class R:
-        exponents = np.array([0.0002, -0.002, -0.1])
-        stderr = np.array([0.001, 0.001, 0.01])
-    assert rp.regime_of(R, 0.1, np.tile([0.11, 0.13], 20)) == "periodic"
-    assert rp.regime_of(R, 0.1, np.linspace(0.1, 0.2, 40)) == "quasi-periodic"
-    R.exponents = np.array([0.02, -0.002, -0.1])
-    assert rp.regime_of(R, 0.1, np.tile([0.11, 0.13], 20)) == "chaotic"  # a positive exponent wins
+    assert claimed_regime("chaotic (Figs. 2-4)") == "chaotic"
+    assert claimed_regime("periodic (Figs. 5-7)") == "periodic"
+    assert claimed_regime("quasi-periodic orbits") == "quasi-periodic"
+    assert claimed_regime("hyperchaotic") == "hyperchaotic"
+    assert verdict("chaotic", "hyperchaotic") == "reproduced"
+    assert verdict("periodic", "quasi-periodic") == "partly"
+    assert verdict("periodic", "fixed point") == "not reproduced"
+    assert verdict("chaotic", "periodic") == "not reproduced"
+    assert set(paper_cases()) == {0.002, 0.05}

@@ -5,13 +5,18 @@ import argparse
 
 import numpy as np
 
-from .cli_common import add_model_options, emit_json, model_from_args
+from ..equilibria import continuation, fixed_points
+from ..lyapunov import lyapunov_spectrum, transverse_exponents
+from ..regimes import STABLE, sync_stability
+from ..support import check_integer, check_number
+from ..symmetry import is_equivariant
+from .common import add_model_options, emit_json, model_from_args, parse_state
 
 
 def _equilibria(args: argparse.Namespace) -> int:
-    from .equilibria import fixed_points
-
     system, params = model_from_args(args)
+    check_number("--box", args.box, low=0, low_open=True)
+    check_integer("--random", args.random, low=0, high=10_000)
     fps = fixed_points(system, params, box=args.box, n_random=args.random)
     out = {"parameters": params.to_dict(), "equilibria": [f.to_dict() for f in fps]}
     if args.json:
@@ -35,8 +40,6 @@ def _equilibria(args: argparse.Namespace) -> int:
 
 
 def _continuation(args: argparse.Namespace) -> int:
-    from .equilibria import continuation
-
     system, params = model_from_args(args)
     c = continuation(system, params, param=args.param, start=args.start, stop=args.stop, n=args.n,
                      tol=args.tol)
@@ -53,13 +56,9 @@ def _continuation(args: argparse.Namespace) -> int:
 
 
 def _lyapunov(args: argparse.Namespace) -> int:
-    from .cli_common import parse_state
-    from .lyapunov import lyapunov_spectrum, synchronisation_stable, transverse_exponents
-    from .sync import is_equivariant
-
     system, params = model_from_args(args)
     x0 = parse_state(system, args.x0)
-    kw = dict(t_transient=args.t_transient, t=args.t, h=args.h, x0=x0, renorm_every=args.renorm_every,
+    kw = dict(t_transient=args.t_transient, t_end=args.t_end, h=args.h, x0=x0, renorm_every=args.renorm_every,
               tol=args.tol, quiet=args.quiet or None)
     transverse = bool(system.groups) and not args.no_transverse
     note = None
@@ -69,24 +68,25 @@ def _lyapunov(args: argparse.Namespace) -> int:
     full = lyapunov_spectrum(system, params, n=args.n, conserved=args.conserved, **kw)
     out = {"parameters": params.to_dict(), "exponents": full.exponents, "stderr": full.stderr,
            "sum": full.sum, "kaplan_yorke": full.kaplan_yorke, "regime": full.regime, "at_rest": full.at_rest,
-           "t_transient": full.t_transient, "t": full.t, "h": full.h, "renorm_every": full.renorm_every,
+           "t_transient": full.t_transient, "t_end": full.t_end, "h": full.h, "renorm_every": full.renorm_every,
            "transverse_exponents": None, "tangential_exponents": None, "synchronisation_stable": None,
            "note": note}
     if transverse:
         tr = transverse_exponents(system, params, **kw)
         out.update(transverse_exponents=tr.exponents, transverse_stderr=tr.stderr,
                    tangential_exponents=tr.tangential.exponents, tangential_regime=tr.tangential.regime,
-                   synchronisation_stable=synchronisation_stable(tr, args.tol))
+                   synchronisation=sync_stability(tr, tol=args.tol)[0],
+                   synchronisation_stable=STABLE[sync_stability(tr, tol=args.tol)[0]])
     if args.json:
         emit_json(out)
         return 0
-    print(f"Lyapunov exponents over tau in [{full.t_transient:g}, {full.t:g}] (h = {full.h:g}):")
+    print(f"Lyapunov exponents over tau in [{full.t_transient:g}, {full.t_end:g}] (h = {full.h:g}):")
     for lam, se in zip(full.exponents, full.stderr):
         print(f"  {lam: .6e} +- {se:.1e}")
     print(f"sum {full.sum:.6g}; Kaplan-Yorke dimension {full.kaplan_yorke:.4f}; regime: {full.regime}")
     if out["transverse_exponents"] is not None:
         print("transverse exponents: " + " ".join(f"{v:.4e}" for v in out["transverse_exponents"]))
-        print(f"synchronisation stable: {out['synchronisation_stable']}")
+        print(f"synchronisation: {out['synchronisation']}")
     if note:
         print(note)
     return 0
@@ -95,28 +95,28 @@ def _lyapunov(args: argparse.Namespace) -> int:
 def register(sub) -> None:
     p = sub.add_parser("equilibria", help="fixed points, eigenvalues and stability")
     add_model_options(p)
-    p.add_argument("--box", type=float, default=1.0, help="half-width of the box of random Newton guesses")
-    p.add_argument("--random", type=int, default=8, help="number of random guesses besides the origin")
+    p.add_argument("--box", type=float, default=1.0, help="half-width of the box of random Newton guesses (> 0)")
+    p.add_argument("--random", type=int, default=8, help="number of random guesses besides the origin (>= 0)")
     p.set_defaults(func=_equilibria)
 
     p = sub.add_parser("continuation", help="follow an equilibrium in a parameter; fold and Hopf points")
     add_model_options(p)
     p.add_argument("--param", default="V0", help="parameter or group name (default V0)")
-    p.add_argument("--from", dest="start", type=float, default=None, help="first value (default: current)")
+    p.add_argument("--from", dest="start", type=float, default=None, help="first value (default: the current one)")
     p.add_argument("--to", dest="stop", type=float, required=True, help="last value")
-    p.add_argument("--n", type=int, default=51, help="number of values (default 51)")
-    p.add_argument("--tol", type=float, default=1e-6, help="bifurcation location tolerance (default 1e-6)")
+    p.add_argument("--n", type=int, default=51, help="number of values")
+    p.add_argument("--tol", type=float, default=1e-6, help="bifurcation location tolerance")
     p.set_defaults(func=_continuation)
 
     p = sub.add_parser("lyapunov", help="Lyapunov spectrum, transverse exponents, regime")
     add_model_options(p)
-    p.add_argument("--n", type=int, default=None, help="number of exponents (default all)")
-    p.add_argument("--t-transient", type=float, default=1000.0, help="transient, not averaged (default 1000)")
-    p.add_argument("--t", type=float, default=11000.0, help="end time of the run (default 11000)")
-    p.add_argument("--h", type=float, default=1e-3, help="RK4 step (default 0.001)")
+    p.add_argument("--n", type=int, default=None, help="number of exponents (default: all)")
+    p.add_argument("--t-transient", type=float, default=1000.0, help="transient, not averaged, tau")
+    p.add_argument("--t-end", type=float, default=11000.0, help="end time of the run, tau")
+    p.add_argument("--h", type=float, default=1e-3, help="RK4 step, tau")
     p.add_argument("--renorm-every", type=float, default=0.1, help="longest time between QR steps")
     p.add_argument("--tol", type=float, default=1e-3, help="an exponent within tol of 0 counts as zero")
-    p.add_argument("--x0", default=None, help="initial state: 16 numbers or NAME=VALUE pairs (default zeros)")
+    p.add_argument("--x0", default=None, help="initial state: 16 numbers or NAME=VALUE pairs (default: zeros)")
     p.add_argument("--no-transverse", action="store_true", help="skip the transverse exponents")
     p.add_argument("--conserved", type=int, default=0,
                    help="number of conserved quantities of the flow (0 for the friction model)")

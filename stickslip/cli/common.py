@@ -2,15 +2,14 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 import numpy as np
 
-from .atomic import json_default
-from .errors import ParameterError, StateError
-from .params import Parameters
-from .system import System
+from ..errors import ParameterError, StateError
+from ..params import Parameters
+from ..support import dumps
+from ..system import System
 
 
 def add_model_options(p: argparse.ArgumentParser) -> None:
@@ -19,24 +18,37 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
                    "not given in the paper, default 0.1 is ours")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="any other parameter by name (repeatable), e.g. --set mu0=0.7")
-    p.add_argument("--model", default=None, help="a generated folder (default: the packaged paper model)")
+    p.add_argument("--model", default=None, help="a generated folder (default: the packaged paper model); "
+                   "it holds native code that is compiled and run: use only folders you trust")
     p.add_argument("--json", action="store_true", help="print one JSON object to stdout")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def model_from_args(args: argparse.Namespace) -> tuple[System, Parameters]:
-    system = System.load(args.model)
-    overrides = {}
-    if args.V0 is not None:
-        overrides["V0"] = args.V0
-    if args.k is not None:
-        overrides["k"] = args.k
+def overrides_from_args(args: argparse.Namespace, system: System, skip: tuple = ()) -> dict[str, object]:
+    """--V0, --k and --set NAME=VALUE as parameter overrides (names in ``skip`` left out); a
+    parameter set twice (``--V0 0.01 --set V_I0=0.02``) is an error naming both."""
+    given = [("--V0", "V0", args.V0), ("--k", "k", args.k)]
     for item in args.set:
         name, sep, value = item.partition("=")
         if not sep:
             raise ParameterError(f"--set expects NAME=VALUE, got {item!r}")
+        given.append((f"--set {item}", name.strip(), value))
+    overrides, setter = {}, {}
+    for flag, name, value in given:
+        if value is None or name in skip:
+            continue
+        for target in Parameters.defaults(system).targets(name):
+            if target in setter:
+                raise ParameterError(f"{target} is set twice, by {setter[target]} and {flag}; give it once")
+            setter[target] = flag
         overrides[name] = value
-    return system, Parameters.defaults(system, **overrides)
+    return overrides
+
+
+def model_from_args(args: argparse.Namespace) -> tuple[System, Parameters]:
+    """The System of ``--model`` and its parameters with the command line's overrides."""
+    system = System.load(args.model)
+    return system, Parameters.defaults(system, **overrides_from_args(args, system))
 
 
 def parse_state(system: System, text: str | None) -> np.ndarray | None:
@@ -69,5 +81,5 @@ def _number(text: str, what: str) -> float:
 
 
 def emit_json(obj) -> None:
-    json.dump(obj, sys.stdout, default=json_default)
-    sys.stdout.write("\n")
+    """One strict JSON object on stdout (non-finite numbers as null)."""
+    sys.stdout.write(dumps(obj) + "\n")

@@ -1,54 +1,18 @@
-"""``stickslip reproduce`` and ``stickslip sweep``."""
+"""``stickslip sweep``: a bifurcation diagram or a 2-D regime map into a resumable folder."""
 from __future__ import annotations
 
 import argparse
 import sys
-import time
-from pathlib import Path
 
-from .cli_common import add_model_options, emit_json
-
-
-def _reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
-
-    t0 = time.perf_counter()
-    s = reproduce(out=args.out, quick=args.quick, workers=args.workers, quiet=args.quiet or None)
-    if args.json:
-        emit_json(s)
-        return 0
-    print(f"stickslip reproduce: wrote {Path(args.out) / 'report.md'}, summary.json and figures "
-          f"in {time.perf_counter() - t0:.1f} s")
-    if args.quick:
-        print("  --quick: short spans, the verdicts below are indicative only (run without --quick)")
-    for c in s["cases"]:
-        print(f"  V0 = {c['V0']:g}: paper claims {c['claimed_regime']}, measured {c['regime']} -> "
-              f"{c['verdict']}")
-    if not s["verify"].get("available"):
-        print(f"  verify summary unavailable: {s['verify'].get('reason')}")
-    return 0
-
-
-def _values(start: float, stop: float, n: int, log: bool):
-    from .sweep import grid
-
-    return grid(start, stop, n, log)
+from .. import plots
+from ..sweeps import SweepSpec, grid, run_sweep
+from .common import add_model_options, emit_json, model_from_args, overrides_from_args
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from .cli_common import model_from_args
-    from .sweep import SweepSpec, run_sweep
-
     system, _ = model_from_args(args)
     # the base: every parameter the user set, except the swept one(s)
-    base = {}
-    if args.V0 is not None and args.param != "V0" and args.param2 != "V0":
-        base["V0"] = args.V0
-    if args.k is not None and args.param != "k" and args.param2 != "k":
-        base["k"] = args.k
-    for item in args.set:
-        name, _, value = item.partition("=")
-        base[name] = float(value)
+    base = overrides_from_args(args, system, skip=(args.param, args.param2 if args.map else None))
     for name in (args.state, args.section_state):
         if name is not None:
             system.index(name)  # StateError for an unknown name
@@ -57,19 +21,17 @@ def _sweep(args: argparse.Namespace) -> int:
         perturb[args.perturb_state] = args.perturb
     kind = "map" if args.map else "bifurcation"
     spec = SweepSpec(
-        param=args.param, values=_values(args.start, args.stop, args.n, args.log), kind=kind,
+        param=args.param, values=grid(args.start, args.stop, args.n, args.log), kind=kind,
         mode=args.mode, param2=args.param2 if kind == "map" else None,
-        values2=_values(args.from2, args.to2, args.n2, args.log2) if kind == "map" else (),
+        values2=grid(args.from2, args.to2, args.n2, args.log2) if kind == "map" else (),
         state=args.state, method=args.method, section_state=args.section_state,
         section_value=args.section_value, direction=args.direction,
-        t_transient=args.t_transient, t_record=args.t_record, h=args.h, record_every=args.record_every,
+        t_transient=args.t_transient, t_end=args.t_end, h=args.h, record_every=args.record_every,
         lyapunov=args.lyapunov, transverse=args.transverse, n_exponents=args.n_exponents,
-        t_lyapunov=args.t_lyapunov, base=base, perturb=perturb, model=args.model)
+        lyapunov_span=args.lyapunov_span, base=base, perturb=perturb, model=args.model)
     res = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, batch=args.batch,
                     quiet=args.quiet or None, limit=args.limit, retry_failed=args.retry_failed)
     if args.plot:
-        from . import plots
-
         fig = plots.regime_map(res) if kind == "map" else plots.bifurcation_diagram(res)
         plots.save(fig, args.plot)
     summary = res.summary()
@@ -85,15 +47,6 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("reproduce", help="run the whole paper: verify, the two cases, figures 2-7, "
-                       "equilibria, Lyapunov spectra, summary.json and report.md")
-    p.add_argument("--out", default="results", help="output folder (default ./results)")
-    p.add_argument("--quick", action="store_true", help="shorter spans (a smoke test, ~20 s)")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default 2)")
-    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=_reproduce)
-
     p = sub.add_parser("sweep", help="bifurcation diagram over one parameter, or a 2-D regime map; "
                        "resumable, on a process pool or a Dask cluster")
     add_model_options(p)
@@ -111,14 +64,14 @@ def register(sub) -> None:
                    "(default d<state>)")
     p.add_argument("--section-value", type=float, default=0.0)
     p.add_argument("--direction", type=int, default=1, choices=(-1, 0, 1))
-    p.add_argument("--t-transient", type=float, default=10000.0)
-    p.add_argument("--t-record", type=float, default=2000.0)
-    p.add_argument("--h", type=float, default=1e-3)
+    p.add_argument("--t-transient", type=float, default=10000.0, help="record from this time on, tau")
+    p.add_argument("--t-end", type=float, default=12000.0, help="end time of each run, tau")
+    p.add_argument("--h", type=float, default=1e-3, help="RK4 step, tau")
     p.add_argument("--record-every", type=int, default=10)
     p.add_argument("--lyapunov", action="store_true", help="largest exponents at every point")
     p.add_argument("--transverse", action="store_true", help="transverse exponents at every point")
     p.add_argument("--n-exponents", type=int, default=4)
-    p.add_argument("--t-lyapunov", type=float, default=1000.0, help="span averaged for the exponents")
+    p.add_argument("--lyapunov-span", type=float, default=1000.0, help="span averaged for the exponents, tau")
     p.add_argument("--perturb", type=float, default=0.0, help="add this to --perturb-state at the start")
     p.add_argument("--perturb-state", default="X_II1")
     p.add_argument("--map", action="store_true", help="2-D map over (--param, --param2): regime and "

@@ -22,7 +22,7 @@ def run(*args: str) -> subprocess.CompletedProcess:
 
 def test_simulate_writes_a_trajectory_and_checks_the_step(tmp_path):
     out = tmp_path / "run.npz"
-    proc = run("--V0", "0.05", "--k", "0.1", "--t-end", "60", "--record-from", "50", "--every", "5",
+    proc = run("--V0", "0.05", "--k", "0.1", "--t-end", "60", "--t-transient", "50", "--record-every", "5",
                "--x0", "X_I1=0.01,dX_II2=0.002", "-o", str(out), "--check-step", "--json", "--quiet",
                "--plot", str(tmp_path / "fig"))
     assert proc.returncode == 0, proc.stderr
@@ -38,8 +38,8 @@ def test_simulate_writes_a_trajectory_and_checks_the_step(tmp_path):
 
 def test_simulate_bad_input_is_a_clear_error(tmp_path):
     for args, needle in ((["--h", "-0.001"], "step h=-0.001"), (["--set", "mu9=1"], "unknown parameter 'mu9'"),
-                         (["--x0", "X_I7=1"], "unknown state 'X_I7'"), (["--every", "0"], "record_every=0"),
-                         (["--set", "V0=nan"], "not finite")):
+                         (["--x0", "X_I7=1"], "unknown state 'X_I7'"), (["--record-every", "0"], "record_every=0"),
+                         (["--set", "V0=nan"], "V0=nan is invalid; allowed: a finite number")):
         proc = run("--t-end", "1", *args)
         assert proc.returncode == 2 and needle in proc.stderr, (args, proc.stderr)
         assert "Traceback" not in proc.stderr

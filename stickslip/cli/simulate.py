@@ -5,29 +5,28 @@ import argparse
 import sys
 from pathlib import Path
 
-from .cli_common import add_model_options, emit_json, model_from_args, parse_state
-from .simulate import simulate
+from .. import plots
+from ..simulate import simulate
+from ..stepcheck import check_step
+from ..support import make_folder
+from .common import add_model_options, emit_json, model_from_args, parse_state
 
 
 def _simulate(args: argparse.Namespace) -> int:
     system, params = model_from_args(args)
     x0 = parse_state(system, args.x0)
-    traj = simulate(system, params, args.t_end, args.h, x0, args.record_from, args.every, quiet=args.quiet)
+    traj = simulate(system, params, t_end=args.t_end, t_transient=args.t_transient, h=args.h, x0=x0,
+                    record_every=args.record_every, quiet=args.quiet)
     out = {"file": None, "samples": len(traj), "t": [float(traj.t[0]), float(traj.t[-1])],
            "final_state": dict(zip(traj.names, map(float, traj.x[-1])))}
     if args.output:
         out["file"] = str(traj.save(args.output))
     if args.check_step:
-        from .stepcheck import check_step
-
         out["step_check"] = check_step(system, params, traj).to_dict()
     if args.plot:
-        from .atomic import make_folder
-        from .plots import phase_portraits, save
-
         make_folder(args.plot)
-        title = f"Phase trajectories, V0 = {params['V_I0']:g}"
-        out["figure"] = str(save(phase_portraits(traj, title), Path(args.plot) / "phase_portraits.png"))
+        title = f"Phase trajectories, V0 = {params['V_I0']:g}" if "V_I0" in params.names else "Phase trajectories"
+        out["figure"] = str(plots.save(plots.phase_portraits(traj, title), Path(args.plot) / "phase_portraits.png"))
     if args.json:
         emit_json(out)
     else:
@@ -48,12 +47,12 @@ def _simulate(args: argparse.Namespace) -> int:
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="fixed-step RK4 run of the model to an .npz file")
     add_model_options(p)
-    p.add_argument("--t-end", type=float, default=12000.0, help="final dimensionless time (12000)")
-    p.add_argument("--h", type=float, default=1e-3, help="RK4 step (0.001, as the paper)")
-    p.add_argument("--record-from", type=float, default=0.0, help="first recorded time (0)")
-    p.add_argument("--every", type=int, default=10, help="record every N steps (10)")
+    p.add_argument("--t-end", type=float, default=12000.0, help="end time of the run, tau")
+    p.add_argument("--h", type=float, default=1e-3, help="RK4 step, tau (the paper's)")
+    p.add_argument("--t-transient", type=float, default=0.0, help="record from this time on, tau")
+    p.add_argument("--record-every", type=int, default=10, help="record every N steps")
     p.add_argument("--x0", default=None,
-                   help="initial state: 16 comma-separated numbers or NAME=VALUE,... (zeros)")
+                   help="initial state: 16 comma-separated numbers or NAME=VALUE,... (default: zeros)")
     p.add_argument("-o", "--output", default=None, help="trajectory file (.npz)")
     p.add_argument("--plot", default=None, metavar="DIR", help="write phase portraits into DIR")
     p.add_argument("--check-step", action="store_true", help="repeat at h/2 and compare")

@@ -1,18 +1,20 @@
 """The ``stickslip`` command line (argparse subcommands; ``--json`` prints one JSON object).
 
-Subcommands are registered by small modules (``cli_*.py``), each with ``register(subparsers)``.
+Subcommands are registered by the modules of this package, each with ``register(subparsers)``;
+options use the Python API's names (``--t-transient``, ``--t-end``, ``--h``, ``--x0``,
+``--record-every``) and ``--help`` shows every default.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
-from . import __version__
-from .errors import StickSlipError
+from .. import __version__
+from ..errors import StickSlipError
 
-COMMAND_MODULES = ("stickslip.cli_model", "stickslip.cli_simulate", "stickslip.cli_analysis",
-                   "stickslip.cli_reproduce")
+COMMAND_MODULES = ("model", "simulate", "analysis", "reproduce", "sweep")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -22,30 +24,29 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     _no_abbreviations(sub)
     for name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name != name:
-                raise
-            continue  # a command module not written yet
-        module.register(sub)
+        importlib.import_module(f"{__name__}.{name}").register(sub)
     return parser
 
 
 def _no_abbreviations(sub) -> None:
-    """Subcommand options must be spelt out: ``--t`` is not silently ``--t-end``."""
+    """Subcommand options must be spelt out (``--t`` is not silently ``--t-end``); help shows defaults."""
     make = sub.add_parser
 
     def add_parser(*args, **kwargs):
-        return make(*args, allow_abbrev=False, **kwargs)
+        return make(*args, allow_abbrev=False, formatter_class=argparse.ArgumentDefaultsHelpFormatter, **kwargs)
 
     sub.add_parser = add_parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; exit status 0 (done), 1 (a check failed), 2 (an error, printed)."""
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except BrokenPipeError:  # the reader went away (``stickslip verify | head``): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
     except (StickSlipError, OSError) as exc:
         print(f"stickslip {args.command}: error: {exc}", file=sys.stderr)
         return 2

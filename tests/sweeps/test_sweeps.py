@@ -9,17 +9,13 @@ import numpy as np
 import pytest
 
 from stickslip.errors import ParameterError, StateError
-from stickslip.sweep import (
-    SweepSpec,
-    classify_points,
-    grid,
-    load_sweep,
-    local_maxima,
-    run_sweep,
-)
+from stickslip.regimes import classify_points
+from stickslip.sections import local_maxima
+from stickslip.sweeps import SweepSpec, grid, load_sweep, run_sweep
+from stickslip.sweeps.point import compute_batch
 
 # tiny spans: each point is a few thousand RK4 steps
-FAST = dict(t_transient=30.0, t_record=30.0, record_every=10)
+FAST = dict(t_transient=30.0, t_end=60.0, record_every=10)
 
 
 def _log(folder) -> list[dict]:
@@ -120,14 +116,13 @@ def test_follow_mode_walks_both_directions_seeded_from_the_previous_point(tmp_pa
     assert [p["values"]["V0"] for p in up] == list(values)
     assert [p["values"]["V0"] for p in down] == list(reversed(values))
     # the second point of the up branch continued from the first one's final state
-    from stickslip.sweep import compute_batch
 
     again = compute_batch(spec.to_dict(), [spec.point_list()[1]], [up[0]["x_end"].tolist()])[0]
     assert np.array_equal(again["x_end"], up[1]["x_end"])
     fresh = compute_batch(spec.to_dict(), [spec.point_list()[1]])[0]
     assert not np.array_equal(fresh["x_end"], up[1]["x_end"])
     # interrupted follow sweeps resume each chain where it stopped
-    spec2 = SweepSpec(values=values, mode="follow", t_transient=20.0, t_record=20.0)
+    spec2 = SweepSpec(values=values, mode="follow", t_transient=20.0, t_end=40.0)
     with cf.ThreadPoolExecutor(max_workers=1) as ex:
         part = run_sweep(spec2, tmp_path / "fol2", executor=ex, limit=3, quiet=True)
     assert 3 <= part.computed < 8
@@ -152,7 +147,7 @@ def test_sweep_on_a_dask_local_cluster(tmp_path):
 def test_lyapunov_on_request_and_a_regime_map_with_plots(tmp_path):
     from stickslip import plots
 
-    spec = SweepSpec(values=(0.002, 0.05), lyapunov=True, transverse=True, t_lyapunov=20.0, **FAST)
+    spec = SweepSpec(values=(0.002, 0.05), lyapunov=True, transverse=True, lyapunov_span=20.0, **FAST)
     res = run_sweep(spec, tmp_path / "ly", workers=2, batch=1, quiet=True)
     for p in res.points:
         assert np.isfinite(p["lambda1"]) and np.isfinite(p["lambda_t"])
@@ -160,7 +155,7 @@ def test_lyapunov_on_request_and_a_regime_map_with_plots(tmp_path):
     png = plots.save(plots.bifurcation_diagram(res), tmp_path / "bif.png")
     assert _png_has_data(png)
     mspec = SweepSpec(kind="map", values=(0.002, 0.05), param2="k", values2=(0.05, 0.5), n_exponents=2,
-                      t_lyapunov=20.0, **FAST)
+                      lyapunov_span=20.0, **FAST)
     m = run_sweep(mspec, tmp_path / "map", workers=2, batch=2, quiet=True)
     assert m.complete and m.grid("lambda1").shape == (2, 2)
     assert np.isfinite(m.grid("lambda1")).all() and all(r is not None for r in m.grid("regime").ravel())
@@ -172,7 +167,7 @@ def test_sweep_command_line(tmp_path, capsys):
 
     out, png = tmp_path / "cli", tmp_path / "cli.png"
     args = ["sweep", "--param", "V0", "--from", "0.002", "--to", "0.06", "--n", "6", "-o", str(out),
-            "--plot", str(png), "--t-transient", "30", "--t-record", "30", "--workers", "2", "--quiet",
+            "--plot", str(png), "--t-transient", "30", "--t-end", "60", "--workers", "2", "--quiet",
             "--mode", "follow", "--json"]
     assert main(args) == 0
     summary = json.loads(capsys.readouterr().out)

@@ -1,0 +1,124 @@
+"""The paper's claims (section 5, abstract, conclusions) and the verdicts computed against them."""
+from __future__ import annotations
+
+from derivation.paper import CASES
+
+from ..regimes import n_significant
+
+REGIME_WORDS = ("hyperchaotic", "quasi-periodic", "fixed point", "chaotic", "periodic")
+
+
+def paper_cases() -> dict[float, str]:
+    """The paper's two cases: belt speed V0 -> the regime it claims (section 5)."""
+    return {float(k): str(v) for k, v in CASES.items()}
+
+
+def claimed_regime(text: str) -> str:
+    """The regime word a claim names first (``"chaotic (Figs. 2-4 ...)"`` -> ``"chaotic"``)."""
+    low = text.lower()
+    hits = [(low.find(w), -len(w), w) for w in REGIME_WORDS if w in low]
+    if not hits:
+        return "unknown"
+    return min(hits)[2]
+
+
+#: (claimed, measured) -> verdict; everything else is "not reproduced"
+_VERDICTS = {("chaotic", "chaotic"): "reproduced", ("chaotic", "hyperchaotic"): "reproduced",
+             ("hyperchaotic", "hyperchaotic"): "reproduced", ("hyperchaotic", "chaotic"): "partly",
+             ("periodic", "periodic"): "reproduced", ("periodic", "quasi-periodic"): "partly",
+             ("quasi-periodic", "quasi-periodic"): "reproduced", ("quasi-periodic", "periodic"): "partly",
+             ("fixed point", "fixed point"): "reproduced"}
+
+
+def verdict(claimed: str, measured: str) -> str:
+    """``reproduced`` / ``partly`` / ``not reproduced`` from the claimed and measured regimes.
+    Hyperchaos counts as chaos; quasi-periodic and periodic are 'partly' each other."""
+    return _VERDICTS.get((claimed, measured), "not reproduced")
+
+
+def evidence(case: dict) -> str:
+    span = case["span"]
+    sp = f"over tau in [{span[0]:,.0f}, {span[1]:,.0f}] from the paper's zero initial state"
+    ex, se = case["exponents"], case["exponent_stderr"]
+    claim = case["claimed_regime"]
+    if case["regime"] == "fixed point":
+        eq = case.get("equilibrium") or {}
+        extra = ""
+        if eq.get("max_real_part_in_phase") is not None:
+            extra = (f"; the equilibrium is {'stable' if eq['stable_in_phase'] else 'unstable'} within the "
+                     f"synchronisation manifold (in-phase eigenvalues max Re {eq['max_real_part_in_phase']:+.1e}) "
+                     f"and transversally {'stable' if eq['stable_transverse'] else 'unstable'} "
+                     f"(max Re {eq['max_real_part_transverse']:+.1e})")
+        return (f"The motion comes to rest at the equilibrium, a fixed point, {sp} (largest excursion of a position "
+                f"{case['amplitude']:.1e}){extra}, whereas the paper claims {claim} motion.")
+    if case.get("in_manifold_exponents") is not None:
+        ex, se, ky = case["in_manifold_exponents"], case["in_manifold_stderr"], case["in_manifold_kaplan_yorke"]
+        which = "in-manifold (synchronous) Lyapunov exponent"
+    else:
+        ky, which = case["kaplan_yorke"], "Lyapunov exponent"
+    n = n_significant(ex, se)
+    return (f"{sp[0].upper() + sp[1:]} the largest {which} is {ex[0]:+.4f} ± {se[0]:.4f}, and "
+            f"{n} of these exponents {'lies' if n == 1 else 'lie'} more than 3 standard errors (and 0.001) above "
+            f"zero (Kaplan-Yorke dimension "
+            f"{ky:.1f}): {case['regime']} motion, where the paper claims {claim} motion.")
+
+
+def claim_comparison(summary: dict) -> list[dict]:
+    """One computed statement per claim of the paper (abstract and conclusions)."""
+    cases = summary["cases"]
+    runs = [(f"V0 = {c['V0']:g} (paper case, zero start)", c["regime"]) for c in cases]
+    runs += [(f"V0 = {p['V0']:g} (probe, zero start)", p["regime"]) for p in summary["probes"]]
+    for c in cases:
+        runs += [(f"V0 = {c['V0']:g}, k = {s['k']:g}, perturbed start", s["perturbed_regime"])
+                 for s in c["coupling_scan"]]
+
+    def where(*regimes):
+        return [name for name, r in runs if r in regimes]
+
+    out = []
+    for claim, regimes in (("chaos", ("chaotic", "hyperchaotic")), ("periodicity", ("periodic",)),
+                           ("quasi-periodicity", ("quasi-periodic",)), ("hyperchaos", ("hyperchaotic",))):
+        found = where(*regimes)
+        out.append({"claim": claim, "found": bool(found), "where": found,
+                    "statement": ("found at " + "; ".join(found)) if found else
+                    f"not found in any run made here ({len(runs)} runs)"})
+    eq_rest = [f"V0 = {c['V0']:g}" for c in cases if c["regime"] == "fixed point"]
+    stable_ranges = _stable_ranges(summary)
+    out.append({"claim": "fixed points", "found": bool(eq_rest) or bool(stable_ranges), "where": eq_rest,
+                "statement": "one equilibrium at every V0 on the branch; "
+                + ("in-phase stable for V0 in " + ", ".join(f"[{a:g}, {b:g}]" for a, b in stable_ranges)
+                   if stable_ranges else "never in-phase stable")
+                + (f"; the paper-protocol run comes to rest at {', '.join(eq_rest)}" if eq_rest else "")})
+    sync_parts = []
+    for c in cases:
+        scan = c["coupling_scan"]
+        by = {state: [e["k"] for e in scan if e["synchronisation"] == state]
+              for state in ("stable", "unstable", "undecided")}
+        desc = "; ".join(f"{state} for k in {ks}" for state, ks in by.items() if ks)
+        rms = ", ".join(f"{e['perturbed_sync_rms']:.1e}" for e in scan)
+        basis = "equilibrium's eigenvalues" if scan[0]["synchronisation_basis"].startswith("equilibrium") \
+            else "transverse Lyapunov exponents"
+        sync_parts.append(f"V0 = {c['V0']:g}: the zero start stays exactly synchronous (error "
+                          f"{c['synchronisation_error']['rms']:.1e}, by symmetry); the synchronous motion is "
+                          f"transversally {desc} (from the {basis}); a perturbation of "
+                          f"{summary['settings']['perturbation']:g} grows to a synchronisation error (rms) of "
+                          f"{rms} at k = {[e['k'] for e in scan]}")
+    out.append({"claim": "synchronisation", "found": True, "where": [], "statement": "; ".join(sync_parts)})
+    return out
+
+
+def _stable_ranges(summary: dict) -> list[list[float]]:
+    """V0 intervals where the in-phase block is stable, from the bifurcation list."""
+    bifs = [b for b in summary["bifurcations"] if b.get("subspace") in ("symmetric", None)]
+    a, b, _ = summary["settings"]["continuation"]
+    edges = [a] + sorted(x["V0"] for x in bifs) + [b]
+    ranges = []
+    after = {round(x["V0"], 12): x.get("unstable_after", 1) for x in bifs}
+    before0 = bifs[0].get("unstable_before", 1) if bifs else None
+    for lo, hi in zip(edges, edges[1:]):
+        n_unstable = before0 if lo == a else after.get(round(lo, 12), 1)
+        if n_unstable == 0:
+            ranges.append([round(lo, 5), round(hi, 5)])
+    return ranges
+
+

@@ -1,0 +1,130 @@
+"""``stickslip reproduce``: the whole story of the paper, with embedded defaults.
+
+Stages: (1) the tasks are queued on a process pool -- the two paper cases (section 5: V0 = 0.002
+and 0.05, zero start, RK4 h = 0.001, tau in [10,000, 12,000]), ``derivation.verify``, perturbed
+starts for a few k, probe belt speeds; (2) meanwhile, here: the equilibrium branch along V0 and
+the k-independence of the zero start; (3) each finished case unlocks its Lyapunov spectrum and
+transverse exponents; (4) figures, ``summary.json`` and ``report.md`` are written (atomically).
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .. import plots
+from ..equilibria import continuation, fixed_points
+from ..params import Parameters
+from ..simulate import simulate
+from ..support import dumps, make_folder, progress, to_jsonable, write_text
+from ..symmetry import partner_positions
+from ..system import System
+from .report import report_markdown
+from .schedule import Scheduler
+from .settings import FULL, K_CHECK_SPAN, QUICK, Settings
+from .summary import build_summary, equilibrium_entry, transverse_table
+from .tasks import task_case, task_exponents, task_regime, task_verify
+
+
+def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
+    sd, T = st.to_dict(), st.t_end
+    for i, V0 in enumerate(st.cases):
+        sched.push(0, T, ("case", i), task_case, i, V0, st.k, sd, str(out))
+    sched.push(2, 1500.0, ("verify",), task_verify)
+    for i, V0 in enumerate(st.cases):
+        for k in st.k_values:
+            sched.push(3, T + 4 * st.lyapunov_span_scan, ("perturbed", i, k), task_regime, V0, k, sd, st.perturbation)
+    for V0 in st.probes:
+        sched.push(3, T + 4 * st.lyapunov_span_scan, ("probe", V0), task_regime, V0, st.k, sd, 0.0)
+
+
+def _unlock(sched: Scheduler, st: Settings, tag: tuple, result) -> None:
+    """A finished case unlocks its Lyapunov spectrum and transverse exponents (from x(t_transient))."""
+    if tag[0] != "case":
+        return
+    i = tag[1]
+    x_T, V0 = result["x_T"], st.cases[i]
+    sched.push(1, 4 * st.lyapunov_span, ("lyapunov", i), task_exponents, V0, st.k, x_T, st.lyapunov_span, st.h, "full")
+    sched.push(1, 4 * st.lyapunov_span, ("transverse", i, st.k), task_exponents, V0, st.k, x_T,
+               st.lyapunov_span, st.h, "transverse")
+    for k in st.k_values:
+        if k != st.k:
+            sched.push(1, 4 * st.lyapunov_span_scan, ("transverse", i, k), task_exponents, V0, k, x_T,
+                       st.lyapunov_span_scan, st.h, "transverse")
+
+
+def _main_stage(system: System, st: Settings, out: Path) -> dict:
+    """Here, while the pool works: the equilibrium branch, the zero start's k-independence, and
+    the equilibrium at each (case, k)."""
+    a, b, n = st.continuation
+    cont = continuation(system, Parameters.defaults(system, k=st.k), "V0", start=a, stop=b, n=int(n))
+    plots.save(plots.equilibrium_stability(cont, cases=st.cases), out / "fig_equilibria.png")
+    kk = sorted({*st.k_values, st.k})
+    same = [simulate(system, {"V0": st.cases[0], "k": k_}, t_end=K_CHECK_SPAN, record_every=100, quiet=True).x
+            for k_ in kk]
+    swap = partner_positions(system.state_names, system.groups, system.n_positions)
+    npos = system.n_positions
+    k_check = {"span": K_CHECK_SPAN, "k_values": kk,
+               "max_difference": float(max(np.max(np.abs(same[0] - x)) for x in same)),
+               "sync_error": float(max(np.max(np.abs(x[:, :npos] - x[:, swap])) for x in same))}
+    equilibria_k = {(i, k): equilibrium_entry([f.to_dict() for f in fixed_points(system, {"V0": V0, "k": k})])
+                    for i, V0 in enumerate(st.cases) for k in kk}
+    return {"continuation": cont, "k_check": k_check, "equilibria_k": equilibria_k,
+            "parameters": Parameters.defaults(system, k=st.k).to_dict()}
+
+
+def _exponent_figures(results: dict, main: dict, st: Settings, out: Path) -> None:
+    lyap = {f"$V_0$ = {V0:g}": results[("lyapunov", i)] for i, V0 in enumerate(st.cases)}
+    plots.save(plots.lyapunov_running(lyap, offset=st.t_transient, title=f"Lyapunov spectra (k = {st.k:g}; averaged "
+                                      f"over tau in [{st.t_transient:,.0f}, {st.t_transient + st.lyapunov_span:,.0f}])"),
+               out / "fig_lyapunov.png")
+    tv, err, exact = transverse_table(results, st, main["equilibria_k"])
+    plots.save(plots.transverse_vs_k(list(st.k_values), tv, errors=err, exact=exact), out / "fig_transverse_vs_k.png")
+
+
+def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int | None = None,
+              executor=None, quiet: bool | None = None, settings: Settings | None = None) -> dict:
+    """Reproduce the paper: run every stage and write figures, ``summary.json`` and ``report.md``.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created; files in it are replaced atomically).
+    quick : bool
+        Shortened spans (:data:`QUICK`): verdicts are indicative only.
+    workers : int, optional
+        Size of the own process pool (default: up to 2); ``executor``: any Executor instead.
+    quiet : bool, optional
+        No progress bar.
+    settings : Settings, optional
+        Spans and choices (default :data:`FULL`, the paper's protocol).
+
+    Returns
+    -------
+    dict
+        The summary (as written to ``summary.json``).
+    """
+    t_start = time.perf_counter()
+    st = settings or (QUICK if quick else FULL)
+    out = make_folder(out)
+    system = System.load()
+    with Scheduler(executor, workers) as sched:
+        _queue_first(sched, st, out)
+        bar = progress(len(sched.queue) + len(st.cases) * (1 + len(st.k_values)), quiet, 1, "task", "reproduce")
+        sched.start()
+        main = _main_stage(system, st, out)
+        sched.mark("main: continuation, k check, equilibria")
+        try:
+            results = sched.drain(lambda tag, r: _unlock(sched, st, tag, r), bar)
+        finally:
+            if bar is not None:
+                bar.close()
+    _exponent_figures(results, main, st, out)
+    summary = build_summary(system, st, results, main)
+    summary["seconds"] = time.perf_counter() - t_start
+    summary["timeline"] = sched.timeline
+    summary = to_jsonable(summary)
+    write_text(out / "summary.json", dumps(summary, indent=1))
+    write_text(out / "report.md", report_markdown(summary))
+    return summary

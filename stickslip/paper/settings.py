@@ -1,0 +1,43 @@
+"""The spans and choices of a reproduction run (dimensionless time tau, paper section 5)."""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+@dataclass(frozen=True)
+class Settings:
+    """Spans and choices of a reproduction run.
+
+    Each run goes from tau = 0 to ``t_end``; samples in [t_transient, t_end] are analysed (the
+    paper's: [10,000, 12,000], h = 0.001, zero start).  Lyapunov exponents are averaged over
+    ``lyapunov_span`` from the state at t_transient (``lyapunov_span_scan`` for the k scan and
+    the probes)."""
+
+    cases: tuple[float, ...] = (0.002, 0.05)
+    k: float = 0.1
+    k_values: tuple[float, ...] = (0.01, 0.1, 1.0)
+    t_transient: float = 10000.0
+    t_end: float = 12000.0
+    h: float = 1e-3
+    record_every: int = 10
+    lyapunov_span: float = 2000.0
+    lyapunov_span_scan: float = 1000.0
+    perturbation: float = 1e-6
+    perturb_state: str = "X_II1"
+    probes: tuple[float, ...] = (0.02, 0.075)
+    continuation: tuple[float, float, int] = (0.001, 0.08, 80)
+    section: tuple[str, float, int] = ("dX_I2", 0.0, -1)
+    quick: bool = False
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+FULL = Settings()
+QUICK = Settings(t_transient=1000.0, t_end=1500.0, lyapunov_span=800.0, lyapunov_span_scan=200.0,
+                 probes=(0.075,), continuation=(0.001, 0.08, 40), quick=True)
+
+
+#: the paper's figure numbers (phase, Poincare map, spectra) of each case (section 5)
+FIGURE_NUMBERS = {0: (2, 3, 4), 1: (5, 6, 7)}
+#: span (tau) over which zero-start runs with different k are compared
+K_CHECK_SPAN = 100.0

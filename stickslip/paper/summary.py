@@ -1,0 +1,113 @@
+"""From task results to the entries of ``summary.json``: one per paper case, its k scan, the whole."""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import __version__
+from ..regimes import AMPLITUDE_TOL, STABLE, regime_of, sync_stability, union
+from .claims import claim_comparison, claimed_regime, evidence, paper_cases, verdict
+from .settings import Settings
+
+
+def equilibrium_entry(equilibria: list[dict]) -> dict | None:
+    """The first equilibrium with the largest real parts of its in-phase and transverse blocks."""
+    if not equilibria:
+        return None
+    e = equilibria[0]
+    sym, anti = e.get("symmetric_eigenvalues"), e.get("antisymmetric_eigenvalues")
+    top = lambda ev: None if ev is None else max(r for r, _ in ev)  # noqa: E731
+    return {"point": e["state"], "stable": e["stable"], "max_real_part": e["max_real_part"],
+            "stable_in_phase": None if sym is None else bool(top(sym) < 0), "max_real_part_in_phase": top(sym),
+            "stable_transverse": None if anti is None else bool(top(anti) < 0),
+            "max_real_part_transverse": top(anti),
+            "normal_forces": e.get("normal_forces"), "contact": e.get("contact"), "count": len(equilibria)}
+
+
+def scan_entry(results: dict, i: int, k: float, st: Settings, equilibria_k: dict) -> dict:
+    """For one k: transverse exponents of the zero-start (synchronous) orbit, its regime in the
+    full phase space (on the manifold the spectrum is the union of the in-manifold and the
+    transverse exponents), and the regime of a slightly asymmetric start."""
+    tr, pr = results[("transverse", i, k)], results[("perturbed", i, k)]
+    amp, mx = results[("case", i)]["amplitude"], results[("case", i)]["maxima"]
+    main = results[("transverse", i, st.k)].tangential  # the in-manifold motion is the same for every k
+    if k == st.k:  # the case's own full spectrum (a longer run)
+        zero = regime_of(results[("lyapunov", i)], amp, mx)
+    else:
+        zero = regime_of(union(tr, main) if main is not None else tr, amp, mx)
+    eq = equilibria_k.get((i, k))
+    sync_state, basis = sync_stability(tr, amp, eq)
+    return {"k": k, "zero_start_regime_full_space": zero,
+            "zero_start_regime_in_manifold": regime_of(main, amp, mx) if main else None,
+            "transverse_max": float(np.max(tr.exponents)), "transverse_stderr": float(tr.stderr[0]),
+            "equilibrium_transverse_max_real": eq.get("max_real_part_transverse") if eq else None,
+            "synchronisation": sync_state, "synchronisation_basis": basis,
+            "synchronisation_stable": STABLE[sync_state],
+            "perturbed_regime": pr["regime"], "perturbed_lambda1": pr["lambda1"],
+            "perturbed_sync_rms": pr["sync_rms"], "perturbed_amplitude": pr["amplitude"],
+            "perturbed_span": pr["span"], "perturbed_h": pr["h"]}
+
+
+def case_entry(results: dict, i: int, V0: float, st: Settings, equilibria_k: dict) -> dict:
+    """One paper case: claim, measured regime (in-manifold and full space), exponents,
+    synchronisation, equilibrium, section, spectra, stick-slip, k scan, verdict and evidence."""
+    c, ly, tr = results[("case", i)], results[("lyapunov", i)], results[("transverse", i, st.k)]
+    amp, tg = c["amplitude"], tr.tangential
+    claims = paper_cases()
+    claim = claims.get(V0, claims.get(round(V0, 6), "no claim"))
+    eq = equilibrium_entry(c["equilibria"])
+    sync_state, basis = sync_stability(tr, amp, eq)
+    entry = {
+        "V0": V0, "k": st.k, "claim": claim, "claimed_regime": claimed_regime(claim),
+        # the zero start stays exactly on the synchronisation manifold: the regime of the motion
+        # is that of the in-manifold exponents; the full-space one also counts the transverse ones
+        "regime": regime_of(tg if tg else ly, amp, c["maxima"]),
+        "regime_full_space": regime_of(ly, amp, c["maxima"]),
+        "maxima_X_I2": c["maxima_class"], "lyapunov_regime": ly.regime,
+        "in_manifold_exponents": tg.exponents if tg else None, "in_manifold_stderr": tg.stderr if tg else None,
+        "in_manifold_kaplan_yorke": tg.kaplan_yorke if tg else None,
+        "exponents": ly.exponents, "exponent_stderr": ly.stderr, "kaplan_yorke": ly.kaplan_yorke,
+        "transverse_exponents": tr.exponents, "transverse_stderr": tr.stderr,
+        "synchronisation": sync_state, "synchronisation_basis": basis,
+        "synchronisation_stable": STABLE[sync_state],
+        "synchronisation_error": {key: c["synchronisation"][key] for key in ("rms", "max", "phase_locking")},
+        "amplitude": amp, "span": c["span"], "h": st.h, "equilibrium": eq,
+        "section": c["section"], "spectral_peaks": c["spectra"], "stick_slip": c["stick_slip"],
+        "coupling_scan": [scan_entry(results, i, k, st, equilibria_k) for k in st.k_values],
+        "figures": c["figures"],
+    }
+    entry["verdict"] = verdict(entry["claimed_regime"], entry["regime"])
+    entry["evidence"] = evidence(entry)
+    entry["claim_matched_by_perturbed_start"] = [
+        e["k"] for e in entry["coupling_scan"] if verdict(entry["claimed_regime"], e["perturbed_regime"]) == "reproduced"]
+    return entry
+
+
+def transverse_table(results: dict, st: Settings, equilibria_k: dict) -> tuple[dict, dict, dict]:
+    """Largest transverse exponent, its standard error and (at rest) the exact transverse
+    eigenvalue against k, per case label (for the figure)."""
+    lab = {i: f"$V_0$ = {V0:g}" for i, V0 in enumerate(st.cases)}
+    tv = {lab[i]: [float(results[("transverse", i, k)].exponents[0]) for k in st.k_values] for i in lab}
+    err = {lab[i]: [float(np.nan_to_num(results[("transverse", i, k)].stderr[0])) for k in st.k_values] for i in lab}
+    exact = {lab[i]: ([equilibria_k[(i, k)]["max_real_part_transverse"] for k in st.k_values]
+                      if results[("case", i)]["amplitude"] < AMPLITUDE_TOL
+                      and all(equilibria_k.get((i, k)) for k in st.k_values) else None) for i in lab}
+    return tv, err, exact
+
+
+def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
+    """The whole ``summary.json`` (before timing)."""
+    cases = [case_entry(results, i, V0, st, main["equilibria_k"]) for i, V0 in enumerate(st.cases)]
+    summary = {
+        "paper": "Dynamics of two coupled 4-DOF mechanical linear sliding systems with dry friction",
+        "version": __version__, "generated_hash": system.generated_hash, "quick": st.quick,
+        "settings": st.to_dict(), "parameters": main["parameters"],
+        "coupling": {"k": st.k, "note": "The paper gives no value for the coupling k (eq. 39); "
+                     f"{st.k:g} is ours", "zero_start_check": main["k_check"], "k_values": list(st.k_values)},
+        "cases": cases, "probes": [results[("probe", V0)] for V0 in st.probes],
+        "bifurcations": main["continuation"].bifurcations, "continuation_stopped": main["continuation"].stopped,
+        "verify": results[("verify",)],
+        "figures": {"equilibria": "fig_equilibria.png", "lyapunov": "fig_lyapunov.png",
+                    "transverse_vs_k": "fig_transverse_vs_k.png"},
+    }
+    summary["claims"] = claim_comparison(summary)
+    return summary

@@ -1,0 +1,180 @@
+"""Shared machinery of the runtime: atomic files, the one JSON encoder, progress bars, argument checks.
+
+Files: a temporary file in the target folder, then rename; a reader never sees a half-written
+file, an interrupted write leaves the old file (or none); files get the usual permissions
+(0666 less the umask), not mkstemp's 0600.  JSON: :func:`to_jsonable` is the one conversion of
+NumPy values (non-finite numbers become ``null``: JSON has no NaN).  Checks: :func:`check_number`
+and :func:`check_integer` are the one way a public function validates a scalar argument.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import numbers
+import os
+import signal
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from .errors import OutputError, ParameterError
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+@contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; on success it replaces ``path``."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise OutputError(f"cannot write {path}: folder {folder} does not exist")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise OutputError(f"cannot write {path}: {exc.strerror}") from None
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def make_folder(path: str | Path) -> Path:
+    """Create ``path`` (and parents), or raise OutputError naming it."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create folder {path}: {exc.strerror}") from None
+    return path
+
+
+def write_text(path: str | Path, text: str) -> Path:
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+    return Path(path)
+
+
+def write_npz(path: str | Path, **arrays) -> Path:
+    """``numpy.savez`` atomically (the name is kept as given, no ``.npz`` appended)."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+    return Path(path)
+
+
+def to_jsonable(o):
+    """Plain JSON values from NumPy arrays and scalars, tuples, complex numbers (``[re, im]``)
+    and non-finite floats (``None``): the one JSON conversion of the toolkit."""
+    if isinstance(o, dict):
+        return {str(k): to_jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [to_jsonable(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return to_jsonable(o.tolist())
+    if isinstance(o, (bool, np.bool_)):
+        return bool(o)
+    if isinstance(o, (int, np.integer)):
+        return int(o)
+    if isinstance(o, (float, np.floating)):
+        v = float(o)
+        return v if math.isfinite(v) else None
+    if isinstance(o, (complex, np.complexfloating)):
+        return [to_jsonable(o.real), to_jsonable(o.imag)]
+    if isinstance(o, Path):
+        return str(o)
+    return o
+
+
+def dumps(obj, indent: int | None = None) -> str:
+    """``json.dumps`` of :func:`to_jsonable` (strict JSON: never ``NaN``)."""
+    return json.dumps(to_jsonable(obj), indent=indent, allow_nan=False)
+
+
+# ---- progress --------------------------------------------------------------------------------
+def progress(total: int, quiet: bool | None, min_total: int = 10_000_000, unit: str = "step",
+             desc: str | None = None):
+    """A tqdm bar (``tqdm.auto``: a widget in Jupyter) for work of at least ``min_total`` units
+    (default: 10^7 RK4 steps, ~2 s); None when ``quiet``, or when ``quiet`` is None and stderr
+    is no terminal."""
+    if quiet or (quiet is None and not sys.stderr.isatty()) or total < max(min_total, 1):
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, unit=unit, unit_scale=unit == "step", file=sys.stderr, leave=False, desc=desc)
+
+
+# ---- argument checks -------------------------------------------------------------------------
+def check_number(name: str, value, *, low: float | None = None, high: float | None = None,
+                 low_open: bool = False, error: type = ParameterError) -> float:
+    """``value`` as a float, or ``error`` naming it and what is allowed.
+
+    Accepts Python and NumPy real numbers (not bools, strings or None); requires a finite value
+    in [low, high] (``low_open``: low excluded)."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    v = float(value) if ok else math.nan
+    if ok and math.isfinite(v) and (low is None or (v > low if low_open else v >= low)) \
+            and (high is None or v <= high):
+        return v
+    bound = [] if low is None else [f"{'>' if low_open else '>='} {low:g}"]
+    bound += [] if high is None else [f"<= {high:g}"]
+    raise error(f"{name}={value!r} is invalid; allowed: a finite number{' ' + ' and '.join(bound) if bound else ''}")
+
+
+def check_integer(name: str, value, *, low: int | None = None, high: int | None = None,
+                  error: type = ParameterError) -> int:
+    """``value`` as an int (Python or NumPy integer, not a bool or a float), within [low, high]."""
+    ok = isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+    if ok and (low is None or value >= low) and (high is None or value <= high):
+        return int(value)
+    bound = [] if low is None else [f">= {low}"]
+    bound += [] if high is None else [f"<= {high}"]
+    raise error(f"{name}={value!r} is invalid; allowed: an integer{' ' + ' and '.join(bound) if bound else ''}")
+
+
+def optional_import(name: str):
+    """Import an optional dependency (xarray, pandas), or say how to install it."""
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        raise ImportError(f"this needs the optional dependency {name!r}: pip install 'stickslip[xarray]'") from None
+
+
+def die_with_parent() -> None:
+    """Make this (worker) process exit when its parent dies, even by ``kill -9``.
+
+    A process-pool initializer: on Linux the kernel sends SIGKILL on the parent's death
+    (prctl PR_SET_PDEATHSIG); elsewhere a daemon thread polls the parent's pid."""
+    parent = os.getppid()
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(1, signal.SIGKILL, 0, 0, 0) == 0:  # 1 = PR_SET_PDEATHSIG
+            if os.getppid() != parent:  # the parent died before prctl took effect
+                os._exit(1)
+            return
+    except (OSError, AttributeError):
+        pass
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()

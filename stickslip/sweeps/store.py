@@ -1,0 +1,192 @@
+"""A sweep folder: ``sweep.json``, one ``points/<id>.npz`` per finished point, ``log.jsonl``; :class:`SweepResult`."""
+from __future__ import annotations
+
+import json
+import time
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..errors import FileFormatError, ParameterError
+from ..support import dumps, optional_import, write_npz, write_text
+from .spec import SPEC_FORMAT, SweepSpec
+
+POINT_FORMAT = "stickslip-sweep-point-1"
+
+
+def write_point(folder: Path, res: dict, key: str) -> Path:
+    """``points/<id>.npz`` with the arrays and a JSON metadata entry, atomically."""
+    arrays = {"points": np.asarray(res.get("points", []), float),
+              "times": np.asarray(res.get("times", []), float)}
+    for name in ("x_end", "exponents", "transverse"):
+        if res.get(name) is not None:
+            arrays[name] = np.asarray(res[name], float)
+    meta = {k: v for k, v in res.items() if k not in arrays and k not in ("points", "times")}
+    meta.update(format=POINT_FORMAT, key=key, version=__version__)
+    path = folder / "points" / f"{res['id']}.npz"
+    write_npz(path, meta=np.array(dumps(meta)), **arrays)
+    return path
+
+
+def read_point(path: Path) -> dict:
+    """One point file's metadata and arrays; a truncated or foreign file is a FileFormatError."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            arrays = {k: np.array(data[k]) for k in data.files if k != "meta"}
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+        raise FileFormatError(f"{path} is not a sweep point file: {exc}") from None
+    if meta.get("format") != POINT_FORMAT:
+        raise FileFormatError(f"{path} has format {meta.get('format')!r}; expected {POINT_FORMAT!r}")
+    return {**meta, **arrays}
+
+
+def read_spec(folder: Path) -> SweepSpec:
+    """The spec in ``folder/sweep.json``; one whose stored key does not match its content (edited
+    by hand) or with unknown keys is refused."""
+    path = folder / "sweep.json"
+    try:
+        d = json.loads(path.read_text())
+        spec = SweepSpec.from_dict(d)
+    except FileNotFoundError:
+        raise FileFormatError(f"{folder} has no sweep.json: not a sweep folder") from None
+    except (ValueError, TypeError) as exc:
+        raise FileFormatError(f"{path} is not a valid sweep spec: {exc}") from None
+    if d.get("format") != SPEC_FORMAT or d.get("key") != spec.key():
+        raise FileFormatError(f"{path} does not match its key (format {d.get('format')!r}, key {d.get('key')!r}, "
+                              f"content {spec.key()}): edited by hand or foreign; start a new folder")
+    return spec
+
+
+def prepare_folder(folder: Path, spec: SweepSpec) -> None:
+    """Create ``folder`` for ``spec``, or check that it holds the same sweep (to resume it)."""
+    path = folder / "sweep.json"
+    if path.exists():
+        if read_spec(folder).key() != spec.key():
+            raise ParameterError(f"{folder} holds another sweep (key {read_spec(folder).key()} != {spec.key()}); "
+                                 "use the same arguments to resume it, or another output folder")
+        return
+    (folder / "points").mkdir(parents=True, exist_ok=True)
+    write_text(path, dumps(dict(spec.to_dict(), format=SPEC_FORMAT, key=spec.key()), indent=1))
+
+
+def finished(folder: Path, key: str) -> dict[str, dict]:
+    """The readable point files of sweep ``key`` by id (unreadable ones are computed again)."""
+    done = {}
+    for f in sorted((folder / "points").glob("*.npz")):
+        try:
+            r = read_point(f)
+        except FileFormatError:
+            continue  # unreadable: computed again
+        if r.get("key") == key:
+            done[r["id"]] = r
+    return done
+
+
+def log_point(folder: Path, res: dict) -> None:
+    """Append one line to ``log.jsonl``: the point's id, worker pid, seconds and error."""
+    line = json.dumps({"event": "computed", "id": res["id"], "pid": res.get("pid"),
+                       "seconds": round(float(res.get("elapsed", 0.0)), 4),
+                       "error": res.get("error"), "time": time.time()}) + "\n"
+    with open(folder / "log.jsonl", "a") as fh:  # one short O_APPEND write per point
+        fh.write(line)
+
+
+@dataclass
+class SweepResult:
+    """All finished points of a sweep folder, in spec order; ``missing`` ids not done yet."""
+
+    spec: SweepSpec
+    points: list[dict]
+    missing: list[str]
+    folder: Path | None = None
+    computed: int = 0
+    seconds: float = 0.0
+
+    @property
+    def complete(self) -> bool:
+        return not self.missing
+
+    @property
+    def failed(self) -> list[dict]:
+        return [p for p in self.points if p.get("error")]
+
+    def branch(self, name: str) -> list[dict]:
+        return [p for p in self.points if p["branch"] == name]
+
+    def scatter(self, branch: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(parameter, section value) pairs of every point, for a bifurcation diagram."""
+        xs, ys = [], []
+        for p in self.points:
+            if (branch is None or p["branch"] == branch) and not p.get("error"):
+                v = np.asarray(p["points"], float)
+                xs.append(np.full(v.size, p["values"][self.spec.param]))
+                ys.append(v)
+        if not xs:
+            return np.empty(0), np.empty(0)
+        return np.concatenate(xs), np.concatenate(ys)
+
+    def grid(self, field_name: str) -> np.ndarray:
+        """A map's field (``lambda1``, ``regime``, ``sync_error``) as a (len(values), len(values2)) array."""
+        n1, n2 = len(self.spec.values), len(self.spec.values2)
+        obj = field_name == "regime"
+        g = np.full((n1, n2), None if obj else np.nan, dtype=object if obj else float)
+        for p in self.points:
+            i, j = divmod(int(p["index"]), n2)
+            g[i, j] = p.get(field_name, None if obj else np.nan)
+            if not obj and g[i, j] is None:
+                g[i, j] = np.nan
+        return g
+
+    def __repr__(self) -> str:
+        regimes = ", ".join(f"{k}: {n}" for k, n in sorted(self.summary()["regimes"].items()))
+        span = f"{self.spec.param} in [{min(self.spec.values):g}, {max(self.spec.values):g}]"
+        return (f"SweepResult({self.spec.kind}, {self.spec.mode}, {span}: {len(self.points)} of "
+                f"{len(self.points) + len(self.missing)} points done, {len(self.failed)} failed; {regimes}; "
+                f"tau in [{self.spec.t_transient:g}, {self.spec.t_end:g}], h = {self.spec.h:g})")
+
+    def _repr_html_(self) -> str:
+        return f"<b>SweepResult</b>: {self!r}".replace("SweepResult(", "(", 1)
+
+    def to_dataframe(self):
+        """One row per finished point: the parameter value(s), regime, amplitude, sync error,
+        exponents lambda1 / lambda_t (NaN where not computed), error (needs the optional pandas)."""
+        pd = optional_import("pandas")
+        cols = ("regime", "amplitude", "sync_error", "lambda1", "lambda_t", "error")
+        rows = [{**p["values"], "id": p["id"], "branch": p["branch"], **{c: p.get(c) for c in cols}}
+                for p in self.points]
+        return pd.DataFrame(rows)
+
+    def to_xarray(self):
+        """The points' fields as an ``xarray.Dataset`` over the point id (needs the optional xarray)."""
+        return self.to_dataframe().set_index("id").to_xarray()
+
+    def summary(self) -> dict:
+        regimes: dict[str, int] = {}
+        for p in self.points:
+            regimes[p.get("regime", "?")] = regimes.get(p.get("regime", "?"), 0) + 1
+        return {"folder": str(self.folder) if self.folder else None, "key": self.spec.key(),
+                "kind": self.spec.kind, "mode": self.spec.mode, "param": self.spec.param,
+                "n_points": len(self.points) + len(self.missing), "finished": len(self.points),
+                "missing": len(self.missing), "failed": [{"id": p["id"], "values": p["values"],
+                                                          "error": p["error"]} for p in self.failed],
+                "computed_now": self.computed, "seconds": round(self.seconds, 3), "regimes": regimes}
+
+
+def load_sweep(folder: str | Path) -> SweepResult:
+    """Read a sweep folder (finished or not)."""
+    folder = Path(folder)
+    spec = read_spec(folder)
+    return result_of(folder, spec, finished(folder, spec.key()))
+
+
+def result_of(folder: Path, spec: SweepSpec, done: dict) -> SweepResult:
+    """The SweepResult of the points ``done`` (by id), in spec order."""
+    order = spec.point_list()
+    pts = [done[p["id"]] for p in order if p["id"] in done]
+    return SweepResult(spec, pts, [p["id"] for p in order if p["id"] not in done], folder)
+
+
