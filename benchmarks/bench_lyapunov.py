@@ -12,7 +12,7 @@ import numpy as np
 
 from stickslip.lyapunov import lyapunov_spectrum
 from stickslip.params import Parameters
-from stickslip.simulate import simulate
+from stickslip.runs import simulate
 from stickslip.system import System
 
 

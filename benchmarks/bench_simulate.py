@@ -145,7 +145,7 @@ MEMORY_CHILD = textwrap.dedent("""
     import json, re, resource, sys, time, tracemalloc
     import numpy as np
     from stickslip.params import Parameters
-    from stickslip.simulate import simulate
+    from stickslip.runs import simulate
     from stickslip.system import System
 
     def status(key):  # kB -> bytes
@@ -227,7 +227,7 @@ def main(argv=None) -> int:
     from scipy.integrate import solve_ivp
 
     from stickslip.params import Parameters
-    from stickslip.simulate import simulate
+    from stickslip.runs import simulate
     from stickslip.system import System
 
     print(f"# stickslip RK4 benchmark: V0={V0}, k={K}, x0=0, h={H}, {steps:,} steps (tau={t_end:g}), "

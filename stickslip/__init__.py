@@ -18,7 +18,7 @@ __version__ = "0.2.0"
 #: public name -> module that defines it
 _API = {
     "System": "system", "Parameters": "params", "PhysicalParameters": "params", "Trajectory": "trajectory",
-    "simulate": "simulate", "check_step": "stepcheck",
+    "simulate": "runs", "check_step": "stepcheck",
     "fixed_points": "equilibria", "continuation": "equilibria", "FixedPoint": "equilibria",
     "Continuation": "equilibria",
     "lyapunov_spectrum": "lyapunov", "transverse_exponents": "lyapunov", "LyapunovResult": "lyapunov",

@@ -1,6 +1,12 @@
-"""Compile the generated C source once, cache the shared library by a hash of source + flags."""
+"""Compile the generated C source once, cache the shared library by a hash of source + flags.
+
+The cache is private to the user (folders 0700, entries owned by the user and not writable by
+others): it holds libraries that get loaded into the process.  A compile that fails, leaves no
+loadable library, or loses its folder never leaves a stamped entry behind.
+"""
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import os
 import shutil
@@ -9,13 +15,14 @@ import tempfile
 import warnings
 from pathlib import Path
 
+from .errors import CompileError
 from .paths import cache_dir
 
 FLAGS = ("-O3", "-fPIC", "-shared")
 #: The batched (lanes) kernel: vectorised for this CPU, tanh from glibc's libmvec.
 LANES_FLAGS = ("-O3", "-march=native", "-fopenmp-simd", "-DSS_SIMD", "-fPIC", "-shared", "-lmvec")
 LANES_FALLBACK_FLAGS = ("-O3", "-fopenmp-simd", "-DSS_SIMD_LOOP", "-fPIC", "-shared")
-_warned = False
+_warned: set[str] = set()
 
 
 def _cpu_signature() -> bytes:
@@ -30,9 +37,22 @@ def _cpu_signature() -> bytes:
     return "\n".join(keep).encode()
 
 
+def _warn_once(message: str) -> None:
+    if message not in _warned:
+        _warned.add(message)
+        warnings.warn(message, RuntimeWarning, stacklevel=4)
+
+
 def find_compiler() -> str | None:
-    for cand in (os.environ.get("CC"), "cc", "gcc", "clang"):
-        if cand and shutil.which(cand):
+    """``$CC`` when set (a missing one is warned about), else cc, gcc or clang on the PATH."""
+    cc = os.environ.get("CC")
+    if cc:
+        found = shutil.which(cc)
+        if found:
+            return found
+        _warn_once(f"CC={cc!r} is not an executable on the PATH; trying cc, gcc, clang")
+    for cand in ("cc", "gcc", "clang"):
+        if shutil.which(cand):
             return shutil.which(cand)
     return None
 
@@ -41,43 +61,88 @@ def _digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def compiled_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path | None:
-    """Path of the shared library built from ``source``; None (with one warning) without a compiler.
+def private_folder(path: Path) -> Path:
+    """Create ``path`` (and parents) with mode 0700; refuse one owned by another user or
+    writable by group or others (it would hold code that gets loaded)."""
+    try:
+        path.mkdir(parents=True, exist_ok=True, mode=0o700)
+        st = path.stat()
+    except OSError as exc:
+        raise CompileError(f"cannot use the cache folder {path}: {exc.strerror}") from None
+    if hasattr(os, "getuid") and st.st_uid != os.getuid():
+        raise CompileError(f"the cache folder {path} belongs to another user (uid {st.st_uid}); "
+                           f"set STICKSLIP_CACHE to a folder of your own")
+    if st.st_mode & 0o022:
+        raise CompileError(f"the cache folder {path} is writable by others (mode {st.st_mode & 0o777:o}); "
+                           f"chmod go-w it or set STICKSLIP_CACHE")
+    return path
 
-    The library lives in ``cache_dir()/<sha256(source, flags, compiler)>/`` next to a
-    ``.sha256`` of its bytes; a library whose bytes do not match is rebuilt, never loaded.
-    """
-    global _warned
-    cc = find_compiler()
-    if cc is None:
-        if not _warned:
-            warnings.warn("no C compiler found (set CC): falling back to CasADi's virtual "
-                          "machine, which is ~5-10x slower", RuntimeWarning, stacklevel=3)
-            _warned = True
-        return None
-    native = _cpu_signature() if "-march=native" in flags else b""
-    key = hashlib.sha256(source.read_bytes() + " ".join((cc, *flags)).encode() + native).hexdigest()[:24]
-    folder = cache_dir() / key
-    lib = folder / f"{source.stem}{'-lanes' if '-fopenmp-simd' in flags else ''}.so"
-    stamp = lib.with_name(lib.name + ".sha256")
-    if lib.exists() and stamp.exists() and stamp.read_text().strip() == _digest(lib):
-        return lib
-    folder.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".so", dir=folder)
+
+def _trusted(lib: Path, stamp: Path) -> bool:
+    """A cached library that may be loaded: ours, not writable by others, bytes as stamped."""
+    try:
+        st = lib.stat()
+        ok = (not hasattr(os, "getuid") or st.st_uid == os.getuid()) and not st.st_mode & 0o022
+        return ok and st.st_size > 0 and stamp.read_text().strip() == _digest(lib)
+    except OSError:
+        return False
+
+
+def _build(cc: str, source: Path, flags: tuple[str, ...], lib: Path, stamp: Path) -> None:
+    """Compile into a temporary file beside ``lib``, check it loads, then stamp and rename."""
+    fd, tmp = tempfile.mkstemp(suffix=".so", dir=lib.parent)
     os.close(fd)
     try:
         opts = [f for f in flags if not f.startswith("-l")]
         libs = [f for f in flags if f.startswith("-l")]
         proc = subprocess.run([cc, *opts, str(source), "-o", tmp, *libs, "-lm"], capture_output=True, text=True)
         if proc.returncode != 0:
-            raise RuntimeError(f"compiling {source} with {cc} failed:\n{proc.stderr[-2000:]}")
+            raise CompileError(f"compiling {source.name} with {cc} failed (exit {proc.returncode}):\n"
+                               f"{proc.stderr[-2000:]}")
+        if os.path.getsize(tmp) == 0:
+            raise CompileError(f"{cc} exited 0 but wrote an empty library for {source.name}")
+        try:
+            ctypes.CDLL(tmp)
+        except OSError as exc:
+            raise CompileError(f"{cc} produced no loadable library for {source.name}: {exc}") from None
         digest = _digest(Path(tmp))
+        os.chmod(tmp, 0o700)
         os.replace(tmp, lib)
-        sfd, stamp_tmp = tempfile.mkstemp(suffix=".sha256", dir=folder)  # unique: workers may race
+        sfd, stamp_tmp = tempfile.mkstemp(suffix=".sha256", dir=lib.parent)  # unique: workers may race
         with os.fdopen(sfd, "w") as fh:
             fh.write(digest + "\n")
         os.replace(stamp_tmp, stamp)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def build_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path:
+    """The shared library built from ``source`` with ``flags``, compiled once and cached in
+    ``cache_dir()/<sha256(source, flags, compiler, CPU)>/`` next to a ``.sha256`` of its bytes;
+    CompileError when there is no compiler or the build fails."""
+    cc = find_compiler()
+    if cc is None:
+        raise CompileError("no C compiler found (set CC)")
+    native = _cpu_signature() if "-march=native" in flags else b""
+    key = hashlib.sha256(source.read_bytes() + " ".join((cc, *flags)).encode() + native).hexdigest()[:24]
+    private_folder(cache_dir())
+    folder = private_folder(cache_dir() / key)
+    lib = folder / f"{source.stem}{'-lanes' if '-fopenmp-simd' in flags else ''}.so"
+    stamp = lib.with_name(lib.name + ".sha256")
+    if not _trusted(lib, stamp):
+        try:
+            _build(cc, source, flags, lib, stamp)
+        except OSError as exc:  # the cache vanished or filled up meanwhile
+            raise CompileError(f"compiling {source.name} into {folder} failed: {exc}") from None
     return lib
+
+
+def compiled_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path | None:
+    """:func:`build_library`, or None with one warning (the caller falls back to CasADi's
+    virtual machine, ~5-10x slower)."""
+    try:
+        return build_library(source, flags)
+    except CompileError as exc:
+        _warn_once(f"{exc}; falling back to CasADi's virtual machine, which is ~5-10x slower")
+        return None

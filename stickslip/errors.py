@@ -27,3 +27,7 @@ class FileFormatError(StickSlipError, ValueError):
 
 class OutputError(StickSlipError, OSError):
     """A result file or folder that cannot be written."""
+
+
+class CompileError(StickSlipError, RuntimeError):
+    """Generated C that could not be compiled, or a compiled library that cannot be trusted."""

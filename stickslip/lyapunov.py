@@ -6,7 +6,7 @@ The state and the tangent matrix are advanced together by the compiled ``tangent
 time units Python re-orthonormalises Q by a QR factorisation and accumulates log|R_ii|.
 The exponents are these sums divided by the averaged span ``t_end - t_transient``.
 
-Time arguments follow :func:`stickslip.simulate.simulate`: the run goes from tau = 0 to ``t_end``;
+Time arguments follow :func:`stickslip.runs.simulate`: the run goes from tau = 0 to ``t_end``;
 the state alone is integrated up to ``t_transient`` and the exponents are averaged over
 [t_transient, t_end].  Exponents are per unit of dimensionless time tau (1/tau); divide by the
 time scale of a :class:`~stickslip.params.PhysicalParameters` set for 1/s.
@@ -21,7 +21,7 @@ import numpy as np
 
 from .errors import ParameterError, SimulationError, StateError
 from .regimes import DEFAULT_TOL, classify
-from .simulate import CHUNK_STEPS
+from .runs import CHUNK_STEPS
 from .support import check_number, progress
 from .symmetry import check_groups, is_equivariant, swap_permutation, symmetry_bases
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ParameterError, StateError
-from .simulate import simulate
+from .runs import simulate
 from .system import System
 from .trajectory import Trajectory
 
@@ -211,7 +211,7 @@ def poincare_section(source, plane, value: float = 0.0, direction: int = +1, sys
     ``source``: a Trajectory (``system`` default: the packaged model when the state names
     match; ``params`` default: the trajectory's metadata), or ``(system, params)`` /
     ``(system, params, simulate_kwargs)``, or a System with ``params=`` — these are run with
-    :func:`stickslip.simulate.simulate` (``simulate_kwargs``: t_end, h, x0, t_transient,
+    :func:`stickslip.runs.simulate` (``simulate_kwargs``: t_end, h, x0, t_transient,
     record_every).  ``plane``: a state name, a {name: coefficient} mapping or a coefficient
     vector.  ``direction``: +1 (c.x increasing through ``value``), -1 (decreasing) or 0 (both).
     ``t_from``: ignore crossings before this time.

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .simulate import simulate
+from .runs import simulate
 from .system import System
 from .trajectory import Trajectory
 

@@ -14,8 +14,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, compiled_library
-from .errors import FileFormatError, ParameterError, StateError
+from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, build_library, compiled_library
+from .errors import CompileError, FileFormatError, ParameterError, StateError
 from .params import Parameters
 from .paths import packaged_folder
 from .support import check_number
@@ -29,32 +29,90 @@ def _ptr(a: np.ndarray):
     return a.ctypes.data_as(_DP)
 
 
+def _names(v, what: str) -> list[str]:
+    """A list of distinct non-empty strings from the manifest."""
+    if not (isinstance(v, list) and v and all(isinstance(n, str) and n for n in v)) or len(set(v)) != len(v):
+        raise TypeError(f"{what} must be a list of distinct names, got {v!r:.80}")
+    return list(v)
+
+
 class System:
     """A generated model: ``rhs``, ``jacobian``, RK4 steps and loops, equilibrium functions."""
 
     def __init__(self, folder: Path, compile: bool = True) -> None:
         self.folder = Path(folder)
+        self._initialize_manifest()
+        self._initialize_provenance()
+        self._initialize_library(compile)
+        self._functions: dict[str, ca.Function] = {}
+        self._lanes_lib = None
+
+    def _initialize_manifest(self) -> None:
+        """Names, sizes and defaults from ``manifest.json``; a malformed one is a FileFormatError."""
         try:
-            self.manifest = json.loads((self.folder / "manifest.json").read_text())
-            self.state_names: list[str] = list(self.manifest["states"])
-            self.parameter_names: list[str] = list(self.manifest["parameters"])
-            self.defaults: dict[str, float] = dict(self.manifest["defaults"])
-        except (OSError, ValueError, KeyError) as exc:
-            raise FileFormatError(f"{self.folder} is not a generated stickslip folder: {exc}") from None
+            m = json.loads((self.folder / "manifest.json").read_text())
+            self.state_names: list[str] = _names(m["states"], "states")
+            self.parameter_names: list[str] = _names(m["parameters"], "parameters")
+            self.defaults: dict[str, float] = {n: float(m["defaults"][n]) for n in self.parameter_names}
+            self.n_positions = int(m.get("n_positions", 0))
+            self.lanes = int(m["c"].get("lanes", 0))
+            source = str(m["c"]["source"])
+            if not isinstance(m["functions"], dict):
+                raise TypeError("functions is not a mapping")
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            raise FileFormatError(f"{self.folder} is not a valid generated stickslip folder: "
+                                  f"manifest.json: {type(exc).__name__}: {exc}") from None
+        self.manifest = m
         self.n_states = len(self.state_names)
         self.n_parameters = len(self.parameter_names)
-        self.n_positions = int(self.manifest.get("n_positions", 0))
-        self.groups = self.manifest.get("groups")
-        self.generated_hash = self.manifest.get("source_hash", "")
-        source = self.folder / self.manifest["c"]["source"]
-        self.library = compiled_library(source) if compile else None
+        self.groups = m.get("groups")
+        self.generated_hash = m.get("source_hash", "")
+        self.source = (self.folder / source).resolve()
+        if not self.source.is_relative_to(self.folder.resolve()):
+            raise FileFormatError(f"{self.folder}/manifest.json names the C source {source!r}, outside the "
+                                  f"model folder; a model folder may only compile its own files")
+
+    def _initialize_provenance(self) -> None:
+        """Every generated file must match the sha256 the generator recorded in the manifest
+        (``"files"``), so edited or foreign code is never compiled or loaded."""
+        files = self.manifest.get("files")
+        if files is None:
+            return
+        bad = []
+        for rel, digest in files.items():
+            path = (self.folder / rel).resolve()
+            if not path.is_relative_to(self.folder.resolve()):
+                raise FileFormatError(f"{self.folder}/manifest.json lists {rel!r}, outside the model folder")
+            try:
+                if hashlib.sha256(path.read_bytes()).hexdigest() != digest:
+                    bad.append(rel)
+            except OSError:
+                bad.append(f"{rel} (missing)")
+        if bad:
+            raise FileFormatError(f"{self.folder}: {bad} differ from what generated them (sha256 in "
+                                  f"manifest.json); re-derive the folder (`stickslip derive --out ...`)")
+
+    def _initialize_library(self, compile: bool) -> None:
+        """The compiled scalar library (None: CasADi's VM), its sizes checked against the manifest."""
+        self.library = compiled_library(self.source) if compile else None
+        self.native_hash = hashlib.sha256(self.source.read_bytes()).hexdigest() if self.library else "casadi-vm"
         self._lib = None
         if self.library is not None:
-            self._lib = ctypes.CDLL(str(self.library))
-            self._lib.stickslip_run.restype = ctypes.c_longlong
-        self._functions: dict[str, ca.Function] = {}
-        self.lanes = int(self.manifest["c"].get("lanes", 0))
-        self._lanes_lib = None
+            lib = ctypes.CDLL(str(self.library))
+            self._check_sizes(lib)
+            lib.stickslip_run.restype = ctypes.c_longlong
+            self._lib = lib
+
+    def _check_sizes(self, lib) -> None:
+        """Refuse a manifest whose state or parameter count disagrees with the compiled code."""
+        for name, expected in (("stickslip_n_states", self.n_states), ("stickslip_n_parameters", self.n_parameters)):
+            fn = getattr(lib, name, None)
+            if fn is None:  # MERGE: mandatory once derivation exports the sizes
+                return
+            fn.restype = ctypes.c_longlong
+            if int(fn()) != expected:
+                raise FileFormatError(f"{self.folder}: the compiled code has {name[10:]} = {int(fn())} but "
+                                      f"manifest.json lists {expected}; the manifest was edited: re-derive")
 
     # ---- construction ---------------------------------------------------------------------
     @classmethod
@@ -194,17 +252,25 @@ class System:
         return 0
 
     def _lanes(self):
-        """The batched kernel's library, compiled on first use (vectorised for this CPU)."""
+        """The batched kernel's library, compiled on first use (vectorised for this CPU), or
+        None without a compiler (batches then run member by member)."""
         if self._lanes_lib is None:
-            source = self.folder / self.manifest["c"]["source"]
             try:
-                lib = compiled_library(source, LANES_FLAGS)
-            except RuntimeError:  # no -march=native or no libmvec here: plain -O3 lanes
-                lib = compiled_library(source, LANES_FALLBACK_FLAGS)
-            self._lanes_lib = ctypes.CDLL(str(lib))
-            self._lanes_lib.stickslip_run_lanes.restype = ctypes.c_longlong
-            self._lanes_lib.stickslip_tangent_run.restype = ctypes.c_longlong
-        return self._lanes_lib
+                lib = build_library(self.source, LANES_FLAGS)
+            except CompileError:  # no -march=native or no libmvec here: plain -O3 lanes
+                lib = compiled_library(self.source, LANES_FALLBACK_FLAGS)
+            self._lanes_lib = False
+            if lib is not None:
+                self._lanes_lib = ctypes.CDLL(str(lib))
+                self._check_sizes(self._lanes_lib)
+                self._lanes_lib.stickslip_run_lanes.restype = ctypes.c_longlong
+                self._lanes_lib.stickslip_tangent_run.restype = ctypes.c_longlong
+        return self._lanes_lib or None
+
+    @property
+    def batched(self) -> bool:
+        """Whether batches run in the SIMD lanes kernel (else member by member)."""
+        return self.lanes > 0 and self._lib is not None and self._lanes() is not None
 
     def run_lanes(self, x: np.ndarray, p: np.ndarray, h: float, nsteps: int, first: int, every: int,
                   out: np.ndarray | None, status: np.ndarray) -> int:
@@ -219,7 +285,7 @@ class System:
     def tangent_steps(self, x: np.ndarray, Q: np.ndarray, p: np.ndarray, h: float, nsteps: int) -> int:
         """``nsteps`` RK4 steps of the state and the tangent matrix (columns = tangent vectors),
         both in place; the compiled loop (vectorised over the columns) when a compiler exists."""
-        if self._lib is not None:
+        if self._lib is not None and self._lanes() is not None:
             Qc = np.ascontiguousarray(Q)
             status = int(self._lanes().stickslip_tangent_run(_ptr(x), _ptr(Qc), _ptr(p), ctypes.c_double(h),
                                                               ctypes.c_longlong(nsteps)))

@@ -85,11 +85,13 @@ class Trajectory:
         except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
             reason = "not an .npz archive" if "pickle" in str(exc) else str(exc)
             raise FileFormatError(f"{path} is not a stickslip trajectory file: {reason}") from None
-        if meta.get("format") != FORMAT:
-            raise FileFormatError(f"{path} has format {meta.get('format')!r}; expected {FORMAT!r}")
-        names = meta.pop("names")
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+            found = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
+            raise FileFormatError(f"{path} has format {found!r}; expected {FORMAT!r}")
+        names = meta.pop("names", None)
         meta.pop("format")
-        if x.ndim != 2 or x.shape != (len(t), len(names)):
-            raise FileFormatError(f"{path}: x has shape {x.shape}, t {t.shape}, {len(names)} names")
+        if not (isinstance(names, list) and all(isinstance(n, str) for n in names)):
+            raise FileFormatError(f"{path}: metadata 'names' must be a list of state names, got {names!r:.80}")
+        if x.ndim != 2 or t.ndim != 1 or x.shape != (len(t), len(names)) or x.dtype.kind != "f":
+            raise FileFormatError(f"{path}: x has shape {x.shape} ({x.dtype}), t {t.shape}, {len(names)} names")
         return cls(t, x, names, meta)
-

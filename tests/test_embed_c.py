@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from stickslip.params import Parameters
-from stickslip.simulate import simulate
+from stickslip.runs import simulate
 from stickslip.paths import packaged_folder
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "embed_c"

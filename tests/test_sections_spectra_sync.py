@@ -9,7 +9,7 @@ from derivation.codegen import build_system
 from stickslip.errors import ParameterError, StateError
 from stickslip.params import Parameters
 from stickslip.sections import poincare_section
-from stickslip.simulate import simulate
+from stickslip.runs import simulate
 from stickslip.spectra import power_spectrum
 from stickslip.sync import stick_slip_statistics, synchronisation
 from stickslip.system import System

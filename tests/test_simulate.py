@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from stickslip import simulate as simulate_module
+from stickslip import runs as simulate_module
 from stickslip.errors import FileFormatError, ParameterError, SimulationError, StateError
 from stickslip.params import Parameters, PhysicalParameters
-from stickslip.simulate import simulate
+from stickslip.runs import simulate
 from stickslip.trajectory import Trajectory
 
 

@@ -12,7 +12,7 @@ PACKAGES = ("stickslip", "derivation")
 #: the pipeline stage of each stickslip module (by first dotted component below ``stickslip``);
 #: modules not listed are analyses
 RANK = {"errors": 0, "paths": 0, "support": 0, "compiler": 1, "params": 1, "system": 1, "trajectory": 1,
-        "simulate": 2, "stepcheck": 2, "symmetry": 2, "sweeps": 4, "paper": 4, "cli": 5}
+        "runs": 2, "stepcheck": 2, "symmetry": 2, "sweeps": 4, "paper": 4, "cli": 5}
 ANALYSES = 3
 #: what derivation may use of the runtime: the leaves and the System it hands back
 DERIVATION_MAY_IMPORT = {"stickslip.errors", "stickslip.paths", "stickslip.support", "stickslip.system"}
@@ -108,4 +108,16 @@ def test_the_checker_sees_imports_inside_functions(tmp_path):
 def test_import_stickslip_is_light_and_the_api_is_at_the_top():
     code = ("import sys, stickslip as ss; f = ss.simulate; s = ss.System; r = ss.reproduce; "
             "assert callable(f) and callable(r) and 'sympy' not in sys.modules, 'SymPy was imported'")
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
+def test_public_names_are_not_shadowed_by_submodules():
+    """``ss.simulate`` must stay the function even after every submodule has been imported
+    (a submodule of the same name would replace it on the package)."""
+    code = ("import importlib, pkgutil, types, stickslip as ss\n"
+            "for m in pkgutil.walk_packages(ss.__path__, 'stickslip.'):\n"
+            "    if not m.name.endswith('__main__'):\n"
+            "        importlib.import_module(m.name)\n"
+            "bad = [n for n, mod in ss._API.items() if mod and isinstance(getattr(ss, n), types.ModuleType)]\n"
+            "assert not bad, bad\n")
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)

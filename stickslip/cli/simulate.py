@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from .. import plots
-from ..simulate import simulate
+from ..runs import simulate
 from ..stepcheck import check_step
 from ..support import make_folder
 from .common import add_model_options, emit_json, model_from_args, parse_state

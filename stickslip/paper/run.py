@@ -16,7 +16,7 @@ import numpy as np
 from .. import plots
 from ..equilibria import continuation, fixed_points
 from ..params import Parameters
-from ..simulate import simulate
+from ..runs import simulate
 from ..support import dumps, make_folder, progress, to_jsonable, write_text
 from ..symmetry import partner_positions
 from ..system import System

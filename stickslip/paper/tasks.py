@@ -21,7 +21,7 @@ from ..params import Parameters
 from ..paths import cache_dir
 from ..regimes import AMPLITUDE_TOL, amplitude, classify_points, regime_of, union
 from ..sections import local_maxima, poincare_section
-from ..simulate import simulate
+from ..runs import simulate
 from ..spectra import power_spectrum
 from ..support import to_jsonable, write_text
 from ..sync import stick_slip_statistics, synchronisation

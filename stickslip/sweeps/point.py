@@ -10,7 +10,7 @@ import numpy as np
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
 from ..regimes import amplitude, classify_points, regime_of, sync_stability
 from ..sections import local_maxima, poincare_section
-from ..simulate import simulate
+from ..runs import simulate
 from ..symmetry import sync_error
 from ..system import System
 from .spec import SweepSpec, initial_state, make_params

@@ -89,7 +89,7 @@ def _diverged(system: System, x: np.ndarray, step: int, h: float, member: str = 
 def _meta(system: System, p: np.ndarray, h, t_end, t_transient, record_every, x0) -> dict:
     return {"parameters": dict(zip(system.parameter_names, map(float, p))), "h": h, "t_end": t_end,
             "t_transient": t_transient, "record_every": record_every, "x0": list(map(float, x0)),
-            "version": __version__, "generated_hash": system.generated_hash}
+            "version": __version__, "generated_hash": system.generated_hash, "native_hash": system.native_hash}
 
 
 def _is_batch(params, x0) -> bool:
@@ -151,6 +151,7 @@ def simulate(system: System, params=None, *, t_end: float = 12000.0, t_transient
 
 
 def _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, quiet) -> list[Trajectory]:
+    """A batch: blocks of ``system.lanes`` members in the SIMD kernel, blocks on all cores."""
     nsteps, first, nrec = _plan(t_end, h, t_transient, record_every, system.n_states)
     plist = list(params) if isinstance(params, (list, tuple)) else None
     if x0 is not None and np.ndim(x0) == 2:
@@ -163,7 +164,15 @@ def _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, qui
     if not plist:
         return []
     ps = [system.check_parameters(p).copy() for p in plist]
+    if not system.batched:  # no compiler (or no lanes kernel): member by member, same results
+        return [simulate(system, p, t_end=t_end, t_transient=t_transient, h=h, x0=x, record_every=record_every,
+                         quiet=True) for p, x in zip(ps, xs)]
     W = system.lanes
+    blocks_bytes = -(-len(ps) // W) * W * nrec * system.n_states * 8
+    if blocks_bytes > MAX_RECORD_BYTES:
+        raise ParameterError(f"a batch of {len(ps)} runs recording {nrec:,} samples each needs "
+                             f"~{blocks_bytes / 2**30:.1f} GiB; allowed: at most {MAX_RECORD_BYTES / 2**30:.0f} GiB "
+                             f"in all: fewer members, or record later or less often")
     blocks = [list(range(i, min(i + W, len(ps)))) for i in range(0, len(ps), W)]
 
     def run_block(members: list[int]) -> np.ndarray:
