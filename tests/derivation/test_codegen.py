@@ -19,7 +19,7 @@ from stickslip.params import Parameters
 from stickslip.paths import packaged_folder
 from stickslip.system import System
 
-ROOT = Path(__file__).resolve().parent.parent
+
 rng = np.random.default_rng(20261212)
 
 

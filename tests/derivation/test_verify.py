@@ -8,7 +8,11 @@ import sys
 import pytest
 
 from derivation import paper
-from derivation.verify import DEFAULT_K, _compare, _context, _physical_namespace, cli, verify
+from derivation.verify import DEFAULT_K, cli, verify
+from derivation.verify.compare import compare
+from derivation.verify.consistency import CHECKS, Numbers, _identity, check_consistency
+from derivation.verify.context import context, physical_namespace
+from derivation.verify.report import to_json, to_jsonable
 from derivation.nondim import physical_to_dimensionless
 
 KINDS = {"typo", "error", "missing", "notation"}
@@ -29,7 +33,7 @@ def test_report_is_json_with_the_required_structure(report):
     assert json.loads(json.dumps(report)) == report
     for key in ("coefficients", "findings", "consistency", "physical_parameters"):
         assert key in report
-    system = _context()[2]
+    system = context()[2]
     assert {c["name"] for c in report["coefficients"]} == set(system.coefficients)
     for c in report["coefficients"]:
         assert {"name", "derived", "printed", "verdict", "readings"} <= set(c)
@@ -50,9 +54,9 @@ def test_every_printed_item_is_explained(report):
 
 
 def test_comparison_detects_a_planted_error():
-    model, eom, system = _context()
+    model, eom, system = context()
     planted = paper.Printed("planted", "", "m_I2/m_I1*(k_I1x + k_I4x)/(k_I1x + k_I2x)")
-    res = _compare(planted, system.coefficients["a_I1"].definition, _physical_namespace(model))
+    res = compare(planted, system.coefficients["a_I1"].definition, physical_namespace(model))
     assert res["status"] == "wrong" and not res["explained"]
 
 
@@ -147,7 +151,7 @@ def test_physical_parameters_reproduce_section_4(report):
     assert p["found"] and p["max_scaled_residual"] < 1.0
     values = p["values"]
     assert all(v > 0 for v in values.values()) and values["g"] == 9.81
-    system = _context()[2]
+    system = context()[2]
     assert set(values) == {s.name for s in system.model.parameters}
     for name, v in values.items():  # identical subsystems
         if "_II" in name:
@@ -179,3 +183,36 @@ def test_cli_json_subprocess():
     assert isinstance(data, dict)
     assert {"coefficients", "findings", "consistency", "physical_parameters"} <= set(data)
     assert data["summary"]["consistency_ok"] is True
+
+
+def test_consistency_rows_are_the_table_in_order(report):
+    assert [c["check"] for c in report["consistency"]] == [text for text, _, _ in CHECKS]
+
+
+def test_consistency_identity_rule_fails_on_a_false_identity():
+    system = context()[2]
+    ctx = Numbers.of(system)
+    C = ctx.C
+    row = _identity(ctx, C["a_I2"] / C["a_I3"] - C["c_I2"] / C["c_I4"])  # a2/a3 = c2/c4 is not implied
+    assert row["proved_from_definitions"] is False and row["ok"] is False
+
+
+def test_consistency_loop_reports_a_failing_row(monkeypatch):
+    from derivation.verify import consistency
+
+    system = context()[2]
+    bad = ("planted: a1/a3 >= 2", consistency._bound,
+           lambda C: consistency.section4_symbol("a_1") / consistency.section4_symbol("a_3") - 2)
+    monkeypatch.setattr(consistency, "CHECKS", consistency.CHECKS + (bad,))
+    rows = check_consistency(system)
+    assert rows[-1]["check"] == "planted: a1/a3 >= 2" and rows[-1]["ok"] is False
+    assert all(r["ok"] for r in rows[:-1])
+
+
+def test_json_encoder_is_strict_and_maps_non_finite_to_null():
+    import numpy as np
+
+    data = {"a": np.float64("nan"), "b": [np.int64(3), float("inf"), (1.5, None)], 2: np.float32(0.5), "s": "x"}
+    assert to_jsonable(data) == {"a": None, "b": [3, None, [1.5, None]], "2": 0.5, "s": "x"}
+    assert type(to_jsonable(np.int64(3))) is int and type(to_jsonable(np.float32(0.5))) is float
+    assert json.loads(to_json(data)) == {"a": None, "b": [3, None, [1.5, None]], "2": 0.5, "s": "x"}

@@ -11,7 +11,7 @@ from stickslip.params import Parameters
 from stickslip.simulate import simulate
 from stickslip.paths import packaged_folder
 
-EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "embed_c"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "embed_c"
 
 
 def test_embed_example_matches_python(tmp_path, system):
