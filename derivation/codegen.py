@@ -4,6 +4,12 @@ Writes the serialised CasADi functions (``*.casadi``), one C source and header
 (``c/stickslip_model.{c,h}``: the CasADi-generated functions plus fixed-step RK4 time loops,
 compiled with a plain C compiler and no CasADi), ``manifest.json`` and ``equations.md``.
 Regeneration is deterministic: the same inputs give the same bytes.
+
+Every exported C symbol starts with :data:`PREFIX` (``stickslip_rhs``, ``stickslip_run``,
+``stickslip_n_states``, ...); the ``*.casadi`` files and ``manifest["functions"]`` keep the
+short names (``rhs``).  The manifest records ``format`` (:data:`derivation.output.FORMAT`),
+the sha256 of every other file (``files``) and the options the folder was built with
+(``build``), so ``stickslip derive --check`` rebuilds it the same way.
 """
 from __future__ import annotations
 
@@ -11,9 +17,10 @@ import filecmp
 import hashlib
 import json
 import os
-import shutil
+import re
 import sys
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,11 +30,16 @@ import sympy as sp
 
 from stickslip.errors import ModelError
 
+from .build import validate_ode
 from .lanes import LANES, lanes_source, tangent_source
 from .laws import Laws, stribeck_tanh
-from .nondim import DimensionlessSystem
+from .model import ROMAN, ExtraForces, H
+from .nondim import DimensionlessSystem, rename_coefficients
+from .output import FORMAT, MANIFEST, check_target, file_hashes, install_folder, read_manifest
 
 C_NAME = "stickslip_model"
+#: Prefix of every exported C symbol.
+PREFIX = "stickslip_"
 CASADI_MODULES = [{"tanh": ca.tanh, "Indicator": lambda n: ca.if_else(n > 0, 1, 0),
                    "sqrt": ca.sqrt, "exp": ca.exp, "sin": ca.sin, "cos": ca.cos,
                    "Abs": ca.fabs, "sign": ca.sign, "log": ca.log}, "math"]
@@ -52,8 +64,6 @@ def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
                defaults: dict[str, float] | None = None) -> OdeSpec:
     """First-order form of eq. (34) with the regularised laws of eqs. (35)-(38)."""
     laws = laws or stribeck_tanh()
-    from .model import H
-
     acc = []
     for a in system.accelerations:
         a = a.replace(H, lambda n: laws.contact(n))
@@ -85,14 +95,16 @@ def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
                    groups, tuple(p.name for p in laws.positive))
 
 
-def _paper_order(sym: sp.Symbol) -> tuple:
-    """Subsystem by subsystem a1 a2 a3 b1 b2 c1 .. c4 d1 d2 e1 e2 k, then f_g, then extras."""
-    from .model import ROMAN
+_PAPER_NAME = re.compile(r"[a-e]_[IVX]+\d|k_[IVX]+(_[IVX]+)?")
 
+
+def _paper_order(sym: sp.Symbol) -> tuple:
+    """Subsystem by subsystem a1 a2 a3 b1 b2 c1 .. c4 d1 d2 e1 e2 k, then f_g, then the extras
+    (found ``p_*`` groups and user-chosen names) by name."""
     name = sym.name
     if name == "f_g":
         return (len(ROMAN), "", name)
-    if name.startswith("p_"):
+    if not _PAPER_NAME.fullmatch(name):
         return (len(ROMAN) + 1, "", name)
     letter, _, rest = name.partition("_")
     label = rest.rstrip("0123456789").split("_")[0]
@@ -147,29 +159,74 @@ long long %(prefix)srun_lanes(casadi_real* x, const casadi_real* p, casadi_real 
     long long first, long long every, casadi_real* out, long long* status);
 long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps);
+
+/* model sizes (also exported as functions, for loaders that check them) and names in manifest
+ * order, each list NULL-terminated */
+#define %(PREFIX)sN_STATES %(nx)d
+#define %(PREFIX)sN_PARAMETERS %(np)d
+#define %(PREFIX)sN_LANES %(lanes)d
+long long %(prefix)sn_states(void);
+long long %(prefix)sn_parameters(void);
+long long %(prefix)sn_lanes(void);
+extern const char* const %(prefix)sstate_names[%(PREFIX)sN_STATES + 1];
+extern const char* const %(prefix)sparameter_names[%(PREFIX)sN_PARAMETERS + 1];
+"""
+
+_MODEL_INFO = """
+/* ---- model sizes and names (derivation/codegen.py) ---- */
+CASADI_SYMBOL_EXPORT long long %(prefix)sn_states(void) { return %(nx)d; }
+CASADI_SYMBOL_EXPORT long long %(prefix)sn_parameters(void) { return %(np)d; }
+CASADI_SYMBOL_EXPORT long long %(prefix)sn_lanes(void) { return %(lanes)d; }
+CASADI_SYMBOL_EXPORT const char* const %(prefix)sstate_names[%(nx)d + 1] = {%(states)s};
+CASADI_SYMBOL_EXPORT const char* const %(prefix)sparameter_names[%(np)d + 1] = {%(parameters)s};
 """
 
 
-def c_source(funcs: dict[str, ca.Function], spec: OdeSpec, prefix: str = "stickslip_") -> tuple[str, str]:
-    """One C source and header: the CasADi-generated functions and the RK4 time loops of
-    :mod:`derivation.lanes` (scalar, lanes, tangent)."""
+def _c_string(text: str) -> str:
+    """A C string literal: printable ASCII kept, everything else (and " \\ ?) as octal escapes."""
+    out = []
+    for ch in text:
+        if ch.isascii() and ch.isprintable() and ch not in '"\\?':
+            out.append(ch)
+        else:
+            out.extend(f"\\{b:03o}" for b in ch.encode())
+    return '"' + "".join(out) + '"'
+
+
+def _c_names(symbols: list[sp.Symbol]) -> str:
+    return ", ".join([_c_string(s.name) for s in symbols] + ["0"])
+
+
+def _prefixed(f: ca.Function, prefix: str) -> ca.Function:
+    """The same SX function under the name ``prefix + f.name()`` (its C symbols are prefixed)."""
+    args = f.sx_in()
+    return ca.Function(prefix + f.name(), args, f.call(args), f.name_in(), f.name_out())
+
+
+def c_source(funcs: dict[str, ca.Function], spec: OdeSpec, prefix: str = PREFIX) -> tuple[str, str]:
+    """One C source and header: the CasADi-generated functions (named ``prefix + name``), the RK4
+    time loops of :mod:`derivation.lanes` (scalar, lanes, tangent), and the model's sizes and
+    names (``prefix + n_states()`` ..., ``PREFIX_N_STATES`` ...)."""
     with tempfile.TemporaryDirectory() as tmp:
         cwd = os.getcwd()
         os.chdir(tmp)
         try:
             cg = ca.CodeGenerator(f"{C_NAME}.c", {"with_header": True, "casadi_int": "long long int"})
             for name in funcs:
-                cg.add(funcs[name])
+                cg.add(_prefixed(funcs[name], prefix))
             cg.generate()
             src = Path(f"{C_NAME}.c").read_text()
             hdr = Path(f"{C_NAME}.h").read_text()
         finally:
             os.chdir(cwd)
+    sizes = {"prefix": prefix, "PREFIX": prefix.upper(), "nx": len(spec.states), "np": len(spec.parameters),
+             "lanes": LANES, "states": _c_names(spec.states), "parameters": _c_names(spec.parameters)}
     src += "\n#include <string.h>\n"
     src += lanes_source(spec.states, spec.rhs, spec.parameters, prefix)
     src += tangent_source(spec.states, spec.rhs, spec.parameters, prefix)
+    src += _MODEL_INFO % sizes
     guard = "#ifdef __cplusplus\n} /* extern \"C\" */"
-    extra = _HEADER_EXTRA % {"prefix": prefix}
+    extra = _HEADER_EXTRA % sizes
     hdr = hdr.replace(guard, extra + "\n" + guard) if guard in hdr else hdr + extra
     return src, hdr
 
@@ -180,6 +237,7 @@ def _signature(f: ca.Function) -> dict:
 
 
 def equations_markdown(spec: OdeSpec) -> str:
+    """``equations.md``: the first-order right-hand side in LaTeX and the parameter defaults."""
     lines = [f"# Generated equations\n\n{spec.description}\n",
              "First-order form $x' = f(x, p)$, dimensionless time $\\tau$. Written by "
              "`stickslip derive`; do not edit.\n"]
@@ -202,14 +260,48 @@ def physical_function(system: DimensionlessSystem, spec: OdeSpec) -> tuple[ca.Fu
     return fun, [p.name for p in phys], [p.name for p in targets]
 
 
+def _manifest(spec: OdeSpec, funcs: dict[str, ca.Function], src: str, inputs_hash: str, build: dict,
+              definitions: dict[str, str] | None, manifest_extra: dict | None) -> dict:
+    """The manifest without ``files`` (added once every other file is written)."""
+    return {
+        "format": FORMAT,
+        "description": spec.description,
+        "states": [s.name for s in spec.states],
+        "n_positions": spec.n_positions,
+        "parameters": [p.name for p in spec.parameters],
+        "defaults": {p.name: spec.defaults[p.name] for p in spec.parameters},
+        "definitions": definitions or {},
+        "groups": spec.groups,
+        "positive": list(spec.positive),
+        "functions": {name: _signature(f) for name, f in funcs.items()},
+        "c": {"source": f"c/{C_NAME}.c", "header": f"c/{C_NAME}.h", "prefix": PREFIX,
+              "loops": [f"{PREFIX}run", f"{PREFIX}run_lanes", f"{PREFIX}tangent_run"],
+              "lanes": LANES,
+              "sizes": {"n_states": f"{PREFIX}n_states", "n_parameters": f"{PREFIX}n_parameters",
+                        "lanes": f"{PREFIX}n_lanes"},
+              "names": {"states": f"{PREFIX}state_names", "parameters": f"{PREFIX}parameter_names"}},
+        **(manifest_extra or {}),
+        "build": build,
+        "inputs_hash": inputs_hash,
+        "source_hash": hashlib.sha256(src.encode()).hexdigest(),
+        "tools": {"casadi": ca.__version__, "sympy": sp.__version__,
+                  "python": ".".join(map(str, sys.version_info[:2]))},
+    }
+
+
 def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str] | None = None,
-          extra: dict[str, ca.Function] | None = None, manifest_extra: dict | None = None) -> None:
-    """Write the whole generated folder for ``spec`` into ``out`` (created or replaced)."""
+          extra: dict[str, ca.Function] | None = None, manifest_extra: dict | None = None,
+          build: dict | None = None) -> Path:
+    """Write the whole generated folder for ``spec`` into ``out``; returns its absolute path.
+
+    ``out`` may be new, empty or a generated model folder (replaced atomically); anything else
+    raises :class:`stickslip.errors.OutputError` (see :mod:`derivation.output`).  ``build``
+    records how the folder was made (``manifest["build"]``).
+    """
     funcs = casadi_functions(spec)
     funcs.update(extra or {})
-    out = Path(out)
-    tmp = Path(tempfile.mkdtemp(prefix=".gen-", dir=out.parent if out.parent.exists() else None))
-    try:
+
+    def fill(tmp: Path) -> None:
         (tmp / "c").mkdir()
         for name, f in funcs.items():
             f.save(str(tmp / f"{name}.casadi"))
@@ -218,70 +310,77 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
         (tmp / "c" / f"{C_NAME}.h").write_text(hdr)
         (tmp / "equations.md").write_text(equations_markdown(spec))
         (tmp / "__init__.py").write_text('"""Generated by `stickslip derive`; do not edit."""\n')
-        manifest = {
-            "description": spec.description,
-            "states": [s.name for s in spec.states],
-            "n_positions": spec.n_positions,
-            "parameters": [p.name for p in spec.parameters],
-            "defaults": {p.name: spec.defaults[p.name] for p in spec.parameters},
-            "definitions": definitions or {},
-            "groups": spec.groups,
-            "positive": list(spec.positive),
-            "functions": {name: _signature(f) for name, f in funcs.items()},
-            "c": {"source": f"c/{C_NAME}.c", "header": f"c/{C_NAME}.h", "prefix": "stickslip_",
-                  "loops": ["stickslip_run", "stickslip_run_lanes", "stickslip_tangent_run"],
-                  "lanes": LANES},
-            **(manifest_extra or {}),
-            "inputs_hash": inputs_hash,
-            "source_hash": hashlib.sha256(src.encode()).hexdigest(),
-            "tools": {"casadi": ca.__version__, "sympy": sp.__version__,
-                      "python": ".".join(map(str, sys.version_info[:2]))},
-        }
-        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=1, sort_keys=False) + "\n")
-        if out.exists():
-            shutil.rmtree(out)
-        os.chmod(tmp, 0o755)
-        os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        manifest = _manifest(spec, funcs, src, inputs_hash, build or {"generator": "write", "rebuildable": False},
+                             definitions, manifest_extra)
+        manifest["files"] = file_hashes(tmp)
+        (tmp / MANIFEST).write_text(json.dumps(manifest, indent=1, sort_keys=False) + "\n")
+
+    return install_folder(Path(out), fill)
 
 
 def generator_hash() -> str:
     """sha256 of the derivation modules that build a generated folder."""
     h = hashlib.sha256()
-    for name in ("model", "lagrange", "nondim", "laws", "lanes", "codegen"):
+    for name in ("model", "lagrange", "nondim", "laws", "lanes", "codegen", "output"):
         h.update(name.encode() + (Path(__file__).parent / f"{name}.py").read_bytes())
     return h.hexdigest()
 
 
-def _inputs_hash(**options) -> str:
+def _inputs_hash(build: dict) -> str:
     """sha256 of what generated/ depends on: the generator, section 4's values (the defaults)
-    and the builder options."""
+    and the build options."""
     from .paper import SECTION4
 
     h = hashlib.sha256(generator_hash().encode())
     h.update(json.dumps({k: v[0] for k, v in SECTION4.items()}, sort_keys=True).encode())
-    h.update(json.dumps(options, sort_keys=True).encode())
+    h.update(json.dumps(build, sort_keys=True).encode())
     return h.hexdigest()
 
 
-def build(n: int = 2, *, laws: Laws | None = None, extra_forces=None, extra_parameters: tuple = (),
-          defaults: dict[str, float] | None = None) -> tuple[DimensionlessSystem, OdeSpec]:
+def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | None = None,
+          extra_parameters: tuple = (), defaults: Mapping[str, float] | None = None,
+          names: Mapping[str, str] | None = None) -> tuple[DimensionlessSystem, OdeSpec]:
     """Build the model (``build_model``), derive it (eqs. 1, 34) and make its OdeSpec.
 
-    Extension points: ``n`` subsystems, ``laws`` (friction and contact, eqs. 35-38),
-    ``extra_forces`` (generalised forces such as viscous damping, with their physical
-    ``extra_parameters``) and ``defaults`` for coefficients the paper does not name.
-    Defaults otherwise: section 4's values, k = 0.1 (ours), V0 = 0.002.
+    Parameters
+    ----------
+    n : int
+        Number of subsystems in the chain (2: the paper; 1: its ref. [4]).
+    laws : derivation.laws.Laws, optional
+        Friction and contact laws (default: eqs. 35-38, :func:`derivation.laws.stribeck_tanh`).
+    extra_forces : callable, optional
+        ``extra_forces(model) -> {coordinate: generalised force}`` added to eq. (3)'s Q, e.g.
+        viscous damping ``-c_j dx_j2/dt`` on ``x_j2``; its physical symbols go in
+        ``extra_parameters``.  The dimensionless groups they create are found as
+        ``p_<equation state>_<term state>`` (``p_X_I2_dX_I2``).
+    extra_parameters : tuple of sympy.Symbol
+        The physical parameters of ``extra_forces`` (inputs of ``from_physical``).
+    defaults : mapping str -> float, optional
+        Default values by (chosen) name: coefficients section 4 does not give, law parameters.
+    names : mapping str -> str, optional
+        Readable names for found coefficients, ``{"p_X_I2_dX_I2": "zeta_I"}``
+        (:func:`derivation.nondim.rename_coefficients`).
+
+    Returns
+    -------
+    (DimensionlessSystem, OdeSpec)
+        Defaults otherwise: section 4's values, k = 0.1 (ours), V0 = 0.002.
     """
     from .lagrange import lagrange_equations
     from .model import build_model
     from .nondim import nondimensionalise
-    from .paper import section4_value
 
     system = nondimensionalise(lagrange_equations(
         build_model(n, extra_forces=extra_forces, extra_parameters=tuple(extra_parameters))))
+    system = rename_coefficients(system, names or {})
+    return system, paper_spec(system, laws, defaults=_coefficient_defaults(system, defaults))
+
+
+def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, float] | None) -> dict:
+    """Given defaults first, then section 4's value, k = 0.1, V0 = 0.002; the rest of ``defaults``
+    (friction-law parameters) is passed on."""
+    from .paper import section4_value
+
     given = dict(defaults or {})
     values = {}
     for name in list(system.coefficients) + list(system.belt_speeds):
@@ -296,22 +395,43 @@ def build(n: int = 2, *, laws: Laws | None = None, extra_forces=None, extra_para
                 values[name] = section4_value(name)
             except KeyError:
                 raise ModelError(f"coefficient {name} has no default: pass defaults={{{name!r}: ...}}") from None
-    values.update(given)  # friction-law parameters
-    return system, paper_spec(system, laws, defaults=values)
+    values.update(given)
+    return values
 
 
-def derive(out: Path, n: int = 2, **options) -> None:
-    """Derive the model (see :func:`build`) and write ``out``; ``derive(out)`` is the packaged model."""
-    system, spec = build(n, **options)
+def _build_record(n: int, laws: Laws | None, extra_forces: ExtraForces | None, extra_parameters: tuple,
+                  defaults: Mapping | None, names: Mapping | None, system: DimensionlessSystem) -> dict:
+    """``manifest["build"]``: the options as data; ``rebuildable`` when the command line can
+    rebuild them (no Python-defined laws or forces)."""
+    v, c = sp.Symbol("v", real=True), sp.Symbol("n", real=True)
+    law = None if laws is None else {"friction": str(laws.friction(v)), "contact": str(laws.contact(c)),
+                                     "parameters": {p.name: float(x) for p, x in laws.parameters.items()}}
+    forces = None if extra_forces is None else {str(q): str(f) for q, f in extra_forces(system.model).items()}
+    return {"generator": "derivation.codegen.derive", "n": n, "laws": law, "extra_forces": forces,
+            "extra_parameters": [str(p) for p in extra_parameters],
+            "defaults": None if defaults is None else {k: float(x) for k, x in defaults.items()},
+            "names": None if names is None else dict(names),
+            "rebuildable": laws is None and extra_forces is None and not extra_parameters}
+
+
+def derive(out: str | Path, n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | None = None,
+           extra_parameters: tuple = (), defaults: Mapping[str, float] | None = None,
+           names: Mapping[str, str] | None = None) -> Path:
+    """Derive the model (see :func:`build`, same options) and write it to the folder ``out``.
+
+    ``derive(out)`` is the packaged paper model.  ``out`` may be new, empty or a generated
+    model folder, which is replaced atomically; anything else raises OutputError.  Returns the
+    folder's absolute path; load it with ``stickslip.system.System.load(out)``.
+    """
+    check_target(Path(out))  # fail before the derivation's work
+    system, spec = build(n, laws=laws, extra_forces=extra_forces, extra_parameters=extra_parameters,
+                         defaults=defaults, names=names)
     definitions = {c.name: str(c.definition) for c in system.coefficients.values()}
     definitions.update({c.name: str(c.definition) for c in system.belt_speeds.values()})
     fun, phys, targets = physical_function(system, spec)
-    extra = options.get("extra_forces")
-    laws = options.get("laws")
-    key = {"n": n, "laws": None if laws is None else repr(laws.parameters),
-           "extra": None if extra is None else repr(extra(system.model)), "defaults": options.get("defaults")}
-    write(spec, out, _inputs_hash(**key), definitions, {"from_physical": fun},
-          {"physical_parameters": phys, "from_physical_outputs": targets})
+    record = _build_record(n, laws, extra_forces, tuple(extra_parameters), defaults, names, system)
+    return write(spec, Path(out), _inputs_hash(record), definitions, {"from_physical": fun},
+                 {"physical_parameters": phys, "from_physical_outputs": targets}, build=record)
 
 
 #: Not given in the paper: our default dimensionless coupling k_I = k_II (see README).
@@ -336,11 +456,11 @@ def build_system(states, rhs, parameters, description: str = "user model"):
     Parameters
     ----------
     states : sequence of sympy.Symbol
-        The state variables, in order.
+        The state variables, in order (distinct).
     rhs : sequence of sympy.Expr
-        dx/dtau for each state.
+        dx/dtau for each state, in the states and parameters only (no Piecewise).
     parameters : mapping sympy.Symbol -> float
-        The parameters with their default values.
+        The parameters (none also a state) with their finite default values.
     description : str
         Shown in the System's repr and manifest.
 
@@ -348,54 +468,100 @@ def build_system(states, rhs, parameters, description: str = "user model"):
     -------
     stickslip.System
         Generated into the cache folder under a hash of the model (once), then loaded.
+
+    Raises
+    ------
+    stickslip.errors.ModelError
+        Naming the bad state, parameter, default or right-hand side (:func:`derivation.build.validate_ode`).
     """
     from stickslip.paths import cache_dir
     from stickslip.system import System
 
-    params = list(parameters)
-    spec = OdeSpec(list(states), list(rhs), params, {p.name: float(v) for p, v in parameters.items()},
-                   description=description)
-    model = repr((spec.states, spec.rhs, params, spec.defaults, description))
+    states, rhs, values = validate_ode(states, rhs, parameters)
+    params = list(values)
+    spec = OdeSpec(states, rhs, params, {p.name: v for p, v in values.items()}, description=str(description))
+    model = repr((spec.states, spec.rhs, params, spec.defaults, spec.description))
     key = hashlib.sha256((model + generator_hash()).encode()).hexdigest()[:24]
     folder = cache_dir() / "models" / key
-    if not (folder / "manifest.json").exists():
-        folder.parent.mkdir(parents=True, exist_ok=True)
-        write(spec, folder, key)
+    if read_manifest(folder) is None or read_manifest(folder).get("format") != FORMAT:
+        write(spec, folder, key, build={"generator": "derivation.codegen.build_system", "rebuildable": False})
     return System.load(folder)
 
 
 def diff_folders(a: Path, b: Path) -> list[str]:
     """Relative paths that differ, or exist in only one of the two folders."""
-    names = lambda root: {str(p.relative_to(root)) for p in root.rglob("*")
+    names = lambda root: {p.relative_to(root).as_posix() for p in root.rglob("*")
                           if p.is_file() and "__pycache__" not in p.parts}
     na, nb = names(a), names(b)
     return sorted((na ^ nb) | {n for n in na & nb if not filecmp.cmp(a / n, b / n, shallow=False)})
 
 
+def build_options(manifest: dict) -> dict:
+    """The :func:`derive` options a folder was built with (legacy manifests: n from the states)."""
+    record = manifest.get("build")
+    if record is None:
+        return {"n": len(manifest.get("states", [])) // 8 or 2, "rebuildable": True}
+    return record
+
+
+def modified_files(out: Path, manifest: dict) -> list[str]:
+    """Files whose bytes differ from ``manifest["files"]``, are missing, or are not listed."""
+    recorded = manifest.get("files")
+    if not isinstance(recorded, dict):
+        return []
+    actual = file_hashes(out)
+    return sorted({n for n in recorded if actual.get(n) != recorded[n]} | (set(actual) - set(recorded)))
+
+
 def check(out: Path) -> list[str]:
-    """Regenerate into a temporary folder and return the files of ``out`` that are stale."""
-    with tempfile.TemporaryDirectory() as tmp:
-        fresh = Path(tmp) / "generated"
-        derive(fresh)
-        return diff_folders(fresh, out)
+    """The files of ``out`` that are stale: edited since written (their sha256 differs from the
+    manifest's), or different from a fresh derivation with the options the folder records
+    (only when the command line can rebuild them, ``build["rebuildable"]``)."""
+    out = Path(out)
+    manifest = read_manifest(out)
+    if manifest is None:
+        raise ModelError(f"{out} holds no generated model (no manifest.json with format {FORMAT!r})")
+    stale = set(modified_files(out, manifest))
+    options = build_options(manifest)
+    if options.get("rebuildable"):
+        with tempfile.TemporaryDirectory() as tmp:
+            fresh = Path(tmp) / "generated"
+            derive(fresh, options.get("n", 2), defaults=options.get("defaults"), names=options.get("names"))
+            stale |= set(diff_folders(fresh, out))
+    return sorted(stale)
+
+
+def _derive_command(out: str | None, options: dict) -> str:
+    n = options.get("n", 2)
+    return "stickslip derive" + (f" --n {n}" if n != 2 else "") + ("" if out is None else f" --out {out}")
+
+
+def _cli_check(target: Path, out: str | None) -> int:
+    manifest = read_manifest(target)
+    if manifest is None:
+        print(f"{target} holds no generated model; run `stickslip derive"
+              f"{'' if out is None else ' --out ' + str(out)}`", file=sys.stderr)
+        return 1
+    options = build_options(manifest)
+    stale = check(target)
+    if stale:
+        advice = (f"run `{_derive_command(out, options)}`" if options.get("rebuildable") else
+                  "re-run the Python code that derived it (built with Python-defined laws or forces)")
+        print(f"{target} is stale: {', '.join(stale)} differ from what was generated; {advice}", file=sys.stderr)
+        return 1
+    how = ("matches a fresh derivation" if options.get("rebuildable") else
+           "files match their recorded hashes (built from Python-defined laws or forces: not rebuilt)")
+    print(f"{target}: up to date ({how})")
+    return 0
 
 
 def cli(out: str | None = None, check: bool = False, n: int = 2) -> int:
+    """``stickslip derive [--check] [--out DIR] [--n N]``; 0 on success, 1 when stale."""
     target = Path(out) if out else default_out()
     if check:
-        if not (target / "manifest.json").exists():
-            print(f"{target} holds no generated model; run `stickslip derive"
-                  f"{'' if out is None else ' --out ' + str(out)}`", file=sys.stderr)
-            return 1
-        stale = globals()["check"](target)
-        if stale:
-            print(f"{target} is stale: {', '.join(stale)} differ from a fresh derivation; run `stickslip derive"
-                  f"{'' if out is None else ' --out ' + str(out)}`", file=sys.stderr)
-            return 1
-        print(f"{target}: up to date")
-        return 0
+        return _cli_check(target, out)
     if n != 2 and out is None:
         raise ModelError(f"n={n} differs from the packaged model (n=2): give --out DIR")
-    derive(target, n)
-    print(f"wrote {target}")
+    written = derive(target, n)
+    print(f"wrote {written}")
     return 0

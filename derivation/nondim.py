@@ -10,11 +10,12 @@ groups share one name (f_g, d_II1).  Groups eq. (34) has no name for (extra forc
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 
 import sympy as sp
 
-from stickslip.errors import ParameterError
+from stickslip.errors import ModelError, ParameterError
 
 from .lagrange import EquationsOfMotion
 from .model import MechanicalModel, H, t
@@ -280,3 +281,42 @@ def physical_to_dimensionless(system: DimensionlessSystem, values: dict[str, flo
         f = sp.lambdify(needed, c.definition, modules="math")
         out[c.name] = float(f(*(float(values[p.name]) for p in needed)))
     return out
+
+
+def rename_coefficients(system: DimensionlessSystem, names: Mapping[str, str]) -> DimensionlessSystem:
+    """The same system with some coefficients renamed: ``{found name: chosen name}``.
+
+    Groups eq. (34) has no name for (from extra forces, e.g. viscous damping) are found as
+    ``p_<equation state>_<term state>`` (``p_X_I2_dX_I2``); this gives them readable names
+    (``{"p_X_I2_dX_I2": "zeta_I"}``).  Paper names can be renamed too.
+
+    Raises
+    ------
+    stickslip.errors.ModelError
+        For an unknown found name, a chosen name that is not an identifier, or one that is
+        already a coefficient, belt speed or state name (or chosen twice).
+    """
+    if not names:
+        return system
+    if not isinstance(names, Mapping):
+        raise ModelError(f"names must map found coefficient names to chosen ones; got {type(names).__name__}")
+    unknown = sorted(set(names) - set(system.coefficients))
+    if unknown:
+        raise ModelError(f"names: no coefficient {unknown} to rename; allowed: {list(system.coefficients)}")
+    taken = (set(system.coefficients) - set(names)) | set(system.belt_speeds) | set(system.state_names)
+    chosen = list(names.values())
+    for new in chosen:
+        if not (isinstance(new, str) and new.isidentifier()):
+            raise ModelError(f"names: chosen name {new!r} is invalid; allowed: a Python identifier such as 'zeta_I'")
+        if new in taken or chosen.count(new) > 1:
+            raise ModelError(f"names: chosen name {new!r} is already used (or chosen twice); allowed: a new name")
+    subs, coefficients = {}, {}
+    for name, c in system.coefficients.items():
+        new = names.get(name, name)
+        sym = sp.Symbol(new, real=True) if new != name else c.symbol
+        subs[c.symbol] = sym
+        coefficients[new] = Coefficient(new, sym, c.definition)
+    return replace(system, coefficients=coefficients,
+                   accelerations=[a.xreplace(subs) for a in system.accelerations],
+                   normal_forces=[n.xreplace(subs) for n in system.normal_forces],
+                   scaled=[e.xreplace(subs) for e in system.scaled])

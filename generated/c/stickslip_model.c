@@ -96,7 +96,7 @@ static const casadi_int casadi_s6[39] =
 static const casadi_int casadi_s7[3] = {42, 1, 1};
 static const casadi_int casadi_s8[3] = {29, 1, 1};
 
-/* rhs:(x[16],p[33])->(dx[16]) */
+/* stickslip_rhs:(x[16],p[33])->(dx[16]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -280,34 +280,34 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f0(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int rhs_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_rhs_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void rhs_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_rhs_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void rhs_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_rhs_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void rhs_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_rhs_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int rhs_n_in(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_rhs_n_in(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_int rhs_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_rhs_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real rhs_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_rhs_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* rhs_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_rhs_name_in(casadi_int i) {
   switch (i) {
     case 0: return "x";
     case 1: return "p";
@@ -315,14 +315,14 @@ CASADI_SYMBOL_EXPORT const char* rhs_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* rhs_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_rhs_name_out(casadi_int i) {
   switch (i) {
     case 0: return "dx";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* rhs_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
@@ -330,14 +330,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rhs_sparsity_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* rhs_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_rhs_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -345,7 +345,7 @@ CASADI_SYMBOL_EXPORT int rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -353,7 +353,7 @@ CASADI_SYMBOL_EXPORT int rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
   return 0;
 }
 
-/* jacobian:(x[16],p[33])->(J[16x16,38nz]) */
+/* stickslip_jacobian:(x[16],p[33])->(J[16x16,38nz]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -594,34 +594,34 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f1(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int jacobian_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_jacobian_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void jacobian_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_jacobian_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void jacobian_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_jacobian_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void jacobian_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_jacobian_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int jacobian_n_in(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_jacobian_n_in(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_int jacobian_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_jacobian_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real jacobian_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_jacobian_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* jacobian_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_jacobian_name_in(casadi_int i) {
   switch (i) {
     case 0: return "x";
     case 1: return "p";
@@ -629,14 +629,14 @@ CASADI_SYMBOL_EXPORT const char* jacobian_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* jacobian_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_jacobian_name_out(casadi_int i) {
   switch (i) {
     case 0: return "J";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* jacobian_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_jacobian_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
@@ -644,14 +644,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* jacobian_sparsity_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* jacobian_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_jacobian_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -659,7 +659,7 @@ CASADI_SYMBOL_EXPORT int jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, c
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -667,7 +667,7 @@ CASADI_SYMBOL_EXPORT int jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_
   return 0;
 }
 
-/* rk4_step:(x[16],p[33],h)->(x_next[16]) */
+/* stickslip_rk4_step:(x[16],p[33],h)->(x_next[16]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -1404,34 +1404,34 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int rk4_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_rk4_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f2(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int rk4_step_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_rk4_step_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void rk4_step_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_rk4_step_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void rk4_step_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_rk4_step_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void rk4_step_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_rk4_step_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int rk4_step_n_in(void) { return 3;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_rk4_step_n_in(void) { return 3;}
 
-CASADI_SYMBOL_EXPORT casadi_int rk4_step_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_rk4_step_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real rk4_step_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_rk4_step_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* rk4_step_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_rk4_step_name_in(casadi_int i) {
   switch (i) {
     case 0: return "x";
     case 1: return "p";
@@ -1440,14 +1440,14 @@ CASADI_SYMBOL_EXPORT const char* rk4_step_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* rk4_step_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_rk4_step_name_out(casadi_int i) {
   switch (i) {
     case 0: return "x_next";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* rk4_step_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_rk4_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
@@ -1456,14 +1456,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rk4_step_sparsity_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* rk4_step_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_rk4_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int rk4_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_rk4_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 3;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -1471,7 +1471,7 @@ CASADI_SYMBOL_EXPORT int rk4_step_work(casadi_int *sz_arg, casadi_int* sz_res, c
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -1479,7 +1479,7 @@ CASADI_SYMBOL_EXPORT int rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_
   return 0;
 }
 
-/* tangent_step:(x[16],Q[16x16],p[33],h)->(x_next[16],Q_next[16x16]) */
+/* stickslip_tangent_step:(x[16],Q[16x16],p[33],h)->(x_next[16],Q_next[16x16]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -10111,34 +10111,34 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int tangent_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_tangent_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f3(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int tangent_step_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_tangent_step_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void tangent_step_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_tangent_step_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void tangent_step_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_tangent_step_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void tangent_step_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_tangent_step_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int tangent_step_n_in(void) { return 4;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_tangent_step_n_in(void) { return 4;}
 
-CASADI_SYMBOL_EXPORT casadi_int tangent_step_n_out(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_tangent_step_n_out(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_real tangent_step_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_tangent_step_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* tangent_step_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_tangent_step_name_in(casadi_int i) {
   switch (i) {
     case 0: return "x";
     case 1: return "Q";
@@ -10148,7 +10148,7 @@ CASADI_SYMBOL_EXPORT const char* tangent_step_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* tangent_step_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_tangent_step_name_out(casadi_int i) {
   switch (i) {
     case 0: return "x_next";
     case 1: return "Q_next";
@@ -10156,7 +10156,7 @@ CASADI_SYMBOL_EXPORT const char* tangent_step_name_out(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* tangent_step_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_tangent_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s4;
@@ -10166,7 +10166,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* tangent_step_sparsity_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* tangent_step_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_tangent_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s4;
@@ -10174,7 +10174,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* tangent_step_sparsity_out(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT int tangent_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_tangent_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4;
   if (sz_res) *sz_res = 2;
   if (sz_iw) *sz_iw = 0;
@@ -10182,7 +10182,7 @@ CASADI_SYMBOL_EXPORT int tangent_step_work(casadi_int *sz_arg, casadi_int* sz_re
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int tangent_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_tangent_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 2*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -10190,7 +10190,7 @@ CASADI_SYMBOL_EXPORT int tangent_step_work_bytes(casadi_int *sz_arg, casadi_int*
   return 0;
 }
 
-/* equilibrium_residual:(q[8],p[33])->(r[8]) */
+/* stickslip_equilibrium_residual:(q[8],p[33])->(r[8]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15;
@@ -10352,34 +10352,34 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_residual(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_residual(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f4(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_residual_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_residual_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_residual_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_residual_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_residual_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_residual_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_residual_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_residual_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int equilibrium_residual_n_in(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_equilibrium_residual_n_in(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_int equilibrium_residual_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_equilibrium_residual_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real equilibrium_residual_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_equilibrium_residual_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* equilibrium_residual_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_equilibrium_residual_name_in(casadi_int i) {
   switch (i) {
     case 0: return "q";
     case 1: return "p";
@@ -10387,14 +10387,14 @@ CASADI_SYMBOL_EXPORT const char* equilibrium_residual_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* equilibrium_residual_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_equilibrium_residual_name_out(casadi_int i) {
   switch (i) {
     case 0: return "r";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_residual_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_equilibrium_residual_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s5;
     case 1: return casadi_s1;
@@ -10402,14 +10402,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_residual_sparsity_in(casadi_i
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_residual_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_equilibrium_residual_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s5;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -10417,7 +10417,7 @@ CASADI_SYMBOL_EXPORT int equilibrium_residual_work(casadi_int *sz_arg, casadi_in
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -10425,7 +10425,7 @@ CASADI_SYMBOL_EXPORT int equilibrium_residual_work_bytes(casadi_int *sz_arg, cas
   return 0;
 }
 
-/* equilibrium_jacobian:(q[8],p[33])->(J[8x8,28nz]) */
+/* stickslip_equilibrium_jacobian:(q[8],p[33])->(J[8x8,28nz]) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18;
@@ -10621,34 +10621,34 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f5(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_jacobian_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_jacobian_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_jacobian_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_jacobian_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_jacobian_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_jacobian_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_jacobian_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_jacobian_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int equilibrium_jacobian_n_in(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_equilibrium_jacobian_n_in(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_int equilibrium_jacobian_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_equilibrium_jacobian_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real equilibrium_jacobian_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_equilibrium_jacobian_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* equilibrium_jacobian_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_equilibrium_jacobian_name_in(casadi_int i) {
   switch (i) {
     case 0: return "q";
     case 1: return "p";
@@ -10656,14 +10656,14 @@ CASADI_SYMBOL_EXPORT const char* equilibrium_jacobian_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* equilibrium_jacobian_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_equilibrium_jacobian_name_out(casadi_int i) {
   switch (i) {
     case 0: return "J";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_jacobian_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_equilibrium_jacobian_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s5;
     case 1: return casadi_s1;
@@ -10671,14 +10671,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_jacobian_sparsity_in(casadi_i
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_jacobian_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_equilibrium_jacobian_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s6;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -10686,7 +10686,7 @@ CASADI_SYMBOL_EXPORT int equilibrium_jacobian_work(casadi_int *sz_arg, casadi_in
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -10694,7 +10694,7 @@ CASADI_SYMBOL_EXPORT int equilibrium_jacobian_work_bytes(casadi_int *sz_arg, cas
   return 0;
 }
 
-/* from_physical:(physical[42])->(dimensionless[29]) */
+/* stickslip_from_physical:(physical[42])->(dimensionless[29]) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -11035,62 +11035,62 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int from_physical(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_from_physical(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f6(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int from_physical_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_from_physical_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void from_physical_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_from_physical_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void from_physical_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_from_physical_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void from_physical_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_from_physical_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int from_physical_n_in(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_from_physical_n_in(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_int from_physical_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_from_physical_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real from_physical_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_from_physical_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* from_physical_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_from_physical_name_in(casadi_int i) {
   switch (i) {
     case 0: return "physical";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* from_physical_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_from_physical_name_out(casadi_int i) {
   switch (i) {
     case 0: return "dimensionless";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* from_physical_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_from_physical_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s7;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* from_physical_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_from_physical_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s8;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int from_physical_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_from_physical_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 1;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -11098,7 +11098,7 @@ CASADI_SYMBOL_EXPORT int from_physical_work(casadi_int *sz_arg, casadi_int* sz_r
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int from_physical_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_from_physical_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -11399,3 +11399,10 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run(casadi_real* x, casadi_real
   }
   return 0;
 }
+
+/* ---- model sizes and names (derivation/codegen.py) ---- */
+CASADI_SYMBOL_EXPORT long long stickslip_n_states(void) { return 16; }
+CASADI_SYMBOL_EXPORT long long stickslip_n_parameters(void) { return 33; }
+CASADI_SYMBOL_EXPORT long long stickslip_n_lanes(void) { return 8; }
+CASADI_SYMBOL_EXPORT const char* const stickslip_state_names[16 + 1] = {"X_I1", "Y_I1", "phi_I", "X_I2", "X_II1", "Y_II1", "phi_II", "X_II2", "dX_I1", "dY_I1", "dphi_I", "dX_I2", "dX_II1", "dY_II1", "dphi_II", "dX_II2", 0};
+CASADI_SYMBOL_EXPORT const char* const stickslip_parameter_names[33 + 1] = {"a_I1", "a_I2", "a_I3", "b_I1", "b_I2", "c_I1", "c_I2", "c_I3", "c_I4", "e_I1", "e_I2", "k_I", "a_II1", "a_II2", "a_II3", "b_II1", "b_II2", "c_II1", "c_II2", "c_II3", "c_II4", "d_II1", "d_II2", "e_II1", "e_II2", "k_II", "f_g", "mu0", "alpha", "beta", "eps", "V_I0", "V_II0", 0};

@@ -17,132 +17,132 @@ extern "C" {
 #define casadi_int long long int
 #endif
 
-int rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rhs_checkout(void);
-void rhs_release(int mem);
-void rhs_incref(void);
-void rhs_decref(void);
-casadi_int rhs_n_in(void);
-casadi_int rhs_n_out(void);
-casadi_real rhs_default_in(casadi_int i);
-const char* rhs_name_in(casadi_int i);
-const char* rhs_name_out(casadi_int i);
-const casadi_int* rhs_sparsity_in(casadi_int i);
-const casadi_int* rhs_sparsity_out(casadi_int i);
-int rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rhs_SZ_ARG 2
-#define rhs_SZ_RES 1
-#define rhs_SZ_IW 0
-#define rhs_SZ_W 0
-int jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int jacobian_checkout(void);
-void jacobian_release(int mem);
-void jacobian_incref(void);
-void jacobian_decref(void);
-casadi_int jacobian_n_in(void);
-casadi_int jacobian_n_out(void);
-casadi_real jacobian_default_in(casadi_int i);
-const char* jacobian_name_in(casadi_int i);
-const char* jacobian_name_out(casadi_int i);
-const casadi_int* jacobian_sparsity_in(casadi_int i);
-const casadi_int* jacobian_sparsity_out(casadi_int i);
-int jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define jacobian_SZ_ARG 2
-#define jacobian_SZ_RES 1
-#define jacobian_SZ_IW 0
-#define jacobian_SZ_W 0
-int rk4_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rk4_step_checkout(void);
-void rk4_step_release(int mem);
-void rk4_step_incref(void);
-void rk4_step_decref(void);
-casadi_int rk4_step_n_in(void);
-casadi_int rk4_step_n_out(void);
-casadi_real rk4_step_default_in(casadi_int i);
-const char* rk4_step_name_in(casadi_int i);
-const char* rk4_step_name_out(casadi_int i);
-const casadi_int* rk4_step_sparsity_in(casadi_int i);
-const casadi_int* rk4_step_sparsity_out(casadi_int i);
-int rk4_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rk4_step_SZ_ARG 3
-#define rk4_step_SZ_RES 1
-#define rk4_step_SZ_IW 0
-#define rk4_step_SZ_W 0
-int tangent_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int tangent_step_checkout(void);
-void tangent_step_release(int mem);
-void tangent_step_incref(void);
-void tangent_step_decref(void);
-casadi_int tangent_step_n_in(void);
-casadi_int tangent_step_n_out(void);
-casadi_real tangent_step_default_in(casadi_int i);
-const char* tangent_step_name_in(casadi_int i);
-const char* tangent_step_name_out(casadi_int i);
-const casadi_int* tangent_step_sparsity_in(casadi_int i);
-const casadi_int* tangent_step_sparsity_out(casadi_int i);
-int tangent_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int tangent_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define tangent_step_SZ_ARG 4
-#define tangent_step_SZ_RES 2
-#define tangent_step_SZ_IW 0
-#define tangent_step_SZ_W 0
-int equilibrium_residual(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int equilibrium_residual_checkout(void);
-void equilibrium_residual_release(int mem);
-void equilibrium_residual_incref(void);
-void equilibrium_residual_decref(void);
-casadi_int equilibrium_residual_n_in(void);
-casadi_int equilibrium_residual_n_out(void);
-casadi_real equilibrium_residual_default_in(casadi_int i);
-const char* equilibrium_residual_name_in(casadi_int i);
-const char* equilibrium_residual_name_out(casadi_int i);
-const casadi_int* equilibrium_residual_sparsity_in(casadi_int i);
-const casadi_int* equilibrium_residual_sparsity_out(casadi_int i);
-int equilibrium_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int equilibrium_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define equilibrium_residual_SZ_ARG 2
-#define equilibrium_residual_SZ_RES 1
-#define equilibrium_residual_SZ_IW 0
-#define equilibrium_residual_SZ_W 0
-int equilibrium_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int equilibrium_jacobian_checkout(void);
-void equilibrium_jacobian_release(int mem);
-void equilibrium_jacobian_incref(void);
-void equilibrium_jacobian_decref(void);
-casadi_int equilibrium_jacobian_n_in(void);
-casadi_int equilibrium_jacobian_n_out(void);
-casadi_real equilibrium_jacobian_default_in(casadi_int i);
-const char* equilibrium_jacobian_name_in(casadi_int i);
-const char* equilibrium_jacobian_name_out(casadi_int i);
-const casadi_int* equilibrium_jacobian_sparsity_in(casadi_int i);
-const casadi_int* equilibrium_jacobian_sparsity_out(casadi_int i);
-int equilibrium_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int equilibrium_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define equilibrium_jacobian_SZ_ARG 2
-#define equilibrium_jacobian_SZ_RES 1
-#define equilibrium_jacobian_SZ_IW 0
-#define equilibrium_jacobian_SZ_W 0
-int from_physical(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int from_physical_checkout(void);
-void from_physical_release(int mem);
-void from_physical_incref(void);
-void from_physical_decref(void);
-casadi_int from_physical_n_in(void);
-casadi_int from_physical_n_out(void);
-casadi_real from_physical_default_in(casadi_int i);
-const char* from_physical_name_in(casadi_int i);
-const char* from_physical_name_out(casadi_int i);
-const casadi_int* from_physical_sparsity_in(casadi_int i);
-const casadi_int* from_physical_sparsity_out(casadi_int i);
-int from_physical_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int from_physical_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define from_physical_SZ_ARG 1
-#define from_physical_SZ_RES 1
-#define from_physical_SZ_IW 0
-#define from_physical_SZ_W 0
+int stickslip_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int stickslip_rhs_checkout(void);
+void stickslip_rhs_release(int mem);
+void stickslip_rhs_incref(void);
+void stickslip_rhs_decref(void);
+casadi_int stickslip_rhs_n_in(void);
+casadi_int stickslip_rhs_n_out(void);
+casadi_real stickslip_rhs_default_in(casadi_int i);
+const char* stickslip_rhs_name_in(casadi_int i);
+const char* stickslip_rhs_name_out(casadi_int i);
+const casadi_int* stickslip_rhs_sparsity_in(casadi_int i);
+const casadi_int* stickslip_rhs_sparsity_out(casadi_int i);
+int stickslip_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int stickslip_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define stickslip_rhs_SZ_ARG 2
+#define stickslip_rhs_SZ_RES 1
+#define stickslip_rhs_SZ_IW 0
+#define stickslip_rhs_SZ_W 0
+int stickslip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int stickslip_jacobian_checkout(void);
+void stickslip_jacobian_release(int mem);
+void stickslip_jacobian_incref(void);
+void stickslip_jacobian_decref(void);
+casadi_int stickslip_jacobian_n_in(void);
+casadi_int stickslip_jacobian_n_out(void);
+casadi_real stickslip_jacobian_default_in(casadi_int i);
+const char* stickslip_jacobian_name_in(casadi_int i);
+const char* stickslip_jacobian_name_out(casadi_int i);
+const casadi_int* stickslip_jacobian_sparsity_in(casadi_int i);
+const casadi_int* stickslip_jacobian_sparsity_out(casadi_int i);
+int stickslip_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int stickslip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define stickslip_jacobian_SZ_ARG 2
+#define stickslip_jacobian_SZ_RES 1
+#define stickslip_jacobian_SZ_IW 0
+#define stickslip_jacobian_SZ_W 0
+int stickslip_rk4_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int stickslip_rk4_step_checkout(void);
+void stickslip_rk4_step_release(int mem);
+void stickslip_rk4_step_incref(void);
+void stickslip_rk4_step_decref(void);
+casadi_int stickslip_rk4_step_n_in(void);
+casadi_int stickslip_rk4_step_n_out(void);
+casadi_real stickslip_rk4_step_default_in(casadi_int i);
+const char* stickslip_rk4_step_name_in(casadi_int i);
+const char* stickslip_rk4_step_name_out(casadi_int i);
+const casadi_int* stickslip_rk4_step_sparsity_in(casadi_int i);
+const casadi_int* stickslip_rk4_step_sparsity_out(casadi_int i);
+int stickslip_rk4_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int stickslip_rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define stickslip_rk4_step_SZ_ARG 3
+#define stickslip_rk4_step_SZ_RES 1
+#define stickslip_rk4_step_SZ_IW 0
+#define stickslip_rk4_step_SZ_W 0
+int stickslip_tangent_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int stickslip_tangent_step_checkout(void);
+void stickslip_tangent_step_release(int mem);
+void stickslip_tangent_step_incref(void);
+void stickslip_tangent_step_decref(void);
+casadi_int stickslip_tangent_step_n_in(void);
+casadi_int stickslip_tangent_step_n_out(void);
+casadi_real stickslip_tangent_step_default_in(casadi_int i);
+const char* stickslip_tangent_step_name_in(casadi_int i);
+const char* stickslip_tangent_step_name_out(casadi_int i);
+const casadi_int* stickslip_tangent_step_sparsity_in(casadi_int i);
+const casadi_int* stickslip_tangent_step_sparsity_out(casadi_int i);
+int stickslip_tangent_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int stickslip_tangent_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define stickslip_tangent_step_SZ_ARG 4
+#define stickslip_tangent_step_SZ_RES 2
+#define stickslip_tangent_step_SZ_IW 0
+#define stickslip_tangent_step_SZ_W 0
+int stickslip_equilibrium_residual(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int stickslip_equilibrium_residual_checkout(void);
+void stickslip_equilibrium_residual_release(int mem);
+void stickslip_equilibrium_residual_incref(void);
+void stickslip_equilibrium_residual_decref(void);
+casadi_int stickslip_equilibrium_residual_n_in(void);
+casadi_int stickslip_equilibrium_residual_n_out(void);
+casadi_real stickslip_equilibrium_residual_default_in(casadi_int i);
+const char* stickslip_equilibrium_residual_name_in(casadi_int i);
+const char* stickslip_equilibrium_residual_name_out(casadi_int i);
+const casadi_int* stickslip_equilibrium_residual_sparsity_in(casadi_int i);
+const casadi_int* stickslip_equilibrium_residual_sparsity_out(casadi_int i);
+int stickslip_equilibrium_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int stickslip_equilibrium_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define stickslip_equilibrium_residual_SZ_ARG 2
+#define stickslip_equilibrium_residual_SZ_RES 1
+#define stickslip_equilibrium_residual_SZ_IW 0
+#define stickslip_equilibrium_residual_SZ_W 0
+int stickslip_equilibrium_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int stickslip_equilibrium_jacobian_checkout(void);
+void stickslip_equilibrium_jacobian_release(int mem);
+void stickslip_equilibrium_jacobian_incref(void);
+void stickslip_equilibrium_jacobian_decref(void);
+casadi_int stickslip_equilibrium_jacobian_n_in(void);
+casadi_int stickslip_equilibrium_jacobian_n_out(void);
+casadi_real stickslip_equilibrium_jacobian_default_in(casadi_int i);
+const char* stickslip_equilibrium_jacobian_name_in(casadi_int i);
+const char* stickslip_equilibrium_jacobian_name_out(casadi_int i);
+const casadi_int* stickslip_equilibrium_jacobian_sparsity_in(casadi_int i);
+const casadi_int* stickslip_equilibrium_jacobian_sparsity_out(casadi_int i);
+int stickslip_equilibrium_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int stickslip_equilibrium_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define stickslip_equilibrium_jacobian_SZ_ARG 2
+#define stickslip_equilibrium_jacobian_SZ_RES 1
+#define stickslip_equilibrium_jacobian_SZ_IW 0
+#define stickslip_equilibrium_jacobian_SZ_W 0
+int stickslip_from_physical(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int stickslip_from_physical_checkout(void);
+void stickslip_from_physical_release(int mem);
+void stickslip_from_physical_incref(void);
+void stickslip_from_physical_decref(void);
+casadi_int stickslip_from_physical_n_in(void);
+casadi_int stickslip_from_physical_n_out(void);
+casadi_real stickslip_from_physical_default_in(casadi_int i);
+const char* stickslip_from_physical_name_in(casadi_int i);
+const char* stickslip_from_physical_name_out(casadi_int i);
+const casadi_int* stickslip_from_physical_sparsity_in(casadi_int i);
+const casadi_int* stickslip_from_physical_sparsity_out(casadi_int i);
+int stickslip_from_physical_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int stickslip_from_physical_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define stickslip_from_physical_SZ_ARG 1
+#define stickslip_from_physical_SZ_RES 1
+#define stickslip_from_physical_SZ_IW 0
+#define stickslip_from_physical_SZ_W 0
 void stickslip_model_casadi_version(int* major, int* minor, int* patch);
 int stickslip_model_casadi_int_size(void);
 int stickslip_model_casadi_real_size(void);
@@ -154,6 +154,17 @@ long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real 
     long long first, long long every, casadi_real* out, long long* status);
 long long stickslip_tangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps);
+
+/* model sizes (also exported as functions, for loaders that check them) and names in manifest
+ * order, each list NULL-terminated */
+#define STICKSLIP_N_STATES 16
+#define STICKSLIP_N_PARAMETERS 33
+#define STICKSLIP_N_LANES 8
+long long stickslip_n_states(void);
+long long stickslip_n_parameters(void);
+long long stickslip_n_lanes(void);
+extern const char* const stickslip_state_names[STICKSLIP_N_STATES + 1];
+extern const char* const stickslip_parameter_names[STICKSLIP_N_PARAMETERS + 1];
 
 #ifdef __cplusplus
 } /* extern "C" */

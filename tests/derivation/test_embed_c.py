@@ -1,28 +1,86 @@
-"""examples/embed_c builds from the generated C alone and matches the Python runtime."""
+"""examples/embed_c builds from the generated C alone and matches the Python runtime; every
+exported C symbol is prefixed; the header carries the sizes and names."""
 from __future__ import annotations
 
+import json
+import re
 import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from stickslip.params import Parameters
-from stickslip.simulate import simulate
 from stickslip.paths import packaged_folder
+from stickslip.simulate import simulate
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "embed_c"
+SOURCE = packaged_folder() / "c" / "stickslip_model.c"
+HEADER = packaged_folder() / "c" / "stickslip_model.h"
 
 
 def test_embed_example_matches_python(tmp_path, system):
     work = tmp_path / "embed_c"
     shutil.copytree(EXAMPLE, work)
-    subprocess.run(["make", "-s", f"GENERATED={packaged_folder() / 'c'}", "CC=cc"], cwd=work, check=True)
+    subprocess.run(["make", "-s", f"GENERATED={packaged_folder() / 'c'}", "CC=cc",
+                    "CFLAGS=-O3 -std=c99 -Wall -Werror"], cwd=work, check=True)
     params = Parameters.paper(V0=0.002)
     (work / "p.txt").write_text("\n".join(repr(v) for v in params.values) + "\n")
     out = subprocess.run([str(work / "embed"), "p.txt", "10000", "0.001"], cwd=work, check=True,
                          capture_output=True, text=True).stdout
-    c_final = np.array([float(v) for v in out.split()])
+    rows = [line.split() for line in out.splitlines()]
+    assert [r[0] for r in rows] == system.state_names
+    c_final = np.array([float(r[1]) for r in rows])
+    c_rhs = np.array([float(r[2]) for r in rows])
     py_final = simulate(system, params, 10.0, 1e-3, record_every=10_000).x[-1]
-    assert c_final.shape == (16,)
     assert np.abs(c_final - py_final).max() <= 1e-12 * max(1.0, np.abs(py_final).max())
+    np.testing.assert_allclose(c_rhs, system.rhs(c_final, params), rtol=1e-13, atol=1e-15)
+
+
+def test_embed_example_refuses_a_short_parameter_file(tmp_path):
+    work = tmp_path / "embed_c"
+    shutil.copytree(EXAMPLE, work)
+    subprocess.run(["make", "-s", f"GENERATED={packaged_folder() / 'c'}", "CC=cc"], cwd=work, check=True)
+    (work / "p.txt").write_text("0.1\n0.2\n")
+    proc = subprocess.run([str(work / "embed"), "p.txt", "10", "0.001"], cwd=work, capture_output=True, text=True)
+    assert proc.returncode == 2 and "a_I3 is missing" in proc.stderr
+
+
+def test_every_exported_symbol_is_prefixed(tmp_path):
+    if shutil.which("nm") is None:
+        pytest.skip("nm not available")
+    obj = tmp_path / "m.o"
+    subprocess.run(["cc", "-c", "-O0", str(SOURCE), "-o", str(obj)], check=True)
+    out = subprocess.run(["nm", "-g", "--defined-only", str(obj)], check=True, capture_output=True, text=True).stdout
+    symbols = [line.split()[-1] for line in out.splitlines() if line.strip()]
+    assert {"stickslip_rhs", "stickslip_jacobian", "stickslip_rk4_step", "stickslip_tangent_step",
+            "stickslip_equilibrium_residual", "stickslip_equilibrium_jacobian", "stickslip_from_physical",
+            "stickslip_run", "stickslip_run_lanes", "stickslip_tangent_run", "stickslip_n_states",
+            "stickslip_n_parameters", "stickslip_n_lanes", "stickslip_state_names",
+            "stickslip_parameter_names"} <= set(symbols)
+    assert [s for s in symbols if not s.startswith("stickslip_")] == []
+
+
+def test_a_program_with_its_own_rhs_and_jacobian_links(tmp_path):
+    main = tmp_path / "user.c"
+    main.write_text('#include <stdio.h>\nint rhs(void) { return 1; }\nint jacobian(void) { return 2; }\n'
+                    'long long stickslip_n_states(void);\n'
+                    'int main(void) { printf("%lld %d\\n", stickslip_n_states(), rhs() + jacobian()); return 0; }\n')
+    exe = tmp_path / "user"
+    subprocess.run(["cc", "-std=c99", str(main), str(SOURCE), "-o", str(exe), "-lm"], check=True)
+    assert subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.split() == ["16", "3"]
+
+
+def test_header_carries_sizes_and_names_of_the_manifest():
+    manifest = json.loads((packaged_folder() / "manifest.json").read_text())
+    header = HEADER.read_text()
+    assert f"#define STICKSLIP_N_STATES {len(manifest['states'])}\n" in header
+    assert f"#define STICKSLIP_N_PARAMETERS {len(manifest['parameters'])}\n" in header
+    assert "extern const char* const stickslip_state_names[STICKSLIP_N_STATES + 1];" in header
+    source = SOURCE.read_text()
+    names = re.search(r"stickslip_state_names\[\d+ \+ 1\] = \{(.*)\};", source).group(1)
+    assert names == ", ".join(f'"{s}"' for s in manifest["states"]) + ", 0"
+    assert manifest["c"]["prefix"] == "stickslip_"
+    assert manifest["c"]["sizes"] == {"n_states": "stickslip_n_states", "n_parameters": "stickslip_n_parameters",
+                                      "lanes": "stickslip_n_lanes"}
