@@ -96,8 +96,9 @@ def test_derive_check_passes_and_detects_a_one_character_edit(tmp_path):
 
 
 def test_modified_model_end_to_end(tmp_path, system):
-    """Viscous damping c_j dx_j2/dt on both sliders, derived, generated, compiled and loaded,
-    against the same change written by hand on top of the packaged right-hand side."""
+    """Viscous damping c_j dx_j2/dt on both sliders with chosen coefficient names, derived,
+    generated, compiled and loaded, against the same change written by hand on top of the
+    packaged right-hand side."""
     from derivation.model import t
 
     c = {lab: sp.Symbol(f"c_{lab}", positive=True) for lab in ("I", "II")}
@@ -105,19 +106,21 @@ def test_modified_model_end_to_end(tmp_path, system):
     def damping(model):
         return {s.q[3]: -c[s.label] * s.q[3].diff(t) for s in model.subsystems}
 
-    zeta = {"p_X_I2_dX_I2": 0.03, "p_X_II2_dX_II2": 0.05}
+    zeta = {"zeta_I": 0.03, "zeta_II": 0.05}
     codegen.derive(tmp_path / "damped", extra_forces=damping, extra_parameters=tuple(c.values()),
-                   defaults=zeta)
+                   names={"p_X_I2_dX_I2": "zeta_I", "p_X_II2_dX_II2": "zeta_II"}, defaults=zeta)
     damped = System.load(tmp_path / "damped")
+    assert damped.parameter_names[27:29] == ["zeta_I", "zeta_II"]  # after f_g, before the law's
     definitions = damped.manifest["definitions"]
-    assert sp.simplify(sp.sympify(definitions["p_X_I2_dX_I2"]) - sp.sympify(
+    assert sp.simplify(sp.sympify(definitions["zeta_I"]) - sp.sympify(
         "c_I*sqrt(m_I2)/(m_I2*sqrt(k_I1x + k_I2x))")) == 0
+    assert damped.manifest["build"]["names"] == {"p_X_I2_dX_I2": "zeta_I", "p_X_II2_dX_II2": "zeta_II"}
     xs, ps = random_points(system, 20)
     for x, p in zip(xs, ps):
         pd = Parameters.defaults(damped, **dict(zip(system.parameter_names, p)))
         expected = system.rhs(x, p)
-        expected[system.index("dX_I2")] -= zeta["p_X_I2_dX_I2"] * x[system.index("dX_I2")]
-        expected[system.index("dX_II2")] -= zeta["p_X_II2_dX_II2"] * x[system.index("dX_II2")]
+        expected[system.index("dX_I2")] -= zeta["zeta_I"] * x[system.index("dX_I2")]
+        expected[system.index("dX_II2")] -= zeta["zeta_II"] * x[system.index("dX_II2")]
         np.testing.assert_allclose(damped.rhs(x, pd), expected, rtol=1e-12, atol=1e-15)
 
 
@@ -182,3 +185,46 @@ def test_friction_law_extension_point(tmp_path, system):
         expected = system.rhs(x, Parameters.defaults(system, **{**values, "alpha": 0.0, "beta": 0.0}))
         mine = Parameters.defaults(other, **{k: v for k, v in values.items() if k in other.parameter_names})
         np.testing.assert_allclose(other.rhs(x, mine), expected, rtol=1e-12, atol=1e-15)
+
+
+def test_manifest_records_format_build_and_every_file_hash():
+    import hashlib
+    import json
+
+    folder = packaged_folder()
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["format"] == "stickslip-model-1"
+    assert manifest["build"]["n"] == 2 and manifest["build"]["rebuildable"] is True
+    files = {p.relative_to(folder).as_posix() for p in folder.rglob("*")
+             if p.is_file() and p.name != "manifest.json" and "__pycache__" not in p.parts}
+    assert set(manifest["files"]) == files
+    for name, digest in manifest["files"].items():
+        assert hashlib.sha256((folder / name).read_bytes()).hexdigest() == digest, name
+    assert set(manifest["functions"]) >= {"rhs", "jacobian", "rk4_step", "tangent_step", "from_physical"}
+
+
+def test_derive_check_rebuilds_with_the_recorded_options(tmp_path, capsys):
+    one = tmp_path / "one"
+    codegen.derive(one, 1)
+    assert codegen.cli(out=str(one), check=True) == 0  # n = 1 is not called stale
+    assert "up to date" in capsys.readouterr().out
+    src = one / "c" / "stickslip_model.c"
+    src.write_text(src.read_text().replace("return 8;", "return 9;"))
+    assert codegen.check(one) == ["c/stickslip_model.c"]
+    assert codegen.cli(out=str(one), check=True) == 1
+    err = capsys.readouterr().err
+    assert "c/stickslip_model.c" in err and f"stickslip derive --n 1 --out {one}" in err
+
+
+def test_derive_check_of_a_python_built_model_checks_the_hashes(tmp_path, capsys):
+    from derivation.laws import Laws, eps, mu0, stribeck_tanh
+
+    coulomb = Laws(friction=lambda v: mu0 * sp.tanh(v / eps), contact=stribeck_tanh().contact,
+                   parameters={mu0: 0.8, eps: 1e-4})
+    folder = codegen.derive(tmp_path / "coulomb", 1, laws=coulomb)
+    assert codegen.cli(out=str(folder), check=True) == 0
+    assert "not rebuilt" in capsys.readouterr().out
+    (folder / "equations.md").write_text("edited\n")
+    assert codegen.check(folder) == ["equations.md"]
+    assert codegen.cli(out=str(folder), check=True) == 1
+    assert "re-run the Python code" in capsys.readouterr().err
