@@ -17,14 +17,24 @@ def _derive(args: argparse.Namespace) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("verify", help="check every printed equation and number of the paper")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    """Add the ``verify`` and ``derive`` subcommands."""
+    p = sub.add_parser("verify", help="check every printed equation and number of the paper",
+                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--json", action="store_true", help="print one JSON object (strict JSON: no NaN)")
     p.set_defaults(func=_verify)
 
-    p = sub.add_parser("derive", help="regenerate generated/ from the derivation")
-    p.add_argument("--out", default=None, help="output folder (default: the project's generated/)")
+    p = sub.add_parser("derive", help="regenerate generated/ from the derivation",
+                       formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+                       description="Derive the model and write a generated model folder. DIR is replaced only "
+                                   "if it is new, empty or a generated model holding nothing else (atomically: "
+                                   "written beside, then swapped); anything else is refused. A model folder "
+                                   "holds native code that is compiled and loaded: treat it as trusted code.")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="output folder (default: the project's generated/, or the installed package's)")
     p.add_argument("--n", type=int, default=2,
-                   help="number of coupled subsystems (2 = the paper, 1 = its ref. [4]); needs --out")
+                   help="number of coupled subsystems (2 = the paper, 1 = its ref. [4]); other than 2 needs --out")
     p.add_argument("--check", action="store_true",
-                   help="regenerate into a temporary folder; exit 1 naming the files that differ")
+                   help="check DIR: every file against the hashes in its manifest, and (when built from the "
+                        "command line) against a fresh derivation with the options it records; exit 1 naming "
+                        "the files that differ")
     p.set_defaults(func=_derive)
