@@ -9,7 +9,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-SNIPPETS = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S)
+#: the README's Python blocks, except those deriving a model (run in tests/derivation/test_user_models.py)
+SNIPPETS = [b for b in re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S)
+            if "from derivation" not in b]
 
 
 def test_api_reference_builds_without_warnings(tmp_path):

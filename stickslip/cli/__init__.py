@@ -28,12 +28,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Defaults(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows each option's default, unless it is None or False or the help already names it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if action.default is None or action.default is False or action.default == argparse.SUPPRESS \
+                or "default" in text:
+            return text
+        return super()._get_help_string(action)
+
+
 def _no_abbreviations(sub) -> None:
     """Subcommand options must be spelt out (``--t`` is not silently ``--t-end``); help shows defaults."""
     make = sub.add_parser
 
     def add_parser(*args, **kwargs):
-        return make(*args, allow_abbrev=False, formatter_class=argparse.ArgumentDefaultsHelpFormatter, **kwargs)
+        kwargs["formatter_class"] = _Defaults
+        return make(*args, allow_abbrev=False, **kwargs)
 
     sub.add_parser = add_parser
 
