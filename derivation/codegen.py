@@ -26,6 +26,7 @@ from stickslip.errors import ModelError
 from .lanes import LANES, lanes_source, tangent_source
 from .laws import Laws, stribeck_tanh
 from .nondim import DimensionlessSystem
+from .nonsmooth import nonsmooth_functions
 
 C_NAME = "stickslip_model"
 CASADI_MODULES = [{"tanh": ca.tanh, "Indicator": lambda n: ca.if_else(n > 0, 1, 0),
@@ -250,7 +251,7 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
 def generator_hash() -> str:
     """sha256 of the derivation modules that build a generated folder."""
     h = hashlib.sha256()
-    for name in ("model", "lagrange", "nondim", "laws", "lanes", "codegen"):
+    for name in ("model", "lagrange", "nondim", "laws", "lanes", "codegen", "nonsmooth"):
         h.update(name.encode() + (Path(__file__).parent / f"{name}.py").read_bytes())
     return h.hexdigest()
 
@@ -308,10 +309,11 @@ def derive(out: Path, n: int = 2, **options) -> None:
     fun, phys, targets = physical_function(system, spec)
     extra = options.get("extra_forces")
     laws = options.get("laws")
+    dry, dry_info = nonsmooth_functions(system, laws or stribeck_tanh(), spec.parameters, CASADI_MODULES)
     key = {"n": n, "laws": None if laws is None else repr(laws.parameters),
            "extra": None if extra is None else repr(extra(system.model)), "defaults": options.get("defaults")}
-    write(spec, out, _inputs_hash(**key), definitions, {"from_physical": fun},
-          {"physical_parameters": phys, "from_physical_outputs": targets})
+    write(spec, out, _inputs_hash(**key), definitions, {"from_physical": fun, **dry},
+          {"physical_parameters": phys, "from_physical_outputs": targets, "nonsmooth": dry_info})
 
 
 #: Not given in the paper: our default dimensionless coupling k_I = k_II (see README).

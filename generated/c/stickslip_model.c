@@ -36,8 +36,11 @@ extern "C" {
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
 #define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f7 CASADI_PREFIX(f7)
+#define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -45,6 +48,7 @@ extern "C" {
 #define casadi_s6 CASADI_PREFIX(s6)
 #define casadi_s7 CASADI_PREFIX(s7)
 #define casadi_s8 CASADI_PREFIX(s8)
+#define casadi_s9 CASADI_PREFIX(s9)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -95,6 +99,8 @@ static const casadi_int casadi_s6[39] =
   4, 5, 6, 7, 4, 6, 7};
 static const casadi_int casadi_s7[3] = {42, 1, 1};
 static const casadi_int casadi_s8[3] = {29, 1, 1};
+static const casadi_int casadi_s9[3] = {8, 2, 1};
+static const casadi_int casadi_s10[3] = {2, 1, 1};
 
 /* rhs:(x[16],p[33])->(dx[16]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -11101,6 +11107,338 @@ CASADI_SYMBOL_EXPORT int from_physical_work(casadi_int *sz_arg, casadi_int* sz_r
 CASADI_SYMBOL_EXPORT int from_physical_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* nonsmooth_parts:(x[16],p[33])->(a0[8],G[8x2],n[2],v[2]) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=arg[0]? arg[0][3] : 0;
+  a01=arg[1]? arg[1][2] : 0;
+  a01=(a00*a01);
+  a02=arg[0]? arg[0][0] : 0;
+  a03=arg[1]? arg[1][0] : 0;
+  a03=(a02*a03);
+  a01=(a01-a03);
+  a03=arg[1]? arg[1][1] : 0;
+  a04=arg[0]? arg[0][2] : 0;
+  a03=(a03*a04);
+  a01=(a01-a03);
+  if (res[0]!=0) res[0][0]=a01;
+  a01=arg[1]? arg[1][4] : 0;
+  a01=(a01*a04);
+  a03=arg[0]? arg[0][1] : 0;
+  a05=arg[1]? arg[1][3] : 0;
+  a05=(a03*a05);
+  a01=(a01-a05);
+  a05=arg[1]? arg[1][26] : 0;
+  a01=(a01-a05);
+  if (res[0]!=0) res[0][1]=a01;
+  a01=arg[1]? arg[1][8] : 0;
+  a01=(a00*a01);
+  a06=arg[1]? arg[1][5] : 0;
+  a06=(a02*a06);
+  a01=(a01-a06);
+  a06=arg[1]? arg[1][6] : 0;
+  a06=(a03*a06);
+  a01=(a01+a06);
+  a06=arg[1]? arg[1][7] : 0;
+  a06=(a06*a04);
+  a01=(a01-a06);
+  a06=arg[1]? arg[1][11] : 0;
+  a07=(a06*a04);
+  a01=(a01-a07);
+  a07=arg[0]? arg[0][6] : 0;
+  a06=(a06*a07);
+  a01=(a01+a06);
+  if (res[0]!=0) res[0][2]=a01;
+  a02=(a02-a00);
+  a02=(a02+a04);
+  if (res[0]!=0) res[0][3]=a02;
+  a02=arg[0]? arg[0][7] : 0;
+  a00=arg[1]? arg[1][14] : 0;
+  a00=(a02*a00);
+  a01=arg[0]? arg[0][4] : 0;
+  a06=arg[1]? arg[1][12] : 0;
+  a06=(a01*a06);
+  a00=(a00-a06);
+  a06=arg[1]? arg[1][13] : 0;
+  a06=(a06*a07);
+  a00=(a00-a06);
+  if (res[0]!=0) res[0][4]=a00;
+  a00=arg[1]? arg[1][16] : 0;
+  a00=(a00*a07);
+  a06=arg[0]? arg[0][5] : 0;
+  a08=arg[1]? arg[1][15] : 0;
+  a08=(a06*a08);
+  a00=(a00-a08);
+  a00=(a00-a05);
+  if (res[0]!=0) res[0][5]=a00;
+  a00=arg[1]? arg[1][20] : 0;
+  a00=(a02*a00);
+  a08=arg[1]? arg[1][17] : 0;
+  a08=(a01*a08);
+  a00=(a00-a08);
+  a08=arg[1]? arg[1][18] : 0;
+  a08=(a06*a08);
+  a00=(a00+a08);
+  a08=arg[1]? arg[1][19] : 0;
+  a08=(a08*a07);
+  a00=(a00-a08);
+  a08=arg[1]? arg[1][25] : 0;
+  a09=(a08*a04);
+  a00=(a00+a09);
+  a08=(a08*a07);
+  a00=(a00-a08);
+  if (res[0]!=0) res[0][6]=a00;
+  a00=arg[1]? arg[1][21] : 0;
+  a01=(a01*a00);
+  a02=(a02*a00);
+  a01=(a01-a02);
+  a02=arg[1]? arg[1][22] : 0;
+  a02=(a02*a07);
+  a01=(a01+a02);
+  if (res[0]!=0) res[0][7]=a01;
+  a01=0.;
+  if (res[1]!=0) res[1][0]=a01;
+  if (res[1]!=0) res[1][1]=a01;
+  if (res[1]!=0) res[1][2]=a01;
+  a02=arg[1]? arg[1][10] : 0;
+  a00=(a02*a04);
+  a08=arg[1]? arg[1][9] : 0;
+  a09=(a03*a08);
+  a00=(a00-a09);
+  a00=(a00+a05);
+  if (res[1]!=0) res[1][3]=a00;
+  if (res[1]!=0) res[1][4]=a01;
+  if (res[1]!=0) res[1][5]=a01;
+  if (res[1]!=0) res[1][6]=a01;
+  if (res[1]!=0) res[1][7]=a01;
+  if (res[1]!=0) res[1][8]=a01;
+  if (res[1]!=0) res[1][9]=a01;
+  if (res[1]!=0) res[1][10]=a01;
+  if (res[1]!=0) res[1][11]=a01;
+  if (res[1]!=0) res[1][12]=a01;
+  if (res[1]!=0) res[1][13]=a01;
+  if (res[1]!=0) res[1][14]=a01;
+  a01=arg[1]? arg[1][24] : 0;
+  a00=(a01*a07);
+  a09=arg[1]? arg[1][23] : 0;
+  a10=(a06*a09);
+  a00=(a00-a10);
+  a00=(a00+a05);
+  if (res[1]!=0) res[1][15]=a00;
+  a02=(a02*a04);
+  a03=(a03*a08);
+  a02=(a02-a03);
+  a02=(a02+a05);
+  if (res[2]!=0) res[2][0]=a02;
+  a01=(a01*a07);
+  a06=(a06*a09);
+  a01=(a01-a06);
+  a01=(a01+a05);
+  if (res[2]!=0) res[2][1]=a01;
+  a01=arg[1]? arg[1][31] : 0;
+  a05=arg[0]? arg[0][11] : 0;
+  a01=(a01-a05);
+  if (res[3]!=0) res[3][0]=a01;
+  a01=arg[1]? arg[1][32] : 0;
+  a05=arg[0]? arg[0][15] : 0;
+  a01=(a01-a05);
+  if (res[3]!=0) res[3][1]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int nonsmooth_parts(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int nonsmooth_parts_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void nonsmooth_parts_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void nonsmooth_parts_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void nonsmooth_parts_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int nonsmooth_parts_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int nonsmooth_parts_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real nonsmooth_parts_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* nonsmooth_parts_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* nonsmooth_parts_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "a0";
+    case 1: return "G";
+    case 2: return "n";
+    case 3: return "v";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* nonsmooth_parts_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* nonsmooth_parts_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    case 1: return casadi_s9;
+    case 2: return casadi_s10;
+    case 3: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int nonsmooth_parts_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int nonsmooth_parts_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* nonsmooth_friction:(v[2],p[33])->(f_plus[2],f_minus[2]) */
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6;
+  a0=arg[1]? arg[1][29] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=casadi_sq(a1);
+  a2=(a1*a2);
+  a2=(a0*a2);
+  a3=arg[1]? arg[1][28] : 0;
+  a4=(a3*a1);
+  a2=(a2-a4);
+  a4=arg[1]? arg[1][27] : 0;
+  a2=(a2+a4);
+  if (res[0]!=0) res[0][0]=a2;
+  a2=arg[0]? arg[0][1] : 0;
+  a5=casadi_sq(a2);
+  a5=(a2*a5);
+  a5=(a0*a5);
+  a6=(a3*a2);
+  a5=(a5-a6);
+  a5=(a5+a4);
+  if (res[0]!=0) res[0][1]=a5;
+  a5=casadi_sq(a1);
+  a5=(a1*a5);
+  a5=(a0*a5);
+  a1=(a3*a1);
+  a5=(a5-a1);
+  a5=(a5-a4);
+  if (res[1]!=0) res[1][0]=a5;
+  a5=casadi_sq(a2);
+  a5=(a2*a5);
+  a0=(a0*a5);
+  a3=(a3*a2);
+  a0=(a0-a3);
+  a0=(a0-a4);
+  if (res[1]!=0) res[1][1]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int nonsmooth_friction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f8(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int nonsmooth_friction_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void nonsmooth_friction_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void nonsmooth_friction_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void nonsmooth_friction_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int nonsmooth_friction_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int nonsmooth_friction_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real nonsmooth_friction_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* nonsmooth_friction_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "v";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* nonsmooth_friction_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "f_plus";
+    case 1: return "f_minus";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* nonsmooth_friction_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* nonsmooth_friction_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    case 1: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int nonsmooth_friction_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int nonsmooth_friction_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;

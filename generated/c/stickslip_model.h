@@ -143,6 +143,42 @@ int from_physical_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int 
 #define from_physical_SZ_RES 1
 #define from_physical_SZ_IW 0
 #define from_physical_SZ_W 0
+int nonsmooth_parts(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int nonsmooth_parts_checkout(void);
+void nonsmooth_parts_release(int mem);
+void nonsmooth_parts_incref(void);
+void nonsmooth_parts_decref(void);
+casadi_int nonsmooth_parts_n_in(void);
+casadi_int nonsmooth_parts_n_out(void);
+casadi_real nonsmooth_parts_default_in(casadi_int i);
+const char* nonsmooth_parts_name_in(casadi_int i);
+const char* nonsmooth_parts_name_out(casadi_int i);
+const casadi_int* nonsmooth_parts_sparsity_in(casadi_int i);
+const casadi_int* nonsmooth_parts_sparsity_out(casadi_int i);
+int nonsmooth_parts_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int nonsmooth_parts_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define nonsmooth_parts_SZ_ARG 2
+#define nonsmooth_parts_SZ_RES 4
+#define nonsmooth_parts_SZ_IW 0
+#define nonsmooth_parts_SZ_W 0
+int nonsmooth_friction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int nonsmooth_friction_checkout(void);
+void nonsmooth_friction_release(int mem);
+void nonsmooth_friction_incref(void);
+void nonsmooth_friction_decref(void);
+casadi_int nonsmooth_friction_n_in(void);
+casadi_int nonsmooth_friction_n_out(void);
+casadi_real nonsmooth_friction_default_in(casadi_int i);
+const char* nonsmooth_friction_name_in(casadi_int i);
+const char* nonsmooth_friction_name_out(casadi_int i);
+const casadi_int* nonsmooth_friction_sparsity_in(casadi_int i);
+const casadi_int* nonsmooth_friction_sparsity_out(casadi_int i);
+int nonsmooth_friction_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int nonsmooth_friction_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define nonsmooth_friction_SZ_ARG 2
+#define nonsmooth_friction_SZ_RES 2
+#define nonsmooth_friction_SZ_IW 0
+#define nonsmooth_friction_SZ_W 0
 void stickslip_model_casadi_version(int* major, int* minor, int* patch);
 int stickslip_model_casadi_int_size(void);
 int stickslip_model_casadi_real_size(void);
