@@ -12,6 +12,7 @@ import numpy as np
 from . import __version__
 from .errors import ParameterError, SimulationError, StateError
 from .params import Parameters
+from .stiff import DEFAULT_ATOL, DEFAULT_RTOL, simulate_cvodes
 from .system import System
 from .trajectory import Trajectory
 
@@ -112,7 +113,8 @@ def _is_batch(params, x0) -> bool:
 
 def simulate(system: System, params: Parameters | Sequence[Parameters] | np.ndarray, t_end: float = 12000.0,
              h: float = 1e-3, x0=None, record_from: float = 0.0, record_every: int = 10,
-             quiet: bool | None = None) -> Trajectory | list[Trajectory]:
+             quiet: bool | None = None, method: str = "rk4", rtol: float = DEFAULT_RTOL,
+             atol: float = DEFAULT_ATOL) -> Trajectory | list[Trajectory]:
     """Integrate x' = f(x, p) with RK4 from ``x0`` (zeros) and record every ``record_every`` steps
     for tau >= ``record_from``.  The loop runs in compiled C in chunks; memory is what is
     recorded.  A non-finite state raises SimulationError naming the time and the states.
@@ -121,8 +123,17 @@ def simulate(system: System, params: Parameters | Sequence[Parameters] | np.ndar
     member: the batched kernel advances ``system.lanes`` members per vector instruction
     (SIMD, its own compiled library), blocks of lanes run on all cores.  Batch members agree
     with single runs to round-off (vectorised tanh), not bit for bit.
+
+    ``method="cvodes"``: adaptive BDF under ``rtol``/``atol`` on the same output grid, one run
+    (:func:`stickslip.stiff.simulate_cvodes`).
     """
     batch = _is_batch(params, x0)
+    if method != "rk4":
+        if method != "cvodes" or batch:
+            raise ParameterError(f"method={method!r} is invalid{' for a batch' if batch else ''}; allowed: "
+                                 f"'rk4', or 'cvodes' for a single run")
+        return simulate_cvodes(system, params, t_end=t_end, t_transient=record_from, h=h, x0=x0,
+                               record_every=record_every, quiet=quiet, rtol=rtol, atol=atol)
     if batch:
         return _simulate_batch(system, params, t_end, h, x0, record_from, record_every, quiet)
     nsteps, first, nrec = _plan(t_end, h, record_from, record_every)

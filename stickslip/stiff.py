@@ -1,0 +1,119 @@
+"""Adaptive stiff integration of any System with SUNDIALS CVODES (BDF, Newton, exact Jacobian).
+
+The regularised friction of eqs. (35)-(38) makes the slip direction stiff during stick phases
+(eigenvalue ~ mu0 n / eps): a fixed-step RK4 needs h < 2.8 eps / (mu0 n).  CVODES, through
+CasADi's ``integrator(..., "cvodes", ...)``, takes variable-order BDF steps (order <= 5) with a
+Newton iteration on the Jacobian that CasADi differentiates from the generated SX right-hand
+side (the same expression graph as the generated ``jacobian``), dense-factorised by CSparse.
+Its step is set by the local error test ``|e_i| <= rtol |x_i| + atol``.
+
+Output is on the RK4 grid of :func:`stickslip.simulate.simulate`: tau_k = (first + k
+record_every) h with first = ceil(t_transient / h), up to t_end, so trajectories of both
+methods compare sample by sample.  The integration restarts every ``CHUNK_SAMPLES`` samples
+(bounded memory); section crossings follow from the returned Trajectory with
+:func:`stickslip.sections.poincare_section`.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from . import __version__
+from .errors import ParameterError, SimulationError
+from .system import System
+from .trajectory import Trajectory
+
+CHUNK_SAMPLES = 20_000  # output samples per CVODES call
+MAX_STEPS = 10**8  # CVODES steps allowed between two output samples (cost is bounded by tau)
+DEFAULT_RTOL, DEFAULT_ATOL = 1e-8, 1e-10
+
+
+def sx_function(system: System, name: str) -> ca.Function:
+    """The serialised (SX) generated function ``name`` of ``system``: it can be called on CasADi
+    symbols and differentiated, unlike the compiled one of ``system.function``."""
+    if name not in system.manifest["functions"]:
+        raise KeyError(f"no generated function {name!r}; have {sorted(system.manifest['functions'])}")
+    return ca.Function.load(str(Path(system.folder) / f"{name}.casadi"))
+
+
+def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
+    """Both tolerances finite and > 0, else ParameterError naming the bad one."""
+    for name, v in (("rtol", rtol), ("atol", atol)):
+        if isinstance(v, bool) or not (isinstance(v, (int, float, np.floating)) and math.isfinite(v) and v > 0):
+            raise ParameterError(f"tolerance {name}={v!r} is invalid; allowed: a finite number > 0")
+    return float(rtol), float(atol)
+
+
+def _grid(t_end: float, h: float, t_transient: float, record_every: int) -> tuple[float, float, int]:
+    """(first sample time, sample spacing, number of samples), validated like the RK4 runs."""
+    h = System.check_step(h)
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+        raise ParameterError(f"t_end={t_end!r} is invalid; allowed: a finite number > 0")
+    if not (isinstance(t_transient, (int, float)) and math.isfinite(t_transient) and 0 <= t_transient < t_end):
+        raise ParameterError(f"t_transient={t_transient!r} is invalid; allowed: 0 <= t_transient < t_end={t_end}")
+    if not (isinstance(record_every, (int, np.integer)) and record_every >= 1):
+        raise ParameterError(f"record_every={record_every!r} is invalid; allowed: an integer >= 1")
+    first = math.ceil(t_transient / h - 1e-9) * h
+    dt = record_every * h
+    return first, dt, int(math.floor((t_end - first) / dt + 1e-9)) + 1
+
+
+def cvodes_integrator(system: System, grid, rtol: float, atol: float, name: str = "cvodes") -> ca.Function:
+    """CasADi CVODES integrator of x' = f(x, p) from tau = 0 with outputs at ``grid`` (> 0)."""
+    rhs = sx_function(system, "rhs")
+    x, p = ca.SX.sym("x", system.n_states), ca.SX.sym("p", system.n_parameters)
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": MAX_STEPS, "linear_multistep_method": "bdf",
+            "nonlinear_solver_iteration": "newton", "newton_scheme": "direct", "disable_internal_warnings": True}
+    return ca.integrator(name, "cvodes", {"x": x, "p": p, "ode": rhs(x, p)}, 0.0, list(map(float, grid)), opts)
+
+
+def _advance(F: ca.Function, x: np.ndarray, p: np.ndarray, t0: float) -> np.ndarray:
+    """States at F's grid (columns) from x at tau = t0; SimulationError when CVODES fails."""
+    try:
+        out = np.asarray(F(x0=x, p=p)["xf"])
+    except RuntimeError as exc:
+        raise SimulationError(f"CVODES failed in the span starting at tau = {t0:.6g}: "
+                              f"{str(exc).strip().splitlines()[-1]}") from None
+    if not np.all(np.isfinite(out)):
+        raise SimulationError(f"the CVODES run diverged after tau = {t0:.6g} (non-finite states)")
+    return out
+
+
+def simulate_cvodes(system: System, params, *, t_end: float = 12000.0, t_transient: float = 0.0,
+                    h: float = 1e-3, x0=None, record_every: int = 10, quiet: bool | None = None,
+                    rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> Trajectory:
+    """Integrate x' = f(x, p) (eq. 34 for the packaged model) with adaptive BDF from ``x0``
+    (zeros) at tau = 0 and return the states at the RK4 sample times in [t_transient, t_end].
+
+    ``h`` and ``record_every`` only define the output grid (spacing h record_every, tau);
+    the steps are CVODES's own under ``rtol``/``atol``.  ``quiet`` is accepted for the common
+    signature (CVODES runs show no progress bar).  The metadata record ``method = "cvodes"``,
+    the tolerances and the number of restarts."""
+    rtol, atol = check_tolerances(rtol, atol)
+    first, dt, nrec = _grid(t_end, h, t_transient, record_every)
+    p = system.check_parameters(params)
+    x = system.check_state(np.zeros(system.n_states) if x0 is None else x0, "x0").copy()
+    start = x.copy()
+    out = np.empty((nrec, system.n_states))
+    if first > 0:
+        x = _advance(cvodes_integrator(system, [first], rtol, atol), x, p, 0.0)[:, -1]
+    out[0] = x
+    cache: dict[int, ca.Function] = {}
+    k = 1
+    while k < nrec:
+        m = min(CHUNK_SAMPLES, nrec - k)
+        if m not in cache:
+            cache[m] = cvodes_integrator(system, dt * np.arange(1, m + 1), rtol, atol)
+        block = _advance(cache[m], x, p, first + (k - 1) * dt)
+        out[k:k + m] = block.T
+        x = block[:, -1]
+        k += m
+    t = first + dt * np.arange(nrec)
+    meta = {"parameters": dict(zip(system.parameter_names, map(float, p))), "h": h, "t_end": t_end,
+            "record_from": t_transient, "t_transient": t_transient, "record_every": record_every,
+            "x0": list(map(float, start)), "version": __version__, "generated_hash": system.generated_hash,
+            "method": "cvodes", "rtol": rtol, "atol": atol, "restarts": math.ceil((nrec - 1) / CHUNK_SAMPLES)}
+    return Trajectory(t, out, list(system.state_names), meta)

@@ -1,0 +1,52 @@
+"""Adaptive BDF (CVODES) runs: agreement with fine fixed-step RK4, the common grid, bad input."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stickslip.errors import ParameterError
+from stickslip.params import Parameters
+from stickslip.simulate import simulate
+from stickslip.stiff import simulate_cvodes
+
+
+def test_cvodes_matches_rk4_on_a_smooth_case_to_its_tolerance(system):
+    """Against compiled fixed-step RK4 at h = 1e-3 (error ~1e-13 here, the slip never stops at
+    V0 = 0.05): the CVODES error is within 100 rtol and falls as rtol does."""
+    p = Parameters.paper(V0=0.05)
+    ref = simulate(system, p, 100.0, 1e-3, record_every=500)
+    errors = []
+    for rtol in (1e-6, 1e-9):
+        run = simulate(system, p, 100.0, 1e-3, record_every=500, method="cvodes", rtol=rtol, atol=rtol * 1e-2)
+        np.testing.assert_array_equal(run.t, ref.t)
+        errors.append(np.abs(run.x - ref.x).max())
+        assert errors[-1] < 100 * rtol, (rtol, errors[-1])
+    assert errors[1] < errors[0] / 100, errors
+
+
+def test_cvodes_integrates_a_stiff_stick_slip_case(system):
+    """eps = 1e-5 at V0 = 0.002 (stick phases: eigenvalue ~ -mu0 n / eps ~ -1e5, RK4 needs
+    h < 3e-5): against RK4 at h = 2e-6, recorded from tau = 5 (a transient that is skipped)."""
+    p = Parameters.paper(V0=0.002, eps=1e-5)
+    ref = simulate(system, p, 20.0, 2e-6, record_from=5.0, record_every=50_000)
+    run = simulate_cvodes(system, p, t_end=20.0, t_transient=5.0, h=2e-6, record_every=50_000,
+                          rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(run.t, ref.t, rtol=0, atol=1e-12)
+    assert np.abs(run.x - ref.x).max() < 1e-6
+    assert run.meta["method"] == "cvodes" and run.meta["rtol"] == 1e-10
+
+
+@pytest.mark.parametrize("bad", [{"rtol": 0.0}, {"atol": -1e-9}, {"rtol": float("nan")}, {"atol": True}])
+def test_bad_tolerances_name_the_value(system, paper_params, bad):
+    """Tolerances must be finite and > 0; the message names the bad one."""
+    name = next(iter(bad))
+    with pytest.raises(ParameterError, match=name):
+        simulate_cvodes(system, paper_params, t_end=1.0, **bad)
+
+
+def test_bad_method_and_cvodes_batches_are_refused(system, paper_params):
+    """Only 'rk4' and 'cvodes'; a batch is RK4's (the lanes kernel)."""
+    with pytest.raises(ParameterError, match="'radau'"):
+        simulate(system, paper_params, 1.0, method="radau")
+    with pytest.raises(ParameterError, match="batch"):
+        simulate(system, [paper_params, paper_params], 1.0, method="cvodes")
