@@ -1,0 +1,125 @@
+"""Event-driven dry friction (eps = 0): closed-form Coulomb orbits, the eps -> 0 limit of the
+regularised model, event times against bisection on RK4, bad input and Zeno stops."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from stickslip.errors import ModelError, ParameterError
+from stickslip.nonsmooth import DryFriction, ZenoError, simulate_dry
+from stickslip.params import Parameters
+from stickslip.stiff import simulate_cvodes
+from stickslip.system import System
+
+V, N, MU_K, MU_S = 0.1, 0.5, 0.3, 0.45
+
+
+@pytest.fixture(scope="module")
+def oscillator(tmp_path_factory):
+    """The one-mass belt oscillator x'' + x = N mu_k sign(V - x') built by the derivation's public
+    builder: ``derive(n=1)`` with a Coulomb law (Laws: mu0 tanh(v/eps), the paper's contact law),
+    X_I1, phi_I decoupled (a_I3 = c_I4 = c_I2 = 0, zero start) and a constant normal force
+    (e_I1 = e_I2 = 0, n = f_g = N)."""
+    from derivation import codegen
+    from derivation.laws import Laws, eps, mu0, stribeck_tanh
+
+    laws = Laws(friction=lambda v: mu0 * sp.tanh(v / eps), contact=stribeck_tanh().contact,
+                parameters={mu0: MU_K, eps: 1e-4}, positive=(eps,))
+    codegen.derive(tmp_path_factory.mktemp("coulomb") / "one", n=1, laws=laws)
+    system = System.load(tmp_path_factory.getbasetemp() / "coulomb0" / "one")
+    p = Parameters.defaults(system, a_I3=0, c_I4=0, c_I2=0, e_I1=0, e_I2=0, f_g=N, mu0=MU_K, V_I0=V)
+    x0 = np.zeros(8)
+    x0[3], x0[7] = (2 * MU_K - MU_S) * N, V  # the start of a stick phase of the limit cycle
+    return system, p, x0
+
+
+def test_coulomb_oscillator_matches_the_closed_form_orbit(oscillator):
+    """Closed form (Popp & Stelter 1990): stick x' = V until x = mu_s N (t_stick = 2 (mu_s - mu_k)
+    N / V); slip x = mu_k N + A cos s + V sin s, A = (mu_s - mu_k) N, until x' = V again at
+    s = 2 pi - 2 atan2(A, V), where x = (2 mu_k - mu_s) N; event times and positions to 1e-8."""
+    system, p, x0 = oscillator
+    run = simulate_dry(system, p, t_end=40.0, x0=x0, mu_s=MU_S, record_every=100, rtol=1e-12, atol=1e-14)
+    A = (MU_S - MU_K) * N
+    t_stick, t_slip = 2 * A / V, 2 * math.pi - 2 * math.atan2(A, V)
+    expected = np.cumsum([t_stick, t_slip] * 6)
+    times = np.array([e[0] for e in run.events])
+    assert len(times) == int(np.sum(expected < 40.0))
+    np.testing.assert_allclose(times, expected[:len(times)], rtol=0, atol=1e-8)
+    assert [m for _, _, (m,) in run.phases[:4]] == ["stick", "slip+", "stick", "slip+"]
+    period = t_stick + t_slip
+    s = np.mod(run.t, period)
+    exact = np.where(s < t_stick, (2 * MU_K - MU_S) * N + V * s,
+                     MU_K * N + A * np.cos(s - t_stick) + V * np.sin(s - t_stick))
+    np.testing.assert_allclose(run["X_I2"], exact, rtol=0, atol=1e-8)
+    stuck = sum(min(max(40.0 - k * period, 0.0), t_stick) for k in range(10))
+    assert run.stick_fraction()[0] == pytest.approx(stuck / 40.0, abs=1e-9)
+
+
+def test_event_time_agrees_with_bisection_on_fine_rk4(system):
+    """The first slip -> stick time of the paper case (V0 = 0.002, zero start) against a bisection
+    on fixed-step RK4 (h = 1e-4) of the slip+ mode field: the root of v = V0 - dX_I2 within the
+    bracketing step, by bisection on single RK4 steps of shrinking length from the step start."""
+    p = Parameters.paper(V0=0.002)
+    run = simulate_dry(system, p, t_end=1.0, rtol=1e-12, atol=1e-14)
+    model = DryFriction(system, p)
+    f = model.mode(("slip+", "slip+"))[0]
+    rhs = lambda x: np.asarray(f(x)).ravel()
+
+    def rk4(x, h):
+        k1 = rhs(x)
+        k2 = rhs(x + h / 2 * k1)
+        k3 = rhs(x + h / 2 * k2)
+        return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + rhs(x + h * k3))
+
+    h, x, t = 1e-4, np.zeros(16), 0.0
+    while 0.002 - rk4(x, h)[11] > 0:
+        x, t = rk4(x, h), t + h
+    lo, hi = 0.0, h
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if 0.002 - rk4(x, mid)[11] > 0 else (lo, mid)
+    assert run.events[0][2] == "slip+ -> stick"
+    assert abs(run.events[0][0] - (t + lo)) < 1e-10, run.events[0][0] - (t + lo)
+
+
+def test_regularised_model_converges_to_the_dry_limit(system):
+    """CVODES runs of the regularised model (eqs. 35-38) at eps = 1e-4, 1e-5, 1e-6 against the
+    event-driven eps = 0 run (mu_s = mu0, the regularised law's limit): the state error over
+    [0, 30] falls with eps at a rate (log10 error per decade) near 1."""
+    p = Parameters.paper(V0=0.002)
+    dry = simulate_dry(system, p, t_end=30.0, record_every=100, rtol=1e-11, atol=1e-13)
+    errors = []
+    for e in (1e-4, 1e-5, 1e-6):
+        reg = simulate_cvodes(system, p.replace(eps=e), t_end=30.0, record_every=100, rtol=1e-11, atol=1e-13)
+        errors.append(np.abs(reg.x - dry.x).max())
+    rates = -np.diff(np.log10(errors))
+    print("errors", errors, "rates", rates)
+    assert np.all(rates > 0.7), (errors, rates)
+
+
+def test_model_without_a_frictional_contact_is_refused():
+    """A System.from_sympy model has no 'nonsmooth' manifest entry: ModelError, not a wrong run."""
+    x, k = sp.symbols("x k")
+    osc = System.from_sympy([x, sp.Symbol("v")], [sp.Symbol("v"), -k * x], {k: 1.0})
+    with pytest.raises(ModelError, match="no frictional contact"):
+        simulate_dry(osc, [1.0], t_end=1.0)
+
+
+@pytest.mark.parametrize("bad, match", [({"rtol": 0.0}, "rtol"), ({"atol": -1.0}, "atol"),
+                                        ({"mu_s": 0.5}, "mu_s=0.5"), ({"zeno_events": 1}, "zeno_events")])
+def test_bad_input_names_the_value(system, paper_params, bad, match):
+    """Tolerances <= 0, mu_s below the kinetic limit mu0 = 0.8, a Zeno window of one event."""
+    with pytest.raises(ParameterError, match=match):
+        simulate_dry(system, paper_params, t_end=1.0, **bad)
+
+
+def test_accumulating_events_stop_with_a_stated_reason(oscillator):
+    """The Zeno guard: 3 events within 20 tau (the oscillator's legitimate events, declared
+    accumulating by this window) stop the run with ZenoError at the third event's time."""
+    system, p, x0 = oscillator
+    with pytest.raises(ZenoError, match="Zeno behaviour: 3 events") as info:
+        simulate_dry(system, p, t_end=100.0, x0=x0, mu_s=MU_S, zeno_events=3, zeno_span=20.0)
+    assert info.value.t < 20.0
