@@ -109,6 +109,7 @@ class DryFriction:
         self.mu_s = mu
         self._modes: dict[tuple, tuple[ca.Function, ca.Function, ca.Function]] = {}
         self.parts = ca.Function("parts", [x], [self._n, self._v])
+        self._load = ca.Function("load", [x], [ca.vertcat(*[self._G[r, k] for k, r in enumerate(self.rows)])])
 
     # ---- one mode ------------------------------------------------------------------------
     def _phi(self, mode: tuple[str, ...]) -> tuple[ca.SX, ca.SX]:
@@ -155,8 +156,8 @@ class DryFriction:
         """(F_req,k, mu_s n_k) with contact k stuck and the others in ``mode``."""
         trial = tuple("stick" if i == k else m for i, m in enumerate(mode))
         force = np.asarray(self.mode(trial)[2](x)[1]).ravel()[k]
-        G = np.asarray(ca.Function("G", [self._x], [self._G[self.rows[k], k]])(x)).item()
-        return float(force), float(self.mu_s[k] * G)
+        load = np.asarray(self._load(x)).ravel()[k]
+        return float(force), float(self.mu_s[k] * load)
 
     def hold(self, x: np.ndarray, k: int) -> None:
         """Set contact k's held velocity so that v_k = 0 exactly (in place)."""
@@ -230,6 +231,71 @@ def _polish(fun, g_and_rate, i: int, ta: float, xa: np.ndarray, te: float, xe: n
     return te, xe
 
 
+@dataclass
+class Settings:
+    """How modes are integrated: SciPy ``method``, tolerances, the Zeno window."""
+
+    method: str = "DOP853"
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    zeno_events: int = 50
+    zeno_span: float = 1e-6
+
+    def __post_init__(self) -> None:
+        self.rtol, self.atol = check_tolerances(self.rtol, self.atol)
+        _check_zeno(self.zeno_events, self.zeno_span)
+
+
+def _segment(model: DryFriction, mode: tuple, x: np.ndarray, t: float, t_end: float, s: Settings):
+    """Integrate one mode from (t, x) to its first event or t_end: (solution, t_e, x_e, guards hit)."""
+    f, g, gd = model.mode(mode)
+    fun = lambda _t, y: np.asarray(f(y)).ravel()
+    extra = {}
+    if s.method in ("Radau", "BDF", "LSODA"):
+        J = ca.Function("J", [model._x], [ca.jacobian(f(model._x), model._x)])
+        extra["jac"] = lambda _t, y: np.asarray(J(y))
+    sol = solve_ivp(fun, (t, t_end), x, method=s.method, events=_Guards(g, len(model.contacts)).events,
+                    rtol=s.rtol, atol=s.atol, dense_output=True, **extra)
+    if sol.status == -1:
+        raise SimulationError(f"the {s.method} integration of mode {mode} failed after tau = {t:.6g}: {sol.message}")
+    if sol.status == 0:
+        return sol, t_end, sol.y[:, -1], []
+    i = min((j for j, tj in enumerate(sol.t_events) if len(tj)), key=lambda j: sol.t_events[j][0])
+    ta, xa = (sol.t[-2], sol.y[:, -2]) if len(sol.t) > 1 else (t, x)
+    rate = lambda y: (np.asarray(g(y)).ravel(), np.asarray(gd(y)[0]).ravel())
+    te, xe = _polish(fun, rate, i, ta, xa, sol.t[-1], sol.y[:, -1])
+    gv, rv = rate(xe)
+    hit = [j for j in range(len(gv)) if j == i or gv[j] <= 0 or gv[j] <= 1e-9 * max(-rv[j], 0.0)]
+    return sol, te, xe, hit
+
+
+def integrate_modes(model: DryFriction, x: np.ndarray, mode: tuple, t: float, t_end: float, s: Settings,
+                    grid: np.ndarray | None = None, out: np.ndarray | None = None):
+    """Advance (x, mode) from tau = t to t_end, switching at every event; states at the ``grid``
+    times in [t, t_end] go to ``out``.  Returns (x, mode, phases, events)."""
+    phases, events, recent = [], [], deque(maxlen=s.zeno_events)
+    k_rec = 0 if grid is None else int(np.searchsorted(grid, t, side="left"))
+    while True:
+        sol, te, xe, hit = _segment(model, mode, x, t, t_end, s)
+        if grid is not None:
+            k_end = int(np.searchsorted(grid, te, side="right"))
+            if k_end > k_rec:
+                out[k_rec:k_end] = sol.sol(grid[k_rec:k_end]).T
+                k_rec = k_end
+        phases.append((t, te, mode))
+        x = xe.copy()
+        if not hit:
+            return x, mode, phases, events
+        new = model.switch(x, mode, hit)
+        events += [(te, model.contacts[j // 2], f"{mode[j // 2]} -> {new[j // 2]}") for j in hit]
+        recent.append(te)
+        if len(recent) == s.zeno_events and te - recent[0] < s.zeno_span:
+            raise ZenoError(f"Zeno behaviour: {s.zeno_events} events within {te - recent[0]:.3g} tau "
+                            f"(zeno_span = {s.zeno_span:g}) before tau = {te:.12g}, last {events[-1][2]} at "
+                            f"contact {events[-1][1]}; the run stopped", te)
+        t, mode = te, new
+
+
 def simulate_dry(system: System, params, *, t_end: float = 12000.0, t_transient: float = 0.0, h: float = 1e-3,
                  x0=None, record_every: int = 10, quiet: bool | None = None, rtol: float = 1e-10,
                  atol: float = 1e-12, mu_s=None, method: str = "DOP853", zeno_events: int = 50,
@@ -242,57 +308,18 @@ def simulate_dry(system: System, params, *, t_end: float = 12000.0, t_transient:
     paper); ``method``: the SciPy integrator of each mode (``Radau``/``BDF`` get the Jacobian);
     ``zeno_events`` events within ``zeno_span`` tau raise ZenoError.  ``quiet`` is accepted for
     the common signature.  Returns a NonsmoothTrajectory with the phases and events."""
-    rtol, atol = check_tolerances(rtol, atol)
-    _check_zeno(zeno_events, zeno_span)
+    s = Settings(method, rtol, atol, zeno_events, zeno_span)
     first, dt, nrec = _grid(t_end, h, t_transient, record_every)
     model = DryFriction(system, params, mu_s)
     x = system.check_state(np.zeros(system.n_states) if x0 is None else x0, "x0").copy()
     start = x.copy()
     grid = first + dt * np.arange(nrec)
     out = np.empty((nrec, system.n_states))
-    t, k_rec, mode = 0.0, 0, model.initial_mode(x)
-    phases, events, recent = [], [], deque(maxlen=zeno_events)
-    while True:
-        f, g, gd = model.mode(mode)
-        fun = lambda _t, y, f=f: np.asarray(f(y)).ravel()
-        guards = _Guards(g, len(model.contacts))
-        jac = None
-        if method in ("Radau", "BDF", "LSODA"):
-            J = ca.Function("J", [model._x], [ca.jacobian(f(model._x), model._x)])
-            jac = lambda _t, y, J=J: np.asarray(J(y))
-        sol = solve_ivp(fun, (t, t_end), x, method=method, events=guards.events, rtol=rtol, atol=atol,
-                        dense_output=True, **({"jac": jac} if jac is not None else {}))
-        if sol.status == -1:
-            raise SimulationError(f"the {method} integration of mode {mode} failed after tau = {t:.6g}: {sol.message}")
-        if sol.status == 0:
-            te, xe = t_end, sol.y[:, -1]
-        else:
-            i = min((j for j, tj in enumerate(sol.t_events) if len(tj)), key=lambda j: sol.t_events[j][0])
-            ta, xa = (sol.t[-2], sol.y[:, -2]) if len(sol.t) > 1 else (t, x)
-            rate = lambda y, gd=gd: (np.asarray(g(y)).ravel(), np.asarray(gd(y)[0]).ravel())
-            te, xe = _polish(fun, rate, i, ta, xa, sol.t[-1], sol.y[:, -1])
-        k_end = np.searchsorted(grid, te, side="right")
-        if k_end > k_rec:
-            out[k_rec:k_end] = sol.sol(grid[k_rec:k_end]).T
-            k_rec = k_end
-        phases.append((t, te, mode))
-        if sol.status == 0:
-            break
-        gv, rv = rate(xe)
-        hit = [j for j in range(len(gv)) if j == i or gv[j] <= 0 or gv[j] <= 1e-9 * max(-rv[j], 0.0)]
-        x = xe.copy()
-        new = model.switch(x, mode, hit)
-        events += [(te, model.contacts[j // 2], f"{mode[j // 2]} -> {new[j // 2]}") for j in hit]
-        recent.append(te)
-        if len(recent) == zeno_events and te - recent[0] < zeno_span:
-            raise ZenoError(f"Zeno behaviour: {zeno_events} events within {te - recent[0]:.3g} tau "
-                            f"(zeno_span = {zeno_span:g}) before tau = {te:.12g}, last {events[-1][2]} at "
-                            f"contact {events[-1][1]}; the run stopped", te)
-        t, mode = te, new
+    _, _, phases, events = integrate_modes(model, x, model.initial_mode(x), 0.0, t_end, s, grid, out)
     meta = {"parameters": dict(zip(system.parameter_names, map(float, model.p))), "h": h, "t_end": t_end,
             "record_from": t_transient, "t_transient": t_transient, "record_every": record_every,
             "x0": list(map(float, start)), "version": __version__, "generated_hash": system.generated_hash,
-            "method": f"event-driven ({method})", "rtol": rtol, "atol": atol, "eps": 0.0,
+            "method": f"event-driven ({method})", "rtol": s.rtol, "atol": s.atol, "eps": 0.0,
             "mu_s": model.mu_s.tolist(), "n_events": len(events), "event_tol": EVENT_TOL}
     return NonsmoothTrajectory(grid, out, list(system.state_names), meta, phases, events, model.contacts)
 
