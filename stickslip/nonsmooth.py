@@ -172,16 +172,15 @@ class DryFriction:
         return self.resolve(x, tuple(mode), [k for k, m in enumerate(mode) if m == "stick"])
 
     def resolve(self, x: np.ndarray, mode: tuple[str, ...], at_zero: list[int]) -> tuple[str, ...]:
-        """Contacts in ``at_zero`` have v = 0: stick (held exactly) when the stick test passes,
-        else slip in the direction of F_req."""
+        """Contacts in ``at_zero`` are put at v = 0 exactly (x in place) and stick when the stick
+        test passes, else slip in the direction of F_req."""
         mode = list(mode)
         for k in at_zero:
             mode[k] = "stick"
+            self.hold(x, k)
         for k in at_zero:
             F, limit = self.stick_force(x, tuple(mode), k)
-            if abs(F) <= limit:
-                self.hold(x, k)
-            else:
+            if abs(F) > limit:
                 mode[k] = "slip+" if F > 0 else "slip-"
         return tuple(mode)
 
@@ -203,8 +202,15 @@ class DryFriction:
                 new[k] = "slip+" if v[k] > 0 else "slip-" if v[k] < 0 else "stick"
                 if new[k] == "stick":
                     at_zero.append(k)
-        for k in at_zero:
-            self.hold(x, k)
+        return self.resolve(x, tuple(new), at_zero)
+
+    def continue_mode(self, x: np.ndarray, mode: tuple[str, ...]) -> tuple[str, ...]:
+        """``mode`` carried over to a nearby state x (a perturbed companion): contacts on the wrong
+        side of their guard are put on the switching surface and resolved as at an event."""
+        n, v = (np.asarray(a).ravel() for a in self.parts(x))
+        new = ["flight" if n[k] <= 0 else m if m != "flight" else "slip+" for k, m in enumerate(mode)]
+        at_zero = [k for k, m in enumerate(new) if m == "stick" or (m == "slip+" and v[k] <= 0)
+                   or (m == "slip-" and v[k] >= 0)]
         return self.resolve(x, tuple(new), at_zero)
 
 

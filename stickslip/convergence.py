@@ -1,0 +1,188 @@
+"""The smoothing question: do a case's results survive eps -> 0 (eqs. 35-38 without regularisation)?
+
+For one case (parameters, start) the study runs the regularised model at eps = 1e-4, 1e-5, 1e-6
+with CVODES (and with RK4 at h and h/2 where RK4 is stable: h max|lambda_stick| < 2.78 along the
+CVODES run, lambda_stick = d(dX_j2')/d(dX_j2) ~ -mu0 n_j / eps) and the dry-friction limit eps = 0
+event-driven (:mod:`stickslip.nonsmooth`, mu_s = mu0).  Per run: the largest Lyapunov exponent,
+the regime it implies, the stick fraction and the I/II synchronisation error on
+[t_transient, t_end].
+
+The largest exponent comes from the two-trajectory method (Benettin et al. 1976): a companion
+started d0 away is advanced over every ``renorm_every`` and pulled back to d0 along the
+separation; the exponent is the mean log growth.  It needs only a map x -> x(tau + dt), so the
+same estimator serves RK4, CVODES and the event-driven flow; for the non-smooth flow it is the
+finite-difference counterpart of the saltation-matrix variational method (Mueller 1995, Chaos
+Solitons Fractals 5, 1671-1681; Leine & Nijmeijer 2004, ch. 7), which it does not need.
+"""
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from .errors import SimulationError
+from .lyapunov import classify
+from .nonsmooth import DryFriction, NonsmoothTrajectory, Settings, integrate_modes, simulate_dry
+from .simulate import simulate
+from .stiff import cvodes_integrator, simulate_cvodes
+from .sync import stick_slip_statistics, synchronisation
+from .system import System
+
+EPS_VALUES = (1e-4, 1e-5, 1e-6)
+RK4_STABLE = 2.78  # RK4's stability interval on the negative real axis
+D0 = 1e-8  # companion distance of the two-trajectory method
+STICK_TOL = 5.0  # regularised runs: stuck while |v_rel| < STICK_TOL eps
+
+
+def largest_exponent(advance: Callable, x: np.ndarray, span: float, dt: float, blocks: int = 10,
+                     seed: int = 0) -> tuple[float, float]:
+    """(lambda_1, standard error from ``blocks`` block means) per unit tau: ``advance(state, k)``
+    maps the state of trajectory k (0 reference, 1 companion) over dt."""
+    rng = np.random.default_rng(seed)
+    u = rng.standard_normal(len(x))
+    y = x + D0 * u / np.linalg.norm(u)
+    n = max(blocks, int(round(span / dt)))
+    logs = np.empty(n)
+    for i in range(n):
+        x, y = advance(x, 0), advance(y, 1)
+        d = np.linalg.norm(y - x)
+        if not (np.isfinite(d) and d > 0):
+            raise SimulationError(f"the companion trajectory collapsed or diverged at step {i} (d = {d})")
+        logs[i] = np.log(d / D0)
+        y = x + (y - x) * (D0 / d)
+    means = np.array([b.mean() for b in np.array_split(logs, blocks)]) / dt
+    return float(logs.mean() / dt), float(means.std(ddof=1) / np.sqrt(blocks))
+
+
+def _dry_advance(model: DryFriction, s: Settings, dt: float) -> Callable:
+    """advance(x, k) for the event-driven flow: each trajectory carries its mode; the companion
+    starts every interval in the reference's mode at that time (:meth:`DryFriction.continue_mode`),
+    so a companion a distance d0 away never switches to the opposite slip direction."""
+    modes: dict[int, tuple] = {}
+
+    def advance(x, k):
+        x = x.copy()
+        if k == 0:
+            mode = modes.get(0) or model.initial_mode(x)
+            modes["start"] = mode
+        else:
+            mode = model.continue_mode(x, modes["start"])
+        x, modes[k], _, _ = integrate_modes(model, x, mode, 0.0, dt, s)
+        return x
+
+    return advance
+
+
+def _row(system: System, kind: str, eps: float, run, exp: tuple[float, float], cost: float, **how) -> dict:
+    """One table row: the run's regime (from lambda_1), stick fraction and synchronisation error.
+    Regularised runs count a contact stuck while |V_j0 - dX_j2| < STICK_TOL eps (tanh(5) = 0.9999:
+    inside the smoothing layer of eqs. 35-36)."""
+    if isinstance(run, NonsmoothTrajectory):
+        stuck = run.stick_fraction().tolist()
+    else:
+        stuck = [v["stuck_fraction"] for v in stick_slip_statistics(run, tol=STICK_TOL * eps)["subsystems"].values()]
+    at_rest = bool(np.linalg.norm(run.x[-1, system.n_positions:]) < 1e-9)
+    sync = synchronisation(run, groups=system.groups).rms if system.groups else None
+    return {"eps": eps, "integrator": kind, **how, "largest_exponent": exp[0], "stderr": exp[1],
+            "regime": classify([exp[0]], stderr=[exp[1]], at_rest=at_rest),
+            "stick_fraction": [float(v) for v in stuck], "stick_tol": STICK_TOL * eps, "sync_error_rms": sync, "seconds": round(cost, 2)}
+
+
+def _stiff_rate(system: System, p: np.ndarray, run) -> float:
+    """max over the samples of |d(dX_j2')/d(dX_j2)|: RK4's step must keep h times it < 2.78."""
+    held = [c["held_state"] for c in system.manifest["nonsmooth"]["contacts"]]
+    return max(float(np.max(np.abs(np.diag(system.jacobian(x, p))[held]))) for x in run.x[::10])
+
+
+def _timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
+def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_steps) -> list[dict]:
+    """CVODES, then RK4 at h and h/2 when stable and within max_rk4_steps, at one eps."""
+    pe = system.check_parameters(p.replace(eps=eps))
+    span = kw["t_end"] - kw["t_transient"]
+    run, c1 = _timed(lambda: simulate_cvodes(system, pe, x0=x0, rtol=rtol, atol=rtol * 1e-2, **kw))
+    F = cvodes_integrator(system, [renorm_every], rtol, rtol * 1e-2)
+    exp, c2 = _timed(lambda: largest_exponent(lambda x, _k: np.asarray(F(x0=x, p=pe)["xf"]).ravel(),
+                                              run.x[0], span, renorm_every))
+    rows = [_row(system, "cvodes", eps, run, exp, c1 + c2, rtol=rtol, atol=rtol * 1e-2)]
+    rate = _stiff_rate(system, pe, run)
+    for step in (h, h / 2):
+        n = int(round(renorm_every / step))
+        why = (f"unstable: h max|lambda| = {step * rate:.3g} > {RK4_STABLE}" if step * rate > RK4_STABLE
+               else f"too long: {kw['t_end'] / step:.3g} steps" if kw["t_end"] / step > max_rk4_steps else None)
+        if why:
+            rows.append({"eps": eps, "integrator": "rk4", "h": step, "skipped": why})
+            continue
+        every = max(1, int(round(kw["record_every"] * h / step)))
+        run, c1 = _timed(lambda: simulate(system, pe, kw["t_end"], step, x0, kw["t_transient"], every, quiet=True))
+        adv = lambda x, _k: simulate(system, pe, n * step, step, x, record_every=n, quiet=True).x[-1]
+        exp, c2 = _timed(lambda: largest_exponent(adv, run.x[0], span, n * step))
+        rows.append(_row(system, "rk4", eps, run, exp, c1 + c2, h=step))
+    return rows
+
+
+def _dry_row(system, p, x0, kw, renorm_every, rtol, mu_s) -> dict:
+    s = Settings(rtol=rtol, atol=rtol * 1e-2)
+    try:
+        run, c1 = _timed(lambda: simulate_dry(system, p, x0=x0, rtol=rtol, atol=rtol * 1e-2, mu_s=mu_s, **kw))
+        model = DryFriction(system, p, mu_s)
+        exp, c2 = _timed(lambda: largest_exponent(_dry_advance(model, s, renorm_every), run.x[0],
+                                                  kw["t_end"] - kw["t_transient"], renorm_every))
+    except SimulationError as exc:  # a Zeno stop or a failed mode: the row says so
+        return {"eps": 0.0, "integrator": "event-driven", "rtol": rtol, "failed": str(exc)}
+    return _row(system, "event-driven", 0.0, run, exp, c1 + c2, rtol=rtol, atol=rtol * 1e-2,
+                mu_s=model.mu_s.tolist(), events=len(run.events))
+
+
+def verdict(rows: Sequence[dict]) -> tuple[str, str]:
+    """("holds for dry friction" | "an artefact of the regularisation" | "undecided", why) from
+    the regimes: the paper's eps (first row) against eps = 0, the smallest eps in between."""
+    ok = [r for r in rows if "regime" in r]
+    paper = ok[0] if ok else None
+    dry = next((r for r in rows if r["eps"] == 0.0), None)
+    if dry is None or "regime" not in dry:
+        return "undecided", f"the event-driven run failed: {dry.get('failed') if dry else 'missing'}"
+    rk4 = [r for r in ok if r["eps"] == paper["eps"] and r["integrator"] == "rk4"]
+    if len({r["regime"] for r in rk4}) > 1:
+        return "undecided", f"RK4 at h and h/2 disagree at eps = {paper['eps']:g}: {[r['regime'] for r in rk4]}"
+    small = [r for r in ok if 0 < r["eps"] < paper["eps"]]
+    if paper["regime"] == dry["regime"]:
+        off = [f"eps={r['eps']:g}: {r['regime']}" for r in small if r["regime"] != dry["regime"]]
+        if off:
+            return "undecided", f"eps = {paper['eps']:g} and 0 agree ({dry['regime']}) but not {off}"
+        return "holds for dry friction", f"{dry['regime']} at every eps and at eps = 0"
+    last = min(small, key=lambda r: r["eps"]) if small else None
+    if last is not None and last["regime"] == dry["regime"]:
+        return ("an artefact of the regularisation", f"{paper['regime']} at eps = {paper['eps']:g}, "
+                f"{dry['regime']} at eps = {last['eps']:g} and at eps = 0")
+    return "undecided", (f"{paper['regime']} at eps = {paper['eps']:g}, {dry['regime']} at eps = 0, and the "
+                         f"smaller eps do not settle it: {[(r['eps'], r['regime']) for r in small]}")
+
+
+def convergence_study(system: System, params, *, t_transient: float = 1000.0, t_end: float = 3000.0,
+                      h: float = 1e-3, x0=None, record_every: int = 100, eps_values=EPS_VALUES,
+                      renorm_every: float = 1.0, rtol: float = 1e-9, mu_s=None,
+                      max_rk4_steps: float = 2e7, quiet: bool | None = None) -> dict:
+    """The eps -> 0 study of one case: a row per (eps, integrator) and a verdict (see the module).
+
+    Times in tau from 0 (exponents, stick fractions and sync errors over [t_transient, t_end]);
+    ``rtol`` for CVODES and the event-driven modes (atol = rtol / 100); ``mu_s`` the static
+    coefficient at eps = 0 (default mu0); RK4 runs longer than ``max_rk4_steps`` are skipped.
+    ``quiet`` is accepted for the common signature.  Cost at the defaults: ~1-2 min for the
+    paper's V0 = 0.002 on one core (printed per row as ``seconds``)."""
+    p = params
+    kw = dict(t_end=t_end, t_transient=t_transient, h=h, record_every=record_every)
+    rows = []
+    for eps in eps_values:
+        rows += _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_steps)
+    rows.append(_dry_row(system, p, x0, kw, renorm_every, rtol, mu_s))
+    rows.sort(key=lambda r: (-r["eps"], r["integrator"] != "rk4", r.get("h", 0) * -1))
+    word, why = verdict(rows)
+    return {"parameters": {k: float(v) for k, v in p.to_dict().items() if k in ("V_I0", "V_II0", "k_I", "k_II")},
+            "t_transient": t_transient, "t_end": t_end, "renorm_every": renorm_every, "rows": rows,
+            "verdict": word, "why": why, "seconds": round(sum(r.get("seconds", 0.0) for r in rows), 1)}
