@@ -38,11 +38,13 @@ STICK_TOL = 5.0  # regularised runs: stuck while |v_rel| < STICK_TOL eps
 def largest_exponent(advance: Callable, x: np.ndarray, span: float, dt: float, blocks: int = 10,
                      seed: int = 0) -> tuple[float, float]:
     """(lambda_1, standard error from ``blocks`` block means) per unit tau: ``advance(state, k)``
-    maps the state of trajectory k (0 reference, 1 companion) over dt."""
+    maps the state of trajectory k (0 reference, 1 companion) over dt.  The first tenth of
+    ``span`` aligns the companion with the most unstable direction and is not averaged."""
     rng = np.random.default_rng(seed)
     u = rng.standard_normal(len(x))
     y = x + D0 * u / np.linalg.norm(u)
     n = max(blocks, int(round(span / dt)))
+    skip = n // 10
     logs = np.empty(n)
     for i in range(n):
         x, y = advance(x, 0), advance(y, 1)
@@ -51,6 +53,7 @@ def largest_exponent(advance: Callable, x: np.ndarray, span: float, dt: float, b
             raise SimulationError(f"the companion trajectory collapsed or diverged at step {i} (d = {d})")
         logs[i] = np.log(d / D0)
         y = x + (y - x) * (D0 / d)
+    logs = logs[skip:]
     means = np.array([b.mean() for b in np.array_split(logs, blocks)]) / dt
     return float(logs.mean() / dt), float(means.std(ddof=1) / np.sqrt(blocks))
 

@@ -123,3 +123,48 @@ def test_accumulating_events_stop_with_a_stated_reason(oscillator):
     with pytest.raises(ZenoError, match="Zeno behaviour: 3 events") as info:
         simulate_dry(system, p, t_end=100.0, x0=x0, mu_s=MU_S, zeno_events=3, zeno_span=20.0)
     assert info.value.t < 20.0
+
+
+def test_two_trajectory_exponent_of_a_linear_flow():
+    """largest_exponent on x' = A x (advance = expm(A dt)) at its fixed point 0: the exact answer is
+    max Re eig(A) = 0.3."""
+    from scipy.linalg import expm
+
+    from stickslip.convergence import largest_exponent
+
+    A = np.array([[0.3, 1.0, 0.0], [0.0, -0.5, 0.0], [0.0, 0.0, -2.0]])
+    M = expm(A * 0.5)
+    lam, err = largest_exponent(lambda x, _k: M @ x, np.zeros(3), 200.0, 0.5)  # the orbit at rest at 0
+    assert lam == pytest.approx(0.3, abs=0.01) and err < 0.01
+
+
+def test_verdict_rules():
+    """The three verdicts from hand-made rows (regimes at eps = 1e-4 (RK4), 1e-6, 0)."""
+    from stickslip.convergence import verdict
+
+    def rows(paper, small, dry):
+        return [{"eps": 1e-4, "integrator": "rk4", "regime": paper}, {"eps": 1e-6, "integrator": "cvodes",
+                "regime": small}, {"eps": 0.0, "integrator": "event-driven", **dry}]
+
+    assert verdict(rows("chaotic", "chaotic", {"regime": "chaotic"}))[0] == "holds for dry friction"
+    assert verdict(rows("chaotic", "periodic", {"regime": "periodic"}))[0] == "an artefact of the regularisation"
+    assert verdict(rows("chaotic", "fixed point", {"regime": "periodic"}))[0] == "undecided"
+    word, why = verdict(rows("chaotic", "chaotic", {"failed": "Zeno behaviour"}))
+    assert word == "undecided" and "Zeno" in why
+
+
+def test_convergence_command_reports_every_eps(capsys):
+    """`stickslip convergence --json` on a short span: one row per (eps, integrator), RK4 refused
+    where it is unstable (eps = 1e-6 at h = 1e-3: h max|lambda| > 2.78), an event-driven row."""
+    import json
+
+    from stickslip.cli import main
+
+    assert main(["convergence", "--V0", "0.002", "--k", "0.1", "--t-transient", "20", "--t-end", "60",
+                 "--eps", "1e-4", "1e-6", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    kinds = [(r["eps"], r["integrator"]) for r in out["rows"]]
+    assert kinds == [(1e-4, "rk4"), (1e-4, "rk4"), (1e-4, "cvodes"), (1e-6, "rk4"), (1e-6, "rk4"),
+                     (1e-6, "cvodes"), (0.0, "event-driven")]
+    assert out["rows"][3]["skipped"].startswith("unstable")
+    assert out["verdict"] in ("holds for dry friction", "an artefact of the regularisation", "undecided")
