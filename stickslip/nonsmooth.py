@@ -144,7 +144,7 @@ class DryFriction:
                 slip = {"slip+": self._v[k], "slip-": -self._v[k]}
                 first = (slip[m] if m in slip else -self._n[k] if m == "flight"
                          else self.mu_s[k] * self._G[self.rows[k], k] - ca.fabs(force[k]))
-                g += [first, self._n[k] if m != "flight" else -self._n[k]]
+                g += [first, self._n[k] if m != "flight" else ca.SX(1)]  # in flight: landing only
             g = ca.vertcat(*g)
             rate = ca.mtimes(ca.jacobian(g, x), f)
             self._modes[mode] = (ca.Function("f", [x], [f]), ca.Function("g", [x], [g]),
