@@ -35,6 +35,7 @@ from .lanes import LANES, lanes_source, tangent_source
 from .laws import Laws, stribeck_tanh
 from .model import ROMAN, ExtraForces, H
 from .nondim import DimensionlessSystem, rename_coefficients
+from .nonsmooth import nonsmooth_functions
 from .output import FORMAT, MANIFEST, check_target, file_hashes, install_folder, read_manifest
 
 C_NAME = "stickslip_model"
@@ -321,7 +322,7 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
 def generator_hash() -> str:
     """sha256 of the derivation modules that build a generated folder."""
     h = hashlib.sha256()
-    for name in ("model", "lagrange", "nondim", "laws", "lanes", "codegen", "output"):
+    for name in ("model", "lagrange", "nondim", "laws", "lanes", "codegen", "output", "nonsmooth"):
         h.update(name.encode() + (Path(__file__).parent / f"{name}.py").read_bytes())
     return h.hexdigest()
 
@@ -430,8 +431,10 @@ def derive(out: str | Path, n: int = 2, *, laws: Laws | None = None, extra_force
     definitions.update({c.name: str(c.definition) for c in system.belt_speeds.values()})
     fun, phys, targets = physical_function(system, spec)
     record = _build_record(n, laws, extra_forces, tuple(extra_parameters), defaults, names, system)
-    return write(spec, Path(out), _inputs_hash(record), definitions, {"from_physical": fun},
-                 {"physical_parameters": phys, "from_physical_outputs": targets}, build=record)
+    dry, dry_info = nonsmooth_functions(system, laws or stribeck_tanh(), spec.parameters, CASADI_MODULES)
+    return write(spec, Path(out), _inputs_hash(record), definitions, {"from_physical": fun, **dry},
+                 {"physical_parameters": phys, "from_physical_outputs": targets, "nonsmooth": dry_info},
+                 build=record)
 
 
 #: Not given in the paper: our default dimensionless coupling k_I = k_II (see README).

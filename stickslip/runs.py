@@ -8,12 +8,12 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from . import __version__
 from .errors import ParameterError, SimulationError, StateError
 from .params import Parameters
+from .stiff import DEFAULT_ATOL, DEFAULT_RTOL, simulate_cvodes
 from .support import check_integer, check_number, progress
 from .system import System
-from .trajectory import Trajectory
+from .trajectory import Trajectory, run_metadata
 
 CHUNK_STEPS = 1_000_000  # steps per compiled call: progress updates, no Python per step
 MAX_RECORD_BYTES = 8 * 2**30  # a run's recorded samples stay well inside memory
@@ -87,9 +87,8 @@ def _diverged(system: System, x: np.ndarray, step: int, h: float, member: str = 
 
 
 def _meta(system: System, p: np.ndarray, h, t_end, t_transient, record_every, x0) -> dict:
-    return {"parameters": dict(zip(system.parameter_names, map(float, p))), "h": h, "t_end": t_end,
-            "t_transient": t_transient, "record_every": record_every, "x0": list(map(float, x0)),
-            "version": __version__, "generated_hash": system.generated_hash, "native_hash": system.native_hash}
+    return run_metadata(system, p, x0, h=h, t_end=t_end, t_transient=t_transient, record_every=record_every,
+                        method="rk4")
 
 
 def _is_batch(params, x0) -> bool:
@@ -103,8 +102,8 @@ def _is_batch(params, x0) -> bool:
 
 
 def simulate(system: System, params=None, *, t_end: float = 12000.0, t_transient: float = 0.0,
-             h: float = 1e-3, x0=None, record_every: int = 10,
-             quiet: bool | None = None) -> Trajectory | list[Trajectory]:
+             h: float = 1e-3, x0=None, record_every: int = 10, quiet: bool | None = None,
+             method: str = "rk4", rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> Trajectory | list[Trajectory]:
     """Integrate x' = f(x, p) (eq. 39 for the paper model) with fixed-step RK4 in compiled C.
 
     Parameters
@@ -127,6 +126,11 @@ def simulate(system: System, params=None, *, t_end: float = 12000.0, t_transient
         the state at t_end.
     quiet : bool, optional
         No progress bar (default: a bar on a terminal for runs over ~2 s).
+    method : {"rk4", "cvodes"}
+        Fixed-step RK4 in compiled C, or CVODES (adaptive BDF with the exact Jacobian, one run:
+        :func:`stickslip.stiff.simulate_cvodes`) on the same output grid.
+    rtol, atol : float
+        CVODES's local error test ``|e_i| <= rtol |x_i| + atol`` (``method="cvodes"`` only).
 
     Returns
     -------
@@ -137,7 +141,14 @@ def simulate(system: System, params=None, *, t_end: float = 12000.0, t_transient
     ``system.lanes`` members per vector instruction (SIMD), blocks of lanes on all cores; batch
     members agree with single runs to round-off (vectorised tanh), not bit for bit.
     """
-    if _is_batch(params, x0):
+    batch = _is_batch(params, x0)
+    if method != "rk4":
+        if method != "cvodes" or batch:
+            raise ParameterError(f"method={method!r} is invalid{' for a batch' if batch else ''}; allowed: "
+                                 f"'rk4', or 'cvodes' for a single run")
+        return simulate_cvodes(system, params, t_end=t_end, t_transient=t_transient, h=h, x0=x0,
+                               record_every=record_every, quiet=quiet, rtol=rtol, atol=atol)
+    if batch:
         return _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, quiet)
     nsteps, first, nrec = _plan(t_end, h, t_transient, record_every, system.n_states)
     p = system.check_parameters(params).copy()  # a copy: the run reads what it was given at the start

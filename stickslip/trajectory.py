@@ -8,10 +8,19 @@ from pathlib import Path
 
 import numpy as np
 
+from . import __version__
 from .errors import FileFormatError, StateError
 from .support import optional_import, write_npz
 
 FORMAT = "stickslip-trajectory-1"
+
+
+def run_metadata(system, p: np.ndarray, x0: np.ndarray, **fields) -> dict:
+    """What every run records: the parameters by name, the start, the toolkit's version and the
+    hashes of the generated model and of the native code that ran, plus the run's own ``fields``."""
+    return {"parameters": dict(zip(system.parameter_names, map(float, p))), "x0": list(map(float, x0)),
+            "version": __version__, "generated_hash": system.generated_hash,
+            "native_hash": getattr(system, "native_hash", None), **fields}
 
 
 @dataclass

@@ -15,7 +15,7 @@ from ..support import check_integer, die_with_parent, progress
 from ..system import System
 from .point import compute_batch, failed
 from .spec import SweepSpec, grid, validate
-from .store import SweepResult, finished, log_point, prepare_folder, result_of, write_point
+from .store import SweepResult, finished, folder_lock, log_point, prepare_folder, result_of, write_point
 
 
 def make_executor(workers: int | None = None, scheduler: str | None = None):
@@ -53,11 +53,20 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor: cf.Executor | None = N
     """
     folder = Path(out)
     validate(spec)
-    prepare_folder(folder, spec)
-    key = spec.key()
-    done = finished(folder, key)
-    if retry_failed:
-        done = {k: v for k, v in done.items() if not v.get("error")}
+    with folder_lock(folder):
+        prepare_folder(folder, spec)
+        done = finished(folder, spec.key())
+        if retry_failed:
+            done = {k: v for k, v in done.items() if not v.get("error")}
+        t0 = time.perf_counter()
+        computed = _execute(spec, folder, done, executor, workers, scheduler, batch, quiet, limit, callback)
+        res = result_of(folder, spec, finished(folder, spec.key()))
+    res.computed, res.seconds = computed, time.perf_counter() - t0
+    return res
+
+
+def _execute(spec, folder, done, executor, workers, scheduler, batch, quiet, limit, callback) -> int:
+    """Compute the points not ``done``, writing each as it arrives; returns how many were computed."""
     own = executor is None
     closer = None
     if own:
@@ -66,18 +75,15 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor: cf.Executor | None = N
     todo = [p for p in spec.point_list() if p["id"] not in done]
     bar = progress(len(todo), quiet, 1, "pt", "sweep")
     state = {"computed": 0, "stop": False}
-    t0 = time.perf_counter()
 
     def accept(res: dict) -> None:
-        write_point(folder, res, key)
+        write_point(folder, res, spec.key())
         log_point(folder, res)
         done[res["id"]] = res
         state["computed"] += 1
         if bar is not None:
             bar.update(1)
-        if callback is not None and callback(res) is False:
-            state["stop"] = True
-        if limit is not None and state["computed"] >= limit:
+        if (callback is not None and callback(res) is False) or (limit is not None and state["computed"] >= limit):
             state["stop"] = True
 
     try:
@@ -90,9 +96,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor: cf.Executor | None = N
             bar.close()
         if closer is not None:
             closer()
-    res = result_of(folder, spec, finished(folder, key))
-    res.computed, res.seconds = state["computed"], time.perf_counter() - t0
-    return res
+    return state["computed"]
 
 
 def _fail_all(points: list[dict], exc: BaseException) -> list[dict]:

@@ -1,24 +1,30 @@
-"""A sweep folder: ``sweep.json``, one ``points/<id>.npz`` per finished point, ``log.jsonl``; :class:`SweepResult`."""
+"""A sweep folder: ``sweep.json``, one ``points/<key>-<id>.npz`` per finished point, ``log.jsonl``,
+``.lock`` (held by the one process running the sweep); :class:`SweepResult`.
+
+Point files carry the spec's key in their name, so points of different specs never collide."""
 from __future__ import annotations
 
+import fcntl
 import json
 import time
 import zipfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .. import __version__
-from ..errors import FileFormatError, ParameterError
-from ..support import dumps, optional_import, write_npz, write_text
+from ..errors import FileFormatError, OutputError, ParameterError
+from ..support import dumps, make_folder, optional_import, write_npz, write_text
 from .spec import SPEC_FORMAT, SweepSpec
 
 POINT_FORMAT = "stickslip-sweep-point-1"
 
 
 def write_point(folder: Path, res: dict, key: str) -> Path:
-    """``points/<id>.npz`` with the arrays and a JSON metadata entry, atomically."""
+    """``points/<key>-<id>.npz`` with the arrays and a JSON metadata entry, atomically."""
     arrays = {"points": np.asarray(res.get("points", []), float),
               "times": np.asarray(res.get("times", []), float)}
     for name in ("x_end", "exponents", "transverse"):
@@ -26,7 +32,7 @@ def write_point(folder: Path, res: dict, key: str) -> Path:
             arrays[name] = np.asarray(res[name], float)
     meta = {k: v for k, v in res.items() if k not in arrays and k not in ("points", "times")}
     meta.update(format=POINT_FORMAT, key=key, version=__version__)
-    path = folder / "points" / f"{res['id']}.npz"
+    path = folder / "points" / f"{key}-{res['id']}.npz"
     write_npz(path, meta=np.array(dumps(meta)), **arrays)
     return path
 
@@ -42,6 +48,24 @@ def read_point(path: Path) -> dict:
     if meta.get("format") != POINT_FORMAT:
         raise FileFormatError(f"{path} has format {meta.get('format')!r}; expected {POINT_FORMAT!r}")
     return {**meta, **arrays}
+
+
+@contextmanager
+def folder_lock(folder: Path) -> Iterator[None]:
+    """Hold an exclusive OS lock on ``folder/.lock`` while a sweep runs there; a second sweep
+    into the same folder is refused at once.  A POSIX record lock (``lockf``): it dies with the
+    process holding it and is not inherited by forked workers."""
+    make_folder(folder)
+    fh = open(folder / ".lock", "a")
+    try:
+        try:
+            fcntl.lockf(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise OutputError(f"another sweep is running in {folder} (it holds {folder / '.lock'}); "
+                              f"wait for it or use another folder") from None
+        yield
+    finally:
+        fh.close()
 
 
 def read_spec(folder: Path) -> SweepSpec:
@@ -76,7 +100,7 @@ def prepare_folder(folder: Path, spec: SweepSpec) -> None:
 def finished(folder: Path, key: str) -> dict[str, dict]:
     """The readable point files of sweep ``key`` by id (unreadable ones are computed again)."""
     done = {}
-    for f in sorted((folder / "points").glob("*.npz")):
+    for f in sorted((folder / "points").glob(f"{key}-*.npz")):
         try:
             r = read_point(f)
         except FileFormatError:
