@@ -1,6 +1,7 @@
 """Generated code: SymPy, CasADi VM and compiled C agree; staleness check; modified models."""
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -156,7 +157,11 @@ def test_corrupt_cached_library_is_rebuilt(tmp_path, monkeypatch):
     source.write_text("double tiny(double x) { return 2 * x; }\n")
     lib = compiled_library(source)
     good = lib.read_bytes()
-    lib.write_bytes(good[: len(good) // 2])  # truncated library in the cache
+    # a truncated library in the cache (a new file: this process has the old one mapped, and
+    # truncating a mapped file in place would crash it with SIGBUS)
+    cut = lib.with_name("cut.tmp")
+    cut.write_bytes(good[: len(good) // 2])
+    os.replace(cut, lib)
     again = compiled_library(source)
     assert again == lib and again.read_bytes() == good
 
