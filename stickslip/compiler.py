@@ -19,22 +19,51 @@ from .errors import CompileError
 from .paths import cache_dir
 
 FLAGS = ("-O3", "-fPIC", "-shared")
-#: The batched (lanes) kernel: vectorised for this CPU, tanh from glibc's libmvec.
-LANES_FLAGS = ("-O3", "-march=native", "-fopenmp-simd", "-DSS_SIMD", "-fPIC", "-shared", "-lmvec")
+#: Without AVX2 (or off x86-64): the lanes loop at plain -O3, no libmvec.
 LANES_FALLBACK_FLAGS = ("-O3", "-fopenmp-simd", "-DSS_SIMD_LOOP", "-fPIC", "-shared")
 _warned: set[str] = set()
 
 
+def _cpuinfo() -> str:
+    try:
+        return Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return ""
+
+
 def _cpu_signature() -> bytes:
     """What -march=native depends on: the CPU model and feature flags."""
-    try:
-        text = Path("/proc/cpuinfo").read_text()
-    except OSError:
+    text = _cpuinfo()
+    if not text:
         import platform
 
         return platform.processor().encode()
     keep = [ln for ln in text.splitlines() if ln.startswith(("model name", "flags"))][:2]
     return "\n".join(keep).encode()
+
+
+def vector_width(cpuinfo: str | None = None) -> int:
+    """Bits of the vector registers the lanes kernel should use: 512 where the CPU has AVX-512
+    (``avx512f`` in /proc/cpuinfo), 256 with AVX2, 0 elsewhere (a plain loop)."""
+    text = _cpuinfo() if cpuinfo is None else cpuinfo
+    flags = next((ln.split(":", 1)[1].split() for ln in text.splitlines() if ln.startswith("flags")), [])
+    return 512 if "avx512f" in flags else 256 if "avx2" in flags else 0
+
+
+def lanes_flags(width: int | None = None) -> tuple[str, ...]:
+    """Flags of the native library (lanes, scalar and tangent loops): ``-march=native`` with
+    ``-mprefer-vector-width`` set to the CPU's :func:`vector_width` (GCC prefers 256-bit vectors
+    on AVX-512 CPUs unless told; 512-bit measured ~1.9x faster per trajectory), tanh from glibc's
+    libmvec; :data:`LANES_FALLBACK_FLAGS` without AVX2.  The flags are part of the cache key."""
+    width = vector_width() if width is None else width
+    if not width:
+        return LANES_FALLBACK_FLAGS
+    return ("-O3", "-march=native", f"-mprefer-vector-width={width}", "-fopenmp-simd", "-DSS_SIMD",
+            "-fPIC", "-shared", "-lmvec")
+
+
+#: The batched (lanes) kernel's flags on this CPU.
+LANES_FLAGS = lanes_flags()
 
 
 def _warn_once(message: str) -> None:
