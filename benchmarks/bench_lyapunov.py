@@ -34,7 +34,7 @@ def main() -> None:
     t_sim = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    r = lyapunov_spectrum(system, params, n=16, t_transient=0.0, t=args.t, h=args.h,
+    r = lyapunov_spectrum(system, params, n=16, t_transient=0.0, t_end=args.t, h=args.h,
                           renorm_every=args.renorm_every)
     t_lyap = time.perf_counter() - t0
 

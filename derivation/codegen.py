@@ -160,6 +160,9 @@ long long %(prefix)srun_lanes(casadi_real* x, const casadi_real* p, casadi_real 
     long long first, long long every, casadi_real* out, long long* status);
 long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps);
+long long %(prefix)stangent_run_qr(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
+    long long nsteps, long long m, long long* mk, long long ncol, long long split, const long long* perm,
+    casadi_real spread_max, casadi_real spread_min, casadi_real* logs);
 
 /* model sizes (also exported as functions, for loaders that check them) and names in manifest
  * order, each list NULL-terminated */
@@ -276,7 +279,7 @@ def _manifest(spec: OdeSpec, funcs: dict[str, ca.Function], src: str, inputs_has
         "positive": list(spec.positive),
         "functions": {name: _signature(f) for name, f in funcs.items()},
         "c": {"source": f"c/{C_NAME}.c", "header": f"c/{C_NAME}.h", "prefix": PREFIX,
-              "loops": [f"{PREFIX}run", f"{PREFIX}run_lanes", f"{PREFIX}tangent_run"],
+              "loops": [f"{PREFIX}run", f"{PREFIX}run_lanes", f"{PREFIX}tangent_run", f"{PREFIX}tangent_run_qr"],
               "lanes": LANES,
               "sizes": {"n_states": f"{PREFIX}n_states", "n_parameters": f"{PREFIX}n_parameters",
                         "lanes": f"{PREFIX}n_lanes"},

@@ -3,7 +3,8 @@ synchronisation manifold, the Kaplan-Yorke dimension and a regime classification
 
 The state and the tangent matrix are advanced together by the compiled ``tangent_steps`` loop
 (RK4 of x' = f, Q' = J Q, i.e. exactly the derivative of the RK4 map); every ``renorm_every``
-time units Python re-orthonormalises Q by a QR factorisation and accumulates log|R_ii|.
+time units Q is re-orthonormalised (Gram-Schmidt in the generated C, ``tangent_run_qr``;
+NumPy's QR on the CasADi fallback) and log|R_ii| is accumulated.
 The exponents are these sums divided by the averaged span ``t_end - t_transient``.
 
 Time arguments follow :func:`stickslip.runs.simulate`: the run goes from tau = 0 to ``t_end``;
@@ -135,53 +136,76 @@ def _qr_block(Q: np.ndarray, cols: slice) -> np.ndarray:
         return np.log(np.abs(d))
 
 
-def _benettin(system, p, x, Q, h, nsteps, m, col_groups, project=None, blocks=10, t0=0.0, quiet=None):
-    """Advance x, Q for nsteps in chunks of at most m steps with QR per column group.
+def _advance_python(system, p, x, Q, h, nsteps, m, mk, split, ncol, perm, logs) -> int:
+    """What the compiled ``tangent_run_qr`` does (see :meth:`System.tangent_qr_steps`), for
+    systems without a compiler: tangent steps in chunks of ``mk[0]``, QR re-orthonormalisation."""
+    done = 0
+    while done < nsteps:
+        k = min(int(mk[0]), nsteps - done)
+        status = system.tangent_steps(x, Q, p, h, k)
+        if status:
+            return done + status
+        done += k
+        if perm is not None:
+            x[:] = 0.5 * (x + x[perm])
+            Q[:, :split] = 0.5 * (Q[:, :split] - Q[perm, :split])
+            Q[:, split:ncol] = 0.5 * (Q[:, split:ncol] + Q[perm, split:ncol])
+        inc = np.concatenate([_qr_block(Q, cs) for cs in (slice(0, split), slice(split, ncol)) if cs.stop > cs.start])
+        if not np.all(np.isfinite(inc)):
+            return -done
+        logs += inc
+        spread = inc.max() - inc.min()
+        if spread > SPREAD_MAX and mk[0] > 1:
+            mk[0] = max(1, mk[0] // 2)
+        elif spread < SPREAD_MIN and mk[0] < m:
+            mk[0] = min(m, 2 * mk[0])
+    return 0
 
-    The chunk shrinks (halves, down to one step) while the spread of log|R_ii| within a chunk
-    exceeds SPREAD_MAX, so strongly contracted directions (a stuck mass, eps = 1e-4) stay
-    resolved in double precision, and grows back to m when it falls below SPREAD_MIN.
+
+def _benettin(system, p, x, Q, h, nsteps, m, split, ncol, perm=None, blocks=10, t0=0.0, quiet=None):
+    """Advance x, Q (C-ordered) for nsteps, re-orthonormalising the columns [0, split) and
+    [split, ncol) separately at most every m steps (after projecting on the synchronisation
+    manifold when ``perm`` is given), in the compiled loop when there is one.
+
+    The re-orthonormalisation interval shrinks (halves, down to one step) while the spread of
+    log|R_ii| of one re-orthonormalisation exceeds SPREAD_MAX, so strongly contracted directions
+    (a stuck mass, eps = 1e-4) stay resolved in double precision, and grows back to m when it
+    falls below SPREAD_MIN.  Python is called once per record (at most MAX_RECORDS) and block.
     Returns the summed logs per column, running estimates, record times and block sums."""
-    ncol = sum(c.stop - c.start for c in col_groups)
-    single = len(col_groups) == 1
-    rec_every = max(h * m, nsteps * h / MAX_RECORDS)
+    rec_steps = max(m, -(-nsteps // MAX_RECORDS))
     logs = np.zeros(ncol)
+    mk = np.array([m], dtype=np.int64)
+    perm = None if perm is None else np.ascontiguousarray(perm, dtype=np.int64)
     rec_t, rec_v = [], []
     blocks = max(1, min(blocks, nsteps // m))
     edges = np.linspace(0, nsteps, blocks + 1).round().astype(int)
     block_sums = np.zeros((blocks, ncol))
-    done, b, mk, next_rec = 0, 0, m, rec_every
+    done, b, next_rec = 0, 0, rec_steps
     bar = progress(nsteps, quiet, min_total=1_000_000)  # ~2 s of tangent steps
     with bar if bar is not None else nullcontext():  # closed on errors too
         while done < nsteps:
-            k = min(mk, nsteps - done, edges[b + 1] - done)
-            if bar is not None:
-                bar.update(k)
-            status = system.tangent_steps(x, Q, p, h, k)
-            if status:
+            k = min(next_rec, edges[b + 1]) - done
+            before = logs.copy()
+            status = system.tangent_qr_steps(x, Q, p, h, k, m, mk, split, ncol, perm, (SPREAD_MAX, SPREAD_MIN), logs)
+            if status is None:
+                status = _advance_python(system, p, x, Q, h, k, m, mk, split, ncol, perm, logs)
+            if status > 0:
                 raise SimulationError(f"the tangent run diverged at tau = {t0 + (done + status) * h:.6g}; "
                                       f"try a smaller step than h = {h}")
-            if project is not None:
-                project(x, Q)
-            inc = _qr_block(Q, col_groups[0]) if single else np.concatenate([_qr_block(Q, cs) for cs in col_groups])
-            lo, hi = inc.min(), inc.max()
-            if not (np.isfinite(lo) and np.isfinite(hi)):
-                raise SimulationError(f"tangent vectors degenerated at tau = {t0 + (done + k) * h:.6g} "
+            if status < 0:
+                raise SimulationError(f"tangent vectors degenerated at tau = {t0 + (done - status) * h:.6g} "
                                       f"(log|R_ii| not finite); try a smaller renorm_every")
-            logs += inc
-            block_sums[b] += inc
+            if bar is not None:
+                bar.update(k)
+            block_sums[b] += logs - before
             done += k
-            if done >= edges[b + 1] and b < blocks - 1:
+            if done == edges[b + 1] and b < blocks - 1:
                 b += 1
-            spread = hi - lo
-            if spread > SPREAD_MAX and mk > 1:
-                mk = max(1, mk // 2)
-            elif spread < SPREAD_MIN and mk < m:
-                mk = min(m, 2 * mk)
-            if done * h >= next_rec - 1e-12 or done == nsteps:
+            if done == next_rec or done == nsteps:
                 rec_t.append(t0 + done * h)
                 rec_v.append(logs / (done * h))
-                next_rec += rec_every
+            if done == next_rec:
+                next_rec = min(next_rec + rec_steps, nsteps)
     widths = np.diff(edges) * h
     return logs, np.array(rec_t), np.array(rec_v), block_sums, widths
 
@@ -236,7 +260,7 @@ def lyapunov_spectrum(system, params, n: int | None = None, *, t_transient: floa
     p, h, x = _start(system, params, x0, h)
     n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every)
     _transient(system, x, p, h, n_tr)
-    Q = np.zeros((N, N), order="F")
+    Q = np.zeros((N, N))
     if Q0 is None:
         Q[:n, :n] = np.eye(n)
     else:
@@ -245,8 +269,7 @@ def lyapunov_spectrum(system, params, n: int | None = None, *, t_transient: floa
             raise StateError(f"Q0 has shape {Q0.shape}; expected ({N}, {n})")
         Q[:, :n] = Q0
     _qr_block(Q, slice(0, n))
-    logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, [slice(0, n)], blocks=blocks, t0=n_tr * h,
-                                    quiet=quiet)
+    logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, n, n, blocks=blocks, t0=n_tr * h, quiet=quiet)
     meta = dict(h=h, t_transient=n_tr * h, t_end=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
                 names=list(system.state_names))
     return _finish(logs, rt, rv, bs, w, nsteps * h, slice(0, n), tol, "full", meta, _at_rest(system, x, p),
@@ -299,16 +322,10 @@ def transverse_exponents(system, params, groups=None, *, t_transient: float = 10
     x[:] = 0.5 * (x + x[perm])
     _transient(system, x, p, h, n_tr)
     x[:] = 0.5 * (x + x[perm])
-    Q = np.zeros((len(names), len(names)), order="F")
+    Q = np.zeros((len(names), len(names)))
     Q[:, :na], Q[:, na:] = Ba, Bs
-
-    def project(xx, QQ):
-        xx[:] = 0.5 * (xx + xx[perm])
-        QQ[:, :na] = 0.5 * (QQ[:, :na] - QQ[perm, :na])
-        QQ[:, na:] = 0.5 * (QQ[:, na:] + QQ[perm, na:])
-
-    logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, [slice(0, na), slice(na, na + ns)],
-                                    project=project, blocks=blocks, t0=n_tr * h, quiet=quiet)
+    logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, na, na + ns, perm=perm, blocks=blocks,
+                                    t0=n_tr * h, quiet=quiet)
     meta = dict(h=h, t_transient=n_tr * h, t_end=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
                 names=list(names))
     span = nsteps * h

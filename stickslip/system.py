@@ -275,6 +275,7 @@ class System:
                 self._check_sizes(self._lanes_lib)
                 self._lanes_lib.stickslip_run_lanes.restype = ctypes.c_longlong
                 self._lanes_lib.stickslip_tangent_run.restype = ctypes.c_longlong
+                self._lanes_lib.stickslip_tangent_run_qr.restype = ctypes.c_longlong
         return self._lanes_lib or None
 
     @property
@@ -310,6 +311,31 @@ class System:
             if not np.all(np.isfinite(x)):
                 return s
         return 0
+
+    def tangent_qr_steps(self, x: np.ndarray, Q: np.ndarray, p: np.ndarray, h: float, nsteps: int, m: int,
+                         mk: np.ndarray, split: int, ncol: int, perm: np.ndarray | None,
+                         spread: tuple[float, float], logs: np.ndarray) -> int | None:
+        """The compiled Benettin loop (``tangent_run_qr`` of the generated C): ``nsteps`` RK4 steps
+        of x and Q (C-ordered, columns = tangent vectors) in place, the columns ``[0, split)`` and
+        ``[split, ncol)`` re-orthonormalised every ``mk[0]`` steps and at the end, log|R_cc| added to
+        ``logs``; with ``perm`` (int64 swap permutation) x and Q are projected on the synchronisation
+        manifold first.  ``mk`` (int64, one entry) shrinks while the spread of log|R_cc| exceeds
+        ``spread[0]`` and grows back to ``m`` below ``spread[1]``.  Returns 0, the first non-finite
+        step, or minus the step at which the tangent vectors degenerated; None without the
+        compiled loop (the caller re-orthonormalises in Python)."""
+        if self._lib is None or self._lanes() is None:
+            return None
+        n = self.n_states
+        arrays = [(x, (n,), np.float64), (Q, (n, n), np.float64), (p, (self.n_parameters,), np.float64),
+                  (mk, (1,), np.int64), (logs, (ncol,), np.float64)] + ([(perm, (n,), np.int64)] if perm is not None else [])
+        if not (0 <= split <= ncol <= n) or any(a.shape != shape or a.dtype != dt or not a.flags.c_contiguous
+                                                for a, shape, dt in arrays):
+            raise TypeError("tangent_qr_steps needs C-contiguous arrays of the documented shapes and dtypes")
+        return int(self._lanes().stickslip_tangent_run_qr(
+            _ptr(x), _ptr(Q), _ptr(p), ctypes.c_double(h), ctypes.c_longlong(nsteps), ctypes.c_longlong(m),
+            mk.ctypes.data_as(_LLP), ctypes.c_longlong(ncol), ctypes.c_longlong(split),
+            perm.ctypes.data_as(_LLP) if perm is not None else None, ctypes.c_double(spread[0]),
+            ctypes.c_double(spread[1]), _ptr(logs)))
 
     def __repr__(self) -> str:
         mode = "compiled C" if self.compiled else "CasADi VM"

@@ -11710,30 +11710,112 @@ static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_re
   for (c = 0; c < 16; ++c) dQ[15][c] = j15_4 * Q[4][c] + j15_5 * Q[5][c] + j15_6 * Q[6][c] + j15_7 * Q[7][c] + j15_15 * Q[15][c];
 }
 
-/* nsteps RK4 steps of the state x[NX] and the tangent matrix Q[NX][NX] (row = state component,
- * column = tangent vector), both in place.  Returns 0 or the first non-finite step. */
+/* One RK4 step of the state x[NX] and the tangent matrix Q[NX][NX] (row = state component,
+ * column = tangent vector), both in place.  Returns whether x stayed finite. */
+static int ss_tangent_step(casadi_real* x, casadi_real (*Q)[16], const casadi_real* p, casadi_real h) {
+  casadi_real k1[16], k2[16], k3[16], k4[16], z[16];
+  casadi_real K1[16][16], K2[16][16], K3[16][16], K4[16][16], Z[16][16];
+  casadi_real sum = 0;
+  int i, c;
+  ss_tangent_rhs(x, p, Q, k1, K1);
+  for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k1[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h / 2 * K1[i][c]; }
+  ss_tangent_rhs(z, p, Z, k2, K2);
+  for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k2[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h / 2 * K2[i][c]; }
+  ss_tangent_rhs(z, p, Z, k3, K3);
+  for (i = 0; i < 16; ++i) { z[i] = x[i] + h * k3[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h * K3[i][c]; }
+  ss_tangent_rhs(z, p, Z, k4, K4);
+  for (i = 0; i < 16; ++i) {
+    x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    for (c = 0; c < 16; ++c) Q[i][c] += h / 6 * (K1[i][c] + 2 * K2[i][c] + 2 * K3[i][c] + K4[i][c]);
+    sum += x[i];
+  }
+  return isfinite(sum);
+}
+
+/* nsteps RK4 steps of x[NX] and Q[NX][NX] in place (see ss_tangent_step).  Returns 0 or the
+ * first non-finite step. */
 CASADI_SYMBOL_EXPORT long long stickslip_tangent_run(casadi_real* x, casadi_real* Qflat,
     const casadi_real* p, casadi_real h, long long nsteps) {
   casadi_real (*Q)[16] = (casadi_real (*)[16]) Qflat;
-  casadi_real k1[16], k2[16], k3[16], k4[16], z[16];
-  casadi_real K1[16][16], K2[16][16], K3[16][16], K4[16][16], Z[16][16];
   long long s;
-  int i, c;
-  for (s = 1; s <= nsteps; ++s) {
-    casadi_real sum = 0;
-    ss_tangent_rhs(x, p, Q, k1, K1);
-    for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k1[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h / 2 * K1[i][c]; }
-    ss_tangent_rhs(z, p, Z, k2, K2);
-    for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k2[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h / 2 * K2[i][c]; }
-    ss_tangent_rhs(z, p, Z, k3, K3);
-    for (i = 0; i < 16; ++i) { z[i] = x[i] + h * k3[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h * K3[i][c]; }
-    ss_tangent_rhs(z, p, Z, k4, K4);
-    for (i = 0; i < 16; ++i) {
-      x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-      for (c = 0; c < 16; ++c) Q[i][c] += h / 6 * (K1[i][c] + 2 * K2[i][c] + 2 * K3[i][c] + K4[i][c]);
-      sum += x[i];
+  for (s = 1; s <= nsteps; ++s)
+    if (!ss_tangent_step(x, Q, p, h)) return s;
+  return 0;
+}
+
+/* a . b over the padded length, in 8 independent partial sums (vectorised, in a fixed order:
+ * no fast-math needed) */
+static inline casadi_real ss_dot(const casadi_real* a, const casadi_real* b) {
+  casadi_real acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int i, k;
+  for (i = 0; i < 16; i += 8)
+    for (k = 0; k < 8; ++k) acc[k] += a[i + k] * b[i + k];
+  return ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+}
+
+/* Orthonormalise the columns [c0, c1) of Q by classical Gram-Schmidt applied twice to each
+ * column ("twice is enough": orthogonal to round-off however ill-conditioned, like Householder),
+ * on a transposed copy padded to 16 so that every dot product and update is a vector loop;
+ * inc[c] = log of the norm column c had after removing the earlier ones (log|R_cc| of Q = Q' R,
+ * R_cc > 0).  Returns 0, or 1 when a column had a zero or non-finite norm. */
+static int ss_gram_schmidt(casadi_real (*Q)[16], int c0, int c1, casadi_real* inc) {
+  casadi_real T[16][16], d[16], norm;
+  int i, j, c, pass;
+  for (c = c0; c < c1; ++c)
+    for (i = 0; i < 16; ++i) T[c][i] = i < 16 ? Q[i][c] : 0;
+  for (c = c0; c < c1; ++c) {
+    for (pass = 0; pass < 2; ++pass) {
+      for (j = c0; j < c; ++j) d[j] = ss_dot(T[j], T[c]);
+      for (j = c0; j < c; ++j)
+        for (i = 0; i < 16; ++i) T[c][i] -= d[j] * T[j][i];
     }
-    if (!isfinite(sum)) return s;
+    norm = sqrt(ss_dot(T[c], T[c]));
+    if (!(norm > 0) || !isfinite(norm)) return 1;
+    for (i = 0; i < 16; ++i) T[c][i] /= norm;
+    inc[c] = log(norm);
+  }
+  for (c = c0; c < c1; ++c)
+    for (i = 0; i < 16; ++i) Q[i][c] = T[c][i];
+  return 0;
+}
+
+/* The Benettin loop in C: nsteps RK4 steps of x[NX] and Q[NX][NX] (row-major, columns = tangent
+ * vectors), re-orthonormalising (ss_gram_schmidt) the columns [0, split) and [split, ncol) separately every *mk
+ * steps and after the last one, adding log|R_cc| to logs[c].  With perm (the I/II swap of the
+ * states, or NULL), x and Q are first projected on the synchronisation manifold:
+ * x <- (x + Px) / 2, columns below split antisymmetric (Pv = -v), the others symmetric.  *mk
+ * halves (down to 1) while the spread of log|R_cc| of one re-orthonormalisation exceeds
+ * spread_max (strongly contracted directions stay resolved in double precision) and doubles back
+ * towards m below spread_min.  Returns 0, the first non-finite step s, or -s when the tangent
+ * vectors degenerated at step s. */
+CASADI_SYMBOL_EXPORT long long stickslip_tangent_run_qr(casadi_real* x, casadi_real* Qflat,
+    const casadi_real* p, casadi_real h, long long nsteps, long long m, long long* mk, long long ncol,
+    long long split, const long long* perm, casadi_real spread_max, casadi_real spread_min, casadi_real* logs) {
+  casadi_real (*Q)[16] = (casadi_real (*)[16]) Qflat;
+  casadi_real inc[16], y[16], P[16][16];
+  long long s = 0, k, j;
+  int i, c;
+  while (s < nsteps) {
+    casadi_real lo = INFINITY, hi = -INFINITY;
+    k = nsteps - s < *mk ? nsteps - s : *mk;
+    for (j = 1; j <= k; ++j)
+      if (!ss_tangent_step(x, Q, p, h)) return s + j;
+    s += k;
+    if (perm) {
+      for (i = 0; i < 16; ++i) {
+        y[i] = (x[i] + x[perm[i]]) / 2;
+        for (c = 0; c < ncol; ++c) P[i][c] = c < split ? (Q[i][c] - Q[perm[i]][c]) / 2 : (Q[i][c] + Q[perm[i]][c]) / 2;
+      }
+      for (i = 0; i < 16; ++i) { x[i] = y[i]; for (c = 0; c < ncol; ++c) Q[i][c] = P[i][c]; }
+    }
+    if (ss_gram_schmidt(Q, 0, (int) split, inc) || ss_gram_schmidt(Q, (int) split, (int) ncol, inc)) return -s;
+    for (c = 0; c < ncol; ++c) {
+      logs[c] += inc[c];
+      lo = inc[c] < lo ? inc[c] : lo;
+      hi = inc[c] > hi ? inc[c] : hi;
+    }
+    if (hi - lo > spread_max && *mk > 1) *mk /= 2;
+    else if (hi - lo < spread_min && *mk < m) *mk = 2 * *mk < m ? 2 * *mk : m;
   }
   return 0;
 }

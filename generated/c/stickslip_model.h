@@ -190,6 +190,9 @@ long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real 
     long long first, long long every, casadi_real* out, long long* status);
 long long stickslip_tangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps);
+long long stickslip_tangent_run_qr(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
+    long long nsteps, long long m, long long* mk, long long ncol, long long split, const long long* perm,
+    casadi_real spread_max, casadi_real spread_min, casadi_real* logs);
 
 /* model sizes (also exported as functions, for loaders that check them) and names in manifest
  * order, each list NULL-terminated */
