@@ -155,32 +155,36 @@ def test_conserved_quantities_are_discounted_in_the_classification():
 
 @pytest.mark.parametrize("transverse", [False, True])
 def test_compiled_benettin_loop_matches_casadi_and_numpy_qr(system, transverse):
-    """tangent_run_qr (RK4 tangent steps, Gram-Schmidt, adaptive interval, projection in C)
-    against CasADi's tangent_step with NumPy's QR (the fallback without a compiler)."""
-    from stickslip.lyapunov import _benettin
+    """tangent_run_qr (RK4 tangent steps, Gram-Schmidt, manifold projection in C) against CasADi's
+    tangent_step with NumPy's QR (the fallback without a compiler), to round-off; the adaptive
+    interval shrinks alike in both."""
+    from stickslip.lyapunov import SPREAD_MAX, SPREAD_MIN, _advance_python, _benettin
     from stickslip.symmetry import swap_permutation, symmetry_bases
 
     vm = System(system.folder, compile=False)
     p = system.check_parameters({"V0": 0.002})
     x0 = np.zeros(16)
     x0[system.index("dX_I2")] = x0[system.index("dX_II2")] = 1e-3
-    system.run_steps(x0, p, 1e-3, 20_000, 10**9, 1, None)  # into stick-slip: m = 200 steps spread > 24
+    system.run_steps(x0, p, 1e-3, 20_000, 10**9, 1, None)  # into stick-slip: log|R_ii| spread ~16 per 100 steps
     perm = np.asarray(swap_permutation(system.state_names, system.groups)) if transverse else None
-    if transverse:
-        Bs, Ba = symmetry_bases(system.state_names, system.groups)
-        Q0 = np.hstack([Ba, Bs])
-    else:
-        Q0 = np.eye(16)
+    split = 8 if transverse else 16
+    Q0 = np.hstack(symmetry_bases(system.state_names, system.groups)[::-1]) if transverse else np.eye(16)
     runs = []
     for sysm, compiled in ((system, True), (vm, False)):
-        x, Q = x0.copy(), Q0.copy()
-        logs, _, rv, bs, _ = _benettin(sysm, p, x, Q, 1e-3, 800, 200, 8 if transverse else 16, 16,
-                                       perm=perm, blocks=3, quiet=True)
         assert sysm.compiled is compiled
-        runs.append((x, Q, logs, bs))
-    (x1, Q1, l1, b1), (x2, Q2, l2, b2) = runs
+        x, Q = x0.copy(), Q0.copy()
+        logs, _, _, bs, _ = _benettin(sysm, p, x, Q, 1e-3, 600, 100, split, 16, perm=perm, blocks=3, quiet=True)
+        mk, wide = np.array([400]), np.zeros(16)  # 400 steps: spread > SPREAD_MAX, the interval halves
+        status = sysm.tangent_qr_steps(x.copy(), Q.copy(), p, 1e-3, 400, 400, mk, split, 16,
+                                       None if perm is None else perm.astype(np.int64), (SPREAD_MAX, SPREAD_MIN), wide)
+        if status is None:
+            status = _advance_python(sysm, p, x.copy(), Q.copy(), 1e-3, 400, 400, mk, split, 16, perm, wide)
+        assert status == 0
+        runs.append((x, Q, logs, bs, int(mk[0])))
+    (x1, Q1, l1, b1, mk1), (x2, Q2, l2, b2, mk2) = runs
     assert np.abs(x1 - x2).max() <= 1e-13 * max(1.0, np.abs(x2).max())
     np.testing.assert_allclose(Q1, Q2, atol=1e-9)
     np.testing.assert_allclose(l1, l2, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(b1, b2, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(Q1.T @ Q1, np.eye(16), atol=1e-13)
+    assert mk1 == mk2 < 400
