@@ -153,6 +153,8 @@ MEMORY_CHILD = textwrap.dedent("""
 
     system = System.load()
     params = Parameters.paper(V0={V0}, k={K})
+    if {B} > 1:  # a batch of B members (one block of lanes per core)
+        params = [params] * {B}
     simulate(system, params, t_end=10 * {H}, h={H}, record_every={E}, quiet=True)  # warm: load, compile
     try:  # reset the RSS high-water mark (Linux >= 4.0) so the peak below is this run's own
         open("/proc/self/clear_refs", "w").write("5")
@@ -174,13 +176,16 @@ MEMORY_CHILD = textwrap.dedent("""
     tr = simulate(system, params, t_end={STEPS} * {H}, h={H}, record_every={E}, quiet=True)
     tm_peak = tracemalloc.get_traced_memory()[1] - cur0
     tracemalloc.stop()
-    print(json.dumps(dict(base=base, peak=peak, tm_peak=tm_peak, method=method, x_bytes=tr.x.nbytes,
-                          t_bytes=tr.t.nbytes, seconds=dt, samples=len(tr))))
+    trs = tr if isinstance(tr, list) else [tr]
+    print(json.dumps(dict(base=base, peak=peak, tm_peak=tm_peak, method=method, x_bytes=sum(m.x.nbytes for m in trs),
+                          t_bytes=trs[0].t.nbytes, seconds=dt, samples=len(trs[0]))))
 """)
 
 
-def memory_check(steps: int) -> dict:
-    code = MEMORY_CHILD.format(V0=V0, K=K, H=H, E=RECORD_EVERY, STEPS=steps)
+def memory_check(steps: int, batch: int = 1) -> dict:
+    """Peak RSS growth of one toolkit run (``batch`` = 1) or batch, in a fresh process; ``x_bytes``
+    sums the members' records (a batch's members share one ``t``)."""
+    code = MEMORY_CHILD.format(V0=V0, K=K, H=H, E=RECORD_EVERY, STEPS=steps, B=batch)
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     if proc.returncode != 0:
         raise RuntimeError(proc.stderr)
@@ -214,7 +219,8 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="10^6 steps instead of the paper's 12 M")
     ap.add_argument("--vm-steps", type=int, default=100_000, help="steps for CasADi's VM (fold)")
     ap.add_argument("--scipy-tau", type=float, default=100.0, help="tau span for scipy solve_ivp")
-    ap.add_argument("--batch", type=int, default=8, help="batch size")
+    ap.add_argument("--batch", type=int, default=8, help="batch size on one core (one block of lanes)")
+    ap.add_argument("--batch-all", type=int, default=16, help="batch size filling every core")
     ap.add_argument("--no-memory", action="store_true", help="skip the peak-memory subprocess")
     args = ap.parse_args(argv)
     steps = args.steps or (1_000_000 if args.quick else 12_000_000)
@@ -241,6 +247,10 @@ def main(argv=None) -> int:
     if not np.array_equal(p, system.check_parameters(params)):
         raise SystemExit("manifest-built parameter vector differs from Parameters.paper(V0, k)")
     print(f"# toolkit: {system!r}")
+    from stickslip.compiler import LANES_FLAGS, vector_width
+
+    print(f"# CPU vector width for the lanes kernel: {vector_width() or 'none (plain loop)'}"
+          f"{' bits' if vector_width() else ''}; lanes = {system.lanes}; native flags: {' '.join(LANES_FLAGS)}")
 
     # 3. numba baseline (warm the JIT first)
     nb_rhs, nb_run = _build_numba()
@@ -276,6 +286,11 @@ def main(argv=None) -> int:
                                        quiet=True), batch_repeat)
     t_batch /= steps * B
     c_batch /= steps * B  # CPU time summed over threads, per trajectory: SIMD efficiency, not throughput
+    B2 = args.batch_all
+    t_all, c_all = best_of(lambda: simulate(system, [params] * B2, t_end=t_end, h=H, record_every=RECORD_EVERY,
+                                            quiet=True), batch_repeat)
+    t_all /= steps * B2
+    c_all /= steps * B2
 
     # 4. CasADi virtual machine, fold(N) of the serialised rk4_step
     step_vm = ca.Function.load(str(GENERATED / "rk4_step.casadi"))
@@ -314,6 +329,8 @@ def main(argv=None) -> int:
         (f"toolkit simulate(), batch of {B} (per trajectory)", t_batch, c_batch,
          f"{B} x {steps:,} steps, best of {batch_repeat}; lanes={lanes}, threads on {os.cpu_count()} CPUs; "
          "CPU = summed over threads"),
+        (f"toolkit simulate(), batch of {B2} (per trajectory)", t_all, c_all,
+         f"{B2} x {steps:,} steps, best of {batch_repeat}; blocks of {lanes} lanes on {os.cpu_count()} CPUs"),
         ("CasADi VM, rk4_step.fold(N)", t_vm, c_vm, f"{n_vm:,} steps, best of 3, extrapolated"),
         ("scipy solve_ivp RK45 rtol=1e-6 (numba rhs)", t_ivp, c_ivp,
          f"tau 0..{args.scipy_tau:g}: {sol.nfev:,} rhs calls, {sol.t.size - 1:,} steps; best of 3, per tau/1e-3"),
@@ -328,6 +345,8 @@ def main(argv=None) -> int:
         print(f"| {name} | {w * 1e9:,.0f} | {t_numba / w:.2f} | {cpu} | {note} |")
     print(f"\n(numba JIT warm-up, not timed: {jit_s:.2f} s; toolkit single run {t_single * steps:.2f} s, "
           f"numba {t_numba * steps:.2f} s, batch {t_batch * steps * B:.2f} s)")
+    print(f"numba baseline: {t_numba * 1e9:,.0f} ns per step wall, {c_numba * 1e9:,.0f} ns CPU "
+          f"(compare machines by this)")
 
     # agreement: toolkit vs numba over the first 10^5 steps, every step recorded
     n_cmp = 100_000
@@ -355,33 +374,41 @@ def main(argv=None) -> int:
         nb_run(xv, p, H, n_vm, n_vm, ref_vm)
         print(f"agreement CasADi VM vs numba after {n_vm:,} steps: max |dx| = {np.abs(x_vm - xv).max():.3e}")
 
-    # memory: a full-length toolkit run in a fresh process
-    ok_mem = None
+    # memory: a full-length toolkit run, and batches, each in a fresh process
+    mem = {}
     if not args.no_memory:
-        m = memory_check(steps)
-        rec = m["x_bytes"] + m["t_bytes"]
-        extra = m["peak"] - m["base"]
-        ratio = extra / rec
-        ok_mem = ratio <= 1.5
-        print(f"\nmemory, {steps:,}-step toolkit run recording every {RECORD_EVERY} (fresh process): "
-              f"peak RSS growth {extra / 2**20:,.1f} MiB over {rec / 2**20:,.1f} MiB recorded "
-              f"(x {m['x_bytes'] / 2**20:,.1f} + t {m['t_bytes'] / 2**20:,.1f}) = {ratio:.3f}x "
-              f"(vs x alone {extra / m['x_bytes']:.3f}x) [{m['method']}]; tracemalloc peak of numpy "
-              f"allocations {m['tm_peak'] / 2**20:,.1f} MiB = {m['tm_peak'] / rec:.3f}x")
+        for members in (1, B, B2):
+            m = memory_check(steps, members)
+            rec = m["x_bytes"] + m["t_bytes"]
+            extra = m["peak"] - m["base"]
+            mem[members] = extra / rec
+            print(f"\nmemory, {'single run' if members == 1 else f'batch of {members}'} of {steps:,} steps recording "
+                  f"every {RECORD_EVERY} (fresh process): peak RSS growth {extra / 2**20:,.1f} MiB over "
+                  f"{rec / 2**20:,.1f} MiB recorded (x {m['x_bytes'] / 2**20:,.1f} + t {m['t_bytes'] / 2**20:,.1f}) "
+                  f"= {mem[members]:.3f}x [{m['method']}]; tracemalloc peak of numpy allocations "
+                  f"{m['tm_peak'] / 2**20:,.1f} MiB = {m['tm_peak'] / rec:.3f}x")
 
     print(f"\n(load average at the end: {loadavg()} on {os.cpu_count()} CPUs)")
 
-    # targets
+    # targets (issue 13)
     r_single = t_numba / t_single
     r_batch = t_numba / t_batch
+    r_all = t_numba / t_all
+
+    def verdict(ok: bool) -> str:
+        return "MET" if ok else "NOT MET"
+
     print("\ntargets:")
-    print(f"  single run >= 1.0x numba speed: {r_single:.2f}x -> {'MET' if r_single >= 1.0 else 'NOT MET'} "
+    print(f"  single run >= 1.3x numba speed: {r_single:.2f}x -> {verdict(r_single >= 1.3)} "
           f"(by CPU time: {c_numba / c_single:.2f}x)")
-    print(f"  batch of {B} per-trajectory >= 2.5x numba single: {r_batch:.2f}x -> "
-          f"{'MET' if r_batch >= 2.5 else 'NOT MET'} (CPU time per trajectory, all threads summed: "
-          f"{c_numba / c_batch:.2f}x; x{os.cpu_count()} CPUs if idle: {os.cpu_count() * c_numba / c_batch:.2f}x)")
-    if ok_mem is not None:
-        print(f"  peak memory <= 1.5x recorded: {ratio:.3f}x -> {'MET' if ok_mem else 'NOT MET'}")
+    print(f"  batch of {B} (one core) per trajectory >= 4.5x numba single: {r_batch:.2f}x -> {verdict(r_batch >= 4.5)} "
+          f"(by CPU time per trajectory, threads summed: {c_numba / c_batch:.2f}x)")
+    print(f"  batch of {B2} (all {os.cpu_count()} cores) throughput >= 8x numba single: {r_all:.2f}x -> "
+          f"{verdict(r_all >= 8)} (by CPU time per trajectory: {c_numba / c_all:.2f}x, times {os.cpu_count()} "
+          f"cores if idle: {os.cpu_count() * c_numba / c_all:.2f}x)")
+    for members, ratio in mem.items():
+        print(f"  peak memory <= 1.1x recorded, {'single run' if members == 1 else f'batch of {members}'}: "
+              f"{ratio:.3f}x -> {verdict(ratio <= 1.1)}")
     return 0
 
 
