@@ -130,10 +130,14 @@ def _build(cc: str, source: Path, flags: tuple[str, ...], lib: Path, stamp: Path
                                f"{proc.stderr[-2000:]}")
         if os.path.getsize(tmp) == 0:
             raise CompileError(f"{cc} exited 0 but wrote an empty library for {source.name}")
+        probe = tmp + ".probe"  # loaded from a copy that is then unlinked: the process never maps the cache
+        shutil.copyfile(tmp, probe)  # entry itself, so an entry truncated later cannot SIGBUS it at exit
         try:
-            ctypes.CDLL(tmp)
+            ctypes.CDLL(probe)
         except OSError as exc:
             raise CompileError(f"{cc} produced no loadable library for {source.name}: {exc}") from None
+        finally:
+            os.unlink(probe)
         digest = _digest(Path(tmp))
         os.chmod(tmp, 0o700)
         os.replace(tmp, lib)
