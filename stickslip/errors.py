@@ -27,3 +27,12 @@ class FileFormatError(StickSlipError, ValueError):
 
 class OutputError(StickSlipError, OSError):
     """A result file or folder that cannot be written."""
+
+
+class ConvergenceError(SimulationError):
+    """A Newton iteration (periodic orbit, continuation step) that did not converge;
+    ``residual`` is the smallest residual norm it reached."""
+
+    def __init__(self, message: str, residual: float = float("nan")) -> None:
+        super().__init__(message)
+        self.residual = residual
