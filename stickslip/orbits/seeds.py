@@ -100,8 +100,8 @@ def first_lyapunov_coefficient(system, params, x_eq) -> dict:
 
 def hopf_cycle_seed(system, params, x_eq, amplitude: float, n_segments: int) -> tuple[np.ndarray, float, np.ndarray]:
     """Small-amplitude cycle x_eq + a Re(q e^{i omega t}) of the critical pair, sampled at the
-    ``n_segments`` segment starts, its period 2 pi / omega, and the direction (M, n) it spans
-    (unit norm): the predictor of a cycle branch born at a Hopf point."""
+    ``n_segments`` segment starts, its period 2 pi / omega, and the direction U (M, n) it spans,
+    normalised to (1/M) sum |U_i|^2 = 1: the predictor of a cycle branch born at a Hopf point."""
     p = system.check_parameters(params)
     x = system.check_state(x_eq, "x_eq")
     lam, q, _ = critical_pair(system.jacobian(x, p))
@@ -110,7 +110,7 @@ def hopf_cycle_seed(system, params, x_eq, amplitude: float, n_segments: int) -> 
     phases = np.exp(1j * lam.imag * T * np.arange(n_segments) / n_segments)
     U = np.real(q[None, :] * phases[:, None])
     U /= np.linalg.norm(U) / math.sqrt(n_segments)
-    return x[None, :] + amplitude * U, T, U / math.sqrt(n_segments)
+    return x[None, :] + amplitude * U, T, U
 
 
 def _recurrence(sec, size: float, max_multiple: int, rtol: float) -> tuple[int, float]:
