@@ -225,14 +225,14 @@ def _crossing(orbit: PeriodicOrbit, key, kind: int) -> complex:
 def _locate(c, za, ta, ds, ref, oa, ob, tb, tol_s) -> list[tuple[dict, PeriodicOrbit]]:
     """Bifurcations between two consecutive points (a, b)."""
     found = []
-    if ta[-1] * tb[-1] < 0:  # d lambda / ds changed sign
+    if ta[-1] * tb[-1] < 0 and max(abs(ta[-1]), abs(tb[-1])) > 1e-6:  # d lambda / ds changed sign
         sol, ok = _bisect(c, za, ta, ds, ref, lambda z, DG, o: c.tangent(DG, ta)[-1] * ta[-1] > 0, tol_s)
         if sol is not None:
             found.append(({"type": "fold", "subspace": None, "multiplier": [1.0, 0.0], "converged": ok}, sol))
     sa = _signature(oa)
     for key, kind in _changes(sa, _signature(ob)):
-        if kind == 0 and found and key != "anti_phase":
-            continue  # the fold above
+        if kind == 0 and key != "anti_phase":
+            continue  # folds are found by d lambda / ds (a second multiplier near 1 is not one)
         sol, ok = _bisect(c, za, ta, ds, ref, lambda z, DG, o: _signature(o).get(key) == sa[key], tol_s)
         if sol is None:
             continue
@@ -356,23 +356,44 @@ def _hopf_check(system, p_h: Parameters, param: str, value: float, x: np.ndarray
         re.append(lam.real)
     info["transversality"] = (re[1] - re[0]) / (2 * d)
     info["predicted_side"] = int(-np.sign(info["l1"] * info["transversality"]))
-    grown = branch.points[0][param] - value if branch.points else 0.0
+    grown = max((q[param] - value for q in branch.points[:5]), key=abs, default=0.0)
     info["branch_side"] = int(np.sign(grown))
     info["consistent"] = info["branch_side"] == info["predicted_side"] if info["criticality"] != "degenerate" else None
     return info
+
+
+def refine_hopf(system, params: Parameters, param: str, value: float, x_eq=None, tol: float = 1e-13,
+                maxiter: int = 20) -> tuple[float, np.ndarray]:
+    """The Hopf point near ``param = value`` to ``tol``: secant iteration on the real part of the
+    critical eigenvalue (the complex one nearest the imaginary axis) along the equilibrium
+    branch.  Returns (value, equilibrium)."""
+    def g(v, guess):
+        x = _equilibrium_at(system, params.replace(**{param: v}), guess)
+        return critical_pair(system.jacobian(x, params.replace(**{param: v}).vector()))[0].real, x
+
+    d = 1e-6 * (1 + abs(value))
+    (ga, xa), (gb, xb) = g(value - d, x_eq), g(value + d, x_eq)
+    a, b = value - d, value + d
+    for _ in range(maxiter):
+        if gb == ga or abs(b - a) <= tol * (1 + abs(b)):
+            break
+        a, b, ga = b, b - gb * (b - a) / (gb - ga), gb
+        gb, xb = g(b, xb)
+    return float(b), xb
 
 
 def cycles_from_hopf(system, params: Parameters, param: str, value: float, *, bounds: tuple[float, float],
                      x_eq=None, amplitude: float | None = None, n_segments: int = 4, h: float = 1e-3,
                      ds: float | None = None, tol: float = 1e-9, groups=None, **options) -> CycleBranch:
     """The cycle branch born at the Hopf point ``param = value`` (from an equilibrium
-    continuation), followed within ``bounds`` = (lo, hi).  Branch switching: the first orbit is
+    continuation; refined first by :func:`refine_hopf`), followed within ``bounds`` = (lo, hi).
+    Branch switching: the first orbit is
     corrected on the hyperplane ``amplitude`` away from the equilibrium along the critical
     eigenvector (default 1e-3 (1 + max|x_eq|)), so it grows on whichever side the cycles exist.
     ``branch.start`` holds the first Lyapunov coefficient, the side it predicts and the side the
     branch grew on (the cross-check).  Other options as :func:`continue_orbit`."""
+    value, x = refine_hopf(system, params, param, value, x_eq)
     p_h = params.replace(**{param: value})
-    x = _equilibrium_at(system, p_h, x_eq)
     a = amplitude if amplitude is not None else 1e-3 * (1 + float(np.max(np.abs(x))))
     X, T, U = hopf_cycle_seed(system, p_h, x, a, n_segments)
     split = symmetric_split(system, p_h.vector(), x, groups)

@@ -78,7 +78,9 @@ def first_lyapunov_coefficient(system, params, x_eq) -> dict:
     (the one nearest the imaginary axis).
 
     Returns {"l1", "omega" (1/tau), "eigenvalue": [re, im], "criticality": "supercritical" |
-    "subcritical" | "degenerate"} (degenerate: |l1| below 1e-10 of its scale)."""
+    "subcritical" | "degenerate", "note", "nonlinear_size"}.  Degenerate when the three terms
+    are all below 1e-10 ||J|| (f is linear along the critical mode to that order) or cancel to
+    1e-8 of their size: then l1 does not decide the side of the cycles."""
     p = system.check_parameters(params)
     x = system.check_state(x_eq, "x_eq")
     J = system.jacobian(x, p)
@@ -92,10 +94,15 @@ def first_lyapunov_coefficient(system, params, x_eq) -> dict:
     terms = (np.vdot(pv, _complex_form(C, x, p, q, q, qb)), -2 * np.vdot(pv, _complex_form(B, x, p, q, a)),
              np.vdot(pv, _complex_form(B, x, p, qb, b)))
     l1 = float(np.real(sum(terms)) / (2 * omega))
-    scale = sum(abs(t) for t in terms) / (2 * omega)
-    kind = "degenerate" if abs(l1) <= 1e-10 * max(scale, 1e-300) else ("supercritical" if l1 < 0 else "subcritical")
+    size = float(sum(abs(t) for t in terms))
+    if size <= 1e-10 * float(np.linalg.norm(J)):
+        kind, why = "degenerate", "the nonlinear terms vanish along the critical mode (locally linear: l1 = 0)"
+    elif abs(l1) <= 1e-8 * size / (2 * omega):
+        kind, why = "degenerate", "the three terms of l1 cancel to round-off (l1 = 0)"
+    else:
+        kind, why = ("supercritical" if l1 < 0 else "subcritical"), None
     return {"l1": l1, "omega": float(omega), "eigenvalue": [float(lam.real), float(lam.imag)],
-            "criticality": kind}
+            "criticality": kind, "note": why, "nonlinear_size": size}
 
 
 def hopf_cycle_seed(system, params, x_eq, amplitude: float, n_segments: int) -> tuple[np.ndarray, float, np.ndarray]:
