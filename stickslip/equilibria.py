@@ -52,6 +52,20 @@ class FixedPoint:
     def state(self) -> dict[str, float]:
         return dict(zip(self.names, map(float, self.x)))
 
+    def __repr__(self) -> str:
+        lead = self.eigenvalues[0] if self.eigenvalues.size else complex("nan")
+        lines = [f"FixedPoint: {'stable' if self.stable else 'unstable'}, leading eigenvalue "
+                 f"{lead.real:.6g}{lead.imag:+.6g}i, residual {self.residual:.1e}"]
+        for label, ev in (("in-phase", self.symmetric_eigenvalues), ("anti-phase", self.antisymmetric_eigenvalues)):
+            if ev is not None:
+                lines.append(f"  {label} block: max Re = {np.max(ev.real):.6g} ({_unstable(ev)} unstable)")
+        if self.normal_forces:
+            lines.append("  normal forces: " + ", ".join(f"{k} = {v:.6g}" for k, v in self.normal_forces.items()))
+        return "\n".join(lines)
+
+    def _repr_html_(self) -> str:
+        return "<pre>" + self.__repr__().replace("&", "&amp;").replace("<", "&lt;") + "</pre>"
+
     def to_dict(self) -> dict:
         """JSON-ready; eigenvalues as [re, im] pairs."""
         return {"x": [float(v) for v in self.x], "state": self.state,
@@ -195,6 +209,17 @@ class Continuation:
         return {"param": self.param, "branch": self.branch, "bifurcations": self.bifurcations,
                 "stopped": self.stopped}
 
+    def __repr__(self) -> str:
+        lines = [f"Continuation in {self.param}: {len(self.branch)} equilibria, {self.param} "
+                 f"{self.values[0]:.6g} .. {self.values[-1]:.6g}" + (f"; stopped: {self.stopped}" if self.stopped else "")]
+        for b in self.bifurcations:
+            lines.append(f"  {b['type']:5s} {self.param} = {b[self.param]:.8g} ({b['subspace']}), "
+                         f"omega {b['omega']:.6g}, {b.get('crossing', 1)} crossing")
+        return "\n".join(lines)
+
+    def _repr_html_(self) -> str:
+        return "<pre>" + self.__repr__().replace("&", "&amp;").replace("<", "&lt;") + "</pre>"
+
 
 def _param_value(params: Parameters, name: str) -> float:
     if name in params.names:
@@ -227,7 +252,12 @@ def continuation(system, params, param: str = "V0", start: float | None = None, 
     ``guess`` or the origin).  A change in the number of eigenvalues with positive real part
     (per symmetric / antisymmetric block when the system splits) marks a bifurcation, located
     by bisection to ``tol`` in the parameter; the critical eigenvalue decides fold (real) or
-    Hopf (complex pair)."""
+    Hopf (complex pair).
+
+    Where Newton fails (a fold: the branch turns back in ``param``) the branch is continued by
+    pseudo-arclength in (unknowns, ``param``) from the last two points, for up to ``n`` more
+    points or until it leaves the range; the fold is located by bisection on the sign of
+    d param / ds (``"method": "pseudo-arclength"``), and ``values`` then turn back too."""
     if not isinstance(params, Parameters):
         raise ParameterError("continuation needs Parameters (to change a parameter by name)")
     if stop is None:
@@ -260,6 +290,15 @@ def continuation(system, params, param: str = "V0", start: float | None = None, 
         d = fp.to_dict()
         d[param] = float(v)
         branch.append(d)
+    if stopped is not None and len(points) >= 2:
+        more, folds, stopped = _past_fold(system, params, param, points[-2:], min(values[0], values[-1]),
+                                          max(values[0], values[-1]), int(n), groups)
+        for v, fp in more:
+            d = fp.to_dict()
+            d[param] = float(v)
+            branch.append(d)
+    else:
+        more, folds = [], []
     bifs = []
     for (va, fa), (vb, fb) in zip(points, points[1:]):
         ba, bb = _blocks(fa), _blocks(fb)
@@ -267,7 +306,121 @@ def continuation(system, params, param: str = "V0", start: float | None = None, 
             if key not in bb or _unstable(ba[key]) == _unstable(bb[key]):
                 continue
             bifs.append(_refine(solve, param, key, va, fa, vb, fb, tol))
-    return Continuation(param, values[:len(points)], branch, bifs, stopped)
+    bifs += folds + _arclength_changes(points[-1:] + more, param)
+    vals = np.array([v for v, _ in points + more])
+    return Continuation(param, vals, branch, bifs, stopped)
+
+
+# ---- pseudo-arclength past folds -------------------------------------------------------------
+
+
+class _Arclength:
+    """Equilibria as a curve in (q, lambda): residual, Jacobian with the parameter column
+    (central difference), tangent and corrector."""
+
+    def __init__(self, system, params: Parameters, param: str) -> None:
+        self.system, self.params, self.param = system, params, param
+        self.res, self.jac = system.function("equilibrium_residual"), system.function("equilibrium_jacobian")
+
+    def p(self, lam: float) -> np.ndarray:
+        return self.params.replace(**{self.param: float(lam)}).vector()
+
+    def jacobian(self, y: np.ndarray) -> np.ndarray:
+        q, lam = y[:-1], y[-1]
+        d = 1e-7 * (1 + abs(lam))
+        col = (np.asarray(self.res(q, self.p(lam + d))).ravel() - np.asarray(self.res(q, self.p(lam - d))).ravel()) / (2 * d)
+        return np.column_stack([np.asarray(self.jac(q, self.p(lam))), col])
+
+    def tangent(self, y, t_prev):
+        A = np.vstack([self.jacobian(y), t_prev])
+        t = np.linalg.solve(A, np.eye(len(y))[-1])
+        t /= np.linalg.norm(t)
+        return t if t @ t_prev > 0 else -t
+
+    def correct(self, y0, t, ds, tol: float = 1e-12, maxiter: int = 12):
+        y = y0 + ds * t
+        for _ in range(maxiter):
+            r = np.asarray(self.res(y[:-1], self.p(y[-1]))).ravel()
+            if not np.all(np.isfinite(r)):
+                return None
+            if np.linalg.norm(r) <= tol * (1 + np.linalg.norm(y)):
+                return y
+            A = np.vstack([self.jacobian(y), t])
+            try:
+                y = y - np.linalg.solve(A, np.concatenate([r, [t @ (y - y0) - ds]]))
+            except np.linalg.LinAlgError:
+                return None
+        return None
+
+
+def _past_fold(system, params, param, last2, lo, hi, n, groups):
+    """Continue by pseudo-arclength from the last two natural-parameter points (where Newton
+    failed: a fold) until the branch leaves [lo, hi] or n more points.  Returns the new points
+    [(value, FixedPoint)], the folds found (refined by bisection on d lambda / ds), stop reason."""
+    nq = system.n_positions or system.n_states
+    arc = _Arclength(system, params, param)
+    (va, fa), (vb, fb) = last2
+    ya, y = np.append(fa.x[:nq], va), np.append(fb.x[:nq], vb)
+    t = arc.tangent(y, (y - ya) / np.linalg.norm(y - ya))
+    ds = np.linalg.norm(y - ya)
+    pts, folds = [], []
+    while len(pts) < n:
+        yn = arc.correct(y, t, ds)
+        if yn is None:
+            ds /= 2
+            if ds < 1e-10:
+                return pts, folds, f"pseudo-arclength stopped at {param} = {y[-1]:.6g} (corrector failed)"
+            continue
+        tn = arc.tangent(yn, t)
+        if t[-1] * tn[-1] < 0:
+            folds.append(_fold(system, arc, y, t, ds, param, groups))
+        y, t = yn, tn
+        if not lo - 1e-12 <= y[-1] <= hi + 1e-12:
+            return pts, folds, None
+        pts.append((float(y[-1]), _analyse(system, _full_state(system, y[:-1]), arc.p(y[-1]), 0.0, groups)))
+        ds = min(ds * 1.5, (hi - lo) / 10)
+    return pts, folds, f"{n} pseudo-arclength points reached at {param} = {y[-1]:.6g}"
+
+
+def _fold(system, arc: _Arclength, y, t, ds, param, groups, tol: float = 1e-10) -> dict:
+    """The fold between y and the point ds further along t: bisection on the sign of d lambda / ds."""
+    lo, hi, yf = 0.0, 1.0, y
+    while (hi - lo) * ds > tol:
+        mid = 0.5 * (lo + hi)
+        ym = arc.correct(y, t, mid * ds)
+        if ym is None:
+            break
+        yf = ym
+        if arc.tangent(ym, t)[-1] * t[-1] > 0:
+            lo = mid
+        else:
+            hi = mid
+    fp = _analyse(system, _full_state(system, yf[:-1]), arc.p(yf[-1]), 0.0, groups)
+    key = None if fp.symmetric_eigenvalues is None else (
+        "symmetric" if np.min(np.abs(fp.symmetric_eigenvalues)) < np.min(np.abs(fp.antisymmetric_eigenvalues))
+        else "antisymmetric")
+    return {"type": "fold", param: float(yf[-1]), "frequency": 0.0, "omega": 0.0, "subspace": key,
+            "interval": [float(yf[-1]), float(yf[-1])], "crossing": 1, "frequencies": [0.0],
+            "converged": bool((hi - lo) * ds <= tol), "method": "pseudo-arclength"}
+
+
+def _arclength_changes(points, param) -> list[dict]:
+    """Hopf points between consecutive pseudo-arclength points (changes in the count of unstable
+    complex eigenvalues), located to the interval between the two points."""
+    out = []
+    for (va, fa), (vb, fb) in zip(points, points[1:]):
+        ba, bb = _blocks(fa), _blocks(fb)
+        for key in ba:
+            ca = int(np.count_nonzero((ba[key].real > 0) & (np.abs(ba[key].imag) > 1e-8)))
+            cb = int(np.count_nonzero((bb[key].real > 0) & (np.abs(bb[key].imag) > 1e-8)))
+            if ca != cb:
+                crit = bb[key][np.argmin(np.abs(bb[key].real) + 1e9 * (np.abs(bb[key].imag) <= 1e-8))]
+                out.append({"type": "hopf", param: 0.5 * (va + vb), "frequency": abs(crit.imag) / (2 * np.pi),
+                            "omega": abs(float(crit.imag)), "subspace": key, "interval": sorted([va, vb]),
+                            "unstable_before": _unstable(ba[key]), "unstable_after": _unstable(bb[key]),
+                            "crossing": abs(ca - cb), "frequencies": [abs(crit.imag) / (2 * np.pi)],
+                            "converged": False, "method": "pseudo-arclength"})
+    return out
 
 
 def _refine(solve, param, key, va, fa, vb, fb, tol) -> dict:

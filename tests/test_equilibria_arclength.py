@@ -1,0 +1,26 @@
+"""Pseudo-arclength continuation of equilibria through a fold (closed form x' = mu - x^2)."""
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+
+from stickslip.equilibria import continuation, fixed_points
+from stickslip.params import Parameters
+from stickslip.system import System
+
+
+def test_equilibrium_branch_turns_at_the_fold():
+    """x* = +-sqrt(mu): natural steps from mu = 1 down fail past the fold mu = 0; pseudo-arclength
+    turns there and comes back on x* = -sqrt(mu) (unstable: eigenvalue -2 x* > 0)."""
+    x, mu = sp.symbols("x mu")
+    s = System.from_sympy([x], [mu - x**2], {mu: 1.0})
+    c = continuation(s, Parameters.defaults(s), "mu", 1.0, -1.0, n=11, guess=[1.0])
+    folds = [b for b in c.bifurcations if b["type"] == "fold"]
+    assert len(folds) == 1 and abs(folds[0]["mu"]) < 1e-9 and folds[0]["method"] == "pseudo-arclength"
+    back = [b for b in c.branch if b["x"][0] < -1e-3]
+    assert len(back) >= 3 and c.stopped is None
+    for b in back:
+        assert b["x"][0] == -np.sqrt(b["mu"]) or abs(b["x"][0] + np.sqrt(b["mu"])) < 1e-10
+        assert not b["stable"]
+    assert "Continuation in mu" in repr(c) and "fold" in repr(c)
+    assert "FixedPoint: stable" in repr(fixed_points(s, [1.0], guesses=[np.array([1.0])])[0])
