@@ -87,12 +87,13 @@ def _blocks(orbit: PeriodicOrbit) -> dict:
 
 def _signature(orbit: PeriodicOrbit) -> dict:
     """Per block: multipliers outside the unit circle, counted as (real > 1, real < -1, complex);
-    the trivial multiplier (nearest 1, in the block holding the flow direction) is left out."""
+    the trivial multiplier (nearest 1, in the block holding the flow direction) and any other
+    within 1e-3 of 1 (a fold, found from d lambda / ds instead) are left out."""
     out = {}
     for key, mu in _blocks(orbit).items():
         if key != "anti_phase":
             mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
-        mu = mu[np.abs(mu) > 1]
+        mu = mu[(np.abs(mu) > 1) & (np.abs(mu - 1) > 1e-3)]  # a second multiplier near 1: see folds
         real = (np.abs(mu.imag) <= 1e-10 * np.abs(mu)) | ((np.abs(np.angle(mu)) < 1e-3) & (mu.real > 0))
         out[key] = (int(np.sum(real & (mu.real > 0))), int(np.sum(real & (mu.real < 0))), int(np.sum(~real)))
     return out
@@ -227,7 +228,7 @@ def _locate(c, za, ta, ds, ref, oa, ob, tb, tol_s) -> list[tuple[dict, PeriodicO
     found = []
     if ta[-1] * tb[-1] < 0 and max(abs(ta[-1]), abs(tb[-1])) > 1e-6:  # d lambda / ds changed sign
         sol, ok = _bisect(c, za, ta, ds, ref, lambda z, DG, o: c.tangent(DG, ta)[-1] * ta[-1] > 0, tol_s)
-        if sol is not None:
+        if sol is not None and abs(sol[0][-1] - za[-1]) > 1e-9 * (1 + abs(za[-1])):  # not a vertical wiggle
             found.append(({"type": "fold", "subspace": None, "multiplier": [1.0, 0.0], "converged": ok}, sol))
     sa = _signature(oa)
     for key, kind in _changes(sa, _signature(ob)):
@@ -346,7 +347,7 @@ def _equilibrium_at(system, params: Parameters, x_eq):
 def _hopf_check(system, p_h: Parameters, param: str, value: float, x: np.ndarray, branch: CycleBranch) -> dict:
     """l1, the transversality d Re(lambda) / d param, the side the theory predicts for the cycles
     (-sign(l1 dRe)) and the side the branch actually grew on."""
-    info = first_lyapunov_coefficient(system, p_h, x)
+    info = {"value": float(value), **first_lyapunov_coefficient(system, p_h, x)}
     d = 1e-6 * (1 + abs(value))
     re = []
     for v in (value - d, value + d):

@@ -1,0 +1,153 @@
+"""The complete one-parameter bifurcation diagram: the equilibrium branch, every cycle branch born
+at its Hopf points (and at their period doublings), and the orbits at chosen parameter values.
+
+Everything is returned as plain JSON-ready dicts, for the command line and ``stickslip reproduce``.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..equilibria import continuation
+from ..errors import ConvergenceError
+from ..params import Parameters
+from .branches import CycleBranch, cycles_from_hopf, cycles_from_period_doubling
+from .seeds import orbit_from_run
+from .shooting import periodic_orbit
+
+DEGENERATE_NOTE = ("{k} eigenvalue pairs cross the imaginary axis at the same value at once (frequencies "
+                   "{freqs} per unit tau): a degenerate Hopf point of codimension > 1.  The centre manifold "
+                   "is {dim}-dimensional, so the first Lyapunov coefficient of one pair does not decide the "
+                   "local dynamics and no single cycle branch is implied; what can be said: the number of "
+                   "unstable eigenvalues changes by {change} here (the equilibrium's stability changes), and "
+                   "whatever oscillation exists nearby involves several modes.  For the paper model this is "
+                   "V0 = sqrt(alpha / (3 beta)), where the slope of the friction law, the model's only "
+                   "damping, vanishes.")
+
+
+def _hopf_entry(b: dict, param: str) -> dict:
+    out = {"type": "hopf", param: b[param], "branch": 0, "eigenvalue": [0.0, b["omega"]], "subspace": b["subspace"],
+           "frequency": b["frequency"], "criticality": None, "crossing": b.get("crossing", 2)}
+    if b.get("crossing", 2) > 2:
+        out["criticality"] = "degenerate"
+        out["note"] = DEGENERATE_NOTE.format(k=b["crossing"] // 2, dim=b["crossing"],
+                                             freqs=", ".join(f"{f:.4g}" for f in b.get("frequencies", [])),
+                                             change=abs(b["unstable_after"] - b["unstable_before"]))
+    return out
+
+
+def _cycle_entries(br: CycleBranch, index: int, param: str) -> list[dict]:
+    return [{**b, "branch": index} for b in br.bifurcations]
+
+
+def bifurcation_branches(system, params: Parameters, param: str = "V0", start: float = 0.001,
+                         stop: float = 0.08, *, n: int = 51, h: float = 1e-3, n_segments: int = 4,
+                         max_points: int = 80, period_doublings: bool = True, **options) -> dict:
+    """Equilibrium branch in ``param`` over [start, stop] (``n`` values, pseudo-arclength past
+    folds), the cycle branch born at each simple Hopf point on it (followed within [start, stop]
+    by pseudo-arclength, RK4 step ``h`` (tau), ``n_segments`` shooting segments, at most
+    ``max_points`` orbits each) and, with ``period_doublings``, the doubled branch at each period
+    doubling of those.  Degenerate Hopf points (several pairs at once) are reported, with what
+    can be said, and no branch is started there.
+
+    Returns {"param", "branches": [{"kind": "equilibrium" | "cycle", "points", "bifurcations",
+    "stopped", ...}], "bifurcations": [{"type", param, "branch", "multiplier" or "eigenvalue",
+    "criticality", "subspace", ...}], "seconds"}; ``"objects"`` holds the CycleBranch objects
+    (not JSON; dropped by :func:`json_ready`)."""
+    t0 = time.perf_counter()
+    eq = continuation(system, params, param, start, stop, n=n)
+    branches = [{"kind": "equilibrium", "param": param, "points": eq.branch, "bifurcations": eq.bifurcations,
+                 "stopped": eq.stopped}]
+    bifs, objects = [], []
+    lo, hi = sorted((float(start), float(stop)))
+    for b in eq.bifurcations:
+        entry = _hopf_entry(b, param) if b["type"] == "hopf" else {**b, "branch": 0}
+        bifs.append(entry)
+        if b["type"] != "hopf" or entry["criticality"] == "degenerate":
+            continue
+        try:
+            br = cycles_from_hopf(system, params, param, b[param], bounds=(lo, hi), h=h, n_segments=n_segments,
+                                  max_points=max_points, **options)
+        except ConvergenceError as exc:
+            entry["note"] = f"no cycle branch could be started: {exc}"
+            continue
+        entry.update(criticality=br.start["criticality"], l1=br.start["l1"], branch_side=br.start["branch_side"],
+                     consistent=br.start["consistent"], **{param: br.start["value"]})
+        objects.append(br)
+        branches.append(br.to_dict())
+        bifs += _cycle_entries(br, len(branches) - 1, param)
+        if period_doublings:
+            for i, cb in enumerate(br.bifurcations):
+                if cb["type"] != "period_doubling":
+                    continue
+                try:
+                    d = cycles_from_period_doubling(system, params, br, i, bounds=(lo, hi), max_points=max_points)
+                except ConvergenceError as exc:
+                    cb["note"] = f"no doubled branch could be started: {exc}"
+                    continue
+                objects.append(d)
+                branches.append(d.to_dict())
+                bifs += _cycle_entries(d, len(branches) - 1, param)
+    return {"param": param, "branches": branches, "bifurcations": bifs, "seconds": time.perf_counter() - t0,
+            "objects": objects}
+
+
+def json_ready(result: dict) -> dict:
+    """The result without its Python objects."""
+    return {k: v for k, v in result.items() if k != "objects"}
+
+
+def orbit_at(system, params: Parameters, param: str, value: float, branches: list[CycleBranch]) -> list[dict]:
+    """Every cycle of the continued branches at ``param = value``: Newton from the nearest branch
+    point (multiple shooting), as PeriodicOrbit.to_dict() plus "branch" (index in ``branches``)."""
+    out = []
+    p = params.replace(**{param: value})
+    for k, br in enumerate(branches):
+        vals = np.array([q[param] for q in br.points])
+        for j in np.flatnonzero(np.diff(np.sign(vals - value)) != 0):  # every pass of the branch over value
+            o = br.orbits[j]
+            try:
+                orb = periodic_orbit(system, p, o.segments, o.period, n_segments=len(o.segments), h=o.h)
+            except ConvergenceError:
+                continue
+            out.append({**orb.to_dict(), "branch": k, "origin": br.origin})
+    return out
+
+
+def _regime(o: dict) -> str:
+    mu = o["multipliers"]
+    lead = max((complex(*m) for m in mu if abs(complex(*m) - 1) > 1e-6), key=abs, default=0j)
+    sync = ("" if o["synchronisation_stable"] is None else
+            ", synchronous, " + ("transversally stable" if o["synchronisation_stable"] else "transversally unstable"))
+    return (f"periodic: orbit of period {o['period']:.6g} tau, {'stable' if o['stable'] else 'unstable'}{sync}; "
+            f"largest non-trivial |multiplier| {abs(lead):.4g}")
+
+
+def paper_orbit_summary(system, params: Parameters, values=(0.05, 0.075), *, param: str = "V0",
+                        branches: list[CycleBranch] | None = None, t_transient: float = 10000.0,
+                        t_end: float = 12000.0, h: float = 1e-3, x0=None, quiet: bool | None = True) -> dict:
+    """For each value of ``param``: the orbit the motion from ``x0`` (zeros) settles on, if it is
+    periodic (``orbit_from_run``; else why not), and every cycle of ``branches`` (from
+    :func:`bifurcation_branches`) at that value.  Returns {value: {"from_run": dict | None,
+    "from_run_note", "on_branches": [dict], "exists": bool, "regime": str}}."""
+    out = {}
+    for v in values:
+        p = params.replace(**{param: v})
+        entry: dict = {"from_run": None, "from_run_note": None, "on_branches": []}
+        try:
+            o = orbit_from_run(system, p, t_transient=t_transient, t_end=t_end, h=h, x0=x0, quiet=quiet)
+            entry["from_run"] = o.to_dict()
+        except ConvergenceError as exc:
+            entry["from_run_note"] = str(exc)
+        if branches:
+            entry["on_branches"] = orbit_at(system, params, param, v, branches)
+        found = ([entry["from_run"]] if entry["from_run"] else []) + entry["on_branches"]
+        entry["exists"] = bool(found)
+        entry["regime"] = (_regime(found[0]) if found else
+                           f"no periodic orbit found at {param} = {v:g} (from the run: {entry['from_run_note']})")
+        out[float(v)] = entry
+    return out
+
+
+__all__ = ["bifurcation_branches", "json_ready", "orbit_at", "paper_orbit_summary"]
