@@ -12,7 +12,7 @@ from . import __version__
 from .errors import StickSlipError
 
 COMMAND_MODULES = ("stickslip.cli_model", "stickslip.cli_simulate", "stickslip.cli_analysis",
-                   "stickslip.cli_reproduce")
+                   "stickslip.cli_reproduce", "stickslip.cli_orbits")
 
 
 def build_parser() -> argparse.ArgumentParser:

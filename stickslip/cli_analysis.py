@@ -37,6 +37,10 @@ def _equilibria(args: argparse.Namespace) -> int:
 def _continuation(args: argparse.Namespace) -> int:
     from .equilibria import continuation
 
+    if args.cycles:
+        from .cli_orbits import continuation_with_cycles
+
+        return continuation_with_cycles(args)
     system, params = model_from_args(args)
     c = continuation(system, params, param=args.param, start=args.start, stop=args.stop, n=args.n,
                      tol=args.tol)
@@ -106,6 +110,7 @@ def register(sub) -> None:
     p.add_argument("--to", dest="stop", type=float, required=True, help="last value")
     p.add_argument("--n", type=int, default=51, help="number of values (default 51)")
     p.add_argument("--tol", type=float, default=1e-6, help="bifurcation location tolerance (default 1e-6)")
+    p.add_argument("--cycles", action="store_true", help="also every cycle branch born at a Hopf point")
     p.set_defaults(func=_continuation)
 
     p = sub.add_parser("lyapunov", help="Lyapunov spectrum, transverse exponents, regime")
