@@ -4,7 +4,9 @@ The unknowns z = (x_0 .. x_{M-1}, T, lambda) satisfy the multiple-shooting equat
 phase condition of :mod:`.shooting` (n M + 1 equations) plus the arclength condition
 t . W (z - z_prev) = ds, with t the unit tangent of the branch at the previous point in the
 weighted norm W (segment states 1/M each, period (0.1/T_0)^2, parameter 1).  The parameter column
-of the Jacobian is a central difference (two plain runs per segment, once per step).  Between
+of the Jacobian is a forward difference (one plain run per segment, once per step); the
+corrector's chord iterations reuse the Jacobian of the previous point (plain runs only), and one
+tangent run at the solution gives the monodromy.  Between
 consecutive points a change in the multipliers outside the unit circle marks, per block
 (in-phase / anti-phase for a synchronous orbit): a real multiplier through +1 (fold of cycles,
 or a symmetry-breaking branch point in the anti-phase block), through -1 (period doubling), a
@@ -18,6 +20,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg import lu_factor, lu_solve
 
 from ..equilibria import fixed_points
 from ..errors import ConvergenceError, ParameterError
@@ -125,10 +128,11 @@ class _Continuer:
         X, T, lam = self.unpack(z)
         shoot = Shooting(self.system, self.p(lam), self.m, steps)
         r, D, mono = shoot.evaluate(X, T)
-        if dcol is None:
-            d = 1e-6 * (1 + abs(lam))
-            up, dn = Shooting(self.system, self.p(lam + d), self.m, steps), Shooting(self.system, self.p(lam - d), self.m, steps)
-            dcol = np.concatenate([((up.flow(x, T) - dn.flow(x, T)) / (2 * d)) for x in X] + [[0.0]])
+        if dcol is None:  # forward difference from the tangent run's own segment ends
+            d = 1e-7 * (1 + abs(lam))
+            up = Shooting(self.system, self.p(lam + d), self.m, steps)
+            ends = r + np.roll(X, -1, axis=0).ravel()
+            dcol = np.append((np.concatenate([up.flow(x, T) for x in X]) - ends) / d, 0.0)
         x_ref, f_ref = ref
         G = np.concatenate([r, [f_ref @ (X[0] - x_ref)]])
         DG = np.zeros((len(G), len(z)))
@@ -137,10 +141,47 @@ class _Continuer:
         DG[:, -1] = dcol
         return G, DG, mono, dcol, shoot
 
-    def correct(self, z0, t, ds, ref, maxiter: int = 8):
-        """Newton on the extended system from the predictor z0 + ds t; None when it fails."""
+    def correct(self, z0, t, ds, ref, DG0=None, maxiter: int = 8):
+        """Corrector from the predictor z0 + ds t: chord iterations with ``DG0`` (the Jacobian at
+        z0; plain runs only), then Newton with tangent runs (at once when the chord stalls or
+        DG0 is None) ending with one tangent run at the solution for its multipliers and
+        Jacobian.  Returns (z, DG, orbit, shooting) or None when it fails."""
         steps = max(1, math.ceil(z0[-2] / (self.m * self.h)))
-        z, dcol, prev = z0 + ds * t, None, math.inf
+        z = self._chord(z0 + ds * t, z0, t, ds, ref, DG0, steps, maxiter) if DG0 is not None else None
+        return self._newton(z0 + ds * t if z is None else z, z0, t, ds, ref, steps, maxiter)
+
+    def _symmetrise(self, z):
+        if self.perm is not None:
+            Xs = z[:-2].reshape(self.m, self.n)
+            z[:-2] = (0.5 * (Xs + Xs[:, self.perm])).ravel()
+        return z
+
+    def _chord(self, z, z0, t, ds, ref, DG0, steps, maxiter):
+        A = np.vstack([DG0, t * self.w])
+        A[-2, :] = 0.0
+        A[-2, :self.n] = ref[1]  # this step's phase condition
+        try:
+            lu = lu_factor(A)
+        except (ValueError, np.linalg.LinAlgError):
+            return None
+        prev = math.inf
+        for _ in range(maxiter):
+            X, T, lam = self.unpack(z)
+            if T <= 0:
+                return None
+            r = Shooting(self.system, self.p(lam), self.m, steps).residual(X, T)
+            res = float(np.max(np.abs(r))) if np.all(np.isfinite(r)) else math.inf
+            if res <= self.tol * (1 + np.max(np.abs(X))):
+                return z
+            if not res < 0.5 * prev:
+                return None
+            prev = res
+            b = np.concatenate([r, [ref[1] @ (X[0] - ref[0]), (t * self.w) @ (z - z0) - ds]])
+            z = self._symmetrise(z - lu_solve(lu, b))
+        return None
+
+    def _newton(self, z, z0, t, ds, ref, steps, maxiter):
+        dcol, prev = None, math.inf
         for it in range(maxiter + 1):
             if z[-2] <= 0:
                 return None
@@ -152,18 +193,15 @@ class _Continuer:
             if it and res > 0.1 * prev:  # slow: the reused parameter column is stale
                 G, DG, mono, dcol, shoot = self.evaluate(z, steps, ref, None)
             prev = res
-            if it and res <= self.tol * (1 + np.max(np.abs(X))):
+            if res <= self.tol * (1 + np.max(np.abs(X))) and abs(G[-1]) <= 1e-8 * (1 + np.max(np.abs(X))):
                 orbit = floquet(self.system, shoot.p, X, T, mono, res, steps, it)
                 return z, DG, orbit, shoot
             A = np.vstack([DG, t * self.w])
             b = -np.concatenate([G, [(t * self.w) @ (z - z0) - ds]])
             try:
-                z = z + np.linalg.solve(A, b)
+                z = self._symmetrise(z + np.linalg.solve(A, b))
             except np.linalg.LinAlgError:
                 return None
-            if self.perm is not None:
-                Xs = z[:-2].reshape(self.m, self.n)
-                z[:-2] = (0.5 * (Xs + Xs[:, self.perm])).ravel()
         return None
 
     def tangent(self, DG, t_prev):
@@ -195,13 +233,13 @@ def _changes(sa: dict, sb: dict) -> list[tuple]:
     return [(key, k) for key in sa if key in sb for k in range(3) if sa[key][k] != sb[key][k]]
 
 
-def _bisect(c: _Continuer, za, ta, ds, ref, same, tol_s: float):
+def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, tol_s: float):
     """Locate the change between the point ``za`` and the one ``ds`` further along ``ta``:
     ``same(z, DG, orbit)`` says whether a point is still on za's side."""
     lo, hi, last = 0.0, 1.0, None
     while (hi - lo) * abs(ds) > tol_s:
         mid = 0.5 * (lo + hi)
-        sol = c.correct(za, ta, mid * ds, ref)
+        sol = c.correct(za, ta, mid * ds, ref, DGa)
         if sol is None:
             break
         last = sol
@@ -223,18 +261,18 @@ def _crossing(orbit: PeriodicOrbit, key, kind: int) -> complex:
     return complex(mu[np.argmin(np.abs(np.abs(mu) - 1))]) if mu.size else complex("nan")
 
 
-def _locate(c, za, ta, ds, ref, oa, ob, tb, tol_s) -> list[tuple[dict, PeriodicOrbit]]:
+def _locate(c, za, ta, DGa, ds, ref, oa, ob, tb, tol_s) -> list[tuple[dict, PeriodicOrbit]]:
     """Bifurcations between two consecutive points (a, b)."""
     found = []
     if ta[-1] * tb[-1] < 0 and max(abs(ta[-1]), abs(tb[-1])) > 1e-6:  # d lambda / ds changed sign
-        sol, ok = _bisect(c, za, ta, ds, ref, lambda z, DG, o: c.tangent(DG, ta)[-1] * ta[-1] > 0, tol_s)
+        sol, ok = _bisect(c, za, ta, DGa, ds, ref, lambda z, DG, o: c.tangent(DG, ta)[-1] * ta[-1] > 0, tol_s)
         if sol is not None and abs(sol[0][-1] - za[-1]) > 1e-9 * (1 + abs(za[-1])):  # not a vertical wiggle
             found.append(({"type": "fold", "subspace": None, "multiplier": [1.0, 0.0], "converged": ok}, sol))
     sa = _signature(oa)
     for key, kind in _changes(sa, _signature(ob)):
         if kind == 0 and key != "anti_phase":
             continue  # folds are found by d lambda / ds (a second multiplier near 1 is not one)
-        sol, ok = _bisect(c, za, ta, ds, ref, lambda z, DG, o: _signature(o).get(key) == sa[key], tol_s)
+        sol, ok = _bisect(c, za, ta, DGa, ds, ref, lambda z, DG, o: _signature(o).get(key) == sa[key], tol_s)
         if sol is None:
             continue
         typ = "branch_point" if (kind == 0 and key == "anti_phase") else _TYPES[kind]
@@ -263,7 +301,7 @@ def _follow(c: _Continuer, z0, t0, ds0, *, lo: float, hi: float, ds_max: float, 
             break
         ref = c.ref(z)
         step = min(ds, dlam_max / max(abs(t[-1]), 1e-300))
-        sol = c.correct(z, t, step, ref)
+        sol = c.correct(z, t, step, ref, DG)
         if sol is None:
             ds = step / 2
             if ds < ds_min:
@@ -272,9 +310,9 @@ def _follow(c: _Continuer, z0, t0, ds0, *, lo: float, hi: float, ds_max: float, 
             continue
         zn, DGn, on, shoot = sol
         tn = c.tangent(DGn, t)
-        for b, o in _locate(c, z, t, step, ref, orbit, on, tn, tol_s):
+        for b, o in _locate(c, z, t, DG, step, ref, orbit, on, tn, tol_s):
             bifs.append(b); special.append(o)
-        z, t, orbit = zn, tn, on
+        z, t, orbit, DG = zn, tn, on, DGn
         points.append(_point(c, z, orbit, shoot)); orbits.append(orbit)
         amp = max(points[-1]["max"][k] - points[-1]["min"][k] for k in points[-1]["max"])
         if not lo <= z[-1] <= hi:

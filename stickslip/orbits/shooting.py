@@ -25,6 +25,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg import lu_factor, lu_solve
 
 from ..errors import ConvergenceError, ParameterError, SimulationError, StateError
 from ..sync import is_equivariant, swap_permutation, symmetry_bases
@@ -152,7 +153,7 @@ class PeriodicOrbit:
     segments: np.ndarray
     h: float
     steps: int
-    iterations: int = 0
+    iterations: int = 0  # Jacobians (tangent runs) evaluated before the confirming one
     in_phase_multipliers: np.ndarray | None = None
     anti_phase_multipliers: np.ndarray | None = None
     synchronisation_stable: bool | None = None
@@ -188,7 +189,7 @@ class PeriodicOrbit:
                  + (f", synchronous ({'transversally stable' if self.synchronisation_stable else 'transversally unstable'})"
                     if self.synchronous else ""),
                  f"  residual {self.residual:.1e}, |trivial multiplier - 1| = {self.trivial_multiplier_error:.1e}, "
-                 f"{len(self.segments)} segment(s), h = {self.h:.3g}, {self.iterations} Newton iteration(s)"]
+                 f"{len(self.segments)} segment(s), h = {self.h:.3g}, {self.iterations + 1} tangent run(s)"]
         for label, mu in (("in-phase", self.in_phase_multipliers), ("anti-phase", self.anti_phase_multipliers),
                           (None, None if self.synchronous else lead)):
             if mu is not None and len(mu):
@@ -231,12 +232,32 @@ def _scale(X: np.ndarray) -> float:
     return 1.0 + float(np.max(np.abs(X)))
 
 
+def _line_search(shoot: Shooting, X, T, dz, nr, perm):
+    """Backtracking along the Newton direction dz until the residual decreases; None if it never does."""
+    lam = 1.0
+    while dz[-1] * lam <= -0.5 * T:  # keep the period positive
+        lam /= 2
+    while lam > 1e-3:
+        Xn = X + lam * dz[:-1].reshape(X.shape)
+        if perm is not None:
+            Xn = 0.5 * (Xn + Xn[:, perm])
+        Tn = T + lam * dz[-1]
+        rn = shoot.residual(Xn, Tn)
+        if np.all(np.isfinite(rn)) and np.max(np.abs(rn)) < (1 - 1e-4 * lam) * nr:
+            return Xn, Tn, rn
+        lam /= 2
+    return None
+
+
 def newton(shoot: Shooting, X: np.ndarray, T: float, x_ref: np.ndarray, f_ref: np.ndarray, tol: float,
            maxiter: int, perm: np.ndarray | None = None):
     """Damped Newton on the shooting equations plus the phase condition f_ref . (x_0 - x_ref) = 0.
 
-    Returns (X, T, residual, monodromies, iterations); ConvergenceError (with the smallest
-    residual reached) when it does not converge.  ``perm``: keep X synchronous (x = P x)."""
+    Each Jacobian (one tangent run) is reused for chord steps (plain runs only) while they
+    reduce the residual at least fourfold; the solution is confirmed by a tangent run, whose
+    monodromies are returned.  Returns (X, T, residual, monodromies, Jacobians evaluated);
+    ConvergenceError (with the smallest residual reached) when it does not converge.
+    ``perm``: keep X synchronous (x = P x)."""
     n, best = shoot.n, math.inf
     for it in range(maxiter + 1):
         r, D, mono = shoot.evaluate(X, T)
@@ -247,28 +268,24 @@ def newton(shoot: Shooting, X: np.ndarray, T: float, x_ref: np.ndarray, f_ref: n
         if nr <= tol * _scale(X):
             return X, T, nr, mono, it
         A = np.vstack([D, np.concatenate([f_ref, np.zeros(D.shape[1] - n)])])
-        b = -np.concatenate([r, [f_ref @ (X[0] - x_ref)]])
         try:
-            dz = np.linalg.solve(A, b)
-        except np.linalg.LinAlgError:
-            dz = np.linalg.lstsq(A, b, rcond=None)[0]
-        lam = 1.0
-        while dz[-1] * lam <= -0.5 * T:  # keep the period positive
-            lam /= 2
-        while lam > 1e-3:
-            Xn = X + lam * dz[:-1].reshape(X.shape)
-            if perm is not None:
-                Xn = 0.5 * (Xn + Xn[:, perm])
-            Tn = T + lam * dz[-1]
-            rn = shoot.residual(Xn, Tn)
-            if np.all(np.isfinite(rn)) and np.max(np.abs(rn)) < (1 - 1e-4 * lam) * nr:
-                break
-            lam /= 2
-        else:
+            lu = lu_factor(A)
+        except (ValueError, np.linalg.LinAlgError):
             break
-        X, T = Xn, Tn
+        for _ in range(maxiter):
+            step = _line_search(shoot, X, T, lu_solve(lu, -np.concatenate([r, [f_ref @ (X[0] - x_ref)]])), nr, perm)
+            if step is None:
+                break
+            X, T, rn = step
+            nrn = float(np.max(np.abs(rn)))
+            best = min(best, nrn)
+            if nrn <= 1e-3 * tol * _scale(X) or nrn > 0.25 * nr:  # polished below tol, or slow
+                break
+            r, nr = rn, nrn
+        if step is None:
+            break
     raise ConvergenceError(f"the periodic-orbit Newton iteration did not converge: smallest residual "
-                           f"{best:.3e} (tolerance {tol:g} x {_scale(X):.3g}) after {it} iteration(s); "
+                           f"{best:.3e} (tolerance {tol:g} x {_scale(X):.3g}) after {it} Jacobian(s); "
                            f"try a better seed (state, period) or more segments", best)
 
 
