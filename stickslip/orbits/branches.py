@@ -145,10 +145,15 @@ class _Continuer:
         """Corrector from the predictor z0 + ds t: chord iterations with ``DG0`` (the Jacobian at
         z0; plain runs only), then Newton with tangent runs (at once when the chord stalls or
         DG0 is None) ending with one tangent run at the solution for its multipliers and
-        Jacobian.  Returns (z, DG, orbit, shooting) or None when it fails."""
+        Jacobian.  Returns (z, DG, orbit, shooting, profile (states along the orbit)) or None."""
         steps = max(1, math.ceil(z0[-2] / (self.m * self.h)))
-        z = self._chord(z0 + ds * t, z0, t, ds, ref, DG0, steps, maxiter) if DG0 is not None else None
-        return self._newton(z0 + ds * t if z is None else z, z0, t, ds, ref, steps, maxiter)
+        z, prof = self._chord(z0 + ds * t, z0, t, ds, ref, DG0, steps, maxiter) if DG0 is not None else (None, None)
+        sol = self._newton(z0 + ds * t if z is None else z, z0, t, ds, ref, steps, maxiter)
+        if sol is None:
+            return None
+        if sol[2].iterations or prof is None:  # Newton moved the point: a new profile
+            prof = sol[3].profile(sol[2].segments, sol[2].period)
+        return (*sol, prof)
 
     def _symmetrise(self, z):
         if self.perm is not None:
@@ -163,22 +168,22 @@ class _Continuer:
         try:
             lu = lu_factor(A)
         except (ValueError, np.linalg.LinAlgError):
-            return None
+            return None, None
         prev = math.inf
         for _ in range(maxiter):
             X, T, lam = self.unpack(z)
             if T <= 0:
-                return None
-            r = Shooting(self.system, self.p(lam), self.m, steps).residual(X, T)
+                return None, None
+            r, prof = Shooting(self.system, self.p(lam), self.m, steps).residual(X, T, samples=200)
             res = float(np.max(np.abs(r))) if np.all(np.isfinite(r)) else math.inf
             if res <= self.tol * (1 + np.max(np.abs(X))):
-                return z
+                return z, prof
             if not res < 0.5 * prev:
-                return None
+                return None, None
             prev = res
             b = np.concatenate([r, [ref[1] @ (X[0] - ref[0]), (t * self.w) @ (z - z0) - ds]])
             z = self._symmetrise(z - lu_solve(lu, b))
-        return None
+        return None, None
 
     def _newton(self, z, z0, t, ds, ref, steps, maxiter):
         dcol, prev = None, math.inf
@@ -216,8 +221,7 @@ class _Continuer:
         return X[0].copy(), self.system.rhs(X[0], self.p(lam))
 
 
-def _point(c: _Continuer, z, orbit: PeriodicOrbit, shoot: Shooting) -> dict:
-    prof = shoot.profile(orbit.segments, orbit.period)
+def _point(c: _Continuer, z, orbit: PeriodicOrbit, prof: np.ndarray) -> dict:
     names = c.system.state_names
     d = orbit.to_dict()
     keep = ("period", "stable", "synchronous", "synchronisation_stable", "multipliers", "in_phase_multipliers",
@@ -279,7 +283,7 @@ def _locate(c, za, ta, DGa, ds, ref, oa, ob, tb, tol_s) -> list[tuple[dict, Peri
         mu = _crossing(sol[2], key, kind)
         found.append(({"type": typ, "subspace": key, "multiplier": [mu.real, mu.imag], "converged": ok}, sol))
     out = []
-    for b, (z, _, orbit, _) in found:
+    for b, (z, _, orbit, _, _) in found:
         b.update({c.param: float(z[-1]), "period": float(z[-2]), "transverse": b["subspace"] == "anti_phase"})
         out.append((b, orbit))
     return out
@@ -291,9 +295,9 @@ def _follow(c: _Continuer, z0, t0, ds0, *, lo: float, hi: float, ds_max: float, 
     sol = c.correct(z0, t0, ds0, c.ref(z0 + ds0 * t0))
     if sol is None:
         raise ConvergenceError(f"the first orbit of the branch ({origin}) did not converge from its seed")
-    z, DG, orbit, shoot = sol
+    z, DG, orbit, _, prof = sol
     t = c.tangent(DG, t0)
-    points, orbits, bifs, special = [_point(c, z, orbit, shoot)], [orbit], [], []
+    points, orbits, bifs, special = [_point(c, z, orbit, prof)], [orbit], [], []
     ds, stopped = min(abs(ds0) * 4, ds_max), None
     while stopped is None:
         if len(points) >= max_points:
@@ -308,12 +312,12 @@ def _follow(c: _Continuer, z0, t0, ds0, *, lo: float, hi: float, ds_max: float, 
                 stopped = (f"the corrector did not converge with ds = {step:.2g} at {c.param} = {z[-1]:.8g} "
                            f"(period {z[-2]:.6g})")
             continue
-        zn, DGn, on, shoot = sol
+        zn, DGn, on, _, prof = sol
         tn = c.tangent(DGn, t)
         for b, o in _locate(c, z, t, DG, step, ref, orbit, on, tn, tol_s):
             bifs.append(b); special.append(o)
         z, t, orbit, DG = zn, tn, on, DGn
-        points.append(_point(c, z, orbit, shoot)); orbits.append(orbit)
+        points.append(_point(c, z, orbit, prof)); orbits.append(orbit)
         amp = max(points[-1]["max"][k] - points[-1]["min"][k] for k in points[-1]["max"])
         if not lo <= z[-1] <= hi:
             stopped = f"left the range {c.param} in [{lo:g}, {hi:g}]"

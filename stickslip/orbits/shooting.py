@@ -56,13 +56,20 @@ class Shooting:
         steps = max(1, math.ceil(period / (n_segments * system.check_step(h)) - 1e-9))
         return cls(system, p, n_segments, steps)
 
-    def flow(self, x: np.ndarray, T: float, p: np.ndarray | None = None) -> np.ndarray:
-        """phi_{T/M}(x): one segment, plain RK4 (no tangent)."""
+    def flow(self, x: np.ndarray, T: float, p: np.ndarray | None = None, samples: int = 0):
+        """phi_{T/M}(x): one segment, plain RK4 (no tangent); with ``samples``, also about that
+        many states along the segment (its ends included), as (end, records)."""
         y = np.array(x, float)
-        if self.system.run_steps(y, self.p if p is None else p, T / (self.m * self.steps), self.steps,
-                                 self.steps + 1, 1, None):
+        h, p = T / (self.m * self.steps), self.p if p is None else p
+        if samples:
+            every = max(1, self.steps // samples)
+            rec = np.empty((self.steps // every + 1, self.n))
+            status = self.system.run_steps(y, p, h, self.steps, 0, every, rec)
+        else:
+            rec, status = None, self.system.run_steps(y, p, h, self.steps, self.steps + 1, 1, None)
+        if status:
             y[:] = np.nan
-        return y
+        return (y, rec) if samples else y
 
     def tangent(self, x: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
         """phi_{T/M}(x) and its derivative (the segment's monodromy)."""
@@ -72,10 +79,15 @@ class Shooting:
             y[:] = np.nan
         return y, Q
 
-    def residual(self, X: np.ndarray, T: float) -> np.ndarray:
-        """phi(x_i) - x_{i+1}, flattened (M n,)."""
-        ends = np.array([self.flow(x, T) for x in X])
-        return (ends - np.roll(X, -1, axis=0)).ravel()
+    def residual(self, X: np.ndarray, T: float, samples: int = 0):
+        """phi(x_i) - x_{i+1}, flattened (M n,); with ``samples``, also about that many states
+        along the whole orbit, as (residual, profile)."""
+        if not samples:
+            ends = np.array([self.flow(x, T) for x in X])
+            return (ends - np.roll(X, -1, axis=0)).ravel()
+        runs = [self.flow(x, T, samples=max(1, samples // self.m)) for x in X]
+        ends = np.array([e for e, _ in runs])
+        return (ends - np.roll(X, -1, axis=0)).ravel(), np.concatenate([rec for _, rec in runs])
 
     def evaluate(self, X: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
         """Residual (M n,), Jacobian (M n, M n + 1) in (x_0..x_{M-1}, T) and the segment monodromies."""
@@ -96,15 +108,7 @@ class Shooting:
 
     def profile(self, X: np.ndarray, T: float, samples: int = 200) -> np.ndarray:
         """About ``samples`` states along the orbit (one plain run per segment), shape (k, n)."""
-        every = max(1, self.steps * self.m // samples)
-        out = []
-        for x in X:
-            y = np.array(x, float)
-            k = self.steps // every + 1
-            rec = np.empty((k, self.n))
-            self.system.run_steps(y, self.p, T / (self.m * self.steps), self.steps, 0, every, rec)
-            out.append(rec)
-        return np.concatenate(out)
+        return self.residual(X, T, samples)[1]
 
 
 # ---- Floquet analysis --------------------------------------------------------------------------
