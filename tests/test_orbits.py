@@ -210,3 +210,64 @@ def test_paper_orbit_at_0075_is_in_phase_stable_and_transversally_unstable(syste
 def test_paper_orbit_at_005_does_not_exist_from_the_zero_start(system):
     with pytest.raises(ConvergenceError, match="at rest"):
         orbit_from_run(system, Parameters.paper(V0=0.05, k=0.1))
+
+
+def test_cli_orbit_json_and_errors(capsys):
+    import json
+
+    from stickslip.cli import main
+
+    assert main(["orbit", "--V0", "0.075", "--k", "0.1", "--json", "--quiet"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"period", "x0", "multipliers", "in_phase_multipliers", "anti_phase_multipliers", "stable",
+            "synchronisation_stable", "trivial_multiplier_error", "residual"} <= set(out)
+    assert out["period"] == pytest.approx(21.805574, abs=1e-5) and out["synchronisation_stable"] is False
+    assert all(len(m) == 2 for m in out["multipliers"]) and len(out["anti_phase_multipliers"]) == 8
+    assert main(["orbit", "--V0", "0.075", "--period", "-2", "--x0", "X_I1=0.1"]) == 2
+    assert "period=-2" in capsys.readouterr().err
+
+
+def test_cli_continuation_cycles_on_a_generated_model(capsys):
+    """``continuation --cycles`` on the Bautin-type model (any generated folder via --model)."""
+    import json
+
+    from stickslip.cli import main
+
+    s = _bautin()
+    assert main(["continuation", "--model", str(s.folder), "--param", "mu", "--from", "-1.5", "--to", "0.5",
+                 "--n", "9", "--cycles", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    kinds = [b["kind"] for b in out["branches"]]
+    assert kinds[0] == "equilibrium" and "cycle" in kinds
+    types = {(b["type"], b["branch"]) for b in out["bifurcations"]}
+    assert ("hopf", 0) in types and ("fold", 1) in types
+    hopf = [b for b in out["bifurcations"] if b["type"] == "hopf"][0]
+    assert hopf["criticality"] == "subcritical" and hopf["consistent"] is True
+    fold = [b for b in out["bifurcations"] if b["type"] == "fold"][0]
+    assert abs(fold["mu"] + 1) < 1e-6
+
+
+@pytest.mark.slow
+def test_paper_cycle_branches_and_orbits(system):
+    """The paper model over V0 in [0.001, 0.08]: the Hopf point at sqrt(alpha/(3 beta)) is reported
+    degenerate; the two simple ones carry l1 = 0 (their critical modes leave X_I2 at rest, so the
+    model is linear along them while contact holds): a vertical family of cycles that bends
+    where contact is lost; at V0 = 0.075 the run's orbit is on the first branch."""
+    from stickslip.orbits import bifurcation_branches, paper_orbit_summary
+
+    p = Parameters.paper(k=0.1)
+    r = bifurcation_branches(system, p, "V0", 0.001, 0.08)
+    hopf = [b for b in r["bifurcations"] if b["type"] == "hopf"]
+    v_star = math.sqrt(p["alpha"] / (3 * p["beta"]))
+    assert all(b["criticality"] == "degenerate" for b in hopf)
+    assert [b for b in hopf if abs(b["V0"] - v_star) < 1e-5 and b["crossing"] > 2]
+    cycles = [b for b in r["branches"] if b["kind"] == "cycle"]
+    assert len(cycles) == 2
+    for b in cycles:
+        assert max(q["V0"] for q in b["points"]) > 0.079 and all(q["trivial_multiplier_error"] < 1e-6
+                                                                 for q in b["points"])
+    s = paper_orbit_summary(system, p, (0.05, 0.075), branches=r["objects"])
+    assert not s[0.05]["exists"] and s[0.075]["exists"] and len(s[0.075]["on_branches"]) == 2
+    run = s[0.075]["from_run"]
+    first = [o for o in s[0.075]["on_branches"] if o["branch"] == 1][0]
+    assert first["period"] == pytest.approx(run["period"], abs=1e-8)

@@ -315,7 +315,8 @@ def _follow(c: _Continuer, z0, t0, ds0, *, lo: float, hi: float, ds_max: float, 
         zn, DGn, on, _, prof = sol
         tn = c.tangent(DGn, t)
         for b, o in _locate(c, z, t, DG, step, ref, orbit, on, tn, tol_s):
-            bifs.append(b); special.append(o)
+            if lo <= b[c.param] <= hi:
+                bifs.append(b); special.append(o)
         z, t, orbit, DG = zn, tn, on, DGn
         points.append(_point(c, z, orbit, prof)); orbits.append(orbit)
         amp = max(points[-1]["max"][k] - points[-1]["min"][k] for k in points[-1]["max"])
@@ -432,7 +433,8 @@ def cycles_from_hopf(system, params: Parameters, param: str, value: float, *, bo
     continuation; refined first by :func:`refine_hopf`), followed within ``bounds`` = (lo, hi).
     Branch switching: the first orbit is
     corrected on the hyperplane ``amplitude`` away from the equilibrium along the critical
-    eigenvector (default 1e-3 (1 + max|x_eq|)), so it grows on whichever side the cycles exist.
+    eigenvector (default a = 1e-3 (1 + max|x_eq|)), so it grows on whichever side the cycles
+    exist; the arclength step starts at ``ds`` (a) and may grow to ``ds_max`` (100 a).
     ``branch.start`` holds the first Lyapunov coefficient, the side it predicts and the side the
     branch grew on (the cross-check).  Other options as :func:`continue_orbit`."""
     value, x = refine_hopf(system, params, param, value, x_eq)
@@ -443,7 +445,7 @@ def cycles_from_hopf(system, params: Parameters, param: str, value: float, *, bo
     c = _Continuer(system, p_h, param, n_segments, h, tol, T, None if split is None else split[0])
     z0 = np.concatenate([np.repeat(x[None, :], n_segments, axis=0).ravel(), [T, float(value)]])
     t0 = np.concatenate([U.ravel(), [0.0, 0.0]])
-    opts = _options(float(value), bounds, T, ds or a, options)
+    opts = _options(float(value), bounds, T, ds or a, {"ds_max": 100 * a, **options})
     branch = _follow(c, z0, t0, a, origin=f"Hopf point at {param} = {value:.8g}", **opts)
     branch.start = _hopf_check(system, p_h, param, value, x, branch)
     return branch

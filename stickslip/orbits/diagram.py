@@ -53,13 +53,13 @@ def bifurcation_branches(system, params: Parameters, param: str = "V0", start: f
 
     Returns {"param", "branches": [{"kind": "equilibrium" | "cycle", "points", "bifurcations",
     "stopped", ...}], "bifurcations": [{"type", param, "branch", "multiplier" or "eigenvalue",
-    "criticality", "subspace", ...}], "seconds"}; ``"objects"`` holds the CycleBranch objects
+    "criticality", "subspace", ...}], "seconds"}; ``"objects"``: {branch index: CycleBranch}
     (not JSON; dropped by :func:`json_ready`)."""
     t0 = time.perf_counter()
     eq = continuation(system, params, param, start, stop, n=n)
     branches = [{"kind": "equilibrium", "param": param, "points": eq.branch, "bifurcations": eq.bifurcations,
                  "stopped": eq.stopped}]
-    bifs, objects = [], []
+    bifs, objects = [], {}
     lo, hi = sorted((float(start), float(stop)))
     for b in eq.bifurcations:
         entry = _hopf_entry(b, param) if b["type"] == "hopf" else {**b, "branch": 0}
@@ -74,8 +74,8 @@ def bifurcation_branches(system, params: Parameters, param: str = "V0", start: f
             continue
         entry.update(criticality=br.start["criticality"], l1=br.start["l1"], branch_side=br.start["branch_side"],
                      consistent=br.start["consistent"], **{param: br.start["value"]})
-        objects.append(br)
         branches.append(br.to_dict())
+        objects[len(branches) - 1] = br
         bifs += _cycle_entries(br, len(branches) - 1, param)
         if period_doublings:
             for i, cb in enumerate(br.bifurcations):
@@ -86,8 +86,8 @@ def bifurcation_branches(system, params: Parameters, param: str = "V0", start: f
                 except ConvergenceError as exc:
                     cb["note"] = f"no doubled branch could be started: {exc}"
                     continue
-                objects.append(d)
                 branches.append(d.to_dict())
+                objects[len(branches) - 1] = d
                 bifs += _cycle_entries(d, len(branches) - 1, param)
     return {"param": param, "branches": branches, "bifurcations": bifs, "seconds": time.perf_counter() - t0,
             "objects": objects}
@@ -98,12 +98,15 @@ def json_ready(result: dict) -> dict:
     return {k: v for k, v in result.items() if k != "objects"}
 
 
-def orbit_at(system, params: Parameters, param: str, value: float, branches: list[CycleBranch]) -> list[dict]:
-    """Every cycle of the continued branches at ``param = value``: Newton from the nearest branch
-    point (multiple shooting), as PeriodicOrbit.to_dict() plus "branch" (index in ``branches``)."""
+def orbit_at(system, params: Parameters, param: str, value: float, branches) -> list[dict]:
+    """Every cycle of the continued branches ({index: CycleBranch}, e.g. the ``"objects"`` of
+    :func:`bifurcation_branches`, or a list) at ``param = value``: Newton from the branch point
+    before each pass over the value (multiple shooting), as PeriodicOrbit.to_dict() plus
+    "branch" (its index) and "origin"."""
     out = []
     p = params.replace(**{param: value})
-    for k, br in enumerate(branches):
+    items = branches.items() if isinstance(branches, dict) else enumerate(branches)
+    for k, br in items:
         vals = np.array([q[param] for q in br.points])
         for j in np.flatnonzero(np.diff(np.sign(vals - value)) != 0):  # every pass of the branch over value
             o = br.orbits[j]
@@ -125,7 +128,7 @@ def _regime(o: dict) -> str:
 
 
 def paper_orbit_summary(system, params: Parameters, values=(0.05, 0.075), *, param: str = "V0",
-                        branches: list[CycleBranch] | None = None, t_transient: float = 10000.0,
+                        branches=None, t_transient: float = 10000.0,
                         t_end: float = 12000.0, h: float = 1e-3, x0=None, quiet: bool | None = True) -> dict:
     """For each value of ``param``: the orbit the motion from ``x0`` (zeros) settles on, if it is
     periodic (``orbit_from_run``; else why not), and every cycle of ``branches`` (from
