@@ -11,9 +11,9 @@ nbclient = pytest.importorskip("nbclient")
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
 
 
-def test_there_are_three_notebooks():
+def test_there_are_four_notebooks():
     assert [p.name for p in NOTEBOOKS] == ["01_derivation.ipynb", "02_paper_reproduction.ipynb",
-                                          "03_bifurcations_and_synchronisation.ipynb"]
+                                          "03_bifurcations_and_synchronisation.ipynb", "04_periodic_orbits.ipynb"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
