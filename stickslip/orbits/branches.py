@@ -258,10 +258,8 @@ def _crossing(orbit: PeriodicOrbit, key, kind: int) -> complex:
     mu = _blocks(orbit)[key]
     if key != "anti_phase":
         mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
-    if kind == 1:
-        mu = mu[mu.real < 0]
-    elif kind == 2:
-        mu = mu[np.abs(mu.imag) > 1e-10 * np.abs(mu)]
+    real = np.abs(mu.imag) <= 1e-10 * np.abs(mu)
+    mu = mu[real & (mu.real > 0)] if kind == 0 else mu[real & (mu.real < 0)] if kind == 1 else mu[~real]
     return complex(mu[np.argmin(np.abs(np.abs(mu) - 1))]) if mu.size else complex("nan")
 
 
@@ -276,7 +274,9 @@ def _locate(c, za, ta, DGa, ds, ref, oa, ob, tb, tol_s) -> list[tuple[dict, Peri
     for key, kind in _changes(sa, _signature(ob)):
         if kind == 0 and key != "anti_phase":
             continue  # folds are found by d lambda / ds (a second multiplier near 1 is not one)
-        sol, ok = _bisect(c, za, ta, DGa, ds, ref, lambda z, DG, o: _signature(o).get(key) == sa[key], tol_s)
+        sol, ok = _bisect(c, za, ta, DGa, ds, ref,
+                          lambda z, DG, o, key=key, kind=kind: key in _signature(o) and
+                          _signature(o)[key][kind] == sa[key][kind], tol_s)
         if sol is None:
             continue
         typ = "branch_point" if (kind == 0 and key == "anti_phase") else _TYPES[kind]
@@ -387,16 +387,17 @@ def _equilibrium_at(system, params: Parameters, x_eq):
     return fps[0].x
 
 
-def _hopf_check(system, p_h: Parameters, param: str, value: float, x: np.ndarray, branch: CycleBranch) -> dict:
+def _hopf_check(system, p_h: Parameters, param: str, value: float, x: np.ndarray, branch: CycleBranch,
+                omega: float | None) -> dict:
     """l1, the transversality d Re(lambda) / d param, the side the theory predicts for the cycles
     (-sign(l1 dRe)) and the side the branch actually grew on."""
-    info = {"value": float(value), **first_lyapunov_coefficient(system, p_h, x)}
+    info = {"value": float(value), **first_lyapunov_coefficient(system, p_h, x, omega)}
     d = 1e-6 * (1 + abs(value))
     re = []
     for v in (value - d, value + d):
         pv = p_h.replace(**{param: v})
         fp = fixed_points(system, pv, guesses=[x])[0]
-        lam = critical_pair(fp.jacobian)[0]
+        lam = critical_pair(fp.jacobian, omega)[0]
         re.append(lam.real)
     info["transversality"] = (re[1] - re[0]) / (2 * d)
     info["predicted_side"] = int(-np.sign(info["l1"] * info["transversality"]))
@@ -407,13 +408,13 @@ def _hopf_check(system, p_h: Parameters, param: str, value: float, x: np.ndarray
 
 
 def refine_hopf(system, params: Parameters, param: str, value: float, x_eq=None, tol: float = 1e-13,
-                maxiter: int = 20) -> tuple[float, np.ndarray]:
+                maxiter: int = 20, omega: float | None = None) -> tuple[float, np.ndarray]:
     """The Hopf point near ``param = value`` to ``tol``: secant iteration on the real part of the
     critical eigenvalue (the complex one nearest the imaginary axis) along the equilibrium
-    branch.  Returns (value, equilibrium)."""
+    branch (``omega``: follow the pair of that frequency instead).  Returns (value, equilibrium)."""
     def g(v, guess):
         x = _equilibrium_at(system, params.replace(**{param: v}), guess)
-        return critical_pair(system.jacobian(x, params.replace(**{param: v}).vector()))[0].real, x
+        return critical_pair(system.jacobian(x, params.replace(**{param: v}).vector()), omega)[0].real, x
 
     d = 1e-6 * (1 + abs(value))
     (ga, xa), (gb, xb) = g(value - d, x_eq), g(value + d, x_eq)
@@ -428,7 +429,8 @@ def refine_hopf(system, params: Parameters, param: str, value: float, x_eq=None,
 
 def cycles_from_hopf(system, params: Parameters, param: str, value: float, *, bounds: tuple[float, float],
                      x_eq=None, amplitude: float | None = None, n_segments: int = 4, h: float = 1e-3,
-                     ds: float | None = None, tol: float = 1e-9, groups=None, **options) -> CycleBranch:
+                     ds: float | None = None, tol: float = 1e-9, groups=None, omega: float | None = None,
+                     **options) -> CycleBranch:
     """The cycle branch born at the Hopf point ``param = value`` (from an equilibrium
     continuation; refined first by :func:`refine_hopf`), followed within ``bounds`` = (lo, hi).
     Branch switching: the first orbit is
@@ -436,18 +438,21 @@ def cycles_from_hopf(system, params: Parameters, param: str, value: float, *, bo
     eigenvector (default a = 1e-3 (1 + max|x_eq|)), so it grows on whichever side the cycles
     exist; the arclength step starts at ``ds`` (a) and may grow to ``ds_max`` (100 a).
     ``branch.start`` holds the first Lyapunov coefficient, the side it predicts and the side the
-    branch grew on (the cross-check).  Other options as :func:`continue_orbit`."""
-    value, x = refine_hopf(system, params, param, value, x_eq)
+    branch grew on (the cross-check).  ``omega``: start from the pair of that angular frequency
+    (1/tau) instead of the one nearest the axis (a degenerate Hopf point where several cross).
+    Other options as :func:`continue_orbit`."""
+    value, x = refine_hopf(system, params, param, value, x_eq, omega=omega)
     p_h = params.replace(**{param: value})
     a = amplitude if amplitude is not None else 1e-3 * (1 + float(np.max(np.abs(x))))
-    X, T, U = hopf_cycle_seed(system, p_h, x, a, n_segments)
+    X, T, U = hopf_cycle_seed(system, p_h, x, a, n_segments, omega)
     split = symmetric_split(system, p_h.vector(), x, groups)
     c = _Continuer(system, p_h, param, n_segments, h, tol, T, None if split is None else split[0])
     z0 = np.concatenate([np.repeat(x[None, :], n_segments, axis=0).ravel(), [T, float(value)]])
     t0 = np.concatenate([U.ravel(), [0.0, 0.0]])
     opts = _options(float(value), bounds, T, ds or a, {"ds_max": 100 * a, **options})
-    branch = _follow(c, z0, t0, a, origin=f"Hopf point at {param} = {value:.8g}", **opts)
-    branch.start = _hopf_check(system, p_h, param, value, x, branch)
+    pair = "" if omega is None else f", pair omega = {omega:.6g}"
+    branch = _follow(c, z0, t0, a, origin=f"Hopf point at {param} = {value:.8g}{pair}", **opts)
+    branch.start = _hopf_check(system, p_h, param, value, x, branch, omega)
     return branch
 
 

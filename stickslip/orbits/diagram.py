@@ -5,6 +5,7 @@ Everything is returned as plain JSON-ready dicts, for the command line and ``sti
 """
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -41,15 +42,48 @@ def _cycle_entries(br: CycleBranch, index: int, param: str) -> list[dict]:
     return [{**b, "branch": index} for b in br.bifurcations]
 
 
+def _start_cycles(system, params, param, b: dict, entry: dict, bounds, options, branches, objects, bifs,
+                  period_doublings: bool, omega: float | None = None) -> None:
+    """Follow the cycle branch from one Hopf point (pair ``omega``), appending to the lists."""
+    try:
+        br = cycles_from_hopf(system, params, param, b[param], bounds=bounds, omega=omega, **options)
+    except ConvergenceError as exc:
+        entry.setdefault("branches_not_started", []).append(f"omega {omega}: {exc}")
+        return
+    if omega is None:
+        entry.update(criticality=br.start["criticality"], l1=br.start["l1"], branch_side=br.start["branch_side"],
+                     consistent=br.start["consistent"], **{param: br.start["value"]})
+    branches.append(br.to_dict())
+    objects[len(branches) - 1] = br
+    entry.setdefault("cycle_branches", []).append(len(branches) - 1)
+    bifs += _cycle_entries(br, len(branches) - 1, param)
+    if not period_doublings:
+        return
+    for i, cb in enumerate(br.bifurcations):
+        if cb["type"] != "period_doubling":
+            continue
+        try:
+            d = cycles_from_period_doubling(system, params, br, i, bounds=bounds, max_points=options["max_points"])
+        except ConvergenceError as exc:
+            cb["note"] = f"no doubled branch could be started: {exc}"
+            continue
+        branches.append(d.to_dict())
+        objects[len(branches) - 1] = d
+        bifs += _cycle_entries(d, len(branches) - 1, param)
+
+
 def bifurcation_branches(system, params: Parameters, param: str = "V0", start: float = 0.001,
                          stop: float = 0.08, *, n: int = 51, h: float = 1e-3, n_segments: int = 4,
-                         max_points: int = 80, period_doublings: bool = True, **options) -> dict:
+                         max_points: int = 80, period_doublings: bool = False, degenerate: str | None = "in_phase",
+                         **options) -> dict:
     """Equilibrium branch in ``param`` over [start, stop] (``n`` values, pseudo-arclength past
     folds), the cycle branch born at each simple Hopf point on it (followed within [start, stop]
     by pseudo-arclength, RK4 step ``h`` (tau), ``n_segments`` shooting segments, at most
     ``max_points`` orbits each) and, with ``period_doublings``, the doubled branch at each period
-    doubling of those.  Degenerate Hopf points (several pairs at once) are reported, with what
-    can be said, and no branch is started there.
+    doubling of those.  A degenerate Hopf point (several pairs at once) is reported with what
+    can be said; with ``degenerate`` = "in_phase" (the symmetric block's pairs) or "all", a
+    branch is tried from each of its pairs too (Newton from the pair's eigenvector: found
+    numerically, not implied by a normal form).
 
     Returns {"param", "branches": [{"kind": "equilibrium" | "cycle", "points", "bifurcations",
     "stopped", ...}], "bifurcations": [{"type", param, "branch", "multiplier" or "eigenvalue",
@@ -60,35 +94,19 @@ def bifurcation_branches(system, params: Parameters, param: str = "V0", start: f
     branches = [{"kind": "equilibrium", "param": param, "points": eq.branch, "bifurcations": eq.bifurcations,
                  "stopped": eq.stopped}]
     bifs, objects = [], {}
-    lo, hi = sorted((float(start), float(stop)))
+    bounds = tuple(sorted((float(start), float(stop))))
+    opts = dict(h=h, n_segments=n_segments, max_points=max_points, **options)
     for b in eq.bifurcations:
         entry = _hopf_entry(b, param) if b["type"] == "hopf" else {**b, "branch": 0}
         bifs.append(entry)
-        if b["type"] != "hopf" or entry["criticality"] == "degenerate":
+        if b["type"] != "hopf":
             continue
-        try:
-            br = cycles_from_hopf(system, params, param, b[param], bounds=(lo, hi), h=h, n_segments=n_segments,
-                                  max_points=max_points, **options)
-        except ConvergenceError as exc:
-            entry["note"] = f"no cycle branch could be started: {exc}"
-            continue
-        entry.update(criticality=br.start["criticality"], l1=br.start["l1"], branch_side=br.start["branch_side"],
-                     consistent=br.start["consistent"], **{param: br.start["value"]})
-        branches.append(br.to_dict())
-        objects[len(branches) - 1] = br
-        bifs += _cycle_entries(br, len(branches) - 1, param)
-        if period_doublings:
-            for i, cb in enumerate(br.bifurcations):
-                if cb["type"] != "period_doubling":
-                    continue
-                try:
-                    d = cycles_from_period_doubling(system, params, br, i, bounds=(lo, hi), max_points=max_points)
-                except ConvergenceError as exc:
-                    cb["note"] = f"no doubled branch could be started: {exc}"
-                    continue
-                branches.append(d.to_dict())
-                objects[len(branches) - 1] = d
-                bifs += _cycle_entries(d, len(branches) - 1, param)
+        if entry["criticality"] != "degenerate":
+            _start_cycles(system, params, param, b, entry, bounds, opts, branches, objects, bifs, period_doublings)
+        elif degenerate == "all" or (degenerate == "in_phase" and b["subspace"] in ("symmetric", None)):
+            for f in b.get("frequencies", []):
+                _start_cycles(system, params, param, b, entry, bounds, opts, branches, objects, bifs,
+                              period_doublings, omega=2 * math.pi * f)
     return {"param": param, "branches": branches, "bifurcations": bifs, "seconds": time.perf_counter() - t0,
             "objects": objects}
 

@@ -58,14 +58,15 @@ def _complex_form(F, x, p, *vectors) -> np.ndarray:
     return out
 
 
-def critical_pair(J: np.ndarray) -> tuple[complex, np.ndarray, np.ndarray]:
-    """The eigenvalue with Im > 0 nearest the imaginary axis, its eigenvector q (<q, q> = 1) and
-    the adjoint vector p (A^T p = conj(lambda) p, <p, q> = 1)."""
+def critical_pair(J: np.ndarray, omega: float | None = None) -> tuple[complex, np.ndarray, np.ndarray]:
+    """The eigenvalue with Im > 0 nearest the imaginary axis (or, given ``omega``, the one whose
+    imaginary part is nearest omega), its eigenvector q (<q, q> = 1) and the adjoint vector p
+    (A^T p = conj(lambda) p, <p, q> = 1)."""
     ev, V = np.linalg.eig(J)
     cand = np.flatnonzero(ev.imag > 1e-12)
     if not cand.size:
         raise SimulationError("no complex eigenvalue pair at this equilibrium: not a Hopf point")
-    i = cand[np.argmin(np.abs(ev[cand].real))]
+    i = cand[np.argmin(np.abs(ev[cand].real) if omega is None else np.abs(ev[cand].imag - omega))]
     lam, q = ev[i], V[:, i] / np.linalg.norm(V[:, i])
     evT, W = np.linalg.eig(J.T)
     pvec = W[:, int(np.argmin(np.abs(evT - np.conj(lam))))]
@@ -73,9 +74,9 @@ def critical_pair(J: np.ndarray) -> tuple[complex, np.ndarray, np.ndarray]:
     return complex(lam), q, pvec
 
 
-def first_lyapunov_coefficient(system, params, x_eq) -> dict:
+def first_lyapunov_coefficient(system, params, x_eq, omega: float | None = None) -> dict:
     """First Lyapunov coefficient at the equilibrium ``x_eq`` (a Hopf point) of the critical pair
-    (the one nearest the imaginary axis).
+    (the one nearest the imaginary axis, or the one with frequency nearest ``omega``).
 
     Returns {"l1", "omega" (1/tau), "eigenvalue": [re, im], "criticality": "supercritical" |
     "subcritical" | "degenerate", "note", "nonlinear_size"}.  Degenerate when the three terms
@@ -84,7 +85,7 @@ def first_lyapunov_coefficient(system, params, x_eq) -> dict:
     p = system.check_parameters(params)
     x = system.check_state(x_eq, "x_eq")
     J = system.jacobian(x, p)
-    lam, q, pv = critical_pair(J)
+    lam, q, pv = critical_pair(J, omega)
     omega = lam.imag
     B, C = _forms(system)
     n = len(x)
@@ -105,13 +106,15 @@ def first_lyapunov_coefficient(system, params, x_eq) -> dict:
             "criticality": kind, "note": why, "nonlinear_size": size}
 
 
-def hopf_cycle_seed(system, params, x_eq, amplitude: float, n_segments: int) -> tuple[np.ndarray, float, np.ndarray]:
-    """Small-amplitude cycle x_eq + a Re(q e^{i omega t}) of the critical pair, sampled at the
+def hopf_cycle_seed(system, params, x_eq, amplitude: float, n_segments: int,
+                    omega: float | None = None) -> tuple[np.ndarray, float, np.ndarray]:
+    """Small-amplitude cycle x_eq + a Re(q e^{i omega t}) of the critical pair (or of the pair
+    with frequency nearest ``omega``), sampled at the
     ``n_segments`` segment starts, its period 2 pi / omega, and the direction U (M, n) it spans,
     normalised to (1/M) sum |U_i|^2 = 1: the predictor of a cycle branch born at a Hopf point."""
     p = system.check_parameters(params)
     x = system.check_state(x_eq, "x_eq")
-    lam, q, _ = critical_pair(system.jacobian(x, p))
+    lam, q, _ = critical_pair(system.jacobian(x, p), omega)
     q = q / np.max(np.abs(q))
     T = 2 * math.pi / lam.imag
     phases = np.exp(1j * lam.imag * T * np.arange(n_segments) / n_segments)
