@@ -237,21 +237,29 @@ def _changes(sa: dict, sb: dict) -> list[tuple]:
     return [(key, k) for key in sa if key in sb for k in range(3) if sa[key][k] != sb[key][k]]
 
 
-def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, tol_s: float):
-    """Locate the change between the point ``za`` and the one ``ds`` further along ``ta``:
-    ``same(z, DG, orbit)`` says whether a point is still on za's side."""
+def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[float, float]):
+    """Locate the change between the point ``za`` and the one ``ds`` further along ``ta`` (whose
+    parameter is ``lam_b``): ``same(z, DG, orbit)`` says whether a point is still on za's side.
+    Stops when the bracket is within tol = (tol_param (relative), tol_s) in the parameter or
+    in arclength; returns the last solution and whether it got there."""
+    tol_param, tol_s = tol
     lo, hi, last = 0.0, 1.0, None
-    while (hi - lo) * abs(ds) > tol_s:
+    lam_lo, lam_hi = float(za[-1]), float(lam_b)
+
+    def done():
+        return (abs(lam_hi - lam_lo) <= tol_param * (1 + abs(lam_lo))) or (hi - lo) * abs(ds) <= tol_s
+
+    while not done():
         mid = 0.5 * (lo + hi)
         sol = c.correct(za, ta, mid * ds, ref, DGa)
         if sol is None:
             break
         last = sol
         if same(*sol[:3]):
-            lo = mid
+            lo, lam_lo = mid, float(sol[0][-1])
         else:
-            hi = mid
-    return last, (hi - lo) * abs(ds) <= tol_s
+            hi, lam_hi = mid, float(sol[0][-1])
+    return last, done()
 
 
 def _crossing(orbit: PeriodicOrbit, key, kind: int) -> complex:
@@ -263,11 +271,12 @@ def _crossing(orbit: PeriodicOrbit, key, kind: int) -> complex:
     return complex(mu[np.argmin(np.abs(np.abs(mu) - 1))]) if mu.size else complex("nan")
 
 
-def _locate(c, za, ta, DGa, ds, ref, oa, ob, tb, tol_s) -> list[tuple[dict, PeriodicOrbit]]:
+def _locate(c, za, ta, DGa, ds, ref, oa, ob, tb, lam_b, tol) -> list[tuple[dict, PeriodicOrbit]]:
     """Bifurcations between two consecutive points (a, b)."""
     found = []
     if ta[-1] * tb[-1] < 0 and max(abs(ta[-1]), abs(tb[-1])) > 1e-6:  # d lambda / ds changed sign
-        sol, ok = _bisect(c, za, ta, DGa, ds, ref, lambda z, DG, o: c.tangent(DG, ta)[-1] * ta[-1] > 0, tol_s)
+        sol, ok = _bisect(c, za, ta, DGa, ds, ref, lambda z, DG, o: c.tangent(DG, ta)[-1] * ta[-1] > 0,
+                          lam_b, (0.0, max(tol[1], 1e-5 * abs(ds))))  # lambda is quadratic in s there
         if sol is not None and abs(sol[0][-1] - za[-1]) > 1e-9 * (1 + abs(za[-1])):  # not a vertical wiggle
             found.append(({"type": "fold", "subspace": None, "multiplier": [1.0, 0.0], "converged": ok}, sol))
     sa = _signature(oa)
@@ -276,7 +285,7 @@ def _locate(c, za, ta, DGa, ds, ref, oa, ob, tb, tol_s) -> list[tuple[dict, Peri
             continue  # folds are found by d lambda / ds (a second multiplier near 1 is not one)
         sol, ok = _bisect(c, za, ta, DGa, ds, ref,
                           lambda z, DG, o, key=key, kind=kind: key in _signature(o) and
-                          _signature(o)[key][kind] == sa[key][kind], tol_s)
+                          _signature(o)[key][kind] == sa[key][kind], lam_b, tol)
         if sol is None:
             continue
         typ = "branch_point" if (kind == 0 and key == "anti_phase") else _TYPES[kind]
@@ -290,7 +299,7 @@ def _locate(c, za, ta, DGa, ds, ref, oa, ob, tb, tol_s) -> list[tuple[dict, Peri
 
 
 def _follow(c: _Continuer, z0, t0, ds0, *, lo: float, hi: float, ds_max: float, ds_min: float, dlam_max: float,
-            max_points: int, max_period: float, tol_s: float, origin: str) -> CycleBranch:
+            max_points: int, max_period: float, tol_param: float, tol_s: float, origin: str) -> CycleBranch:
     """The continuation loop: first corrector from z0 + ds0 t0, then predictor-corrector steps."""
     sol = c.correct(z0, t0, ds0, c.ref(z0 + ds0 * t0))
     if sol is None:
@@ -314,7 +323,7 @@ def _follow(c: _Continuer, z0, t0, ds0, *, lo: float, hi: float, ds_max: float, 
             continue
         zn, DGn, on, _, prof = sol
         tn = c.tangent(DGn, t)
-        for b, o in _locate(c, z, t, DG, step, ref, orbit, on, tn, tol_s):
+        for b, o in _locate(c, z, t, DG, step, ref, orbit, on, tn, zn[-1], (tol_param, tol_s)):
             if lo <= b[c.param] <= hi:
                 bifs.append(b); special.append(o)
         z, t, orbit, DG = zn, tn, on, DGn
@@ -331,7 +340,8 @@ def _follow(c: _Continuer, z0, t0, ds0, *, lo: float, hi: float, ds_max: float, 
     return CycleBranch(c.param, points, bifs, stopped, orbits, special, origin)
 
 
-_DEFAULTS = dict(ds_max=None, ds_min=None, dlam_max=None, max_points=200, max_period=None, tol_s=1e-7)
+_DEFAULTS = dict(ds_max=None, ds_min=None, dlam_max=None, max_points=200, max_period=None, tol_param=1e-7,
+                 tol_s=1e-9)
 
 
 def _options(lam0: float, bounds: tuple[float, float], T0: float, ds: float, options: dict) -> dict:
@@ -348,7 +358,7 @@ def _options(lam0: float, bounds: tuple[float, float], T0: float, ds: float, opt
     return dict(lo=lo - 1e-12 * span, hi=hi + 1e-12 * span,
                 ds_max=o["ds_max"] or 10 * ds, ds_min=o["ds_min"] or 1e-4 * ds,
                 dlam_max=o["dlam_max"] or span / 20, max_points=o["max_points"],
-                max_period=o["max_period"] or 20 * T0, tol_s=o["tol_s"])
+                max_period=o["max_period"] or 20 * T0, tol_param=o["tol_param"], tol_s=o["tol_s"])
 
 
 def continue_orbit(system, params: Parameters, orbit: PeriodicOrbit, param: str = "V0", *, stop: float,
@@ -363,7 +373,8 @@ def continue_orbit(system, params: Parameters, orbit: PeriodicOrbit, param: str 
     RK4 step (tau; default the orbit's).  The branch ends when the parameter leaves ``bounds``
     (default between the start and ``stop``), after ``max_points`` (200), when the period
     exceeds ``max_period`` (20 T) or the cycle shrinks onto an equilibrium (``stopped`` says
-    which).  Bifurcations are located to ``tol_s`` (1e-7) in arclength."""
+    which).  Bifurcations are located to ``tol_param`` (1e-7, relative) in the parameter (folds,
+    where the parameter is stationary, to ``tol_s`` (1e-9) in arclength)."""
     if not isinstance(params, Parameters):
         raise ParameterError("continuation needs Parameters (to change a parameter by name)")
     _, lam0 = parameter_mask(params, param)
