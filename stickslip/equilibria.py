@@ -244,6 +244,13 @@ def _unstable(ev: np.ndarray) -> int:
     return int(np.count_nonzero(np.real(ev) > 0))
 
 
+def _check_counts(n, tol) -> None:
+    if not (isinstance(n, (int, np.integer)) and n >= 2):
+        raise ParameterError(f"n={n!r} is invalid; allowed: an integer >= 2")
+    if not (tol > 0):
+        raise ParameterError(f"tol={tol!r} is invalid; allowed: a number > 0")
+
+
 def continuation(system, params, param: str = "V0", start: float | None = None, stop: float | None = None,
                  n: int = 51, guess=None, tol: float = 1e-6, groups=None) -> Continuation:
     """Natural-parameter continuation of one equilibrium branch in ``param`` (a parameter or
@@ -266,10 +273,7 @@ def continuation(system, params, param: str = "V0", start: float | None = None, 
     for nm, v in (("start", start), ("stop", stop)):
         if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v)):
             raise ParameterError(f"{nm}={v!r} is invalid; allowed: a finite number")
-    if not (isinstance(n, (int, np.integer)) and n >= 2):
-        raise ParameterError(f"n={n!r} is invalid; allowed: an integer >= 2")
-    if not (tol > 0):
-        raise ParameterError(f"tol={tol!r} is invalid; allowed: a number > 0")
+    _check_counts(n, tol)
     params.replace(**{param: start})  # validates the name
     values = np.linspace(float(start), float(stop), int(n))
     groups = system.groups if groups is None else groups
@@ -290,15 +294,11 @@ def continuation(system, params, param: str = "V0", start: float | None = None, 
         d = fp.to_dict()
         d[param] = float(v)
         branch.append(d)
+    more, folds = [], []
     if stopped is not None and len(points) >= 2:
         more, folds, stopped = _past_fold(system, params, param, points[-2:], min(values[0], values[-1]),
                                           max(values[0], values[-1]), int(n), groups)
-        for v, fp in more:
-            d = fp.to_dict()
-            d[param] = float(v)
-            branch.append(d)
-    else:
-        more, folds = [], []
+        branch += [{**fp.to_dict(), param: float(v)} for v, fp in more]
     bifs = []
     for (va, fa), (vb, fb) in zip(points, points[1:]):
         ba, bb = _blocks(fa), _blocks(fb)
