@@ -45,7 +45,12 @@ def main() -> None:
     sec = poincare_section(traj, "X_I1", float(np.mean(traj.x[:, i])), +1, system=system)
     x0, T0 = sec.points[-2], float(sec.t[-1] - sec.t[-2])
     steps = int(np.ceil(T0 / args.h))
-    t_period = _best(lambda: system.run_steps(x0.copy(), p, T0 / steps, steps, steps + 1, 1, None), 10)
+
+    def periods(k: int) -> None:  # k back-to-back plain runs of one period (as many runs as a step makes)
+        for _ in range(k):
+            system.run_steps(x0.copy(), p, T0 / steps, steps, steps + 1, 1, None)
+
+    t_period = _best(lambda: periods(10), 3) / 10
 
     orbit = periodic_orbit(system, params, x0, T0, h=args.h)  # warm up (CasADi functions loaded)
     t_orbit = _best(lambda: periodic_orbit(system, params, x0, T0, h=args.h), 3)
@@ -63,7 +68,8 @@ def main() -> None:
           f"plain periods (target <= 30)")
     print(f"continuation step ({len(br.points)} points, no bifurcation): {t_cont * 1e3:8.2f} ms  = "
           f"{t_cont / t_period:5.1f} plain periods (target <= 20)")
-    print(f"  (best of 3 runs of {args.steps} steps; the machine's load shows in the best-of-10 plain period)")
+    print(f"  (every time is the best of 3; the plain period is the mean over 10 back-to-back runs, the step the "
+          f"mean over {args.steps} steps, so both see the machine's load alike)")
 
 
 if __name__ == "__main__":
