@@ -74,7 +74,7 @@ def _start_cycles(system, params, param, b: dict, entry: dict, bounds, options, 
 
 def bifurcation_branches(system, params: Parameters, param: str = "V0", start: float = 0.001,
                          stop: float = 0.08, *, n: int = 51, h: float = 1e-3, n_segments: int = 4,
-                         max_points: int = 80, period_doublings: bool = False, degenerate: str | None = "in_phase",
+                         max_points: int = 80, period_doublings: bool = False, degenerate: str | None = None,
                          **options) -> dict:
     """Equilibrium branch in ``param`` over [start, stop] (``n`` values, pseudo-arclength past
     folds), the cycle branch born at each simple Hopf point on it (followed within [start, stop]
@@ -83,7 +83,8 @@ def bifurcation_branches(system, params: Parameters, param: str = "V0", start: f
     doubling of those.  A degenerate Hopf point (several pairs at once) is reported with what
     can be said; with ``degenerate`` = "in_phase" (the symmetric block's pairs) or "all", a
     branch is tried from each of its pairs too (Newton from the pair's eigenvector: found
-    numerically, not implied by a normal form).
+    numerically, not implied by a normal form; for the paper model these branches are long and
+    crowded with bifurcations, minutes rather than seconds).
 
     Returns {"param", "branches": [{"kind": "equilibrium" | "cycle", "points", "bifurcations",
     "stopped", ...}], "bifurcations": [{"type", param, "branch", "multiplier" or "eigenvalue",
