@@ -271,3 +271,28 @@ def test_paper_cycle_branches_and_orbits(system):
     run = s[0.075]["from_run"]
     first = [o for o in s[0.075]["on_branches"] if o["branch"] == 1][0]
     assert first["period"] == pytest.approx(run["period"], abs=1e-8)
+
+
+def test_loss_of_transverse_stability_in_closed_form():
+    """Two identical Stuart-Landau oscillators z_j' = (1 + i) z_j - |z_j|^2 z_j + kappa (z_other - z_j):
+    the synchronous orbit |z| = 1, period 2 pi, has anti-phase multipliers exp(-4 pi (1 + kappa)) and
+    exp(-4 pi kappa) (linearisation in the co-rotating frame; closed form), so synchronisation
+    loses stability at kappa = 0 through +1 in the anti-phase block: a symmetry-breaking branch point."""
+    x1, y1, x2, y2, kap = sp.symbols("x1 y1 x2 y2 kappa")
+
+    def osc(x, y, xo, yo):
+        r2 = x**2 + y**2
+        return [x - y - r2 * x + kap * (xo - x), x + y - r2 * y + kap * (yo - y)]
+
+    s = System.from_sympy([x1, y1, x2, y2], osc(x1, y1, x2, y2) + osc(x2, y2, x1, y1), {kap: 0.3})
+    groups = [["x1", "x2"], ["y1", "y2"]]
+    o = periodic_orbit(s, [0.3], [1.0, 0.0, 1.0, 0.0], 6.0, groups=groups, h=2e-3)
+    assert o.synchronous and o.period == pytest.approx(2 * math.pi, abs=1e-9)
+    anti = sorted(abs(m) for m in o.anti_phase_multipliers)
+    assert anti == pytest.approx(sorted([math.exp(-4 * math.pi * 1.3), math.exp(-4 * math.pi * 0.3)]), rel=1e-6)
+    assert o.synchronisation_stable
+    br = continue_orbit(s, Parameters.defaults(s), o, "kappa", stop=-0.2, ds=0.05, groups=groups)
+    bp = [b for b in br.bifurcations if b["transverse"]]
+    assert [b["type"] for b in bp] == ["branch_point"] and abs(bp[0]["kappa"]) < 1e-6
+    assert bp[0]["multiplier"][0] == pytest.approx(1.0, abs=1e-5) and bp[0]["subspace"] == "anti_phase"
+    assert br.points[-1]["synchronisation_stable"] is False

@@ -91,12 +91,14 @@ def _blocks(orbit: PeriodicOrbit) -> dict:
 def _signature(orbit: PeriodicOrbit) -> dict:
     """Per block: multipliers outside the unit circle, counted as (real > 1, real < -1, complex);
     the trivial multiplier (nearest 1, in the block holding the flow direction) and any other
-    within 1e-3 of 1 (a fold, found from d lambda / ds instead) are left out."""
+    multiplier of that block within 1e-3 of 1 (a fold, found from d lambda / ds instead) are
+    left out."""
     out = {}
     for key, mu in _blocks(orbit).items():
         if key != "anti_phase":
             mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
-        mu = mu[(np.abs(mu) > 1) & (np.abs(mu - 1) > 1e-3)]  # a second multiplier near 1: see folds
+        near1 = np.abs(mu - 1) <= 1e-3 if key != "anti_phase" else np.zeros(len(mu), bool)
+        mu = mu[(np.abs(mu) > 1) & ~near1]  # a second in-phase multiplier near 1: a fold, see d lambda / ds
         real = (np.abs(mu.imag) <= 1e-10 * np.abs(mu)) | ((np.abs(np.angle(mu)) < 1e-3) & (mu.real > 0))
         out[key] = (int(np.sum(real & (mu.real > 0))), int(np.sum(real & (mu.real < 0))), int(np.sum(~real)))
     return out
@@ -109,8 +111,9 @@ class _Continuer:
     """Shooting problem in (X, T, lambda) with the arclength condition; one corrector at a time."""
 
     def __init__(self, system, params: Parameters, param: str, n_segments: int, h: float, tol: float,
-                 T0: float, perm) -> None:
-        self.system, self.param, self.m, self.h, self.tol, self.perm = system, param, n_segments, h, tol, perm
+                 T0: float, split, groups=None) -> None:
+        self.system, self.param, self.m, self.h, self.tol = system, param, n_segments, h, tol
+        self.perm, self.groups = (None if split is None else split[0]), groups
         self.mask, _ = parameter_mask(params, param)
         self.p0 = params.vector()
         self.n = system.n_states
@@ -199,7 +202,7 @@ class _Continuer:
                 G, DG, mono, dcol, shoot = self.evaluate(z, steps, ref, None)
             prev = res
             if res <= self.tol * (1 + np.max(np.abs(X))) and abs(G[-1]) <= 1e-8 * (1 + np.max(np.abs(X))):
-                orbit = floquet(self.system, shoot.p, X, T, mono, res, steps, it)
+                orbit = floquet(self.system, shoot.p, X, T, mono, res, steps, it, self.groups)
                 return z, DG, orbit, shoot
             A = np.vstack([DG, t * self.w])
             b = -np.concatenate([G, [(t * self.w) @ (z - z0) - ds]])
@@ -381,8 +384,7 @@ def continue_orbit(system, params: Parameters, orbit: PeriodicOrbit, param: str 
     if not (isinstance(stop, (int, float, np.floating)) and math.isfinite(stop)):
         raise ParameterError(f"stop={stop!r} is invalid; allowed: a finite number")
     split = symmetric_split(system, params.vector(), orbit.x0, groups)
-    c = _Continuer(system, params, param, len(orbit.segments), h or orbit.h, tol, orbit.period,
-                   None if split is None else split[0])
+    c = _Continuer(system, params, param, len(orbit.segments), h or orbit.h, tol, orbit.period, split, groups)
     z0 = np.concatenate([orbit.segments.ravel(), [orbit.period, lam0]])
     steps = max(1, math.ceil(orbit.period / (c.m * c.h)))
     _, DG, _, _, _ = c.evaluate(z0, steps, c.ref(z0), None)
@@ -457,7 +459,7 @@ def cycles_from_hopf(system, params: Parameters, param: str, value: float, *, bo
     a = amplitude if amplitude is not None else 1e-3 * (1 + float(np.max(np.abs(x))))
     X, T, U = hopf_cycle_seed(system, p_h, x, a, n_segments, omega)
     split = symmetric_split(system, p_h.vector(), x, groups)
-    c = _Continuer(system, p_h, param, n_segments, h, tol, T, None if split is None else split[0])
+    c = _Continuer(system, p_h, param, n_segments, h, tol, T, split, groups)
     z0 = np.concatenate([np.repeat(x[None, :], n_segments, axis=0).ravel(), [T, float(value)]])
     t0 = np.concatenate([U.ravel(), [0.0, 0.0]])
     opts = _options(float(value), bounds, T, ds or a, {"ds_max": 100 * a, **options})
@@ -489,8 +491,7 @@ def cycles_from_period_doubling(system, params: Parameters, branch: CycleBranch,
     a = amplitude if amplitude is not None else 1e-3 * (1 + float(np.max(np.abs(X2))))
     p_d = params.replace(**{branch.param: bif[branch.param]})
     split = symmetric_split(system, p_d.vector(), orbit.x0 + a * v, groups)
-    c = _Continuer(system, p_d, branch.param, len(X2), h or orbit.h, tol, 2 * orbit.period,
-                   None if split is None else split[0])
+    c = _Continuer(system, p_d, branch.param, len(X2), h or orbit.h, tol, 2 * orbit.period, split, groups)
     z0 = np.concatenate([X2.ravel(), [2 * orbit.period, bif[branch.param]]])
     t0 = np.concatenate([U.ravel(), [0.0, 0.0]])
     opts = _options(bif[branch.param], bounds, 2 * orbit.period, ds or a, options)
