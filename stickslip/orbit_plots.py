@@ -87,8 +87,6 @@ def _mark(ax, bif: Mapping, branches: Sequence[Mapping], param: str, state: str)
         label, y = ("DH" if bif.get("criticality") == "degenerate" and bif.get("crossing", 2) > 2 else "H"), 0.0
     else:
         label = "LP" if branches[bif["branch"]]["kind"] == "equilibrium" else LABELS.get(bif["type"], bif["type"])
-        pts = branches[bif["branch"]]["points"]
-        near = min(pts, key=lambda q: abs(q[param] - v)) if pts else None
-        y = _amplitude(near, state) if near else 0.0
+        y = _amplitude(bif, state)  # cycle bifurcations carry their orbit's min / max; equilibria: 0
     ax.plot([v], [y], "o", ms=4, mfc="white", mec="tab:red")
     ax.annotate(label, (v, y), textcoords="offset points", xytext=(3, 4), fontsize=7, color="tab:red")

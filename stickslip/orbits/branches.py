@@ -49,7 +49,8 @@ class CycleBranch:
     "multipliers", "in_phase_multipliers", "anti_phase_multipliers", "trivial_multiplier_error",
     "residual", "min", "max" (per state over the orbit)}); ``bifurcations``: {"type": "fold" |
     "period_doubling" | "neimark_sacker" | "branch_point", param, "multiplier": [re, im],
-    "subspace": "in_phase" | "anti_phase" | None, "transverse", "period", "converged"};
+    "subspace": "in_phase" | "anti_phase" | None, "transverse", "period", "min", "max",
+    "converged"};
     ``stopped``: why the branch ended; ``orbits``: the PeriodicOrbit of every point, and
     ``special``: the PeriodicOrbit at every bifurcation (for branch switching)."""
 
@@ -295,8 +296,11 @@ def _locate(c, za, ta, DGa, ds, ref, oa, ob, tb, lam_b, tol) -> list[tuple[dict,
         mu = _crossing(sol[2], key, kind)
         found.append(({"type": typ, "subspace": key, "multiplier": [mu.real, mu.imag], "converged": ok}, sol))
     out = []
-    for b, (z, _, orbit, _, _) in found:
-        b.update({c.param: float(z[-1]), "period": float(z[-2]), "transverse": b["subspace"] == "anti_phase"})
+    names = c.system.state_names
+    for b, (z, _, orbit, _, prof) in found:
+        b.update({c.param: float(z[-1]), "period": float(z[-2]), "transverse": b["subspace"] == "anti_phase",
+                  "min": dict(zip(names, map(float, prof.min(axis=0)))),
+                  "max": dict(zip(names, map(float, prof.max(axis=0))))})
         out.append((b, orbit))
     return out
 
