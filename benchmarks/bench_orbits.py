@@ -14,7 +14,7 @@ import numpy as np
 from stickslip.orbits import continue_orbit, periodic_orbit
 from stickslip.params import Parameters
 from stickslip.sections import poincare_section
-from stickslip.simulate import simulate
+from stickslip.runs import simulate
 from stickslip.system import System
 
 
@@ -40,7 +40,7 @@ def main() -> None:
     p = params.vector()
 
     # the seed: last section return of a run that has not fully settled
-    traj = simulate(system, params, t_end=args.seed_time, h=args.h, record_from=args.seed_time - 200, quiet=True)
+    traj = simulate(system, params, t_end=args.seed_time, h=args.h, t_transient=args.seed_time - 200, quiet=True)
     i = system.index("X_I1")
     sec = poincare_section(traj, "X_I1", float(np.mean(traj.x[:, i])), +1, system=system)
     x0, T0 = sec.points[-2], float(sec.t[-1] - sec.t[-2])

@@ -29,6 +29,10 @@ class OutputError(StickSlipError, OSError):
     """A result file or folder that cannot be written."""
 
 
+class CompileError(StickSlipError, RuntimeError):
+    """Generated C that could not be compiled, or a compiled library that cannot be trusted."""
+
+
 class ConvergenceError(SimulationError):
     """A Newton iteration (periodic orbit, continuation step) that did not converge;
     ``residual`` is the smallest residual norm it reached."""

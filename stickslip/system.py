@@ -8,33 +8,33 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import json
-import math
-from collections.abc import Mapping, Sequence
-from importlib import resources
+from collections.abc import Mapping
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
-from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, cache_dir, compiled_library
-from .errors import FileFormatError, ParameterError, StateError
+from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, build_library, compiled_library
+from .errors import CompileError, FileFormatError, ParameterError, StateError
+from .params import Parameters
+from .paths import packaged_folder
+from .support import check_number
 
-_LOADED: dict[Path, "System"] = {}
+_LOADED: dict[tuple[Path, str], "System"] = {}
+MODEL_FORMAT = "stickslip-model-1"
 _DP = ctypes.POINTER(ctypes.c_double)
 _LLP = ctypes.POINTER(ctypes.c_longlong)
 
 
-def packaged_folder() -> Path:
-    """The paper model's generated folder: package data ``stickslip.generated`` when installed,
-    the checkout's ``generated/`` when ``stickslip`` is imported from a source tree."""
-    try:
-        return Path(str(resources.files("stickslip.generated")))
-    except ModuleNotFoundError:
-        return Path(__file__).resolve().parent.parent / "generated"
-
-
 def _ptr(a: np.ndarray):
     return a.ctypes.data_as(_DP)
+
+
+def _names(v, what: str) -> list[str]:
+    """A list of distinct non-empty strings from the manifest."""
+    if not (isinstance(v, list) and v and all(isinstance(n, str) and n for n in v)) or len(set(v)) != len(v):
+        raise TypeError(f"{what} must be a list of distinct names, got {v!r:.80}")
+    return list(v)
 
 
 class System:
@@ -42,61 +42,105 @@ class System:
 
     def __init__(self, folder: Path, compile: bool = True) -> None:
         self.folder = Path(folder)
+        self._initialize_manifest()
+        self._initialize_provenance()
+        self._initialize_library(compile)
+        self._functions: dict[str, ca.Function] = {}
+        self._lanes_lib = None
+
+    def _initialize_manifest(self) -> None:
+        """Names, sizes and defaults from ``manifest.json``; a malformed one is a FileFormatError."""
         try:
-            self.manifest = json.loads((self.folder / "manifest.json").read_text())
-            self.state_names: list[str] = list(self.manifest["states"])
-            self.parameter_names: list[str] = list(self.manifest["parameters"])
-            self.defaults: dict[str, float] = dict(self.manifest["defaults"])
-        except (OSError, ValueError, KeyError) as exc:
-            raise FileFormatError(f"{self.folder} is not a generated stickslip folder: {exc}") from None
+            m = json.loads((self.folder / "manifest.json").read_text())
+            self.state_names: list[str] = _names(m["states"], "states")
+            self.parameter_names: list[str] = _names(m["parameters"], "parameters")
+            self.defaults: dict[str, float] = {n: float(m["defaults"][n]) for n in self.parameter_names}
+            self.n_positions = int(m.get("n_positions", 0))
+            self.lanes = int(m["c"].get("lanes", 0))
+            source = str(m["c"]["source"])
+            if not isinstance(m["functions"], dict):
+                raise TypeError("functions is not a mapping")
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            raise FileFormatError(f"{self.folder} is not a valid generated stickslip folder: "
+                                  f"manifest.json: {type(exc).__name__}: {exc}") from None
+        self.manifest = m
         self.n_states = len(self.state_names)
         self.n_parameters = len(self.parameter_names)
-        self.n_positions = int(self.manifest.get("n_positions", 0))
-        self.groups = self.manifest.get("groups")
-        self.generated_hash = self.manifest.get("source_hash", "")
-        source = self.folder / self.manifest["c"]["source"]
-        self.library = compiled_library(source) if compile else None
+        self.groups = m.get("groups")
+        self.generated_hash = m.get("source_hash", "")
+        self.source = (self.folder / source).resolve()
+        if not self.source.is_relative_to(self.folder.resolve()):
+            raise FileFormatError(f"{self.folder}/manifest.json names the C source {source!r}, outside the "
+                                  f"model folder; a model folder may only compile its own files")
+
+    def _initialize_provenance(self) -> None:
+        """Every generated file must match the sha256 the generator recorded in the manifest
+        (``"files"``), so edited or foreign code is never compiled or loaded."""
+        files = self.manifest.get("files")
+        if self.manifest.get("format") != MODEL_FORMAT or not isinstance(files, dict):
+            raise FileFormatError(f"{self.folder}/manifest.json has no format {MODEL_FORMAT!r} with file hashes: "
+                                  f"generated by an older stickslip or not at all; re-derive the folder")
+        if self.source.relative_to(self.folder.resolve()).as_posix() not in files:
+            raise FileFormatError(f"{self.folder}: the C source {self.source.name} is not a listed generated file")
+        bad = []
+        for rel, digest in files.items():
+            path = (self.folder / rel).resolve()
+            if not path.is_relative_to(self.folder.resolve()):
+                raise FileFormatError(f"{self.folder}/manifest.json lists {rel!r}, outside the model folder")
+            try:
+                if hashlib.sha256(path.read_bytes()).hexdigest() != digest:
+                    bad.append(rel)
+            except OSError:
+                bad.append(f"{rel} (missing)")
+        if bad:
+            raise FileFormatError(f"{self.folder}: {bad} differ from what generated them (sha256 in "
+                                  f"manifest.json); re-derive the folder (`stickslip derive --out ...`)")
+
+    def _initialize_library(self, compile: bool) -> None:
+        """The compiled scalar library (None: CasADi's VM), its sizes checked against the manifest."""
+        self.library = compiled_library(self.source) if compile else None
+        rel = self.source.relative_to(self.folder.resolve()).as_posix()
+        self.native_hash = self.manifest["files"][rel] if self.library else "casadi-vm"
         self._lib = None
         if self.library is not None:
-            self._lib = ctypes.CDLL(str(self.library))
-            self._lib.stickslip_run.restype = ctypes.c_longlong
-        self._functions: dict[str, ca.Function] = {}
-        self.lanes = int(self.manifest["c"].get("lanes", 0))
-        self._lanes_lib = None
+            lib = ctypes.CDLL(str(self.library))
+            self._check_sizes(lib)
+            lib.stickslip_run.restype = ctypes.c_longlong
+            self._lib = lib
+
+    def _check_sizes(self, lib) -> None:
+        """Refuse a manifest whose sizes (states, parameters, lanes) disagree with the compiled
+        code, before any buffer sized from the manifest is handed to it."""
+        want = {"n_states": self.n_states, "n_parameters": self.n_parameters, "lanes": self.lanes}
+        for key, symbol in self.manifest["c"].get("sizes", {}).items():
+            fn = getattr(lib, str(symbol), None)
+            if key not in want or fn is None:
+                raise FileFormatError(f"{self.folder}: the compiled code exports no size {symbol!r} for {key!r}; "
+                                      f"re-derive the folder")
+            fn.restype, fn.argtypes = ctypes.c_longlong, []
+            if int(fn()) != want[key]:
+                raise FileFormatError(f"{self.folder}: the compiled code has {key} = {int(fn())} but "
+                                      f"manifest.json says {want[key]}; the manifest was edited: re-derive")
+        if set(want) - set(self.manifest["c"].get("sizes", {})):
+            raise FileFormatError(f"{self.folder}: manifest.json lists no compiled sizes: re-derive the folder")
 
     # ---- construction ---------------------------------------------------------------------
     @classmethod
     def load(cls, path: str | Path | None = None) -> System:
-        """The packaged paper model, or the generated folder at ``path``."""
+        """The packaged paper model, or the generated folder at ``path`` (a folder of native
+        code: load only folders you trust).  Loaded once per folder and manifest content, so a
+        folder re-derived in a running program is loaded afresh."""
         folder = Path(path).resolve() if path is not None else packaged_folder()
-        if folder not in _LOADED:
-            if not folder.is_dir():
-                raise FileFormatError(f"model folder {folder} does not exist")
-            if not (folder / "manifest.json").exists():
-                raise FileFormatError(f"no manifest.json in {folder}: not a generated stickslip folder")
-            _LOADED[folder] = cls(folder)
-        return _LOADED[folder]
-
-    @classmethod
-    def from_sympy(cls, states: Sequence, rhs: Sequence, parameters: Mapping,
-                   description: str = "user model") -> System:
-        """Build a System from any ODE x' = rhs(x, p) given in SymPy, via the same code generator.
-
-        ``states``: SymPy symbols; ``rhs``: expressions; ``parameters``: {symbol: default}.
-        Generated into the cache folder under a hash of the model, then loaded.
-        """
-        from derivation.codegen import OdeSpec, generator_hash, write  # lazy: SymPy only here
-
-        params = list(parameters)
-        spec = OdeSpec(list(states), list(rhs), params, {p.name: float(v) for p, v in parameters.items()},
-                       description=description)
-        model = repr((spec.states, spec.rhs, params, spec.defaults, description))
-        key = hashlib.sha256((model + generator_hash()).encode()).hexdigest()[:24]
-        folder = cache_dir() / "models" / key
-        if not (folder / "manifest.json").exists():
-            folder.parent.mkdir(parents=True, exist_ok=True)
-            write(spec, folder, key)
-        return cls.load(folder)
+        if not folder.is_dir():
+            raise FileFormatError(f"model folder {folder} is not a folder" if folder.exists()
+                                  else f"model folder {folder} does not exist")
+        try:
+            key = (folder, hashlib.sha256((folder / "manifest.json").read_bytes()).hexdigest())
+        except OSError:
+            raise FileFormatError(f"no readable manifest.json in {folder}: not a generated stickslip folder") from None
+        if key not in _LOADED:
+            _LOADED[key] = cls(folder)
+        return _LOADED[key]
 
     # ---- names ----------------------------------------------------------------------------
     def index(self, name: str) -> int:
@@ -112,44 +156,54 @@ class System:
 
     # ---- checked arrays -------------------------------------------------------------------
     @staticmethod
-    def _vector(v, names: list[str], error: type, shape_msg, finite_msg) -> np.ndarray:
-        """A contiguous float vector of len(names), finite; ``shape_msg(shape)`` and
-        ``finite_msg(bad names)`` say what is wrong."""
-        v = np.ascontiguousarray(v, dtype=float)
-        if v.shape != (len(names),):
-            raise error(shape_msg(v.shape))
-        if not np.all(np.isfinite(v)):
-            raise error(finite_msg([names[i] for i in np.flatnonzero(~np.isfinite(v))]))
-        return v
+    def _vector(v, names: list[str], error: type, what: str) -> np.ndarray:
+        """A contiguous float vector of len(names), real and finite, or ``error`` saying what is wrong."""
+        try:
+            a = np.asarray(v)
+            if a.dtype.kind not in "biuf":
+                raise TypeError(f"entries of type {a.dtype}")
+            a = np.ascontiguousarray(a, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise error(f"{what} {v!r} is invalid ({exc}); allowed: {len(names)} real numbers "
+                        f"for {names}, or a dict of them by name") from None
+        if a.shape != (len(names),):
+            raise error(f"{what} has shape {a.shape}; expected ({len(names)},) for {names}")
+        if not np.all(np.isfinite(a)):
+            raise error(f"{what} has non-finite entries {[names[i] for i in np.flatnonzero(~np.isfinite(a))]}; "
+                        f"allowed: finite numbers")
+        return a
 
-    def check_state(self, x, what: str = "state") -> np.ndarray:
-        return self._vector(x, self.state_names, StateError,
-                            lambda shape: f"{what} has shape {shape}; expected ({self.n_states},) "
-                                          f"for states {self.state_names}",
-                            lambda bad: f"{what} has non-finite entries {bad}")
+    def check_state(self, x=None, what: str = "state") -> np.ndarray:
+        """A state vector from a vector, ``{"X_I1": 0.01, ...}`` (others zero) or None (zeros)."""
+        if x is None:
+            return np.zeros(self.n_states)
+        if isinstance(x, Mapping):
+            v = np.zeros(self.n_states)
+            for name, value in x.items():
+                v[self.index(name)] = check_number(f"{what} {name}", value, error=StateError)
+            return v
+        return self._vector(x, self.state_names, StateError, what)
 
-    def check_parameters(self, p) -> np.ndarray:
-        from .params import Parameters
-
+    def check_parameters(self, p=None) -> np.ndarray:
+        """A parameter vector from Parameters, ``{"V0": 0.05}`` (names or group names over the
+        defaults), a vector, or None (the defaults); positive parameters are checked."""
+        if p is None or isinstance(p, Mapping):
+            p = Parameters.defaults(self, **(p or {}))
         if isinstance(p, Parameters):
             if list(p.names) != self.parameter_names:
-                raise ParameterError("Parameters belong to another system (names differ)")
+                differ = sorted(set(p.names) ^ set(self.parameter_names))
+                raise ParameterError(f"these Parameters belong to another system: names {differ} differ "
+                                     f"(or the order does); use Parameters.defaults(system, ...)")
             p = p.vector()
-        p = self._vector(p, self.parameter_names, ParameterError,
-                         lambda shape: f"parameter vector has shape {shape}; expected "
-                                       f"({self.n_parameters},) for {self.parameter_names}",
-                         lambda bad: f"non-finite parameter(s) {bad}; allowed: finite numbers")
+        p = self._vector(p, self.parameter_names, ParameterError, "parameter vector")
         for name in self.manifest.get("positive", []):
-            v = float(p[self.parameter_names.index(name)])
-            if not v > 0:
-                raise ParameterError(f"parameter {name}={v!r} is invalid; allowed: a number > 0")
+            check_number(f"parameter {name}", float(p[self.parameter_names.index(name)]), low=0, low_open=True)
         return p
 
     @staticmethod
     def check_step(h: float) -> float:
-        if not (isinstance(h, (int, float, np.floating)) and math.isfinite(h) and h > 0):
-            raise ParameterError(f"step h={h!r} is invalid; allowed: a finite number > 0")
-        return float(h)
+        """The RK4 step h (tau), a finite number > 0."""
+        return check_number("step h", h, low=0, low_open=True)
 
     # ---- functions ------------------------------------------------------------------------
     def function(self, name: str) -> ca.Function:
@@ -158,7 +212,7 @@ class System:
             if name not in self.manifest["functions"]:
                 raise KeyError(f"no generated function {name!r}; have {sorted(self.manifest['functions'])}")
             if self.library is not None:
-                self._functions[name] = ca.external(name, str(self.library))
+                self._functions[name] = ca.external(self.manifest["c"]["prefix"] + name, str(self.library))
             else:
                 self._functions[name] = ca.Function.load(str(self.folder / f"{name}.casadi"))
         return self._functions[name]
@@ -208,17 +262,25 @@ class System:
         return 0
 
     def _lanes(self):
-        """The batched kernel's library, compiled on first use (vectorised for this CPU)."""
+        """The batched kernel's library, compiled on first use (vectorised for this CPU), or
+        None without a compiler (batches then run member by member)."""
         if self._lanes_lib is None:
-            source = self.folder / self.manifest["c"]["source"]
             try:
-                lib = compiled_library(source, LANES_FLAGS)
-            except RuntimeError:  # no -march=native or no libmvec here: plain -O3 lanes
-                lib = compiled_library(source, LANES_FALLBACK_FLAGS)
-            self._lanes_lib = ctypes.CDLL(str(lib))
-            self._lanes_lib.stickslip_run_lanes.restype = ctypes.c_longlong
-            self._lanes_lib.stickslip_tangent_run.restype = ctypes.c_longlong
-        return self._lanes_lib
+                lib = build_library(self.source, LANES_FLAGS)
+            except CompileError:  # no -march=native or no libmvec here: plain -O3 lanes
+                lib = compiled_library(self.source, LANES_FALLBACK_FLAGS)
+            self._lanes_lib = False
+            if lib is not None:
+                self._lanes_lib = ctypes.CDLL(str(lib))
+                self._check_sizes(self._lanes_lib)
+                self._lanes_lib.stickslip_run_lanes.restype = ctypes.c_longlong
+                self._lanes_lib.stickslip_tangent_run.restype = ctypes.c_longlong
+        return self._lanes_lib or None
+
+    @property
+    def batched(self) -> bool:
+        """Whether batches run in the SIMD lanes kernel (else member by member)."""
+        return self.lanes > 0 and self._lib is not None and self._lanes() is not None
 
     def run_lanes(self, x: np.ndarray, p: np.ndarray, h: float, nsteps: int, first: int, every: int,
                   out: np.ndarray | None, status: np.ndarray) -> int:
@@ -233,7 +295,7 @@ class System:
     def tangent_steps(self, x: np.ndarray, Q: np.ndarray, p: np.ndarray, h: float, nsteps: int) -> int:
         """``nsteps`` RK4 steps of the state and the tangent matrix (columns = tangent vectors),
         both in place; the compiled loop (vectorised over the columns) when a compiler exists."""
-        if self._lib is not None:
+        if self._lib is not None and self._lanes() is not None:
             Qc = np.ascontiguousarray(Q)
             status = int(self._lanes().stickslip_tangent_run(_ptr(x), _ptr(Qc), _ptr(p), ctypes.c_double(h),
                                                               ctypes.c_longlong(nsteps)))

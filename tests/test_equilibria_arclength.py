@@ -4,16 +4,16 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
+from derivation.codegen import build_system
 from stickslip.equilibria import continuation, fixed_points
 from stickslip.params import Parameters
-from stickslip.system import System
 
 
 def test_equilibrium_branch_turns_at_the_fold():
     """x* = +-sqrt(mu): natural steps from mu = 1 down fail past the fold mu = 0; pseudo-arclength
     turns there and comes back on x* = -sqrt(mu) (unstable: eigenvalue -2 x* > 0)."""
     x, mu = sp.symbols("x mu")
-    s = System.from_sympy([x], [mu - x**2], {mu: 1.0})
+    s = build_system([x], [mu - x**2], {mu: 1.0})
     c = continuation(s, Parameters.defaults(s), "mu", 1.0, -1.0, n=11, guess=[1.0])
     folds = [b for b in c.bifurcations if b["type"] == "fold"]
     assert len(folds) == 1 and abs(folds[0]["mu"]) < 1e-9 and folds[0]["method"] == "pseudo-arclength"

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from derivation.codegen import build_system
 from stickslip.errors import ConvergenceError, ParameterError, StateError
 from stickslip.orbits import (continue_orbit, cycles_from_hopf, cycles_from_period_doubling,
                               first_lyapunov_coefficient, orbit_from_run, periodic_orbit)
 from stickslip.params import Parameters
-from stickslip.simulate import simulate
-from stickslip.system import System
+from stickslip.runs import simulate
 
 VDP_PERIOD = 6.663286859616  # van der Pol, mu = 1 (e.g. Strogatz 2015, table of limit-cycle periods)
 
@@ -21,7 +21,7 @@ VDP_PERIOD = 6.663286859616  # van der Pol, mu = 1 (e.g. Strogatz 2015, table of
 @pytest.fixture(scope="module")
 def vdp():
     x, y, mu = sp.symbols("x y mu")
-    return System.from_sympy([x, y], [y, mu * (1 - x**2) * y - x], {mu: 1.0})
+    return build_system([x, y], [y, mu * (1 - x**2) * y - x], {mu: 1.0})
 
 
 def _normal_form(transform: bool):
@@ -36,7 +36,7 @@ def _normal_form(transform: bool):
     r2 = x**2 + y**2
     F = sp.Matrix([mu * x - w * y + (s * x - g * y) * r2, w * x + mu * y + (g * x + s * y) * r2])
     rhs = phi.jacobian([u, v]).LUsolve(F) if transform else F
-    return System.from_sympy([u, v], [sp.simplify(e) for e in rhs], {mu: 0.0, w: 2.0, s: -1.5, g: 0.7})
+    return build_system([u, v], [sp.simplify(e) for e in rhs], {mu: 0.0, w: 2.0, s: -1.5, g: 0.7})
 
 
 def _bautin():
@@ -44,7 +44,7 @@ def _bautin():
     x, y, mu = sp.symbols("x y mu")
     r2 = x**2 + y**2
     g = mu + 2 * r2 - r2**2
-    return System.from_sympy([x, y], [g * x - y, g * y + x], {mu: 0.0})
+    return build_system([x, y], [g * x - y, g * y + x], {mu: 0.0})
 
 
 def _half_twist():
@@ -60,7 +60,7 @@ def _half_twist():
     x, y, z, w, lam = sp.symbols("x y z w lam")
     r2, u2 = x**2 + y**2, z**2 + w**2
     a, b = (lam - 1) / 2, (lam + 1) / 2
-    return System.from_sympy([x, y, z, w],
+    return build_system([x, y, z, w],
                              [x - y - x * r2, x + y - y * r2,
                               a * z + b * (x * z + y * w) - w / 2 - u2 * z,
                               a * w + b * (y * z - x * w) + z / 2 - u2 * w], {lam: -0.3})
@@ -109,10 +109,10 @@ def test_lorenz_unstable_orbit_by_multiple_shooting():
     D. Viswanath, Nonlinearity 16 (2003) 1035, table 1 (1.55865221).  h vs h/2 agree."""
     x, y, z = sp.symbols("x y z")
     s_, r_, b_ = sp.symbols("sigma rho beta")
-    lor = System.from_sympy([x, y, z], [s_ * (y - x), x * (r_ - z) - y, x * y - b_ * z],
+    lor = build_system([x, y, z], [s_ * (y - x), x * (r_ - z) - y, x * y - b_ * z],
                             {s_: 10.0, r_: 28.0, b_: sp.Rational(8, 3)})
     p = Parameters.defaults(lor)
-    tr = simulate(lor, p, t_end=60.0, h=1e-3, x0=[1.0, 1.0, 1.0], record_from=10.0, record_every=1)
+    tr = simulate(lor, p, t_end=60.0, h=1e-3, x0=[1.0, 1.0, 1.0], t_transient=10.0, record_every=1)
     X, t = tr.x, tr.t
     lag = int(round(1.5586 / 1e-3))
     d = np.linalg.norm(X[lag:] - X[:-lag], axis=1)
@@ -284,7 +284,7 @@ def test_loss_of_transverse_stability_in_closed_form():
         r2 = x**2 + y**2
         return [x - y - r2 * x + kap * (xo - x), x + y - r2 * y + kap * (yo - y)]
 
-    s = System.from_sympy([x1, y1, x2, y2], osc(x1, y1, x2, y2) + osc(x2, y2, x1, y1), {kap: 0.3})
+    s = build_system([x1, y1, x2, y2], osc(x1, y1, x2, y2) + osc(x2, y2, x1, y1), {kap: 0.3})
     groups = [["x1", "x2"], ["y1", "y2"]]
     o = periodic_orbit(s, [0.3], [1.0, 0.0, 1.0, 0.0], 6.0, groups=groups, h=2e-3)
     assert o.synchronous and o.period == pytest.approx(2 * math.pi, abs=1e-9)

@@ -36,8 +36,11 @@ extern "C" {
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
 #define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f7 CASADI_PREFIX(f7)
+#define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -45,6 +48,7 @@ extern "C" {
 #define casadi_s6 CASADI_PREFIX(s6)
 #define casadi_s7 CASADI_PREFIX(s7)
 #define casadi_s8 CASADI_PREFIX(s8)
+#define casadi_s9 CASADI_PREFIX(s9)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -95,8 +99,10 @@ static const casadi_int casadi_s6[39] =
   4, 5, 6, 7, 4, 6, 7};
 static const casadi_int casadi_s7[3] = {42, 1, 1};
 static const casadi_int casadi_s8[3] = {29, 1, 1};
+static const casadi_int casadi_s9[3] = {8, 2, 1};
+static const casadi_int casadi_s10[3] = {2, 1, 1};
 
-/* rhs:(x[16],p[33])->(dx[16]) */
+/* stickslip_rhs:(x[16],p[33])->(dx[16]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -280,34 +286,34 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f0(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int rhs_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_rhs_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void rhs_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_rhs_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void rhs_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_rhs_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void rhs_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_rhs_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int rhs_n_in(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_rhs_n_in(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_int rhs_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_rhs_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real rhs_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_rhs_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* rhs_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_rhs_name_in(casadi_int i) {
   switch (i) {
     case 0: return "x";
     case 1: return "p";
@@ -315,14 +321,14 @@ CASADI_SYMBOL_EXPORT const char* rhs_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* rhs_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_rhs_name_out(casadi_int i) {
   switch (i) {
     case 0: return "dx";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* rhs_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
@@ -330,14 +336,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rhs_sparsity_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* rhs_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_rhs_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -345,7 +351,7 @@ CASADI_SYMBOL_EXPORT int rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -353,7 +359,7 @@ CASADI_SYMBOL_EXPORT int rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
   return 0;
 }
 
-/* jacobian:(x[16],p[33])->(J[16x16,38nz]) */
+/* stickslip_jacobian:(x[16],p[33])->(J[16x16,38nz]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -594,34 +600,34 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f1(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int jacobian_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_jacobian_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void jacobian_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_jacobian_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void jacobian_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_jacobian_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void jacobian_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_jacobian_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int jacobian_n_in(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_jacobian_n_in(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_int jacobian_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_jacobian_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real jacobian_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_jacobian_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* jacobian_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_jacobian_name_in(casadi_int i) {
   switch (i) {
     case 0: return "x";
     case 1: return "p";
@@ -629,14 +635,14 @@ CASADI_SYMBOL_EXPORT const char* jacobian_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* jacobian_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_jacobian_name_out(casadi_int i) {
   switch (i) {
     case 0: return "J";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* jacobian_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_jacobian_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
@@ -644,14 +650,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* jacobian_sparsity_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* jacobian_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_jacobian_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -659,7 +665,7 @@ CASADI_SYMBOL_EXPORT int jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, c
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -667,7 +673,7 @@ CASADI_SYMBOL_EXPORT int jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_
   return 0;
 }
 
-/* rk4_step:(x[16],p[33],h)->(x_next[16]) */
+/* stickslip_rk4_step:(x[16],p[33],h)->(x_next[16]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -1404,34 +1410,34 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int rk4_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_rk4_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f2(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int rk4_step_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_rk4_step_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void rk4_step_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_rk4_step_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void rk4_step_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_rk4_step_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void rk4_step_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_rk4_step_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int rk4_step_n_in(void) { return 3;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_rk4_step_n_in(void) { return 3;}
 
-CASADI_SYMBOL_EXPORT casadi_int rk4_step_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_rk4_step_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real rk4_step_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_rk4_step_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* rk4_step_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_rk4_step_name_in(casadi_int i) {
   switch (i) {
     case 0: return "x";
     case 1: return "p";
@@ -1440,14 +1446,14 @@ CASADI_SYMBOL_EXPORT const char* rk4_step_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* rk4_step_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_rk4_step_name_out(casadi_int i) {
   switch (i) {
     case 0: return "x_next";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* rk4_step_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_rk4_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
@@ -1456,14 +1462,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rk4_step_sparsity_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* rk4_step_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_rk4_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int rk4_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_rk4_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 3;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -1471,7 +1477,7 @@ CASADI_SYMBOL_EXPORT int rk4_step_work(casadi_int *sz_arg, casadi_int* sz_res, c
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -1479,7 +1485,7 @@ CASADI_SYMBOL_EXPORT int rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_
   return 0;
 }
 
-/* tangent_step:(x[16],Q[16x16],p[33],h)->(x_next[16],Q_next[16x16]) */
+/* stickslip_tangent_step:(x[16],Q[16x16],p[33],h)->(x_next[16],Q_next[16x16]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -10111,34 +10117,34 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int tangent_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_tangent_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f3(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int tangent_step_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_tangent_step_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void tangent_step_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_tangent_step_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void tangent_step_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_tangent_step_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void tangent_step_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_tangent_step_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int tangent_step_n_in(void) { return 4;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_tangent_step_n_in(void) { return 4;}
 
-CASADI_SYMBOL_EXPORT casadi_int tangent_step_n_out(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_tangent_step_n_out(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_real tangent_step_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_tangent_step_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* tangent_step_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_tangent_step_name_in(casadi_int i) {
   switch (i) {
     case 0: return "x";
     case 1: return "Q";
@@ -10148,7 +10154,7 @@ CASADI_SYMBOL_EXPORT const char* tangent_step_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* tangent_step_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_tangent_step_name_out(casadi_int i) {
   switch (i) {
     case 0: return "x_next";
     case 1: return "Q_next";
@@ -10156,7 +10162,7 @@ CASADI_SYMBOL_EXPORT const char* tangent_step_name_out(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* tangent_step_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_tangent_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s4;
@@ -10166,7 +10172,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* tangent_step_sparsity_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* tangent_step_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_tangent_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s4;
@@ -10174,7 +10180,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* tangent_step_sparsity_out(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT int tangent_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_tangent_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4;
   if (sz_res) *sz_res = 2;
   if (sz_iw) *sz_iw = 0;
@@ -10182,7 +10188,7 @@ CASADI_SYMBOL_EXPORT int tangent_step_work(casadi_int *sz_arg, casadi_int* sz_re
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int tangent_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_tangent_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 2*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -10190,7 +10196,7 @@ CASADI_SYMBOL_EXPORT int tangent_step_work_bytes(casadi_int *sz_arg, casadi_int*
   return 0;
 }
 
-/* equilibrium_residual:(q[8],p[33])->(r[8]) */
+/* stickslip_equilibrium_residual:(q[8],p[33])->(r[8]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15;
@@ -10352,34 +10358,34 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_residual(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_residual(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f4(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_residual_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_residual_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_residual_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_residual_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_residual_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_residual_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_residual_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_residual_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int equilibrium_residual_n_in(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_equilibrium_residual_n_in(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_int equilibrium_residual_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_equilibrium_residual_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real equilibrium_residual_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_equilibrium_residual_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* equilibrium_residual_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_equilibrium_residual_name_in(casadi_int i) {
   switch (i) {
     case 0: return "q";
     case 1: return "p";
@@ -10387,14 +10393,14 @@ CASADI_SYMBOL_EXPORT const char* equilibrium_residual_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* equilibrium_residual_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_equilibrium_residual_name_out(casadi_int i) {
   switch (i) {
     case 0: return "r";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_residual_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_equilibrium_residual_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s5;
     case 1: return casadi_s1;
@@ -10402,14 +10408,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_residual_sparsity_in(casadi_i
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_residual_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_equilibrium_residual_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s5;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -10417,7 +10423,7 @@ CASADI_SYMBOL_EXPORT int equilibrium_residual_work(casadi_int *sz_arg, casadi_in
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -10425,7 +10431,7 @@ CASADI_SYMBOL_EXPORT int equilibrium_residual_work_bytes(casadi_int *sz_arg, cas
   return 0;
 }
 
-/* equilibrium_jacobian:(q[8],p[33])->(J[8x8,28nz]) */
+/* stickslip_equilibrium_jacobian:(q[8],p[33])->(J[8x8,28nz]) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18;
@@ -10621,34 +10627,34 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f5(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_jacobian_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_jacobian_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_jacobian_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_jacobian_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_jacobian_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_jacobian_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void equilibrium_jacobian_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_equilibrium_jacobian_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int equilibrium_jacobian_n_in(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_equilibrium_jacobian_n_in(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_int equilibrium_jacobian_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_equilibrium_jacobian_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real equilibrium_jacobian_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_equilibrium_jacobian_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* equilibrium_jacobian_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_equilibrium_jacobian_name_in(casadi_int i) {
   switch (i) {
     case 0: return "q";
     case 1: return "p";
@@ -10656,14 +10662,14 @@ CASADI_SYMBOL_EXPORT const char* equilibrium_jacobian_name_in(casadi_int i) {
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* equilibrium_jacobian_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_equilibrium_jacobian_name_out(casadi_int i) {
   switch (i) {
     case 0: return "J";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_jacobian_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_equilibrium_jacobian_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s5;
     case 1: return casadi_s1;
@@ -10671,14 +10677,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_jacobian_sparsity_in(casadi_i
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* equilibrium_jacobian_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_equilibrium_jacobian_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s6;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -10686,7 +10692,7 @@ CASADI_SYMBOL_EXPORT int equilibrium_jacobian_work(casadi_int *sz_arg, casadi_in
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int equilibrium_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
@@ -10694,7 +10700,7 @@ CASADI_SYMBOL_EXPORT int equilibrium_jacobian_work_bytes(casadi_int *sz_arg, cas
   return 0;
 }
 
-/* from_physical:(physical[42])->(dimensionless[29]) */
+/* stickslip_from_physical:(physical[42])->(dimensionless[29]) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -11035,62 +11041,62 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int from_physical(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int stickslip_from_physical(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f6(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int from_physical_checkout(void) {
+CASADI_SYMBOL_EXPORT int stickslip_from_physical_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void from_physical_release(int mem) {
+CASADI_SYMBOL_EXPORT void stickslip_from_physical_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void from_physical_incref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_from_physical_incref(void) {
 }
 
-CASADI_SYMBOL_EXPORT void from_physical_decref(void) {
+CASADI_SYMBOL_EXPORT void stickslip_from_physical_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int from_physical_n_in(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_from_physical_n_in(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_int from_physical_n_out(void) { return 1;}
+CASADI_SYMBOL_EXPORT casadi_int stickslip_from_physical_n_out(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_real from_physical_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real stickslip_from_physical_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* from_physical_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_from_physical_name_in(casadi_int i) {
   switch (i) {
     case 0: return "physical";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* from_physical_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* stickslip_from_physical_name_out(casadi_int i) {
   switch (i) {
     case 0: return "dimensionless";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* from_physical_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_from_physical_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s7;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* from_physical_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_from_physical_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s8;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int from_physical_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_from_physical_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 1;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
@@ -11098,9 +11104,341 @@ CASADI_SYMBOL_EXPORT int from_physical_work(casadi_int *sz_arg, casadi_int* sz_r
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int from_physical_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+CASADI_SYMBOL_EXPORT int stickslip_from_physical_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* stickslip_nonsmooth_parts:(x[16],p[33])->(a0[8],G[8x2],n[2],v[2]) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=arg[0]? arg[0][3] : 0;
+  a01=arg[1]? arg[1][2] : 0;
+  a01=(a00*a01);
+  a02=arg[0]? arg[0][0] : 0;
+  a03=arg[1]? arg[1][0] : 0;
+  a03=(a02*a03);
+  a01=(a01-a03);
+  a03=arg[1]? arg[1][1] : 0;
+  a04=arg[0]? arg[0][2] : 0;
+  a03=(a03*a04);
+  a01=(a01-a03);
+  if (res[0]!=0) res[0][0]=a01;
+  a01=arg[1]? arg[1][4] : 0;
+  a01=(a01*a04);
+  a03=arg[0]? arg[0][1] : 0;
+  a05=arg[1]? arg[1][3] : 0;
+  a05=(a03*a05);
+  a01=(a01-a05);
+  a05=arg[1]? arg[1][26] : 0;
+  a01=(a01-a05);
+  if (res[0]!=0) res[0][1]=a01;
+  a01=arg[1]? arg[1][8] : 0;
+  a01=(a00*a01);
+  a06=arg[1]? arg[1][5] : 0;
+  a06=(a02*a06);
+  a01=(a01-a06);
+  a06=arg[1]? arg[1][6] : 0;
+  a06=(a03*a06);
+  a01=(a01+a06);
+  a06=arg[1]? arg[1][7] : 0;
+  a06=(a06*a04);
+  a01=(a01-a06);
+  a06=arg[1]? arg[1][11] : 0;
+  a07=(a06*a04);
+  a01=(a01-a07);
+  a07=arg[0]? arg[0][6] : 0;
+  a06=(a06*a07);
+  a01=(a01+a06);
+  if (res[0]!=0) res[0][2]=a01;
+  a02=(a02-a00);
+  a02=(a02+a04);
+  if (res[0]!=0) res[0][3]=a02;
+  a02=arg[0]? arg[0][7] : 0;
+  a00=arg[1]? arg[1][14] : 0;
+  a00=(a02*a00);
+  a01=arg[0]? arg[0][4] : 0;
+  a06=arg[1]? arg[1][12] : 0;
+  a06=(a01*a06);
+  a00=(a00-a06);
+  a06=arg[1]? arg[1][13] : 0;
+  a06=(a06*a07);
+  a00=(a00-a06);
+  if (res[0]!=0) res[0][4]=a00;
+  a00=arg[1]? arg[1][16] : 0;
+  a00=(a00*a07);
+  a06=arg[0]? arg[0][5] : 0;
+  a08=arg[1]? arg[1][15] : 0;
+  a08=(a06*a08);
+  a00=(a00-a08);
+  a00=(a00-a05);
+  if (res[0]!=0) res[0][5]=a00;
+  a00=arg[1]? arg[1][20] : 0;
+  a00=(a02*a00);
+  a08=arg[1]? arg[1][17] : 0;
+  a08=(a01*a08);
+  a00=(a00-a08);
+  a08=arg[1]? arg[1][18] : 0;
+  a08=(a06*a08);
+  a00=(a00+a08);
+  a08=arg[1]? arg[1][19] : 0;
+  a08=(a08*a07);
+  a00=(a00-a08);
+  a08=arg[1]? arg[1][25] : 0;
+  a09=(a08*a04);
+  a00=(a00+a09);
+  a08=(a08*a07);
+  a00=(a00-a08);
+  if (res[0]!=0) res[0][6]=a00;
+  a00=arg[1]? arg[1][21] : 0;
+  a01=(a01*a00);
+  a02=(a02*a00);
+  a01=(a01-a02);
+  a02=arg[1]? arg[1][22] : 0;
+  a02=(a02*a07);
+  a01=(a01+a02);
+  if (res[0]!=0) res[0][7]=a01;
+  a01=0.;
+  if (res[1]!=0) res[1][0]=a01;
+  if (res[1]!=0) res[1][1]=a01;
+  if (res[1]!=0) res[1][2]=a01;
+  a02=arg[1]? arg[1][10] : 0;
+  a00=(a02*a04);
+  a08=arg[1]? arg[1][9] : 0;
+  a09=(a03*a08);
+  a00=(a00-a09);
+  a00=(a00+a05);
+  if (res[1]!=0) res[1][3]=a00;
+  if (res[1]!=0) res[1][4]=a01;
+  if (res[1]!=0) res[1][5]=a01;
+  if (res[1]!=0) res[1][6]=a01;
+  if (res[1]!=0) res[1][7]=a01;
+  if (res[1]!=0) res[1][8]=a01;
+  if (res[1]!=0) res[1][9]=a01;
+  if (res[1]!=0) res[1][10]=a01;
+  if (res[1]!=0) res[1][11]=a01;
+  if (res[1]!=0) res[1][12]=a01;
+  if (res[1]!=0) res[1][13]=a01;
+  if (res[1]!=0) res[1][14]=a01;
+  a01=arg[1]? arg[1][24] : 0;
+  a00=(a01*a07);
+  a09=arg[1]? arg[1][23] : 0;
+  a10=(a06*a09);
+  a00=(a00-a10);
+  a00=(a00+a05);
+  if (res[1]!=0) res[1][15]=a00;
+  a02=(a02*a04);
+  a03=(a03*a08);
+  a02=(a02-a03);
+  a02=(a02+a05);
+  if (res[2]!=0) res[2][0]=a02;
+  a01=(a01*a07);
+  a06=(a06*a09);
+  a01=(a01-a06);
+  a01=(a01+a05);
+  if (res[2]!=0) res[2][1]=a01;
+  a01=arg[1]? arg[1][31] : 0;
+  a05=arg[0]? arg[0][11] : 0;
+  a01=(a01-a05);
+  if (res[3]!=0) res[3][0]=a01;
+  a01=arg[1]? arg[1][32] : 0;
+  a05=arg[0]? arg[0][15] : 0;
+  a01=(a01-a05);
+  if (res[3]!=0) res[3][1]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int stickslip_nonsmooth_parts(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int stickslip_nonsmooth_parts_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void stickslip_nonsmooth_parts_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void stickslip_nonsmooth_parts_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void stickslip_nonsmooth_parts_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int stickslip_nonsmooth_parts_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int stickslip_nonsmooth_parts_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real stickslip_nonsmooth_parts_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* stickslip_nonsmooth_parts_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* stickslip_nonsmooth_parts_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "a0";
+    case 1: return "G";
+    case 2: return "n";
+    case 3: return "v";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_nonsmooth_parts_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_nonsmooth_parts_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    case 1: return casadi_s9;
+    case 2: return casadi_s10;
+    case 3: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int stickslip_nonsmooth_parts_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int stickslip_nonsmooth_parts_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* stickslip_nonsmooth_friction:(v[2],p[33])->(f_plus[2],f_minus[2]) */
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6;
+  a0=arg[1]? arg[1][29] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=casadi_sq(a1);
+  a2=(a1*a2);
+  a2=(a0*a2);
+  a3=arg[1]? arg[1][28] : 0;
+  a4=(a3*a1);
+  a2=(a2-a4);
+  a4=arg[1]? arg[1][27] : 0;
+  a2=(a2+a4);
+  if (res[0]!=0) res[0][0]=a2;
+  a2=arg[0]? arg[0][1] : 0;
+  a5=casadi_sq(a2);
+  a5=(a2*a5);
+  a5=(a0*a5);
+  a6=(a3*a2);
+  a5=(a5-a6);
+  a5=(a5+a4);
+  if (res[0]!=0) res[0][1]=a5;
+  a5=casadi_sq(a1);
+  a5=(a1*a5);
+  a5=(a0*a5);
+  a1=(a3*a1);
+  a5=(a5-a1);
+  a5=(a5-a4);
+  if (res[1]!=0) res[1][0]=a5;
+  a5=casadi_sq(a2);
+  a5=(a2*a5);
+  a0=(a0*a5);
+  a3=(a3*a2);
+  a0=(a0-a3);
+  a0=(a0-a4);
+  if (res[1]!=0) res[1][1]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int stickslip_nonsmooth_friction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f8(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int stickslip_nonsmooth_friction_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void stickslip_nonsmooth_friction_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void stickslip_nonsmooth_friction_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void stickslip_nonsmooth_friction_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int stickslip_nonsmooth_friction_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int stickslip_nonsmooth_friction_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real stickslip_nonsmooth_friction_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* stickslip_nonsmooth_friction_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "v";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* stickslip_nonsmooth_friction_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "f_plus";
+    case 1: return "f_minus";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_nonsmooth_friction_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* stickslip_nonsmooth_friction_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    case 1: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int stickslip_nonsmooth_friction_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int stickslip_nonsmooth_friction_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;
@@ -11399,3 +11737,10 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run(casadi_real* x, casadi_real
   }
   return 0;
 }
+
+/* ---- model sizes and names (derivation/codegen.py) ---- */
+CASADI_SYMBOL_EXPORT long long stickslip_n_states(void) { return 16; }
+CASADI_SYMBOL_EXPORT long long stickslip_n_parameters(void) { return 33; }
+CASADI_SYMBOL_EXPORT long long stickslip_n_lanes(void) { return 8; }
+CASADI_SYMBOL_EXPORT const char* const stickslip_state_names[16 + 1] = {"X_I1", "Y_I1", "phi_I", "X_I2", "X_II1", "Y_II1", "phi_II", "X_II2", "dX_I1", "dY_I1", "dphi_I", "dX_I2", "dX_II1", "dY_II1", "dphi_II", "dX_II2", 0};
+CASADI_SYMBOL_EXPORT const char* const stickslip_parameter_names[33 + 1] = {"a_I1", "a_I2", "a_I3", "b_I1", "b_I2", "c_I1", "c_I2", "c_I3", "c_I4", "e_I1", "e_I2", "k_I", "a_II1", "a_II2", "a_II3", "b_II1", "b_II2", "c_II1", "c_II2", "c_II3", "c_II4", "d_II1", "d_II2", "e_II1", "e_II2", "k_II", "f_g", "mu0", "alpha", "beta", "eps", "V_I0", "V_II0", 0};

@@ -48,8 +48,8 @@ class CycleBranch:
     ``points``: one dict per orbit ({param, "period", "stable", "synchronisation_stable",
     "multipliers", "in_phase_multipliers", "anti_phase_multipliers", "trivial_multiplier_error",
     "residual", "min", "max" (per state over the orbit)}); ``bifurcations``: {"type": "fold" |
-    "period_doubling" | "neimark_sacker" | "branch_point", param, "multiplier": [re, im],
-    "subspace": "in_phase" | "anti_phase" | None, "transverse", "period", "min", "max",
+    "period_doubling" or "neimark_sacker" or "branch_point", param, "multiplier": [re, im],
+    "subspace": "in_phase" or "anti_phase" or None, "transverse", "period", "min", "max",
     "converged"};
     ``stopped``: why the branch ended; ``orbits``: the PeriodicOrbit of every point, and
     ``special``: the PeriodicOrbit at every bifurcation (for branch switching)."""
@@ -452,7 +452,7 @@ def cycles_from_hopf(system, params: Parameters, param: str, value: float, *, bo
     continuation; refined first by :func:`refine_hopf`), followed within ``bounds`` = (lo, hi).
     Branch switching: the first orbit is
     corrected on the hyperplane ``amplitude`` away from the equilibrium along the critical
-    eigenvector (default a = 1e-3 (1 + max|x_eq|)), so it grows on whichever side the cycles
+    eigenvector (default ``a = 1e-3 (1 + max|x_eq|)``), so it grows on whichever side the cycles
     exist; the arclength step starts at ``ds`` (a) and may grow to ``ds_max`` (100 a).
     ``branch.start`` holds the first Lyapunov coefficient, the side it predicts and the side the
     branch grew on (the cross-check).  ``omega``: start from the pair of that angular frequency
@@ -478,7 +478,7 @@ def cycles_from_period_doubling(system, params: Parameters, branch: CycleBranch,
                                 ds: float | None = None, tol: float = 1e-9, groups=None, **options) -> CycleBranch:
     """The branch of period-2T orbits born at ``branch.bifurcations[index]`` (a period doubling).
     Branch switching: the orbit traversed twice, displaced by ``amplitude`` (default
-    1e-3 (1 + max|x|)) along the eigenvector v of the multiplier -1, carried through the segments
+    ``1e-3 (1 + max|x|)``) along the eigenvector v of the multiplier -1, carried through the segments
     (v_{i+1} = M_i v_i, and -v on the second lap)."""
     bif = branch.bifurcations[index]
     if bif["type"] != "period_doubling":

@@ -11,7 +11,7 @@ A^T p = -i omega p, <q, q> = 1, <p, q> = 1 (<u, v> = conj(u)^T v),
 B and C the second and third derivatives of f at the equilibrium, taken exactly by CasADi
 (``jtimes`` of the generated ``rhs`` expression graph).  l1 < 0: supercritical (a stable cycle
 grows on the side where the equilibrium is unstable); l1 > 0: subcritical.  For the planar
-normal form z' = (mu + i omega) z + c |z|^2 z this normalisation gives l1 = 2 Re(c) / omega.
+normal form ``z' = (mu + i omega) z + c |z|^2 z`` this normalisation gives l1 = 2 Re(c) / omega.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import ConvergenceError, SimulationError
 from ..sections import linear_form, poincare_section
-from ..simulate import simulate
+from ..runs import simulate
 from .shooting import PeriodicOrbit, periodic_orbit
 
 _FORMS: dict = {}
@@ -80,7 +80,7 @@ def first_lyapunov_coefficient(system, params, x_eq, omega: float | None = None)
 
     Returns {"l1", "omega" (1/tau), "eigenvalue": [re, im], "criticality": "supercritical" |
     "subcritical" | "degenerate", "note", "nonlinear_size"}.  Degenerate when the three terms
-    are all below 1e-10 ||J|| (f is linear along the critical mode to that order) or cancel to
+    are all below ``1e-10 ||J||`` (f is linear along the critical mode to that order) or cancel to
     1e-8 of their size: then l1 does not decide the side of the cycles."""
     p = system.check_parameters(params)
     x = system.check_state(x_eq, "x_eq")
@@ -111,7 +111,7 @@ def hopf_cycle_seed(system, params, x_eq, amplitude: float, n_segments: int,
     """Small-amplitude cycle x_eq + a Re(q e^{i omega t}) of the critical pair (or of the pair
     with frequency nearest ``omega``), sampled at the
     ``n_segments`` segment starts, its period 2 pi / omega, and the direction U (M, n) it spans,
-    normalised to (1/M) sum |U_i|^2 = 1: the predictor of a cycle branch born at a Hopf point."""
+    normalised to ``(1/M) sum |U_i|^2 = 1``: the predictor of a cycle branch born at a Hopf point."""
     p = system.check_parameters(params)
     x = system.check_state(x_eq, "x_eq")
     lam, q, _ = critical_pair(system.jacobian(x, p), omega)
@@ -147,7 +147,7 @@ def orbit_from_run(system, params, *, t_transient: float = 10000.0, t_end: float
 
     ConvergenceError when the motion settles at rest, has fewer than three returns, or does not
     return (quasi-periodic or chaotic motion: say which was seen)."""
-    traj = simulate(system, params, t_end=t_end, h=h, x0=x0, record_from=t_transient,
+    traj = simulate(system, params, t_end=t_end, h=h, x0=x0, t_transient=t_transient,
                     record_every=record_every, quiet=quiet)
     p = system.check_parameters(params)
     spread = np.ptp(traj.x, axis=0)

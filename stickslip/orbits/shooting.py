@@ -28,7 +28,7 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
 from ..errors import ConvergenceError, ParameterError, SimulationError, StateError
-from ..sync import is_equivariant, swap_permutation, symmetry_bases
+from ..symmetry import is_equivariant, swap_permutation, symmetry_bases
 
 
 def check_period(period) -> float:
@@ -141,7 +141,7 @@ class PeriodicOrbit:
 
     ``x0``: state at the phase point; ``segments``: the M shooting segment starts (M, n);
     ``period`` T (tau); ``monodromy`` (n, n); ``multipliers``: its eigenvalues by decreasing
-    modulus; ``trivial_multiplier_error``: |mu - 1| of the one nearest 1 (the accuracy check);
+    modulus; ``trivial_multiplier_error``: ``|mu - 1|`` of the one nearest 1 (the accuracy check);
     ``stable``: every other multiplier inside the unit circle.  ``in_phase_multipliers`` /
     ``anti_phase_multipliers``: the blocks of a synchronous orbit (None otherwise);
     ``synchronisation_stable``: every anti-phase multiplier inside the unit circle (None when
@@ -323,7 +323,7 @@ def periodic_orbit(system, params, x0, period: float, *, n_segments: int = 1, h:
     n_segments : M; more segments hold unstable orbits and long stick phases.
     h : the largest RK4 step (tau); the step used is T / (M N) with N steps per segment fixed
         from the seed, so the period is exact.
-    tol : residual max-norm tolerance, relative to 1 + max|x|.
+    tol : residual max-norm tolerance, relative to ``1 + max|x|``.
     groups : synchronisation groups (default ``system.groups``): a synchronous seed is kept
         synchronous and its multipliers are split into in-phase and anti-phase blocks.
 

@@ -1,0 +1,94 @@
+"""``stickslip reproduce --quick``: files, summary keys, figures with data, computed verdicts."""
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+import pytest
+
+from stickslip.paper.claims import claimed_regime, paper_cases, verdict
+
+CASE_KEYS = {"V0", "k", "regime", "exponents", "transverse_exponents", "synchronisation_error",
+             "equilibrium", "claim", "claimed_regime", "verdict", "evidence", "coupling_scan", "figures"}
+FIGURES = ["fig2_phase_V0-0.002.png", "fig3_poincare_V0-0.002.png", "fig4_spectra_V0-0.002.png",
+           "fig5_phase_V0-0.05.png", "fig6_poincare_V0-0.05.png", "fig7_spectra_V0-0.05.png",
+           "fig_equilibria.png", "fig_lyapunov.png", "fig_transverse_vs_k.png"]
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    from stickslip.cli import main
+
+    out = tmp_path_factory.mktemp("results")
+    assert main(["reproduce", "--quick", "--out", str(out), "--quiet"]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
+def _png_has_data(path) -> bool:
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(str(path))[..., :3]
+    # not blank: some contrast, and a visible fraction of the pixels is not background white
+    return img.std() > 0.02 and (img < 0.9).mean() > 0.005
+
+
+def test_reproduce_writes_every_file(quick_run):
+    out, _ = quick_run
+    for name in FIGURES + ["summary.json", "report.md"]:
+        assert (out / name).is_file(), name
+    assert not list(out.glob(".tmp-*"))  # atomic writes leave no temporary files
+
+
+@pytest.mark.parametrize("name", FIGURES)
+def test_every_figure_has_data(quick_run, name):
+    out, _ = quick_run
+    assert _png_has_data(out / name), f"{name} looks blank"
+
+
+def test_summary_has_one_entry_per_case_with_the_keys(quick_run):
+    _, s = quick_run
+    assert [c["V0"] for c in s["cases"]] == [0.002, 0.05]
+    for c in s["cases"]:
+        assert CASE_KEYS <= set(c), CASE_KEYS - set(c)
+        assert c["k"] == s["coupling"]["k"] == 0.1
+        assert len(c["exponents"]) == 16 and len(c["transverse_exponents"]) == 8
+        assert c["equilibrium"]["point"].keys() >= {"X_I1", "X_II2"}
+        assert isinstance(c["equilibrium"]["stable"], bool)
+        assert c["verdict"] in ("reproduced", "not reproduced", "partly")
+        # the verdict is computed from the measured regime against the claim
+        assert c["verdict"] == verdict(claimed_regime(c["claim"]), c["regime"])
+        assert c["regime"] in c["evidence"] and c["claimed_regime"] in c["evidence"]
+        assert {e["k"] for e in c["coupling_scan"]} == set(s["coupling"]["k_values"])
+    assert s["cases"][0]["claimed_regime"] == "chaotic" and s["cases"][1]["claimed_regime"] == "periodic"
+    assert {c["claim"] for c in s["claims"]} == {"chaos", "periodicity", "quasi-periodicity", "hyperchaos",
+                                                "fixed points", "synchronisation"}
+    assert "no value" in s["coupling"]["note"]
+    assert s["coupling"]["zero_start_check"]["sync_error"] == 0.0
+    assert s["quick"] is True
+    assert s["bifurcations"], "the continuation should find the Hopf points"
+
+
+def test_report_embeds_the_figures_and_compares_the_claims(quick_run):
+    out, s = quick_run
+    text = (out / "report.md").read_text()
+    for name in FIGURES:
+        assert f"]({name})" in text
+    for c in s["cases"]:
+        assert c["verdict"] in text
+    for word in ("chaos", "periodicity", "quasi-periodicity", "hyperchaos", "fixed points", "synchronisation",
+                 "Coupling", "Errata"):
+        assert word in text
+    assert "change the mathematics" in text
+
+
+def test_claims_and_verdicts():
+    assert claimed_regime("chaotic (Figs. 2-4)") == "chaotic"
+    assert claimed_regime("periodic (Figs. 5-7)") == "periodic"
+    assert claimed_regime("quasi-periodic orbits") == "quasi-periodic"
+    assert claimed_regime("hyperchaotic") == "hyperchaotic"
+    assert verdict("chaotic", "hyperchaotic") == "reproduced"
+    assert verdict("periodic", "quasi-periodic") == "partly"
+    assert verdict("periodic", "fixed point") == "not reproduced"
+    assert verdict("chaotic", "periodic") == "not reproduced"
+    assert set(paper_cases()) == {0.002, 0.05}

@@ -1,0 +1,151 @@
+"""Issue 10, native code: sizes from the compiled code, provenance of every generated file, a
+private compile cache, compiler failures that fall back, stale models in a running program."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from stickslip import compiler
+from stickslip.errors import CompileError, FileFormatError
+from stickslip.paths import packaged_folder
+from stickslip.runs import simulate
+from stickslip.system import System
+
+
+@pytest.fixture
+def model(tmp_path) -> Path:
+    """A private copy of the packaged model folder."""
+    folder = tmp_path / "model"
+    shutil.copytree(packaged_folder(), folder, ignore=shutil.ignore_patterns("__pycache__"))
+    return folder
+
+
+def _edit_manifest(folder: Path, change) -> None:
+    m = json.loads((folder / "manifest.json").read_text())
+    change(m)
+    (folder / "manifest.json").write_text(json.dumps(m))
+
+
+def test_a_manifest_with_a_state_removed_is_refused_before_any_call(model):
+    """Item 2: the buffers would be one state short; the compiled code's own size says so."""
+    def drop(m):
+        m["states"] = m["states"][:-1]
+    _edit_manifest(model, drop)
+    with pytest.raises(FileFormatError, match="n_states = 16 but manifest.json says 15"):
+        System(model)
+
+
+def test_a_manifest_with_a_parameter_removed_is_refused(model):
+    def drop(m):
+        gone = m["parameters"].pop()
+        m["defaults"].pop(gone)
+    _edit_manifest(model, drop)
+    with pytest.raises(FileFormatError, match="n_parameters"):
+        System(model)
+
+
+def test_an_edited_c_source_is_never_compiled(model):
+    """Item 3: one changed character in the generated C is caught by its sha256."""
+    src = model / "c" / "stickslip_model.c"
+    text = src.read_text()
+    assert "double" in text
+    src.write_text(text.replace("double", "double ", 1))  # one character more
+    with pytest.raises(FileFormatError, match="differ from what generated them"):
+        System(model)
+
+
+def test_a_c_source_outside_the_folder_is_refused(model, tmp_path):
+    outside = tmp_path / "elsewhere.c"
+    outside.write_text("int x;\n")
+
+    def point_away(m):
+        m["c"]["source"] = str(outside)
+    _edit_manifest(model, point_away)
+    with pytest.raises(FileFormatError, match="outside the model folder"):
+        System(model)
+
+
+def test_trajectories_record_the_hash_of_the_code_that_ran():
+    system = System.load()
+    traj = simulate(system, None, t_end=1.0, record_every=100)
+    assert traj.meta["native_hash"] == system.manifest["files"][system.manifest["c"]["source"]]
+
+
+def test_the_compile_cache_is_private_and_foreign_entries_are_refused(tmp_path, monkeypatch):
+    monkeypatch.setenv("STICKSLIP_CACHE", str(tmp_path / "cache"))
+    lib = compiler.build_library(packaged_folder() / "c" / "stickslip_model.c")
+    assert (lib.parent.stat().st_mode & 0o777) == 0o700 and (tmp_path / "cache").stat().st_mode & 0o077 == 0
+    os.chmod(lib.parent, 0o777)  # now writable by anyone: it could hold someone else's library
+    with pytest.raises(CompileError, match="writable by others"):
+        compiler.build_library(packaged_folder() / "c" / "stickslip_model.c")
+
+
+@pytest.mark.parametrize("cc, needle", [("false", "failed"), ("true", "empty library")])
+def test_a_failing_compiler_warns_falls_back_and_leaves_no_stamped_entry(cc, needle, tmp_path, monkeypatch):
+    """CC=false exits 1; CC=true exits 0 without writing a library: both warn and run in the VM."""
+    monkeypatch.setenv("STICKSLIP_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setenv("CC", cc)
+    monkeypatch.setattr(compiler, "_warned", set())
+    with pytest.warns(RuntimeWarning, match=needle):
+        system = System(packaged_folder())
+    assert not system.compiled
+    assert not list((tmp_path / "cache").rglob("*.sha256"))
+    vm = simulate(system, None, t_end=0.05, record_every=5)
+    assert np.all(np.isfinite(vm.x))
+
+
+def test_a_cc_that_does_not_exist_is_reported_and_cc_is_used(tmp_path, monkeypatch):
+    monkeypatch.setenv("STICKSLIP_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setenv("CC", "/no/such/compiler")
+    monkeypatch.setattr(compiler, "_warned", set())
+    with pytest.warns(RuntimeWarning, match="not an executable"):
+        assert compiler.find_compiler() is not None
+
+
+def test_a_cache_that_cannot_be_created_falls_back(tmp_path, monkeypatch):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("STICKSLIP_CACHE", str(blocker / "cache"))
+    monkeypatch.setattr(compiler, "_warned", set())
+    with pytest.warns(RuntimeWarning, match="cannot use the cache folder"):
+        assert compiler.compiled_library(packaged_folder() / "c" / "stickslip_model.c") is None
+
+
+def test_batches_without_a_compiler_run_member_by_member(monkeypatch, tmp_path):
+    """Item 7: no compiler -> the batch falls back like single runs, same numbers as the VM run."""
+    monkeypatch.setenv("STICKSLIP_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(compiler, "find_compiler", lambda: None)
+    monkeypatch.setattr(compiler, "_warned", set())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        system = System(packaged_folder())
+        batch = simulate(system, [{"V0": 0.05}, {"V0": 0.02}], t_end=0.05, record_every=5)
+    single = simulate(system, {"V0": 0.02}, t_end=0.05, record_every=5)
+    assert not system.batched and len(batch) == 2
+    np.testing.assert_array_equal(batch[1].x, single.x)
+
+
+def test_a_reloaded_folder_with_a_new_manifest_gives_the_new_model(model):
+    """Item 4: System.load is cached per folder *and* manifest content."""
+    first = System.load(model)
+    assert System.load(model) is first
+
+    def change(m):
+        m["defaults"]["mu0"] = 0.25
+    _edit_manifest(model, change)
+    second = System.load(model)
+    assert second is not first and second.defaults["mu0"] == 0.25
+
+
+def test_a_malformed_manifest_is_a_clear_error(model):
+    def breakit(m):
+        m["c"] = "not a mapping"
+    _edit_manifest(model, breakit)
+    with pytest.raises(FileFormatError, match="manifest.json"):
+        System(model)
