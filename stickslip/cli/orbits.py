@@ -66,11 +66,11 @@ def register(sub) -> None:
                    help="seed from the end of a run from zeros (the default when --x0 is not given)")
     p.add_argument("--x0", default=None, help="seed state: 16 numbers or NAME=VALUE pairs (with --period)")
     p.add_argument("--period", type=float, default=None, help="seed period (tau)")
-    p.add_argument("--segments", type=int, default=1, help="multiple-shooting segments (default 1)")
-    p.add_argument("--h", type=float, default=1e-3, help="largest RK4 step (default 0.001)")
-    p.add_argument("--t-transient", type=float, default=10000.0, help="--from-run: sections from here (10000)")
-    p.add_argument("--t-end", type=float, default=12000.0, help="--from-run: end of the run (12000)")
-    p.add_argument("--tol", type=float, default=1e-10, help="shooting residual tolerance (1e-10)")
+    p.add_argument("--segments", type=int, default=1, help="multiple-shooting segments")
+    p.add_argument("--h", type=float, default=1e-3, help="largest RK4 step (tau)")
+    p.add_argument("--t-transient", type=float, default=10000.0, help="--from-run: Poincaré sections from this time (tau)")
+    p.add_argument("--t-end", type=float, default=12000.0, help="--from-run: end of the run (tau)")
+    p.add_argument("--tol", type=float, default=1e-10, help="shooting residual tolerance (max-norm, relative)")
     p.set_defaults(func=_orbit)
 
 
