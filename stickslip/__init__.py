@@ -30,6 +30,9 @@ _API = {
     "sweep": "sweeps", "bifurcation": "sweeps", "regime_map": "sweeps", "load_sweep": "sweeps",
     "SweepSpec": "sweeps", "SweepResult": "sweeps",
     "reproduce": "paper",
+    "periodic_orbit": "orbits", "orbit_from_run": "orbits", "PeriodicOrbit": "orbits", "continue_orbit": "orbits",
+    "cycles_from_hopf": "orbits", "cycles_from_period_doubling": "orbits", "CycleBranch": "orbits",
+    "first_lyapunov_coefficient": "orbits", "bifurcation_branches": "orbits",
     "plots": None, "errors": None,
 }
 

@@ -31,3 +31,12 @@ class OutputError(StickSlipError, OSError):
 
 class CompileError(StickSlipError, RuntimeError):
     """Generated C that could not be compiled, or a compiled library that cannot be trusted."""
+
+
+class ConvergenceError(SimulationError):
+    """A Newton iteration (periodic orbit, continuation step) that did not converge;
+    ``residual`` is the smallest residual norm it reached."""
+
+    def __init__(self, message: str, residual: float = float("nan")) -> None:
+        super().__init__(message)
+        self.residual = residual
