@@ -107,6 +107,8 @@ class DryFriction:
                                  f"the kinetic limits |f(0+)|, |f(0-)| = {kinetic.tolist()}")
         self.mu_s = mu
         self._modes: dict[tuple, tuple[ca.Function, ca.Function, ca.Function]] = {}
+        self._tangents: dict[tuple, tuple[ca.Function, ca.Function, ca.Function]] = {}
+        self._gradients: dict[tuple, ca.Function] = {}
         self.parts = ca.Function("parts", [x], [self._n, self._v])
         self._load = ca.Function("load", [x], [ca.vertcat(*[self._G[r, k] for k, r in enumerate(self.rows)])])
 
@@ -149,6 +151,64 @@ class DryFriction:
             self._modes[mode] = (ca.Function("f", [x], [f]), ca.Function("g", [x], [g]),
                                  ca.Function("gdot", [x], [rate, force]))
         return self._modes[mode]
+
+    def tangent_mode(self, mode: tuple[str, ...], n: int) -> tuple[ca.Function, ca.Function, ca.Function]:
+        """(rhs, guards, guard_rates) of y = [x; vec(Q)] (Q: N x n tangent vectors, column-major):
+        x' = f(x) and the variational equations Q' = J(x) Q, J = df/dx of the mode field, which
+        CasADi differentiates from the generated SX expressions (cached)."""
+        if (mode, n) not in self._tangents:
+            f, g, gd = self.mode(mode)
+            x, Q = self._x, ca.SX.sym("Q", self.system.n_states, n)
+            y = ca.vertcat(x, ca.vec(Q))
+            fx = f(x)
+            rhs = ca.vertcat(fx, ca.vec(ca.mtimes(ca.jacobian(fx, x), Q)))
+            self._tangents[(mode, n)] = (ca.Function("fQ", [y], [rhs]), ca.Function("g", [y], [g(x)]),
+                                         ca.Function("gdot", [y], gd(x)))
+        return self._tangents[(mode, n)]
+
+    def guard_gradient(self, mode: tuple[str, ...]) -> ca.Function:
+        """x -> dg/dx (2 nc x N): the gradients of a mode's guards (cached)."""
+        if mode not in self._gradients:
+            g = self.mode(mode)[1](self._x)
+            self._gradients[mode] = ca.Function("dg", [self._x], [ca.jacobian(g, self._x)])
+        return self._gradients[mode]
+
+    def saltation(self, x_minus: np.ndarray, mode: tuple[str, ...], x_plus: np.ndarray, new: tuple[str, ...],
+                  hit: list[int]) -> np.ndarray:
+        """The saltation matrix (N x N) mapping tangent vectors across the event ``mode`` -> ``new``
+        at guards ``hit`` (indices as in :meth:`switch`; x_minus on the guard, x_plus after it).
+
+        For one guard g with the fields f- before and f+ after the switch,
+        S = I + (f+ - f-) grad(g)^T / (grad(g)^T f-) (Mueller 1995, "Calculation of Lyapunov
+        exponents for dynamic systems with discontinuities", Chaos Solitons Fractals 5(9),
+        1671-1681; Leine & Nijmeijer 2004, "Dynamics and Bifurcations of Non-Smooth Mechanical
+        Systems", Springer, ch. 3 and 7; di Bernardo et al. 2008, "Piecewise-smooth Dynamical
+        Systems", Springer, ch. 2).  S f- = f+; at slip -> stick grad(g)^T f+ = v' = 0, so S
+        removes the relative-velocity component of every perturbation (rank N - 1: sticking
+        collapses one direction).  Release (g = mu_s n - |F_req|), flight (g = n) and landing
+        (g = -n) use the same formula with their guard.  Contacts switching together are
+        composed in contact order through the intermediate modes (the order does not matter
+        when a contact's friction does not enter the other contacts' accelerations, as in the
+        paper's model, eq. 34)."""
+        S, current = np.eye(len(x_minus)), mode
+        for k in sorted({i // 2 for i in hit}):
+            after = tuple(new[k] if c == k else m for c, m in enumerate(current))
+            if after != current:
+                i = min(j for j in hit if j // 2 == k)
+                S = self._jump(x_minus, current, x_plus, after, i) @ S
+            current = after
+        return S
+
+    def _jump(self, x_minus: np.ndarray, before: tuple, x_plus: np.ndarray, after: tuple, i: int) -> np.ndarray:
+        """S = I + (f+ - f-) grad(g_i)^T / (grad(g_i)^T f-) for guard i of mode ``before``."""
+        fm = np.asarray(self.mode(before)[0](x_minus)).ravel()
+        fp = np.asarray(self.mode(after)[0](x_plus)).ravel()
+        dg = np.asarray(self.guard_gradient(before)(x_minus))[i]
+        rate = float(dg @ fm)
+        if not (math.isfinite(rate) and abs(rate) > 1e-14 * (np.linalg.norm(dg) * np.linalg.norm(fm))):
+            raise SimulationError(f"grazing event {before} -> {after} (guard {i}: rate {rate:.3g}): the flow "
+                                  f"is not differentiable there and has no saltation matrix")
+        return np.eye(len(fm)) + np.outer(fp - fm, dg) / rate
 
     # ---- switching -----------------------------------------------------------------------
     def stick_force(self, x: np.ndarray, mode: tuple[str, ...], k: int) -> tuple[float, float]:
@@ -251,47 +311,98 @@ class Settings:
         _check_zeno(self.zeno_events, self.zeno_span)
 
 
-def _segment(model: DryFriction, mode: tuple, x: np.ndarray, t: float, t_end: float, s: Settings):
-    """Integrate one mode from (t, x) to its first event or t_end: (solution, t_e, x_e, guards hit)."""
-    f, g, gd = model.mode(mode)
+@dataclass
+class Plane:
+    """A Poincare section c . x = value (c: N coefficients), crossed in ``direction`` (+1: c . x
+    increasing, -1 decreasing, 0 both); the crossings found so far are appended to ``t`` and
+    ``points`` (the state at each crossing)."""
+
+    c: np.ndarray
+    value: float
+    direction: int
+    t: list = field(default_factory=list)
+    points: list = field(default_factory=list)
+
+    def event(self):
+        """A non-terminal solve_ivp event on the first N entries of y."""
+        N = len(self.c)
+
+        def crossing(_t, y):
+            return float(self.c @ y[:N] - self.value)
+
+        crossing.terminal, crossing.direction = False, self.direction
+        return crossing
+
+    def collect(self, sol, fun) -> None:
+        """Append the crossings of a solve_ivp solution, each polished like an event (Newton on
+        c . x - value with re-integration from the step before it, |dt| < EVENT_TOL)."""
+        N = len(self.c)
+        rate = lambda y: (np.array([self.c @ y[:N] - self.value]), np.array([self.c @ fun(0.0, y)[:N]]))
+        for tc in sol.t_events[-1]:
+            k = max(0, int(np.searchsorted(sol.t, tc, side="right")) - 1)
+            te, ye = _polish(fun, rate, 0, sol.t[k], sol.y[:, k], float(tc), sol.sol(tc))
+            self.t.append(te)
+            self.points.append(ye[:N].copy())
+
+
+def _segment(model: DryFriction, mode: tuple, y: np.ndarray, t: float, t_end: float, s: Settings, n: int = 0,
+             plane: Plane | None = None):
+    """Integrate one mode from (t, y) to its first event or t_end: (solution, t_e, y_e, guards hit).
+    y is the state, followed by n tangent vectors (:meth:`DryFriction.tangent_mode`) when n > 0;
+    crossings of ``plane`` go to it."""
+    f, g, gd = model.mode(mode) if n == 0 else model.tangent_mode(mode, n)
     fun = lambda _t, y: np.asarray(f(y)).ravel()
     extra = {}
     if s.method in ("Radau", "BDF", "LSODA"):
-        J = ca.Function("J", [model._x], [ca.jacobian(f(model._x), model._x)])
+        ys = ca.SX.sym("y", len(y))
+        J = ca.Function("J", [ys], [ca.jacobian(f(ys), ys)])
         extra["jac"] = lambda _t, y: np.asarray(J(y))
-    sol = solve_ivp(fun, (t, t_end), x, method=s.method, events=_Guards(g, len(model.contacts)).events,
-                    rtol=s.rtol, atol=s.atol, dense_output=True, **extra)
+    events = _Guards(g, len(model.contacts)).events + ([plane.event()] if plane is not None else [])
+    sol = solve_ivp(fun, (t, t_end), y, method=s.method, events=events, rtol=s.rtol, atol=s.atol,
+                    dense_output=True, **extra)
     if sol.status == -1:
         raise SimulationError(f"the {s.method} integration of mode {mode} failed after tau = {t:.6g}: {sol.message}")
+    if plane is not None:
+        plane.collect(sol, fun)
     if sol.status == 0:
         return sol, t_end, sol.y[:, -1], []
-    i = min((j for j, tj in enumerate(sol.t_events) if len(tj)), key=lambda j: sol.t_events[j][0])
-    ta, xa = (sol.t[-2], sol.y[:, -2]) if len(sol.t) > 1 else (t, x)
+    i = min((j for j, tj in enumerate(sol.t_events[:2 * len(model.contacts)]) if len(tj)),
+            key=lambda j: sol.t_events[j][0])
+    ta, ya = (sol.t[-2], sol.y[:, -2]) if len(sol.t) > 1 else (t, y)
     rate = lambda y: (np.asarray(g(y)).ravel(), np.asarray(gd(y)[0]).ravel())
-    te, xe = _polish(fun, rate, i, ta, xa, sol.t[-1], sol.y[:, -1])
-    gv, rv = rate(xe)
+    te, ye = _polish(fun, rate, i, ta, ya, sol.t[-1], sol.y[:, -1])
+    gv, rv = rate(ye)
     hit = [j for j in range(len(gv)) if j == i or gv[j] <= 0 or gv[j] <= 1e-9 * max(-rv[j], 0.0)]
-    return sol, te, xe, hit
+    return sol, te, ye, hit
 
 
 def integrate_modes(model: DryFriction, x: np.ndarray, mode: tuple, t: float, t_end: float, s: Settings,
-                    grid: np.ndarray | None = None, out: np.ndarray | None = None):
+                    grid: np.ndarray | None = None, out: np.ndarray | None = None,
+                    tangent: np.ndarray | None = None, plane: Plane | None = None):
     """Advance (x, mode) from tau = t to t_end, switching at every event; states at the ``grid``
-    times in [t, t_end] go to ``out``.  Returns (x, mode, phases, events)."""
+    times in [t, t_end] go to ``out``.  ``tangent`` (N x n, updated in place): tangent vectors
+    carried by each mode's variational equations and mapped by :meth:`DryFriction.saltation` at
+    every event; crossings of ``plane`` are appended to it.  Returns (x, mode, phases, events)."""
+    N, n = len(x), 0 if tangent is None else tangent.shape[1]
     phases, events, recent = [], [], deque(maxlen=s.zeno_events)
     k_rec = 0 if grid is None else int(np.searchsorted(grid, t, side="left"))
     while True:
-        sol, te, xe, hit = _segment(model, mode, x, t, t_end, s)
+        y = x if n == 0 else np.concatenate([x, tangent.ravel(order="F")])
+        sol, te, ye, hit = _segment(model, mode, y, t, t_end, s, n, plane)
         if grid is not None:
             k_end = int(np.searchsorted(grid, te, side="right"))
             if k_end > k_rec:
-                out[k_rec:k_end] = sol.sol(grid[k_rec:k_end]).T
+                out[k_rec:k_end] = sol.sol(grid[k_rec:k_end])[:N].T
                 k_rec = k_end
         phases.append((t, te, mode))
-        x = xe.copy()
+        x = ye[:N].copy()
+        if n:
+            tangent[:] = ye[N:].reshape(N, n, order="F")
         if not hit:
             return x, mode, phases, events
         new = model.switch(x, mode, hit)
+        if n:
+            tangent[:] = model.saltation(ye[:N], mode, x, new, hit) @ tangent
         events += [(te, model.contacts[j // 2], f"{mode[j // 2]} -> {new[j // 2]}") for j in hit]
         recent.append(te)
         if len(recent) == s.zeno_events and te - recent[0] < s.zeno_span:
