@@ -7,12 +7,15 @@ event-driven (:mod:`stickslip.nonsmooth`, mu_s = mu0).  Per run: the largest Lya
 the regime it implies, the stick fraction and the I/II synchronisation error on
 [t_transient, t_end].
 
-The largest exponent comes from the two-trajectory method (Benettin et al. 1976): a companion
-started d0 away is advanced over every ``renorm_every`` and pulled back to d0 along the
-separation; the exponent is the mean log growth.  It needs only a map x -> x(tau + dt), so the
-same estimator serves RK4, CVODES and the event-driven flow; for the non-smooth flow it is the
-finite-difference counterpart of the saltation-matrix variational method (Mueller 1995, Chaos
-Solitons Fractals 5, 1671-1681; Leine & Nijmeijer 2004, ch. 7), which it does not need.
+For the regularised runs the largest exponent comes from the two-trajectory method (Benettin et
+al. 1976): a companion started d0 away is advanced over every ``renorm_every`` and pulled back
+to d0 along the separation; the exponent is the mean log growth.  It needs only a map
+x -> x(tau + dt), so the same estimator serves RK4 and CVODES.  At eps = 0 the row's exponents
+are the saltation-matrix variational ones (:func:`~stickslip.nonsmooth_analysis.dry_lyapunov_spectrum`;
+Mueller 1995, Chaos Solitons Fractals 5, 1671-1681; Leine & Nijmeijer 2004, ch. 7): the
+``N_DRY`` largest with standard errors, and the two-trajectory estimate of the same flow beside
+them as a cross-check.  Every row says which in ``exponent_method``; the regime of every row is
+read from lambda_1 alone, so the rows compare like with like.
 """
 from __future__ import annotations
 
@@ -24,6 +27,7 @@ import numpy as np
 from .errors import SimulationError
 from .regimes import classify
 from .nonsmooth import DryFriction, NonsmoothTrajectory, Settings, integrate_modes, simulate_dry
+from .nonsmooth_analysis import dry_lyapunov_spectrum
 from .runs import simulate
 from .stiff import cvodes_integrator, simulate_cvodes
 from .sync import stick_slip_statistics, synchronisation
@@ -33,6 +37,7 @@ EPS_VALUES = (1e-4, 1e-5, 1e-6)
 RK4_STABLE = 2.78  # RK4's stability interval on the negative real axis
 D0 = 1e-8  # companion distance of the two-trajectory method
 STICK_TOL = 5.0  # regularised runs: stuck while |v_rel| < STICK_TOL eps
+N_DRY = 4  # exponents of the saltation spectrum reported at eps = 0
 
 
 def largest_exponent(advance: Callable, x: np.ndarray, span: float, dt: float, blocks: int = 10,
@@ -77,8 +82,10 @@ def _dry_advance(model: DryFriction, s: Settings, dt: float) -> Callable:
     return advance
 
 
-def _row(system: System, kind: str, eps: float, run, exp: tuple[float, float], cost: float, **how) -> dict:
-    """One table row: the run's regime (from lambda_1), stick fraction and synchronisation error.
+def _row(system: System, kind: str, eps: float, run, exp: tuple[float, float], cost: float,
+         method: str = "two-trajectory", **how) -> dict:
+    """One table row: the run's regime (from lambda_1, estimated by ``method``), stick fraction and
+    synchronisation error.
     Regularised runs count a contact stuck while |V_j0 - dX_j2| < STICK_TOL eps (tanh(5) = 0.9999:
     inside the smoothing layer of eqs. 35-36)."""
     if isinstance(run, NonsmoothTrajectory):
@@ -87,7 +94,8 @@ def _row(system: System, kind: str, eps: float, run, exp: tuple[float, float], c
         stuck = [v["stuck_fraction"] for v in stick_slip_statistics(run, tol=STICK_TOL * eps)["subsystems"].values()]
     at_rest = bool(np.linalg.norm(run.x[-1, system.n_positions:]) < 1e-9)
     sync = synchronisation(run, groups=system.groups).rms if system.groups else None
-    return {"eps": eps, "integrator": kind, **how, "largest_exponent": exp[0], "stderr": exp[1],
+    return {"eps": eps, "integrator": kind, **how, "exponent_method": method, "largest_exponent": exp[0],
+            "stderr": exp[1],
             "regime": classify([exp[0]], stderr=[exp[1]], at_rest=at_rest),
             "stick_fraction": [float(v) for v in stuck], "stick_tol": STICK_TOL * eps, "sync_error_rms": sync, "seconds": round(cost, 2)}
 
@@ -130,16 +138,23 @@ def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_ste
 
 
 def _dry_row(system, p, x0, kw, renorm_every, rtol, mu_s) -> dict:
+    """eps = 0: the event-driven run, the N_DRY largest saltation exponents (lambda_1 decides the
+    regime) and the two-trajectory lambda_1 of the same flow."""
     s = Settings(rtol=rtol, atol=rtol * 1e-2)
+    span = kw["t_end"] - kw["t_transient"]
     try:
         run, c1 = _timed(lambda: simulate_dry(system, p, x0=x0, rtol=rtol, atol=rtol * 1e-2, mu_s=mu_s, **kw))
         model = DryFriction(system, p, mu_s)
-        exp, c2 = _timed(lambda: largest_exponent(_dry_advance(model, s, renorm_every), run.x[0],
-                                                  kw["t_end"] - kw["t_transient"], renorm_every))
+        spec, c2 = _timed(lambda: dry_lyapunov_spectrum(
+            system, p, min(N_DRY, system.n_states), t_transient=kw["t_transient"], t_end=kw["t_end"], x0=x0,
+            renorm_every=renorm_every, mu_s=mu_s, rtol=rtol, atol=rtol * 1e-2, quiet=True))
+        two, c3 = _timed(lambda: largest_exponent(_dry_advance(model, s, renorm_every), run.x[0], span, renorm_every))
     except SimulationError as exc:  # a Zeno stop or a failed mode: the row says so
         return {"eps": 0.0, "integrator": "event-driven", "rtol": rtol, "failed": str(exc)}
-    return _row(system, "event-driven", 0.0, run, exp, c1 + c2, rtol=rtol, atol=rtol * 1e-2,
-                mu_s=model.mu_s.tolist(), events=len(run.events))
+    return _row(system, "event-driven", 0.0, run, (float(spec.exponents[0]), float(spec.stderr[0])),
+                c1 + c2 + c3, "saltation", rtol=rtol, atol=rtol * 1e-2, mu_s=model.mu_s.tolist(),
+                events=len(run.events), exponents=spec.exponents.tolist(), exponent_stderr=spec.stderr.tolist(),
+                two_trajectory={"largest_exponent": two[0], "stderr": two[1], "seconds": round(c3, 2)})
 
 
 def verdict(rows: Sequence[dict]) -> tuple[str, str]:

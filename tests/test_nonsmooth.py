@@ -1,5 +1,6 @@
 """Event-driven dry friction (eps = 0): closed-form Coulomb orbits, the eps -> 0 limit of the
-regularised model, event times against bisection on RK4, bad input and Zeno stops."""
+regularised model, event times against bisection on RK4, bad input and Zeno stops; tangent maps
+with saltation matrices, Lyapunov exponents and Poincare sections of the non-smooth flow."""
 from __future__ import annotations
 
 import math
@@ -10,7 +11,9 @@ import sympy as sp
 
 from derivation.codegen import build_system
 from stickslip.errors import ModelError, ParameterError
-from stickslip.nonsmooth import DryFriction, ZenoError, simulate_dry
+from stickslip.lyapunov import LyapunovResult
+from stickslip.nonsmooth import DryFriction, Settings, ZenoError, integrate_modes, simulate_dry
+from stickslip.nonsmooth_analysis import dry_lyapunov_spectrum, dry_poincare_section
 from stickslip.params import Parameters
 from stickslip.stiff import simulate_cvodes
 from stickslip.system import System
@@ -169,3 +172,142 @@ def test_convergence_command_reports_every_eps(capsys):
                      (1e-6, "cvodes"), (0.0, "event-driven")]
     assert out["rows"][3]["skipped"].startswith("unstable")
     assert out["verdict"] in ("holds for dry friction", "an artefact of the regularisation", "undecided")
+
+
+# ---- Lyapunov exponents and sections of the non-smooth flow (saltation matrices) ---------------
+
+
+def _flow(model, x, t_end, tangent=None, s=None):
+    """The event-driven flow map over [0, t_end] from x (its mode from the state)."""
+    x = np.array(x, float)
+    s = s or Settings(rtol=1e-12, atol=1e-14)
+    return integrate_modes(model, x, model.initial_mode(x), 0.0, t_end, s, tangent=tangent)[0]
+
+
+def _fd_jacobian(model, x, t_end, h=1e-6):
+    """Central finite differences of the flow map: the independent answer for the tangent maps."""
+    cols = []
+    for i in range(len(x)):
+        e = np.zeros(len(x))
+        e[i] = h
+        cols.append((_flow(model, x + e, t_end) - _flow(model, x - e, t_end)) / (2 * h))
+    return np.array(cols).T
+
+
+def test_coulomb_cycle_monodromy_and_exponents_match_the_closed_form(oscillator):
+    """One period T = t_stick + t_slip of the closed-form cycle (Popp & Stelter 1990), started mid
+    slip: the monodromy from the variational equations and saltation matrices equals central
+    finite differences of the event-driven flow map (to 1e-6), and its eigenvalues are the closed
+    form: 1 (along the flow, eigenvector f), 0 (sticking forgets dX_I2: the stick phase always
+    ends at x = mu_s N) and exp(+-i w_k T) of the undamped X_I1, Y_I1, phi_I block at rest
+    (w_k^2 the eigenvalues of its stiffness matrix).  The spectrum: seven exponents 0, one collapsed (-inf)."""
+    system, p, _ = oscillator
+    model = DryFriction(system, p, MU_S)
+    A = (MU_S - MU_K) * N
+    t_stick, t_slip = 2 * A / V, 2 * math.pi - 2 * math.atan2(A, V)
+    T, u = t_stick + t_slip, t_slip / 2
+    d = dict(zip(p.names, p.values))
+    x0 = np.zeros(8)
+    x0[1] = -N / d["b_I1"]  # Y_I1 at its equilibrium under the weight f_g = N
+    x0[3], x0[7] = MU_K * N + A * math.cos(u) + V * math.sin(u), V * math.cos(u) - A * math.sin(u)
+    Q = np.eye(8)
+    np.testing.assert_allclose(_flow(model, x0, T, Q), x0, atol=1e-9)  # a periodic orbit
+    np.testing.assert_allclose(Q, _fd_jacobian(model, x0, T), atol=1e-6)
+    f = np.asarray(model.mode(("slip+",))[0](x0)).ravel()
+    np.testing.assert_allclose(Q @ f, f, atol=1e-8)
+    K = np.array([[d["a_I1"], 0, d["a_I2"]], [0, d["b_I1"], -d["b_I2"]], [d["c_I1"], -d["c_I2"], d["c_I3"]]])
+    w = np.sqrt(np.linalg.eigvals(K).real)
+    exact = np.concatenate([[0.0, 1.0], np.exp(1j * w * T), np.exp(-1j * w * T)])
+    mu = np.linalg.eigvals(Q)
+    assert max(np.min(np.abs(mu - e)) for e in exact) < 1e-6, (mu, exact)
+    res = dry_lyapunov_spectrum(system, p, t_transient=0.0, t_end=20 * T, x0=x0, renorm_every=T / 4,
+                                mu_s=MU_S, rtol=1e-11, atol=1e-13, quiet=True)
+    assert res.collapsed == 1 and res.exponents[-1] < -1.0
+    assert np.all(np.abs(res.exponents[:7]) < 0.02), res.exponents
+    assert isinstance(res, LyapunovResult) and res.regime == "quasi-periodic"  # 7 zeros: a 4-torus here
+
+
+def test_saltation_matrices_of_every_event_kind_against_finite_differences(oscillator):
+    """Slip -> stick, release with mu_s > mu_k (f jumps), slip reversal, lift-off (n = 0) and
+    landing: the oscillator with the normal force n = f_g - e_I1 Y_I1 (e_I1 = 0.1, Y_I1(0) = -17,
+    so n changes sign) and X_I2 acting back on X_I1 (a_I3 = 0.02).  The tangent map over 40 tau
+    equals central finite differences of the flow map (1e-6 relative)."""
+    system, p, _ = oscillator
+    model = DryFriction(system, p.replace(e_I1=0.1, a_I3=0.02), MU_S)
+    x0 = np.zeros(8)
+    x0[0], x0[1] = 0.01, -17.0
+    Q = np.eye(8)
+    xe = _flow(model, x0, 40.0, Q)
+    run = integrate_modes(model, x0.copy(), model.initial_mode(x0), 0.0, 40.0, Settings(rtol=1e-12, atol=1e-14))
+    kinds = {e[2] for e in run[3]}
+    assert {"slip+ -> stick", "stick -> slip+", "slip+ -> flight", "slip- -> slip+"} <= kinds, kinds
+    assert any(k.startswith("flight ->") for k in kinds), kinds
+    np.testing.assert_allclose(xe, run[0], atol=1e-10)
+    J = _fd_jacobian(model, x0, 40.0)
+    assert np.abs(Q - J).max() < 1e-6 * np.abs(J).max(), np.abs(Q - J).max()
+
+
+def test_regularised_tangent_map_converges_to_the_saltation_one(system):
+    """The Jacobian of the regularised flow map over [0, 25] (CVODES forward sensitivities,
+    stickslip.stiff, eqs. 35-38) at eps = 1e-4, 1e-5, 1e-6 approaches the saltation tangent map
+    of eps = 0 (the paper's V0 = 0.002 from rest: stick, release, stick of both contacts) at
+    rate 1 in eps, and so does the finite-time largest exponent log ||Phi||_2 / 25."""
+    from stickslip.stiff import cvodes_integrator
+
+    p, T = Parameters.paper(V0=0.002), 25.0
+    Q = np.eye(16)
+    _flow(DryFriction(system, p), np.zeros(16), T, Q)
+    F = cvodes_integrator(system, [T], 1e-12, 1e-14).factory("J", ["x0", "p"], ["jac:xf:x0"])
+    errors, lam = [], np.log(np.linalg.norm(Q, 2)) / T
+    for e in (1e-4, 1e-5, 1e-6):
+        Je = np.asarray(F(x0=np.zeros(16), p=system.check_parameters(p.replace(eps=e)))["jac_xf_x0"])
+        errors.append(np.abs(Je - Q).max() / np.abs(Q).max())
+    rates = -np.diff(np.log10(errors))
+    assert np.all(rates > 0.9) and errors[-1] < 1e-4, (errors, rates)
+    assert abs(np.log(np.linalg.norm(Je, 2)) / T - lam) < 1e-5
+
+
+def test_saltation_exponent_agrees_with_the_two_trajectory_estimate(system):
+    """The paper's V0 = 0.002 at eps = 0 (mu_s = mu0), averaged over tau in [200, 800]: lambda_1
+    from the variational equations with saltation matrices and from two trajectories d0 = 1e-8
+    apart (finite differences of the event-driven flow, stickslip.convergence) agree within 3
+    combined standard errors."""
+    from stickslip.convergence import _dry_advance, largest_exponent
+
+    p = Parameters.paper(V0=0.002)
+    res = dry_lyapunov_spectrum(system, p, 1, t_transient=200.0, t_end=800.0, rtol=1e-9, atol=1e-11, quiet=True)
+    model, s = DryFriction(system, p), Settings(rtol=1e-9, atol=1e-11)
+    x = _flow(model, np.zeros(16), 200.0, s=s)
+    lam, err = largest_exponent(_dry_advance(model, s, 1.0), x, 600.0, 1.0)
+    assert abs(res.exponents[0] - lam) < 3 * math.hypot(res.stderr[0], err), (res, lam, err)
+
+
+def test_section_crossings_agree_with_a_fine_bisection(system):
+    """dry_poincare_section of the paper case (V0 = 0.002, eps = 0) on X_I1 = 0.02 (increasing)
+    over [0, 60]: every crossing time and point against a bisection (60 halvings) on the
+    event-driven flow from the recorded sample before it, to 1e-9."""
+    p = Parameters.paper(V0=0.002)
+    sec = dry_poincare_section(system, p, "X_I1", 0.02, +1, t_end=60.0, rtol=1e-12, atol=1e-14)
+    run = simulate_dry(system, p, t_end=60.0, record_every=100, rtol=1e-12, atol=1e-14)
+    model, s = DryFriction(system, p), Settings(rtol=1e-12, atol=1e-14)
+    assert len(sec) >= 3 and np.all(np.diff(sec.t) > 0)
+    for tc, pt in zip(sec.t, sec.points):
+        k = int(np.searchsorted(run.t, tc)) - 1
+        mode = next(m for t0, t1, m in run.phases if t0 <= run.t[k] < t1)
+        at = lambda sig: integrate_modes(model, run.x[k].copy(), mode, run.t[k], run.t[k] + sig, s)[0]
+        lo, hi = 0.0, run.t[k + 1] - run.t[k]
+        for _ in range(60):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if at(mid)[0] < 0.02 else (lo, mid)
+        assert abs(run.t[k] + lo - tc) < 1e-9 and np.abs(at(lo) - pt).max() < 1e-9
+    assert np.all(np.abs(sec["X_I1"] - 0.02) < 1e-12) and sec.meta["eps"] == 0.0
+
+
+def test_dry_analysis_bad_input_names_the_value(system, paper_params):
+    """n out of range, a section direction of 2, t_transient >= t_end: errors naming the value."""
+    with pytest.raises(ParameterError, match="n=17"):
+        dry_lyapunov_spectrum(system, paper_params, 17, t_transient=0.0, t_end=1.0)
+    with pytest.raises(ParameterError, match="direction=2"):
+        dry_poincare_section(system, paper_params, "X_I1", 0.0, 2, t_end=1.0)
+    with pytest.raises(ParameterError, match="t_transient=5"):
+        dry_lyapunov_spectrum(system, paper_params, t_transient=5.0, t_end=1.0)
