@@ -19,6 +19,8 @@ __version__ = "0.2.0"
 _API = {
     "System": "system", "Parameters": "params", "PhysicalParameters": "params", "Trajectory": "trajectory",
     "simulate": "runs", "check_step": "stepcheck", "simulate_dry": "nonsmooth", "convergence_study": "convergence",
+    "dry_lyapunov_spectrum": "nonsmooth_analysis", "dry_poincare_section": "nonsmooth_analysis",
+    "DryLyapunovResult": "nonsmooth_analysis",
     "fixed_points": "equilibria", "continuation": "equilibria", "FixedPoint": "equilibria",
     "Continuation": "equilibria",
     "lyapunov_spectrum": "lyapunov", "transverse_exponents": "lyapunov", "LyapunovResult": "lyapunov",

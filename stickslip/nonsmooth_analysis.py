@@ -89,6 +89,33 @@ def _tangents(N: int, n, Q0) -> np.ndarray:
     return Q
 
 
+def _intervals(model: DryFriction, s: Settings, x: np.ndarray, mode: tuple, Q: np.ndarray, t0: float, dt: float,
+               edges: np.ndarray, quiet):
+    """State, mode and tangent vectors Q (in place) over edges[-1] intervals of dt from tau = t0,
+    QR after each: (x, mode, summed logs, block sums (blocks between ``edges``), the lowest log
+    per column, record times, running estimates, number of events)."""
+    m, n = int(edges[-1]), Q.shape[1]
+    logs, block_sums, lowest = np.zeros(n), np.zeros((len(edges) - 1, n)), np.zeros(n)
+    rec_v, n_events = np.empty((m, n)), 0
+    bar = progress(m, quiet, min_total=200, unit="interval", desc="dry Lyapunov")
+    with bar if bar is not None else nullcontext():
+        for k in range(m):
+            x, mode, _, events = integrate_modes(model, x, mode, t0 + k * dt, t0 + (k + 1) * dt, s, tangent=Q)
+            inc = _qr_block(Q, slice(0, n))
+            if not np.all(np.isfinite(Q)) or np.any(np.isnan(inc) | (inc == np.inf)):
+                raise SimulationError(f"tangent vectors degenerated at tau = {t0 + (k + 1) * dt:.6g}; try a "
+                                      f"shorter renorm_every than {dt:g}")
+            inc = np.maximum(inc, FLOOR_LOG)
+            logs += inc
+            block_sums[np.searchsorted(edges, k, side="right") - 1] += inc
+            lowest = np.minimum(lowest, inc)
+            n_events += len(events)
+            rec_v[k] = logs / ((k + 1) * dt)
+            if bar is not None:
+                bar.update(1)
+    return x, mode, logs, block_sums, lowest, t0 + dt * np.arange(1, m + 1), rec_v, n_events
+
+
 def dry_lyapunov_spectrum(system: System, params, n: int | None = None, *, t_transient: float = 1000.0,
                           t_end: float = 3000.0, h: float = 1e-3, x0=None, renorm_every: float = 1.0,
                           blocks: int = 10, tol: float = DEFAULT_TOL, Q0=None, conserved: int = 0,
@@ -114,32 +141,13 @@ def dry_lyapunov_spectrum(system: System, params, n: int | None = None, *, t_tra
     check_integer("conserved", conserved, low=0, high=n - 1)
     m = max(1, int(round((t_end - t_transient) / renorm_every)))
     dt = (t_end - t_transient) / m
-    blocks = max(1, min(blocks, m))
-    edges = np.linspace(0, m, blocks + 1).round().astype(int)
-    logs, block_sums, lowest = np.zeros(n), np.zeros((blocks, n)), np.zeros(n)
-    rec_t, rec_v, n_events = [], [], 0
-    bar = progress(m, quiet, min_total=200, unit="interval", desc="dry Lyapunov")
-    with bar if bar is not None else nullcontext():
-        for k in range(m):
-            t0 = t_transient + k * dt
-            x, mode, _, events = integrate_modes(model, x, mode, t0, t0 + dt, s, tangent=Q)
-            inc = _qr_block(Q, slice(0, n))
-            if not np.all(np.isfinite(Q)) or np.any(np.isnan(inc) | (inc == np.inf)):
-                raise SimulationError(f"tangent vectors degenerated at tau = {t0 + dt:.6g}; try a smaller "
-                                      f"renorm_every than {renorm_every:g}")
-            inc = np.maximum(inc, FLOOR_LOG)
-            logs += inc
-            block_sums[np.searchsorted(edges, k, side="right") - 1] += inc
-            lowest = np.minimum(lowest, inc)
-            n_events += len(events)
-            rec_t.append(t0 + dt)
-            rec_v.append(logs / ((k + 1) * dt))
-            if bar is not None:
-                bar.update(1)
+    edges = np.linspace(0, m, max(1, min(blocks, m)) + 1).round().astype(int)
+    x, mode, logs, block_sums, lowest, rec_t, rec_v, n_events = _intervals(model, s, x, mode, Q, t_transient, dt,
+                                                                           edges, quiet)
     f = np.asarray(model.mode(mode)[0](x)).ravel()
     meta = dict(h=h, t_transient=t_transient, t_end=t_end, renorm_every=dt, x_final=x.copy(),
                 names=list(system.state_names))
-    res = _finish(logs, np.array(rec_t), np.array(rec_v), block_sums, np.diff(edges) * dt, t_end - t_transient,
+    res = _finish(logs, rec_t, rec_v, block_sums, np.diff(edges) * dt, t_end - t_transient,
                   slice(0, n), tol, "full", meta, bool(np.linalg.norm(f) <= 1e-9 * (1 + np.linalg.norm(x))),
                   conserved)
     return DryLyapunovResult(**{fl.name: getattr(res, fl.name) for fl in fields(LyapunovResult)},
