@@ -159,7 +159,8 @@ def test_verdict_rules():
 
 def test_convergence_command_reports_every_eps(capsys):
     """`stickslip convergence --json` on a short span: one row per (eps, integrator), RK4 refused
-    where it is unstable (eps = 1e-6 at h = 1e-3: h max|lambda| > 2.78), an event-driven row."""
+    where it is unstable (eps = 1e-6 at h = 1e-3: h max|lambda| > 2.78), an event-driven row with
+    the saltation exponents and the two-trajectory cross-check."""
     import json
 
     from stickslip.cli import main
@@ -171,6 +172,10 @@ def test_convergence_command_reports_every_eps(capsys):
     assert kinds == [(1e-4, "rk4"), (1e-4, "rk4"), (1e-4, "cvodes"), (1e-6, "rk4"), (1e-6, "rk4"),
                      (1e-6, "cvodes"), (0.0, "event-driven")]
     assert out["rows"][3]["skipped"].startswith("unstable")
+    dry = out["rows"][-1]
+    assert dry["exponent_method"] == "saltation" and len(dry["exponents"]) == 4
+    assert dry["largest_exponent"] == dry["exponents"][0] and "largest_exponent" in dry["two_trajectory"]
+    assert {r["exponent_method"] for r in out["rows"][:-1] if "regime" in r} == {"two-trajectory"}
     assert out["verdict"] in ("holds for dry friction", "an artefact of the regularisation", "undecided")
 
 
@@ -311,3 +316,21 @@ def test_dry_analysis_bad_input_names_the_value(system, paper_params):
         dry_poincare_section(system, paper_params, "X_I1", 0.0, 2, t_end=1.0)
     with pytest.raises(ParameterError, match="t_transient=5"):
         dry_lyapunov_spectrum(system, paper_params, t_transient=5.0, t_end=1.0)
+
+
+def test_regularised_largest_exponent_approaches_the_saltation_one(system):
+    """The paper's V0 = 0.002, tau in [1000, 3000] (~15 s): lambda_1 of the regularised model at
+    eps = 1e-4 and 1e-5 (CVODES, two trajectories, stickslip.convergence) each within 3 combined
+    standard errors of the eps = 0 saltation value (the chaotic orbits agree statistically only)."""
+    from stickslip.convergence import largest_exponent
+    from stickslip.stiff import cvodes_integrator, simulate_cvodes
+
+    p = Parameters.paper(V0=0.002)
+    dry = dry_lyapunov_spectrum(system, p, 1, t_transient=1000.0, t_end=3000.0, rtol=1e-9, atol=1e-11, quiet=True)
+    for eps in (1e-4, 1e-5):
+        pe = system.check_parameters(p.replace(eps=eps))
+        x = simulate_cvodes(system, pe, t_end=1000.0, t_transient=999.0, record_every=1000, rtol=1e-9,
+                            atol=1e-11).x[-1]
+        F = cvodes_integrator(system, [1.0], 1e-9, 1e-11)
+        lam, err = largest_exponent(lambda y, _k: np.asarray(F(x0=y, p=pe)["xf"]).ravel(), x, 2000.0, 1.0)
+        assert abs(lam - dry.exponents[0]) < 3 * math.hypot(err, dry.stderr[0]), (eps, lam, err, dry)
