@@ -22,6 +22,11 @@ terms the modes are not stiff); events are found on its dense output and then po
 Newton's method on a re-integration from the last step (|dt| < ``EVENT_TOL`` = 1e-12 tau).
 Events within ``zeno_events`` of each other inside ``zeno_span`` tau stop the run with a
 ZenoError (accumulating events), never a hang.
+
+Tangent vectors (:func:`integrate_modes` ``tangent=``) follow each mode's variational equations
+(:meth:`DryFriction.tangent_mode`) and jump by the saltation matrix at every event
+(:meth:`DryFriction.saltation`); a :class:`Plane` collects section crossings, polished like the
+events.  :mod:`stickslip.nonsmooth_analysis` builds Lyapunov spectra and Poincare sections on them.
 """
 from __future__ import annotations
 
