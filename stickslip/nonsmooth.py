@@ -47,6 +47,7 @@ from .trajectory import Trajectory, run_metadata
 MODES = ("slip+", "slip-", "stick", "flight")
 EVENT_TOL = 1e-12  # event times are polished until the Newton correction is below this (tau)
 NEWTON_ITER = 6
+PUSH_OFF = 1e-13  # |v| given to a contact that starts to slip from v = 0 (tau-scaled velocity)
 
 
 class ZenoError(SimulationError):
@@ -223,10 +224,17 @@ class DryFriction:
         load = np.asarray(self._load(x)).ravel()[k]
         return float(force), float(self.mu_s[k] * load)
 
-    def hold(self, x: np.ndarray, k: int) -> None:
-        """Set contact k's held velocity so that v_k = 0 exactly (in place)."""
+    def hold(self, x: np.ndarray, k: int, v_new: float = 0.0) -> None:
+        """Set contact k's held velocity so that v_k = ``v_new`` (default 0 exactly; in place)."""
         v = float(np.asarray(self.parts(x)[1]).ravel()[k])
-        x[self.held[k]] -= v / self.gain[k]
+        x[self.held[k]] -= (v - v_new) / self.gain[k]
+
+    def push_off(self, x: np.ndarray, k: int, mode: str) -> None:
+        """Contact k starts to slip from v = 0 in ``mode``: give it v = +-PUSH_OFF (in place), so
+        its slip guard starts positive.  At g = 0 exactly a first step on which v stays 0 in
+        floating point, or a slip shorter than the step, would read as an event at the start and
+        repeat without end; 1e-13 is far below the tolerances."""
+        self.hold(x, k, PUSH_OFF if mode == "slip+" else -PUSH_OFF)
 
     def initial_mode(self, x: np.ndarray) -> tuple[str, ...]:
         n, v = (np.asarray(a).ravel() for a in self.parts(x))
@@ -237,7 +245,7 @@ class DryFriction:
 
     def resolve(self, x: np.ndarray, mode: tuple[str, ...], at_zero: list[int]) -> tuple[str, ...]:
         """Contacts in ``at_zero`` are put at v = 0 exactly (x in place) and stick when the stick
-        test passes, else slip in the direction of F_req."""
+        test passes, else slip in the direction of F_req (from v = +-PUSH_OFF)."""
         mode = list(mode)
         for k in at_zero:
             mode[k] = "stick"
@@ -246,6 +254,9 @@ class DryFriction:
             F, limit = self.stick_force(x, tuple(mode), k)
             if abs(F) > limit:
                 mode[k] = "slip+" if F > 0 else "slip-"
+        for k in at_zero:
+            if mode[k] != "stick":
+                self.push_off(x, k, mode[k])
         return tuple(mode)
 
     def switch(self, x: np.ndarray, mode: tuple[str, ...], hit: list[int]) -> tuple[str, ...]:
@@ -262,6 +273,7 @@ class DryFriction:
             elif mode[k] == "stick":
                 F, _ = self.stick_force(x, mode, k)
                 new[k] = "slip+" if F > 0 else "slip-"
+                self.push_off(x, k, new[k])
             else:  # landing
                 new[k] = "slip+" if v[k] > 0 else "slip-" if v[k] < 0 else "stick"
                 if new[k] == "stick":
