@@ -334,3 +334,19 @@ def test_regularised_largest_exponent_approaches_the_saltation_one(system):
         F = cvodes_integrator(system, [1.0], 1e-9, 1e-11)
         lam, err = largest_exponent(lambda y, _k: np.asarray(F(x0=y, p=pe)["xf"]).ravel(), x, 2000.0, 1.0)
         assert abs(lam - dry.exponents[0]) < 3 * math.hypot(err, dry.stderr[0]), (eps, lam, err, dry)
+
+
+def test_a_slip_shorter_than_a_step_from_v_zero_is_not_a_zeno_stop(system):
+    """A state met at tau = 3818 of the paper case (V0 = 0.002, eps = 0): contact I at v = 0 fails
+    the stick test by 1 % (slip-) and the required force returns inside mu_s n within 0.009 tau,
+    less than the first step.  From v = 0 exactly the guard -v read 0 and the run stopped with
+    50 events at one time; with the push-off (|v| = 1e-13) it slips 0.0089 tau, then sticks."""
+    x = np.array([0.03914856554522844, -0.02691039640967499, -0.020154241178522013, -0.007598048488052802,
+                  0.009627050901626463, -0.09560261751564683, -0.029251406008987176, 0.011305700245284546,
+                  -0.0039937720834551564, -0.05027118085201417, -0.003123871085267671, 0.002,
+                  0.008664847278843597, 0.05100685548150882, 0.004362921145869622, 0.002])
+    model = DryFriction(system, Parameters.paper(V0=0.002))
+    mode = model.resolve(x, ("slip-", "stick"), [0])
+    assert mode == ("slip-", "stick")
+    _, _, _, events = integrate_modes(model, x, mode, 0.0, 1.0, Settings(rtol=1e-9, atol=1e-11))
+    assert [e[2] for e in events] == ["slip- -> stick"] and 0.008 < events[0][0] < 0.01
