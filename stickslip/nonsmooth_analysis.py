@@ -79,6 +79,7 @@ def _start(system: System, params, x0, mu_s, rtol, atol, method, t_transient, t_
 
 
 def _tangents(N: int, n, Q0) -> np.ndarray:
+    """The N x n starting tangent vectors: ``Q0`` orthonormalised, or the first n unit vectors."""
     n = N if n is None else check_integer("n", n, low=1, high=N)
     if Q0 is None:
         return np.eye(N)[:, :n].copy()
