@@ -126,7 +126,7 @@ def _transient(system, x, p, h, n_tr):
         done += k
 
 
-def _qr_block(Q: np.ndarray, cols: slice) -> np.ndarray:
+def qr_block(Q: np.ndarray, cols: slice) -> np.ndarray:
     """Orthonormalise Q[:, cols] in place; return log|diag R|."""
     q, r = np.linalg.qr(Q[:, cols])
     d = np.diag(r)
@@ -150,7 +150,7 @@ def _advance_python(system, p, x, Q, h, nsteps, m, mk, split, ncol, perm, logs) 
             x[:] = 0.5 * (x + x[perm])
             Q[:, :split] = 0.5 * (Q[:, :split] - Q[perm, :split])
             Q[:, split:ncol] = 0.5 * (Q[:, split:ncol] + Q[perm, split:ncol])
-        inc = np.concatenate([_qr_block(Q, cs) for cs in (slice(0, split), slice(split, ncol)) if cs.stop > cs.start])
+        inc = np.concatenate([qr_block(Q, cs) for cs in (slice(0, split), slice(split, ncol)) if cs.stop > cs.start])
         if not np.all(np.isfinite(inc)):
             return -done
         logs += inc
@@ -215,8 +215,10 @@ def _at_rest(system, x, p) -> bool:
     return bool(np.linalg.norm(system.rhs(x, p)) <= 1e-9 * (1 + np.linalg.norm(x)))
 
 
-def _finish(logs, rec_t, rec_v, block_sums, widths, span, sel, tol, subspace, meta,
-            at_rest: bool = False, conserved: int = 0) -> LyapunovResult:
+def finish_spectrum(logs, rec_t, rec_v, block_sums, widths, span, sel, tol, subspace, meta,
+                    at_rest: bool = False, conserved: int = 0) -> LyapunovResult:
+    """The LyapunovResult of summed log-norms ``logs`` over ``span`` (tau): columns ``sel`` sorted,
+    running estimates, block-average standard errors (``block_sums`` over ``widths``), regime."""
     order = np.argsort(-logs[sel])
     idx = np.asarray(sel)[order] if not isinstance(sel, slice) else np.arange(len(logs))[sel][order]
     lam = logs[idx] / span
@@ -268,11 +270,11 @@ def lyapunov_spectrum(system, params, n: int | None = None, *, t_transient: floa
         if Q0.shape != (N, n):
             raise StateError(f"Q0 has shape {Q0.shape}; expected ({N}, {n})")
         Q[:, :n] = Q0
-    _qr_block(Q, slice(0, n))
+    qr_block(Q, slice(0, n))
     logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, n, n, blocks=blocks, t0=n_tr * h, quiet=quiet)
     meta = dict(h=h, t_transient=n_tr * h, t_end=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
                 names=list(system.state_names))
-    return _finish(logs, rt, rv, bs, w, nsteps * h, slice(0, n), tol, "full", meta, _at_rest(system, x, p),
+    return finish_spectrum(logs, rt, rv, bs, w, nsteps * h, slice(0, n), tol, "full", meta, _at_rest(system, x, p),
                    conserved)
 
 
@@ -330,8 +332,8 @@ def transverse_exponents(system, params, groups=None, *, t_transient: float = 10
                 names=list(names))
     span = nsteps * h
     rest = _at_rest(system, x, p)
-    trans = _finish(logs, rt, rv, bs, w, span, np.arange(na), tol, "transverse", meta, rest)
-    tang = _finish(logs, rt, rv, bs, w, span, np.arange(na, na + ns), tol, "tangential", meta, rest)
+    trans = finish_spectrum(logs, rt, rv, bs, w, span, np.arange(na), tol, "transverse", meta, rest)
+    tang = finish_spectrum(logs, rt, rv, bs, w, span, np.arange(na, na + ns), tol, "tangential", meta, rest)
     keep = slice(0, n)
     fields = {k: getattr(trans, k) for k in trans.__dataclass_fields__}
     fields.update(exponents=trans.exponents[keep], running=trans.running[:, keep], stderr=trans.stderr[keep])
