@@ -17,6 +17,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .errors import ParameterError, StateError
 from .params import Parameters
+from .support import check_integer, check_number
 from .symmetry import is_equivariant, normal_forces, swap_permutation, symmetry_bases
 
 
@@ -244,11 +245,13 @@ def _unstable(ev: np.ndarray) -> int:
     return int(np.count_nonzero(np.real(ev) > 0))
 
 
+#: at most this many parameter values on one branch (a guard against requests that cannot fit)
+MAX_VALUES = 100_000
+
+
 def _check_counts(n, tol) -> None:
-    if not (isinstance(n, (int, np.integer)) and n >= 2):
-        raise ParameterError(f"n={n!r} is invalid; allowed: an integer >= 2")
-    if not (tol > 0):
-        raise ParameterError(f"tol={tol!r} is invalid; allowed: a number > 0")
+    check_integer("n", n, low=2, high=MAX_VALUES)
+    check_number("tol", tol, low=0, low_open=True)
 
 
 def continuation(system, params, param: str = "V0", start: float | None = None, stop: float | None = None,

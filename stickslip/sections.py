@@ -40,6 +40,15 @@ class Section:
     def __len__(self) -> int:
         return len(self.t)
 
+    def __repr__(self) -> str:
+        plane = " + ".join(f"{c:g} {n}" for c, n in zip(self.coefficients, self.names) if c) or "0"
+        way = {1: "increasing", -1: "decreasing", 0: "both ways"}[self.direction]
+        span = f", tau in [{self.t[0]:g}, {self.t[-1]:g}]" if len(self.t) else ""
+        return f"Section({len(self.t)} crossings of {plane} = {self.value:g} ({way}){span})"
+
+    def _repr_html_(self) -> str:
+        return f"<b>Section</b>: {self!r}".replace("Section(", "(", 1)
+
     def to_dict(self) -> dict:
         return {"t": self.t.tolist(), "points": self.points.tolist(), "names": self.names,
                 "coefficients": self.coefficients.tolist(), "value": self.value, "direction": self.direction}

@@ -27,6 +27,14 @@ class Spectrum:
     method: str
     fs: float
 
+    def __repr__(self) -> str:
+        peaks = ", ".join(f"{f:.4g}" for f, _ in self.peaks[:3]) or "none"
+        return (f"Spectrum({self.state}, {self.method}, {len(self.freq)} frequencies up to {self.fs / 2:g} "
+                f"cycles per unit tau; strongest peaks at f = {peaks})")
+
+    def _repr_html_(self) -> str:
+        return f"<b>Spectrum</b>: {self!r}".replace("Spectrum(", "(", 1)
+
     def to_dict(self) -> dict:
         return {"state": self.state, "method": self.method, "fs": self.fs,
                 "peaks": [[f, p] for f, p in self.peaks],

@@ -17,6 +17,8 @@ SPEC_FORMAT = "stickslip-sweep-1"
 MODES = ("fresh", "follow")
 KINDS = ("bifurcation", "map")
 METHODS = ("maxima", "section")
+#: at most this many values per swept parameter (each point is a run: more cannot finish anyway)
+MAX_VALUES = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -130,7 +132,7 @@ class SweepSpec:
 
 def grid(start: float, stop: float, n: int, log: bool = False) -> tuple[float, ...]:
     """n values from start to stop, evenly or logarithmically spaced."""
-    check_integer("n", n, low=1)
+    check_integer("n", n, low=1, high=MAX_VALUES)
     start, stop = check_number("start", start), check_number("stop", stop)
     if log:
         if start <= 0 or stop <= 0:

@@ -1,0 +1,50 @@
+"""Tasks for the computed invariant objects of ``stickslip reproduce``: the complete V0 bifurcation
+diagram of eq. 39 (equilibrium branch and every cycle branch born at its Hopf points), the periodic
+orbits at the paper's cases and probes, and the eps -> 0 convergence study of each case.
+
+They run in the pool like :mod:`.tasks` and return plain data.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from .. import plots
+from ..convergence import convergence_study
+from ..orbit_plots import complete_bifurcation_diagram
+from ..orbits import bifurcation_branches, json_ready, paper_orbit_summary
+from ..params import Parameters
+from ..system import System
+from .settings import Settings
+
+DIAGRAM_FIGURE = "fig_bifurcation_complete.png"
+
+
+def task_orbits(s: dict, out: str) -> dict:
+    """The complete bifurcation diagram in V0 at the settings' k (figure written to ``out``) and
+    the periodic orbits, if any, at the cases and probes (from the paper protocol's run and on
+    the computed cycle branches), with their periods and Floquet multipliers."""
+    st = Settings(**s)
+    t0 = time.perf_counter()
+    system = System.load()
+    p = Parameters.defaults(system, k=st.k)
+    a, b, n = st.continuation
+    diagram = bifurcation_branches(system, p, "V0", a, b, n=int(n), h=st.h)
+    values = tuple(sorted({*st.cases, *st.probes}))
+    orbits = paper_orbit_summary(system, p, values, branches=diagram["objects"], t_transient=st.t_transient,
+                                 t_end=st.t_end, h=st.h)
+    diagram = json_ready(diagram)
+    title = f"Equilibria and periodic orbits of eq. 39 along $V_0$ (k = {st.k:g})"
+    plots.save(complete_bifurcation_diagram(diagram, state="X_I2", title=title), Path(out) / DIAGRAM_FIGURE)
+    return {"diagram": diagram, "orbits": {f"{v:g}": o for v, o in orbits.items()}, "figure": DIAGRAM_FIGURE,
+            "seconds": time.perf_counter() - t0}
+
+
+def task_convergence(V0: float, k: float, s: dict) -> dict:
+    """The eps -> 0 study of one case (:func:`stickslip.convergence.convergence_study`): eps =
+    1e-4, 1e-5, 1e-6 (CVODES; RK4 at h and h/2 where stable) against the event-driven eps = 0
+    flow, over the study's own window (quick runs: a shorter one)."""
+    st = Settings(**s)
+    system = System.load()
+    span = {} if not st.quick else {"t_transient": 200.0, "t_end": 600.0}
+    return convergence_study(system, {"V0": V0, "k": k}, quiet=True, **span)
