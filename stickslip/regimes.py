@@ -1,8 +1,28 @@
-"""The one place a regime is decided: from Lyapunov exponents, section values, amplitudes and
-the transverse exponents of a synchronous motion.
+"""The one place a regime is decided: from invariant objects, convergence evidence, Lyapunov
+exponents, section values, amplitudes and the transverse exponents of a synchronous motion.
 
 Every label of the toolkit (``lyapunov`` results, sweep points, ``stickslip reproduce``'s
-verdicts) comes from the functions here, so the rules are written once:
+verdicts) comes from the functions here, so the rules are written once.
+
+:func:`decide` (the full rules; the numbers come from :mod:`stickslip.evidence`) reads, in order:
+
+1. computed invariant objects -- a periodic orbit with its Floquet multipliers
+   (:func:`orbit_label`, the hook for the orbit continuation), the nearest equilibrium and its
+   eigenvalues: the distance to it decaying / growing exponentially gives "fixed point",
+   "transient (converging to the equilibrium, rate r)" or "escaping (from the equilibrium at rate
+   r, matching its eigenvalue lambda)";
+2. convergence evidence -- the spread |P_(n+m) - P_n| of the Poincare section points for
+   m = 1..16 and its exponential decay rate, the return times, and whether the spectral lines are
+   multiples of one frequency or combinations of two: "periodic (period-m)", "transient
+   (converging to a period-m orbit, rate r)", "quasi-periodic", "unbounded / drifting",
+   "undecided (span too short: ...)";
+3. exponents with standard errors: "chaotic" / "hyperchaotic" only where no convergence is seen.
+
+Any label drawn from a run whose stiffness monitor (:mod:`stickslip.stiffness`) left RK4's
+stability region carries ``flagged=True``.
+
+The short rules of :func:`classify` / :func:`regime_of` (exponents, amplitude and section values
+alone) are:
 
 - at rest (positions vary less than :data:`AMPLITUDE_TOL` over the record) -> ``fixed point``,
   whatever the finite-time exponents say;
@@ -147,3 +167,297 @@ def sync_stability(transverse, amp: float = np.inf, equilibrium: dict | None = N
 
 
 STABLE = {"stable": True, "unstable": False, "undecided": None}
+
+
+# ---- the full rules: invariant objects, convergence evidence, exponents ---------------------------
+
+#: the categories of :class:`Label` (``regime``)
+LABELS = ("fixed point", "periodic", "quasi-periodic", "chaotic", "hyperchaotic", "transient", "escaping",
+          "unbounded / drifting", "undecided")
+#: categories that are not the answer yet: a window with one of these is extended
+UNSETTLED = ("transient", "escaping", "undecided")
+#: an exponential trend counts when its fit explains this much of the variance of the log ...
+FIT_R2 = 0.9
+#: ... and it spans at least this many e-folds over the window
+MIN_EFOLDS = 1.0
+#: a fitted rate matches an eigenvalue's real part within this relative difference
+RATE_MATCH = 0.3
+#: section points recur (periodic orbit) when |P_(n+m) - P_n| / (their range) is below this
+PERIODIC_TOL = 1e-5
+#: section periods tried
+MAX_PERIOD = 16
+#: fewest crossings for a section verdict
+MIN_CROSSINGS = 12
+
+
+@dataclass(frozen=True)
+class Label:
+    """A regime label with what it rests on.
+
+    ``regime``: one of :data:`LABELS`; ``text``: the full label ("transient (converging to a
+    period-1 orbit, rate -2.1e-03 per tau)"); ``attractor``: what the motion is or converges to
+    ("fixed point", "periodic", ..., "none"); ``basis``: the evidence in words; ``flagged``: drawn
+    from a run outside RK4's stability region (not to be trusted)."""
+
+    regime: str
+    text: str
+    attractor: str
+    basis: str
+    flagged: bool = False
+
+    def to_dict(self) -> dict:
+        return {"regime": self.regime, "label": self.text, "attractor": self.attractor, "basis": self.basis,
+                "flagged": self.flagged}
+
+    def __str__(self) -> str:
+        return self.text + (" [FLAGGED: step outside RK4's stability region]" if self.flagged else "")
+
+
+def exponential_trend(t, y, blocks: int = 20) -> dict:
+    """Fit log(block maxima of y) = a + rate t (the envelope of an oscillating decay or growth).
+
+    Returns ``rate`` (per unit tau), ``r2`` of the fit, ``efolds`` = |rate| x span, ``start`` and
+    ``end`` (first and last block maxima); rate NaN when fewer than 4 positive blocks."""
+    t, y = np.asarray(t, float), np.abs(np.asarray(y, float))
+    nb = max(1, min(blocks, len(t) // 2))
+    tb = np.array([b.mean() for b in np.array_split(t, nb)]) if len(t) else np.zeros(0)
+    yb = np.array([b.max() for b in np.array_split(y, nb)]) if len(y) else np.zeros(0)
+    ok = yb > 0
+    out = {"rate": float("nan"), "r2": 0.0, "efolds": 0.0, "start": float(yb[0]) if yb.size else 0.0,
+           "end": float(yb[-1]) if yb.size else 0.0}
+    if ok.sum() < 4:
+        return out
+    ly = np.log(yb[ok])
+    A = np.vstack([np.ones(ok.sum()), tb[ok]]).T
+    coef, *_ = np.linalg.lstsq(A, ly, rcond=None)
+    res = ly - A @ coef
+    var = float(np.sum((ly - ly.mean()) ** 2))
+    out.update(rate=float(coef[1]), r2=float(1 - np.sum(res ** 2) / var) if var > 0 else 0.0,
+               efolds=float(abs(coef[1]) * (tb[ok][-1] - tb[ok][0])))
+    return out
+
+
+def _is_trend(fit: dict | None, sign: int) -> bool:
+    return bool(fit and np.isfinite(fit["rate"]) and np.sign(fit["rate"]) == sign and fit["r2"] >= FIT_R2
+                and fit["efolds"] >= MIN_EFOLDS)
+
+
+def section_convergence(times, points) -> dict:
+    """How the section points P_n (rows of ``points``, crossing ``times``) recur.
+
+    For m = 1..16, D_m(n) = max_i |P_(n+m),i - P_n,i| / (range of the points); ``period`` is the
+    smallest m whose final level (median of the last quarter of D_m) is within 10x the best,
+    ``spread`` that level, ``trend`` the exponential fit of D_m against time
+    (:func:`exponential_trend`), ``return_time_cv`` the relative spread of t_(n+m) - t_n over the
+    last quarter."""
+    t, P = np.asarray(times, float), np.atleast_2d(np.asarray(points, float))
+    n = len(t)
+    out = {"crossings": int(n), "period": None, "spread": None, "trend": None, "return_time_cv": None}
+    if n < MIN_CROSSINGS:
+        return out
+    scale = max(float(np.max(np.ptp(P, axis=0))), AMPLITUDE_TOL)
+    levels, series = {}, {}
+    for m in range(1, min(MAX_PERIOD, n // 3) + 1):
+        d = np.max(np.abs(P[m:] - P[:-m]), axis=1) / scale
+        series[m] = d
+        levels[m] = float(np.median(d[-max(2, len(d) // 4):]))
+    best = min(levels.values())
+    m = min(k for k, v in levels.items() if v <= max(10 * best, PERIODIC_TOL))
+    rt = t[m:] - t[:-m]
+    last = rt[-max(2, len(rt) // 4):]
+    out.update(period=m, spread=levels[m], trend=exponential_trend(t[m:], series[m], blocks=10),
+               return_time=float(np.mean(last)), return_time_cv=float(np.std(last) / np.mean(last)))
+    return out
+
+
+def spectral_structure(freqs, resolution: float) -> dict:
+    """Whether spectral lines ``freqs`` (cycles per tau, strongest first) are multiples of one
+    frequency or integer combinations |a f1 + b f2| (|a|, |b| <= 4) of two, within
+    2 x ``resolution``: ``{"structure": "none" | "one frequency" | "two frequencies" |
+    "other", "base": f0, "pair": [f1, f2]}``."""
+    f = np.sort(np.asarray([x for x in freqs if x > 0], float))
+    tol = 1.5 * float(resolution)
+    if f.size == 0:
+        return {"structure": "none", "base": None, "pair": None}
+
+    def harmonics_of(f0):
+        return f0 > 4 * tol and bool(np.all(np.abs(f / f0 - np.round(f / f0)) * f0 <= tol))
+
+    for q in range(1, 9):  # the base may be a subharmonic of the lowest line (period-q)
+        if harmonics_of(f[0] / q):
+            return {"structure": "one frequency", "base": float(f[0] / q), "pair": None}
+    ab = [(a, b) for a in range(-4, 5) for b in range(-4, 5) if (a, b) != (0, 0)]
+    for j in range(1, f.size):
+        f1, f2 = f[0], f[j]
+        combos = np.array([abs(a * f1 + b * f2) for a, b in ab])
+        if all(np.min(np.abs(combos - x)) <= tol for x in f):
+            return {"structure": "two frequencies", "base": None, "pair": [float(f1), float(f2)]}
+    return {"structure": "other", "base": None, "pair": None}
+
+
+def orbit_label(orbit) -> Label | None:
+    """The label from a computed periodic orbit (the hook for the orbit continuation): anything
+    with ``multipliers`` (Floquet multipliers, the trivial one included), ``stable`` (bool) and
+    ``period`` (tau).  A stable orbit is the attractor -> "periodic"; an unstable one is no
+    attractor -> None (the other evidence decides)."""
+    if orbit is None or not getattr(orbit, "stable", False):
+        return None
+    mu = np.sort(np.abs(np.asarray(orbit.multipliers, complex)))[::-1]
+    nontrivial = mu[1:] if mu.size > 1 else mu
+    return Label("periodic", f"periodic (computed orbit, period {orbit.period:.6g} tau)", "periodic",
+                 f"a computed periodic orbit of period {orbit.period:.6g} with largest non-trivial Floquet "
+                 f"multiplier |mu| = {nontrivial.max() if nontrivial.size else 0:.4f} < 1")
+
+
+def _equilibrium_label(ev: dict) -> Label | None:
+    """Rule 1: the distance to the nearest equilibrium at rest, decaying or growing exponentially."""
+    eq, dist = ev.get("equilibrium"), ev.get("distance")
+    if not eq or not dist:
+        return None
+    re, lam = eq["max_real"], complex(*eq["eigenvalue"])
+    which = f"its eigenvalue {lam.real:+.3e}{lam.imag:+.3e}i" + (f" ({eq['subspace']})" if eq.get("subspace") else "")
+    if ev["amplitude"] < AMPLITUDE_TOL and dist["end"] < AMPLITUDE_TOL:
+        if re < 0:
+            return Label("fixed point", "fixed point", "fixed point",
+                         f"at rest at the equilibrium (distance {dist['end']:.1e}; stable: max Re of {which})")
+        return Label("fixed point", f"fixed point (unstable: max Re of {which} > 0)", "none",
+                     f"at rest on an unstable equilibrium (distance {dist['end']:.1e}): a perturbation grows")
+    r = dist["rate"]
+    match = np.isfinite(r) and abs(r - re) <= RATE_MATCH * max(abs(re), 1e-12)
+    if _is_trend(dist, -1):
+        return Label("transient", f"transient (converging to the equilibrium, rate {r:+.2e} per tau)", "fixed point",
+                     f"distance to the equilibrium decays from {dist['start']:.1e} to {dist['end']:.1e} "
+                     f"({dist['efolds']:.1f} e-folds, fit r2 {dist['r2']:.3f}); max Re of {which}"
+                     + (" matches" if match else ""))
+    if _is_trend(dist, +1):
+        tail = f", matching {which}" if match else f"; {which} does not match"
+        return Label("escaping", f"escaping (from the equilibrium at rate {r:+.2e} per tau{tail})", "none",
+                     f"distance to the equilibrium grows from {dist['start']:.1e} to {dist['end']:.1e} "
+                     f"({dist['efolds']:.1f} e-folds, fit r2 {dist['r2']:.3f})")
+    return None
+
+
+def _section_label(ev: dict) -> Label | None:
+    """Rule 2: recurrence of the section points (periodic, converging, or not recurring)."""
+    sec = ev.get("section") or {}
+    if not sec.get("period"):
+        return None
+    m, spread, tr = sec["period"], sec["spread"], sec["trend"]
+    rt = f"return time {sec['return_time']:.6g} tau (relative spread {sec['return_time_cv']:.1e})"
+    if spread <= PERIODIC_TOL:
+        return Label("periodic", f"periodic (period-{m})", "periodic",
+                     f"{sec['crossings']} section crossings recur every {m} to {spread:.1e} of their range; {rt}")
+    if _is_trend(tr, -1):
+        return Label("transient", f"transient (converging to a period-{m} orbit, rate {tr['rate']:+.2e} per tau)",
+                     "periodic", f"the section spread |P(n+{m}) - P(n)| decays from {tr['start']:.1e} to "
+                     f"{tr['end']:.1e} of the points' range ({tr['efolds']:.1f} e-folds, fit r2 {tr['r2']:.3f}); {rt}")
+    if tr and np.isfinite(tr["rate"]) and tr["rate"] < 0 and tr["r2"] >= FIT_R2:
+        return Label("undecided", f"undecided (span too short: the period-{m} section spread decays at "
+                     f"{tr['rate']:+.2e} per tau, only {tr['efolds']:.2f} e-folds over the window)", "undecided",
+                     f"section spread {spread:.1e} of the range, still decaying; {rt}")
+    return None
+
+
+def _exponent_label(ev: dict, exponents, tol: float) -> Label:
+    """Rule 3: no convergence seen -- the exponents and the spectral lines decide."""
+    sec, spec = ev.get("section") or {}, ev.get("spectrum") or {}
+    lines = spec.get("structure", "none")
+    spread = f"section spread {sec['spread']:.2e} (period-{sec['period']} best)" if sec.get("period") else \
+        f"{sec.get('crossings', 0)} section crossings"
+    if exponents is None:
+        if lines == "two frequencies":
+            return Label("quasi-periodic", "quasi-periodic", "quasi-periodic",
+                         f"{spread}, not recurring; spectral lines are combinations of f1, f2 = {spec['pair']}")
+        return Label("undecided", "undecided (no exponents and no recurrence)", "undecided", spread)
+    lam = np.asarray(exponents.exponents, float)
+    se = np.nan_to_num(np.asarray(exponents.stderr, float))
+    n = n_significant(lam, se, tol)
+    ex = f"lambda1 = {lam[0]:+.4f} ± {se[0]:.4f}" + (f", lambda2 = {lam[1]:+.4f} ± {se[1]:.4f}" if lam.size > 1 else "")
+    if n >= 1:
+        reg = "hyperchaotic" if n >= 2 else "chaotic"
+        return Label(reg, reg, reg, f"{ex} ({n} above max({tol:g}, 3 standard errors)); {spread}, not recurring")
+    if lines == "two frequencies":
+        return Label("quasi-periodic", "quasi-periodic", "quasi-periodic",
+                     f"{ex}; {spread}, not recurring; lines at combinations of f1, f2 = {spec['pair']}")
+    if lam[0] > tol:
+        return Label("undecided", f"undecided (span too short: {ex} is not resolved from zero)", "undecided",
+                     f"{spread}, not recurring; spectral lines: {lines}")
+    return Label("undecided", f"undecided (span too short: {spread}, not recurring, no positive exponent, "
+                 f"spectral lines: {lines})", "undecided", ex)
+
+
+def decide(ev: dict, exponents=None, orbit=None, tol: float = DEFAULT_TOL) -> Label:
+    """The regime label of one window of a run from its evidence (see the module's rules).
+
+    Parameters
+    ----------
+    ev : dict
+        Evidence as made by :func:`stickslip.evidence.gather`: ``amplitude``, ``finite``,
+        ``equilibrium`` (``max_real``, ``eigenvalue`` [re, im], ``subspace``), ``distance`` and
+        ``envelope`` (:func:`exponential_trend` fits), ``section``
+        (:func:`section_convergence`), ``spectrum`` (:func:`spectral_structure` plus peaks),
+        ``stiffness`` (:func:`stickslip.stiffness.step_adequacy`).
+    exponents : optional
+        Anything with ``exponents`` and ``stderr`` (per unit tau), of the same motion.
+    orbit : optional
+        A computed periodic orbit (``multipliers``, ``stable``, ``period``): see :func:`orbit_label`.
+    tol : float
+        Exponents within max(tol, 3 standard errors) of zero count as zero (1/tau).
+
+    Returns
+    -------
+    Label
+    """
+    label = _decide(ev, exponents, orbit, tol)
+    st = ev.get("stiffness") or {}
+    if st and not st.get("inside", True):
+        label = Label(label.regime, label.text, label.attractor,
+                      label.basis + f"; RUN FLAGGED: max h|lambda| = {st['max_h_lambda']:.3g} > {st['bound']}", True)
+    return label
+
+
+def evidence_label(ev: dict, orbit=None) -> Label | None:
+    """Rules 1 and 2 alone (invariant objects and convergence evidence): None when only the
+    exponents can decide (then compute them and call :func:`decide`)."""
+    if not ev.get("finite", True):
+        return Label("unbounded / drifting", "unbounded / drifting (the run became non-finite)", "none",
+                     "non-finite state")
+    for rule in (lambda: orbit_label(orbit), lambda: _equilibrium_label(ev)):
+        label = rule()
+        if label is not None:
+            return label
+    env = ev.get("envelope")
+    if _is_trend(env, +1):
+        return Label("unbounded / drifting", f"unbounded / drifting (amplitude grows at {env['rate']:+.2e} per tau)",
+                     "none", f"oscillation envelope grows from {env['start']:.2e} to {env['end']:.2e} "
+                     f"({env['efolds']:.1f} e-folds, fit r2 {env['r2']:.3f}), no equilibrium eigenvalue matches")
+    label = _section_label(ev)
+    if label is not None:
+        return label
+    sec = ev.get("section") or {}
+    if sec.get("crossings", 0) < MIN_CROSSINGS:
+        return Label("undecided", f"undecided (span too short: {sec.get('crossings', 0)} section crossings, "
+                     f"at least {MIN_CROSSINGS} needed)", "undecided", f"amplitude {ev['amplitude']:.2e}")
+    return None
+
+
+def _decide(ev: dict, exponents, orbit, tol: float) -> Label:
+    label = evidence_label(ev, orbit)
+    return label if label is not None else _exponent_label(ev, exponents, tol)
+
+
+def full_space_label(in_manifold: Label, transverse_state: str, perturbed: Label | None = None) -> str:
+    """The label of a synchronous motion in the full phase space: a periodic or resting in-manifold
+    motion with an unstable transverse direction is "transversally unstable synchronous ...", not
+    chaos; ``perturbed``: what a slightly asymmetric start does."""
+    what = {"fixed point": "fixed point", "periodic": "periodic orbit"}.get(in_manifold.attractor)
+    if what is None or transverse_state == "stable":
+        text = in_manifold.text if transverse_state == "stable" else \
+            f"{in_manifold.text}, synchronisation {transverse_state}"
+    else:
+        text = f"transversally {transverse_state} synchronous {what}"
+        if in_manifold.regime == "transient":
+            text += " (approached slowly)"
+    if perturbed is not None and transverse_state != "stable":
+        text += f"; a perturbed start: {perturbed.text}"
+    return text

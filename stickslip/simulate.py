@@ -11,6 +11,7 @@ import numpy as np
 from . import __version__
 from .errors import ParameterError, SimulationError, StateError
 from .params import Parameters
+from .stiffness import step_adequacy
 from .support import check_integer, check_number, progress
 from .system import System
 from .trajectory import Trajectory
@@ -147,7 +148,9 @@ def simulate(system: System, params=None, *, t_end: float = 12000.0, t_transient
     _integrate(lambda n, rel, every, o: system.run_steps(x, p, h, n, rel, every, o), out, nsteps, first,
                record_every, quiet, lambda done, status: _diverged(system, x, done + status, h))
     t = (first + record_every * np.arange(nrec)) * h
-    return Trajectory(t, out, list(system.state_names), _meta(system, p, h, t_end, t_transient, record_every, start))
+    meta = _meta(system, p, h, t_end, t_transient, record_every, start)
+    meta["stiffness"] = step_adequacy(system, p, out, h, t=t)  # max h|lambda| over the record
+    return Trajectory(t, out, list(system.state_names), meta)
 
 
 def _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, quiet) -> list[Trajectory]:
@@ -188,6 +191,7 @@ def _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, qui
     trajs = []
     for members, out in zip(blocks, outs):
         for lane, m in enumerate(members):
-            trajs.append(Trajectory(t, out[:, :, lane], list(system.state_names),  # a view: no copy
-                                    _meta(system, ps[m], h, t_end, t_transient, record_every, xs[m])))
+            meta = _meta(system, ps[m], h, t_end, t_transient, record_every, xs[m])
+            meta["stiffness"] = step_adequacy(system, ps[m], out[:, :, lane], h, t=t)
+            trajs.append(Trajectory(t, out[:, :, lane], list(system.state_names), meta))  # a view: no copy
     return trajs

@@ -1,0 +1,176 @@
+"""The numbers behind a regime label, gathered from a run, and the window extended until the label
+is stable.
+
+:func:`gather` measures one recorded window: the nearest equilibrium and its eigenvalues, the
+distance to it and the oscillation envelope as exponential trends, the Poincare section's
+recurrence (:func:`stickslip.regimes.section_convergence`), the spectral lines and the
+stiffness monitor of the run.  :func:`label_motion` runs, decides with
+:func:`stickslip.regimes.decide` and, while the label is unsettled (transient, escaping,
+undecided), continues the run window after window (each twice the last) within a budget.
+Times are dimensionless tau; rates per unit tau; frequencies in cycles per unit tau.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .equilibria import fixed_points
+from .lyapunov import lyapunov_spectrum, transverse_exponents
+from .regimes import (UNSETTLED, Label, decide, evidence_label, exponential_trend, section_convergence,
+                      spectral_structure)
+from .sections import poincare_section
+from .simulate import simulate
+from .spectra import power_spectrum
+from .support import check_number, to_jsonable
+from .symmetry import sync_error
+from .system import System
+from .trajectory import Trajectory
+
+#: the paper's section (the paper does not say which; ours): dX_I2 = 0, decreasing
+PAPER_SECTION = ("dX_I2", 0.0, -1, "X_I2")
+#: spectral lines weaker than this fraction of the strongest are not used for the line structure
+LINE_FLOOR = 1e-3
+
+
+def nearest_equilibrium(system: System, p, x: np.ndarray, synchronous: bool = False) -> dict | None:
+    """The equilibrium nearest to ``x`` with its eigenvalue of largest real part (in-phase block
+    for an exactly ``synchronous`` motion, whose transverse directions it never feels)."""
+    nq = system.n_positions or system.n_states
+    pts = fixed_points(system, p, guesses=[np.asarray(x, float)[:nq], np.zeros(nq)], n_random=0)
+    if not pts:
+        return None
+    fp = min(pts, key=lambda f: float(np.max(np.abs(f.x - x))))
+    ev = fp.symmetric_eigenvalues if synchronous and fp.symmetric_eigenvalues is not None else fp.eigenvalues
+    top = ev[int(np.argmax(np.real(ev)))]
+    return {"x": fp.x, "max_real": float(top.real), "eigenvalue": [float(top.real), float(top.imag)],
+            "stable": bool(top.real < 0), "subspace": "in-phase block" if ev is not fp.eigenvalues else None}
+
+
+def _spectrum(traj: Trajectory, state: str) -> dict:
+    sp = power_spectrum(traj, state, n_peaks=8, prominence=1e-4)
+    df = float(sp.freq[1] - sp.freq[0]) if sp.freq.size > 1 else 0.0
+    top = sp.peaks[0][1] if sp.peaks else 0.0
+    lines = [f for f, pw in sp.peaks if pw >= LINE_FLOOR * top]
+    return {"state": state, "peaks": [[f, pw] for f, pw in sp.peaks[:5]], "resolution": df,
+            **spectral_structure(lines, df)}
+
+
+def gather(traj: Trajectory, system: System, params, *, section=PAPER_SECTION, synchronous: bool | None = None,
+           equilibrium: dict | None | bool = True) -> dict:
+    """The evidence of one recorded window (see the module docstring), JSON-ready.
+
+    Parameters
+    ----------
+    traj : Trajectory
+        The window (its ``meta["stiffness"]`` is copied).
+    system, params
+        The model and its parameters.
+    section : (plane state, value, direction, state)
+        Poincare section ``plane = value`` crossed in ``direction``; ``state`` for the spectrum.
+    synchronous : bool, optional
+        The motion is exactly on the synchronisation manifold (default: measured).
+    equilibrium : dict, None or True
+        The equilibrium (as :func:`nearest_equilibrium` gives); True: computed here.
+    """
+    p = system.check_parameters(params)
+    x = traj.x
+    npos = system.n_positions or system.n_states
+    if synchronous is None:
+        synchronous = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, x))) == 0.0
+    ev: dict = {"span": [float(traj.t[0]), float(traj.t[-1])], "h": traj.meta.get("h"),
+                "stiffness": traj.meta.get("stiffness"), "finite": bool(np.all(np.isfinite(x))),
+                "amplitude": float(np.max(np.ptp(x[:, :npos], axis=0))), "synchronous": synchronous}
+    if not ev["finite"]:
+        return ev
+    eq = nearest_equilibrium(system, p, x[-1], synchronous) if equilibrium is True else equilibrium
+    if eq is not None:
+        ev["equilibrium"] = {k: v for k, v in eq.items() if k != "x"}
+        ev["distance"] = exponential_trend(traj.t, np.max(np.abs(x - np.asarray(eq["x"])), axis=1))
+    ev["envelope"] = exponential_trend(traj.t, np.max(np.abs(x[:, :npos] - x[:, :npos].mean(0)), axis=1))
+    plane, value, direction, state = section
+    sec = poincare_section(traj, plane, value, direction=direction, system=system, params=p)
+    ev["section"] = section_convergence(sec.t, sec.points)
+    ev["spectrum"] = _spectrum(traj, state)
+    return to_jsonable(ev)
+
+
+def default_exponents(system: System, p, h: float, synchronous: bool, n: int = 4) -> Callable:
+    """``f(x0, span)`` -> exponents of the motion from x0 over span: in-manifold ones for an
+    exactly synchronous motion, else the ``n`` largest of the full spectrum."""
+    def f(x0, span):
+        if synchronous and system.groups:
+            return transverse_exponents(system, p, t_transient=0.0, t_end=span, h=h, x0=x0, quiet=True).tangential
+        return lyapunov_spectrum(system, p, n=min(n, system.n_states), t_transient=0.0, t_end=span, h=h, x0=x0,
+                                 quiet=True)
+    return f
+
+
+@dataclass
+class Motion:
+    """The label of a motion, the evidence of its last window, the windows tried ``(t0, t1,
+    label text)``, the exponents (if they were needed) and the last window's trajectory."""
+
+    label: Label
+    evidence: dict
+    windows: list = field(default_factory=list)
+    exponents: object = None
+    trajectory: Trajectory | None = None
+
+    @property
+    def span(self) -> list[float]:
+        return self.evidence["span"]
+
+    def to_dict(self) -> dict:
+        ex = self.exponents
+        return to_jsonable({**self.label.to_dict(), "evidence": self.evidence, "windows": self.windows,
+                            "exponents": None if ex is None else {"values": ex.exponents, "stderr": ex.stderr}})
+
+
+def _window_label(traj, system, p, section, exponents, lyapunov_span, orbit):
+    ev = gather(traj, system, p, section=section)
+    label, ex = evidence_label(ev, orbit), None
+    if label is None and exponents is not None:
+        ex = exponents(traj.x[0], lyapunov_span or float(traj.t[-1] - traj.t[0]))
+        ev["exponents"] = {"values": list(map(float, ex.exponents)), "stderr": list(map(float, ex.stderr)),
+                           "span": lyapunov_span}
+    return decide(ev, ex, orbit), ev, ex
+
+
+def label_motion(system: System, params=None, *, t_transient: float, t_end: float, h: float = 1e-3, x0=None,
+                 record_every: int = 10, section=PAPER_SECTION, budget: float | None = None,
+                 exponents: Callable | None | bool = True, lyapunov_span: float | None = None, orbit=None,
+                 traj: Trajectory | None = None, quiet: bool | None = True) -> Motion:
+    """Run from ``x0`` to ``t_end``, label the window [t_transient, t_end], and while the label is
+    unsettled (transient, escaping, undecided) run on, each window twice the last, until two
+    windows agree or the extra time exceeds ``budget`` (tau, default 4 x the first window).
+
+    ``exponents``: True (:func:`default_exponents`), a callable ``f(x0, span)`` or None; they are
+    computed only when the invariant objects and the convergence evidence decide nothing, over
+    ``lyapunov_span`` (default the window).  ``traj``: the first window, already run.  Returns a
+    :class:`Motion` whose evidence states the span used."""
+    p = system.check_parameters(params)
+    if traj is None:
+        traj = simulate(system, p, t_end=t_end, t_transient=t_transient, h=h, x0=x0, record_every=record_every,
+                        quiet=quiet)
+    window = float(traj.t[-1] - traj.t[0])
+    budget = check_number("budget", 4 * window if budget is None else budget, low=0)
+    if exponents is True:
+        sync = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, traj.x))) == 0.0
+        exponents = default_exponents(system, p, h, sync)
+    label, ev, ex = _window_label(traj, system, p, section, exponents, lyapunov_span, orbit)
+    windows, spent, previous = [[*ev["span"], label.text]], 0.0, None
+    while label.regime in UNSETTLED and spent + 2 * window <= budget + 1e-9 and not (
+            previous is not None and (previous.regime, previous.attractor) == (label.regime, label.attractor)
+            and label.regime != "undecided"):
+        window *= 2
+        t0 = float(traj.t[-1])
+        nxt = simulate(system, p, t_end=window, h=h, x0=traj.x[-1], record_every=record_every, quiet=quiet)
+        traj = Trajectory(nxt.t + t0, nxt.x, nxt.names, dict(nxt.meta, t_transient=t0, t_end=t0 + window))
+        spent += window
+        previous = label
+        label, ev, ex = _window_label(traj, system, p, section, exponents, lyapunov_span, orbit)
+        windows.append([*ev["span"], label.text])
+    ev["windows"] = len(windows)
+    return Motion(label, ev, windows, ex, traj)
