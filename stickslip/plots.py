@@ -23,7 +23,8 @@ from .support import atomic_path, make_folder
 SUBSYSTEM_COLOURS = {"I": "tab:blue", "II": "tab:orange"}
 REGIME_COLOURS = {"fixed point": "#4c72b0", "periodic": "#55a868", "quasi-periodic": "#c4ad66",
                   "chaotic": "#dd8452", "hyperchaotic": "#c44e52", "divergent": "#333333",
-                  "failed": "#999999", "irregular": "#dd8452"}
+                  "failed": "#999999", "irregular": "#dd8452", "transient": "#8172b3", "escaping": "#937860",
+                  "unbounded / drifting": "#000000", "undecided": "#bbbbbb"}
 
 
 # ---- names and labels ---------------------------------------------------------------------
@@ -224,15 +225,7 @@ def bifurcation_diagram(result, title: str | None = None, show_exponents: bool =
     fig, axes = _new(2 if has_l else 1, 1, w=9, h=4.2 if has_l else 5,
                      gridspec_kw={"height_ratios": [3, 1.3]} if has_l else None, sharex=True)
     ax = axes[0, 0]
-    branches = sorted({p["branch"] for p in result.points}) or ["fresh"]
-    colours = {"fresh": "k", "up": "tab:blue", "down": "tab:red"}
-    for b in branches:
-        x, y = result.scatter(b)
-        ax.plot(x, y, ",", ms=1, color=colours.get(b, "k"), alpha=0.8, rasterized=True)
-        ax.plot(x, y, ".", ms=1.2, color=colours.get(b, "k"), alpha=0.6, rasterized=True,
-                label={"up": f"{spec.param} increasing", "down": f"{spec.param} decreasing"}.get(b, b))
-    if len(branches) > 1:
-        ax.legend(markerscale=8, fontsize=8)
+    _regime_scatter(ax, result.points, spec.param)
     what = "local maxima of" if spec.method == "maxima" else "section points of"
     ax.set_ylabel(f"{what} {symbol(spec.state)}")
     pname = symbol(spec.param) if "_" in spec.param else f"${spec.param}$ [-]"
@@ -258,6 +251,26 @@ def bifurcation_diagram(result, title: str | None = None, show_exponents: bool =
                  fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def _regime_scatter(ax, points, param: str) -> None:
+    """Section points of each sweep point coloured by its regime label (marker by branch; a
+    point whose run was flagged by the stiffness monitor is circled in red)."""
+    marks = {"fresh": ".", "up": ".", "down": "+"}
+    seen: set = set()
+    for p in points:
+        y = np.asarray(p.get("points", []), float).ravel()
+        if not y.size:
+            continue
+        reg = str(p.get("regime", "?"))
+        x = np.full(y.size, p["values"][param])
+        ax.plot(x, y, marks.get(p.get("branch"), "."), ms=1.5, color=REGIME_COLOURS.get(reg, "k"),
+                rasterized=True, label=None if reg in seen else reg)
+        seen.add(reg)
+        if p.get("flagged"):
+            ax.plot(x[:1], y[:1], "o", mfc="none", ms=6, color="tab:red")
+    if seen:
+        ax.legend(markerscale=6, fontsize=7, loc="best", title="regime (red ring: step flagged)", title_fontsize=7)
 
 
 def regime_map(result, title: str | None = None):

@@ -1,4 +1,7 @@
-"""What one sweep point computes (in the workers): a batched run, the section, the exponents."""
+"""What one sweep point computes (in the workers): a batched run, the section, the exponents, and
+the evidence behind the point's label (:func:`stickslip.evidence.gather`, decided by
+:func:`stickslip.regimes.decide`): exponents with standard errors, section spread and its decay,
+spectral peaks, max h|lambda| of the run, the span."""
 from __future__ import annotations
 
 import os
@@ -7,8 +10,9 @@ import traceback
 
 import numpy as np
 
+from ..evidence import gather
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
-from ..regimes import amplitude, classify_points, regime_of, sync_stability
+from ..regimes import amplitude, classify_points, decide, sync_stability
 from ..sections import local_maxima, poincare_section
 from ..simulate import simulate
 from ..symmetry import sync_error
@@ -27,7 +31,7 @@ def _section_points(system, traj, spec: SweepSpec) -> tuple[np.ndarray, np.ndarr
     return np.asarray(sec.t, float), np.asarray(vals, float)
 
 
-def _exponents(system, params, x0, spec: SweepSpec, synchronous: bool, amp: float, section=None) -> dict:
+def _exponents(system, params, x0, spec: SweepSpec, synchronous: bool, amp: float) -> tuple[dict, object]:
     """Lyapunov measurements asked for by the spec, from the attractor point ``x0``.
 
     An exactly synchronous run (the symmetric zero start of identical subsystems) lives on the
@@ -35,32 +39,45 @@ def _exponents(system, params, x0, spec: SweepSpec, synchronous: bool, amp: floa
     ``lambda1``, the ``regime`` of the motion) and transverse ones (``transverse``,
     ``lambda_t``), from one run of :func:`lyapunov.transverse_exponents`.  Other runs get the
     ``n_exponents`` largest of the full spectrum (and, if asked, the transverse exponents of
-    the synchronous motion through their projection on the manifold)."""
+    the synchronous motion through their projection on the manifold).  Also returns the result
+    the label reads (None when no exponents were asked for)."""
     out: dict = {}
     want_l = spec.lyapunov or spec.kind == "map"
     if not (want_l or spec.transverse):
-        return out
+        return out, None
     n = max(1, min(spec.n_exponents, system.n_states))
     if synchronous and system.groups:
         tr = transverse_exponents(system, params, t_transient=0.0, t_end=spec.lyapunov_span, h=spec.h, x0=x0, quiet=True)
         if want_l and tr.tangential is not None:
             out["exponents"] = np.asarray(tr.tangential.exponents[:n], float)
+            out["stderr"] = np.asarray(tr.tangential.stderr[:n], float)
             out["lambda1"] = float(tr.tangential.exponents[0])
-            out["regime"] = regime_of(tr.tangential, amp, section)
         out["transverse"] = np.asarray(tr.exponents, float)
+        out["transverse_stderr"] = np.asarray(tr.stderr, float)
         out["lambda_t"] = float(tr.exponents[0])
         out["synchronisation"] = sync_stability(tr, amp)[0]
-        return out
+        return out, (tr.tangential if want_l else None)
+    res = None
     if want_l:
         res = lyapunov_spectrum(system, params, n=n, t_transient=0.0, t_end=spec.lyapunov_span, h=spec.h, x0=x0, quiet=True)
         out["exponents"] = np.asarray(res.exponents, float)
+        out["stderr"] = np.asarray(res.stderr, float)
         out["lambda1"] = float(res.exponents[0])
-        out["regime"] = regime_of(res, amp, section)
     if spec.transverse:
         tr = transverse_exponents(system, params, t_transient=0.0, t_end=spec.lyapunov_span, h=spec.h, x0=x0, quiet=True)
         out["transverse"] = np.asarray(tr.exponents, float)
         out["lambda_t"] = float(tr.exponents[0])
-    return out
+    return out, res
+
+
+def _label(system, spec: SweepSpec, params, traj, ex) -> dict:
+    """The point's label with the evidence behind it."""
+    plane = spec.section_state or "d" + spec.state
+    ev = gather(traj, system, params, section=(plane, spec.section_value, spec.direction or -1, spec.state))
+    label = decide(ev, ex)
+    return {"regime": label.regime, "label": label.text, "label_basis": label.basis, "attractor": label.attractor,
+            "flagged": label.flagged, "evidence": ev, "span": ev["span"],
+            "max_h_lambda": (ev.get("stiffness") or {}).get("max_h_lambda")}
 
 
 def _finish(system, spec: SweepSpec, point: dict, params, traj, t0: float) -> dict:
@@ -68,7 +85,7 @@ def _finish(system, spec: SweepSpec, point: dict, params, traj, t0: float) -> di
     if vals.size > spec.max_points:
         ts, vals = ts[-spec.max_points:], vals[-spec.max_points:]
     x_end = np.array(traj.x[-1], float)
-    res = dict(point, points=vals, times=ts, x_end=x_end, regime=classify_points(vals), error=None)
+    res = dict(point, points=vals, times=ts, x_end=x_end, section_class=classify_points(vals), error=None)
     synchronous = False
     if system.groups:
         d = sync_error(system.state_names, system.groups, traj.x)
@@ -76,7 +93,9 @@ def _finish(system, spec: SweepSpec, point: dict, params, traj, t0: float) -> di
         synchronous = bool(np.max(d) == 0.0)
     amp = amplitude(traj.x, system.n_positions or system.n_states)
     res["amplitude"] = amp
-    res.update(_exponents(system, params, x_end, spec, synchronous, amp, vals))
+    out, ex = _exponents(system, params, x_end, spec, synchronous, amp)
+    res.update(out)
+    res.update(_label(system, spec, params, traj, ex))
     res["elapsed"] = time.perf_counter() - t0
     res["pid"] = os.getpid()
     return res
