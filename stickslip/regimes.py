@@ -272,7 +272,8 @@ def section_convergence(times, points) -> dict:
 
 def spectral_structure(freqs, resolution: float) -> dict:
     """Whether spectral lines ``freqs`` (cycles per tau, strongest first) are multiples of one
-    frequency or integer combinations |a f1 + b f2| (|a|, |b| <= 4) of two, within
+    frequency or integer combinations |a f1 + b f2| (|a|, |b| <= 4) of two whose ratio is no p/q with q <= 8
+    at this resolution, within
     2 x ``resolution``: ``{"structure": "none" | "one frequency" | "two frequencies" |
     "other", "base": f0, "pair": [f1, f2]}``."""
     f = np.sort(np.asarray([x for x in freqs if x > 0], float))
@@ -289,6 +290,8 @@ def spectral_structure(freqs, resolution: float) -> dict:
     ab = [(a, b) for a in range(-4, 5) for b in range(-4, 5) if (a, b) != (0, 0)]
     for j in range(1, f.size):
         f1, f2 = f[0], f[j]
+        if f1 <= 4 * tol or any(abs(q * f2 - round(q * f2 / f1) * f1) <= q * tol for q in range(1, 9)):
+            continue  # too close to a rational ratio p/q (q <= 8) at this resolution: not independent
         combos = np.array([abs(a * f1 + b * f2) for a, b in ab])
         if all(np.min(np.abs(combos - x)) <= tol for x in f):
             return {"structure": "two frequencies", "base": None, "pair": [float(f1), float(f2)]}

@@ -5,7 +5,8 @@ from derivation.paper import CASES
 
 from ..regimes import n_significant
 
-REGIME_WORDS = ("hyperchaotic", "quasi-periodic", "fixed point", "chaotic", "periodic")
+REGIME_WORDS = ("hyperchaotic", "quasi-periodic", "fixed point", "chaotic", "periodic", "transient", "escaping",
+                "unbounded / drifting", "undecided")
 
 
 def paper_cases() -> dict[float, str]:
@@ -37,37 +38,34 @@ def verdict(claimed: str, measured: str) -> str:
 
 
 def evidence(case: dict) -> str:
-    span = case["span"]
-    sp = f"over tau in [{span[0]:,.0f}, {span[1]:,.0f}] from the paper's zero initial state"
-    ex, se = case["exponents"], case["exponent_stderr"]
-    claim = case["claimed_regime"]
-    if case["regime"] == "fixed point":
-        eq = case.get("equilibrium") or {}
-        extra = ""
-        if eq.get("max_real_part_in_phase") is not None:
-            extra = (f"; the equilibrium is {'stable' if eq['stable_in_phase'] else 'unstable'} within the "
-                     f"synchronisation manifold (in-phase eigenvalues max Re {eq['max_real_part_in_phase']:+.1e}) "
-                     f"and transversally {'stable' if eq['stable_transverse'] else 'unstable'} "
-                     f"(max Re {eq['max_real_part_transverse']:+.1e})")
-        return (f"The motion comes to rest at the equilibrium, a fixed point, {sp} (largest excursion of a position "
-                f"{case['amplitude']:.1e}){extra}, whereas the paper claims {claim} motion.")
+    """The verdict's evidence in words: the label, what it rests on, span, step and the stiffness
+    monitor, the exponents with standard errors."""
+    span, st = case["span"], case.get("stiffness") or {}
+    sp = (f"over tau in [{span[0]:,.0f}, {span[1]:,.0f}] from the paper's zero initial state, RK4 h = {case['h']:g} "
+          f"(max h|lambda| = {st.get('max_h_lambda', float('nan')):.2f}, "
+          f"{'inside' if st.get('inside', True) else 'OUTSIDE'} RK4's stability region |h lambda| <= 2.785)")
     if case.get("in_manifold_exponents") is not None:
-        ex, se, ky = case["in_manifold_exponents"], case["in_manifold_stderr"], case["in_manifold_kaplan_yorke"]
-        which = "in-manifold (synchronous) Lyapunov exponent"
+        ex, se, which = case["in_manifold_exponents"], case["in_manifold_stderr"], "in-manifold (synchronous)"
     else:
-        ky, which = case["kaplan_yorke"], "Lyapunov exponent"
+        ex, se, which = case["exponents"], case["exponent_stderr"], "full-space"
     n = n_significant(ex, se)
-    return (f"{sp[0].upper() + sp[1:]} the largest {which} is {ex[0]:+.4f} ± {se[0]:.4f}, and "
-            f"{n} of these exponents {'lies' if n == 1 else 'lie'} more than 3 standard errors (and 0.001) above "
-            f"zero (Kaplan-Yorke dimension "
-            f"{ky:.1f}): {case['regime']} motion, where the paper claims {claim} motion.")
+    eq = case.get("equilibrium") or {}
+    stab = ""
+    if eq.get("max_real_part_in_phase") is not None:
+        stab = (f"; the equilibrium's in-phase eigenvalues have max Re {eq['max_real_part_in_phase']:+.1e}, its "
+                f"transverse ones {eq['max_real_part_transverse']:+.1e}")
+    flag = " THE RUN IS FLAGGED BY THE STIFFNESS MONITOR: the label is not trustworthy." if case.get("flagged") else ""
+    return (f"**{case['label']}** {sp}: {case['label_basis']}{stab}. Largest {which} Lyapunov exponent "
+            f"{ex[0]:+.4f} ± {se[0]:.4f} ({n} above max(0.001, 3 standard errors)); largest excursion of a position "
+            f"{case['amplitude']:.1e}. The paper claims {case['claimed_regime']} motion; measured: "
+            f"{case['regime']}.{flag}")
 
 
 def claim_comparison(summary: dict) -> list[dict]:
     """One computed statement per claim of the paper (abstract and conclusions)."""
     cases = summary["cases"]
     runs = [(f"V0 = {c['V0']:g} (paper case, zero start)", c["regime"]) for c in cases]
-    runs += [(f"V0 = {p['V0']:g} (probe, zero start)", p["regime"]) for p in summary["probes"]]
+    runs += [(f"V0 = {p['V0']:g} (probe, zero start)", p.get("measured", p["regime"])) for p in summary["probes"]]
     for c in cases:
         runs += [(f"V0 = {c['V0']:g}, k = {s['k']:g}, perturbed start", s["perturbed_regime"])
                  for s in c["coupling_scan"]]

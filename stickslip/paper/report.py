@@ -27,13 +27,20 @@ def _header(s: dict, st: dict) -> list[str]:
           f"record tau in [{st['t_transient']:,.0f}, {st['t_end']:,.0f}] "
           f"(every {st['record_every']} steps), section-4 parameters of the paper.",
           f"Lyapunov exponents: Benettin/QR over {st['lyapunov_span']:,.0f} time units from the state at "
-          f"tau = {st['t_transient']:,.0f}. Regime: a run whose positions vary less than {AMPLITUDE_TOL:g} over "
-          "the record is at rest (fixed point) whatever its finite-time exponents; otherwise exponents more than "
-          "max(0.001, 3 standard errors) above zero are positive (two or more: hyperchaotic, one: chaotic); "
-          "without a positive one the local maxima of X_I2 decide (a few values repeated: periodic, a "
-          "continuum: quasi-periodic). The zero start stays exactly synchronous, so its motion is classified "
-          "by the exponents within the synchronisation manifold; the transverse ones decide whether that "
-          "synchronous motion is stable.", "",
+          f"tau = {st['t_transient']:,.0f}. Labels (`stickslip.regimes.decide`) read, in this order: the nearest "
+          "equilibrium and its eigenvalues (at rest, below "
+          f"{AMPLITUDE_TOL:g}: fixed point; distance decaying / growing exponentially: transient converging to it / "
+          "escaping from it, with the fitted rate against the eigenvalue); the oscillation envelope (growing: "
+          "unbounded / drifting); the recurrence of the Poincaré section points |P(n+m) - P(n)| for m = 1..16 "
+          "(below 1e-5 of their range: periodic; decaying exponentially over at least one e-fold: transient "
+          "converging to a period-m orbit; decaying more slowly: undecided, span too short); only then the "
+          "exponents (more than max(0.001, 3 standard errors) above zero: chaotic / hyperchaotic) and the "
+          "spectral lines (combinations of two frequencies: quasi-periodic). An unsettled label makes the "
+          "window longer (probes and perturbed starts: up to 4 windows more). Every run carries a stiffness "
+          "monitor, max h|lambda| of the Jacobian over its record; beyond RK4's stability bound 2.785 the label "
+          "is flagged and the run repeated at h/2 until it is inside and the label agrees at h and h/2. The "
+          "zero start stays exactly synchronous, so its motion is labelled with the exponents within the "
+          "synchronisation manifold; the transverse ones decide whether that synchronous motion is stable.", "",
           f"**Coupling.** {s['coupling']['note']}. From the paper's zero initial state the two identical "
           "subsystems stay exactly equal (phi_I = phi_II), so the coupling term k (phi_I - phi_II) vanishes: "
           "mathematically the trajectory does not depend on k. "
@@ -51,9 +58,12 @@ def _header(s: dict, st: dict) -> list[str]:
 def _verdicts(s: dict, st: dict) -> list[str]:
     """The verdict table and each verdict's evidence."""
     L: list[str] = []
-    L += ["## Verdicts", "", "| case | paper's claim | measured | verdict |", "|---|---|---|---|"]
+    L += ["## Verdicts", "", "| case | paper's claim | label (evidence below) | max h·abs(λ) | verdict |",
+          "|---|---|---|---|---|"]
     for c in s["cases"]:
-        L.append(f"| V0 = {c['V0']:g}, k = {c['k']:g} | {c['claim']} | {c['regime']} | **{c['verdict']}** |")
+        stf = c.get("stiffness") or {}
+        L.append(f"| V0 = {c['V0']:g}, k = {c['k']:g} | {c['claim']} | {c['label']}{' **FLAGGED**' if c['flagged'] else ''} "
+                 f"| {stf.get('max_h_lambda', float('nan')):.2f} | **{c['verdict']}** |")
     L.append("")
     for c in s["cases"]:
         L.append(f"- V0 = {c['V0']:g}: {c['evidence']}")
@@ -71,8 +81,8 @@ def _cases(s: dict, st: dict) -> list[str]:
     for c in s["cases"]:
         f = c["figures"]
         L += [f"## Case V0 = {c['V0']:g}", ""]
-        L.append(f"Measured regime of the motion: **{c['regime']}** (the zero start stays on the synchronisation "
-                 f"manifold; counting the transverse directions too: {c['regime_full_space']}). "
+        L.append(f"Label of the motion: **{c['label']}** (the zero start stays on the synchronisation "
+                 f"manifold; in the full phase space: {c['regime_full_space']}). "
                  f"Largest excursion of a position over the record: {c['amplitude']:.3g}.")
         L.append("")
         if c.get("in_manifold_exponents") is not None:
@@ -147,15 +157,18 @@ def _coupling(s: dict, st: dict) -> list[str]:
     L: list[str] = []
     L += ["## Coupling", "", "![Transverse exponents against k](fig_transverse_vs_k.png)", "",
           f"Perturbed start: zero state with {st['perturb_state']} = {st['perturbation']:g} (one subsystem only).", "",
-          "| case | k | zero start: regime (full space) | largest transverse exponent | synchronisation | "
-          "perturbed start: regime | λ1 | sync error (rms) |",
-          "|---|---|---|---|---|---|---|---|"]
+          "| case | k | zero start (full space) | largest transverse exponent | synchronisation | "
+          "perturbed start: label | λ1 | sync error (rms) | span, h, max h·abs(λ) |",
+          "|---|---|---|---|---|---|---|---|---|"]
     for c in s["cases"]:
         for e in c["coupling_scan"]:
+            sp = e["perturbed_span"]
             L.append(f"| V0 = {c['V0']:g} | {e['k']:g} | {e['zero_start_regime_full_space']} | "
                      f"{e['transverse_max']:+.5f} ± {e['transverse_stderr']:.5f} | "
-                     f"{e['synchronisation']} ({e['synchronisation_basis']}) | {e['perturbed_regime']} | "
-                     f"{e['perturbed_lambda1']:+.4f} | {e['perturbed_sync_rms']:.2e} |")
+                     f"{e['synchronisation']} ({e['synchronisation_basis']}) | {e['perturbed_label']}"
+                     f"{' **FLAGGED**' if e['perturbed_flagged'] else ''} | "
+                     f"{e['perturbed_lambda1']:+.4f} ± {e['perturbed_stderr1']:.4f} | {e['perturbed_sync_rms']:.2e} | "
+                     f"[{sp[0]:,.0f}, {sp[1]:,.0f}], {e['perturbed_h']:g}, {e['perturbed_max_h_lambda']:.2f} |")
     L.append("")
     for c in s["cases"]:
         scan = c["coupling_scan"]
@@ -179,13 +192,16 @@ def _probes(s: dict, st: dict) -> list[str]:
     if s["probes"]:
         L += ["## Probe belt speeds", "",
               f"Zero start, k = {s['coupling']['k']:g}; exponents over {st['lyapunov_span_scan']:,.0f} time units.", "",
-              "| V0 | regime of the motion | largest in-manifold exponent | largest transverse exponent | "
-              "counting transverse directions |", "|---|---|---|---|---|"]
+              "| V0 | label | largest in-manifold exponent | largest transverse exponent | span, h, max h·abs(λ) | "
+              "step |", "|---|---|---|---|---|---|"]
         for p in s["probes"]:
             tr = (f"{p['transverse_max']:+.4f} ± {p['transverse_stderr']:.4f}" if p.get("in_manifold") else "—")
-            L.append(f"| {p['V0']:g} | {p['regime']} | {p['lambda1']:+.4f} ± {p['stderr1']:.4f} | {tr} | "
-                     f"{p.get('regime_full_space', '—')} |")
+            sp = p["span"]
+            L.append(f"| {p['V0']:g} | {p['label']}{' **FLAGGED**' if p['flagged'] else ''} | "
+                     f"{p['lambda1']:+.4f} ± {p['stderr1']:.4f} | {tr} | [{sp[0]:,.0f}, {sp[1]:,.0f}], {p['h']:g}, "
+                     f"{p['max_h_lambda']:.2f} | {p['step']['note']} |")
         L.append("")
+        L += [f"- V0 = {p['V0']:g}: {p['basis']}." for p in s["probes"]] + [""]
     return L
 
 

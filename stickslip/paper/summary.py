@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import __version__
-from ..regimes import AMPLITUDE_TOL, STABLE, regime_of, sync_stability, union
+from ..regimes import AMPLITUDE_TOL, STABLE, Label, decide, full_space_label, regime_of, sync_stability, union
 from .claims import claim_comparison, claimed_regime, evidence, paper_cases, verdict
 from .settings import Settings
 
@@ -23,6 +23,16 @@ def equilibrium_entry(equilibria: list[dict]) -> dict | None:
             "normal_forces": e.get("normal_forces"), "contact": e.get("contact"), "count": len(equilibria)}
 
 
+def measured(label: Label) -> str:
+    """The regime a verdict compares with the claim: what a converging transient converges to,
+    else the label's category."""
+    return label.attractor if label.regime == "transient" else label.regime
+
+
+def _perturbed_label(pr: dict) -> Label:
+    return Label(pr["regime"], pr["label"], pr["attractor"], pr["basis"], pr["flagged"])
+
+
 def scan_entry(results: dict, i: int, k: float, st: Settings, equilibria_k: dict) -> dict:
     """For one k: transverse exponents of the zero-start (synchronous) orbit, its regime in the
     full phase space (on the manifold the spectrum is the union of the in-manifold and the
@@ -35,14 +45,20 @@ def scan_entry(results: dict, i: int, k: float, st: Settings, equilibria_k: dict
     else:
         zero = regime_of(union(tr, main) if main is not None else tr, amp, mx)
     eq = equilibria_k.get((i, k))
-    sync_state, basis = sync_stability(tr, amp, eq)
-    return {"k": k, "zero_start_regime_full_space": zero,
+    c = results[("case", i)]
+    label = decide(c["evidence"], main if main is not None else results[("lyapunov", i)])
+    sync_state, basis = sync_stability(tr, 0.0 if label.attractor == "fixed point" else amp, eq)
+    return {"k": k, "zero_start_regime_full_space": full_space_label(label, sync_state, _perturbed_label(pr)),
+            "zero_start_exponent_regime_full_space": zero,
             "zero_start_regime_in_manifold": regime_of(main, amp, mx) if main else None,
             "transverse_max": float(np.max(tr.exponents)), "transverse_stderr": float(tr.stderr[0]),
             "equilibrium_transverse_max_real": eq.get("max_real_part_transverse") if eq else None,
             "synchronisation": sync_state, "synchronisation_basis": basis,
             "synchronisation_stable": STABLE[sync_state],
-            "perturbed_regime": pr["regime"], "perturbed_lambda1": pr["lambda1"],
+            "perturbed_regime": measured(_perturbed_label(pr)), "perturbed_label": pr["label"],
+            "perturbed_basis": pr["basis"], "perturbed_flagged": pr["flagged"], "perturbed_step": pr["step"],
+            "perturbed_max_h_lambda": pr["max_h_lambda"], "perturbed_lambda1": pr["lambda1"],
+            "perturbed_stderr1": pr["stderr1"],
             "perturbed_sync_rms": pr["sync_rms"], "perturbed_amplitude": pr["amplitude"],
             "perturbed_span": pr["span"], "perturbed_h": pr["h"]}
 
@@ -55,13 +71,18 @@ def case_entry(results: dict, i: int, V0: float, st: Settings, equilibria_k: dic
     claims = paper_cases()
     claim = claims.get(V0, claims.get(round(V0, 6), "no claim"))
     eq = equilibrium_entry(c["equilibria"])
-    sync_state, basis = sync_stability(tr, amp, eq)
+    label = decide(c["evidence"], tg if tg else ly)
+    # at (or converging to) the equilibrium its transverse eigenvalues decide synchronisation exactly
+    sync_state, basis = sync_stability(tr, 0.0 if label.attractor == "fixed point" else amp, eq)
+    # the zero start stays exactly on the synchronisation manifold: the label of the motion reads
+    # the in-manifold exponents; the full-space one says whether the synchronous motion is stable
+    pr = results[("perturbed", i, st.k)] if ("perturbed", i, st.k) in results else None
     entry = {
         "V0": V0, "k": st.k, "claim": claim, "claimed_regime": claimed_regime(claim),
-        # the zero start stays exactly on the synchronisation manifold: the regime of the motion
-        # is that of the in-manifold exponents; the full-space one also counts the transverse ones
-        "regime": regime_of(tg if tg else ly, amp, c["maxima"]),
-        "regime_full_space": regime_of(ly, amp, c["maxima"]),
+        "regime": measured(label), "label": label.text, "label_basis": label.basis, "flagged": label.flagged,
+        "regime_full_space": full_space_label(label, sync_state, _perturbed_label(pr) if pr else None),
+        "exponent_regime_full_space": regime_of(ly, amp, c["maxima"]),
+        "evidence_numbers": c["evidence"], "stiffness": c["evidence"].get("stiffness"),
         "maxima_X_I2": c["maxima_class"], "lyapunov_regime": ly.regime,
         "in_manifold_exponents": tg.exponents if tg else None, "in_manifold_stderr": tg.stderr if tg else None,
         "in_manifold_kaplan_yorke": tg.kaplan_yorke if tg else None,
@@ -103,7 +124,8 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
         "settings": st.to_dict(), "parameters": main["parameters"],
         "coupling": {"k": st.k, "note": "The paper gives no value for the coupling k (eq. 39); "
                      f"{st.k:g} is ours", "zero_start_check": main["k_check"], "k_values": list(st.k_values)},
-        "cases": cases, "probes": [results[("probe", V0)] for V0 in st.probes],
+        "cases": cases, "probes": [dict(results[("probe", V0)], measured=measured(_perturbed_label(results[("probe", V0)])))
+                                    for V0 in st.probes],
         "bifurcations": main["continuation"].bifurcations, "continuation_stopped": main["continuation"].stopped,
         "verify": results[("verify",)],
         "figures": {"equilibria": "fig_equilibria.png", "lyapunov": "fig_lyapunov.png",

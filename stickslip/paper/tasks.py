@@ -16,10 +16,11 @@ import derivation
 
 from .. import plots
 from ..equilibria import fixed_points
+from ..evidence import Motion, gather, label_motion
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
 from ..params import Parameters
 from ..paths import cache_dir
-from ..regimes import AMPLITUDE_TOL, amplitude, classify_points, regime_of, union
+from ..regimes import AMPLITUDE_TOL, amplitude, classify_points
 from ..sections import local_maxima, poincare_section
 from ..simulate import simulate
 from ..spectra import power_spectrum
@@ -34,10 +35,39 @@ def _model(V0: float, k: float) -> tuple[System, Parameters]:
     return system, Parameters.defaults(system, V0=V0, k=k)
 
 
-def _run(system: System, p: Parameters, st: Settings, x0=None):
-    """The paper protocol: from x0 (zeros) to t_end, recording [t_transient, t_end]."""
-    return simulate(system, p, t_end=st.t_end, t_transient=st.t_transient, h=st.h, x0=x0,
-                    record_every=st.record_every, quiet=True)
+def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None = None):
+    """The paper protocol: from x0 (zeros) to t_end, recording [t_transient, t_end] (every
+    record_every steps at st.h: the same sample times at a smaller h)."""
+    h = st.h if h is None else h
+    return simulate(system, p, t_end=st.t_end, t_transient=st.t_transient, h=h, x0=x0,
+                    record_every=int(round(st.record_every * st.h / h)), quiet=True)
+
+
+def _section(st: Settings) -> tuple:
+    return (*st.section, "X_I2")
+
+
+def step_adequate(run, h: float, max_halvings: int = 3) -> tuple[Motion, float, dict]:
+    """``run(h) -> Motion`` at h, halved while the stiffness monitor flags the run; once inside
+    RK4's stability region after a re-run, once more at half that step: the label must agree.
+    Returns the motion, the step used, and the record ``{"tried": [[h, label, flagged], ...],
+    "verdict_check": ..., "note": ...}``."""
+    m = run(h)
+    tried = [[h, m.label.text, m.label.flagged]]
+    while m.label.flagged and len(tried) <= max_halvings:
+        h /= 2
+        m = run(h)
+        tried.append([h, m.label.text, m.label.flagged])
+    rec = {"tried": tried, "verdict_check": None, "note": "inside RK4's stability region at the paper's step"}
+    if m.label.flagged:
+        rec["note"] = f"could not: still outside RK4's stability region at h = {h:g}"
+    elif len(tried) > 1:
+        half = run(h / 2)
+        same = (half.label.regime, half.label.attractor) == (m.label.regime, m.label.attractor)
+        rec["verdict_check"] = {"h": h, "h_half": h / 2, "label_half": half.label.text, "same": same}
+        rec["note"] = (f"re-run at h = {h:g}: inside the region, same label at h/2" if same else
+                       f"could not: the label differs at h = {h:g} and h/2 ({m.label.text} / {half.label.text})")
+    return m, h, rec
 
 
 def _draw_case(index: int, V0: float, k: float, traj, sec, spectra, at_rest: bool, amp: float,
@@ -74,6 +104,7 @@ def task_case(index: int, V0: float, k: float, s: dict, out: str) -> dict:
     sec = poincare_section(traj, plane, value, direction=direction, system=system)
     spectra = {n: power_spectrum(traj, n) for n in system.state_names[:system.n_positions]}
     figs = _draw_case(index, V0, k, traj, sec, spectra, at_rest, amp, st, Path(out))
+    ev = gather(traj, system, p, section=_section(st))
     sec_vals = sec.points[:, system.index("X_I2")] if len(sec) else np.empty(0)
     maxima = local_maxima(traj.t, traj["X_I2"])[1]
     return {
@@ -88,7 +119,7 @@ def task_case(index: int, V0: float, k: float, s: dict, out: str) -> dict:
         "spectra": {n: {"peaks": [] if at_rest else [[float(f), float(pw)] for f, pw in sp.peaks[:3]]}
                     for n, sp in spectra.items()},
         "synchronisation": synchronisation(traj).to_dict(), "stick_slip": stick_slip_statistics(traj, p),
-        "equilibria": [f.to_dict() for f in fixed_points(system, p)], "figures": figs,
+        "equilibria": [f.to_dict() for f in fixed_points(system, p)], "figures": figs, "evidence": ev,
         "seconds": {"simulate": t_sim, "total": time.perf_counter() - t0},
     }
 
@@ -103,33 +134,54 @@ def task_exponents(V0: float, k: float, x0, span: float, h: float, kind: str):
     return res
 
 
+def _exponents_fn(system, p, h: float, synchronous: bool, cache: dict):
+    """f(x0, span): in-manifold exponents of an exactly synchronous motion (transverse ones kept in
+    ``cache``), else the 6 largest of the full spectrum."""
+    def f(x0, span):
+        if synchronous and system.groups:
+            cache["transverse"] = transverse_exponents(system, p, t_transient=0.0, t_end=span, h=h, x0=x0, quiet=True)
+            cache["x0"] = np.array(x0)
+            return cache["transverse"].tangential
+        cache["full"] = lyapunov_spectrum(system, p, n=6, t_transient=0.0, t_end=span, h=h, x0=x0, quiet=True)
+        cache["x0"] = np.array(x0)
+        return cache["full"]
+    return f
+
+
 def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
-    """The regime of the run from the zero state plus ``perturbation`` on one subsystem-II
-    coordinate (0: the paper's protocol), from the exponents at the transient's end -- within
-    the synchronisation manifold when the run is exactly synchronous, else the full spectrum."""
+    """The label of the run from the zero state plus ``perturbation`` on one subsystem-II
+    coordinate (0: the paper's protocol), with its evidence (:func:`stickslip.evidence.label_motion`:
+    the window extended while the label is unsettled, within 4 windows), at a step the stiffness
+    monitor accepts (:func:`step_adequate`).  Exponents (in-manifold when the run is exactly
+    synchronous, else the full spectrum) over ``lyapunov_span_scan`` from the last window's start."""
     st = Settings(**s)
     t0 = time.perf_counter()
     system, p = _model(V0, k)
     x0 = {st.perturb_state: perturbation} if perturbation else None
-    traj = _run(system, p, st, x0)
-    amp = amplitude(traj.x, system.n_positions)
+    cache: dict = {}
+
+    def run(h):
+        traj = _run(system, p, st, x0, h)
+        sync = synchronisation(traj).max == 0.0 and bool(system.groups)
+        cache.clear()
+        cache["sync"] = sync
+        return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
+                            record_every=int(round(st.record_every * st.h / h)), section=_section(st),
+                            exponents=_exponents_fn(system, p, h, sync, cache), lyapunov_span=st.lyapunov_span_scan)
+
+    motion, h, step = step_adequate(run, st.h)
+    traj, sync_run = motion.trajectory, cache["sync"]
+    fn = _exponents_fn(system, p, h, sync_run, cache)
+    if "x0" not in cache or not np.array_equal(cache["x0"], traj.x[0]):
+        fn(traj.x[0], st.lyapunov_span_scan)
+    lyap = cache["transverse"].tangential if sync_run else cache["full"]
+    extra = ({"in_manifold": True, "transverse_max": float(cache["transverse"].exponents[0]),
+              "transverse_stderr": float(cache["transverse"].stderr[0])} if sync_run else {"in_manifold": False})
     sync = synchronisation(traj)
-    maxima = local_maxima(traj.t, traj["X_I2"])[1]
-    opts = dict(t_transient=0.0, t_end=st.lyapunov_span_scan, h=st.h, x0=traj.x[0], quiet=True)
-    if sync.max == 0.0 and system.groups:
-        # exactly synchronous (the symmetric zero start): the motion lives on the manifold; its
-        # regime is that of the in-manifold exponents, the transverse ones say whether it is stable
-        tr = transverse_exponents(system, p, **opts)
-        lyap = tr.tangential
-        extra = {"in_manifold": True, "transverse_max": float(tr.exponents[0]),
-                 "transverse_stderr": float(tr.stderr[0]),
-                 "regime_full_space": regime_of(union(tr, tr.tangential), amp, maxima)}
-    else:
-        lyap = lyapunov_spectrum(system, p, **opts)
-        extra = {"in_manifold": False}
     return {"V0": V0, "k": k, "perturbation": perturbation, "perturb_state": st.perturb_state,
-            "amplitude": amp, "regime": regime_of(lyap, amp, maxima), "lyapunov_regime": lyap.regime,
-            "maxima_X_I2": classify_points(maxima), "span": [float(traj.t[0]), float(traj.t[-1])], "h": st.h,
+            "amplitude": motion.evidence["amplitude"], **motion.to_dict(), "regime": motion.label.regime,
+            "lyapunov_regime": lyap.regime, "span": motion.span, "h": h, "step": step,
+            "max_h_lambda": (motion.evidence.get("stiffness") or {}).get("max_h_lambda"),
             "exponents": [float(v) for v in lyap.exponents[:6]], "lambda1": float(lyap.exponents[0]),
             "stderr1": float(lyap.stderr[0]), "sync_rms": sync.rms, "sync_max": sync.max,
             **extra, "seconds": time.perf_counter() - t0}
