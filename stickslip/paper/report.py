@@ -242,10 +242,32 @@ def _errata(s: dict, st: dict) -> list[str]:
     return L
 
 
+def _variants(s: dict, st: dict) -> list[str]:
+    """The erratum variants under the paper protocol."""
+    v = s.get("errata_variants")
+    if not v:
+        return []
+    L = ["## Could an erratum explain the paper?", "",
+         "Each math-changing finding of `stickslip verify` gives a model variant, derived through the same "
+         "pipeline (`derivation/variants.py`): eq. 8's k_II1x term with phi_I as printed (coefficients from the "
+         "physical set that reproduces section 4), the exact contact indicator of eq. 39, and a_II2, c_II2, c_I3 "
+         "from the printed formulas of eqs. 13, 22, 23 at that physical set. Paper protocol on each (zero start, "
+         f"record [{st['t_transient']:,.0f}, {st['t_end']:,.0f}]).", "",
+         "| variant | V0 | label | span, h, max h·abs(λ) | basis |", "|---|---|---|---|---|"]
+    for r in v["runs"]:
+        sp = r["span"]
+        stf = (r.get("evidence") or {}).get("stiffness") or {}
+        L.append(f"| {r['variant']} | {r['V0']:g} | {r['label']}{' **FLAGGED**' if r['flagged'] else ''} | "
+                 f"[{sp[0]:,.0f}, {sp[1]:,.0f}], {r['h']:g}, {stf.get('max_h_lambda', float('nan')):.2f} | "
+                 f"{_cell(r['basis']) if len(r['basis']) < 80 else r['basis'][:160].replace('|', '/')} |")
+    L += ["", f"**Answer:** {v['conclusion']}.", ""]
+    return L
+
+
 def report_markdown(s: dict) -> str:
     """The whole report (Markdown) from a summary as written to ``summary.json``."""
     st = s["settings"]
-    sections = (_header, _verdicts, _cases, _equilibria, _lyapunov, _coupling, _probes, _claims, _errata)
+    sections = (_header, _verdicts, _cases, _equilibria, _lyapunov, _coupling, _probes, _claims, _errata, _variants)
     return "\n".join(line for section in sections for line in section(s, st)) + "\n"
 
 

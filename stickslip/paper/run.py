@@ -24,7 +24,7 @@ from .report import report_markdown
 from .schedule import Scheduler
 from .settings import FULL, K_CHECK_SPAN, QUICK, Settings
 from .summary import build_summary, equilibrium_entry, transverse_table
-from .tasks import task_case, task_exponents, task_regime, task_verify
+from .tasks import task_case, task_exponents, task_regime, task_variant, task_verify
 
 
 def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
@@ -37,6 +37,17 @@ def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
             sched.push(3, T + 4 * st.lyapunov_span_scan, ("perturbed", i, k), task_regime, V0, k, sd, st.perturbation)
     for V0 in st.probes:
         sched.push(3, T + 4 * st.lyapunov_span_scan, ("probe", V0), task_regime, V0, st.k, sd, 0.0)
+
+
+def _queue_variants(sched: Scheduler, st: Settings) -> dict:
+    """Derive the erratum variants here (once; cached) and queue the paper protocol on each."""
+    from derivation.variants import VARIANTS, derive_variant  # SymPy: only for the variants
+
+    folders = {name: str(derive_variant(name)) for name in VARIANTS}
+    for name, folder in folders.items():
+        for V0 in st.cases:
+            sched.push(3, st.t_end, ("variant", name, V0), task_variant, name, folder, V0, st.to_dict())
+    return folders
 
 
 def _unlock(sched: Scheduler, st: Settings, tag: tuple, result) -> None:
@@ -115,6 +126,10 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
         sched.start()
         main = _main_stage(system, st, out)
         sched.mark("main: continuation, k check, equilibria")
+        main["variants"] = _queue_variants(sched, st)
+        sched.mark("main: erratum variants derived")
+        if bar is not None:
+            bar.total += len(main["variants"]) * len(st.cases)
         try:
             results = sched.drain(lambda tag, r: _unlock(sched, st, tag, r), bar)
         finally:

@@ -131,5 +131,23 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
         "figures": {"equilibria": "fig_equilibria.png", "lyapunov": "fig_lyapunov.png",
                     "transverse_vs_k": "fig_transverse_vs_k.png"},
     }
+    summary["errata_variants"] = erratum_study(results, st, main.get("variants", {}), cases)
     summary["claims"] = claim_comparison(summary)
     return summary
+
+
+def erratum_study(results: dict, st: Settings, variants: dict, cases: list[dict]) -> dict:
+    """The paper protocol on each erratum variant: does any make V0 = 0.05 periodic, or change the
+    measured regime of a paper case (``cases``: the entries of the packaged model)?"""
+    runs = [results[("variant", name, V0)] for name in variants for V0 in st.cases]
+    for r in runs:
+        r["measured"] = measured(_perturbed_label(r))
+    periodic = [r["variant"] for r in runs if r["V0"] == 0.05 and r["measured"] == "periodic"]
+    base = {c["V0"]: c["regime"] for c in cases}
+    changed = [f"{r['variant']} at V0 = {r['V0']:g} ({base.get(r['V0'])} -> {r['measured']})" for r in runs
+               if r["measured"] != base.get(r["V0"])]
+    return {"runs": runs, "makes_V0_0.05_periodic": periodic, "changes_a_case": changed,
+            "conclusion": ("the variant(s) " + ", ".join(periodic) + " make V0 = 0.05 periodic" if periodic else
+                           "no variant makes V0 = 0.05 periodic") + "; " +
+                          ("the measured regime changes for " + "; ".join(changed) if changed else
+                           "no variant changes the measured regime of either case")}

@@ -187,6 +187,26 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
             **extra, "seconds": time.perf_counter() - t0}
 
 
+def task_variant(name: str, folder: str, V0: float, s: dict) -> dict:
+    """The paper protocol (zero start, h, [t_transient, t_end]) on an erratum variant of the model
+    (``derivation.variants``) at belt speed V0, labelled with its evidence at an adequate step."""
+    st = Settings(**s)
+    t0 = time.perf_counter()
+    system = System.load(folder)
+    p = Parameters.defaults(system, V0=V0, k=st.k)
+
+    def run(h):
+        traj = _run(system, p, st, None, h)
+        return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
+                            record_every=int(round(st.record_every * st.h / h)), section=_section(st),
+                            lyapunov_span=st.lyapunov_span_scan, budget=0.0)
+
+    motion, h, step = step_adequate(run, st.h)
+    return {"variant": name, "V0": V0, **motion.to_dict(), "span": motion.span, "h": h, "step": step,
+            "amplitude": motion.evidence["amplitude"], "synchronous": motion.evidence.get("synchronous"),
+            "notes": system.manifest.get("variant", {}).get("notes"), "seconds": time.perf_counter() - t0}
+
+
 def _verify_cache_path() -> Path:
     """A cache file keyed by the derivation's source (verify() is a pure function of it)."""
     h = hashlib.sha256()
