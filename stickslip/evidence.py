@@ -174,3 +174,41 @@ def label_motion(system: System, params=None, *, t_transient: float, t_end: floa
         windows.append([*ev["span"], label.text])
     ev["windows"] = len(windows)
     return Motion(label, ev, windows, ex, traj)
+
+
+def _default_section(system: System) -> tuple:
+    names = system.state_names
+    if all(n in names for n in PAPER_SECTION[::3]):
+        return PAPER_SECTION
+    npos = system.n_positions or len(names) // 2
+    return (names[npos] if npos < len(names) else names[0], 0.0, -1, names[0])
+
+
+def step_verdict(system: System, params, traj: Trajectory, *, section=None, lyapunov_span: float = 1000.0,
+                 z: float = 3.0) -> dict:
+    """The verdict check of ``--check-step``: the run of ``traj`` repeated at h/2 (same samples) must
+    get the same label (category and attractor) and the same largest exponent within ``z``
+    combined standard errors (exponents over ``lyapunov_span`` from the first sample).
+
+    Returns ``{"agree", "z", "h": {...}, "h/2": {...}}``, each with the label, lambda1 ± stderr and
+    max h|lambda|."""
+    m = traj.meta
+    p = system.check_parameters(params)
+    section = section or _default_section(system)
+    half = simulate(system, p, t_end=m["t_end"], h=m["h"] / 2, x0=np.array(m["x0"]), t_transient=m["t_transient"],
+                    record_every=2 * m["record_every"], quiet=True)
+    out: dict = {}
+    labels = []
+    for key, tr in (("h", traj), ("h/2", half)):
+        ev = gather(tr, system, p, section=section)
+        ex = default_exponents(system, p, tr.meta["h"], ev["synchronous"])(tr.x[0], lyapunov_span)
+        label = decide(ev, ex)
+        labels.append(label)
+        out[key] = {"h": tr.meta["h"], "label": label.text, "flagged": label.flagged,
+                    "lambda1": float(ex.exponents[0]), "stderr1": float(np.nan_to_num(ex.stderr[0])),
+                    "max_h_lambda": (tr.meta.get("stiffness") or {}).get("max_h_lambda")}
+    a, b = out["h"], out["h/2"]
+    out["z"] = float(abs(a["lambda1"] - b["lambda1"]) / max(np.hypot(a["stderr1"], b["stderr1"]), 1e-12))
+    out["same_label"] = (labels[0].regime, labels[0].attractor) == (labels[1].regime, labels[1].attractor)
+    out["agree"] = bool(out["same_label"] and out["z"] <= z and not labels[0].flagged)
+    return out

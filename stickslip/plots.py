@@ -83,8 +83,14 @@ def _span(t) -> str:
 
 
 # ---- figures 2 and 5: phase trajectories --------------------------------------------------
-def phase_portraits(traj, title: str | None = None, max_points: int = 40000):
-    """Phase trajectories (q, dq/dtau) of every coordinate, one row per subsystem (Figs. 2, 5)."""
+def phase_portraits(traj, title: str | None = None, max_points: int = 40000, reference=None):
+    """Phase trajectories (q, dq/dtau) of every coordinate, one row per subsystem (Figs. 2, 5).
+
+    ``reference``: a state (e.g. the equilibrium) subtracted from every sample, so that a motion
+    close to it is drawn as its deviation (axes labelled so, amplitude stated per panel)."""
+    if reference is not None:
+        ref = np.asarray(reference, float)
+        traj = type(traj)(traj.t, traj.x - ref, traj.names, traj.meta)
     groups = coordinates(traj.names)
     ncols = max(len(v) for v in groups.values())
     fig, axes = _new(len(groups), ncols)
@@ -95,13 +101,44 @@ def phase_portraits(traj, title: str | None = None, max_points: int = 40000):
             q, dq = traj[n][::step], traj[_velocity(n)][::step]
             ax.plot(q, dq, lw=0.4, color=SUBSYSTEM_COLOURS.get(sub, "k"))
             ax.plot(q[-1:], dq[-1:], "o", ms=3, color="k")
-            ax.set_xlabel(symbol(n))
-            ax.set_ylabel(symbol(_velocity(n)))
-            ax.set_title(f"subsystem {sub}", fontsize=9)
+            dev = r"$\Delta$" if reference is not None else ""
+            ax.set_xlabel(dev + symbol(n))
+            ax.set_ylabel(dev + symbol(_velocity(n)))
+            ax.set_title(f"subsystem {sub}" + (f": amplitude {np.ptp(q):.1e}" if reference is not None else ""),
+                         fontsize=9)
+            ax.ticklabel_format(style="sci", scilimits=(-3, 3), useOffset=False)
             _flat_note(ax, q, dq)
         for c in range(len(names), ncols):
             axes[r, c].axis("off")
-    fig.suptitle((title or "Phase trajectories") + f"  ({_span(traj.t)}, dimensionless)")
+    what = "deviation from the equilibrium" if reference is not None else "dimensionless"
+    fig.suptitle((title or "Phase trajectories") + f"  ({_span(traj.t)}, {what})")
+    fig.tight_layout()
+    return fig
+
+
+def autoscale_comparison(traj, reference, state: str, title: str | None = None):
+    """The same phase curve twice: as an autoscaled plot draws it (offset axes: a decaying
+    oscillation of any size fills the panel like a closed orbit) and as the deviation from the
+    ``reference`` state (the equilibrium) on axes that state the amplitude."""
+    fig, axes = _new(1, 2, w=4.6, h=3.8)
+    i, j = traj.names.index(state), traj.names.index(_velocity(state))
+    q, dq = traj.x[:, i], traj.x[:, j]
+    ax = axes[0, 0]
+    ax.plot(q, dq, lw=0.4, color="tab:blue")
+    ax.set_xlabel(symbol(state))
+    ax.set_ylabel(symbol(_velocity(state)))
+    ax.set_title("as an autoscaled plot draws it", fontsize=9)
+    ax = axes[0, 1]
+    dq0, q0 = dq - reference[j], q - reference[i]
+    ax.plot(q0, dq0, lw=0.4, color="tab:red")
+    amp = max(np.ptp(q0), 1e-300)
+    ax.set_xlim(-0.6 * amp * 10, 0.6 * amp * 10)
+    ax.set_ylim(-0.6 * max(np.ptp(dq0), 1e-300) * 10, 0.6 * max(np.ptp(dq0), 1e-300) * 10)
+    ax.ticklabel_format(style="sci", scilimits=(-3, 3), useOffset=False)
+    ax.set_xlabel(r"$\Delta$" + symbol(state))
+    ax.set_ylabel(r"$\Delta$" + symbol(_velocity(state)))
+    ax.set_title(f"deviation from the equilibrium: amplitude {np.ptp(q0):.1e}", fontsize=9)
+    fig.suptitle((title or "Autoscaled versus honest") + f"  ({_span(traj.t)})")
     fig.tight_layout()
     return fig
 
@@ -185,10 +222,12 @@ def power_spectra(spectra: Mapping[str, object], title: str | None = None, fmax:
             if peaks is not None and sub in ("I", ""):
                 pk = [pp[0] if np.ndim(pp) else pp for pp in list(peaks)[:3]]
                 for fp in pk:
-                    if np.isfinite(fp) and fp > 0:
+                    if np.isfinite(fp) and 0 < fp <= fmax:
                         ax.axvline(fp, color="0.6", lw=0.6, ls=":")
+                        ax.annotate(f"{fp:.4f}", (fp, 1.0), xycoords=("data", "axes fraction"), fontsize=6,
+                                    rotation=90, ha="right", va="top", color="0.3")
         ax.set_xlabel(r"frequency $f$ [1/$\tau$]")
-        ax.set_ylabel("power spectral density [-]")
+        ax.set_ylabel(r"PSD [$\tau$] (state$^2$ per unit $f$)")
         ax.set_xlim(0, fmax)
         if top > 0:
             ax.set_ylim(top * 1e-12, top * 10)
@@ -201,17 +240,18 @@ def power_spectra(spectra: Mapping[str, object], title: str | None = None, fmax:
 
 
 def _auto_fmax(spectra) -> float:
-    """Twice the frequency below which 99.999 % of the power lies (at least 5 x the top peak)."""
+    """1.5 x the frequency below which 99.9 % of the power lies (at least 3 x the top peak): the
+    panel shows where the power is."""
     best = 0.0
     for s in spectra:
         f, pw = np.asarray(s.freq), np.asarray(s.power)
         if f.size < 2 or not np.any(pw > 0):
             continue
         c = np.cumsum(pw) / np.sum(pw)
-        f99 = float(f[min(np.searchsorted(c, 0.99999), f.size - 1)])
+        f99 = float(f[min(np.searchsorted(c, 0.999), f.size - 1)])
         peaks = getattr(s, "peaks", None) or []
         fp = float(peaks[0][0]) if peaks and np.ndim(peaks[0]) else 0.0
-        best = max(best, 2 * f99, 5 * fp)
+        best = max(best, 1.5 * f99, 3 * fp)
     return best if best > 0 else 1.0
 
 
@@ -414,15 +454,17 @@ def equilibrium_stability(continuation, param: str = "V0", title: str | None = N
                 a.axvline(v, color="k", lw=0.7, ls=":")
         for c in cases:
             a.axvline(c, color="tab:green", lw=1.0, alpha=0.6)
-    for j, b in enumerate(bifs):
+    notes = []
+    for j, b in enumerate(bifs):  # numbered lines, the list in one box: no labels over each other
         v = b.get(param, b.get("value"))
         if v is None:
             continue
-        txt = f"{b.get('type', 'bifurcation')} {v:.4f}"
-        if b.get("subspace"):
-            txt += f" ({b['subspace'][:4]}.)"
-        ax.annotate(txt, (v, 1.0), xycoords=("data", "axes fraction"), fontsize=7, ha="left", va="top",
-                    xytext=(3, -3 - 10 * (j % 4)), textcoords="offset points")
+        ax.annotate(str(j + 1), (v, 1.0), xycoords=("data", "axes fraction"), fontsize=7, ha="center",
+                    va="bottom", xytext=(0, 1 + 7 * (j % 2)), textcoords="offset points")
+        notes.append(f"{j + 1}: {b.get('type', 'bifurcation')} {v:.4f}"
+                     + (f" ({b['subspace']})" if b.get("subspace") else ""))
+    if notes:
+        ax2.text(1.01, 1.0, "\n".join(notes), transform=ax2.transAxes, fontsize=7, va="top", ha="left")
     fig.suptitle(title or f"Equilibrium and its stability along ${param}$"
                  + (" (green lines: the paper's cases)" if len(cases) else ""))
     fig.tight_layout()

@@ -56,3 +56,43 @@ def test_sync_stability_uses_the_standard_error_and_the_exact_eigenvalue_at_rest
     assert sync_stability(T)[0] == "unstable"
     state, basis = sync_stability(T, amp=0.0, equilibrium={"max_real_part_transverse": -1e-4})
     assert state == "stable" and "eigenvalues" in basis
+
+
+def test_a_resting_or_periodic_synchronous_motion_with_a_positive_transverse_exponent_is_not_chaos():
+    """Checked against the definition of transverse instability: the in-manifold attractor stays what it is."""
+    from stickslip.regimes import Label, full_space_label
+
+    rest = Label("fixed point", "fixed point", "fixed point", "at rest")
+    cycle = Label("periodic", "periodic (period-2)", "periodic", "recurs")
+    away = Label("chaotic", "chaotic", "chaotic", "lambda1 > 0")
+    assert full_space_label(rest, "unstable", away) == \
+        "transversally unstable synchronous fixed point; a perturbed start: chaotic"
+    assert full_space_label(cycle, "unstable").startswith("transversally unstable synchronous periodic orbit")
+    assert "chaotic" not in full_space_label(cycle, "unstable")
+    assert full_space_label(cycle, "stable") == "periodic (period-2)"
+
+
+def test_a_computed_stable_orbit_decides_first_and_an_unstable_one_does_not():
+    """Checked against Floquet theory: an orbit is an attractor iff its non-trivial multipliers lie inside |mu| = 1."""
+    from types import SimpleNamespace
+
+    from stickslip.regimes import decide
+
+    ev = {"amplitude": 0.1, "finite": True, "section": {"crossings": 0}}
+    stable = SimpleNamespace(multipliers=[1.0, 0.5, 0.1j], stable=True, period=12.5)
+    assert decide(ev, orbit=stable).regime == "periodic" and "12.5" in decide(ev, orbit=stable).text
+    unstable = SimpleNamespace(multipliers=[1.0, 1.5], stable=False, period=12.5)
+    assert decide(ev, orbit=unstable).regime == "undecided"  # too few crossings, and no attractor computed
+
+
+def test_spectral_lines_one_frequency_two_frequencies_or_neither():
+    """Checked against hand-made line sets: harmonics of f/2, combinations of 1 and sqrt(2), and a
+    rational pair that is only a subharmonic series."""
+    from stickslip.regimes import spectral_structure
+
+    assert spectral_structure([0.5, 1.0, 1.5], 1e-4)["structure"] == "one frequency"
+    assert spectral_structure([0.25, 0.75], 1e-4) == {"structure": "one frequency", "base": 0.25, "pair": None}
+    r = spectral_structure([1.0, 2 ** 0.5, 1.0 + 2 ** 0.5], 1e-4)
+    assert r["structure"] == "two frequencies" and r["pair"] == [1.0, 2 ** 0.5]
+    assert spectral_structure([0.3, 0.5], 1e-4)["structure"] == "one frequency"  # 0.1 x (3, 5)
+    assert spectral_structure([], 1e-4)["structure"] == "none"

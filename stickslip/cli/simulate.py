@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from .. import plots
+from ..evidence import step_verdict
 from ..simulate import simulate
 from ..stepcheck import check_step
 from ..support import make_folder
@@ -23,6 +24,8 @@ def _simulate(args: argparse.Namespace) -> int:
         out["file"] = str(traj.save(args.output))
     if args.check_step:
         out["step_check"] = check_step(system, params, traj).to_dict()
+        out["verdict_check"] = step_verdict(system, params, traj)
+        out["step_check"]["agree"] = out["step_check"]["agree"] and out["verdict_check"]["agree"]
     if args.plot:
         make_folder(args.plot)
         title = f"Phase trajectories, V0 = {params['V_I0']:g}" if "V_I0" in params.names else "Phase trajectories"
@@ -38,6 +41,11 @@ def _simulate(args: argparse.Namespace) -> int:
             print(f"step check (h vs h/2): {verdict} by {sc['mode']} "
                   f"(pointwise {sc['max_pointwise_difference']:.2e}, "
                   f"statistics z = {sc['max_statistics_z']:.2f})")
+            vc = out["verdict_check"]
+            print(f"verdict check: label at h = {vc['h']['h']:g}: {vc['h']['label']} (lambda1 {vc['h']['lambda1']:+.4f} "
+                  f"± {vc['h']['stderr1']:.4f}, max h|lambda| {vc['h']['max_h_lambda']:.2f}); at h/2: {vc['h/2']['label']} "
+                  f"(lambda1 {vc['h/2']['lambda1']:+.4f} ± {vc['h/2']['stderr1']:.4f}); "
+                  f"{'same' if vc['agree'] else 'NOT the same'} (z = {vc['z']:.2f})")
     if args.check_step and not out["step_check"]["agree"]:
         print("the run is not converged in h: use a smaller --h", file=sys.stderr)
         return 1
@@ -55,5 +63,6 @@ def register(sub) -> None:
                    help="initial state: 16 comma-separated numbers or NAME=VALUE,... (default: zeros)")
     p.add_argument("-o", "--output", default=None, help="trajectory file (.npz)")
     p.add_argument("--plot", default=None, metavar="DIR", help="write phase portraits into DIR")
-    p.add_argument("--check-step", action="store_true", help="repeat at h/2 and compare")
+    p.add_argument("--check-step", action="store_true", help="repeat at h/2 and compare: statistics, and the verdict (same label, same "
+                   "largest exponent within 3 standard errors)")
     p.set_defaults(func=_simulate)

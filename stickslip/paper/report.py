@@ -113,8 +113,15 @@ def _cases(s: dict, st: dict) -> list[str]:
             L.append(f"Stick-slip (subsystem I): stuck {100 * ss['stuck_fraction']:.1f} % of the time, "
                      f"{ss['stick']['count']} stick phases, contact lost {100 * ss['contact_loss_fraction']:.1f} % of the time.")
         L.append("")
-        for key, cap in (("phase", "Phase trajectories"), ("poincare", "Poincaré map"), ("spectra", "Power spectra")):
-            L += [f"![{cap}, V0 = {c['V0']:g}]({f[key]})", ""]
+        for key, cap in (("phase", "Phase trajectories"), ("autoscale", "Autoscaled versus deviation"),
+                         ("poincare", "Poincaré map"), ("spectra", "Power spectra")):
+            if key in f:
+                L += [f"![{cap}, V0 = {c['V0']:g}]({f[key]})", ""]
+        if "autoscale" in f:
+            L += ["The run ends close to the equilibrium, so the phase portraits show the deviation from it. The "
+                  "second figure draws the same curve as an autoscaled plot would (left: offset axes fill the panel "
+                  "with a decaying oscillation of any size, as a closed orbit would look) and as the deviation on "
+                  "axes that state its amplitude (right).", ""]
     return L
 
 

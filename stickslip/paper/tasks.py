@@ -71,14 +71,20 @@ def step_adequate(run, h: float, max_halvings: int = 3) -> tuple[Motion, float, 
 
 
 def _draw_case(index: int, V0: float, k: float, traj, sec, spectra, at_rest: bool, amp: float,
-               st: Settings, out: Path) -> dict:
-    """Figs. 2-4 (V0 = 0.002) or 5-7 (V0 = 0.05): phase portraits, Poincare map, spectra."""
+               st: Settings, out: Path, ref=None) -> dict:
+    """Figs. 2-4 (V0 = 0.002) or 5-7 (V0 = 0.05): phase portraits, Poincare map, spectra; with an
+    equilibrium state ``ref`` the phase portraits show the deviation from it, and one more figure
+    the same curve autoscaled next to the deviation."""
     fig_phase, fig_sec, fig_psd = FIGURE_NUMBERS.get(index, (0, 0, 0))
     label = f"$V_0$ = {V0:g}, $k$ = {k:g}"
     plane, value, direction = st.section
     names = {"phase": f"fig{fig_phase}_phase_V0-{V0:g}.png", "poincare": f"fig{fig_sec}_poincare_V0-{V0:g}.png",
              "spectra": f"fig{fig_psd}_spectra_V0-{V0:g}.png"}
-    plots.save(plots.phase_portraits(traj, title=f"Phase trajectories, {label}"), out / names["phase"])
+    plots.save(plots.phase_portraits(traj, title=f"Phase trajectories, {label}", reference=ref), out / names["phase"])
+    if ref is not None:
+        names["autoscale"] = f"fig{fig_phase}b_autoscaled_V0-{V0:g}.png"
+        plots.save(plots.autoscale_comparison(traj, ref, "X_I2", title=f"{label}: the same run drawn twice"),
+                   out / names["autoscale"])
     sec_label = f"{plots.symbol(plane, False)} = {value:g}, {'decreasing' if direction < 0 else 'increasing'}"
     if at_rest:
         sec_label += f"; the orbit is at rest at the fixed point (excursions {amp:.0e})"
@@ -103,7 +109,9 @@ def task_case(index: int, V0: float, k: float, s: dict, out: str) -> dict:
     plane, value, direction = st.section
     sec = poincare_section(traj, plane, value, direction=direction, system=system)
     spectra = {n: power_spectrum(traj, n) for n in system.state_names[:system.n_positions]}
-    figs = _draw_case(index, V0, k, traj, sec, spectra, at_rest, amp, st, Path(out))
+    eqs = fixed_points(system, p)
+    ref = eqs[0].x if eqs and amp < 1e-2 else None  # close to the equilibrium: draw the deviation from it
+    figs = _draw_case(index, V0, k, traj, sec, spectra, at_rest, amp, st, Path(out), ref)
     ev = gather(traj, system, p, section=_section(st))
     sec_vals = sec.points[:, system.index("X_I2")] if len(sec) else np.empty(0)
     maxima = local_maxima(traj.t, traj["X_I2"])[1]
@@ -119,7 +127,7 @@ def task_case(index: int, V0: float, k: float, s: dict, out: str) -> dict:
         "spectra": {n: {"peaks": [] if at_rest else [[float(f), float(pw)] for f, pw in sp.peaks[:3]]}
                     for n, sp in spectra.items()},
         "synchronisation": synchronisation(traj).to_dict(), "stick_slip": stick_slip_statistics(traj, p),
-        "equilibria": [f.to_dict() for f in fixed_points(system, p)], "figures": figs, "evidence": ev,
+        "equilibria": [f.to_dict() for f in eqs], "figures": figs, "evidence": ev,
         "seconds": {"simulate": t_sim, "total": time.perf_counter() - t0},
     }
 
