@@ -11,6 +11,7 @@ Times are dimensionless tau; rates per unit tau; frequencies in cycles per unit 
 """
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -23,6 +24,7 @@ from .regimes import (UNSETTLED, Label, decide, evidence_label, exponential_tren
 from .sections import poincare_section
 from .simulate import simulate
 from .spectra import power_spectrum
+from .stiffness import StepSizeWarning
 from .support import check_number, to_jsonable
 from .symmetry import sync_error
 from .system import System
@@ -110,13 +112,15 @@ def default_exponents(system: System, p, h: float, synchronous: bool, n: int = 4
 @dataclass
 class Motion:
     """The label of a motion, the evidence of its last window, the windows tried ``(t0, t1,
-    label text)``, the exponents (if they were needed) and the last window's trajectory."""
+    label text)``, the exponents (if they were needed), the last window's trajectory and ``start``:
+    (tau, state) of the first recorded sample."""
 
     label: Label
     evidence: dict
     windows: list = field(default_factory=list)
     exponents: object = None
     trajectory: Trajectory | None = None
+    start: tuple | None = None
 
     @property
     def span(self) -> list[float]:
@@ -159,6 +163,7 @@ def label_motion(system: System, params=None, *, t_transient: float, t_end: floa
     if exponents is True:
         sync = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, traj.x))) == 0.0
         exponents = default_exponents(system, p, h, sync)
+    start = (float(traj.t[0]), traj.x[0].copy())
     label, ev, ex = _window_label(traj, system, p, section, exponents, lyapunov_span, orbit)
     windows, spent, previous = [[*ev["span"], label.text]], 0.0, None
     while label.regime in UNSETTLED and spent + 2 * window <= budget + 1e-9 and not (
@@ -166,14 +171,16 @@ def label_motion(system: System, params=None, *, t_transient: float, t_end: floa
             and label.regime != "undecided"):
         window *= 2
         t0 = float(traj.t[-1])
-        nxt = simulate(system, p, t_end=window, h=h, x0=traj.x[-1], record_every=record_every, quiet=quiet)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", StepSizeWarning)  # recorded in the metadata, flagged in the label
+            nxt = simulate(system, p, t_end=window, h=h, x0=traj.x[-1], record_every=record_every, quiet=quiet)
         traj = Trajectory(nxt.t + t0, nxt.x, nxt.names, dict(nxt.meta, t_transient=t0, t_end=t0 + window))
         spent += window
         previous = label
         label, ev, ex = _window_label(traj, system, p, section, exponents, lyapunov_span, orbit)
         windows.append([*ev["span"], label.text])
     ev["windows"] = len(windows)
-    return Motion(label, ev, windows, ex, traj)
+    return Motion(label, ev, windows, ex, traj, start)
 
 
 def _default_section(system: System) -> tuple:

@@ -8,6 +8,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -24,9 +25,11 @@ from ..regimes import AMPLITUDE_TOL, amplitude, classify_points
 from ..sections import local_maxima, poincare_section
 from ..simulate import simulate
 from ..spectra import power_spectrum
+from ..stiffness import RK4_REAL_BOUND, StepSizeWarning, step_adequacy
 from ..support import to_jsonable, write_text
 from ..sync import stick_slip_statistics, synchronisation
 from ..system import System
+from ..trajectory import Trajectory
 from .settings import FIGURE_NUMBERS, Settings
 
 
@@ -35,38 +38,74 @@ def _model(V0: float, k: float) -> tuple[System, Parameters]:
     return system, Parameters.defaults(system, V0=V0, k=k)
 
 
-def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None = None):
+def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None = None, restart=None):
     """The paper protocol: from x0 (zeros) to t_end, recording [t_transient, t_end] (every
-    record_every steps at st.h: the same sample times at a smaller h)."""
+    record_every steps at st.h: the same sample spacing at a smaller h).  ``restart``: (tau,
+    state) of an earlier run: continue from there, settle for ``lyapunov_span_scan`` and record a
+    window as long as the paper's (times on the clock of the earlier run)."""
     h = st.h if h is None else h
-    return simulate(system, p, t_end=st.t_end, t_transient=st.t_transient, h=h, x0=x0,
-                    record_every=int(round(st.record_every * st.h / h)), quiet=True)
+    every = int(round(st.record_every * st.h / h))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", StepSizeWarning)  # recorded in the metadata and flagged in the label
+        if restart is None:
+            return simulate(system, p, t_end=st.t_end, t_transient=st.t_transient, h=h, x0=x0, record_every=every,
+                            quiet=True)
+        t0, state = restart
+        settle, window = st.lyapunov_span_scan, st.t_end - st.t_transient
+        traj = simulate(system, p, t_end=settle + window, t_transient=settle, h=h, x0=state, record_every=every,
+                        quiet=True)
+    return Trajectory(traj.t + t0, traj.x, traj.names, dict(traj.meta, restart_tau=t0))
 
 
 def _section(st: Settings) -> tuple:
     return (*st.section, "X_I2")
 
 
-def step_adequate(run, h: float, max_halvings: int = 3) -> tuple[Motion, float, dict]:
-    """``run(h) -> Motion`` at h, halved while the stiffness monitor flags the run; once inside
-    RK4's stability region after a re-run, once more at half that step: the label must agree.
-    Returns the motion, the step used, and the record ``{"tried": [[h, label, flagged], ...],
-    "verdict_check": ..., "note": ...}``."""
-    m = run(h)
-    tried = [[h, m.label.text, m.label.flagged]]
-    while m.label.flagged and len(tried) <= max_halvings:
-        h /= 2
-        m = run(h)
-        tried.append([h, m.label.text, m.label.flagged])
+def stuck_step(system: System, p, traj: Trajectory, h: float) -> float:
+    """The largest step at which RK4 stays in its stability region even where a mass sticks: the
+    Jacobian at the recorded states with each subsystem's block velocity set to its belt speed
+    (relative velocity 0, where the friction slope mu0 n / eps of eq. 36 peaks), with 10 % margin."""
+    X, pv = np.array(traj.x, float), system.check_parameters(p)
+    for label in ("I", "II"):
+        if f"dX_{label}2" in system.state_names and f"V_{label}0" in system.parameter_names:
+            X[:, system.index(f"dX_{label}2")] = pv[system.parameter_names.index(f"V_{label}0")]
+    worst = step_adequacy(system, pv, X, h, warn=False)["max_h_lambda"] / h
+    return 0.9 * RK4_REAL_BOUND / max(worst, 1e-300)
+
+
+def step_adequate(run, h: float, shortest=None, max_halvings: int = 4) -> tuple[Motion, float, dict]:
+    """``run(h, restart) -> Motion`` at h; while the stiffness monitor flags the run, again at a
+    smaller step (the first halving goes straight below ``shortest()``, the step :func:`stuck_step`
+    predicted from the last run), restarted from the flagged run's first recorded state; once inside RK4's stability
+    region, once more at half that step: the label must agree.  Returns the motion, the step used,
+    and ``{"tried": [[h, label, flagged, max h|lambda|], ...], "verdict_check": ..., "note": ...}``."""
+    m = run(h, None)
+
+    def row(h_, mm):
+        return [h_, mm.label.text, mm.label.flagged, (mm.evidence.get("stiffness") or {}).get("max_h_lambda")]
+
+    tried, start = [row(h, m)], m.start
     rec = {"tried": tried, "verdict_check": None, "note": "inside RK4's stability region at the paper's step"}
+    if m.label.flagged:
+        k, bound = 1, (shortest() if shortest is not None else 0.0)
+        while h / 2 ** k > bound and k < max_halvings:
+            k += 1
+        h = h / 2 ** k
+        m = run(h, start)
+        tried.append(row(h, m))
+        while m.label.flagged and len(tried) <= max_halvings:
+            h /= 2
+            m = run(h, start)
+            tried.append(row(h, m))
     if m.label.flagged:
         rec["note"] = f"could not: still outside RK4's stability region at h = {h:g}"
     elif len(tried) > 1:
-        half = run(h / 2)
+        half = run(h / 2, start)
         same = (half.label.regime, half.label.attractor) == (m.label.regime, m.label.attractor)
         rec["verdict_check"] = {"h": h, "h_half": h / 2, "label_half": half.label.text, "same": same}
-        rec["note"] = (f"re-run at h = {h:g}: inside the region, same label at h/2" if same else
-                       f"could not: the label differs at h = {h:g} and h/2 ({m.label.text} / {half.label.text})")
+        rec["note"] = (f"re-run at h = {h:g} from the state at tau = {start[0]:,.0f}: inside the region, same label at "
+                       f"h/2" if same else f"could not: the label differs at h = {h:g} and h/2 "
+                       f"({m.label.text} / {half.label.text})")
     return m, h, rec
 
 
@@ -144,13 +183,13 @@ def task_exponents(V0: float, k: float, x0, span: float, h: float, kind: str):
 
 def _exponents_fn(system, p, h: float, synchronous: bool, cache: dict):
     """f(x0, span): in-manifold exponents of an exactly synchronous motion (transverse ones kept in
-    ``cache``), else the 6 largest of the full spectrum."""
+    ``cache``), else the 2 largest of the full spectrum (enough for chaotic / hyperchaotic)."""
     def f(x0, span):
         if synchronous and system.groups:
             cache["transverse"] = transverse_exponents(system, p, t_transient=0.0, t_end=span, h=h, x0=x0, quiet=True)
             cache["x0"] = np.array(x0)
             return cache["transverse"].tangential
-        cache["full"] = lyapunov_spectrum(system, p, n=6, t_transient=0.0, t_end=span, h=h, x0=x0, quiet=True)
+        cache["full"] = lyapunov_spectrum(system, p, n=2, t_transient=0.0, t_end=span, h=h, x0=x0, quiet=True)
         cache["x0"] = np.array(x0)
         return cache["full"]
     return f
@@ -168,16 +207,18 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
     x0 = {st.perturb_state: perturbation} if perturbation else None
     cache: dict = {}
 
-    def run(h):
-        traj = _run(system, p, st, x0, h)
+    def run(h, restart):
+        traj = _run(system, p, st, x0, h, restart)
         sync = synchronisation(traj).max == 0.0 and bool(system.groups)
         cache.clear()
         cache["sync"] = sync
+        cache["shortest"] = stuck_step(system, p, traj, h)
         return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
                             record_every=int(round(st.record_every * st.h / h)), section=_section(st),
-                            exponents=_exponents_fn(system, p, h, sync, cache), lyapunov_span=st.lyapunov_span_scan)
+                            exponents=_exponents_fn(system, p, h, sync, cache), lyapunov_span=st.lyapunov_span_scan,
+                            budget=None if restart is None else 0.0)
 
-    motion, h, step = step_adequate(run, st.h)
+    motion, h, step = step_adequate(run, st.h, lambda: cache["shortest"])
     traj, sync_run = motion.trajectory, cache["sync"]
     fn = _exponents_fn(system, p, h, sync_run, cache)
     if "x0" not in cache or not np.array_equal(cache["x0"], traj.x[0]):
@@ -203,13 +244,16 @@ def task_variant(name: str, folder: str, V0: float, s: dict) -> dict:
     system = System.load(folder)
     p = Parameters.defaults(system, V0=V0, k=st.k)
 
-    def run(h):
-        traj = _run(system, p, st, None, h)
+    shortest: dict = {}
+
+    def run(h, restart):
+        traj = _run(system, p, st, None, h, restart)
+        shortest["h"] = stuck_step(system, p, traj, h)
         return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
                             record_every=int(round(st.record_every * st.h / h)), section=_section(st),
                             lyapunov_span=st.lyapunov_span_scan, budget=0.0)
 
-    motion, h, step = step_adequate(run, st.h)
+    motion, h, step = step_adequate(run, st.h, lambda: shortest["h"])
     return {"variant": name, "V0": V0, **motion.to_dict(), "span": motion.span, "h": h, "step": step,
             "amplitude": motion.evidence["amplitude"], "synchronous": motion.evidence.get("synchronous"),
             "notes": system.manifest.get("variant", {}).get("notes"), "seconds": time.perf_counter() - t0}
