@@ -198,7 +198,7 @@ def step_verdict(system: System, params, traj: Trajectory, *, section=None, lyap
     combined standard errors (exponents over ``lyapunov_span`` from the first sample).
 
     Returns ``{"agree", "z", "h": {...}, "h/2": {...}}``, each with the label, lambda1 ± stderr and
-    max h|lambda|."""
+    max h abs(lambda)."""
     m = traj.meta
     p = system.check_parameters(params)
     section = section or _default_section(system)

@@ -11,7 +11,7 @@ verdicts) comes from the functions here, so the rules are written once.
    eigenvalues: the distance to it decaying / growing exponentially gives "fixed point",
    "transient (converging to the equilibrium, rate r)" or "escaping (from the equilibrium at rate
    r, matching its eigenvalue lambda)";
-2. convergence evidence -- the spread |P_(n+m) - P_n| of the Poincare section points for
+2. convergence evidence -- the spread abs(P_(n+m) - P_n) of the Poincare section points for
    m = 1..16 and its exponential decay rate, the return times, and whether the spectral lines are
    multiples of one frequency or combinations of two: "periodic (period-m)", "transient
    (converging to a period-m orbit, rate r)", "quasi-periodic", "unbounded / drifting",
@@ -182,7 +182,7 @@ FIT_R2 = 0.9
 MIN_EFOLDS = 1.0
 #: a fitted rate matches an eigenvalue's real part within this relative difference
 RATE_MATCH = 0.3
-#: section points recur (periodic orbit) when |P_(n+m) - P_n| / (their range) is below this
+#: section points recur (periodic orbit) when abs(P_(n+m) - P_n) / (their range) is below this
 PERIODIC_TOL = 1e-5
 #: section periods tried
 MAX_PERIOD = 16
@@ -245,7 +245,7 @@ def _is_trend(fit: dict | None, sign: int) -> bool:
 def section_convergence(times, points) -> dict:
     """How the section points P_n (rows of ``points``, crossing ``times``) recur.
 
-    For m = 1..16, D_m(n) = max_i |P_(n+m),i - P_n,i| / (range of the points); ``period`` is the
+    For m = 1..16, D_m(n) = max_i abs(P_(n+m),i - P_n,i) / (range of the points); ``period`` is the
     smallest m whose final level (median of the last quarter of D_m) is within 10x the best,
     ``spread`` that level, ``trend`` the exponential fit of D_m against time
     (:func:`exponential_trend`), ``return_time_cv`` the relative spread of t_(n+m) - t_n over the
@@ -272,7 +272,7 @@ def section_convergence(times, points) -> dict:
 
 def spectral_structure(freqs, resolution: float) -> dict:
     """Whether spectral lines ``freqs`` (cycles per tau, strongest first) are multiples of one
-    frequency or integer combinations |a f1 + b f2| (|a|, |b| <= 4) of two whose ratio is no p/q with q <= 8
+    frequency or integer combinations abs(a f1 + b f2) (abs(a), abs(b) <= 4) of two whose ratio is no p/q with q <= 8
     at this resolution, within
     2 x ``resolution``: ``{"structure": "none" | "one frequency" | "two frequencies" |
     "other", "base": f0, "pair": [f1, f2]}``."""
@@ -415,7 +415,7 @@ def decide(ev: dict, exponents=None, orbit=None, tol: float = DEFAULT_TOL) -> La
     st = ev.get("stiffness") or {}
     if st and not st.get("inside", True):
         label = Label(label.regime, label.text, label.attractor,
-                      label.basis + f"; RUN FLAGGED: max h|lambda| = {st['max_h_lambda']:.3g} > {st['bound']}", True)
+                      label.basis + f"; RUN FLAGGED: max h abs(lambda) = {st['max_h_lambda']:.3g} > {st['bound']}", True)
     return label
 
 

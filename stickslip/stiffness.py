@@ -1,10 +1,10 @@
-"""Step-size adequacy of a fixed-step RK4 run: the largest h |lambda| of the Jacobian along the run.
+"""Step-size adequacy of a fixed-step RK4 run: the largest h abs(lambda) of the Jacobian along the run.
 
 RK4 applied to y' = lambda y multiplies y by R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 per step,
-z = h lambda; the run is stable in a direction only where |R(z)| <= 1.  On the negative real axis
+z = h lambda; the run is stable in a direction only where abs(R(z)) <= 1.  On the negative real axis
 that region ends at z = -2.785 (:data:`RK4_REAL_BOUND`): a stuck mass in the regularised friction
 law (eq. 36, slope mu0 N / eps with eps = 1e-4) has a large negative real eigenvalue, and with
-h |lambda| beyond the bound the numerical motion in the stick phases is an artefact of the step.
+h abs(lambda) beyond the bound the numerical motion in the stick phases is an artefact of the step.
 
 The monitor evaluates the generated CasADi ``jacobian`` (mapped over the samples, one call) at up
 to :data:`MAX_SAMPLES` recorded samples and takes the spectral radius of each; the result goes
@@ -31,7 +31,7 @@ class StepSizeWarning(UserWarning):
 
 
 def rk4_growth(z: np.ndarray) -> np.ndarray:
-    """|R(z)| of RK4's stability polynomial R(z) = sum_{k<=4} z^k / k! (z = h lambda)."""
+    """abs(R(z)) of RK4's stability polynomial R(z) = sum_{k<=4} z^k / k! (z = h lambda)."""
     z = np.asarray(z, complex)
     return np.abs(1 + z * (1 + z / 2 * (1 + z / 3 * (1 + z / 4))))
 
@@ -47,7 +47,7 @@ def jacobians(system: System, p: np.ndarray, X: np.ndarray) -> np.ndarray:
 
 def step_adequacy(system: System, params, x: np.ndarray, h: float, *, t=None,
                   max_samples: int = MAX_SAMPLES, warn: bool = True) -> dict:
-    """The stiffness monitor of a run: max h |lambda| of the Jacobian over its recorded samples.
+    """The stiffness monitor of a run: max h abs(lambda) of the Jacobian over its recorded samples.
 
     Parameters
     ----------
@@ -70,7 +70,7 @@ def step_adequacy(system: System, params, x: np.ndarray, h: float, *, t=None,
     -------
     dict
         ``max_h_lambda`` (max over samples of h times the spectral radius of J), ``at_tau``,
-        ``max_growth`` (max |R(h lambda)| over the eigenvalues with Re lambda < 0: above 1 the
+        ``max_growth`` (max abs(R(h lambda)) over the eigenvalues with Re lambda < 0: above 1 the
         numerical solution grows where the exact one decays), ``bound`` (2.785), ``inside``
         (max_h_lambda <= bound), ``samples`` evaluated, ``h``.
     """
@@ -89,7 +89,7 @@ def step_adequacy(system: System, params, x: np.ndarray, h: float, *, t=None,
            "bound": RK4_REAL_BOUND, "samples": int(len(idx)), "h": h}
     out["inside"] = bool(out["max_h_lambda"] <= RK4_REAL_BOUND)
     if warn and not out["inside"]:
-        warnings.warn(f"RK4 at h = {h:g} is outside its stability region along this run: max h|lambda| = "
+        warnings.warn(f"RK4 at h = {h:g} is outside its stability region along this run: max h abs(lambda) = "
                       f"{out['max_h_lambda']:.3g} > {RK4_REAL_BOUND} (at tau = {out['at_tau']}); "
                       f"results drawn from it are flagged", StepSizeWarning, stacklevel=3)
     return out

@@ -21,7 +21,7 @@ from ..evidence import Motion, gather, label_motion
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
 from ..params import Parameters
 from ..paths import cache_dir
-from ..regimes import AMPLITUDE_TOL, amplitude, classify_points
+from ..regimes import AMPLITUDE_TOL, amplitude, classify_points, evidence_label
 from ..sections import local_maxima, poincare_section
 from ..simulate import simulate
 from ..spectra import power_spectrum
@@ -149,9 +149,10 @@ def task_case(index: int, V0: float, k: float, s: dict, out: str) -> dict:
     sec = poincare_section(traj, plane, value, direction=direction, system=system)
     spectra = {n: power_spectrum(traj, n) for n in system.state_names[:system.n_positions]}
     eqs = fixed_points(system, p)
-    ref = eqs[0].x if eqs and amp < 1e-2 else None  # close to the equilibrium: draw the deviation from it
-    figs = _draw_case(index, V0, k, traj, sec, spectra, at_rest, amp, st, Path(out), ref)
     ev = gather(traj, system, p, section=_section(st))
+    near = evidence_label(ev)  # at rest at, or converging to, the equilibrium: draw the deviation from it
+    ref = eqs[0].x if eqs and near is not None and near.attractor == "fixed point" else None
+    figs = _draw_case(index, V0, k, traj, sec, spectra, at_rest, amp, st, Path(out), ref)
     sec_vals = sec.points[:, system.index("X_I2")] if len(sec) else np.empty(0)
     maxima = local_maxima(traj.t, traj["X_I2"])[1]
     return {

@@ -10,9 +10,11 @@ import pytest
 from stickslip.paper.claims import claimed_regime, paper_cases, verdict
 
 CASE_KEYS = {"V0", "k", "regime", "exponents", "transverse_exponents", "synchronisation_error",
-             "equilibrium", "claim", "claimed_regime", "verdict", "evidence", "coupling_scan", "figures"}
+             "equilibrium", "claim", "claimed_regime", "verdict", "evidence", "coupling_scan", "figures",
+             "label", "label_basis", "flagged", "evidence_numbers", "stiffness"}
 FIGURES = ["fig2_phase_V0-0.002.png", "fig3_poincare_V0-0.002.png", "fig4_spectra_V0-0.002.png",
-           "fig5_phase_V0-0.05.png", "fig6_poincare_V0-0.05.png", "fig7_spectra_V0-0.05.png",
+           "fig5_phase_V0-0.05.png", "fig5b_autoscaled_V0-0.05.png", "fig6_poincare_V0-0.05.png",
+           "fig7_spectra_V0-0.05.png",
            "fig_equilibria.png", "fig_lyapunov.png", "fig_transverse_vs_k.png"]
 
 
@@ -80,6 +82,25 @@ def test_report_embeds_the_figures_and_compares_the_claims(quick_run):
                  "Coupling", "Errata"):
         assert word in text
     assert "change the mathematics" in text
+
+
+def test_every_label_names_its_evidence_span_and_step(quick_run):
+    """Checked against the issue's acceptance list: labels carry their numbers; no label rests on a flagged run
+    unless the report says so; the probe and perturbed tables carry the span and the step."""
+    out, s = quick_run
+    text = (out / "report.md").read_text()
+    for c in s["cases"]:
+        assert c["label"] in c["evidence"] and "max h|lambda|" in c["evidence"]
+        assert {"span", "stiffness", "section", "spectrum"} <= set(c["evidence_numbers"])
+        assert c["flagged"] == (not c["stiffness"]["inside"])
+        for e in c["coupling_scan"]:
+            assert e["perturbed_span"][1] > e["perturbed_span"][0] and e["perturbed_h"] > 0
+            assert e["perturbed_flagged"] is False or "could not" in e["perturbed_step"]["note"]
+    for p in s["probes"]:
+        assert p["span"][1] > p["span"][0] and p["h"] > 0 and "evidence" in p and "basis" in p
+    v = s["errata_variants"]
+    assert {r["variant"] for r in v["runs"]} == {"eq8_as_printed", "exact_indicator", "printed_coefficients"}
+    assert "Could an erratum explain the paper?" in text and v["conclusion"] in text
 
 
 def test_claims_and_verdicts():
