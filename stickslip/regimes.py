@@ -313,21 +313,16 @@ def orbit_label(orbit) -> Label | None:
 
 
 def _equilibrium_label(ev: dict) -> Label | None:
-    """Rule 1: the distance to the nearest equilibrium at rest, decaying or growing exponentially."""
+    """Rule 1: the distance to the nearest equilibrium decaying or growing exponentially (a growth
+    wins even below the at-rest threshold: a slow escape from an unstable equilibrium), or at rest."""
     eq, dist = ev.get("equilibrium"), ev.get("distance")
     if not eq or not dist:
         return None
     re, lam = eq["max_real"], complex(*eq["eigenvalue"])
     which = f"its eigenvalue {lam.real:+.3e}{lam.imag:+.3e}i" + (f" ({eq['subspace']})" if eq.get("subspace") else "")
-    if ev["amplitude"] < AMPLITUDE_TOL and dist["end"] < AMPLITUDE_TOL:
-        if re < 0:
-            return Label("fixed point", "fixed point", "fixed point",
-                         f"at rest at the equilibrium (distance {dist['end']:.1e}; stable: max Re of {which})")
-        return Label("fixed point", f"fixed point (unstable: max Re of {which} > 0)", "none",
-                     f"at rest on an unstable equilibrium (distance {dist['end']:.1e}): a perturbation grows")
     r = dist["rate"]
     match = np.isfinite(r) and abs(r - re) <= RATE_MATCH * max(abs(re), 1e-12)
-    if _is_trend(dist, -1):
+    if _is_trend(dist, -1) and not (ev["amplitude"] < AMPLITUDE_TOL and dist["end"] < AMPLITUDE_TOL):
         return Label("transient", f"transient (converging to the equilibrium, rate {r:+.2e} per tau)", "fixed point",
                      f"distance to the equilibrium decays from {dist['start']:.1e} to {dist['end']:.1e} "
                      f"({dist['efolds']:.1f} e-folds, fit r2 {dist['r2']:.3f}); max Re of {which}"
@@ -337,6 +332,12 @@ def _equilibrium_label(ev: dict) -> Label | None:
         return Label("escaping", f"escaping (from the equilibrium at rate {r:+.2e} per tau{tail})", "none",
                      f"distance to the equilibrium grows from {dist['start']:.1e} to {dist['end']:.1e} "
                      f"({dist['efolds']:.1f} e-folds, fit r2 {dist['r2']:.3f})")
+    if ev["amplitude"] < AMPLITUDE_TOL and dist["end"] < AMPLITUDE_TOL:
+        if re < 0:
+            return Label("fixed point", "fixed point", "fixed point",
+                         f"at rest at the equilibrium (distance {dist['end']:.1e}; stable: max Re of {which})")
+        return Label("fixed point", f"fixed point (unstable: max Re of {which} > 0)", "none",
+                     f"at rest on an unstable equilibrium (distance {dist['end']:.1e}): a perturbation grows")
     return None
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import time
 import warnings
 from pathlib import Path
@@ -28,6 +29,7 @@ from ..spectra import power_spectrum
 from ..stiffness import RK4_REAL_BOUND, StepSizeWarning, step_adequacy
 from ..support import to_jsonable, write_text
 from ..sync import stick_slip_statistics, synchronisation
+from ..symmetry import sync_error
 from ..system import System
 from ..trajectory import Trajectory
 from .settings import FIGURE_NUMBERS, Settings
@@ -75,8 +77,9 @@ def stuck_step(system: System, p, traj: Trajectory, h: float) -> float:
 
 def step_adequate(run, h: float, shortest=None, max_halvings: int = 4) -> tuple[Motion, float, dict]:
     """``run(h, restart) -> Motion`` at h; while the stiffness monitor flags the run, again at a
-    smaller step (the first halving goes straight below ``shortest()``, the step :func:`stuck_step`
-    predicted from the last run), restarted from the flagged run's first recorded state; once inside RK4's stability
+    smaller step (first h / n, n the smallest whole number that brings the step below
+    ``shortest()``, the step :func:`stuck_step` predicted from the last run; then halving),
+    restarted from the flagged run's first recorded state; once inside RK4's stability
     region, once more at half that step: the label must agree.  Returns the motion, the step used,
     and ``{"tried": [[h, label, flagged, max h|lambda|], ...], "verdict_check": ..., "note": ...}``."""
     m = run(h, None)
@@ -87,10 +90,9 @@ def step_adequate(run, h: float, shortest=None, max_halvings: int = 4) -> tuple[
     tried, start = [row(h, m)], m.start
     rec = {"tried": tried, "verdict_check": None, "note": "inside RK4's stability region at the paper's step"}
     if m.label.flagged:
-        k, bound = 1, (shortest() if shortest is not None else 0.0)
-        while h / 2 ** k > bound and k < max_halvings:
-            k += 1
-        h = h / 2 ** k
+        h0, bound = h, (shortest() if shortest is not None else 0.0)
+        n = min(max(2, math.ceil(h0 / bound - 1e-9)) if bound > 0 else 2, 2 ** max_halvings)
+        h = h0 / n  # h / n, n whole: the same sample spacing and end time
         m = run(h, start)
         tried.append(row(h, m))
         while m.label.flagged and len(tried) <= max_halvings:
@@ -210,7 +212,7 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
 
     def run(h, restart):
         traj = _run(system, p, st, x0, h, restart)
-        sync = synchronisation(traj).max == 0.0 and bool(system.groups)
+        sync = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, traj.x))) == 0.0
         cache.clear()
         cache["sync"] = sync
         cache["shortest"] = stuck_step(system, p, traj, h)
@@ -239,7 +241,8 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
 
 def task_variant(name: str, folder: str, V0: float, s: dict) -> dict:
     """The paper protocol (zero start, h, [t_transient, t_end]) on an erratum variant of the model
-    (``derivation.variants``) at belt speed V0, labelled with its evidence at an adequate step."""
+    (``derivation.variants``) at belt speed V0, labelled with its evidence at an adequate step
+    (exponents over the cases' ``lyapunov_span``; an unsettled label gets one window more)."""
     st = Settings(**s)
     t0 = time.perf_counter()
     system = System.load(folder)
@@ -252,7 +255,8 @@ def task_variant(name: str, folder: str, V0: float, s: dict) -> dict:
         shortest["h"] = stuck_step(system, p, traj, h)
         return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
                             record_every=int(round(st.record_every * st.h / h)), section=_section(st),
-                            lyapunov_span=st.lyapunov_span_scan, budget=0.0)
+                            lyapunov_span=st.lyapunov_span,
+                            budget=2 * (st.t_end - st.t_transient) if restart is None else 0.0)
 
     motion, h, step = step_adequate(run, st.h, lambda: shortest["h"])
     return {"variant": name, "V0": V0, **motion.to_dict(), "span": motion.span, "h": h, "step": step,
