@@ -147,8 +147,9 @@ def label_motion(system: System, params=None, *, t_transient: float, t_end: floa
                  exponents: Callable | None | bool = True, lyapunov_span: float | None = None, orbit=None,
                  traj: Trajectory | None = None, quiet: bool | None = True) -> Motion:
     """Run from ``x0`` to ``t_end``, label the window [t_transient, t_end], and while the label is
-    unsettled (transient, escaping, undecided) run on, each window twice the last, until two
-    windows agree or the extra time exceeds ``budget`` (tau, default 4 x the first window).
+    unsettled (transient, escaping, undecided) by the convergence evidence -- not by exponents,
+    whose span is fixed -- run on, each window twice the last, until two windows agree or the
+    extra time exceeds ``budget`` (tau, default 4 x the first window).
 
     ``exponents``: True (:func:`default_exponents`), a callable ``f(x0, span)`` or None; they are
     computed only when the invariant objects and the convergence evidence decide nothing, over
@@ -166,7 +167,7 @@ def label_motion(system: System, params=None, *, t_transient: float, t_end: floa
     start = (float(traj.t[0]), traj.x[0].copy())
     label, ev, ex = _window_label(traj, system, p, section, exponents, lyapunov_span, orbit)
     windows, spent, previous = [[*ev["span"], label.text]], 0.0, None
-    while label.regime in UNSETTLED and spent + 2 * window <= budget + 1e-9 and not (
+    while label.regime in UNSETTLED and ex is None and spent + 2 * window <= budget + 1e-9 and not (
             previous is not None and (previous.regime, previous.attractor) == (label.regime, label.attractor)
             and label.regime != "undecided"):
         window *= 2

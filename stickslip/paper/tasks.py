@@ -242,21 +242,24 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
 def task_variant(name: str, folder: str, V0: float, s: dict) -> dict:
     """The paper protocol (zero start, h, [t_transient, t_end]) on an erratum variant of the model
     (``derivation.variants``) at belt speed V0, labelled with its evidence at an adequate step
-    (exponents over the cases' ``lyapunov_span``; an unsettled label gets one window more)."""
+    (exponents over ``lyapunov_span_scan``; at the larger belt speed an unsettled label gets up to
+    two windows more)."""
     st = Settings(**s)
     t0 = time.perf_counter()
     system = System.load(folder)
     p = Parameters.defaults(system, V0=V0, k=st.k)
 
     shortest: dict = {}
+    # V0 = 0.05: the question is whether a variant's motion settles on a periodic orbit: up to two
+    # windows more (each twice the last) for slow convergence; the other case is labelled as run
+    budget = 6 * (st.t_end - st.t_transient) if V0 == max(st.cases) else 0.0
 
     def run(h, restart):
         traj = _run(system, p, st, None, h, restart)
         shortest["h"] = stuck_step(system, p, traj, h)
         return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
                             record_every=int(round(st.record_every * st.h / h)), section=_section(st),
-                            lyapunov_span=st.lyapunov_span,
-                            budget=2 * (st.t_end - st.t_transient) if restart is None else 0.0)
+                            lyapunov_span=st.lyapunov_span_scan, budget=budget if restart is None else 0.0)
 
     motion, h, step = step_adequate(run, st.h, lambda: shortest["h"])
     return {"variant": name, "V0": V0, **motion.to_dict(), "span": motion.span, "h": h, "step": step,
