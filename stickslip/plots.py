@@ -127,17 +127,17 @@ def autoscale_comparison(traj, reference, state: str, title: str | None = None):
     ax.plot(q, dq, lw=0.4, color="tab:blue")
     ax.set_xlabel(symbol(state))
     ax.set_ylabel(symbol(_velocity(state)))
-    ax.set_title("as an autoscaled plot draws it", fontsize=9)
+    ax.set_title("as an autoscaled plot draws it (note the axis offset)", fontsize=9)
+    ax.xaxis.set_label_coords(0.5, -0.16)  # below matplotlib's offset text
     ax = axes[0, 1]
     dq0, q0 = dq - reference[j], q - reference[i]
     ax.plot(q0, dq0, lw=0.4, color="tab:red")
-    amp = max(np.ptp(q0), 1e-300)
-    ax.set_xlim(-0.6 * amp * 10, 0.6 * amp * 10)
-    ax.set_ylim(-0.6 * max(np.ptp(dq0), 1e-300) * 10, 0.6 * max(np.ptp(dq0), 1e-300) * 10)
+    ax.plot([0], [0], "+", ms=10, color="k")
     ax.ticklabel_format(style="sci", scilimits=(-3, 3), useOffset=False)
     ax.set_xlabel(r"$\Delta$" + symbol(state))
     ax.set_ylabel(r"$\Delta$" + symbol(_velocity(state)))
-    ax.set_title(f"deviation from the equilibrium: amplitude {np.ptp(q0):.1e}", fontsize=9)
+    ax.set_title(f"deviation from the equilibrium (+): amplitude {np.ptp(q0):.1e}, at the end "
+                 f"{abs(q0[-1]):.1e}", fontsize=9)
     fig.suptitle((title or "Autoscaled versus honest") + f"  ({_span(traj.t)})")
     fig.tight_layout()
     return fig

@@ -144,10 +144,15 @@ def erratum_study(results: dict, st: Settings, variants: dict, cases: list[dict]
         r["measured"] = measured(_perturbed_label(r))
     periodic = [r["variant"] for r in runs if r["V0"] == 0.05 and r["measured"] == "periodic"]
     base = {c["V0"]: c["regime"] for c in cases}
-    changed = [f"{r['variant']} at V0 = {r['V0']:g} ({base.get(r['V0'])} -> {r['measured']})" for r in runs
-               if r["measured"] != base.get(r["V0"])]
-    return {"runs": runs, "makes_V0_0.05_periodic": periodic, "changes_a_case": changed,
+    name = lambda r: f"{r['variant']} at V0 = {r['V0']:g}"  # noqa: E731
+    undecided = [name(r) for r in runs if r["measured"] == "undecided"]
+    changed = [f"{name(r)} ({base.get(r['V0'])} -> {r['measured']})" for r in runs
+               if r["measured"] not in ("undecided", base.get(r["V0"]))]
+    return {"runs": runs, "makes_V0_0.05_periodic": periodic, "changes_a_case": changed, "undecided": undecided,
             "conclusion": ("the variant(s) " + ", ".join(periodic) + " make V0 = 0.05 periodic" if periodic else
                            "no variant makes V0 = 0.05 periodic") + "; " +
                           ("the measured regime changes for " + "; ".join(changed) if changed else
-                           "no variant changes the measured regime of either case")}
+                           "no variant changes the measured regime of either case where it is decided")
+                          + ("; undecided at these spans (exponents over "
+                             f"{st.lyapunov_span_scan:,.0f} tau, not the cases' {st.lyapunov_span:,.0f}): "
+                             + ", ".join(undecided) if undecided else "")}
