@@ -46,7 +46,8 @@ def _queue_variants(sched: Scheduler, st: Settings) -> dict:
     folders = {name: str(derive_variant(name)) for name in VARIANTS}
     for name, folder in folders.items():
         for V0 in st.cases:
-            sched.push(3, st.t_end + 4 * st.lyapunov_span_scan, ("variant", name, V0), task_variant, name, folder, V0,
+            # before the perturbed starts: a flagged variant re-runs at a smaller step, the longest task
+            sched.push(2, st.t_end + 4 * st.lyapunov_span_scan, ("variant", name, V0), task_variant, name, folder, V0,
                        st.to_dict())
     return folders
 

@@ -43,8 +43,8 @@ def _model(V0: float, k: float) -> tuple[System, Parameters]:
 def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None = None, restart=None):
     """The paper protocol: from x0 (zeros) to t_end, recording [t_transient, t_end] (every
     record_every steps at st.h: the same sample spacing at a smaller h).  ``restart``: (tau,
-    state) of an earlier run: continue from there, settle for ``lyapunov_span_scan`` and record a
-    window as long as the paper's (times on the clock of the earlier run)."""
+    state) of an earlier run: continue from there, settle for half ``lyapunov_span_scan`` and record
+    a window as long as the paper's (times on the clock of the earlier run)."""
     h = st.h if h is None else h
     every = int(round(st.record_every * st.h / h))
     with warnings.catch_warnings():
@@ -53,7 +53,7 @@ def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None =
             return simulate(system, p, t_end=st.t_end, t_transient=st.t_transient, h=h, x0=x0, record_every=every,
                             quiet=True)
         t0, state = restart
-        settle, window = st.lyapunov_span_scan, st.t_end - st.t_transient
+        settle, window = st.lyapunov_span_scan / 2, st.t_end - st.t_transient
         traj = simulate(system, p, t_end=settle + window, t_transient=settle, h=h, x0=state, record_every=every,
                         quiet=True)
     return Trajectory(traj.t + t0, traj.x, traj.names, dict(traj.meta, restart_tau=t0))
@@ -66,13 +66,14 @@ def _section(st: Settings) -> tuple:
 def stuck_step(system: System, p, traj: Trajectory, h: float) -> float:
     """The largest step at which RK4 stays in its stability region even where a mass sticks: the
     Jacobian at the recorded states with each subsystem's block velocity set to its belt speed
-    (relative velocity 0, where the friction slope mu0 n / eps of eq. 36 peaks), with 10 % margin."""
+    (relative velocity 0, where the friction slope mu0 n / eps of eq. 36 peaks: an upper bound,
+    both subsystems stuck at once)."""
     X, pv = np.array(traj.x, float), system.check_parameters(p)
     for label in ("I", "II"):
         if f"dX_{label}2" in system.state_names and f"V_{label}0" in system.parameter_names:
             X[:, system.index(f"dX_{label}2")] = pv[system.parameter_names.index(f"V_{label}0")]
     worst = step_adequacy(system, pv, X, h, warn=False)["max_h_lambda"] / h
-    return 0.9 * RK4_REAL_BOUND / max(worst, 1e-300)
+    return RK4_REAL_BOUND / max(worst, 1e-300)
 
 
 def step_adequate(run, h: float, shortest=None, max_halvings: int = 4) -> tuple[Motion, float, dict]:
@@ -229,13 +230,14 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
     lyap = cache["transverse"].tangential if sync_run else cache["full"]
     extra = ({"in_manifold": True, "transverse_max": float(cache["transverse"].exponents[0]),
               "transverse_stderr": float(cache["transverse"].stderr[0])} if sync_run else {"in_manifold": False})
-    sync = synchronisation(traj)
+    d = sync_error(system.state_names, system.groups, traj.x)
+    sync = {"rms": float(np.sqrt(np.mean(d ** 2))), "max": float(np.max(d))}
     return {"V0": V0, "k": k, "perturbation": perturbation, "perturb_state": st.perturb_state,
             "amplitude": motion.evidence["amplitude"], **motion.to_dict(), "regime": motion.label.regime,
             "lyapunov_regime": lyap.regime, "span": motion.span, "h": h, "step": step,
             "max_h_lambda": (motion.evidence.get("stiffness") or {}).get("max_h_lambda"),
             "exponents": [float(v) for v in lyap.exponents[:6]], "lambda1": float(lyap.exponents[0]),
-            "stderr1": float(lyap.stderr[0]), "sync_rms": sync.rms, "sync_max": sync.max,
+            "stderr1": float(lyap.stderr[0]), "sync_rms": sync["rms"], "sync_max": sync["max"],
             **extra, "seconds": time.perf_counter() - t0}
 
 
@@ -257,9 +259,11 @@ def task_variant(name: str, folder: str, V0: float, s: dict) -> dict:
     def run(h, restart):
         traj = _run(system, p, st, None, h, restart)
         shortest["h"] = stuck_step(system, p, traj, h)
+        sync = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, traj.x))) == 0.0
         return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
                             record_every=int(round(st.record_every * st.h / h)), section=_section(st),
-                            lyapunov_span=st.lyapunov_span_scan, budget=budget if restart is None else 0.0)
+                            exponents=_exponents_fn(system, p, h, sync, {}), lyapunov_span=st.lyapunov_span_scan,
+                            budget=budget if restart is None else 0.0)
 
     motion, h, step = step_adequate(run, st.h, lambda: shortest["h"])
     return {"variant": name, "V0": V0, **motion.to_dict(), "span": motion.span, "h": h, "step": step,
