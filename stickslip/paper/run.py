@@ -35,8 +35,8 @@ def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
     for i, V0 in enumerate(st.cases):
         for k in st.k_values:
             sched.push(3, T + 4 * st.lyapunov_span_scan, ("perturbed", i, k), task_regime, V0, k, sd, st.perturbation)
-    for V0 in st.probes:
-        sched.push(3, T + 4 * st.lyapunov_span_scan, ("probe", V0), task_regime, V0, st.k, sd, 0.0)
+    for V0 in st.probes:  # early: a transversally unstable probe unlocks its perturbed start
+        sched.push(2, T + 4 * st.lyapunov_span_scan, ("probe", V0), task_regime, V0, st.k, sd, 0.0)
 
 
 def _queue_variants(sched: Scheduler, st: Settings) -> dict:
@@ -53,7 +53,11 @@ def _queue_variants(sched: Scheduler, st: Settings) -> dict:
 
 
 def _unlock(sched: Scheduler, st: Settings, tag: tuple, result) -> None:
-    """A finished case unlocks its Lyapunov spectrum and transverse exponents (from x(t_transient))."""
+    """A finished case unlocks its Lyapunov spectrum and transverse exponents (from x(t_transient));
+    a probe whose synchronous motion is transversally unstable, the perturbed start at that V0."""
+    if tag[0] == "probe" and result.get("synchronisation") == "unstable":
+        sched.push(3, st.t_end + 4 * st.lyapunov_span_scan, ("probe perturbed", tag[1]), task_regime, tag[1], st.k,
+                   st.to_dict(), st.perturbation)
     if tag[0] != "case":
         return
     i = tag[1]

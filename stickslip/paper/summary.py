@@ -124,8 +124,7 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
         "settings": st.to_dict(), "parameters": main["parameters"],
         "coupling": {"k": st.k, "note": "The paper gives no value for the coupling k (eq. 39); "
                      f"{st.k:g} is ours", "zero_start_check": main["k_check"], "k_values": list(st.k_values)},
-        "cases": cases, "probes": [dict(results[("probe", V0)], measured=measured(_perturbed_label(results[("probe", V0)])))
-                                    for V0 in st.probes],
+        "cases": cases, "probes": [probe_entry(results, V0) for V0 in st.probes],
         "bifurcations": main["continuation"].bifurcations, "continuation_stopped": main["continuation"].stopped,
         "verify": results[("verify",)],
         "figures": {"equilibria": "fig_equilibria.png", "lyapunov": "fig_lyapunov.png",
@@ -134,6 +133,18 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
     summary["errata_variants"] = erratum_study(results, st, main.get("variants", {}), cases)
     summary["claims"] = claim_comparison(summary)
     return summary
+
+
+def probe_entry(results: dict, V0: float) -> dict:
+    """A probe's task result with the regime a verdict reads and, when its synchronous motion is
+    transversally unstable, what the perturbed start does."""
+    p = results[("probe", V0)]
+    out = dict(p, measured=measured(_perturbed_label(p)))
+    pert = results.get(("probe perturbed", V0))
+    if pert is not None:
+        out["perturbed_label"] = pert["label"]
+        out["regime_full_space"] = full_space_label(_perturbed_label(p), p["synchronisation"], _perturbed_label(pert))
+    return out
 
 
 def erratum_study(results: dict, st: Settings, variants: dict, cases: list[dict]) -> dict:

@@ -22,7 +22,7 @@ from ..evidence import Motion, gather, label_motion
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
 from ..params import Parameters
 from ..paths import cache_dir
-from ..regimes import AMPLITUDE_TOL, amplitude, classify_points, evidence_label
+from ..regimes import AMPLITUDE_TOL, amplitude, classify_points, evidence_label, full_space_label, sync_stability
 from ..sections import local_maxima, poincare_section
 from ..simulate import simulate
 from ..spectra import power_spectrum
@@ -228,8 +228,12 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
     if "x0" not in cache or not np.array_equal(cache["x0"], traj.x[0]):
         fn(traj.x[0], st.lyapunov_span_scan)
     lyap = cache["transverse"].tangential if sync_run else cache["full"]
-    extra = ({"in_manifold": True, "transverse_max": float(cache["transverse"].exponents[0]),
-              "transverse_stderr": float(cache["transverse"].stderr[0])} if sync_run else {"in_manifold": False})
+    extra = {"in_manifold": False}
+    if sync_run:
+        state = sync_stability(cache["transverse"])[0]
+        extra = {"in_manifold": True, "transverse_max": float(cache["transverse"].exponents[0]),
+                 "transverse_stderr": float(cache["transverse"].stderr[0]), "synchronisation": state,
+                 "regime_full_space": full_space_label(motion.label, state)}
     d = sync_error(system.state_names, system.groups, traj.x)
     sync = {"rms": float(np.sqrt(np.mean(d ** 2))), "max": float(np.max(d))}
     return {"V0": V0, "k": k, "perturbation": perturbation, "perturb_state": st.perturb_state,
