@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -16,16 +18,20 @@ import derivation
 
 from .. import plots
 from ..equilibria import fixed_points
+from ..evidence import Motion, gather, label_motion
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
 from ..params import Parameters
 from ..paths import cache_dir
-from ..regimes import AMPLITUDE_TOL, amplitude, classify_points, regime_of, union
+from ..regimes import AMPLITUDE_TOL, amplitude, classify_points, evidence_label, full_space_label, sync_stability
 from ..sections import local_maxima, poincare_section
 from ..runs import simulate
 from ..spectra import power_spectrum
+from ..stiffness import RK4_REAL_BOUND, StepSizeWarning, step_adequacy
 from ..support import to_jsonable, write_text
 from ..sync import stick_slip_statistics, synchronisation
+from ..symmetry import sync_error
 from ..system import System
+from ..trajectory import Trajectory
 from .settings import FIGURE_NUMBERS, Settings
 
 
@@ -34,21 +40,93 @@ def _model(V0: float, k: float) -> tuple[System, Parameters]:
     return system, Parameters.defaults(system, V0=V0, k=k)
 
 
-def _run(system: System, p: Parameters, st: Settings, x0=None):
-    """The paper protocol: from x0 (zeros) to t_end, recording [t_transient, t_end]."""
-    return simulate(system, p, t_end=st.t_end, t_transient=st.t_transient, h=st.h, x0=x0,
-                    record_every=st.record_every, quiet=True)
+def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None = None, restart=None):
+    """The paper protocol: from x0 (zeros) to t_end, recording [t_transient, t_end] (every
+    record_every steps at st.h: the same sample spacing at a smaller h).  ``restart``: (tau,
+    state) of an earlier run: continue from there, settle for half ``lyapunov_span_scan`` and record
+    a window as long as the paper's (times on the clock of the earlier run)."""
+    h = st.h if h is None else h
+    every = int(round(st.record_every * st.h / h))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", StepSizeWarning)  # recorded in the metadata and flagged in the label
+        if restart is None:
+            return simulate(system, p, t_end=st.t_end, t_transient=st.t_transient, h=h, x0=x0, record_every=every,
+                            quiet=True)
+        t0, state = restart
+        settle, window = st.lyapunov_span_scan / 2, st.t_end - st.t_transient
+        traj = simulate(system, p, t_end=settle + window, t_transient=settle, h=h, x0=state, record_every=every,
+                        quiet=True)
+    return Trajectory(traj.t + t0, traj.x, traj.names, dict(traj.meta, restart_tau=t0))
+
+
+def _section(st: Settings) -> tuple:
+    return (*st.section, "X_I2")
+
+
+def stuck_step(system: System, p, traj: Trajectory, h: float) -> float:
+    """The largest step at which RK4 stays in its stability region even where a mass sticks: the
+    Jacobian at the recorded states with each subsystem's block velocity set to its belt speed
+    (relative velocity 0, where the friction slope mu0 n / eps of eq. 36 peaks: an upper bound,
+    both subsystems stuck at once)."""
+    X, pv = np.array(traj.x, float), system.check_parameters(p)
+    for label in ("I", "II"):
+        if f"dX_{label}2" in system.state_names and f"V_{label}0" in system.parameter_names:
+            X[:, system.index(f"dX_{label}2")] = pv[system.parameter_names.index(f"V_{label}0")]
+    worst = step_adequacy(system, pv, X, h, warn=False)["max_h_lambda"] / h
+    return RK4_REAL_BOUND / max(worst, 1e-300)
+
+
+def step_adequate(run, h: float, shortest=None, max_halvings: int = 4) -> tuple[Motion, float, dict]:
+    """``run(h, restart) -> Motion`` at h; while the stiffness monitor flags the run, again at a
+    smaller step (first h / n, n the smallest whole number that brings the step below
+    ``shortest()``, the step :func:`stuck_step` predicted from the last run; then halving),
+    restarted from the flagged run's first recorded state; once inside RK4's stability
+    region, once more at half that step: the label must agree.  Returns the motion, the step used,
+    and ``{"tried": [[h, label, flagged, max h|lambda|], ...], "verdict_check": ..., "note": ...}``."""
+    m = run(h, None)
+
+    def row(h_, mm):
+        return [h_, mm.label.text, mm.label.flagged, (mm.evidence.get("stiffness") or {}).get("max_h_lambda")]
+
+    tried, start = [row(h, m)], m.start
+    rec = {"tried": tried, "verdict_check": None, "note": "inside RK4's stability region at the paper's step"}
+    if m.label.flagged:
+        h0, bound = h, (shortest() if shortest is not None else 0.0)
+        n = min(max(2, math.ceil(h0 / bound - 1e-9)) if bound > 0 else 2, 2 ** max_halvings)
+        h = h0 / n  # h / n, n whole: the same sample spacing and end time
+        m = run(h, start)
+        tried.append(row(h, m))
+        while m.label.flagged and len(tried) <= max_halvings:
+            h /= 2
+            m = run(h, start)
+            tried.append(row(h, m))
+    if m.label.flagged:
+        rec["note"] = f"could not: still outside RK4's stability region at h = {h:g}"
+    elif len(tried) > 1:
+        half = run(h / 2, start)
+        same = (half.label.regime, half.label.attractor) == (m.label.regime, m.label.attractor)
+        rec["verdict_check"] = {"h": h, "h_half": h / 2, "label_half": half.label.text, "same": same}
+        rec["note"] = (f"re-run at h = {h:g} from the state at tau = {start[0]:,.0f}: inside the region, same label at "
+                       f"h/2" if same else f"could not: the label differs at h = {h:g} and h/2 "
+                       f"({m.label.text} / {half.label.text})")
+    return m, h, rec
 
 
 def _draw_case(index: int, V0: float, k: float, traj, sec, spectra, at_rest: bool, amp: float,
-               st: Settings, out: Path) -> dict:
-    """Figs. 2-4 (V0 = 0.002) or 5-7 (V0 = 0.05): phase portraits, Poincare map, spectra."""
+               st: Settings, out: Path, ref=None) -> dict:
+    """Figs. 2-4 (V0 = 0.002) or 5-7 (V0 = 0.05): phase portraits, Poincare map, spectra; with an
+    equilibrium state ``ref`` the phase portraits show the deviation from it, and one more figure
+    the same curve autoscaled next to the deviation."""
     fig_phase, fig_sec, fig_psd = FIGURE_NUMBERS.get(index, (0, 0, 0))
     label = f"$V_0$ = {V0:g}, $k$ = {k:g}"
     plane, value, direction = st.section
     names = {"phase": f"fig{fig_phase}_phase_V0-{V0:g}.png", "poincare": f"fig{fig_sec}_poincare_V0-{V0:g}.png",
              "spectra": f"fig{fig_psd}_spectra_V0-{V0:g}.png"}
-    plots.save(plots.phase_portraits(traj, title=f"Phase trajectories, {label}"), out / names["phase"])
+    plots.save(plots.phase_portraits(traj, title=f"Phase trajectories, {label}", reference=ref), out / names["phase"])
+    if ref is not None:
+        names["autoscale"] = f"fig{fig_phase}b_autoscaled_V0-{V0:g}.png"
+        plots.save(plots.autoscale_comparison(traj, ref, "X_I2", title=f"{label}: the same run drawn twice"),
+                   out / names["autoscale"])
     sec_label = f"{plots.symbol(plane, False)} = {value:g}, {'decreasing' if direction < 0 else 'increasing'}"
     if at_rest:
         sec_label += f"; the orbit is at rest at the fixed point (excursions {amp:.0e})"
@@ -73,7 +151,11 @@ def task_case(index: int, V0: float, k: float, s: dict, out: str) -> dict:
     plane, value, direction = st.section
     sec = poincare_section(traj, plane, value, direction=direction, system=system)
     spectra = {n: power_spectrum(traj, n) for n in system.state_names[:system.n_positions]}
-    figs = _draw_case(index, V0, k, traj, sec, spectra, at_rest, amp, st, Path(out))
+    eqs = fixed_points(system, p)
+    ev = gather(traj, system, p, section=_section(st))
+    near = evidence_label(ev)  # at rest at, or converging to, the equilibrium: draw the deviation from it
+    ref = eqs[0].x if eqs and near is not None and near.attractor == "fixed point" else None
+    figs = _draw_case(index, V0, k, traj, sec, spectra, at_rest, amp, st, Path(out), ref)
     sec_vals = sec.points[:, system.index("X_I2")] if len(sec) else np.empty(0)
     maxima = local_maxima(traj.t, traj["X_I2"])[1]
     return {
@@ -88,7 +170,7 @@ def task_case(index: int, V0: float, k: float, s: dict, out: str) -> dict:
         "spectra": {n: {"peaks": [] if at_rest else [[float(f), float(pw)] for f, pw in sp.peaks[:3]]}
                     for n, sp in spectra.items()},
         "synchronisation": synchronisation(traj).to_dict(), "stick_slip": stick_slip_statistics(traj, p),
-        "equilibria": [f.to_dict() for f in fixed_points(system, p)], "figures": figs,
+        "equilibria": [f.to_dict() for f in eqs], "figures": figs, "evidence": ev,
         "seconds": {"simulate": t_sim, "total": time.perf_counter() - t0},
     }
 
@@ -103,36 +185,94 @@ def task_exponents(V0: float, k: float, x0, span: float, h: float, kind: str):
     return res
 
 
+def _exponents_fn(system, p, h: float, synchronous: bool, cache: dict):
+    """f(x0, span): in-manifold exponents of an exactly synchronous motion (transverse ones kept in
+    ``cache``), else the 2 largest of the full spectrum (enough for chaotic / hyperchaotic)."""
+    def f(x0, span):
+        if synchronous and system.groups:
+            cache["transverse"] = transverse_exponents(system, p, t_transient=0.0, t_end=span, h=h, x0=x0, quiet=True)
+            cache["x0"] = np.array(x0)
+            return cache["transverse"].tangential
+        cache["full"] = lyapunov_spectrum(system, p, n=2, t_transient=0.0, t_end=span, h=h, x0=x0, quiet=True)
+        cache["x0"] = np.array(x0)
+        return cache["full"]
+    return f
+
+
 def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
-    """The regime of the run from the zero state plus ``perturbation`` on one subsystem-II
-    coordinate (0: the paper's protocol), from the exponents at the transient's end -- within
-    the synchronisation manifold when the run is exactly synchronous, else the full spectrum."""
+    """The label of the run from the zero state plus ``perturbation`` on one subsystem-II
+    coordinate (0: the paper's protocol), with its evidence (:func:`stickslip.evidence.label_motion`:
+    the window extended while the label is unsettled, within 4 windows), at a step the stiffness
+    monitor accepts (:func:`step_adequate`).  Exponents (in-manifold when the run is exactly
+    synchronous, else the full spectrum) over ``lyapunov_span_scan`` from the last window's start."""
     st = Settings(**s)
     t0 = time.perf_counter()
     system, p = _model(V0, k)
     x0 = {st.perturb_state: perturbation} if perturbation else None
-    traj = _run(system, p, st, x0)
-    amp = amplitude(traj.x, system.n_positions)
-    sync = synchronisation(traj)
-    maxima = local_maxima(traj.t, traj["X_I2"])[1]
-    opts = dict(t_transient=0.0, t_end=st.lyapunov_span_scan, h=st.h, x0=traj.x[0], quiet=True)
-    if sync.max == 0.0 and system.groups:
-        # exactly synchronous (the symmetric zero start): the motion lives on the manifold; its
-        # regime is that of the in-manifold exponents, the transverse ones say whether it is stable
-        tr = transverse_exponents(system, p, **opts)
-        lyap = tr.tangential
-        extra = {"in_manifold": True, "transverse_max": float(tr.exponents[0]),
-                 "transverse_stderr": float(tr.stderr[0]),
-                 "regime_full_space": regime_of(union(tr, tr.tangential), amp, maxima)}
-    else:
-        lyap = lyapunov_spectrum(system, p, **opts)
-        extra = {"in_manifold": False}
+    cache: dict = {}
+
+    def run(h, restart):
+        traj = _run(system, p, st, x0, h, restart)
+        sync = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, traj.x))) == 0.0
+        cache.clear()
+        cache["sync"] = sync
+        cache["shortest"] = stuck_step(system, p, traj, h)
+        return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
+                            record_every=int(round(st.record_every * st.h / h)), section=_section(st),
+                            exponents=_exponents_fn(system, p, h, sync, cache), lyapunov_span=st.lyapunov_span_scan,
+                            budget=None if restart is None else 0.0)
+
+    motion, h, step = step_adequate(run, st.h, lambda: cache["shortest"])
+    traj, sync_run = motion.trajectory, cache["sync"]
+    fn = _exponents_fn(system, p, h, sync_run, cache)
+    if "x0" not in cache or not np.array_equal(cache["x0"], traj.x[0]):
+        fn(traj.x[0], st.lyapunov_span_scan)
+    lyap = cache["transverse"].tangential if sync_run else cache["full"]
+    extra = {"in_manifold": False}
+    if sync_run:
+        state = sync_stability(cache["transverse"])[0]
+        extra = {"in_manifold": True, "transverse_max": float(cache["transverse"].exponents[0]),
+                 "transverse_stderr": float(cache["transverse"].stderr[0]), "synchronisation": state,
+                 "regime_full_space": full_space_label(motion.label, state)}
+    d = sync_error(system.state_names, system.groups, traj.x)
+    sync = {"rms": float(np.sqrt(np.mean(d ** 2))), "max": float(np.max(d))}
     return {"V0": V0, "k": k, "perturbation": perturbation, "perturb_state": st.perturb_state,
-            "amplitude": amp, "regime": regime_of(lyap, amp, maxima), "lyapunov_regime": lyap.regime,
-            "maxima_X_I2": classify_points(maxima), "span": [float(traj.t[0]), float(traj.t[-1])], "h": st.h,
+            "amplitude": motion.evidence["amplitude"], **motion.to_dict(), "regime": motion.label.regime,
+            "lyapunov_regime": lyap.regime, "span": motion.span, "h": h, "step": step,
+            "max_h_lambda": (motion.evidence.get("stiffness") or {}).get("max_h_lambda"),
             "exponents": [float(v) for v in lyap.exponents[:6]], "lambda1": float(lyap.exponents[0]),
-            "stderr1": float(lyap.stderr[0]), "sync_rms": sync.rms, "sync_max": sync.max,
+            "stderr1": float(lyap.stderr[0]), "sync_rms": sync["rms"], "sync_max": sync["max"],
             **extra, "seconds": time.perf_counter() - t0}
+
+
+def task_variant(name: str, folder: str, V0: float, s: dict) -> dict:
+    """The paper protocol (zero start, h, [t_transient, t_end]) on an erratum variant of the model
+    (``derivation.variants``) at belt speed V0, labelled with its evidence at an adequate step
+    (exponents over ``lyapunov_span_scan``; at the larger belt speed an unsettled label gets up to
+    two windows more)."""
+    st = Settings(**s)
+    t0 = time.perf_counter()
+    system = System.load(folder)
+    p = Parameters.defaults(system, V0=V0, k=st.k)
+
+    shortest: dict = {}
+    # V0 = 0.05: the question is whether a variant's motion settles on a periodic orbit: up to two
+    # windows more (each twice the last) for slow convergence; the other case is labelled as run
+    budget = 6 * (st.t_end - st.t_transient) if V0 == max(st.cases) else 0.0
+
+    def run(h, restart):
+        traj = _run(system, p, st, None, h, restart)
+        shortest["h"] = stuck_step(system, p, traj, h)
+        sync = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, traj.x))) == 0.0
+        return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
+                            record_every=int(round(st.record_every * st.h / h)), section=_section(st),
+                            exponents=_exponents_fn(system, p, h, sync, {}), lyapunov_span=st.lyapunov_span_scan,
+                            budget=budget if restart is None else 0.0)
+
+    motion, h, step = step_adequate(run, st.h, lambda: shortest["h"])
+    return {"variant": name, "V0": V0, **motion.to_dict(), "span": motion.span, "h": h, "step": step,
+            "amplitude": motion.evidence["amplitude"], "synchronous": motion.evidence.get("synchronous"),
+            "notes": system.manifest.get("variant", {}).get("notes"), "seconds": time.perf_counter() - t0}
 
 
 def _verify_cache_path() -> Path:
