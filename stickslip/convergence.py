@@ -25,7 +25,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from .errors import SimulationError
-from .regimes import classify
+from .regimes import largest_exponent_regime
 from .nonsmooth import DryFriction, NonsmoothTrajectory, Settings, integrate_modes, simulate_dry
 from .nonsmooth_analysis import dry_lyapunov_spectrum
 from .runs import simulate
@@ -96,7 +96,7 @@ def _row(system: System, kind: str, eps: float, run, exp: tuple[float, float], c
     sync = synchronisation(run, groups=system.groups).rms if system.groups else None
     return {"eps": eps, "integrator": kind, **how, "exponent_method": method, "largest_exponent": exp[0],
             "stderr": exp[1],
-            "regime": classify([exp[0]], stderr=[exp[1]], at_rest=at_rest),
+            "regime": largest_exponent_regime(exp[0], exp[1], at_rest),
             "stick_fraction": [float(v) for v in stuck], "stick_tol": STICK_TOL * eps, "sync_error_rms": sync, "seconds": round(cost, 2)}
 
 
@@ -165,6 +165,10 @@ def verdict(rows: Sequence[dict]) -> tuple[str, str]:
     dry = next((r for r in rows if r["eps"] == 0.0), None)
     if dry is None or "regime" not in dry:
         return "undecided", f"the event-driven run failed: {dry.get('failed') if dry else 'missing'}"
+    if dry["regime"] == "undecided" or (paper and paper["regime"] == "undecided"):
+        return "undecided", ("the largest exponent is within 3 standard errors of zero at eps = 0 or at the "
+                             "paper's eps: it cannot tell a periodic orbit from a torus or a slow approach to rest "
+                             "(longer windows, or the section and orbit evidence, decide)")
     rk4 = [r for r in ok if r["eps"] == paper["eps"] and r["integrator"] == "rk4"]
     if len({r["regime"] for r in rk4}) > 1:
         return "undecided", f"RK4 at h and h/2 disagree at eps = {paper['eps']:g}: {[r['regime'] for r in rk4]}"

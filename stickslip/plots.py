@@ -532,3 +532,33 @@ def time_series(traj, states: Sequence[str], title: str | None = None):
     fig.suptitle(title or "Time series")
     fig.tight_layout()
     return fig
+
+
+# ---- the eps -> 0 study ----------------------------------------------------------------------
+def convergence(studies: Mapping[str, Mapping], title: str | None = None):
+    """Largest exponent (with 1-sigma bars) and stick fraction of subsystem I against the
+    regularisation width eps, per case (``{label: convergence_study result}``); eps = 0 (the
+    event-driven dry-friction flow) is drawn at the left edge of the log axis, marked "0"."""
+    fig, axes = _new(1, 2, w=4.2, h=3.2)
+    ax_l, ax_s = axes[0]
+    markers = {"rk4": "s", "cvodes": "o", "event-driven": "*"}
+    for c, (label, study) in enumerate(studies.items()):
+        rows = [r for r in study["rows"] if "regime" in r]
+        finite = [r["eps"] for r in rows if r["eps"] > 0]
+        zero_at = (min(finite) if finite else 1e-6) / 10
+        for r in rows:
+            e = r["eps"] or zero_at
+            m = markers.get(r["integrator"], "x")
+            ax_l.errorbar([e], [r["largest_exponent"]], yerr=[r["stderr"] or 0.0], fmt=m, color=f"C{c}", ms=5,
+                          label=label if r is rows[0] else None)
+            ax_s.plot([e], [r["stick_fraction"][0]], m, color=f"C{c}", ms=5)
+    for ax, lab in ((ax_l, r"largest exponent $\lambda_1$ [1/$\tau$]"), (ax_s, "stick fraction (subsystem I)")):
+        ax.set_xscale("log")
+        ax.set_xlabel(r"$\varepsilon$ (leftmost point: $\varepsilon$ = 0, event-driven)")
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    ax_l.axhline(0, color="0.5", lw=0.6)
+    ax_l.legend(fontsize=8, title="squares RK4, circles CVODES, star dry", title_fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig

@@ -312,6 +312,54 @@ def orbit_label(orbit) -> Label | None:
                  f"multiplier |mu| = {nontrivial.max() if nontrivial.size else 0:.4f} < 1")
 
 
+def _largest(pairs) -> float:
+    """The largest |multiplier| of [re, im] pairs other than the trivial one (closest to 1)."""
+    mu = [complex(*m) for m in pairs or []]
+    if not mu:
+        return 0.0
+    trivial = min(range(len(mu)), key=lambda i: abs(mu[i] - 1))
+    rest = [abs(m) for i, m in enumerate(mu) if i != trivial]
+    return max(rest, default=0.0)
+
+
+def largest_exponent_regime(lam: float, stderr: float, at_rest: bool = False, tol: float = DEFAULT_TOL) -> str:
+    """What the largest exponent alone can say (1/tau): at rest or significantly negative (beyond
+    max(tol, 3 stderr)) -> "fixed point"; significantly positive -> "chaotic"; else "undecided":
+    one exponent at zero cannot tell a periodic orbit from a torus or a slow approach to rest."""
+    thr = max(tol, 3 * float(np.nan_to_num(stderr, nan=0.0)))
+    if at_rest or lam < -thr:
+        return "fixed point"
+    return "chaotic" if lam > thr else "undecided"
+
+
+def orbit_text(found: dict) -> str:
+    """The label a computed periodic orbit gives at one parameter value (an entry of
+    :func:`stickslip.orbits.paper_orbit_summary`: ``from_run`` -- the orbit the paper protocol's
+    run settles on, Newton-converged -- and ``on_branches`` -- cycles of the continued branches).
+
+    A synchronous orbit is classified within the synchronisation manifold by its in-phase
+    multipliers and, in the full space, by its anti-phase ones; others by all multipliers."""
+    o = found.get("from_run")
+    if o is None:
+        others = found.get("on_branches") or []
+        periods = ", ".join(f"{b['period']:.5g}" for b in others[:4])
+        return (f"no attracting periodic orbit from the run ({found.get('from_run_note') or 'not periodic'})"
+                + (f"; {len(others)} cycle(s) on the computed branches (period {periods}), none stable"
+                   if others and not any(b.get("stable") for b in others) else
+                   f"; {len(others)} cycle(s) on the computed branches (period {periods})" if others else ""))
+    T = o["period"]
+    if o.get("synchronous"):
+        mi, ma = _largest(o["in_phase_multipliers"]), max((abs(complex(*m)) for m in o["anti_phase_multipliers"]),
+                                                           default=0.0)
+        return (f"periodic (computed synchronous orbit, period {T:.6g} tau): within the synchronisation manifold "
+                f"{'stable' if mi < 1 else 'unstable'} (largest in-phase |multiplier| {mi:.4g}); transversally "
+                f"{'stable' if ma < 1 else 'unstable'} (largest anti-phase |multiplier| {ma:.4g}); "
+                f"|trivial multiplier - 1| = {o['trivial_multiplier_error']:.1e}")
+    m = _largest(o["multipliers"])
+    return (f"periodic (computed orbit, period {T:.6g} tau): {'stable' if m < 1 else 'unstable'} (largest "
+            f"non-trivial |multiplier| {m:.4g}); |trivial multiplier - 1| = {o['trivial_multiplier_error']:.1e}")
+
+
 def _equilibrium_label(ev: dict) -> Label | None:
     """Rule 1: the distance to the nearest equilibrium decaying or growing exponentially (a growth
     wins even below the at-rest threshold: a slow escape from an unstable equilibrium), or at rest."""

@@ -96,3 +96,29 @@ def test_spectral_lines_one_frequency_two_frequencies_or_neither():
     assert r["structure"] == "two frequencies" and r["pair"] == [1.0, 2 ** 0.5]
     assert spectral_structure([0.3, 0.5], 1e-4)["structure"] == "one frequency"  # 0.1 x (3, 5)
     assert spectral_structure([], 1e-4)["structure"] == "none"
+
+
+def test_the_largest_exponent_alone_says_undecided_at_zero():
+    """One exponent within 3 standard errors of zero cannot tell a cycle from a torus or a slow
+    approach to rest; significant signs can."""
+    from stickslip.regimes import largest_exponent_regime
+
+    assert largest_exponent_regime(-0.0035, 0.0031) == "undecided"
+    assert largest_exponent_regime(0.02, 0.003) == "chaotic"
+    assert largest_exponent_regime(-0.05, 0.003) == "fixed point"
+    assert largest_exponent_regime(0.5, 0.1, at_rest=True) == "fixed point"
+
+
+def test_a_computed_orbit_labels_by_its_multipliers():
+    """The in-phase block decides within the synchronisation manifold, the anti-phase block
+    transversally; the trivial multiplier (closest to 1) is left out."""
+    from stickslip.regimes import orbit_text
+
+    orbit = {"period": 21.8, "synchronous": True, "trivial_multiplier_error": 1e-9,
+             "in_phase_multipliers": [[1.0, 0.0], [0.5, 0.2], [0.1, 0.0]],
+             "anti_phase_multipliers": [[1.078, 0.428], [0.2, 0.0]], "multipliers": []}
+    text = orbit_text({"from_run": orbit})
+    assert "within the synchronisation manifold stable" in text and "transversally unstable" in text
+    assert "1.16" in text  # |1.078 + 0.428i|
+    none = orbit_text({"from_run": None, "from_run_note": "no return", "on_branches": [{"period": 36.5, "stable": False}]})
+    assert none.startswith("no attracting periodic orbit") and "none stable" in none

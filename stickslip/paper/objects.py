@@ -47,4 +47,4 @@ def task_convergence(V0: float, k: float, s: dict) -> dict:
     st = Settings(**s)
     system = System.load()
     span = {} if not st.quick else {"t_transient": 200.0, "t_end": 600.0}
-    return convergence_study(system, {"V0": V0, "k": k}, quiet=True, **span)
+    return convergence_study(system, Parameters.defaults(system, V0=V0, k=k), quiet=True, **span)

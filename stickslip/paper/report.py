@@ -213,6 +213,53 @@ def _probes(s: dict, st: dict) -> list[str]:
     return L
 
 
+def _objects(s: dict, st: dict) -> list[str]:
+    """The complete bifurcation diagram and the periodic orbits computed at the cases and probes."""
+    obj = s["invariant_objects"]
+    L = ["## Computed invariant objects: equilibria and periodic orbits along V0", "",
+         f"![Complete bifurcation diagram]({obj['figure']})", "",
+         f"The equilibrium branch and every cycle branch born at its simple Hopf points, continued by "
+         f"pseudo-arclength in (orbit, period, V0) with multiple shooting ({len(obj['branches'])} branches, "
+         f"{obj['seconds']:.0f} s). Special points:", "",
+         "| type | V0 | branch | criticality / note | subspace |", "|---|---|---|---|---|"]
+    for b in obj["bifurcations"]:
+        note = b.get("criticality") or ""
+        if b.get("l1") is not None:
+            note += f" (l1 = {b['l1']:.3g})"
+        L.append(f"| {b['type']} | {b['V0']:.6g} | {b.get('branch', '')} | {note} | {b.get('subspace') or ''} |")
+    L += ["", "| V0 | computed object |", "|---|---|"]
+    for e in s["cases"] + s["probes"]:
+        o = e.get("computed_orbit")
+        L.append(f"| {e['V0']:g} | {o['label'] if o else '—'} |")
+    L.append("")
+    return L
+
+
+def _convergence(s: dict, st: dict) -> list[str]:
+    """The eps -> 0 study of each case: regularised against dry friction."""
+    L = ["## Smoothing: regularised (eps > 0) against dry friction (eps = 0)", "",
+         "![Exponent and stick fraction against eps](fig_convergence.png)", "",
+         "| V0 | eps | integrator | step / tolerance | λ1 [1/τ] (method) | regime | stick fraction I | "
+         "sync error (rms) |", "|---|---|---|---|---|---|---|---|"]
+    for v, study in s["convergence"].items():
+        for r in study["rows"]:
+            how = r.get("h", r.get("rtol"))
+            if "regime" not in r:
+                L.append(f"| {v} | {r['eps']:g} | {r['integrator']} | {how:g} | {r.get('skipped') or r.get('failed')} "
+                         f"| | | |")
+                continue
+            sync = "—" if r.get("sync_error_rms") is None else f"{r['sync_error_rms']:.1e}"
+            L.append(f"| {v} | {r['eps']:g} | {r['integrator']} | {how:g} | {r['largest_exponent']:+.4f} ± "
+                     f"{r['stderr']:.4f} ({r.get('exponent_method', '')}) | {r['regime']} | "
+                     f"{r['stick_fraction'][0]:.2f} | {sync} |")
+        L.append(f"| {v} | | **verdict** | | **{study['verdict']}** | {study['why']} | | |")
+    L += ["", "RK4 keeps the two identical subsystems bit-identical, so its runs stay on the synchronisation "
+          "manifold; CVODES and the event-driven runs are not bit-symmetric and, where synchronisation is "
+          "transversally unstable, leave it (their sync error grows). The exponents are averaged over the "
+          "study's window; where the rows leave the manifold the window may hold a chaotic transient.", ""]
+    return L
+
+
 def _claims(s: dict, st: dict) -> list[str]:
     """Each claim of the paper with the computed statement."""
     L: list[str] = []
@@ -275,7 +322,8 @@ def _variants(s: dict, st: dict) -> list[str]:
 def report_markdown(s: dict) -> str:
     """The whole report (Markdown) from a summary as written to ``summary.json``."""
     st = s["settings"]
-    sections = (_header, _verdicts, _cases, _equilibria, _lyapunov, _coupling, _probes, _claims, _errata, _variants)
+    sections = (_header, _verdicts, _cases, _equilibria, _objects, _lyapunov, _coupling, _probes, _convergence,
+                _claims, _errata, _variants)
     return "\n".join(line for section in sections for line in section(s, st)) + "\n"
 
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 import numpy as np
 
 from .. import __version__
-from ..regimes import AMPLITUDE_TOL, STABLE, Label, decide, full_space_label, regime_of, sync_stability, union
+from ..regimes import (AMPLITUDE_TOL, STABLE, Label, decide, full_space_label, orbit_text, regime_of, sync_stability,
+                       union)
 from .claims import claim_comparison, claimed_regime, evidence, paper_cases, verdict
 from .settings import Settings
 
@@ -130,9 +131,25 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
         "figures": {"equilibria": "fig_equilibria.png", "lyapunov": "fig_lyapunov.png",
                     "transverse_vs_k": "fig_transverse_vs_k.png"},
     }
+    summary["figures"].update(bifurcation_complete=results[("orbits",)]["figure"], convergence="fig_convergence.png")
+    summary["invariant_objects"] = invariant_objects(results[("orbits",)], summary)
+    summary["convergence"] = {f"{V0:g}": results[("convergence", V0)] for V0 in st.cases}
     summary["errata_variants"] = erratum_study(results, st, main.get("variants", {}), cases)
     summary["claims"] = claim_comparison(summary)
     return summary
+
+
+def invariant_objects(task: dict, summary: dict) -> dict:
+    """The complete bifurcation diagram's special points and, per case and probe, the periodic
+    orbit computed there (if any) with the label it supports (:func:`stickslip.regimes.orbit_text`);
+    each case and probe entry gets it as ``computed_orbit``."""
+    diagram = task["diagram"]
+    for entry in summary["cases"] + summary["probes"]:
+        o = task["orbits"].get(f"{entry['V0']:g}")
+        entry["computed_orbit"] = None if o is None else {**o, "label": orbit_text(o)}
+    return {"bifurcations": diagram["bifurcations"], "figure": task["figure"], "seconds": task["seconds"],
+            "branches": [{k: b.get(k) for k in ("kind", "origin", "stopped", "start")} | {"points": len(b["points"])}
+                         for b in diagram["branches"]]}
 
 
 def probe_entry(results: dict, V0: float) -> dict:

@@ -15,7 +15,8 @@ CASE_KEYS = {"V0", "k", "regime", "exponents", "transverse_exponents", "synchron
 FIGURES = ["fig2_phase_V0-0.002.png", "fig3_poincare_V0-0.002.png", "fig4_spectra_V0-0.002.png",
            "fig5_phase_V0-0.05.png", "fig5b_autoscaled_V0-0.05.png", "fig6_poincare_V0-0.05.png",
            "fig7_spectra_V0-0.05.png",
-           "fig_equilibria.png", "fig_lyapunov.png", "fig_transverse_vs_k.png"]
+           "fig_equilibria.png", "fig_lyapunov.png", "fig_transverse_vs_k.png", "fig_bifurcation_complete.png",
+           "fig_convergence.png"]
 
 
 @pytest.fixture(scope="module")
@@ -113,3 +114,21 @@ def test_claims_and_verdicts():
     assert verdict("periodic", "fixed point") == "not reproduced"
     assert verdict("chaotic", "periodic") == "not reproduced"
     assert set(paper_cases()) == {0.002, 0.05}
+
+
+def test_reproduce_reports_the_computed_objects_and_the_smoothing_study(quick_run):
+    """The complete bifurcation diagram (with the degenerate Hopf point at sqrt(alpha/(3 beta))),
+    a computed-object line for every case and probe, and the eps -> 0 table with a verdict per case."""
+    out, s = quick_run
+    obj = s["invariant_objects"]
+    hopf = [b for b in obj["bifurcations"] if b["type"] == "hopf"]
+    p = s["parameters"]
+    assert any(abs(b["V0"] - (p["alpha"] / (3 * p["beta"])) ** 0.5) < 1e-5 and b["criticality"] == "degenerate"
+               for b in hopf)
+    assert all(e["computed_orbit"] and e["computed_orbit"]["label"] for e in s["cases"] + s["probes"])
+    for v in ("0.002", "0.05"):
+        study = s["convergence"][v]
+        assert study["verdict"] in ("holds for dry friction", "an artefact of the regularisation", "undecided")
+        assert any(r["eps"] == 0.0 and r["integrator"] == "event-driven" for r in study["rows"])
+    text = (out / "report.md").read_text()
+    assert "Computed invariant objects" in text and "Smoothing" in text and "fig_convergence.png" in text
