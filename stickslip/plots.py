@@ -60,9 +60,26 @@ def _velocity(name: str) -> str:
     return "d" + name
 
 
+class StickslipFigure(Figure):
+    """A Figure on its own Agg canvas (no pyplot state, no GUI, safe in threads) that
+    ``fig.show()`` displays in a notebook (IPython's rich display); elsewhere save it with :func:`save`."""
+
+    def show(self, warn: bool = True) -> None:
+        """Display in a Jupyter notebook; outside one, Matplotlib's own Figure.show."""
+        try:
+            from IPython import get_ipython  # optional: only present where a notebook can show it
+            from IPython.display import display
+        except ImportError:
+            get_ipython = None
+        if get_ipython is not None and get_ipython() is not None:
+            display(self)
+        else:
+            super().show(warn)
+
+
 def _new(nrows: int, ncols: int, w: float = 3.4, h: float = 2.9, **kw):
-    """A Figure on its own Agg canvas (no pyplot state, no GUI, safe in threads and notebooks)."""
-    fig = Figure(figsize=(w * ncols, h * nrows))
+    """A :class:`StickslipFigure` on its own Agg canvas and its axes (nrows x ncols, never squeezed)."""
+    fig = StickslipFigure(figsize=(w * ncols, h * nrows))
     FigureCanvasAgg(fig)
     axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
     return fig, axes
@@ -151,11 +168,13 @@ def _flat_note(ax, q, dq) -> None:
 
 
 # ---- figures 3 and 6: Poincare maps --------------------------------------------------------
-def poincare_map(points: np.ndarray, names: Sequence[str], title: str | None = None,
+def poincare_map(points, names: Sequence[str] | None = None, title: str | None = None,
                  section_label: str = "", rest_state: np.ndarray | None = None):
-    """Poincare-section points (rows: crossings, columns: states named ``names``) in the
-    (q, dq/dtau) plane of every coordinate, one row per subsystem (Figs. 3, 6).  With no
-    crossings (an orbit at rest) the ``rest_state`` is drawn as one marked point."""
+    """Poincare-section points in the (q, dq/dtau) plane of every coordinate, one row per subsystem
+    (Figs. 3, 6): a :class:`~stickslip.sections.Section`, or an array (rows: crossings, columns: the
+    states ``names``).  With no crossings (an orbit at rest) the ``rest_state`` is one marked point."""
+    if names is None:  # a Section
+        points, names = points.points, points.names
     pts = np.asarray(points, float).reshape(-1, len(names))
     names = list(names)
     groups = coordinates(names)
