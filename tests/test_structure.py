@@ -121,3 +121,13 @@ def test_public_names_are_not_shadowed_by_submodules():
             "bad = [n for n, mod in ss._API.items() if mod and isinstance(getattr(ss, n), types.ModuleType)]\n"
             "assert not bad, bad\n")
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
+def test_every_package_is_installed():
+    """A non-editable install carries only the packages pyproject.toml lists: every folder with an
+    __init__.py must be there (a missing one works in a checkout and fails when installed)."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(f.parent.relative_to(ROOT).parts) for pkg in PACKAGES for f in (ROOT / pkg).rglob("__init__.py")}
+    assert found <= listed, f"packages missing from pyproject.toml: {sorted(found - listed)}"
