@@ -199,12 +199,13 @@ def _probes(s: dict, st: dict) -> list[str]:
     if s["probes"]:
         L += ["## Probe belt speeds", "",
               f"Zero start, k = {s['coupling']['k']:g}; exponents over {st['lyapunov_span_scan']:,.0f} time units.", "",
-              "| V0 | label | largest in-manifold exponent | largest transverse exponent | full space | "
-              "span, h, max h·abs(λ) | step |", "|---|---|---|---|---|---|---|"]
+              "| V0 | label | computed periodic orbit | largest in-manifold exponent | largest transverse exponent | "
+              "full space | span, h, max h·abs(λ) | step |", "|---|---|---|---|---|---|---|---|"]
         for p in s["probes"]:
             tr = (f"{p['transverse_max']:+.4f} ± {p['transverse_stderr']:.4f}" if p.get("in_manifold") else "—")
             sp = p["span"]
-            L.append(f"| {p['V0']:g} | {p['label']}{' **FLAGGED**' if p['flagged'] else ''} | "
+            orbit = (p.get("computed_orbit") or {}).get("label", "—")
+            L.append(f"| {p['V0']:g} | {p['label']}{' **FLAGGED**' if p['flagged'] else ''} | {orbit} | "
                      f"{p['lambda1']:+.4f} ± {p['stderr1']:.4f} | {tr} | {p.get('regime_full_space', '—')} | "
                      f"[{sp[0]:,.0f}, {sp[1]:,.0f}], {p['h']:g}, "
                      f"{p['max_h_lambda']:.2f} | {p['step']['note']} |")

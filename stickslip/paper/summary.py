@@ -147,6 +147,8 @@ def invariant_objects(task: dict, summary: dict) -> dict:
     for entry in summary["cases"] + summary["probes"]:
         o = task["orbits"].get(f"{entry['V0']:g}")
         entry["computed_orbit"] = None if o is None else {**o, "label": orbit_text(o)}
+        if o is not None and isinstance(entry.get("evidence"), str):  # a case (a probe keeps its numbers there)
+            entry["evidence"] += f" Periodic orbits computed at V0 = {entry['V0']:g}: {entry['computed_orbit']['label']}."
     return {"bifurcations": diagram["bifurcations"], "figure": task["figure"], "seconds": task["seconds"],
             "branches": [{k: b.get(k) for k in ("kind", "origin", "stopped", "start")} | {"points": len(b["points"])}
                          for b in diagram["branches"]]}
