@@ -14,6 +14,7 @@ import numpy as np
 
 from .errors import ParameterError, StateError
 from .runs import simulate
+from .stiff import locate_crossings
 from .system import System
 from .trajectory import Trajectory
 
@@ -226,8 +227,11 @@ def poincare_section(source, plane, value: float = 0.0, direction: int = +1, sys
     ``t_from``: ignore crossings before this time.
 
     ``refine`` (default): after the Hermite estimate, polish each crossing by re-integrating
-    from its left sample with RK4 sub-steps no longer than the run's step h and a few Newton
-    iterations on the crossing time, so the points carry the integrator's own accuracy
+    from its left sample with RK4 sub-steps no longer than the run's step h -- or, for a
+    ``method="cvodes"`` run, with CVODES at the run's tolerances, to 1e-12 tau -- and Newton
+    iterations on the crossing time, so the points carry the integrator's own accuracy.  Linear
+    event functions work the same way: stick/slip transitions of contact j are the crossings of
+    ``dX_j2 = V_j0`` (``plane="dX_I2", value=V0``)
     (``refine=False``: the Hermite estimate alone, error O(dt^4) in the sample spacing dt)."""
     if direction not in (-1, 0, 1):
         raise ParameterError(f"direction={direction!r} is invalid; allowed: +1, -1 or 0")
@@ -259,8 +263,10 @@ def poincare_section(source, plane, value: float = 0.0, direction: int = +1, sys
     pts = _hermite(y0, y1, f0, f1, dt[:, None], s[:, None]) if len(k) else np.zeros((0, x.shape[1]))
     tc = t[k] + s * dt
     if refine and len(k):
-        h = float(traj.meta.get("h") or np.median(dt) / 10)
-        sig, pts = _refine(system, p, y0, s * dt, c, value, h)
+        if traj.meta.get("method") == "cvodes":  # located by the integrator that made the run
+            sig, pts = locate_crossings(system, p, y0, s * dt, c, value, traj.meta["rtol"], traj.meta["atol"])
+        else:
+            sig, pts = _refine(system, p, y0, s * dt, c, value, float(traj.meta.get("h") or np.median(dt) / 10))
         tc = t[k] + sig
     if t_from is not None:
         keep = tc >= t_from

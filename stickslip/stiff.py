@@ -69,6 +69,37 @@ def cvodes_integrator(system: System, grid, rtol: float, atol: float, name: str 
     return ca.integrator(name, "cvodes", {"x": x, "p": p, "ode": rhs(x, p)}, 0.0, list(map(float, grid)), opts)
 
 
+def scaled_flow(system: System, rtol: float, atol: float) -> ca.Function:
+    """x(sigma) from x(0) by CVODES for any span sigma >= 0 (tau): the time-scaled ODE
+    dx/ds = sigma f(x, p) on s in [0, 1], so one integrator serves every span; call it as
+    ``F(x0=x, p=vertcat(p, sigma))["xf"]``."""
+    rhs = sx_function(system, "rhs")
+    x, p, sigma = ca.SX.sym("x", system.n_states), ca.SX.sym("p", system.n_parameters), ca.SX.sym("sigma")
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": MAX_STEPS, "linear_multistep_method": "bdf",
+            "nonlinear_solver_iteration": "newton", "newton_scheme": "direct", "disable_internal_warnings": True}
+    return ca.integrator("cvodes_scaled", "cvodes", {"x": x, "p": ca.vertcat(p, sigma), "ode": sigma * rhs(x, p)},
+                         0.0, [1.0], opts)
+
+
+def locate_crossings(system: System, p: np.ndarray, y0: np.ndarray, sigma: np.ndarray, c: np.ndarray,
+                     value: float, rtol: float, atol: float, tol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+    """Crossing times and states of ``c . x = value`` located by CVODES itself: Newton on the span
+    sigma (tau) from each left sample ``y0[i]`` (first guess ``sigma[i]``), dg/dsigma = c . f(x),
+    until the correction is below ``tol`` tau.  Returns (sigma, states)."""
+    F, f = scaled_flow(system, rtol, atol), system.function("rhs")
+    sig, pts = np.array(sigma, float), np.empty_like(np.asarray(y0, float))
+    for i, x0 in enumerate(np.asarray(y0, float)):
+        for _ in range(30):
+            x = np.asarray(F(x0=x0, p=np.concatenate([p, [sig[i]]]))["xf"]).ravel()
+            d = float(c @ np.asarray(f(x, p)).ravel())
+            step = (float(c @ x) - value) / d if d else 0.0
+            sig[i] -= step
+            if abs(step) <= tol:
+                break
+        pts[i] = np.asarray(F(x0=x0, p=np.concatenate([p, [sig[i]]]))["xf"]).ravel()
+    return sig, pts
+
+
 def _advance(F: ca.Function, x: np.ndarray, p: np.ndarray, t0: float) -> np.ndarray:
     """States at F's grid (columns) from x at tau = t0; SimulationError when CVODES fails."""
     try:

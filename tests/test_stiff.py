@@ -50,3 +50,36 @@ def test_bad_method_and_cvodes_batches_are_refused(system, paper_params):
         simulate(system, paper_params, t_end=1.0, method="radau")
     with pytest.raises(ParameterError, match="batch"):
         simulate(system, [paper_params, paper_params], t_end=1.0, method="cvodes")
+
+
+def test_cvodes_runs_locate_section_crossings_with_cvodes_to_the_closed_form():
+    """x'' = -w^2 x from (1, 0): x crosses 0 downward at tau = (pi/2 + 2 pi n) / w exactly.  The
+    crossings of a CVODES run are located by CVODES itself (Newton on the span), not by RK4."""
+    import sympy as sp
+
+    from derivation.codegen import build_system
+    from stickslip.sections import poincare_section
+
+    x, v, w = sp.symbols("x v w")
+    osc = build_system([x, v], [v, -w**2 * x], {w: 1.3})
+    traj = simulate(osc, None, t_end=30.0, h=0.01, x0=[1.0, 0.0], record_every=50, method="cvodes",
+                    rtol=1e-12, atol=1e-14)
+    sec = poincare_section(traj, "x", 0.0, direction=-1, system=osc)
+    exact = (np.pi / 2 + 2 * np.pi * np.arange(len(sec))) / 1.3
+    assert len(sec) == 6
+    np.testing.assert_allclose(sec.t, exact, atol=1e-9)
+    np.testing.assert_allclose(sec["v"], -1.3, atol=1e-9)
+
+
+def test_stick_slip_transitions_of_a_cvodes_run_are_crossings_of_the_belt_speed(system):
+    """Stick/slip transitions of contact I are the crossings of dX_I2 = V_I0 (v_rel = 0); the
+    CVODES-located times agree with a fine RK4 run's (h = 1e-5) to well below its sample spacing."""
+    from stickslip.sections import poincare_section
+
+    p = Parameters.paper(V0=0.002)
+    run = simulate(system, p, t_end=60.0, h=1e-3, record_every=10, method="cvodes", rtol=1e-10, atol=1e-12)
+    ref = simulate(system, p, t_end=60.0, h=1e-5, record_every=10)
+    a = poincare_section(run, "dX_I2", 0.002, direction=+1, system=system)
+    b = poincare_section(ref, "dX_I2", 0.002, direction=+1, system=system)
+    assert len(a) == len(b) >= 1
+    np.testing.assert_allclose(a.t, b.t, atol=1e-5)
