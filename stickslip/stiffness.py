@@ -24,6 +24,8 @@ from .system import System
 RK4_REAL_BOUND = 2.785
 #: samples at which the Jacobian is evaluated (evenly spaced over the record)
 MAX_SAMPLES = 2000
+#: samples whose Jacobians are evaluated in one mapped call
+CHUNK = 200
 
 
 class StepSizeWarning(UserWarning):
@@ -79,14 +81,15 @@ def step_adequacy(system: System, params, x: np.ndarray, h: float, *, t=None,
     x = np.asarray(x, float)
     p = system.check_parameters(params)
     idx = np.unique(np.linspace(0, len(x) - 1, min(len(x), max_samples)).round().astype(int)) if len(x) else []
-    ev = np.linalg.eigvals(jacobians(system, p, x[idx])) if len(idx) else np.zeros((0, x.shape[1]))
-    radius = np.max(np.abs(ev), axis=1) if len(idx) else np.zeros(0)
-    decaying = np.where(ev.real < 0, rk4_growth(h * ev), 0.0)
+    radius, growth = np.zeros(len(idx)), 0.0
+    for a in range(0, len(idx), CHUNK):  # chunks: the Jacobians of a block at a time (bounded memory)
+        ev = np.linalg.eigvals(jacobians(system, p, x[idx[a:a + CHUNK]]))
+        radius[a:a + CHUNK] = np.max(np.abs(ev), axis=1)
+        growth = max(growth, float(np.max(np.where(ev.real < 0, rk4_growth(h * ev), 0.0), initial=0.0)))
     worst = int(np.argmax(radius)) if len(idx) else 0
     out = {"max_h_lambda": float(h * radius[worst]) if len(idx) else 0.0,
            "at_tau": float(np.asarray(t)[idx[worst]]) if t is not None and len(idx) else None,
-           "max_growth": float(decaying.max()) if decaying.size else 0.0,
-           "bound": RK4_REAL_BOUND, "samples": int(len(idx)), "h": h}
+           "max_growth": growth, "bound": RK4_REAL_BOUND, "samples": int(len(idx)), "h": h}
     out["inside"] = bool(out["max_h_lambda"] <= RK4_REAL_BOUND)
     if warn and not out["inside"]:
         warnings.warn(f"RK4 at h = {h:g} is outside its stability region along this run: max h abs(lambda) = "
