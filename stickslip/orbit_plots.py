@@ -61,7 +61,7 @@ def complete_bifurcation_diagram(result: Mapping, state: str = "X_I2", sweep: tu
     fig, axes = _new(1, 1, w=7.0, h=4.2)
     ax = axes[0, 0]
     if sweep is not None:
-        ax.plot(np.asarray(sweep[0]), np.asarray(sweep[1]), ".", ms=2, color="0.75", label="sweep (run ends)")
+        ax.plot(np.asarray(sweep[0]), np.asarray(sweep[1]), "o", ms=4, color="0.6", label="runs (half range)")
     seen = set()
     for b in result["branches"]:
         pts = b["points"]

@@ -20,8 +20,8 @@ from .settings import Settings
 DIAGRAM_FIGURE = "fig_bifurcation_complete.png"
 
 
-def task_orbits(s: dict, out: str) -> dict:
-    """The complete bifurcation diagram in V0 at the settings' k (figure written to ``out``) and
+def task_orbits(s: dict) -> dict:
+    """The complete bifurcation diagram in V0 at the settings' k (its figure: :func:`draw_diagram`) and
     the periodic orbits, if any, at the cases and probes (from the paper protocol's run and on
     the computed cycle branches), with their periods and Floquet multipliers."""
     st = Settings(**s)
@@ -34,10 +34,17 @@ def task_orbits(s: dict, out: str) -> dict:
     orbits = paper_orbit_summary(system, p, values, branches=diagram["objects"], t_transient=st.t_transient,
                                  t_end=st.t_end, h=st.h)
     diagram = json_ready(diagram)
-    title = f"Equilibria and periodic orbits of eq. 39 along $V_0$ (k = {st.k:g})"
-    plots.save(complete_bifurcation_diagram(diagram, state="X_I2", title=title), Path(out) / DIAGRAM_FIGURE)
     return {"diagram": diagram, "orbits": {f"{v:g}": o for v, o in orbits.items()}, "figure": DIAGRAM_FIGURE,
             "seconds": time.perf_counter() - t0}
+
+
+def draw_diagram(task: dict, runs: list[dict], k: float, out: Path) -> None:
+    """The complete bifurcation diagram over the zero-start runs of the cases and probes (half
+    range of X_I2 over each record, grey), the figure ``reproduce`` shows."""
+    points = ([r["V0"] for r in runs], [r["half_range_X_I2"] for r in runs])
+    title = f"Equilibria and periodic orbits of eq. 39 along $V_0$ (k = {k:g}); grey: the paper-protocol runs"
+    plots.save(complete_bifurcation_diagram(task["diagram"], state="X_I2", sweep=points, title=title),
+               out / DIAGRAM_FIGURE)
 
 
 def task_convergence(V0: float, k: float, s: dict) -> dict:

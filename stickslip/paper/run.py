@@ -24,7 +24,7 @@ from .report import report_markdown
 from .schedule import Scheduler
 from .settings import FULL, K_CHECK_SPAN, QUICK, Settings
 from .summary import build_summary, equilibrium_entry, transverse_table
-from .objects import task_convergence, task_orbits
+from .objects import draw_diagram, task_convergence, task_orbits
 from .tasks import task_case, task_exponents, task_regime, task_variant, task_verify
 
 
@@ -33,7 +33,7 @@ def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
     for i, V0 in enumerate(st.cases):
         sched.push(0, T, ("case", i), task_case, i, V0, st.k, sd, str(out))
     sched.push(2, 1500.0, ("verify",), task_verify)
-    sched.push(2, 2500.0, ("orbits",), task_orbits, sd, str(out))
+    sched.push(2, 2500.0, ("orbits",), task_orbits, sd)
     for V0 in st.cases:
         sched.push(2, 20000.0, ("convergence", V0), task_convergence, V0, st.k, sd)
     for i, V0 in enumerate(st.cases):
@@ -102,6 +102,8 @@ def _exponent_figures(results: dict, main: dict, st: Settings, out: Path) -> Non
                out / "fig_lyapunov.png")
     tv, err, exact = transverse_table(results, st, main["equilibria_k"])
     plots.save(plots.transverse_vs_k(list(st.k_values), tv, errors=err, exact=exact), out / "fig_transverse_vs_k.png")
+    runs = [results[("case", i)] for i in range(len(st.cases))] + [results[("probe", V0)] for V0 in st.probes]
+    draw_diagram(results[("orbits",)], runs, st.k, out)
     studies = {f"$V_0$ = {V0:g}": results[("convergence", V0)] for V0 in st.cases}
     plots.save(plots.convergence(studies, title=f"Regularised (eps > 0) against dry friction (eps = 0), k = {st.k:g}"),
                out / "fig_convergence.png")

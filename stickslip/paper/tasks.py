@@ -160,6 +160,7 @@ def task_case(index: int, V0: float, k: float, s: dict, out: str) -> dict:
     maxima = local_maxima(traj.t, traj["X_I2"])[1]
     return {
         "V0": V0, "k": k, "x_T": traj.x[0].copy(), "x_end": traj.x[-1].copy(), "amplitude": amp,
+        "half_range_X_I2": 0.5 * float(np.ptp(traj["X_I2"])),
         "maxima": maxima, "maxima_class": classify_points(maxima),
         "span": [float(traj.t[0]), float(traj.t[-1])],
         # at rest, crossings and spectral peaks are round-off: report none
@@ -237,6 +238,7 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
     d = sync_error(system.state_names, system.groups, traj.x)
     sync = {"rms": float(np.sqrt(np.mean(d ** 2))), "max": float(np.max(d))}
     return {"V0": V0, "k": k, "perturbation": perturbation, "perturb_state": st.perturb_state,
+            "half_range_X_I2": 0.5 * float(np.ptp(traj["X_I2"])),
             "amplitude": motion.evidence["amplitude"], **motion.to_dict(), "regime": motion.label.regime,
             "lyapunov_regime": lyap.regime, "span": motion.span, "h": h, "step": step,
             "max_h_lambda": (motion.evidence.get("stiffness") or {}).get("max_h_lambda"),
