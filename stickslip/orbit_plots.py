@@ -76,7 +76,7 @@ def complete_bifurcation_diagram(result: Mapping, state: str = "X_I2", sweep: tu
         _mark(ax, bif, result["branches"], param, state)
     ax.set_xlabel(symbol(param) if param != "V0" else "$V_0$ [-]")
     ax.set_ylabel(f"amplitude of {symbol(state)}")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="upper center")
     ax.set_title(title or f"Equilibrium and cycle branches in {param}")
     return fig
 
