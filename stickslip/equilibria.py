@@ -17,7 +17,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .errors import ParameterError, StateError
 from .params import Parameters
-from .support import check_integer, check_number
+from .support import check_integer, check_number, html_pre
 from .symmetry import is_equivariant, normal_forces, swap_permutation, symmetry_bases
 
 
@@ -65,7 +65,7 @@ class FixedPoint:
         return "\n".join(lines)
 
     def _repr_html_(self) -> str:
-        return "<pre>" + self.__repr__().replace("&", "&amp;").replace("<", "&lt;") + "</pre>"
+        return html_pre(repr(self))
 
     def to_dict(self) -> dict:
         """JSON-ready; eigenvalues as [re, im] pairs."""
@@ -219,7 +219,7 @@ class Continuation:
         return "\n".join(lines)
 
     def _repr_html_(self) -> str:
-        return "<pre>" + self.__repr__().replace("&", "&amp;").replace("<", "&lt;") + "</pre>"
+        return html_pre(repr(self))
 
 
 def _param_value(params: Parameters, name: str) -> float:

@@ -8,6 +8,7 @@ and :func:`check_integer` are the one way a public function validates a scalar a
 """
 from __future__ import annotations
 
+import html
 import importlib
 import json
 import math
@@ -178,3 +179,8 @@ def die_with_parent() -> None:
         os._exit(1)
 
     threading.Thread(target=watch, daemon=True).start()
+
+
+def html_pre(text: str) -> str:
+    """``text`` (a result's repr) as escaped preformatted HTML, for ``_repr_html_`` in notebooks."""
+    return f"<pre>{html.escape(text)}</pre>"

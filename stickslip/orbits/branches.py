@@ -25,6 +25,7 @@ from scipy.linalg import lu_factor, lu_solve
 from ..equilibria import fixed_points
 from ..errors import ConvergenceError, ParameterError
 from ..params import Parameters
+from ..support import html_pre
 from .seeds import critical_pair, first_lyapunov_coefficient, hopf_cycle_seed
 from .shooting import PeriodicOrbit, Shooting, floquet, symmetric_split
 
@@ -80,7 +81,7 @@ class CycleBranch:
         return "\n".join(lines)
 
     def _repr_html_(self) -> str:
-        return "<pre>" + self.__repr__().replace("&", "&amp;").replace("<", "&lt;") + "</pre>"
+        return html_pre(repr(self))
 
 
 def _blocks(orbit: PeriodicOrbit) -> dict:

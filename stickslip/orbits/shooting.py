@@ -28,6 +28,7 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
 from ..errors import ConvergenceError, ParameterError, SimulationError, StateError
+from ..support import html_pre
 from ..symmetry import is_equivariant, swap_permutation, symmetry_bases
 
 
@@ -203,7 +204,7 @@ class PeriodicOrbit:
         return "\n".join(lines)
 
     def _repr_html_(self) -> str:
-        return "<pre>" + self.__repr__().replace("&", "&amp;").replace("<", "&lt;") + "</pre>"
+        return html_pre(repr(self))
 
 
 def floquet(system, p: np.ndarray, X: np.ndarray, T: float, monodromies: list[np.ndarray], residual: float,
