@@ -112,6 +112,19 @@ def _timed(fn):
     return out, time.perf_counter() - t0
 
 
+def _rk4_advance(system: System, p: np.ndarray, h: float, n: int) -> Callable:
+    """advance(x, k): n RK4 steps of h from x in the compiled loop (no record, no monitor: the
+    interval is a slice of a run whose record is monitored)."""
+    def advance(x, _k):
+        x = np.array(x, float)
+        status = system.run_steps(x, p, h, n, n + 1, 1, None)
+        if status:
+            raise SimulationError(f"the two-trajectory RK4 run diverged at step {status} of an interval (h = {h:g})")
+        return x
+
+    return advance
+
+
 def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_steps) -> list[dict]:
     """CVODES, then RK4 at h and h/2 when stable and within max_rk4_steps, at one eps."""
     pe = system.check_parameters(p.replace(eps=eps))
@@ -131,8 +144,7 @@ def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_ste
             continue
         every = max(1, int(round(kw["record_every"] * h / step)))
         run, c1 = _timed(lambda: simulate(system, pe, t_end=kw["t_end"], h=step, x0=x0, t_transient=kw["t_transient"], record_every=every, quiet=True))
-        adv = lambda x, _k: simulate(system, pe, t_end=n * step, h=step, x0=x, record_every=n, quiet=True).x[-1]
-        exp, c2 = _timed(lambda: largest_exponent(adv, run.x[0], span, n * step))
+        exp, c2 = _timed(lambda: largest_exponent(_rk4_advance(system, pe, step, n), run.x[0], span, n * step))
         rows.append(_row(system, "rk4", eps, run, exp, c1 + c2, h=step))
     return rows
 
@@ -195,8 +207,8 @@ def convergence_study(system: System, params, *, t_transient: float = 1000.0, t_
     Times in tau from 0 (exponents, stick fractions and sync errors over [t_transient, t_end]);
     ``rtol`` for CVODES and the event-driven modes (atol = rtol / 100); ``mu_s`` the static
     coefficient at eps = 0 (default mu0); RK4 runs longer than ``max_rk4_steps`` are skipped.
-    ``quiet`` is accepted for the common signature.  Cost at the defaults: ~40 s for the
-    paper's V0 = 0.002 on one core, ~30 s of it the eps = 0 row (run, saltation spectrum and
+    ``quiet`` is accepted for the common signature.  Cost at the defaults: ~20-30 s per paper
+    case on one core, about half of it the eps = 0 row (run, saltation spectrum and
     two-trajectory check; printed per row as ``seconds``)."""
     p = params
     kw = dict(t_end=t_end, t_transient=t_transient, h=h, record_every=record_every)

@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
+import stickslip as ss
+
 from derivation.codegen import build_system
 from stickslip.errors import ModelError, ParameterError
 from stickslip.lyapunov import LyapunovResult
@@ -140,6 +142,20 @@ def test_two_trajectory_exponent_of_a_linear_flow():
     M = expm(A * 0.5)
     lam, err = largest_exponent(lambda x, _k: M @ x, np.zeros(3), 200.0, 0.5)  # the orbit at rest at 0
     assert lam == pytest.approx(0.3, abs=0.01) and err < 0.01
+
+
+def test_two_trajectory_rk4_interval_is_the_plain_run():
+    """The convergence study's RK4 interval map (the compiled loop, no record) ends where
+    simulate() over the same steps ends, bit for bit, and refuses a diverging interval."""
+    from stickslip.convergence import _rk4_advance
+
+    system = ss.System.load()
+    p = system.check_parameters(ss.Parameters.paper(V0=0.002, k=0.1))
+    x0 = np.linspace(0.0, 1e-3, system.n_states)
+    end = ss.simulate(system, p, t_end=1.0, h=1e-3, x0=x0, record_every=1000, quiet=True).x[-1]
+    assert np.array_equal(_rk4_advance(system, p, 1e-3, 1000)(x0, 0), end)
+    with pytest.raises(ss.errors.SimulationError, match="diverged"):
+        _rk4_advance(system, p, 1e-3, 10)(np.full(system.n_states, np.inf), 0)
 
 
 def test_verdict_rules():

@@ -242,28 +242,40 @@ def _changes(sa: dict, sb: dict) -> list[tuple]:
     return [(key, k) for key in sa if key in sb for k in range(3) if sa[key][k] != sb[key][k]]
 
 
-def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[float, float]):
+def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[float, float],
+            value=None, ends: tuple[float, float] = (math.nan, math.nan)):
     """Locate the change between the point ``za`` and the one ``ds`` further along ``ta`` (whose
     parameter is ``lam_b``): ``same(z, DG, orbit)`` says whether a point is still on za's side.
-    Stops when the bracket is within tol = (tol_param (relative), tol_s) in the parameter or
-    in arclength; returns the last solution and whether it got there."""
+    ``value(z, DG, orbit)``, a test function > 0 on za's side (``ends``: its values at both
+    ends), places the next point by the Illinois variant of regula falsi inside the bracket that
+    ``same`` keeps (bisection where the two disagree or without it).  Stops when the bracket is
+    within tol = (tol_param (relative), tol_s) in the parameter or in arclength; returns the last
+    solution and whether it got there."""
     tol_param, tol_s = tol
     lo, hi, last = 0.0, 1.0, None
     lam_lo, lam_hi = float(za[-1]), float(lam_b)
+    f_lo, f_hi, kept = ends[0], ends[1], 0
 
     def done():
         return (abs(lam_hi - lam_lo) <= tol_param * (1 + abs(lam_lo))) or (hi - lo) * abs(ds) <= tol_s
 
     while not done():
         mid = 0.5 * (lo + hi)
+        if f_lo > 0 > f_hi:  # a consistent bracket of the test function: interpolate
+            mid = min(max(lo + (hi - lo) * f_lo / (f_lo - f_hi), lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo))
         sol = c.correct(za, ta, mid * ds, ref, DGa)
         if sol is None:
             break
         last = sol
+        f_mid = value(*sol[:3]) if value is not None else math.nan
         if same(*sol[:3]):
-            lo, lam_lo = mid, float(sol[0][-1])
+            lo, lam_lo, f_lo = mid, float(sol[0][-1]), f_mid
+            kept = kept - 1 if kept < 0 else -1
+            f_hi = f_hi / 2 if kept <= -2 else f_hi  # Illinois: the end kept twice counts half
         else:
-            hi, lam_hi = mid, float(sol[0][-1])
+            hi, lam_hi, f_hi = mid, float(sol[0][-1]), f_mid
+            kept = kept + 1 if kept > 0 else 1
+            f_lo = f_lo / 2 if kept >= 2 else f_lo
     return last, done()
 
 
@@ -281,16 +293,21 @@ def _locate(c, za, ta, DGa, ds, ref, oa, ob, tb, lam_b, tol) -> list[tuple[dict,
     found = []
     if ta[-1] * tb[-1] < 0 and max(abs(ta[-1]), abs(tb[-1])) > 1e-6:  # d lambda / ds changed sign
         sol, ok = _bisect(c, za, ta, DGa, ds, ref, lambda z, DG, o: c.tangent(DG, ta)[-1] * ta[-1] > 0,
-                          lam_b, (0.0, max(tol[1], 1e-5 * abs(ds))))  # lambda is quadratic in s there
+                          lam_b, (0.0, max(tol[1], 1e-5 * abs(ds))),  # lambda is quadratic in s there
+                          lambda z, DG, o: c.tangent(DG, ta)[-1] * math.copysign(1.0, ta[-1]),
+                          (abs(ta[-1]), tb[-1] * math.copysign(1.0, ta[-1])))
         if sol is not None and abs(sol[0][-1] - za[-1]) > 1e-9 * (1 + abs(za[-1])):  # not a vertical wiggle
             found.append(({"type": "fold", "subspace": None, "multiplier": [1.0, 0.0], "converged": ok}, sol))
     sa = _signature(oa)
     for key, kind in _changes(sa, _signature(ob)):
         if kind == 0 and key != "anti_phase":
             continue  # folds are found by d lambda / ds (a second multiplier near 1 is not one)
+        sign = math.copysign(1.0, abs(_crossing(oa, key, kind)) - 1)
         sol, ok = _bisect(c, za, ta, DGa, ds, ref,
                           lambda z, DG, o, key=key, kind=kind: key in _signature(o) and
-                          _signature(o)[key][kind] == sa[key][kind], lam_b, tol)
+                          _signature(o)[key][kind] == sa[key][kind], lam_b, tol,
+                          lambda z, DG, o, key=key, kind=kind, sign=sign: sign * (abs(_crossing(o, key, kind)) - 1),
+                          (sign * (abs(_crossing(oa, key, kind)) - 1), sign * (abs(_crossing(ob, key, kind)) - 1)))
         if sol is None:
             continue
         typ = "branch_point" if (kind == 0 and key == "anti_phase") else _TYPES[kind]
