@@ -157,7 +157,7 @@ _HEADER_EXTRA = """
 long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
     long long first, long long every, casadi_real* out);
 long long %(prefix)srun_lanes(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
-    long long first, long long every, casadi_real* out, long long* status);
+    long long first, long long every, casadi_real* out, long long stride, long long nout, long long* status);
 long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps);
 long long %(prefix)stangent_run_qr(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,

@@ -223,19 +223,28 @@ static void ss_rhs_%(w)d(casadi_real (*y)[%(w)d], const casadi_real (*p)[%(w)d],
   }
 }
 
-/* RK4 of %(w)d trajectories: x[NX][%(w)d] (updated in place), p[NP][%(w)d]; the states after steps
- * first, first + every, ... go to out[k][NX][%(w)d].  status[b] is 0 or the first step at which
- * lane b became non-finite; returns the largest status. */
+/* Record the first nout lanes of y[NX][%(w)d] as out[b * stride + k * NX + i] (each lane's record
+ * contiguous, the padding lanes of a partial batch not at all). */
+static inline void ss_record_%(w)d(casadi_real (*y)[%(w)d], casadi_real* out, long long k, long long stride,
+    long long nout) {
+  long long b;
+  int i;
+  for (b = 0; b < nout; ++b)
+    for (i = 0; i < %(nx)d; ++i) out[b * stride + k * %(nx)d + i] = y[i][b];
+}
+
+/* RK4 of %(w)d trajectories: x[NX][%(w)d] (updated in place), p[NP][%(w)d]; the states of lanes
+ * b < nout after steps first, first + every, ... go to out[b * stride + k * NX + i], k = 0, 1, ...
+ * status[b] is 0 or the first step at which lane b became non-finite; returns the largest status. */
 static long long ss_run_%(w)d(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
-    long long first, long long every, casadi_real* out, long long* status) {
+    long long first, long long every, casadi_real* out, long long stride, long long nout, long long* status) {
   casadi_real (*y)[%(w)d] = (casadi_real (*)[%(w)d]) x;
   const casadi_real (*pp)[%(w)d] = (const casadi_real (*)[%(w)d]) p;
-  static const long long block = %(nx)d * %(w)d;
   casadi_real k1[%(nx)d][%(w)d], k2[%(nx)d][%(w)d], k3[%(nx)d][%(w)d], k4[%(nx)d][%(w)d], z[%(nx)d][%(w)d];
   long long s, k = 0, worst = 0;
   int i, b;
   for (b = 0; b < %(w)d; ++b) status[b] = 0;
-  if (first == 0 && out) { memcpy(out, x, sizeof(casadi_real) * block); k = 1; }
+  if (first == 0 && out) { ss_record_%(w)d(y, out, 0, stride, nout); k = 1; }
   for (s = 1; s <= nsteps; ++s) {
     ss_rhs_%(w)d(y, pp, k1);
     for (i = 0; i < %(nx)d; ++i) for (b = 0; b < %(w)d; ++b) z[i][b] = y[i][b] + h / 2 * k1[i][b];
@@ -252,9 +261,7 @@ static long long ss_run_%(w)d(casadi_real* x, const casadi_real* p, casadi_real 
       if (!isfinite(sum) && !status[b]) { status[b] = s; worst = s; }
     }
     if (worst) break;
-    if (out && s >= first && (s - first) %% every == 0) {
-      memcpy(out + k * block, x, sizeof(casadi_real) * block); ++k;
-    }
+    if (out && s >= first && (s - first) %% every == 0) { ss_record_%(w)d(y, out, k, stride, nout); ++k; }
   }
   return worst;
 }
@@ -266,12 +273,13 @@ _EXPORTS = r"""
 CASADI_SYMBOL_EXPORT long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h,
     long long nsteps, long long first, long long every, casadi_real* out) {
   long long status;
-  return ss_run_1(x, p, h, nsteps, first, every, out, &status);
+  return ss_run_1(x, p, h, nsteps, first, every, out, 0, 1, &status);
 }
 
-/* LANES trajectories at once (see ss_run_%(w)d). */
+/* LANES trajectories at once (see ss_run_%(w)d): lane b < nout records to out[b * stride + ...]. */
 CASADI_SYMBOL_EXPORT long long %(prefix)srun_lanes(casadi_real* x, const casadi_real* p, casadi_real h,
-    long long nsteps, long long first, long long every, casadi_real* out, long long* status) {
-  return ss_run_%(w)d(x, p, h, nsteps, first, every, out, status);
+    long long nsteps, long long first, long long every, casadi_real* out, long long stride, long long nout,
+    long long* status) {
+  return ss_run_%(w)d(x, p, h, nsteps, first, every, out, stride, nout, status);
 }
 """

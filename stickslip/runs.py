@@ -65,13 +65,14 @@ def _chunks(nsteps: int, first: int, every: int) -> Iterator[tuple[int, int, int
         k += nk
 
 
-def _integrate(run: Callable, out: np.ndarray, nsteps: int, first: int, every: int, quiet,
+def _integrate(run: Callable, nsteps: int, first: int, every: int, quiet,
                on_fail: Callable[[int, int], Exception]) -> None:
-    """Drive a compiled loop ``run(n, first, every, out_slice) -> status`` chunk by chunk."""
+    """Drive a compiled loop ``run(n, first, every, k, nk) -> status`` chunk by chunk (records k
+    to k + nk of the run in this chunk, nk = 0: none)."""
     bar = progress(nsteps, quiet)
     try:
         for done, n, rel, k, nk in _chunks(nsteps, first, every):
-            status = run(n, rel, every, out[k:k + nk] if nk else None)
+            status = run(n, rel, every, k, nk)
             if status:
                 raise on_fail(done, status)
             if bar is not None:
@@ -156,8 +157,8 @@ def simulate(system: System, params=None, *, t_end: float = 12000.0, t_transient
     x = system.check_state(x0, "x0").copy()
     start = x.copy()
     out = np.empty((nrec, system.n_states))
-    _integrate(lambda n, rel, every, o: system.run_steps(x, p, h, n, rel, every, o), out, nsteps, first,
-               record_every, quiet, lambda done, status: _diverged(system, x, done + status, h))
+    _integrate(lambda n, rel, every, k, nk: system.run_steps(x, p, h, n, rel, every, out[k:k + nk] if nk else None),
+               nsteps, first, record_every, quiet, lambda done, status: _diverged(system, x, done + status, h))
     t = (first + record_every * np.arange(nrec)) * h
     meta = _meta(system, p, h, t_end, t_transient, record_every, start)
     meta["stiffness"] = step_adequacy(system, p, out, h, t=t)  # max h|lambda| over the record
@@ -182,7 +183,7 @@ def _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, qui
         return [simulate(system, p, t_end=t_end, t_transient=t_transient, h=h, x0=x, record_every=record_every,
                          quiet=True) for p, x in zip(ps, xs)]
     W = system.lanes
-    blocks_bytes = -(-len(ps) // W) * W * nrec * system.n_states * 8
+    blocks_bytes = len(ps) * nrec * system.n_states * 8
     if blocks_bytes > MAX_RECORD_BYTES:
         raise ParameterError(f"a batch of {len(ps)} runs recording {nrec:,} samples each needs "
                              f"~{blocks_bytes / 2**30:.1f} GiB; allowed: at most {MAX_RECORD_BYTES / 2**30:.0f} GiB "
@@ -193,15 +194,15 @@ def _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, qui
         lanes = members + [members[-1]] * (W - len(members))  # pad with copies of the last
         X = np.ascontiguousarray(np.stack([xs[m] for m in lanes], axis=1))
         P = np.ascontiguousarray(np.stack([ps[m] for m in lanes], axis=1))
-        out = np.empty((nrec, system.n_states, W))
+        out = np.empty((len(members), nrec, system.n_states))  # each member's record contiguous
         status = np.zeros(W, dtype=np.int64)
 
         def fail(done: int, _worst: int) -> Exception:
             lane = int(np.flatnonzero(status)[0])
             return _diverged(system, X[:, lane], done + int(status[lane]), h, f" of batch member {lanes[lane]}")
 
-        _integrate(lambda n, rel, every, o: system.run_lanes(X, P, h, n, rel, every, o, status), out,
-                   nsteps, first, record_every, True, fail)
+        _integrate(lambda n, rel, every, k, nk: system.run_lanes(X, P, h, n, rel, every, out if nk else None, k,
+                                                                 status), nsteps, first, record_every, True, fail)
         return out
 
     workers = min(len(blocks), os.cpu_count() or 1)
@@ -212,6 +213,6 @@ def _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, qui
     for members, out in zip(blocks, outs):
         for lane, m in enumerate(members):
             meta = _meta(system, ps[m], h, t_end, t_transient, record_every, xs[m])
-            meta["stiffness"] = step_adequacy(system, ps[m], out[:, :, lane], h, t=t)
-            trajs.append(Trajectory(t, out[:, :, lane], list(system.state_names), meta))  # a view: no copy
+            meta["stiffness"] = step_adequacy(system, ps[m], out[lane], h, t=t)
+            trajs.append(Trajectory(t, out[lane], list(system.state_names), meta))  # a contiguous view: no copy
     return trajs

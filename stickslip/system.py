@@ -284,13 +284,19 @@ class System:
         return self.lanes > 0 and self._lib is not None and self._lanes() is not None
 
     def run_lanes(self, x: np.ndarray, p: np.ndarray, h: float, nsteps: int, first: int, every: int,
-                  out: np.ndarray | None, status: np.ndarray) -> int:
+                  out: np.ndarray | None, offset: int, status: np.ndarray) -> int:
         """Like :meth:`run_steps` for ``self.lanes`` trajectories at once: x (n_states, lanes) and
-        p (n_parameters, lanes) C-ordered, out (records, n_states, lanes); per-lane ``status``."""
+        p (n_parameters, lanes) C-ordered; lane b < len(out) records into out[b, offset:]
+        (out: (members, records, n_states), C-ordered); per-lane ``status``."""
         lib = self._lanes()
+        if out is not None and not (out.ndim == 3 and out.shape[0] <= self.lanes and out.shape[2] == self.n_states
+                                    and out.dtype == np.float64 and out.flags.c_contiguous):
+            raise TypeError("run_lanes needs out of shape (members <= lanes, records, n_states), C-ordered float64")
+        ptr = _ptr(out[:, offset:]) if out is not None else None
         return int(lib.stickslip_run_lanes(_ptr(x), _ptr(p), ctypes.c_double(h), ctypes.c_longlong(nsteps),
-                                           ctypes.c_longlong(first), ctypes.c_longlong(every),
-                                           _ptr(out) if out is not None else None,
+                                           ctypes.c_longlong(first), ctypes.c_longlong(every), ptr,
+                                           ctypes.c_longlong(out[0].size if out is not None else 0),
+                                           ctypes.c_longlong(len(out) if out is not None else 0),
                                            status.ctypes.data_as(_LLP)))
 
     def tangent_steps(self, x: np.ndarray, Q: np.ndarray, p: np.ndarray, h: float, nsteps: int) -> int:

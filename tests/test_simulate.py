@@ -114,6 +114,20 @@ def test_batch_agrees_with_single_runs(system):
         assert tr.meta["parameters"]["V_I0"] == p["V_I0"]
 
 
+def test_batch_records_each_member_contiguously_across_chunks(system, monkeypatch):
+    """Records that start mid-run and span many compiled chunks (CHUNK_STEPS = 777) land in each
+    member's own C-contiguous array, at the same samples as single runs (to round-off), for a
+    partial block of lanes."""
+    monkeypatch.setattr(simulate_module, "CHUNK_STEPS", 777)
+    ps = [Parameters.paper(V0=v) for v in np.linspace(0.01, 0.07, system.lanes + 2)]
+    batch = simulate(system, ps, t_end=10.0, t_transient=3.3, record_every=67)
+    assert all(tr.x.flags.c_contiguous and tr.x.shape == (101, 16) for tr in batch)
+    for p, tr in zip(ps, batch):
+        single = simulate(system, p, t_end=10.0, t_transient=3.3, record_every=67)
+        assert np.array_equal(tr.t, single.t)
+        assert np.abs(tr.x - single.x).max() <= 1e-12 * np.abs(single.x).max()
+
+
 def test_batch_divergence_names_the_member(system):
     ps = [Parameters.paper(V0=0.05), Parameters.paper(V0=0.05, a1=-50.0)]
     with pytest.raises(SimulationError, match="batch member 1 diverged"):

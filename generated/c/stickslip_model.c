@@ -11491,19 +11491,28 @@ static void ss_rhs_1(casadi_real (*y)[1], const casadi_real (*p)[1], casadi_real
   }
 }
 
-/* RK4 of 1 trajectories: x[NX][1] (updated in place), p[NP][1]; the states after steps
- * first, first + every, ... go to out[k][NX][1].  status[b] is 0 or the first step at which
- * lane b became non-finite; returns the largest status. */
+/* Record the first nout lanes of y[NX][1] as out[b * stride + k * NX + i] (each lane's record
+ * contiguous, the padding lanes of a partial batch not at all). */
+static inline void ss_record_1(casadi_real (*y)[1], casadi_real* out, long long k, long long stride,
+    long long nout) {
+  long long b;
+  int i;
+  for (b = 0; b < nout; ++b)
+    for (i = 0; i < 16; ++i) out[b * stride + k * 16 + i] = y[i][b];
+}
+
+/* RK4 of 1 trajectories: x[NX][1] (updated in place), p[NP][1]; the states of lanes
+ * b < nout after steps first, first + every, ... go to out[b * stride + k * NX + i], k = 0, 1, ...
+ * status[b] is 0 or the first step at which lane b became non-finite; returns the largest status. */
 static long long ss_run_1(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
-    long long first, long long every, casadi_real* out, long long* status) {
+    long long first, long long every, casadi_real* out, long long stride, long long nout, long long* status) {
   casadi_real (*y)[1] = (casadi_real (*)[1]) x;
   const casadi_real (*pp)[1] = (const casadi_real (*)[1]) p;
-  static const long long block = 16 * 1;
   casadi_real k1[16][1], k2[16][1], k3[16][1], k4[16][1], z[16][1];
   long long s, k = 0, worst = 0;
   int i, b;
   for (b = 0; b < 1; ++b) status[b] = 0;
-  if (first == 0 && out) { memcpy(out, x, sizeof(casadi_real) * block); k = 1; }
+  if (first == 0 && out) { ss_record_1(y, out, 0, stride, nout); k = 1; }
   for (s = 1; s <= nsteps; ++s) {
     ss_rhs_1(y, pp, k1);
     for (i = 0; i < 16; ++i) for (b = 0; b < 1; ++b) z[i][b] = y[i][b] + h / 2 * k1[i][b];
@@ -11520,9 +11529,7 @@ static long long ss_run_1(casadi_real* x, const casadi_real* p, casadi_real h, l
       if (!isfinite(sum) && !status[b]) { status[b] = s; worst = s; }
     }
     if (worst) break;
-    if (out && s >= first && (s - first) % every == 0) {
-      memcpy(out + k * block, x, sizeof(casadi_real) * block); ++k;
-    }
+    if (out && s >= first && (s - first) % every == 0) { ss_record_1(y, out, k, stride, nout); ++k; }
   }
   return worst;
 }
@@ -11558,19 +11565,28 @@ static void ss_rhs_8(casadi_real (*y)[8], const casadi_real (*p)[8], casadi_real
   }
 }
 
-/* RK4 of 8 trajectories: x[NX][8] (updated in place), p[NP][8]; the states after steps
- * first, first + every, ... go to out[k][NX][8].  status[b] is 0 or the first step at which
- * lane b became non-finite; returns the largest status. */
+/* Record the first nout lanes of y[NX][8] as out[b * stride + k * NX + i] (each lane's record
+ * contiguous, the padding lanes of a partial batch not at all). */
+static inline void ss_record_8(casadi_real (*y)[8], casadi_real* out, long long k, long long stride,
+    long long nout) {
+  long long b;
+  int i;
+  for (b = 0; b < nout; ++b)
+    for (i = 0; i < 16; ++i) out[b * stride + k * 16 + i] = y[i][b];
+}
+
+/* RK4 of 8 trajectories: x[NX][8] (updated in place), p[NP][8]; the states of lanes
+ * b < nout after steps first, first + every, ... go to out[b * stride + k * NX + i], k = 0, 1, ...
+ * status[b] is 0 or the first step at which lane b became non-finite; returns the largest status. */
 static long long ss_run_8(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
-    long long first, long long every, casadi_real* out, long long* status) {
+    long long first, long long every, casadi_real* out, long long stride, long long nout, long long* status) {
   casadi_real (*y)[8] = (casadi_real (*)[8]) x;
   const casadi_real (*pp)[8] = (const casadi_real (*)[8]) p;
-  static const long long block = 16 * 8;
   casadi_real k1[16][8], k2[16][8], k3[16][8], k4[16][8], z[16][8];
   long long s, k = 0, worst = 0;
   int i, b;
   for (b = 0; b < 8; ++b) status[b] = 0;
-  if (first == 0 && out) { memcpy(out, x, sizeof(casadi_real) * block); k = 1; }
+  if (first == 0 && out) { ss_record_8(y, out, 0, stride, nout); k = 1; }
   for (s = 1; s <= nsteps; ++s) {
     ss_rhs_8(y, pp, k1);
     for (i = 0; i < 16; ++i) for (b = 0; b < 8; ++b) z[i][b] = y[i][b] + h / 2 * k1[i][b];
@@ -11587,9 +11603,7 @@ static long long ss_run_8(casadi_real* x, const casadi_real* p, casadi_real h, l
       if (!isfinite(sum) && !status[b]) { status[b] = s; worst = s; }
     }
     if (worst) break;
-    if (out && s >= first && (s - first) % every == 0) {
-      memcpy(out + k * block, x, sizeof(casadi_real) * block); ++k;
-    }
+    if (out && s >= first && (s - first) % every == 0) { ss_record_8(y, out, k, stride, nout); ++k; }
   }
   return worst;
 }
@@ -11599,13 +11613,14 @@ static long long ss_run_8(casadi_real* x, const casadi_real* p, casadi_real h, l
 CASADI_SYMBOL_EXPORT long long stickslip_run(casadi_real* x, const casadi_real* p, casadi_real h,
     long long nsteps, long long first, long long every, casadi_real* out) {
   long long status;
-  return ss_run_1(x, p, h, nsteps, first, every, out, &status);
+  return ss_run_1(x, p, h, nsteps, first, every, out, 0, 1, &status);
 }
 
-/* LANES trajectories at once (see ss_run_8). */
+/* LANES trajectories at once (see ss_run_8): lane b < nout records to out[b * stride + ...]. */
 CASADI_SYMBOL_EXPORT long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real h,
-    long long nsteps, long long first, long long every, casadi_real* out, long long* status) {
-  return ss_run_8(x, p, h, nsteps, first, every, out, status);
+    long long nsteps, long long first, long long every, casadi_real* out, long long stride, long long nout,
+    long long* status) {
+  return ss_run_8(x, p, h, nsteps, first, every, out, stride, nout, status);
 }
 
 static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_real (*Q)[16],

@@ -187,7 +187,7 @@ int stickslip_model_casadi_real_size(void);
 long long stickslip_run(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
     long long first, long long every, casadi_real* out);
 long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
-    long long first, long long every, casadi_real* out, long long* status);
+    long long first, long long every, casadi_real* out, long long stride, long long nout, long long* status);
 long long stickslip_tangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps);
 long long stickslip_tangent_run_qr(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
