@@ -32,6 +32,7 @@ from stickslip.errors import ModelError
 
 from .build import validate_ode
 from .lanes import LANES, lanes_source, tangent_source
+from .tangent_lanes import tangent_lanes_source
 from .laws import Laws, stribeck_tanh
 from .model import ROMAN, ExtraForces, H
 from .nondim import DimensionlessSystem, rename_coefficients
@@ -163,6 +164,10 @@ long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q, const casadi_rea
 long long %(prefix)stangent_run_qr(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps, long long m, long long* mk, long long ncol, long long split, const long long* perm,
     casadi_real spread_max, casadi_real spread_min, casadi_real* logs);
+long long %(prefix)stangent_run_qr_lanes(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
+    long long nsteps, long long m, long long* mk, long long ncol, const long long* split, const long long* used,
+    const long long* perm, const long long* project, casadi_real spread_max, casadi_real spread_min,
+    casadi_real* logs, long long* status);
 
 /* model sizes (also exported as functions, for loaders that check them) and names in manifest
  * order, each list NULL-terminated */
@@ -209,8 +214,8 @@ def _prefixed(f: ca.Function, prefix: str) -> ca.Function:
 
 def c_source(funcs: dict[str, ca.Function], spec: OdeSpec, prefix: str = PREFIX) -> tuple[str, str]:
     """One C source and header: the CasADi-generated functions (named ``prefix + name``), the RK4
-    time loops of :mod:`derivation.lanes` (scalar, lanes, tangent), and the model's sizes and
-    names (``prefix + n_states()`` ..., ``PREFIX_N_STATES`` ...)."""
+    time loops of :mod:`derivation.lanes` (scalar, lanes, tangent) and :mod:`derivation.tangent_lanes`,
+    and the model's sizes and names (``prefix + n_states()`` ..., ``PREFIX_N_STATES`` ...)."""
     with tempfile.TemporaryDirectory() as tmp:
         cwd = os.getcwd()
         os.chdir(tmp)
@@ -228,6 +233,7 @@ def c_source(funcs: dict[str, ca.Function], spec: OdeSpec, prefix: str = PREFIX)
     src += "\n#include <string.h>\n"
     src += lanes_source(spec.states, spec.rhs, spec.parameters, prefix)
     src += tangent_source(spec.states, spec.rhs, spec.parameters, prefix)
+    src += tangent_lanes_source(spec.states, spec.rhs, spec.parameters, prefix)
     src += _MODEL_INFO % sizes
     guard = "#ifdef __cplusplus\n} /* extern \"C\" */"
     extra = _HEADER_EXTRA % sizes
@@ -279,7 +285,8 @@ def _manifest(spec: OdeSpec, funcs: dict[str, ca.Function], src: str, inputs_has
         "positive": list(spec.positive),
         "functions": {name: _signature(f) for name, f in funcs.items()},
         "c": {"source": f"c/{C_NAME}.c", "header": f"c/{C_NAME}.h", "prefix": PREFIX,
-              "loops": [f"{PREFIX}run", f"{PREFIX}run_lanes", f"{PREFIX}tangent_run", f"{PREFIX}tangent_run_qr"],
+              "loops": [f"{PREFIX}run", f"{PREFIX}run_lanes", f"{PREFIX}tangent_run", f"{PREFIX}tangent_run_qr",
+                        f"{PREFIX}tangent_run_qr_lanes"],
               "lanes": LANES,
               "sizes": {"n_states": f"{PREFIX}n_states", "n_parameters": f"{PREFIX}n_parameters",
                         "lanes": f"{PREFIX}n_lanes"},
@@ -325,7 +332,7 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
 def generator_hash() -> str:
     """sha256 of the derivation modules that build a generated folder."""
     h = hashlib.sha256()
-    for name in ("model", "lagrange", "nondim", "laws", "lanes", "codegen", "output", "nonsmooth"):
+    for name in ("model", "lagrange", "nondim", "laws", "lanes", "tangent_lanes", "codegen", "output", "nonsmooth"):
         h.update(name.encode() + (Path(__file__).parent / f"{name}.py").read_bytes())
     return h.hexdigest()
 

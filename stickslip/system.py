@@ -276,6 +276,7 @@ class System:
                 self._lanes_lib.stickslip_run_lanes.restype = ctypes.c_longlong
                 self._lanes_lib.stickslip_tangent_run.restype = ctypes.c_longlong
                 self._lanes_lib.stickslip_tangent_run_qr.restype = ctypes.c_longlong
+                self._lanes_lib.stickslip_tangent_run_qr_lanes.restype = ctypes.c_longlong
         return self._lanes_lib or None
 
     @property
@@ -336,6 +337,42 @@ class System:
             mk.ctypes.data_as(_LLP), ctypes.c_longlong(ncol), ctypes.c_longlong(split),
             perm.ctypes.data_as(_LLP) if perm is not None else None, ctypes.c_double(spread[0]),
             ctypes.c_double(spread[1]), _ptr(logs)))
+
+    def tangent_qr_lanes(self, x: np.ndarray, Q: np.ndarray, p: np.ndarray, h: float, nsteps: int, m: int,
+                         mk: np.ndarray, split: np.ndarray, used: np.ndarray, perm: np.ndarray | None,
+                         project: np.ndarray, spread: tuple[float, float], logs: np.ndarray,
+                         status: np.ndarray) -> int:
+        """:meth:`tangent_qr_steps` for ``self.lanes`` trajectories at once (``tangent_run_qr_lanes``
+        of the generated C): x (n_states, W) and p (n_parameters, W) float64; Q (ncol, n_states, W)
+        float64, column c of lane b is ``Q[c, :, b]``; per lane (int64, shape (W,)): the interval
+        ``mk``, the group boundary ``split``, whether to ``project`` on the manifold (with ``perm``);
+        ``used`` (ncol, W) int64: the columns whose log|R_cc| are summed into ``logs`` (ncol, W)
+        and decide the lane's interval and failure.  ``status`` (W,) int64 gets 0, the first
+        non-finite step or minus the step of degenerate tangent vectors per lane; the loop stops
+        at the first failure and returns the number of failed lanes."""
+        n, W = self.n_states, self.lanes
+        ncol = Q.shape[0] if Q.ndim == 3 else -1
+        arrays = {"x": (x, (n, W), np.float64), "Q": (Q, (ncol, n, W), np.float64),
+                  "p": (p, (self.n_parameters, W), np.float64), "mk": (mk, (W,), np.int64),
+                  "split": (split, (W,), np.int64), "used": (used, (ncol, W), np.int64),
+                  "project": (project, (W,), np.int64), "logs": (logs, (ncol, W), np.float64),
+                  "status": (status, (W,), np.int64)}
+        if perm is not None:
+            arrays["perm"] = (perm, (n,), np.int64)
+        for name, (a, shape, dt) in arrays.items():
+            if a.shape != shape or a.dtype != dt or not a.flags.c_contiguous:
+                raise TypeError(f"tangent_qr_lanes: {name} has shape {a.shape} and dtype {a.dtype}; expected a "
+                                f"C-contiguous {np.dtype(dt).name} array of shape {shape}")
+        if not 1 <= ncol <= n or np.any((split < 0) | (split > ncol)) or np.any(mk < 1) or \
+                (perm is not None and np.any((perm < 0) | (perm >= n))):
+            raise ValueError(f"tangent_qr_lanes: ncol={ncol} (allowed 1..{n}), split={split.tolist()} "
+                             f"(allowed 0..ncol), mk={mk.tolist()} (allowed >= 1) or perm out of range")
+        ll = ctypes.c_longlong
+        return int(self._lanes().stickslip_tangent_run_qr_lanes(
+            _ptr(x), _ptr(Q), _ptr(p), ctypes.c_double(h), ll(nsteps), ll(m), mk.ctypes.data_as(_LLP), ll(ncol),
+            split.ctypes.data_as(_LLP), used.ctypes.data_as(_LLP),
+            perm.ctypes.data_as(_LLP) if perm is not None else None, project.ctypes.data_as(_LLP),
+            ctypes.c_double(spread[0]), ctypes.c_double(spread[1]), _ptr(logs), status.ctypes.data_as(_LLP)))
 
     def __repr__(self) -> str:
         mode = "compiled C" if self.compiled else "CasADi VM"

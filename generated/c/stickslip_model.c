@@ -11820,6 +11820,447 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run_qr(casadi_real* x, casadi_r
   return 0;
 }
 
+/* ---- the Benettin loop of 8 trajectories in lock-step (derivation/tangent_lanes.py) ----
+ * x[NX][W], Q[ncol][NX][W] (column c of lane b is Q[c][.][b]), p[NP][W]. */
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#define SS_LANE_LOOP _Pragma("omp simd")
+#else
+#define SS_LANE_LOOP
+#endif
+
+/* jc = the entries of J that depend on the parameters alone, per lane */
+static void ss_tangent_jc_lanes(const casadi_real (*restrict p)[8], casadi_real (*restrict jc)[8]) {
+  int b;
+  SS_LANE_LOOP
+  for (b = 0; b < 8; ++b) {
+    jc[0][b] = -p[0][b];
+    jc[1][b] = -p[1][b];
+    jc[2][b] = p[2][b];
+    jc[3][b] = -p[3][b];
+    jc[4][b] = p[4][b];
+    jc[5][b] = -p[5][b];
+    jc[6][b] = p[6][b];
+    jc[7][b] = -p[7][b] - p[11][b];
+    jc[8][b] = p[8][b];
+    jc[9][b] = p[11][b];
+    jc[10][b] = -p[12][b];
+    jc[11][b] = -p[13][b];
+    jc[12][b] = p[14][b];
+    jc[13][b] = -p[15][b];
+    jc[14][b] = p[16][b];
+    jc[15][b] = p[25][b];
+    jc[16][b] = -p[17][b];
+    jc[17][b] = p[18][b];
+    jc[18][b] = -p[19][b] - p[25][b];
+    jc[19][b] = p[20][b];
+    jc[20][b] = p[21][b];
+    jc[21][b] = -p[21][b];
+  }
+}
+
+/* dy = f(y) and jv = the state-dependent entries of J(y), per lane */
+static void ss_tangent_f_lanes(const casadi_real (*restrict y)[8], const casadi_real (*restrict p)[8],
+    casadi_real (*restrict dy)[8], casadi_real (*restrict jv)[8]) {
+  int b;
+  SS_LANE_LOOP
+  for (b = 0; b < 8; ++b) {
+    const casadi_real w0 = y[2][b] - y[6][b];
+    const casadi_real w1 = -y[1][b]*p[9][b] + p[10][b]*y[2][b] + p[26][b];
+    const casadi_real w2 = (1.0/(p[30][b]));
+    const casadi_real w3 = w1*w2;
+    const casadi_real w4 = tanh(w3);
+    const casadi_real w5 = ss_pow3(w4);
+    const casadi_real w6 = p[31][b] - y[11][b];
+    const casadi_real w7 = tanh(w2*w6);
+    const casadi_real w8 = ((w1) > 0 ? 1.0 : 0.0);
+    const casadi_real w9 = w8*(-p[28][b]*w6 + p[29][b]*ss_pow3(w6) + p[27][b]*w7);
+    const casadi_real w10 = w5*w9;
+    const casadi_real w11 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
+    const casadi_real w12 = w11*w2;
+    const casadi_real w13 = tanh(w12);
+    const casadi_real w14 = ss_pow3(w13);
+    const casadi_real w15 = p[32][b] - y[15][b];
+    const casadi_real w16 = tanh(w15*w2);
+    const casadi_real w17 = ((w11) > 0 ? 1.0 : 0.0);
+    const casadi_real w18 = w17*(-p[28][b]*w15 + p[29][b]*ss_pow3(w15) + p[27][b]*w16);
+    const casadi_real w19 = w14*w18;
+    const casadi_real w20 = ss_pow2(w4);
+    const casadi_real w21 = 3*w20*w3*w9*(1 - w20);
+    const casadi_real w22 = -p[28][b];
+    const casadi_real w23 = 3*p[29][b];
+    const casadi_real w24 = p[27][b]*w2;
+    const casadi_real w25 = ss_pow2(w13);
+    const casadi_real w26 = 3*w12*w18*w25*(1 - w25);
+    dy[0][b] = y[8][b];
+    dy[1][b] = y[9][b];
+    dy[2][b] = y[10][b];
+    dy[3][b] = y[11][b];
+    dy[4][b] = y[12][b];
+    dy[5][b] = y[13][b];
+    dy[6][b] = y[14][b];
+    dy[7][b] = y[15][b];
+    dy[8][b] = -y[0][b]*p[0][b] + y[3][b]*p[2][b] - p[1][b]*y[2][b];
+    dy[9][b] = -y[1][b]*p[3][b] + p[4][b]*y[2][b] - p[26][b];
+    dy[10][b] = -y[0][b]*p[5][b] + y[3][b]*p[8][b] + y[1][b]*p[6][b] - p[7][b]*y[2][b] - p[11][b]*w0;
+    dy[11][b] = y[0][b] - y[3][b] + y[2][b] + w1*w10;
+    dy[12][b] = -y[4][b]*p[12][b] + y[7][b]*p[14][b] - p[13][b]*y[6][b];
+    dy[13][b] = -y[5][b]*p[15][b] + p[16][b]*y[6][b] - p[26][b];
+    dy[14][b] = -y[4][b]*p[17][b] + y[7][b]*p[20][b] + y[5][b]*p[18][b] - p[19][b]*y[6][b] + p[25][b]*w0;
+    dy[15][b] = y[4][b]*p[21][b] - y[7][b]*p[21][b] + p[22][b]*y[6][b] + w11*w19;
+    jv[0][b] = -p[9][b]*w10 - p[9][b]*w21;
+    jv[1][b] = p[10][b]*w10 + p[10][b]*w21 + 1;
+    jv[2][b] = w1*w5*w8*(-w22 - w23*ss_pow2(w6) - w24*(1 - ss_pow2(w7)));
+    jv[3][b] = -p[23][b]*w19 - p[23][b]*w26;
+    jv[4][b] = p[22][b] + p[24][b]*w19 + p[24][b]*w26;
+    jv[5][b] = w11*w14*w17*(-ss_pow2(w15)*w23 - w22 - w24*(1 - ss_pow2(w16)));
+  }
+}
+
+/* RK4 stage 0 of the tangent matrix: v = (J Zin)[c][i] for the first ncol columns, then
+ * (see _STAGE_OUT in derivation/tangent_lanes.py) 0 = 0: S = v, Z = Zin + a v (Zin is Q, Q
+ * unused); 1: S += 2 v, Z = Q + a v; 2: Q += a (S + v). */
+static void ss_tangent_stage0_lanes(const casadi_real (*restrict jc)[8],
+    const casadi_real (*restrict jv)[8], const casadi_real (*Zin)[16][8], int ncol, casadi_real a, casadi_real (*restrict Q)[16][8],
+    casadi_real (*restrict S)[16][8], casadi_real (*restrict Z)[16][8]) {
+  int b, c;
+  (void) Q; (void) Z; (void) jc; (void) jv;
+  for (c = 0; c + 1 < ncol; c += 2) {
+    SS_LANE_LOOP
+    for (b = 0; b < 8; ++b) {
+      { const casadi_real v = Zin[c][8][b]; S[c][0][b] = v; Z[c][0][b] = Zin[c][0][b] + a * v; }
+      { const casadi_real v = Zin[c][9][b]; S[c][1][b] = v; Z[c][1][b] = Zin[c][1][b] + a * v; }
+      { const casadi_real v = Zin[c][10][b]; S[c][2][b] = v; Z[c][2][b] = Zin[c][2][b] + a * v; }
+      { const casadi_real v = Zin[c][11][b]; S[c][3][b] = v; Z[c][3][b] = Zin[c][3][b] + a * v; }
+      { const casadi_real v = Zin[c][12][b]; S[c][4][b] = v; Z[c][4][b] = Zin[c][4][b] + a * v; }
+      { const casadi_real v = Zin[c][13][b]; S[c][5][b] = v; Z[c][5][b] = Zin[c][5][b] + a * v; }
+      { const casadi_real v = Zin[c][14][b]; S[c][6][b] = v; Z[c][6][b] = Zin[c][6][b] + a * v; }
+      { const casadi_real v = Zin[c][15][b]; S[c][7][b] = v; Z[c][7][b] = Zin[c][7][b] + a * v; }
+      { const casadi_real v = jc[0][b] * Zin[c][0][b] + jc[1][b] * Zin[c][2][b] + jc[2][b] * Zin[c][3][b]; S[c][8][b] = v; Z[c][8][b] = Zin[c][8][b] + a * v; }
+      { const casadi_real v = jc[3][b] * Zin[c][1][b] + jc[4][b] * Zin[c][2][b]; S[c][9][b] = v; Z[c][9][b] = Zin[c][9][b] + a * v; }
+      { const casadi_real v = jc[5][b] * Zin[c][0][b] + jc[6][b] * Zin[c][1][b] + jc[7][b] * Zin[c][2][b] + jc[8][b] * Zin[c][3][b] + jc[9][b] * Zin[c][6][b]; S[c][10][b] = v; Z[c][10][b] = Zin[c][10][b] + a * v; }
+      { const casadi_real v = Zin[c][0][b] + jv[0][b] * Zin[c][1][b] + jv[1][b] * Zin[c][2][b] + -1 * Zin[c][3][b] + jv[2][b] * Zin[c][11][b]; S[c][11][b] = v; Z[c][11][b] = Zin[c][11][b] + a * v; }
+      { const casadi_real v = jc[10][b] * Zin[c][4][b] + jc[11][b] * Zin[c][6][b] + jc[12][b] * Zin[c][7][b]; S[c][12][b] = v; Z[c][12][b] = Zin[c][12][b] + a * v; }
+      { const casadi_real v = jc[13][b] * Zin[c][5][b] + jc[14][b] * Zin[c][6][b]; S[c][13][b] = v; Z[c][13][b] = Zin[c][13][b] + a * v; }
+      { const casadi_real v = jc[15][b] * Zin[c][2][b] + jc[16][b] * Zin[c][4][b] + jc[17][b] * Zin[c][5][b] + jc[18][b] * Zin[c][6][b] + jc[19][b] * Zin[c][7][b]; S[c][14][b] = v; Z[c][14][b] = Zin[c][14][b] + a * v; }
+      { const casadi_real v = jc[20][b] * Zin[c][4][b] + jv[3][b] * Zin[c][5][b] + jv[4][b] * Zin[c][6][b] + jc[21][b] * Zin[c][7][b] + jv[5][b] * Zin[c][15][b]; S[c][15][b] = v; Z[c][15][b] = Zin[c][15][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][8][b]; S[c + 1][0][b] = v; Z[c + 1][0][b] = Zin[c + 1][0][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][9][b]; S[c + 1][1][b] = v; Z[c + 1][1][b] = Zin[c + 1][1][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][10][b]; S[c + 1][2][b] = v; Z[c + 1][2][b] = Zin[c + 1][2][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][11][b]; S[c + 1][3][b] = v; Z[c + 1][3][b] = Zin[c + 1][3][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][12][b]; S[c + 1][4][b] = v; Z[c + 1][4][b] = Zin[c + 1][4][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][13][b]; S[c + 1][5][b] = v; Z[c + 1][5][b] = Zin[c + 1][5][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][14][b]; S[c + 1][6][b] = v; Z[c + 1][6][b] = Zin[c + 1][6][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][15][b]; S[c + 1][7][b] = v; Z[c + 1][7][b] = Zin[c + 1][7][b] + a * v; }
+      { const casadi_real v = jc[0][b] * Zin[c + 1][0][b] + jc[1][b] * Zin[c + 1][2][b] + jc[2][b] * Zin[c + 1][3][b]; S[c + 1][8][b] = v; Z[c + 1][8][b] = Zin[c + 1][8][b] + a * v; }
+      { const casadi_real v = jc[3][b] * Zin[c + 1][1][b] + jc[4][b] * Zin[c + 1][2][b]; S[c + 1][9][b] = v; Z[c + 1][9][b] = Zin[c + 1][9][b] + a * v; }
+      { const casadi_real v = jc[5][b] * Zin[c + 1][0][b] + jc[6][b] * Zin[c + 1][1][b] + jc[7][b] * Zin[c + 1][2][b] + jc[8][b] * Zin[c + 1][3][b] + jc[9][b] * Zin[c + 1][6][b]; S[c + 1][10][b] = v; Z[c + 1][10][b] = Zin[c + 1][10][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][0][b] + jv[0][b] * Zin[c + 1][1][b] + jv[1][b] * Zin[c + 1][2][b] + -1 * Zin[c + 1][3][b] + jv[2][b] * Zin[c + 1][11][b]; S[c + 1][11][b] = v; Z[c + 1][11][b] = Zin[c + 1][11][b] + a * v; }
+      { const casadi_real v = jc[10][b] * Zin[c + 1][4][b] + jc[11][b] * Zin[c + 1][6][b] + jc[12][b] * Zin[c + 1][7][b]; S[c + 1][12][b] = v; Z[c + 1][12][b] = Zin[c + 1][12][b] + a * v; }
+      { const casadi_real v = jc[13][b] * Zin[c + 1][5][b] + jc[14][b] * Zin[c + 1][6][b]; S[c + 1][13][b] = v; Z[c + 1][13][b] = Zin[c + 1][13][b] + a * v; }
+      { const casadi_real v = jc[15][b] * Zin[c + 1][2][b] + jc[16][b] * Zin[c + 1][4][b] + jc[17][b] * Zin[c + 1][5][b] + jc[18][b] * Zin[c + 1][6][b] + jc[19][b] * Zin[c + 1][7][b]; S[c + 1][14][b] = v; Z[c + 1][14][b] = Zin[c + 1][14][b] + a * v; }
+      { const casadi_real v = jc[20][b] * Zin[c + 1][4][b] + jv[3][b] * Zin[c + 1][5][b] + jv[4][b] * Zin[c + 1][6][b] + jc[21][b] * Zin[c + 1][7][b] + jv[5][b] * Zin[c + 1][15][b]; S[c + 1][15][b] = v; Z[c + 1][15][b] = Zin[c + 1][15][b] + a * v; }
+    }
+  }
+  if (c < ncol) {
+    SS_LANE_LOOP
+    for (b = 0; b < 8; ++b) {
+      { const casadi_real v = Zin[c][8][b]; S[c][0][b] = v; Z[c][0][b] = Zin[c][0][b] + a * v; }
+      { const casadi_real v = Zin[c][9][b]; S[c][1][b] = v; Z[c][1][b] = Zin[c][1][b] + a * v; }
+      { const casadi_real v = Zin[c][10][b]; S[c][2][b] = v; Z[c][2][b] = Zin[c][2][b] + a * v; }
+      { const casadi_real v = Zin[c][11][b]; S[c][3][b] = v; Z[c][3][b] = Zin[c][3][b] + a * v; }
+      { const casadi_real v = Zin[c][12][b]; S[c][4][b] = v; Z[c][4][b] = Zin[c][4][b] + a * v; }
+      { const casadi_real v = Zin[c][13][b]; S[c][5][b] = v; Z[c][5][b] = Zin[c][5][b] + a * v; }
+      { const casadi_real v = Zin[c][14][b]; S[c][6][b] = v; Z[c][6][b] = Zin[c][6][b] + a * v; }
+      { const casadi_real v = Zin[c][15][b]; S[c][7][b] = v; Z[c][7][b] = Zin[c][7][b] + a * v; }
+      { const casadi_real v = jc[0][b] * Zin[c][0][b] + jc[1][b] * Zin[c][2][b] + jc[2][b] * Zin[c][3][b]; S[c][8][b] = v; Z[c][8][b] = Zin[c][8][b] + a * v; }
+      { const casadi_real v = jc[3][b] * Zin[c][1][b] + jc[4][b] * Zin[c][2][b]; S[c][9][b] = v; Z[c][9][b] = Zin[c][9][b] + a * v; }
+      { const casadi_real v = jc[5][b] * Zin[c][0][b] + jc[6][b] * Zin[c][1][b] + jc[7][b] * Zin[c][2][b] + jc[8][b] * Zin[c][3][b] + jc[9][b] * Zin[c][6][b]; S[c][10][b] = v; Z[c][10][b] = Zin[c][10][b] + a * v; }
+      { const casadi_real v = Zin[c][0][b] + jv[0][b] * Zin[c][1][b] + jv[1][b] * Zin[c][2][b] + -1 * Zin[c][3][b] + jv[2][b] * Zin[c][11][b]; S[c][11][b] = v; Z[c][11][b] = Zin[c][11][b] + a * v; }
+      { const casadi_real v = jc[10][b] * Zin[c][4][b] + jc[11][b] * Zin[c][6][b] + jc[12][b] * Zin[c][7][b]; S[c][12][b] = v; Z[c][12][b] = Zin[c][12][b] + a * v; }
+      { const casadi_real v = jc[13][b] * Zin[c][5][b] + jc[14][b] * Zin[c][6][b]; S[c][13][b] = v; Z[c][13][b] = Zin[c][13][b] + a * v; }
+      { const casadi_real v = jc[15][b] * Zin[c][2][b] + jc[16][b] * Zin[c][4][b] + jc[17][b] * Zin[c][5][b] + jc[18][b] * Zin[c][6][b] + jc[19][b] * Zin[c][7][b]; S[c][14][b] = v; Z[c][14][b] = Zin[c][14][b] + a * v; }
+      { const casadi_real v = jc[20][b] * Zin[c][4][b] + jv[3][b] * Zin[c][5][b] + jv[4][b] * Zin[c][6][b] + jc[21][b] * Zin[c][7][b] + jv[5][b] * Zin[c][15][b]; S[c][15][b] = v; Z[c][15][b] = Zin[c][15][b] + a * v; }
+    }
+  }
+}
+
+/* RK4 stage 1 of the tangent matrix: v = (J Zin)[c][i] for the first ncol columns, then
+ * (see _STAGE_OUT in derivation/tangent_lanes.py) 1 = 0: S = v, Z = Zin + a v (Zin is Q, Q
+ * unused); 1: S += 2 v, Z = Q + a v; 2: Q += a (S + v). */
+static void ss_tangent_stage1_lanes(const casadi_real (*restrict jc)[8],
+    const casadi_real (*restrict jv)[8], const casadi_real (*Zin)[16][8], int ncol, casadi_real a, casadi_real (*restrict Q)[16][8],
+    casadi_real (*restrict S)[16][8], casadi_real (*restrict Z)[16][8]) {
+  int b, c;
+  (void) Q; (void) Z; (void) jc; (void) jv;
+  for (c = 0; c + 1 < ncol; c += 2) {
+    SS_LANE_LOOP
+    for (b = 0; b < 8; ++b) {
+      { const casadi_real v = Zin[c][8][b]; S[c][0][b] += 2 * v; Z[c][0][b] = Q[c][0][b] + a * v; }
+      { const casadi_real v = Zin[c][9][b]; S[c][1][b] += 2 * v; Z[c][1][b] = Q[c][1][b] + a * v; }
+      { const casadi_real v = Zin[c][10][b]; S[c][2][b] += 2 * v; Z[c][2][b] = Q[c][2][b] + a * v; }
+      { const casadi_real v = Zin[c][11][b]; S[c][3][b] += 2 * v; Z[c][3][b] = Q[c][3][b] + a * v; }
+      { const casadi_real v = Zin[c][12][b]; S[c][4][b] += 2 * v; Z[c][4][b] = Q[c][4][b] + a * v; }
+      { const casadi_real v = Zin[c][13][b]; S[c][5][b] += 2 * v; Z[c][5][b] = Q[c][5][b] + a * v; }
+      { const casadi_real v = Zin[c][14][b]; S[c][6][b] += 2 * v; Z[c][6][b] = Q[c][6][b] + a * v; }
+      { const casadi_real v = Zin[c][15][b]; S[c][7][b] += 2 * v; Z[c][7][b] = Q[c][7][b] + a * v; }
+      { const casadi_real v = jc[0][b] * Zin[c][0][b] + jc[1][b] * Zin[c][2][b] + jc[2][b] * Zin[c][3][b]; S[c][8][b] += 2 * v; Z[c][8][b] = Q[c][8][b] + a * v; }
+      { const casadi_real v = jc[3][b] * Zin[c][1][b] + jc[4][b] * Zin[c][2][b]; S[c][9][b] += 2 * v; Z[c][9][b] = Q[c][9][b] + a * v; }
+      { const casadi_real v = jc[5][b] * Zin[c][0][b] + jc[6][b] * Zin[c][1][b] + jc[7][b] * Zin[c][2][b] + jc[8][b] * Zin[c][3][b] + jc[9][b] * Zin[c][6][b]; S[c][10][b] += 2 * v; Z[c][10][b] = Q[c][10][b] + a * v; }
+      { const casadi_real v = Zin[c][0][b] + jv[0][b] * Zin[c][1][b] + jv[1][b] * Zin[c][2][b] + -1 * Zin[c][3][b] + jv[2][b] * Zin[c][11][b]; S[c][11][b] += 2 * v; Z[c][11][b] = Q[c][11][b] + a * v; }
+      { const casadi_real v = jc[10][b] * Zin[c][4][b] + jc[11][b] * Zin[c][6][b] + jc[12][b] * Zin[c][7][b]; S[c][12][b] += 2 * v; Z[c][12][b] = Q[c][12][b] + a * v; }
+      { const casadi_real v = jc[13][b] * Zin[c][5][b] + jc[14][b] * Zin[c][6][b]; S[c][13][b] += 2 * v; Z[c][13][b] = Q[c][13][b] + a * v; }
+      { const casadi_real v = jc[15][b] * Zin[c][2][b] + jc[16][b] * Zin[c][4][b] + jc[17][b] * Zin[c][5][b] + jc[18][b] * Zin[c][6][b] + jc[19][b] * Zin[c][7][b]; S[c][14][b] += 2 * v; Z[c][14][b] = Q[c][14][b] + a * v; }
+      { const casadi_real v = jc[20][b] * Zin[c][4][b] + jv[3][b] * Zin[c][5][b] + jv[4][b] * Zin[c][6][b] + jc[21][b] * Zin[c][7][b] + jv[5][b] * Zin[c][15][b]; S[c][15][b] += 2 * v; Z[c][15][b] = Q[c][15][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][8][b]; S[c + 1][0][b] += 2 * v; Z[c + 1][0][b] = Q[c + 1][0][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][9][b]; S[c + 1][1][b] += 2 * v; Z[c + 1][1][b] = Q[c + 1][1][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][10][b]; S[c + 1][2][b] += 2 * v; Z[c + 1][2][b] = Q[c + 1][2][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][11][b]; S[c + 1][3][b] += 2 * v; Z[c + 1][3][b] = Q[c + 1][3][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][12][b]; S[c + 1][4][b] += 2 * v; Z[c + 1][4][b] = Q[c + 1][4][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][13][b]; S[c + 1][5][b] += 2 * v; Z[c + 1][5][b] = Q[c + 1][5][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][14][b]; S[c + 1][6][b] += 2 * v; Z[c + 1][6][b] = Q[c + 1][6][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][15][b]; S[c + 1][7][b] += 2 * v; Z[c + 1][7][b] = Q[c + 1][7][b] + a * v; }
+      { const casadi_real v = jc[0][b] * Zin[c + 1][0][b] + jc[1][b] * Zin[c + 1][2][b] + jc[2][b] * Zin[c + 1][3][b]; S[c + 1][8][b] += 2 * v; Z[c + 1][8][b] = Q[c + 1][8][b] + a * v; }
+      { const casadi_real v = jc[3][b] * Zin[c + 1][1][b] + jc[4][b] * Zin[c + 1][2][b]; S[c + 1][9][b] += 2 * v; Z[c + 1][9][b] = Q[c + 1][9][b] + a * v; }
+      { const casadi_real v = jc[5][b] * Zin[c + 1][0][b] + jc[6][b] * Zin[c + 1][1][b] + jc[7][b] * Zin[c + 1][2][b] + jc[8][b] * Zin[c + 1][3][b] + jc[9][b] * Zin[c + 1][6][b]; S[c + 1][10][b] += 2 * v; Z[c + 1][10][b] = Q[c + 1][10][b] + a * v; }
+      { const casadi_real v = Zin[c + 1][0][b] + jv[0][b] * Zin[c + 1][1][b] + jv[1][b] * Zin[c + 1][2][b] + -1 * Zin[c + 1][3][b] + jv[2][b] * Zin[c + 1][11][b]; S[c + 1][11][b] += 2 * v; Z[c + 1][11][b] = Q[c + 1][11][b] + a * v; }
+      { const casadi_real v = jc[10][b] * Zin[c + 1][4][b] + jc[11][b] * Zin[c + 1][6][b] + jc[12][b] * Zin[c + 1][7][b]; S[c + 1][12][b] += 2 * v; Z[c + 1][12][b] = Q[c + 1][12][b] + a * v; }
+      { const casadi_real v = jc[13][b] * Zin[c + 1][5][b] + jc[14][b] * Zin[c + 1][6][b]; S[c + 1][13][b] += 2 * v; Z[c + 1][13][b] = Q[c + 1][13][b] + a * v; }
+      { const casadi_real v = jc[15][b] * Zin[c + 1][2][b] + jc[16][b] * Zin[c + 1][4][b] + jc[17][b] * Zin[c + 1][5][b] + jc[18][b] * Zin[c + 1][6][b] + jc[19][b] * Zin[c + 1][7][b]; S[c + 1][14][b] += 2 * v; Z[c + 1][14][b] = Q[c + 1][14][b] + a * v; }
+      { const casadi_real v = jc[20][b] * Zin[c + 1][4][b] + jv[3][b] * Zin[c + 1][5][b] + jv[4][b] * Zin[c + 1][6][b] + jc[21][b] * Zin[c + 1][7][b] + jv[5][b] * Zin[c + 1][15][b]; S[c + 1][15][b] += 2 * v; Z[c + 1][15][b] = Q[c + 1][15][b] + a * v; }
+    }
+  }
+  if (c < ncol) {
+    SS_LANE_LOOP
+    for (b = 0; b < 8; ++b) {
+      { const casadi_real v = Zin[c][8][b]; S[c][0][b] += 2 * v; Z[c][0][b] = Q[c][0][b] + a * v; }
+      { const casadi_real v = Zin[c][9][b]; S[c][1][b] += 2 * v; Z[c][1][b] = Q[c][1][b] + a * v; }
+      { const casadi_real v = Zin[c][10][b]; S[c][2][b] += 2 * v; Z[c][2][b] = Q[c][2][b] + a * v; }
+      { const casadi_real v = Zin[c][11][b]; S[c][3][b] += 2 * v; Z[c][3][b] = Q[c][3][b] + a * v; }
+      { const casadi_real v = Zin[c][12][b]; S[c][4][b] += 2 * v; Z[c][4][b] = Q[c][4][b] + a * v; }
+      { const casadi_real v = Zin[c][13][b]; S[c][5][b] += 2 * v; Z[c][5][b] = Q[c][5][b] + a * v; }
+      { const casadi_real v = Zin[c][14][b]; S[c][6][b] += 2 * v; Z[c][6][b] = Q[c][6][b] + a * v; }
+      { const casadi_real v = Zin[c][15][b]; S[c][7][b] += 2 * v; Z[c][7][b] = Q[c][7][b] + a * v; }
+      { const casadi_real v = jc[0][b] * Zin[c][0][b] + jc[1][b] * Zin[c][2][b] + jc[2][b] * Zin[c][3][b]; S[c][8][b] += 2 * v; Z[c][8][b] = Q[c][8][b] + a * v; }
+      { const casadi_real v = jc[3][b] * Zin[c][1][b] + jc[4][b] * Zin[c][2][b]; S[c][9][b] += 2 * v; Z[c][9][b] = Q[c][9][b] + a * v; }
+      { const casadi_real v = jc[5][b] * Zin[c][0][b] + jc[6][b] * Zin[c][1][b] + jc[7][b] * Zin[c][2][b] + jc[8][b] * Zin[c][3][b] + jc[9][b] * Zin[c][6][b]; S[c][10][b] += 2 * v; Z[c][10][b] = Q[c][10][b] + a * v; }
+      { const casadi_real v = Zin[c][0][b] + jv[0][b] * Zin[c][1][b] + jv[1][b] * Zin[c][2][b] + -1 * Zin[c][3][b] + jv[2][b] * Zin[c][11][b]; S[c][11][b] += 2 * v; Z[c][11][b] = Q[c][11][b] + a * v; }
+      { const casadi_real v = jc[10][b] * Zin[c][4][b] + jc[11][b] * Zin[c][6][b] + jc[12][b] * Zin[c][7][b]; S[c][12][b] += 2 * v; Z[c][12][b] = Q[c][12][b] + a * v; }
+      { const casadi_real v = jc[13][b] * Zin[c][5][b] + jc[14][b] * Zin[c][6][b]; S[c][13][b] += 2 * v; Z[c][13][b] = Q[c][13][b] + a * v; }
+      { const casadi_real v = jc[15][b] * Zin[c][2][b] + jc[16][b] * Zin[c][4][b] + jc[17][b] * Zin[c][5][b] + jc[18][b] * Zin[c][6][b] + jc[19][b] * Zin[c][7][b]; S[c][14][b] += 2 * v; Z[c][14][b] = Q[c][14][b] + a * v; }
+      { const casadi_real v = jc[20][b] * Zin[c][4][b] + jv[3][b] * Zin[c][5][b] + jv[4][b] * Zin[c][6][b] + jc[21][b] * Zin[c][7][b] + jv[5][b] * Zin[c][15][b]; S[c][15][b] += 2 * v; Z[c][15][b] = Q[c][15][b] + a * v; }
+    }
+  }
+}
+
+/* RK4 stage 2 of the tangent matrix: v = (J Zin)[c][i] for the first ncol columns, then
+ * (see _STAGE_OUT in derivation/tangent_lanes.py) 2 = 0: S = v, Z = Zin + a v (Zin is Q, Q
+ * unused); 1: S += 2 v, Z = Q + a v; 2: Q += a (S + v). */
+static void ss_tangent_stage2_lanes(const casadi_real (*restrict jc)[8],
+    const casadi_real (*restrict jv)[8], const casadi_real (*Zin)[16][8], int ncol, casadi_real a, casadi_real (*restrict Q)[16][8],
+    casadi_real (*restrict S)[16][8], casadi_real (*restrict Z)[16][8]) {
+  int b, c;
+  (void) Q; (void) Z; (void) jc; (void) jv;
+  for (c = 0; c + 1 < ncol; c += 2) {
+    SS_LANE_LOOP
+    for (b = 0; b < 8; ++b) {
+      { const casadi_real v = Zin[c][8][b]; Q[c][0][b] += a * (S[c][0][b] + v); }
+      { const casadi_real v = Zin[c][9][b]; Q[c][1][b] += a * (S[c][1][b] + v); }
+      { const casadi_real v = Zin[c][10][b]; Q[c][2][b] += a * (S[c][2][b] + v); }
+      { const casadi_real v = Zin[c][11][b]; Q[c][3][b] += a * (S[c][3][b] + v); }
+      { const casadi_real v = Zin[c][12][b]; Q[c][4][b] += a * (S[c][4][b] + v); }
+      { const casadi_real v = Zin[c][13][b]; Q[c][5][b] += a * (S[c][5][b] + v); }
+      { const casadi_real v = Zin[c][14][b]; Q[c][6][b] += a * (S[c][6][b] + v); }
+      { const casadi_real v = Zin[c][15][b]; Q[c][7][b] += a * (S[c][7][b] + v); }
+      { const casadi_real v = jc[0][b] * Zin[c][0][b] + jc[1][b] * Zin[c][2][b] + jc[2][b] * Zin[c][3][b]; Q[c][8][b] += a * (S[c][8][b] + v); }
+      { const casadi_real v = jc[3][b] * Zin[c][1][b] + jc[4][b] * Zin[c][2][b]; Q[c][9][b] += a * (S[c][9][b] + v); }
+      { const casadi_real v = jc[5][b] * Zin[c][0][b] + jc[6][b] * Zin[c][1][b] + jc[7][b] * Zin[c][2][b] + jc[8][b] * Zin[c][3][b] + jc[9][b] * Zin[c][6][b]; Q[c][10][b] += a * (S[c][10][b] + v); }
+      { const casadi_real v = Zin[c][0][b] + jv[0][b] * Zin[c][1][b] + jv[1][b] * Zin[c][2][b] + -1 * Zin[c][3][b] + jv[2][b] * Zin[c][11][b]; Q[c][11][b] += a * (S[c][11][b] + v); }
+      { const casadi_real v = jc[10][b] * Zin[c][4][b] + jc[11][b] * Zin[c][6][b] + jc[12][b] * Zin[c][7][b]; Q[c][12][b] += a * (S[c][12][b] + v); }
+      { const casadi_real v = jc[13][b] * Zin[c][5][b] + jc[14][b] * Zin[c][6][b]; Q[c][13][b] += a * (S[c][13][b] + v); }
+      { const casadi_real v = jc[15][b] * Zin[c][2][b] + jc[16][b] * Zin[c][4][b] + jc[17][b] * Zin[c][5][b] + jc[18][b] * Zin[c][6][b] + jc[19][b] * Zin[c][7][b]; Q[c][14][b] += a * (S[c][14][b] + v); }
+      { const casadi_real v = jc[20][b] * Zin[c][4][b] + jv[3][b] * Zin[c][5][b] + jv[4][b] * Zin[c][6][b] + jc[21][b] * Zin[c][7][b] + jv[5][b] * Zin[c][15][b]; Q[c][15][b] += a * (S[c][15][b] + v); }
+      { const casadi_real v = Zin[c + 1][8][b]; Q[c + 1][0][b] += a * (S[c + 1][0][b] + v); }
+      { const casadi_real v = Zin[c + 1][9][b]; Q[c + 1][1][b] += a * (S[c + 1][1][b] + v); }
+      { const casadi_real v = Zin[c + 1][10][b]; Q[c + 1][2][b] += a * (S[c + 1][2][b] + v); }
+      { const casadi_real v = Zin[c + 1][11][b]; Q[c + 1][3][b] += a * (S[c + 1][3][b] + v); }
+      { const casadi_real v = Zin[c + 1][12][b]; Q[c + 1][4][b] += a * (S[c + 1][4][b] + v); }
+      { const casadi_real v = Zin[c + 1][13][b]; Q[c + 1][5][b] += a * (S[c + 1][5][b] + v); }
+      { const casadi_real v = Zin[c + 1][14][b]; Q[c + 1][6][b] += a * (S[c + 1][6][b] + v); }
+      { const casadi_real v = Zin[c + 1][15][b]; Q[c + 1][7][b] += a * (S[c + 1][7][b] + v); }
+      { const casadi_real v = jc[0][b] * Zin[c + 1][0][b] + jc[1][b] * Zin[c + 1][2][b] + jc[2][b] * Zin[c + 1][3][b]; Q[c + 1][8][b] += a * (S[c + 1][8][b] + v); }
+      { const casadi_real v = jc[3][b] * Zin[c + 1][1][b] + jc[4][b] * Zin[c + 1][2][b]; Q[c + 1][9][b] += a * (S[c + 1][9][b] + v); }
+      { const casadi_real v = jc[5][b] * Zin[c + 1][0][b] + jc[6][b] * Zin[c + 1][1][b] + jc[7][b] * Zin[c + 1][2][b] + jc[8][b] * Zin[c + 1][3][b] + jc[9][b] * Zin[c + 1][6][b]; Q[c + 1][10][b] += a * (S[c + 1][10][b] + v); }
+      { const casadi_real v = Zin[c + 1][0][b] + jv[0][b] * Zin[c + 1][1][b] + jv[1][b] * Zin[c + 1][2][b] + -1 * Zin[c + 1][3][b] + jv[2][b] * Zin[c + 1][11][b]; Q[c + 1][11][b] += a * (S[c + 1][11][b] + v); }
+      { const casadi_real v = jc[10][b] * Zin[c + 1][4][b] + jc[11][b] * Zin[c + 1][6][b] + jc[12][b] * Zin[c + 1][7][b]; Q[c + 1][12][b] += a * (S[c + 1][12][b] + v); }
+      { const casadi_real v = jc[13][b] * Zin[c + 1][5][b] + jc[14][b] * Zin[c + 1][6][b]; Q[c + 1][13][b] += a * (S[c + 1][13][b] + v); }
+      { const casadi_real v = jc[15][b] * Zin[c + 1][2][b] + jc[16][b] * Zin[c + 1][4][b] + jc[17][b] * Zin[c + 1][5][b] + jc[18][b] * Zin[c + 1][6][b] + jc[19][b] * Zin[c + 1][7][b]; Q[c + 1][14][b] += a * (S[c + 1][14][b] + v); }
+      { const casadi_real v = jc[20][b] * Zin[c + 1][4][b] + jv[3][b] * Zin[c + 1][5][b] + jv[4][b] * Zin[c + 1][6][b] + jc[21][b] * Zin[c + 1][7][b] + jv[5][b] * Zin[c + 1][15][b]; Q[c + 1][15][b] += a * (S[c + 1][15][b] + v); }
+    }
+  }
+  if (c < ncol) {
+    SS_LANE_LOOP
+    for (b = 0; b < 8; ++b) {
+      { const casadi_real v = Zin[c][8][b]; Q[c][0][b] += a * (S[c][0][b] + v); }
+      { const casadi_real v = Zin[c][9][b]; Q[c][1][b] += a * (S[c][1][b] + v); }
+      { const casadi_real v = Zin[c][10][b]; Q[c][2][b] += a * (S[c][2][b] + v); }
+      { const casadi_real v = Zin[c][11][b]; Q[c][3][b] += a * (S[c][3][b] + v); }
+      { const casadi_real v = Zin[c][12][b]; Q[c][4][b] += a * (S[c][4][b] + v); }
+      { const casadi_real v = Zin[c][13][b]; Q[c][5][b] += a * (S[c][5][b] + v); }
+      { const casadi_real v = Zin[c][14][b]; Q[c][6][b] += a * (S[c][6][b] + v); }
+      { const casadi_real v = Zin[c][15][b]; Q[c][7][b] += a * (S[c][7][b] + v); }
+      { const casadi_real v = jc[0][b] * Zin[c][0][b] + jc[1][b] * Zin[c][2][b] + jc[2][b] * Zin[c][3][b]; Q[c][8][b] += a * (S[c][8][b] + v); }
+      { const casadi_real v = jc[3][b] * Zin[c][1][b] + jc[4][b] * Zin[c][2][b]; Q[c][9][b] += a * (S[c][9][b] + v); }
+      { const casadi_real v = jc[5][b] * Zin[c][0][b] + jc[6][b] * Zin[c][1][b] + jc[7][b] * Zin[c][2][b] + jc[8][b] * Zin[c][3][b] + jc[9][b] * Zin[c][6][b]; Q[c][10][b] += a * (S[c][10][b] + v); }
+      { const casadi_real v = Zin[c][0][b] + jv[0][b] * Zin[c][1][b] + jv[1][b] * Zin[c][2][b] + -1 * Zin[c][3][b] + jv[2][b] * Zin[c][11][b]; Q[c][11][b] += a * (S[c][11][b] + v); }
+      { const casadi_real v = jc[10][b] * Zin[c][4][b] + jc[11][b] * Zin[c][6][b] + jc[12][b] * Zin[c][7][b]; Q[c][12][b] += a * (S[c][12][b] + v); }
+      { const casadi_real v = jc[13][b] * Zin[c][5][b] + jc[14][b] * Zin[c][6][b]; Q[c][13][b] += a * (S[c][13][b] + v); }
+      { const casadi_real v = jc[15][b] * Zin[c][2][b] + jc[16][b] * Zin[c][4][b] + jc[17][b] * Zin[c][5][b] + jc[18][b] * Zin[c][6][b] + jc[19][b] * Zin[c][7][b]; Q[c][14][b] += a * (S[c][14][b] + v); }
+      { const casadi_real v = jc[20][b] * Zin[c][4][b] + jv[3][b] * Zin[c][5][b] + jv[4][b] * Zin[c][6][b] + jc[21][b] * Zin[c][7][b] + jv[5][b] * Zin[c][15][b]; Q[c][15][b] += a * (S[c][15][b] + v); }
+    }
+  }
+}
+
+/* One RK4 step of x and the first ncol columns of Q in place, in the order of ss_tangent_step
+ * (K1 + 2 K2 + 2 K3 + K4 summed left to right).  bad[b]: lane b's state is not finite; returns
+ * whether any is. */
+static int ss_tangent_step_lanes(casadi_real (*x)[8], casadi_real (*Q)[16][8],
+    const casadi_real (*p)[8], const casadi_real (*jc)[8], casadi_real h, int ncol, int* bad) {
+  casadi_real k1[16][8], k2[16][8], k3[16][8], k4[16][8], z[16][8];
+  casadi_real jv[6][8], Z1[16][16][8], Z2[16][16][8], S[16][16][8];
+  int i, b, any = 0;
+  ss_tangent_f_lanes(x, p, k1, jv);
+  ss_tangent_stage0_lanes(jc, jv, Q, ncol, h / 2, NULL, S, Z1);
+  for (i = 0; i < 16; ++i) for (b = 0; b < 8; ++b) z[i][b] = x[i][b] + h / 2 * k1[i][b];
+  ss_tangent_f_lanes(z, p, k2, jv);
+  ss_tangent_stage1_lanes(jc, jv, Z1, ncol, h / 2, Q, S, Z2);
+  for (i = 0; i < 16; ++i) for (b = 0; b < 8; ++b) z[i][b] = x[i][b] + h / 2 * k2[i][b];
+  ss_tangent_f_lanes(z, p, k3, jv);
+  ss_tangent_stage1_lanes(jc, jv, Z2, ncol, h, Q, S, Z1);
+  for (i = 0; i < 16; ++i) for (b = 0; b < 8; ++b) z[i][b] = x[i][b] + h * k3[i][b];
+  ss_tangent_f_lanes(z, p, k4, jv);
+  ss_tangent_stage2_lanes(jc, jv, Z1, ncol, h / 6, Q, S, Z2);
+  for (i = 0; i < 16; ++i)
+    for (b = 0; b < 8; ++b) x[i][b] += h / 6 * (k1[i][b] + 2 * k2[i][b] + 2 * k3[i][b] + k4[i][b]);
+  for (b = 0; b < 8; ++b) {
+    casadi_real sum = 0;
+    for (i = 0; i < 16; ++i) sum += x[i][b];
+    bad[b] = !isfinite(sum);
+    any |= bad[b];
+  }
+  return any;
+}
+
+/* d[b] = a[.][b] . v[.][b], in ss_dot's order (8 partial sums over i mod 8, summed as a tree). */
+static inline void ss_dot_lanes(casadi_real (*a)[8], casadi_real (*v)[8], casadi_real* d) {
+  casadi_real acc[8][8];
+  int i, k, b;
+  for (k = 0; k < 8; ++k) for (b = 0; b < 8; ++b) acc[k][b] = 0;
+  for (i = 0; i < 16; ++i) for (b = 0; b < 8; ++b) acc[i & 7][b] += a[i][b] * v[i][b];
+  for (b = 0; b < 8; ++b)
+    d[b] = ((acc[0][b] + acc[4][b]) + (acc[1][b] + acc[5][b])) + ((acc[2][b] + acc[6][b]) + (acc[3][b] + acc[7][b]));
+}
+
+/* ss_gram_schmidt for the lanes with due[b]: the columns [0, split[b]) and [split[b], ncol)
+ * orthonormalised separately (classical Gram-Schmidt twice per column), other lanes untouched;
+ * inc[c][b] = log|R_cc|.  bad[b]: a used column of lane b had a zero or non-finite norm. */
+static void ss_gram_schmidt_lanes(casadi_real (*Q)[16][8], int ncol, const long long* split,
+    const long long* used, const int* due, casadi_real (*inc)[8], int* bad) {
+  casadi_real d[16][8], norm[8];
+  int act[8];
+  int i, j, c, b, pass;
+  for (c = 0; c < ncol; ++c) {
+    for (pass = 0; pass < 2; ++pass) {
+      for (j = 0; j < c; ++j) ss_dot_lanes(Q[j], Q[c], d[j]);
+      for (j = 0; j < c; ++j) {
+        for (b = 0; b < 8; ++b) act[b] = due[b] && ((j < split[b]) == (c < split[b]));
+        for (i = 0; i < 16; ++i)
+          for (b = 0; b < 8; ++b) Q[c][i][b] = act[b] ? Q[c][i][b] - d[j][b] * Q[j][i][b] : Q[c][i][b];
+      }
+    }
+    ss_dot_lanes(Q[c], Q[c], norm);
+    for (b = 0; b < 8; ++b) {
+      norm[b] = sqrt(norm[b]);
+      act[b] = due[b] && norm[b] > 0 && isfinite(norm[b]);
+      if (due[b] && !act[b] && used[c * 8 + b]) bad[b] = 1;
+    }
+    for (i = 0; i < 16; ++i)
+      for (b = 0; b < 8; ++b) Q[c][i][b] = act[b] ? Q[c][i][b] / norm[b] : Q[c][i][b];
+    for (b = 0; b < 8; ++b) inc[c][b] = act[b] ? log(norm[b]) : 0;
+  }
+}
+
+/* x <- (x + Px) / 2 and the columns below split[b] antisymmetric, the others symmetric, for the
+ * lanes with due[b] and project[b] (ss_tangent_run_qr's projection; perm = the I/II swap). */
+static void ss_project_lanes(casadi_real (*x)[8], casadi_real (*Q)[16][8], int ncol,
+    const long long* perm, const long long* split, const long long* project, const int* due) {
+  casadi_real y[16][8], P[16][16][8];
+  int i, c, b;
+  for (i = 0; i < 16; ++i) {
+    for (b = 0; b < 8; ++b) y[i][b] = (x[i][b] + x[perm[i]][b]) / 2;
+    for (c = 0; c < ncol; ++c)
+      for (b = 0; b < 8; ++b)
+        P[c][i][b] = c < split[b] ? (Q[c][i][b] - Q[c][perm[i]][b]) / 2 : (Q[c][i][b] + Q[c][perm[i]][b]) / 2;
+  }
+  for (i = 0; i < 16; ++i)
+    for (b = 0; b < 8; ++b) {
+      if (!(due[b] && project[b])) continue;
+      x[i][b] = y[i][b];
+      for (c = 0; c < ncol; ++c) Q[c][i][b] = P[c][i][b];
+    }
+}
+
+/* The Benettin loop of 8 lanes: nsteps RK4 steps of x[NX][W] and Q[ncol][NX][W] in place; lane b
+ * is re-orthonormalised every mk[b] steps and after the last one, exactly as tangent_run_qr does
+ * for one trajectory: projection (perm non-NULL and project[b]), Gram-Schmidt of the groups
+ * [0, split[b]) and [split[b], ncol), logs[c][b] += log|R_cc| for the columns with used[c][b],
+ * mk[b] halved (down to 1) while the spread of those log|R_cc| exceeds spread_max, doubled back
+ * towards m below spread_min.  Stops at the first failure: status[b] = the first non-finite
+ * step of lane b, or minus the step at which its used tangent vectors degenerated (else 0).
+ * Returns the number of failed lanes. */
+CASADI_SYMBOL_EXPORT long long stickslip_tangent_run_qr_lanes(casadi_real* xflat, casadi_real* Qflat,
+    const casadi_real* pflat, casadi_real h, long long nsteps, long long m, long long* mk, long long ncol,
+    const long long* split, const long long* used, const long long* perm, const long long* project,
+    casadi_real spread_max, casadi_real spread_min, casadi_real* logsflat, long long* status) {
+  casadi_real (*x)[8] = (casadi_real (*)[8]) xflat;
+  casadi_real (*Q)[16][8] = (casadi_real (*)[16][8]) Qflat;
+  const casadi_real (*p)[8] = (const casadi_real (*)[8]) pflat;
+  casadi_real (*logs)[8] = (casadi_real (*)[8]) logsflat;
+  casadi_real inc[16][8];
+  long long next[8], s = 0, failed = 0;
+  casadi_real jc[22][8];
+  int due[8], bad[8], b, c, any;
+  ss_tangent_jc_lanes(p, jc);
+  for (b = 0; b < 8; ++b) { status[b] = 0; bad[b] = 0; next[b] = mk[b] < nsteps ? mk[b] : nsteps; }
+  while (s < nsteps) {
+    ++s;
+    if (ss_tangent_step_lanes(x, Q, p, jc, h, (int) ncol, bad)) {
+      for (b = 0; b < 8; ++b) if (bad[b]) { status[b] = s; ++failed; }
+      return failed;
+    }
+    any = 0;
+    for (b = 0; b < 8; ++b) { due[b] = s == next[b]; any |= due[b]; }
+    if (!any) continue;
+    if (perm) ss_project_lanes(x, Q, (int) ncol, perm, split, project, due);
+    ss_gram_schmidt_lanes(Q, (int) ncol, split, used, due, inc, bad);
+    for (b = 0; b < 8; ++b) {
+      casadi_real lo = INFINITY, hi = -INFINITY;
+      if (!due[b]) continue;
+      if (bad[b]) { status[b] = -s; ++failed; continue; }
+      for (c = 0; c < ncol; ++c) {
+        if (!used[c * 8 + b]) continue;
+        logs[c][b] += inc[c][b];
+        lo = inc[c][b] < lo ? inc[c][b] : lo;
+        hi = inc[c][b] > hi ? inc[c][b] : hi;
+      }
+      if (hi - lo > spread_max && mk[b] > 1) mk[b] /= 2;
+      else if (hi - lo < spread_min && mk[b] < m) mk[b] = 2 * mk[b] < m ? 2 * mk[b] : m;
+      next[b] = s + mk[b] < nsteps ? s + mk[b] : nsteps;
+    }
+    if (failed) return failed;
+  }
+  return 0;
+}
+
 /* ---- model sizes and names (derivation/codegen.py) ---- */
 CASADI_SYMBOL_EXPORT long long stickslip_n_states(void) { return 16; }
 CASADI_SYMBOL_EXPORT long long stickslip_n_parameters(void) { return 33; }

@@ -193,6 +193,10 @@ long long stickslip_tangent_run(casadi_real* x, casadi_real* Q, const casadi_rea
 long long stickslip_tangent_run_qr(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps, long long m, long long* mk, long long ncol, long long split, const long long* perm,
     casadi_real spread_max, casadi_real spread_min, casadi_real* logs);
+long long stickslip_tangent_run_qr_lanes(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
+    long long nsteps, long long m, long long* mk, long long ncol, const long long* split, const long long* used,
+    const long long* perm, const long long* project, casadi_real spread_max, casadi_real spread_min,
+    casadi_real* logs, long long* status);
 
 /* model sizes (also exported as functions, for loaders that check them) and names in manifest
  * order, each list NULL-terminated */
