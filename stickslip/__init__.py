@@ -24,7 +24,7 @@ _API = {
     "fixed_points": "equilibria", "continuation": "equilibria", "FixedPoint": "equilibria",
     "Continuation": "equilibria",
     "lyapunov_spectrum": "lyapunov", "transverse_exponents": "lyapunov", "LyapunovResult": "lyapunov",
-    "kaplan_yorke": "lyapunov",
+    "kaplan_yorke": "lyapunov", "largest_exponents_batch": "lyapunov",
     "classify": "regimes", "regime_of": "regimes",
     "poincare_section": "sections", "Section": "sections", "local_maxima": "sections",
     "power_spectrum": "spectra", "Spectrum": "spectra",

@@ -14,7 +14,9 @@ time scale of a :class:`~stickslip.params.PhysicalParameters` set for 1/s.
 """
 from __future__ import annotations
 
-import math
+import os
+from collections.abc import Mapping
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import nullcontext
 from dataclasses import dataclass, field
 
@@ -23,7 +25,7 @@ import numpy as np
 from .errors import ParameterError, SimulationError, StateError
 from .regimes import DEFAULT_TOL, classify
 from .runs import CHUNK_STEPS
-from .support import check_number, progress
+from .support import check_integer, check_number, progress
 from .symmetry import check_groups, is_equivariant, swap_permutation, symmetry_bases
 
 MAX_RECORDS = 2000
@@ -162,6 +164,43 @@ def _advance_python(system, p, x, Q, h, nsteps, m, mk, split, ncol, perm, logs) 
     return 0
 
 
+def _benettin_loop(advance, logs: np.ndarray, h: float, nsteps: int, m: int, blocks: int, t0: float, bar):
+    """Drive ``advance(done, k)`` (k tangent steps from step ``done``, log|R_cc| added to ``logs``
+    in place; raises on failure) record by record (at most MAX_RECORDS) and block by block.
+    Returns record times (tau), running estimates (records, *logs.shape), block sums
+    (blocks, *logs.shape) and block widths (tau)."""
+    rec_steps = max(m, -(-nsteps // MAX_RECORDS))
+    rec_t, rec_v = [], []
+    blocks = max(1, min(blocks, nsteps // m))
+    edges = np.linspace(0, nsteps, blocks + 1).round().astype(int)
+    block_sums = np.zeros((blocks,) + logs.shape)
+    done, b, next_rec = 0, 0, rec_steps
+    while done < nsteps:
+        k = min(next_rec, edges[b + 1]) - done
+        before = logs.copy()
+        advance(done, k)
+        if bar is not None:
+            bar.update(k)
+        block_sums[b] += logs - before
+        done += k
+        if done == edges[b + 1] and b < blocks - 1:
+            b += 1
+        if done == next_rec or done == nsteps:
+            rec_t.append(t0 + done * h)
+            rec_v.append(logs / (done * h))
+        if done == next_rec:
+            next_rec = min(next_rec + rec_steps, nsteps)
+    return np.array(rec_t), np.array(rec_v), block_sums, np.diff(edges) * h
+
+
+def _tangent_failure(status: int, tau: float, h: float, member: str = "") -> SimulationError:
+    """The error of a failed tangent run: ``status`` > 0 diverged, < 0 degenerate, at ``tau``."""
+    if status > 0:
+        return SimulationError(f"the tangent run{member} diverged at tau = {tau:.6g}; try a smaller step than h = {h}")
+    return SimulationError(f"tangent vectors{member} degenerated at tau = {tau:.6g} (log|R_ii| not finite); "
+                           f"try a smaller renorm_every")
+
+
 def _benettin(system, p, x, Q, h, nsteps, m, split, ncol, perm=None, blocks=10, t0=0.0, quiet=None):
     """Advance x, Q (C-ordered) for nsteps, re-orthonormalising the columns [0, split) and
     [split, ncol) separately at most every m steps (after projecting on the synchronisation
@@ -172,42 +211,21 @@ def _benettin(system, p, x, Q, h, nsteps, m, split, ncol, perm=None, blocks=10, 
     (a stuck mass, eps = 1e-4) stay resolved in double precision, and grows back to m when it
     falls below SPREAD_MIN.  Python is called once per record (at most MAX_RECORDS) and block.
     Returns the summed logs per column, running estimates, record times and block sums."""
-    rec_steps = max(m, -(-nsteps // MAX_RECORDS))
     logs = np.zeros(ncol)
     mk = np.array([m], dtype=np.int64)
     perm = None if perm is None else np.ascontiguousarray(perm, dtype=np.int64)
-    rec_t, rec_v = [], []
-    blocks = max(1, min(blocks, nsteps // m))
-    edges = np.linspace(0, nsteps, blocks + 1).round().astype(int)
-    block_sums = np.zeros((blocks, ncol))
-    done, b, next_rec = 0, 0, rec_steps
+
+    def advance(done: int, k: int) -> None:
+        status = system.tangent_qr_steps(x, Q, p, h, k, m, mk, split, ncol, perm, (SPREAD_MAX, SPREAD_MIN), logs)
+        if status is None:
+            status = _advance_python(system, p, x, Q, h, k, m, mk, split, ncol, perm, logs)
+        if status:
+            raise _tangent_failure(status, t0 + (done + abs(status)) * h, h)
+
     bar = progress(nsteps, quiet, min_total=1_000_000)  # ~2 s of tangent steps
     with bar if bar is not None else nullcontext():  # closed on errors too
-        while done < nsteps:
-            k = min(next_rec, edges[b + 1]) - done
-            before = logs.copy()
-            status = system.tangent_qr_steps(x, Q, p, h, k, m, mk, split, ncol, perm, (SPREAD_MAX, SPREAD_MIN), logs)
-            if status is None:
-                status = _advance_python(system, p, x, Q, h, k, m, mk, split, ncol, perm, logs)
-            if status > 0:
-                raise SimulationError(f"the tangent run diverged at tau = {t0 + (done + status) * h:.6g}; "
-                                      f"try a smaller step than h = {h}")
-            if status < 0:
-                raise SimulationError(f"tangent vectors degenerated at tau = {t0 + (done - status) * h:.6g} "
-                                      f"(log|R_ii| not finite); try a smaller renorm_every")
-            if bar is not None:
-                bar.update(k)
-            block_sums[b] += logs - before
-            done += k
-            if done == edges[b + 1] and b < blocks - 1:
-                b += 1
-            if done == next_rec or done == nsteps:
-                rec_t.append(t0 + done * h)
-                rec_v.append(logs / (done * h))
-            if done == next_rec:
-                next_rec = min(next_rec + rec_steps, nsteps)
-    widths = np.diff(edges) * h
-    return logs, np.array(rec_t), np.array(rec_v), block_sums, widths
+        rec_t, rec_v, block_sums, widths = _benettin_loop(advance, logs, h, nsteps, m, blocks, t0, bar)
+    return logs, rec_t, rec_v, block_sums, widths
 
 
 def _at_rest(system, x, p) -> bool:
@@ -271,14 +289,12 @@ def lyapunov_spectrum(system, params, n: int | None = None, *, t_transient: floa
             raise StateError(f"Q0 has shape {Q0.shape}; expected ({N}, {n})")
         Q[:, :n] = Q0
     qr_block(Q, slice(0, n))
-    logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, n, n, blocks=blocks, t0=n_tr * h, quiet=quiet)
-    meta = dict(h=h, t_transient=n_tr * h, t_end=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
-                names=list(system.state_names))
-    return finish_spectrum(logs, rt, rv, bs, w, nsteps * h, slice(0, n), tol, "full", meta, _at_rest(system, x, p),
-                   conserved)
+    parts = _benettin(system, p, x, Q, h, nsteps, m, n, n, blocks=blocks, t0=n_tr * h, quiet=quiet)
+    return finish_spectrum(*parts, nsteps * h, slice(0, n), tol, "full", _meta(system, h, n_tr, nsteps, m, x),
+                           _at_rest(system, x, p), conserved)
 
 
-@dataclass
+@dataclass(repr=False)  # LyapunovResult's one-line repr
 class TransverseResult(LyapunovResult):
     """Transverse exponents (``exponents``) plus ``tangential``: the in-manifold exponents of the
     synchronised motion itself (a LyapunovResult), from the same run."""
@@ -326,18 +342,235 @@ def transverse_exponents(system, params, groups=None, *, t_transient: float = 10
     x[:] = 0.5 * (x + x[perm])
     Q = np.zeros((len(names), len(names)))
     Q[:, :na], Q[:, na:] = Ba, Bs
-    logs, rt, rv, bs, w = _benettin(system, p, x, Q, h, nsteps, m, na, na + ns, perm=perm, blocks=blocks,
-                                    t0=n_tr * h, quiet=quiet)
-    meta = dict(h=h, t_transient=n_tr * h, t_end=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
-                names=list(names))
-    span = nsteps * h
-    rest = _at_rest(system, x, p)
-    trans = finish_spectrum(logs, rt, rv, bs, w, span, np.arange(na), tol, "transverse", meta, rest)
-    tang = finish_spectrum(logs, rt, rv, bs, w, span, np.arange(na, na + ns), tol, "tangential", meta, rest)
-    keep = slice(0, n)
+    parts = _benettin(system, p, x, Q, h, nsteps, m, na, na + ns, perm=perm, blocks=blocks, t0=n_tr * h, quiet=quiet)
+    return _transverse_result(parts, nsteps * h, na, na + ns, n, tol, _meta(system, h, n_tr, nsteps, m, x),
+                              _at_rest(system, x, p))
+
+
+def _meta(system, h: float, n_tr: int, nsteps: int, m: int, x: np.ndarray) -> dict:
+    """The run's description in a result: step, times (tau), interval, final state, names."""
+    return dict(h=h, t_transient=n_tr * h, t_end=(n_tr + nsteps) * h, renorm_every=m * h, x_final=x.copy(),
+                names=list(system.state_names))
+
+
+def _transverse_result(parts, span: float, split: int, ncol: int, keep: int, tol: float, meta: dict,
+                       rest: bool) -> TransverseResult:
+    """The TransverseResult of a run whose columns [0, split) were transverse and [split, ncol)
+    in-manifold (``parts`` as :func:`_benettin` returns them): the ``keep`` largest transverse
+    exponents, all the tangential ones."""
+    trans = finish_spectrum(*parts, span, np.arange(split), tol, "transverse", meta, rest)
+    tang = finish_spectrum(*parts, span, np.arange(split, ncol), tol, "tangential", meta, rest)
     fields = {k: getattr(trans, k) for k in trans.__dataclass_fields__}
-    fields.update(exponents=trans.exponents[keep], running=trans.running[:, keep], stderr=trans.stderr[keep])
+    fields.update(exponents=trans.exponents[:keep], running=trans.running[:, :keep], stderr=trans.stderr[:keep])
     fields["kaplan_yorke"] = kaplan_yorke(fields["exponents"])
     fields["regime"] = classify(fields["exponents"], tol, None if trans.blocks < 2 else fields["stderr"],
                                 at_rest=rest)
     return TransverseResult(**fields, tangential=tang)
+
+
+# ---- batches: the Benettin loop in SIMD lanes ---------------------------------------------------
+
+
+@dataclass
+class _Member:
+    """A batch member: parameters, state (after the transient), its own tangent columns ``Q0``
+    (n_states, k + n): k transverse ones (k = 0: the full spectrum) then n."""
+
+    p: np.ndarray
+    x: np.ndarray
+    Q0: np.ndarray
+    n: int
+    k: int
+
+    @property
+    def split(self) -> int:
+        """The boundary of the two column groups (:func:`_benettin`'s ``split``)."""
+        return self.k if self.k else self.n
+
+
+def _per_member(name: str, value, size: int, low: int, high: int) -> list[int]:
+    """One integer per member, from one integer or a sequence of them."""
+    values = [value] * size if isinstance(value, (int, np.integer)) else list(value)
+    if len(values) != size:
+        raise ParameterError(f"{name} has {len(values)} entries for {size} members; allowed: one integer "
+                             f"or one per member")
+    return [check_integer(f"{name}[{i}]", v, low=low, high=high) for i, v in enumerate(values)]
+
+
+def _members(system, params_list, n, transverse, groups, x0) -> tuple[list[_Member], np.ndarray | None]:
+    """The checked members of a batch and the swap permutation (None without transverse members)."""
+    size, names = len(params_list), system.state_names
+    ks = _per_member("transverse", transverse, size, 0, system.n_states)
+    perm = Bs = Ba = None
+    if any(ks):
+        if not check_groups(names, groups):
+            raise StateError("transverse exponents need at least one group")
+        perm = np.ascontiguousarray(swap_permutation(names, groups), dtype=np.int64)
+        Bs, Ba = symmetry_bases(names, groups)
+    ns = _per_member("n", n, size, 1, system.n_states)
+    x0s = [x0] * size if x0 is None or np.ndim(x0) == 1 or isinstance(x0, Mapping) else list(x0)
+    if len(x0s) != size:
+        raise StateError(f"x0 has {len(x0s)} states for {size} members; allowed: one state or one per member")
+    members = []
+    for i, (params, k, nn, x) in enumerate(zip(params_list, ks, ns, x0s)):
+        p = system.check_parameters(params)
+        x = system.check_state(x, f"x0[{i}]").copy()
+        if k:
+            if k > Ba.shape[1] or nn > Bs.shape[1]:
+                raise ParameterError(f"member {i}: transverse={k}, n={nn} requested; allowed: transverse <= "
+                                     f"{Ba.shape[1]} and n <= {Bs.shape[1]} (the subspace dimensions)")
+            if not is_equivariant(system, p, groups):
+                raise ParameterError(f"member {i}: the subsystems are not identical at these parameters "
+                                     f"(f(Px) != P f(x)); transverse exponents need equal I and II parameters")
+            x[:] = 0.5 * (x + x[perm])
+            Q0 = np.hstack([Ba[:, :k], Bs[:, :nn]])
+        else:
+            Q0 = np.eye(system.n_states)[:, :nn]
+        members.append(_Member(p, x, Q0, nn, k))
+    return members, perm
+
+
+def _transients(system, members: list[_Member], h: float, n_tr: int, perm) -> None:
+    """The state alone to step n_tr (in lanes when the system has them), then transverse
+    members projected on the manifold again."""
+    if n_tr and system.batched:
+        W = system.lanes
+        for start in range(0, len(members), W):
+            block = members[start:start + W]
+            lanes = block + [block[-1]] * (W - len(block))
+            X = np.ascontiguousarray(np.stack([mem.x for mem in lanes], axis=1))
+            P = np.ascontiguousarray(np.stack([mem.p for mem in lanes], axis=1))
+            status, done = np.zeros(W, dtype=np.int64), 0
+            while done < n_tr:
+                k = min(CHUNK_STEPS, n_tr - done)
+                if system.run_lanes(X, P, h, k, k + 1, 1, None, status):
+                    lane = int(np.flatnonzero(status)[0])
+                    raise SimulationError(f"the transient of batch member {start + lane} diverged at tau = "
+                                          f"{(done + status[lane]) * h:.6g}; try a smaller step than h = {h}")
+                done += k
+            for b, mem in enumerate(block):
+                mem.x[:] = X[:, b]
+    elif n_tr:
+        for mem in members:
+            _transient(system, mem.x, mem.p, h, n_tr)
+    for mem in members:
+        if mem.k:
+            mem.x[:] = 0.5 * (mem.x + mem.x[perm])
+
+
+def _lanes_block(system, members: list[_Member], idx: list[int], h: float, nsteps: int, m: int, blocks: int,
+                 t0: float, perm, bar) -> dict[int, tuple]:
+    """Members ``idx`` (at most ``system.lanes``; padded with copies of the last) through the
+    compiled lanes loop (:meth:`System.tangent_qr_lanes`).  Returns per member the
+    :func:`_benettin` parts and the final state."""
+    W, N = system.lanes, system.n_states
+    lanes = [members[i] for i in idx + [idx[-1]] * (W - len(idx))]
+    ncol = max(mem.Q0.shape[1] for mem in lanes)
+    X = np.ascontiguousarray(np.stack([mem.x for mem in lanes], axis=1))
+    P = np.ascontiguousarray(np.stack([mem.p for mem in lanes], axis=1))
+    Q, used = np.zeros((ncol, N, W)), np.zeros((ncol, W), dtype=np.int64)
+    for b, mem in enumerate(lanes):  # extra columns stay zero and unused: they change nothing
+        Q[:mem.Q0.shape[1], :, b] = mem.Q0.T
+        used[:mem.Q0.shape[1], b] = 1
+    split = np.array([mem.split for mem in lanes], dtype=np.int64)
+    project = np.array([mem.k > 0 for mem in lanes], dtype=np.int64)
+    mk, logs, status = np.full(W, m, dtype=np.int64), np.zeros((ncol, W)), np.zeros(W, dtype=np.int64)
+
+    def advance(done: int, k: int) -> None:
+        if system.tangent_qr_lanes(X, Q, P, h, k, m, mk, split, used, perm if project.any() else None, project,
+                                   (SPREAD_MAX, SPREAD_MIN), logs, status):
+            b = int(np.flatnonzero(status)[0])
+            raise _tangent_failure(int(status[b]), t0 + (done + abs(int(status[b]))) * h, h,
+                                   f" of batch member {idx[min(b, len(idx) - 1)]}")
+
+    rec_t, rec_v, sums, widths = _benettin_loop(advance, logs, h, nsteps, m, blocks, t0, bar)
+    return {i: ((logs[:, b].copy(), rec_t, rec_v[:, :, b], sums[:, :, b], widths), X[:, b].copy())
+            for b, i in enumerate(idx)}
+
+
+def _scalar_member(system, mem: _Member, h: float, nsteps: int, m: int, blocks: int, t0: float, perm) -> tuple:
+    """One member through :func:`_benettin` (the compiled scalar loop, or Python on CasADi's VM)."""
+    N, ncol = system.n_states, mem.Q0.shape[1]
+    Q = np.zeros((N, N))
+    Q[:, :ncol] = mem.Q0
+    x = mem.x.copy()
+    parts = _benettin(system, mem.p, x, Q, h, nsteps, m, mem.split, ncol, perm=perm if mem.k else None,
+                      blocks=blocks, t0=t0, quiet=True)
+    return parts, x
+
+
+def _run_members(system, members: list[_Member], h: float, nsteps: int, m: int, blocks: int, t0: float, perm,
+                 quiet) -> dict[int, tuple]:
+    """Every member's :func:`_benettin` parts and final state: blocks of ``system.lanes`` members
+    in the lanes loop on all cores, or member by member without it."""
+    if not system.batched:
+        return {i: _scalar_member(system, mem, h, nsteps, m, blocks, t0, perm) for i, mem in enumerate(members)}
+    W = system.lanes
+    chunks = [list(range(i, min(i + W, len(members)))) for i in range(0, len(members), W)]
+    bar = progress(nsteps * len(chunks), quiet, min_total=1_000_000)
+    done: dict[int, tuple] = {}
+    with bar if bar is not None else nullcontext(), \
+            ThreadPoolExecutor(max_workers=min(len(chunks), os.cpu_count() or 1)) as pool:  # ctypes frees the GIL
+        for part in pool.map(lambda c: _lanes_block(system, members, c, h, nsteps, m, blocks, t0, perm, bar), chunks):
+            done.update(part)
+    return done
+
+
+def largest_exponents_batch(system, params_list, *, n=2, transverse=0, groups=None,
+                            t_transient: float = 1000.0, t_end: float = 11000.0, h: float = 1e-3, x0=None,
+                            renorm_every: float = 0.1, blocks: int = 10, tol: float = DEFAULT_TOL,
+                            quiet: bool | None = None) -> list[LyapunovResult | TransverseResult]:
+    """The largest Lyapunov exponents of many parameter sets at once: ``system.lanes`` members per
+    SIMD block of the compiled Benettin loop, blocks on all cores.
+
+    Parameters
+    ----------
+    system : System
+        The model.
+    params_list : sequence of Parameters, dict or vector
+        One parameter set per member.
+    n : int or sequence of int
+        Exponents per member: the ``n`` largest of the full spectrum, or (transverse members) the
+        ``n`` largest in-manifold ones (``.tangential``).
+    transverse : int or sequence of int
+        0: the member gets :func:`lyapunov_spectrum`'s result (``n`` tangent columns); k > 0: it
+        gets :func:`transverse_exponents`'s, the k largest transverse exponents, with ``n``
+        in-manifold columns carried along (needs identical subsystems; x0 is projected on the manifold).
+    groups : list of state-name pairs, optional
+        Synchronisation groups (default ``system.groups``).
+    t_transient, t_end : float
+        The state alone to ``t_transient``, exponents averaged over [t_transient, t_end] (tau).
+    h : float
+        RK4 step (tau).
+    x0 : vector, dict or sequence of them, optional
+        Initial state of every member, or one per member (zeros).
+    renorm_every : float
+        Longest re-orthonormalisation interval (tau); it shrinks per member as in :func:`lyapunov_spectrum`.
+    blocks, tol, quiet
+        Block averages for the standard errors; the regime tolerance (1/tau); no progress bar.
+
+    Returns
+    -------
+    list of LyapunovResult or TransverseResult
+        One per member, in order, as the unbatched functions return them (exponents in 1/tau).
+
+    Each lane runs exactly the loop :func:`_benettin` runs for that member alone (its own interval,
+    its own columns; other lanes and padding change nothing), so members agree with unbatched
+    runs of the same columns to round-off (vectorised tanh).  Without a compiler the members run
+    one by one.  A failing member raises SimulationError naming it."""
+    h = system.check_step(h)
+    params_list = list(params_list)
+    if not params_list:
+        return []
+    n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every)
+    groups = system.groups if groups is None else groups
+    members, perm = _members(system, params_list, n, transverse, groups, x0)
+    _transients(system, members, h, n_tr, perm)
+    done = _run_members(system, members, h, nsteps, m, blocks, n_tr * h, perm, quiet)
+    out = []
+    for i, mem in enumerate(members):
+        parts, x = done[i]
+        meta, rest = _meta(system, h, n_tr, nsteps, m, x), _at_rest(system, x, mem.p)
+        out.append(_transverse_result(parts, nsteps * h, mem.k, mem.k + mem.n, mem.k, tol, meta, rest) if mem.k
+                   else finish_spectrum(*parts, nsteps * h, slice(0, mem.n), tol, "full", meta, rest))
+    return out

@@ -28,7 +28,7 @@ def _sweep(args: argparse.Namespace) -> int:
         section_value=args.section_value, direction=args.direction,
         t_transient=args.t_transient, t_end=args.t_end, h=args.h, record_every=args.record_every,
         lyapunov=args.lyapunov, transverse=args.transverse, n_exponents=args.n_exponents,
-        lyapunov_span=args.lyapunov_span, base=base, perturb=perturb, model=args.model)
+        n_transverse=args.n_transverse, lyapunov_span=args.lyapunov_span, base=base, perturb=perturb, model=args.model)
     res = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, batch=args.batch,
                     quiet=args.quiet or None, limit=args.limit, retry_failed=args.retry_failed)
     if args.plot:
@@ -70,7 +70,9 @@ def register(sub) -> None:
     p.add_argument("--record-every", type=int, default=10)
     p.add_argument("--lyapunov", action="store_true", help="largest exponents at every point")
     p.add_argument("--transverse", action="store_true", help="transverse exponents at every point")
-    p.add_argument("--n-exponents", type=int, default=4)
+    p.add_argument("--n-exponents", type=int, default=4, help="largest (in-manifold) exponents per point")
+    p.add_argument("--n-transverse", type=int, default=1, help="largest transverse exponents per point "
+                   "(synchronous runs, or with --transverse)")
     p.add_argument("--lyapunov-span", type=float, default=1000.0, help="span averaged for the exponents, tau")
     p.add_argument("--perturb", type=float, default=0.0, help="add this to --perturb-state at the start")
     p.add_argument("--perturb-state", default="X_II1")

@@ -19,6 +19,8 @@ KINDS = ("bifurcation", "map")
 METHODS = ("maxima", "section")
 #: at most this many values per swept parameter (each point is a run: more cannot finish anyway)
 MAX_VALUES = 1_000_000
+#: fields added to the spec after its format was fixed, with their defaults (see SweepSpec.key)
+_LATER = {"n_transverse": 1}
 
 
 @dataclass(frozen=True)
@@ -30,7 +32,9 @@ class SweepSpec:
     None) and ``perturb`` adds an asymmetric kick to it (``{"X_II1": 1e-6}``) to leave the
     synchronisation manifold.  Times are dimensionless tau from the start of each run: samples
     in [t_transient, t_end] are analysed (the paper's: [10,000, 12,000] at h = 0.001);
-    ``lyapunov_span`` is the span over which exponents are averaged, from the state at t_end.
+    ``lyapunov_span`` is the span over which exponents are averaged, from the state at t_end:
+    the ``n_exponents`` largest (in-manifold ones for a synchronous run) and, for synchronous
+    runs or with ``transverse``, the ``n_transverse`` largest transverse ones.
     """
 
     param: str = "V0"
@@ -51,6 +55,7 @@ class SweepSpec:
     lyapunov: bool = False
     transverse: bool = False
     n_exponents: int = 4
+    n_transverse: int = 1
     lyapunov_span: float = 1000.0
     base: dict = field(default_factory=dict)
     x0: tuple[float, ...] | None = None
@@ -82,6 +87,7 @@ class SweepSpec:
         check_number("h", self.h, low=0, low_open=True)
         check_integer("record_every", self.record_every, low=1)
         check_integer("n_exponents", self.n_exponents, low=1)
+        check_integer("n_transverse", self.n_transverse, low=1)
         check_integer("max_points", self.max_points, low=1)
         object.__setattr__(self, "values", tuple(float(v) for v in self.values))
         object.__setattr__(self, "values2", tuple(float(v) for v in self.values2))
@@ -110,8 +116,10 @@ class SweepSpec:
         return cls(**d)
 
     def key(self) -> str:
-        """A hash of everything that changes the results."""
-        text = json.dumps(self.to_dict(), sort_keys=True, default=float)
+        """A hash of everything that changes the results.  Fields added later (``_LATER``) enter
+        it only away from their defaults, so folders written before them keep their key."""
+        d = {k: v for k, v in self.to_dict().items() if k not in _LATER or v != _LATER[k]}
+        text = json.dumps(d, sort_keys=True, default=float)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def point_list(self) -> list[dict]:

@@ -151,7 +151,7 @@ def test_lyapunov_on_request_and_a_regime_map_with_plots(tmp_path):
     res = run_sweep(spec, tmp_path / "ly", workers=2, batch=1, quiet=True)
     for p in res.points:
         assert np.isfinite(p["lambda1"]) and np.isfinite(p["lambda_t"])
-        assert p["exponents"].shape == (4,) and p["transverse"].shape == (8,)
+        assert p["exponents"].shape == (4,) and p["transverse"].shape == (1,)  # n_transverse = 1
     png = plots.save(plots.bifurcation_diagram(res), tmp_path / "bif.png")
     assert _png_has_data(png)
     mspec = SweepSpec(kind="map", values=(0.002, 0.05), param2="k", values2=(0.05, 0.5), n_exponents=2,
