@@ -162,6 +162,37 @@ def test_lyapunov_on_request_and_a_regime_map_with_plots(tmp_path):
     assert _png_has_data(plots.save(plots.regime_map(m), tmp_path / "map.png"))
 
 
+def test_exponents_of_a_batch_of_points_are_batched_and_match_the_unbatched_functions(system):
+    """The points of a task share one lanes run of their exponents; independent checks: a point's
+    exponents are bit-identical in batches of 3 and of 2 (lane independence), and equal to
+    :func:`transverse_exponents` (synchronous zero start: 8 + 8 columns asked for, the
+    unbatched function's columns) and :func:`lyapunov_spectrum` (perturbed start) of the point's
+    final state, to round-off."""
+    from stickslip.lyapunov import lyapunov_spectrum, transverse_exponents
+    from stickslip.sweeps.spec import make_params
+
+    for perturb in ({}, {"X_II1": 1e-4}):
+        spec = SweepSpec(values=(0.01, 0.03, 0.05), lyapunov=True, n_exponents=8, n_transverse=8,
+                         lyapunov_span=5.0, perturb=perturb, **FAST)
+        pts = spec.point_list()
+        three = compute_batch(spec.to_dict(), pts)
+        two = compute_batch(spec.to_dict(), pts[1:])
+        for a, b in zip(three[1:], two):
+            assert a["error"] is None and np.array_equal(a["x_end"], b["x_end"])
+            assert np.array_equal(a["exponents"], b["exponents"]) and a["lambda1"] == b["lambda1"]
+        p, r = make_params(system, spec, pts[1]["values"]), three[1]
+        kw = dict(t_transient=0.0, t_end=5.0, x0=r["x_end"], quiet=True)
+        if perturb:
+            ref = lyapunov_spectrum(system, p, n=8, **kw)
+            assert "transverse" not in r
+        else:
+            ref = transverse_exponents(system, p, **kw)
+            np.testing.assert_allclose(r["transverse"][:7], ref.exponents[:7], rtol=1e-9, atol=1e-12)
+            assert r["lambda_t"] == pytest.approx(ref.exponents[0], rel=1e-9)
+            ref = ref.tangential
+        np.testing.assert_allclose(r["exponents"][:7], ref.exponents[:7], rtol=1e-9, atol=1e-12)
+
+
 def test_sweep_command_line(tmp_path, capsys):
     from stickslip.cli import main
 
