@@ -502,16 +502,23 @@ def _scalar_member(system, mem: _Member, h: float, nsteps: int, m: int, blocks: 
 def _run_members(system, members: list[_Member], h: float, nsteps: int, m: int, blocks: int, t0: float, perm,
                  quiet) -> dict[int, tuple]:
     """Every member's :func:`_benettin` parts and final state: blocks of ``system.lanes`` members
-    in the lanes loop on all cores, or member by member without it."""
+    in the lanes loop on all cores, or member by member without it.  A block of one member runs
+    the scalar compiled loop instead (a padded block costs ~1.7x that for one member)."""
     if not system.batched:
         return {i: _scalar_member(system, mem, h, nsteps, m, blocks, t0, perm) for i, mem in enumerate(members)}
     W = system.lanes
     chunks = [list(range(i, min(i + W, len(members)))) for i in range(0, len(members), W)]
+
+    def run(c: list[int]) -> dict[int, tuple]:
+        if len(c) == 1:
+            return {c[0]: _scalar_member(system, members[c[0]], h, nsteps, m, blocks, t0, perm)}
+        return _lanes_block(system, members, c, h, nsteps, m, blocks, t0, perm, bar)
+
     bar = progress(nsteps * len(chunks), quiet, min_total=1_000_000)
     done: dict[int, tuple] = {}
     with bar if bar is not None else nullcontext(), \
             ThreadPoolExecutor(max_workers=min(len(chunks), os.cpu_count() or 1)) as pool:  # ctypes frees the GIL
-        for part in pool.map(lambda c: _lanes_block(system, members, c, h, nsteps, m, blocks, t0, perm, bar), chunks):
+        for part in pool.map(run, chunks):
             done.update(part)
     return done
 
@@ -555,9 +562,10 @@ def largest_exponents_batch(system, params_list, *, n=2, transverse=0, groups=No
         One per member, in order, as the unbatched functions return them (exponents in 1/tau).
 
     Each lane runs exactly the loop :func:`_benettin` runs for that member alone (its own interval,
-    its own columns; other lanes and padding change nothing), so members agree with unbatched
-    runs of the same columns to round-off (vectorised tanh).  Without a compiler the members run
-    one by one.  A failing member raises SimulationError naming it."""
+    its own columns; other lanes and padding change nothing: bit-identical in any block), so members
+    agree with unbatched runs of the same columns to round-off (vectorised tanh).  A block of one
+    member, and every member without a compiler, runs alone (:func:`_benettin`).  A failing member
+    raises SimulationError naming it."""
     h = system.check_step(h)
     params_list = list(params_list)
     if not params_list:

@@ -112,16 +112,19 @@ def test_batch_members_equal_the_unbatched_functions(system):
 
 
 def test_a_member_does_not_depend_on_its_batch_mates(system):
-    """Lane independence: a member alone (7 padding lanes, 2 columns) and the same member among
-    seven others of another kind (3 columns, projected) give bit-identical results: a sweep
-    point's exponents do not depend on how its points were batched."""
+    """Lane independence: a member with one batch-mate (6 padding lanes, 2 columns) and the same
+    member among seven others of another kind (3 columns, projected) give bit-identical results:
+    a sweep point's exponents do not depend on how its points were batched.  A member alone runs
+    the scalar loop: the same to round-off."""
     x0 = {"dX_I2": 1e-3, "dX_II2": 1e-3}
     kw = dict(t_transient=2.0, t_end=12.0, quiet=True)
-    alone = largest_exponents_batch(system, [{"V0": 0.03, "k": 0.1}], n=2, x0=x0, **kw)[0]
+    pair = largest_exponents_batch(system, [{"V0": 0.03, "k": 0.1}, {"V0": 0.07, "k": 0.2}], n=2, x0=x0, **kw)[0]
     mixed = largest_exponents_batch(system, [{"V0": v, "k": 0.1} for v in V0S], n=2,
                                     transverse=[1, 1, 1, 0, 1, 1, 1, 1], x0=x0, **kw)[3]
     for field in ("exponents", "stderr", "running", "x_final"):
-        assert np.array_equal(getattr(mixed, field), getattr(alone, field)), field
+        assert np.array_equal(getattr(mixed, field), getattr(pair, field)), field
+    alone = largest_exponents_batch(system, [{"V0": 0.03, "k": 0.1}], n=2, x0=x0, **kw)[0]
+    np.testing.assert_allclose(alone.exponents, pair.exponents, rtol=1e-10)
 
 
 def test_without_a_compiler_members_run_one_by_one_with_the_same_results(system):
