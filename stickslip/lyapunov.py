@@ -408,7 +408,9 @@ def _members(system, params_list, n, transverse, groups, x0) -> tuple[list[_Memb
         perm = np.ascontiguousarray(swap_permutation(names, groups), dtype=np.int64)
         Bs, Ba = symmetry_bases(names, groups)
     ns = _per_member("n", n, size, 1, system.n_states)
-    x0s = [x0] * size if x0 is None or np.ndim(x0) == 1 or isinstance(x0, Mapping) else list(x0)
+    many = np.ndim(x0) == 2 or (isinstance(x0, (list, tuple)) and len(x0) > 0
+                                and (isinstance(x0[0], Mapping) or np.ndim(x0[0]) == 1))
+    x0s = list(x0) if many else [x0] * size
     if len(x0s) != size:
         raise StateError(f"x0 has {len(x0s)} states for {size} members; allowed: one state or one per member")
     members = []

@@ -123,7 +123,7 @@ def test_a_member_does_not_depend_on_its_batch_mates(system):
                                     transverse=[1, 1, 1, 0, 1, 1, 1, 1], x0=x0, **kw)[3]
     for field in ("exponents", "stderr", "running", "x_final"):
         assert np.array_equal(getattr(mixed, field), getattr(pair, field)), field
-    alone = largest_exponents_batch(system, [{"V0": 0.03, "k": 0.1}], n=2, x0=x0, **kw)[0]
+    alone = largest_exponents_batch(system, [{"V0": 0.03, "k": 0.1}], n=2, x0=[x0], **kw)[0]  # x0 per member
     np.testing.assert_allclose(alone.exponents, pair.exponents, rtol=1e-10)
 
 

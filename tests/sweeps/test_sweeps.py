@@ -56,6 +56,20 @@ def test_grid_and_spec_validation():
     assert SweepSpec.from_dict(spec.to_dict()).key() == spec.key()
 
 
+def test_n_transverse_is_checked_and_keeps_older_folders_keys():
+    """A field added later (n_transverse) enters the key only away from its default: the key of a
+    default spec is the hash of the spec as it was written before the field existed."""
+    import hashlib
+
+    spec = SweepSpec(values=(0.01, 0.02), lyapunov=True)
+    old = {k: v for k, v in spec.to_dict().items() if k != "n_transverse"}
+    assert spec.key() == hashlib.sha256(json.dumps(old, sort_keys=True, default=float).encode()).hexdigest()[:16]
+    assert SweepSpec(values=(0.01, 0.02), lyapunov=True, n_transverse=2).key() != spec.key()
+    assert SweepSpec.from_dict(old) == spec
+    with pytest.raises(ParameterError, match="n_transverse=0"):
+        SweepSpec(values=(0.01,), n_transverse=0)
+
+
 def test_interrupted_sweep_resumes_without_losing_or_repeating_points(tmp_path):
     spec = SweepSpec(values=grid(0.002, 0.06, 8), **FAST)
     out = tmp_path / "bif"
