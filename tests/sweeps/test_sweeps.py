@@ -56,6 +56,20 @@ def test_grid_and_spec_validation():
     assert SweepSpec.from_dict(spec.to_dict()).key() == spec.key()
 
 
+def test_n_transverse_is_checked_and_keeps_older_folders_keys():
+    """A field added later (n_transverse) enters the key only away from its default: the key of a
+    default spec is the hash of the spec as it was written before the field existed."""
+    import hashlib
+
+    spec = SweepSpec(values=(0.01, 0.02), lyapunov=True)
+    old = {k: v for k, v in spec.to_dict().items() if k != "n_transverse"}
+    assert spec.key() == hashlib.sha256(json.dumps(old, sort_keys=True, default=float).encode()).hexdigest()[:16]
+    assert SweepSpec(values=(0.01, 0.02), lyapunov=True, n_transverse=2).key() != spec.key()
+    assert SweepSpec.from_dict(old) == spec
+    with pytest.raises(ParameterError, match="n_transverse=0"):
+        SweepSpec(values=(0.01,), n_transverse=0)
+
+
 def test_interrupted_sweep_resumes_without_losing_or_repeating_points(tmp_path):
     spec = SweepSpec(values=grid(0.002, 0.06, 8), **FAST)
     out = tmp_path / "bif"
@@ -151,7 +165,7 @@ def test_lyapunov_on_request_and_a_regime_map_with_plots(tmp_path):
     res = run_sweep(spec, tmp_path / "ly", workers=2, batch=1, quiet=True)
     for p in res.points:
         assert np.isfinite(p["lambda1"]) and np.isfinite(p["lambda_t"])
-        assert p["exponents"].shape == (4,) and p["transverse"].shape == (8,)
+        assert p["exponents"].shape == (4,) and p["transverse"].shape == (1,)  # n_transverse = 1
     png = plots.save(plots.bifurcation_diagram(res), tmp_path / "bif.png")
     assert _png_has_data(png)
     mspec = SweepSpec(kind="map", values=(0.002, 0.05), param2="k", values2=(0.05, 0.5), n_exponents=2,
@@ -160,6 +174,37 @@ def test_lyapunov_on_request_and_a_regime_map_with_plots(tmp_path):
     assert m.complete and m.grid("lambda1").shape == (2, 2)
     assert np.isfinite(m.grid("lambda1")).all() and all(r is not None for r in m.grid("regime").ravel())
     assert _png_has_data(plots.save(plots.regime_map(m), tmp_path / "map.png"))
+
+
+def test_exponents_of_a_batch_of_points_are_batched_and_match_the_unbatched_functions(system):
+    """The points of a task share one lanes run of their exponents; independent checks: a point's
+    exponents are bit-identical in batches of 3 and of 2 (lane independence), and equal to
+    :func:`transverse_exponents` (synchronous zero start: 8 + 8 columns asked for, the
+    unbatched function's columns) and :func:`lyapunov_spectrum` (perturbed start) of the point's
+    final state, to round-off."""
+    from stickslip.lyapunov import lyapunov_spectrum, transverse_exponents
+    from stickslip.sweeps.spec import make_params
+
+    for perturb in ({}, {"X_II1": 1e-4}):
+        spec = SweepSpec(values=(0.01, 0.03, 0.05), lyapunov=True, n_exponents=8, n_transverse=8,
+                         lyapunov_span=5.0, perturb=perturb, **FAST)
+        pts = spec.point_list()
+        three = compute_batch(spec.to_dict(), pts)
+        two = compute_batch(spec.to_dict(), pts[1:])
+        for a, b in zip(three[1:], two):
+            assert a["error"] is None and np.array_equal(a["x_end"], b["x_end"])
+            assert np.array_equal(a["exponents"], b["exponents"]) and a["lambda1"] == b["lambda1"]
+        p, r = make_params(system, spec, pts[1]["values"]), three[1]
+        kw = dict(t_transient=0.0, t_end=5.0, x0=r["x_end"], quiet=True)
+        if perturb:
+            ref = lyapunov_spectrum(system, p, n=8, **kw)
+            assert "transverse" not in r
+        else:
+            ref = transverse_exponents(system, p, **kw)
+            np.testing.assert_allclose(r["transverse"][:7], ref.exponents[:7], rtol=1e-9, atol=1e-12)
+            assert r["lambda_t"] == pytest.approx(ref.exponents[0], rel=1e-9)
+            ref = ref.tangential
+        np.testing.assert_allclose(r["exponents"][:7], ref.exponents[:7], rtol=1e-9, atol=1e-12)
 
 
 def test_sweep_command_line(tmp_path, capsys):
