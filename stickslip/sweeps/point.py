@@ -33,6 +33,7 @@ class _Measured:
     amp: float
     jobs: list
     cost: float  # seconds spent on it so far, its shares of batched work included
+    synchronous: bool = False  # exactly on the synchronisation manifold (I/II bit-identical)
 
     @property
     def x_end(self) -> np.ndarray:
@@ -127,10 +128,11 @@ def _measurements(spec: SweepSpec, runs: dict, amp: float) -> tuple[dict, object
     return out, res
 
 
-def _label(system, spec: SweepSpec, params, traj, ex) -> dict:
+def _label(system, spec: SweepSpec, params, traj, ex, synchronous: bool) -> dict:
     """The point's label with the evidence behind it."""
     plane = spec.section_state or "d" + spec.state
-    ev = gather(traj, system, params, section=(plane, spec.section_value, spec.direction or -1, spec.state))
+    ev = gather(traj, system, params, section=(plane, spec.section_value, spec.direction or -1, spec.state),
+                synchronous=synchronous)
     label = decide(ev, ex)
     return {"regime": label.regime, "label": label.text, "label_basis": label.basis, "attractor": label.attractor,
             "flagged": label.flagged, "evidence": ev, "span": ev["span"],
@@ -153,7 +155,7 @@ def _measure(system, spec: SweepSpec, k: int, point: dict, params, traj, cost: f
     amp = amplitude(traj.x, system.n_positions or system.n_states)
     res["amplitude"] = amp
     jobs = _exponent_jobs(system, spec, synchronous)
-    return _Measured(k, point, params, traj, res, amp, jobs, cost + time.perf_counter() - t0)
+    return _Measured(k, point, params, traj, res, amp, jobs, cost + time.perf_counter() - t0, synchronous)
 
 
 def _finish(system, spec: SweepSpec, m: _Measured, runs: dict) -> dict:
@@ -161,7 +163,7 @@ def _finish(system, spec: SweepSpec, m: _Measured, runs: dict) -> dict:
     t0 = time.perf_counter()
     out, ex = _measurements(spec, runs, m.amp)
     res = dict(m.res, **out)
-    res.update(_label(system, spec, m.params, m.traj, ex))
+    res.update(_label(system, spec, m.params, m.traj, ex, m.synchronous))
     res["elapsed"] = m.cost + time.perf_counter() - t0
     res["pid"] = os.getpid()
     return res
