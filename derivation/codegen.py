@@ -154,7 +154,7 @@ def casadi_functions(spec: OdeSpec) -> dict[str, ca.Function]:
 
 
 _HEADER_EXTRA = """
-/* fixed-step RK4 time loops printed from SymPy (derivation/lanes.py) */
+/* fixed-step RK4 time loops printed from SymPy (derivation/lanes.py, derivation/tangent_lanes.py) */
 long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
     long long first, long long every, casadi_real* out);
 long long %(prefix)srun_lanes(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,

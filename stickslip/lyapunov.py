@@ -390,7 +390,7 @@ class _Member:
 
 def _per_member(name: str, value, size: int, low: int, high: int) -> list[int]:
     """One integer per member, from one integer or a sequence of them."""
-    values = [value] * size if isinstance(value, (int, np.integer)) else list(value)
+    values = [value] * size if np.ndim(value) == 0 else list(value)
     if len(values) != size:
         raise ParameterError(f"{name} has {len(values)} entries for {size} members; allowed: one integer "
                              f"or one per member")

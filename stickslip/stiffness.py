@@ -21,6 +21,7 @@ import warnings
 
 import numpy as np
 
+from .errors import ParameterError
 from .support import check_integer, check_number
 from .system import System
 
@@ -29,7 +30,7 @@ RK4_REAL_BOUND = 2.785
 #: samples at which the Jacobian is evaluated (evenly spaced over the record)
 MAX_SAMPLES = 2000
 #: min abs(z) on the boundary abs(R(z)) = 1 in the left half-plane (2.6157 by a polar scan, see
-#: tests/test_evidence.py): every z = h lambda with Re z <= 0 and abs(z) <= this has abs(R(z)) <= 1
+#: tests/test_stiffness.py): every z = h lambda with Re z <= 0 and abs(z) <= this has abs(R(z)) <= 1
 RK4_SAFE_RADIUS = 2.6
 #: samples whose Jacobians are evaluated in one mapped call
 CHUNK = 500
@@ -61,15 +62,6 @@ def jacobian_entries(system: System, p: np.ndarray, X: np.ndarray) -> tuple[np.n
     return vals, rows, cols
 
 
-def jacobians(system: System, p: np.ndarray, X: np.ndarray) -> np.ndarray:
-    """The Jacobians df/dx (k, n, n) at the rows of X (k, n)."""
-    vals, rows, cols = jacobian_entries(system, p, X)
-    n = system.n_states
-    J = np.zeros((len(X), n, n))
-    J[:, rows, cols] = vals
-    return J
-
-
 def _radius_bounds(vals: np.ndarray, rows: np.ndarray, cols: np.ndarray, n: int) -> np.ndarray:
     """min(max row sum, max column sum) of abs(J) per sample: upper bounds of the spectral radius."""
     a = np.abs(vals)
@@ -79,6 +71,7 @@ def _radius_bounds(vals: np.ndarray, rows: np.ndarray, cols: np.ndarray, n: int)
 def _largest_radius(vals, rows, cols, n: int, h: float) -> tuple[float, int, float, int]:
     """(max spectral radius, its sample, max abs(R(h lambda)) over Re lambda < 0, samples
     decomposed): eigenvalues only where the bound could beat the maximum or leave RK4_SAFE_RADIUS."""
+    vals, first = np.unique(vals, axis=0, return_index=True)  # a record at rest: one Jacobian
     bound = _radius_bounds(vals, rows, cols, n)
     order = np.argsort(-bound, kind="stable")
     radius, worst, growth, done = 0.0, 0, 0.0, 0
@@ -89,7 +82,7 @@ def _largest_radius(vals, rows, cols, n: int, h: float) -> tuple[float, int, flo
         ev = np.linalg.eigvals(J)
         rad = np.max(np.abs(ev), axis=1)
         if rad.max() > radius:
-            radius, worst = float(rad.max()), int(sel[np.argmax(rad)])
+            radius, worst = float(rad.max()), int(first[sel[np.argmax(rad)]])
         growth = max(growth, float(np.max(np.where(ev.real < 0, rk4_growth(h * ev), 0.0), initial=0.0)))
         done += len(sel)
     return radius, worst, growth, done
@@ -130,6 +123,9 @@ def step_adequacy(system: System, params, x: np.ndarray, h: float, *, t=None,
     x = np.asarray(x, float)
     p = system.check_parameters(params)
     idx = np.unique(np.linspace(0, len(x) - 1, min(len(x), max_samples)).round().astype(int)) if len(x) else []
+    bad = np.flatnonzero(~np.all(np.isfinite(x[idx]), axis=1)) if len(idx) else []
+    if len(bad):
+        raise ParameterError(f"step_adequacy: sample {int(idx[bad[0]])} of x is not finite; allowed: finite states")
     radius, worst, growth, done = _largest_radius(*jacobian_entries(system, p, x[idx]), system.n_states, h) \
         if len(idx) else (0.0, 0, 0.0, 0)
     out = {"max_h_lambda": h * radius,

@@ -37,6 +37,23 @@ def _names(v, what: str) -> list[str]:
     return list(v)
 
 
+def _check_arrays(where: str, arrays: dict) -> None:
+    """Refuse, before any pointer goes to C, an array of another shape or dtype or not C-ordered:
+    ``arrays`` maps a name to (array, shape, dtype)."""
+    for name, (a, shape, dt) in arrays.items():
+        if a.shape != shape or a.dtype != dt or not a.flags.c_contiguous:
+            raise TypeError(f"{where}: {name} has shape {a.shape} and dtype {a.dtype}; expected a "
+                            f"C-contiguous {np.dtype(dt).name} array of shape {shape}")
+
+
+def _records(where: str, nsteps: int, first: int, every: int) -> int:
+    """How many states a time loop records (steps first, first + every, ... <= nsteps)."""
+    if nsteps < 0 or first < 0 or every < 1:
+        raise ValueError(f"{where}: nsteps={nsteps}, first={first}, every={every}; allowed: nsteps >= 0, "
+                         f"first >= 0, every >= 1")
+    return (nsteps - first) // every + 1 if first <= nsteps else 0
+
+
 class System:
     """A generated model: ``rhs``, ``jacobian``, RK4 steps and loops, equilibrium functions."""
 
@@ -239,6 +256,11 @@ class System:
                   every: int, out: np.ndarray | None) -> int:
         """``nsteps`` RK4 steps from x (in place), recording into ``out`` from step ``first``
         every ``every`` steps.  Returns 0 or the 1-based step at which x became non-finite."""
+        n = self.n_states
+        arrays = {"x": (x, (n,), np.float64), "p": (p, (self.n_parameters,), np.float64)}
+        if out is not None:
+            arrays["out"] = (out, (_records("run_steps", nsteps, first, every), n), np.float64)
+        _check_arrays("run_steps", arrays)
         if self._lib is not None:
             return int(self._lib.stickslip_run(_ptr(x), _ptr(p), ctypes.c_double(h),
                                                ctypes.c_longlong(nsteps), ctypes.c_longlong(first),
@@ -290,9 +312,16 @@ class System:
         p (n_parameters, lanes) C-ordered; lane b < len(out) records into out[b, offset:]
         (out: (members, records, n_states), C-ordered); per-lane ``status``."""
         lib = self._lanes()
-        if out is not None and not (out.ndim == 3 and out.shape[0] <= self.lanes and out.shape[2] == self.n_states
-                                    and out.dtype == np.float64 and out.flags.c_contiguous):
-            raise TypeError("run_lanes needs out of shape (members <= lanes, records, n_states), C-ordered float64")
+        n, W = self.n_states, self.lanes
+        nrec = _records("run_lanes", nsteps, first, every)
+        arrays = {"x": (x, (n, W), np.float64), "p": (p, (self.n_parameters, W), np.float64),
+                  "status": (status, (W,), np.int64)}
+        if out is not None:
+            if out.ndim != 3 or not (1 <= out.shape[0] <= W) or not (0 <= offset <= out.shape[1] - nrec):
+                raise ValueError(f"run_lanes: out of shape {out.shape} cannot take {nrec} records from offset "
+                                 f"{offset}; allowed: (1..{W} members, >= offset + {nrec} records, {n} states)")
+            arrays["out"] = (out, (out.shape[0], out.shape[1], n), np.float64)
+        _check_arrays("run_lanes", arrays)
         ptr = _ptr(out[:, offset:]) if out is not None else None
         return int(lib.stickslip_run_lanes(_ptr(x), _ptr(p), ctypes.c_double(h), ctypes.c_longlong(nsteps),
                                            ctypes.c_longlong(first), ctypes.c_longlong(every), ptr,
@@ -365,10 +394,7 @@ class System:
                   "status": (status, (W,), np.int64)}
         if perm is not None:
             arrays["perm"] = (perm, (n,), np.int64)
-        for name, (a, shape, dt) in arrays.items():
-            if a.shape != shape or a.dtype != dt or not a.flags.c_contiguous:
-                raise TypeError(f"tangent_qr_lanes: {name} has shape {a.shape} and dtype {a.dtype}; expected a "
-                                f"C-contiguous {np.dtype(dt).name} array of shape {shape}")
+        _check_arrays("tangent_qr_lanes", arrays)
         if not 1 <= ncol <= n or np.any((split < 0) | (split > ncol)) or np.any(mk < 1) or \
                 (perm is not None and np.any((perm < 0) | (perm >= n))):
             raise ValueError(f"tangent_qr_lanes: ncol={ncol} (allowed 1..{n}), split={split.tolist()} "

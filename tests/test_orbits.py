@@ -296,3 +296,31 @@ def test_loss_of_transverse_stability_in_closed_form():
     assert [b["type"] for b in bp] == ["branch_point"] and abs(bp[0]["kappa"]) < 1e-6
     assert bp[0]["multiplier"][0] == pytest.approx(1.0, abs=1e-5) and bp[0]["subspace"] == "anti_phase"
     assert br.points[-1]["synchronisation_stable"] is False
+
+
+class _Line:
+    """A stand-in continuer: the point s along the step has parameter lambda = s exactly."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def correct(self, za, ta, ds, ref, DG):
+        self.calls += 1
+        return (np.array([ds]), None, None)
+
+
+@pytest.mark.parametrize("g", [lambda s: 0.3137 - s, lambda s: math.exp(3 * (0.3137 - s)) - 1,
+                               lambda s: (0.3137 - s) ** 3, lambda s: math.nan])
+def test_bisect_keeps_the_bracket_and_costs_at_most_about_twice_bisection(g):
+    """Against the known root s* = 0.3137 of test functions (linear, exponential, a flat cubic, and
+    none at all): the answer lies in the final bracket, which is within tol, and the corrections
+    never exceed twice plain bisection's 24, plus one (the flat cubic is regula falsi's worst case)."""
+    from stickslip.orbits.branches import _bisect
+
+    c = _Line()
+    sol, ok = _bisect(c, np.array([0.0]), None, None, 1.0, None, lambda z, DG, o: z[-1] < 0.3137, 1.0,
+                      (0.0, 1e-7), lambda z, DG, o: g(z[-1]), (g(0.0), g(1.0)))
+    assert ok and abs(sol[0][-1] - 0.3137) <= 2e-7
+    assert c.calls <= 2 * 24 + 1
+    if math.isnan(g(0.5)):
+        assert c.calls == 24  # no test function: plain bisection

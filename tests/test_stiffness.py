@@ -6,7 +6,16 @@ import numpy as np
 import pytest
 
 import stickslip as ss
-from stickslip.stiffness import RK4_SAFE_RADIUS, jacobians, rk4_growth, step_adequacy
+from stickslip.errors import ParameterError
+from stickslip.stiffness import RK4_SAFE_RADIUS, jacobian_entries, rk4_growth, step_adequacy
+
+
+def jacobians(system, p, X):
+    """Dense Jacobians (k, n, n) from the monitor's mapped non-zeros."""
+    vals, rows, cols = jacobian_entries(system, p, X)
+    J = np.zeros((len(X), system.n_states, system.n_states))
+    J[:, rows, cols] = vals
+    return J
 
 
 @pytest.fixture(scope="module")
@@ -54,3 +63,16 @@ def test_monitor_decomposes_every_sample_that_could_grow(paper):
         st = step_adequacy(paper, params, tr.x, h, t=tr.t, max_samples=len(tr.x))
     grow = np.where(ev.real < 0, rk4_growth(h * ev), 0.0).max()
     assert grow > 1 and st["max_growth"] == pytest.approx(grow, rel=1e-12) and not st["inside"]
+
+
+def test_a_record_at_rest_is_decomposed_once_and_a_non_finite_one_is_refused(paper):
+    """Identical samples (a motion at rest) need one eigen-decomposition, with the brute-force
+    radius; a NaN sample is a ParameterError naming it, not a silently skipped sample."""
+    params = ss.Parameters.paper(V0=0.05, k=0.1)
+    x = np.repeat(ss.simulate(paper, params, t_end=1.0, quiet=True).x[-1:], 500, axis=0)
+    st = step_adequacy(paper, params, x, 1e-3)
+    rad = np.abs(np.linalg.eigvals(paper.jacobian(x[0], paper.check_parameters(params)))).max()
+    assert st["decomposed"] == 1 and st["max_h_lambda"] == pytest.approx(1e-3 * rad, rel=1e-12)
+    x[7, 3] = np.nan
+    with pytest.raises(ParameterError, match="sample 7 of x is not finite"):
+        step_adequacy(paper, params, x, 1e-3)

@@ -183,7 +183,7 @@ void stickslip_model_casadi_version(int* major, int* minor, int* patch);
 int stickslip_model_casadi_int_size(void);
 int stickslip_model_casadi_real_size(void);
 
-/* fixed-step RK4 time loops printed from SymPy (derivation/lanes.py) */
+/* fixed-step RK4 time loops printed from SymPy (derivation/lanes.py, derivation/tangent_lanes.py) */
 long long stickslip_run(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
     long long first, long long every, casadi_real* out);
 long long stickslip_run_lanes(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,

@@ -11,8 +11,9 @@ consecutive points a change in the multipliers outside the unit circle marks, pe
 (in-phase / anti-phase for a synchronous orbit): a real multiplier through +1 (fold of cycles,
 or a symmetry-breaking branch point in the anti-phase block), through -1 (period doubling), a
 complex pair (Neimark-Sacker); a change of sign of d lambda / ds is a fold.  Every one is
-located by bisection along the arclength.  Branches start from a computed orbit, from a Hopf
-point (critical eigenvector) or from a period doubling (the doubled orbit).
+located along the arclength (regula falsi, Illinois variant, inside a bisection
+bracket).  Branches start from a computed orbit, from a Hopf point (critical
+eigenvector) or from a period doubling (the doubled orbit).
 """
 from __future__ import annotations
 
@@ -242,32 +243,33 @@ def _changes(sa: dict, sb: dict) -> list[tuple]:
     return [(key, k) for key in sa if key in sb for k in range(3) if sa[key][k] != sb[key][k]]
 
 
-def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[float, float],
-            value=None, ends: tuple[float, float] = (math.nan, math.nan)):
+def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[float, float], value,
+            ends: tuple[float, float]):
     """Locate the change between the point ``za`` and the one ``ds`` further along ``ta`` (whose
     parameter is ``lam_b``): ``same(z, DG, orbit)`` says whether a point is still on za's side.
     ``value(z, DG, orbit)``, a test function > 0 on za's side (``ends``: its values at both
-    ends), places the next point by the Illinois variant of regula falsi inside the bracket that
-    ``same`` keeps (bisection where the two disagree or without it).  Stops when the bracket is
-    within tol = (tol_param (relative), tol_s) in the parameter or in arclength; returns the last
-    solution and whether it got there."""
+    ends; NaN where undefined), places the next point by the Illinois variant of regula falsi
+    inside the bracket that ``same`` keeps; a plain bisection step instead where the two
+    disagree, and after any step that did not halve the bracket (so at most about twice as many
+    corrections as bisection).  Stops when the bracket is within tol = (tol_param (relative),
+    tol_s) in the parameter or in arclength; returns the last solution and whether it got there."""
     tol_param, tol_s = tol
     lo, hi, last = 0.0, 1.0, None
     lam_lo, lam_hi = float(za[-1]), float(lam_b)
-    f_lo, f_hi, kept = ends[0], ends[1], 0
+    f_lo, f_hi, kept, widths = ends[0], ends[1], 0, [1.0]  # bracket widths after each step
 
     def done():
         return (abs(lam_hi - lam_lo) <= tol_param * (1 + abs(lam_lo))) or (hi - lo) * abs(ds) <= tol_s
 
     while not done():
         mid = 0.5 * (lo + hi)
-        if f_lo > 0 > f_hi:  # a consistent bracket of the test function: interpolate
-            mid = min(max(lo + (hi - lo) * f_lo / (f_lo - f_hi), lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo))
+        if f_lo > 0 > f_hi and (len(widths) < 2 or widths[-1] <= 0.5 * widths[-2]):  # consistent, last step halved
+            t = lo + (hi - lo) * f_lo / (f_lo - f_hi)
+            mid = min(max(t, lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo)) if math.isfinite(t) else mid
         sol = c.correct(za, ta, mid * ds, ref, DGa)
         if sol is None:
             break
-        last = sol
-        f_mid = value(*sol[:3]) if value is not None else math.nan
+        last, f_mid = sol, value(*sol[:3])
         if same(*sol[:3]):
             lo, lam_lo, f_lo = mid, float(sol[0][-1]), f_mid
             kept = kept - 1 if kept < 0 else -1
@@ -276,7 +278,16 @@ def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[
             hi, lam_hi, f_hi = mid, float(sol[0][-1]), f_mid
             kept = kept + 1 if kept > 0 else 1
             f_lo = f_lo / 2 if kept >= 2 else f_lo
+        widths.append(hi - lo)
     return last, done()
+
+
+def _test_value(key, kind: int, sign: float):
+    """The bisection test function of a multiplier crossing: sign (abs(mu) - 1) of the crossing
+    multiplier of ``key``'s block, NaN when the orbit has no such block or multiplier."""
+    def value(z, DG, o):
+        return sign * (abs(_crossing(o, key, kind)) - 1) if key in _blocks(o) else math.nan
+    return value
 
 
 def _crossing(orbit: PeriodicOrbit, key, kind: int) -> complex:
@@ -302,12 +313,11 @@ def _locate(c, za, ta, DGa, ds, ref, oa, ob, tb, lam_b, tol) -> list[tuple[dict,
     for key, kind in _changes(sa, _signature(ob)):
         if kind == 0 and key != "anti_phase":
             continue  # folds are found by d lambda / ds (a second multiplier near 1 is not one)
-        sign = math.copysign(1.0, abs(_crossing(oa, key, kind)) - 1)
+        value = _test_value(key, kind, math.copysign(1.0, abs(_crossing(oa, key, kind)) - 1))
         sol, ok = _bisect(c, za, ta, DGa, ds, ref,
                           lambda z, DG, o, key=key, kind=kind: key in _signature(o) and
-                          _signature(o)[key][kind] == sa[key][kind], lam_b, tol,
-                          lambda z, DG, o, key=key, kind=kind, sign=sign: sign * (abs(_crossing(o, key, kind)) - 1),
-                          (sign * (abs(_crossing(oa, key, kind)) - 1), sign * (abs(_crossing(ob, key, kind)) - 1)))
+                          _signature(o)[key][kind] == sa[key][kind], lam_b, tol, value,
+                          (value(None, None, oa), value(None, None, ob)))
         if sol is None:
             continue
         typ = "branch_point" if (kind == 0 and key == "anti_phase") else _TYPES[kind]

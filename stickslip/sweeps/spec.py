@@ -117,8 +117,12 @@ class SweepSpec:
 
     def key(self) -> str:
         """A hash of everything that changes the results.  Fields added later (``_LATER``) enter
-        it only away from their defaults, so folders written before them keep their key."""
-        d = {k: v for k, v in self.to_dict().items() if k not in _LATER or v != _LATER[k]}
+        it only away from their defaults and only in sweeps whose results they change (those with
+        exponents), so folders of plain sweeps written before them keep their key, and an older
+        folder with exponents (all transverse exponents, from 16 columns) is never resumed with
+        newer points."""
+        exponents = self.lyapunov or self.transverse or self.kind == "map"
+        d = {k: v for k, v in self.to_dict().items() if k not in _LATER or exponents or v != _LATER[k]}
         text = json.dumps(d, sort_keys=True, default=float)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 

@@ -149,3 +149,30 @@ def test_a_malformed_manifest_is_a_clear_error(model):
     _edit_manifest(model, breakit)
     with pytest.raises(FileFormatError, match="manifest.json"):
         System(model)
+
+
+def test_time_loops_refuse_buffers_the_c_code_would_overrun():
+    """run_steps / run_lanes count the records a call writes and refuse, before any pointer goes
+    to C, an out (or x, p, status) too small or of another shape, a negative offset and every < 1:
+    a call that would write 80 doubles past a view (found in review) is a ValueError."""
+    system = System.load()
+    n, W = system.n_states, system.lanes
+    p = system.check_parameters({"V0": 0.01})
+    with pytest.raises(TypeError, match="out has shape"):
+        system.run_steps(np.zeros(n), p, 1e-3, 9, 0, 1, np.empty((5, n)))
+    with pytest.raises(ValueError, match="every=0"):
+        system.run_steps(np.zeros(n), p, 1e-3, 9, 0, 0, np.empty((10, n)))
+    with pytest.raises(TypeError, match="x has shape"):
+        system.run_steps(np.zeros(n - 1), p, 1e-3, 9, 10, 1, None)
+    if not system.batched:
+        return
+    X, P, st = np.zeros((n, W)), np.ascontiguousarray(np.repeat(p[:, None], W, axis=1)), np.zeros(W, np.int64)
+    block = np.zeros((2, 5, n))
+    with pytest.raises(ValueError, match="cannot take 10 records from offset 3"):
+        system.run_lanes(X, P, 1e-3, 9, 0, 1, block[:1], 3, st)
+    with pytest.raises(ValueError, match="offset -1"):
+        system.run_lanes(X, P, 1e-3, 3, 0, 1, block, -1, st)
+    with pytest.raises(TypeError, match="status has shape"):
+        system.run_lanes(X, P, 1e-3, 3, 0, 1, block, 0, np.zeros(W - 1, np.int64))
+    assert not block.any()  # nothing was written
+    assert system.run_lanes(X, P, 1e-3, 3, 0, 1, block, 0, st) == 0 and block[:, 3].any() and not block[:, 4:].any()

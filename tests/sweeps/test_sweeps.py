@@ -56,16 +56,23 @@ def test_grid_and_spec_validation():
     assert SweepSpec.from_dict(spec.to_dict()).key() == spec.key()
 
 
-def test_n_transverse_is_checked_and_keeps_older_folders_keys():
-    """A field added later (n_transverse) enters the key only away from its default: the key of a
-    default spec is the hash of the spec as it was written before the field existed."""
+def test_n_transverse_is_checked_and_keys_change_only_where_results_do():
+    """A field added later (n_transverse) stays out of a plain sweep's key at its default (the key
+    is the hash of the spec as written before the field existed: old folders resume), and enters
+    the key of every sweep with exponents (whose stored exponents it changes: old folders are not
+    mixed with new points)."""
     import hashlib
 
+    def old_key(spec):
+        old = {k: v for k, v in spec.to_dict().items() if k != "n_transverse"}
+        return hashlib.sha256(json.dumps(old, sort_keys=True, default=float).encode()).hexdigest()[:16], old
+
+    plain = SweepSpec(values=(0.01, 0.02))
+    assert plain.key() == old_key(plain)[0] and SweepSpec.from_dict(old_key(plain)[1]) == plain
     spec = SweepSpec(values=(0.01, 0.02), lyapunov=True)
-    old = {k: v for k, v in spec.to_dict().items() if k != "n_transverse"}
-    assert spec.key() == hashlib.sha256(json.dumps(old, sort_keys=True, default=float).encode()).hexdigest()[:16]
+    assert spec.key() != old_key(spec)[0]
     assert SweepSpec(values=(0.01, 0.02), lyapunov=True, n_transverse=2).key() != spec.key()
-    assert SweepSpec.from_dict(old) == spec
+    assert SweepSpec.from_dict(old_key(spec)[1]) == spec
     with pytest.raises(ParameterError, match="n_transverse=0"):
         SweepSpec(values=(0.01,), n_transverse=0)
 
