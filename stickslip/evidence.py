@@ -19,8 +19,8 @@ import numpy as np
 
 from .equilibria import fixed_points
 from .lyapunov import lyapunov_spectrum, transverse_exponents
-from .regimes import (UNSETTLED, Label, decide, evidence_label, exponential_trend, section_convergence,
-                      spectral_structure)
+from .regimes import (UNSETTLED, Label, amplitude, decide, evidence_label, exponential_trend,
+                      section_convergence, spectral_structure)
 from .sections import poincare_section
 from .runs import simulate
 from .spectra import power_spectrum
@@ -59,6 +59,17 @@ def _spectrum(traj: Trajectory, state: str) -> dict:
             **spectral_structure(lines, df)}
 
 
+def _deviation(x: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """max_j abs(x[i, j] - c[j]) per sample i: a column at a time into one buffer (the same numbers
+    as ``np.max(np.abs(x - c), axis=1)`` without its (samples, n) temporaries)."""
+    out = np.abs(x[:, 0] - c[0])
+    tmp = np.empty_like(out)
+    for j in range(1, x.shape[1]):
+        np.abs(np.subtract(x[:, j], c[j], out=tmp), out=tmp)
+        np.maximum(out, tmp, out=out)
+    return out
+
+
 def gather(traj: Trajectory, system: System, params, *, section=PAPER_SECTION, synchronous: bool | None = None,
            equilibrium: dict | None | bool = True) -> dict:
     """The evidence of one recorded window (see the module docstring), JSON-ready.
@@ -83,14 +94,14 @@ def gather(traj: Trajectory, system: System, params, *, section=PAPER_SECTION, s
         synchronous = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, x))) == 0.0
     ev: dict = {"span": [float(traj.t[0]), float(traj.t[-1])], "h": traj.meta.get("h"),
                 "stiffness": traj.meta.get("stiffness"), "finite": bool(np.all(np.isfinite(x))),
-                "amplitude": float(np.max(np.ptp(x[:, :npos], axis=0))), "synchronous": synchronous}
+                "amplitude": amplitude(x, npos), "synchronous": synchronous}
     if not ev["finite"]:
         return ev
     eq = nearest_equilibrium(system, p, x[-1], synchronous) if equilibrium is True else equilibrium
     if eq is not None:
         ev["equilibrium"] = {k: v for k, v in eq.items() if k != "x"}
-        ev["distance"] = exponential_trend(traj.t, np.max(np.abs(x - np.asarray(eq["x"])), axis=1))
-    ev["envelope"] = exponential_trend(traj.t, np.max(np.abs(x[:, :npos] - x[:, :npos].mean(0)), axis=1))
+        ev["distance"] = exponential_trend(traj.t, _deviation(x, np.asarray(eq["x"], float)))
+    ev["envelope"] = exponential_trend(traj.t, _deviation(x[:, :npos], x[:, :npos].mean(0)))
     plane, value, direction, state = section
     sec = poincare_section(traj, plane, value, direction=direction, system=system, params=p)
     ev["section"] = section_convergence(sec.t, sec.points)
