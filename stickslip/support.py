@@ -181,6 +181,21 @@ def die_with_parent() -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
+def pool_worker() -> None:
+    """The initializer of the toolkit's process pools: the worker dies with its parent
+    (:func:`die_with_parent`) and NumPy stops advising transparent huge pages for its arrays.
+    A worker allocates a new record block per task (~200 MB for a batch of 8 paper-span sweep
+    points); with the advice the kernel compacts memory for 2 MB pages on first touch, which cost
+    0.3-0.5 s of system time per block here, against ~0.07 s with 4 KB pages (and no user time
+    lost).  Left on where NumPy has no such switch."""
+    die_with_parent()
+    try:
+        from numpy._core.multiarray import _set_madvise_hugepage
+    except ImportError:  # another NumPy layout: keep its default
+        return
+    _set_madvise_hugepage(False)
+
+
 def html_pre(text: str) -> str:
     """``text`` (a result's repr) as escaped preformatted HTML, for ``_repr_html_`` in notebooks."""
     return f"<pre>{html.escape(text)}</pre>"

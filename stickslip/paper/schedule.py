@@ -8,7 +8,7 @@ import sys
 import time
 from collections.abc import Callable
 
-from ..support import check_integer, die_with_parent
+from ..support import check_integer, pool_worker
 
 
 class Scheduler:
@@ -20,7 +20,7 @@ class Scheduler:
     def __init__(self, executor: cf.Executor | None = None, workers: int | None = None) -> None:
         self.workers = check_integer("workers", workers, low=1) if workers is not None else min(2, os.cpu_count() or 1)
         self.own = executor is None
-        self.executor = executor or cf.ProcessPoolExecutor(max_workers=self.workers, initializer=die_with_parent)
+        self.executor = executor or cf.ProcessPoolExecutor(max_workers=self.workers, initializer=pool_worker)
         self.queue: list = []
         self.running: dict = {}
         self.results: dict = {}

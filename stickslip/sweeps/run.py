@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
-from ..support import check_integer, die_with_parent, progress
+from ..support import check_integer, pool_worker, progress
 from ..system import System
 from .point import compute_batch, failed
 from .spec import SweepSpec, grid, validate
@@ -34,7 +34,7 @@ def make_executor(workers: int | None = None, scheduler: str | None = None):
             client.close()
         return ex, close
     n = (os.cpu_count() or 1) if workers is None else check_integer("workers", workers, low=1)
-    ex = cf.ProcessPoolExecutor(max_workers=n, initializer=die_with_parent)
+    ex = cf.ProcessPoolExecutor(max_workers=n, initializer=pool_worker)
     return ex, lambda: ex.shutdown(wait=False, cancel_futures=True)
 
 
