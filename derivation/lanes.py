@@ -78,34 +78,35 @@ def tangent_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list
         body.append(f"  const casadi_real j{entries[i][0]}_{entries[i][1]} = {jac[entries[i]]};")
     for i in range(n):
         row = [f"j{i}_{k} * Q[{k}][c]" for (r, k) in entries if r == i]
-        body.append(f"  for (c = 0; c < {n}; ++c) dQ[{i}][c] = {' + '.join(row) if row else '0'};")
+        body.append(f"  for (c = 0; c < nc; ++c) dQ[{i}][c] = {' + '.join(row) if row else '0'};")
     return _TANGENT % {"nx": n, "nxp": -(-n // 8) * 8, "prefix": prefix, "body": "\n".join(body)}
 
 
 _TANGENT = r"""
 static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_real (*Q)[%(nx)d],
-                           casadi_real* dy, casadi_real (*dQ)[%(nx)d]) {
+                           casadi_real* dy, casadi_real (*dQ)[%(nx)d], int nc) {
   int c;
 %(body)s
 }
 
-/* One RK4 step of the state x[NX] and the tangent matrix Q[NX][NX] (row = state component,
- * column = tangent vector), both in place.  Returns whether x stayed finite. */
-static int ss_tangent_step(casadi_real* x, casadi_real (*Q)[%(nx)d], const casadi_real* p, casadi_real h) {
+/* One RK4 step of the state x[NX] and the first nc columns of the tangent matrix Q[NX][NX] (row =
+ * state component, column = tangent vector; each column's arithmetic is the same whatever nc), both
+ * in place.  Returns whether x stayed finite. */
+static int ss_tangent_step(casadi_real* x, casadi_real (*Q)[%(nx)d], const casadi_real* p, casadi_real h, int nc) {
   casadi_real k1[%(nx)d], k2[%(nx)d], k3[%(nx)d], k4[%(nx)d], z[%(nx)d];
   casadi_real K1[%(nx)d][%(nx)d], K2[%(nx)d][%(nx)d], K3[%(nx)d][%(nx)d], K4[%(nx)d][%(nx)d], Z[%(nx)d][%(nx)d];
   casadi_real sum = 0;
   int i, c;
-  ss_tangent_rhs(x, p, Q, k1, K1);
-  for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h / 2 * k1[i]; for (c = 0; c < %(nx)d; ++c) Z[i][c] = Q[i][c] + h / 2 * K1[i][c]; }
-  ss_tangent_rhs(z, p, Z, k2, K2);
-  for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h / 2 * k2[i]; for (c = 0; c < %(nx)d; ++c) Z[i][c] = Q[i][c] + h / 2 * K2[i][c]; }
-  ss_tangent_rhs(z, p, Z, k3, K3);
-  for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h * k3[i]; for (c = 0; c < %(nx)d; ++c) Z[i][c] = Q[i][c] + h * K3[i][c]; }
-  ss_tangent_rhs(z, p, Z, k4, K4);
+  ss_tangent_rhs(x, p, Q, k1, K1, nc);
+  for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h / 2 * k1[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h / 2 * K1[i][c]; }
+  ss_tangent_rhs(z, p, Z, k2, K2, nc);
+  for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h / 2 * k2[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h / 2 * K2[i][c]; }
+  ss_tangent_rhs(z, p, Z, k3, K3, nc);
+  for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h * k3[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h * K3[i][c]; }
+  ss_tangent_rhs(z, p, Z, k4, K4, nc);
   for (i = 0; i < %(nx)d; ++i) {
     x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-    for (c = 0; c < %(nx)d; ++c) Q[i][c] += h / 6 * (K1[i][c] + 2 * K2[i][c] + 2 * K3[i][c] + K4[i][c]);
+    for (c = 0; c < nc; ++c) Q[i][c] += h / 6 * (K1[i][c] + 2 * K2[i][c] + 2 * K3[i][c] + K4[i][c]);
     sum += x[i];
   }
   return isfinite(sum);
@@ -118,7 +119,7 @@ CASADI_SYMBOL_EXPORT long long %(prefix)stangent_run(casadi_real* x, casadi_real
   casadi_real (*Q)[%(nx)d] = (casadi_real (*)[%(nx)d]) Qflat;
   long long s;
   for (s = 1; s <= nsteps; ++s)
-    if (!ss_tangent_step(x, Q, p, h)) return s;
+    if (!ss_tangent_step(x, Q, p, h, %(nx)d)) return s;
   return 0;
 }
 
@@ -178,7 +179,7 @@ CASADI_SYMBOL_EXPORT long long %(prefix)stangent_run_qr(casadi_real* x, casadi_r
     casadi_real lo = INFINITY, hi = -INFINITY;
     k = nsteps - s < *mk ? nsteps - s : *mk;
     for (j = 1; j <= k; ++j)
-      if (!ss_tangent_step(x, Q, p, h)) return s + j;
+      if (!ss_tangent_step(x, Q, p, h, (int) ncol)) return s + j;
     s += k;
     if (perm) {
       for (i = 0; i < %(nx)d; ++i) {

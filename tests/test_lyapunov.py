@@ -188,3 +188,26 @@ def test_compiled_benettin_loop_matches_casadi_and_numpy_qr(system, transverse):
     np.testing.assert_allclose(b1, b2, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(Q1.T @ Q1, np.eye(16), atol=1e-13)
     assert mk1 == mk2 < 400
+
+
+def test_the_compiled_loop_advances_only_the_columns_in_use():
+    """ncol = 2 against ncol = 16 from the same start (fixed interval: spread limits out of reach):
+    the two leading columns and their log-norm sums are bit-identical, the unused columns of the
+    2-column run are untouched."""
+    from stickslip.system import System
+
+    system = System.load()
+    if not system.compiled:
+        pytest.skip("no compiler: the Python loop advances what it is given")
+    p = system.check_parameters({"V0": 0.002, "k": 0.1})
+    x0 = np.zeros(16)
+    x0[system.index("dX_I2")] = 1e-3
+    runs = {}
+    for ncol in (2, 16):
+        x, Q, logs = x0.copy(), np.eye(16), np.zeros(ncol)
+        status = system.tangent_qr_steps(x, Q, p, 1e-3, 20_000, 100, np.array([100], np.int64), ncol, ncol,
+                                         None, (1e300, 0.0), logs)
+        assert status == 0
+        runs[ncol] = (x, Q, logs)
+    assert np.array_equal(runs[2][0], runs[16][0]) and np.array_equal(runs[2][2], runs[16][2][:2])
+    assert np.array_equal(runs[2][1][:, :2], runs[16][1][:, :2]) and np.array_equal(runs[2][1][:, 2:], np.eye(16)[:, 2:])

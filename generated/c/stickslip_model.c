@@ -11624,7 +11624,7 @@ CASADI_SYMBOL_EXPORT long long stickslip_run_lanes(casadi_real* x, const casadi_
 }
 
 static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_real (*Q)[16],
-                           casadi_real* dy, casadi_real (*dQ)[16]) {
+                           casadi_real* dy, casadi_real (*dQ)[16], int nc) {
   int c;
   const casadi_real w0 = y[2] - y[6];
   const casadi_real w1 = -y[1]*p[9] + p[10]*y[2] + p[26];
@@ -11707,41 +11707,42 @@ static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_re
   const casadi_real j15_6 = p[22] + p[24]*w19 + p[24]*w26;
   const casadi_real j15_7 = -p[21];
   const casadi_real j15_15 = w11*w14*w17*(-ss_pow2(w15)*w23 - w22 - w24*(1 - ss_pow2(w16)));
-  for (c = 0; c < 16; ++c) dQ[0][c] = j0_8 * Q[8][c];
-  for (c = 0; c < 16; ++c) dQ[1][c] = j1_9 * Q[9][c];
-  for (c = 0; c < 16; ++c) dQ[2][c] = j2_10 * Q[10][c];
-  for (c = 0; c < 16; ++c) dQ[3][c] = j3_11 * Q[11][c];
-  for (c = 0; c < 16; ++c) dQ[4][c] = j4_12 * Q[12][c];
-  for (c = 0; c < 16; ++c) dQ[5][c] = j5_13 * Q[13][c];
-  for (c = 0; c < 16; ++c) dQ[6][c] = j6_14 * Q[14][c];
-  for (c = 0; c < 16; ++c) dQ[7][c] = j7_15 * Q[15][c];
-  for (c = 0; c < 16; ++c) dQ[8][c] = j8_0 * Q[0][c] + j8_2 * Q[2][c] + j8_3 * Q[3][c];
-  for (c = 0; c < 16; ++c) dQ[9][c] = j9_1 * Q[1][c] + j9_2 * Q[2][c];
-  for (c = 0; c < 16; ++c) dQ[10][c] = j10_0 * Q[0][c] + j10_1 * Q[1][c] + j10_2 * Q[2][c] + j10_3 * Q[3][c] + j10_6 * Q[6][c];
-  for (c = 0; c < 16; ++c) dQ[11][c] = j11_0 * Q[0][c] + j11_1 * Q[1][c] + j11_2 * Q[2][c] + j11_3 * Q[3][c] + j11_11 * Q[11][c];
-  for (c = 0; c < 16; ++c) dQ[12][c] = j12_4 * Q[4][c] + j12_6 * Q[6][c] + j12_7 * Q[7][c];
-  for (c = 0; c < 16; ++c) dQ[13][c] = j13_5 * Q[5][c] + j13_6 * Q[6][c];
-  for (c = 0; c < 16; ++c) dQ[14][c] = j14_2 * Q[2][c] + j14_4 * Q[4][c] + j14_5 * Q[5][c] + j14_6 * Q[6][c] + j14_7 * Q[7][c];
-  for (c = 0; c < 16; ++c) dQ[15][c] = j15_4 * Q[4][c] + j15_5 * Q[5][c] + j15_6 * Q[6][c] + j15_7 * Q[7][c] + j15_15 * Q[15][c];
+  for (c = 0; c < nc; ++c) dQ[0][c] = j0_8 * Q[8][c];
+  for (c = 0; c < nc; ++c) dQ[1][c] = j1_9 * Q[9][c];
+  for (c = 0; c < nc; ++c) dQ[2][c] = j2_10 * Q[10][c];
+  for (c = 0; c < nc; ++c) dQ[3][c] = j3_11 * Q[11][c];
+  for (c = 0; c < nc; ++c) dQ[4][c] = j4_12 * Q[12][c];
+  for (c = 0; c < nc; ++c) dQ[5][c] = j5_13 * Q[13][c];
+  for (c = 0; c < nc; ++c) dQ[6][c] = j6_14 * Q[14][c];
+  for (c = 0; c < nc; ++c) dQ[7][c] = j7_15 * Q[15][c];
+  for (c = 0; c < nc; ++c) dQ[8][c] = j8_0 * Q[0][c] + j8_2 * Q[2][c] + j8_3 * Q[3][c];
+  for (c = 0; c < nc; ++c) dQ[9][c] = j9_1 * Q[1][c] + j9_2 * Q[2][c];
+  for (c = 0; c < nc; ++c) dQ[10][c] = j10_0 * Q[0][c] + j10_1 * Q[1][c] + j10_2 * Q[2][c] + j10_3 * Q[3][c] + j10_6 * Q[6][c];
+  for (c = 0; c < nc; ++c) dQ[11][c] = j11_0 * Q[0][c] + j11_1 * Q[1][c] + j11_2 * Q[2][c] + j11_3 * Q[3][c] + j11_11 * Q[11][c];
+  for (c = 0; c < nc; ++c) dQ[12][c] = j12_4 * Q[4][c] + j12_6 * Q[6][c] + j12_7 * Q[7][c];
+  for (c = 0; c < nc; ++c) dQ[13][c] = j13_5 * Q[5][c] + j13_6 * Q[6][c];
+  for (c = 0; c < nc; ++c) dQ[14][c] = j14_2 * Q[2][c] + j14_4 * Q[4][c] + j14_5 * Q[5][c] + j14_6 * Q[6][c] + j14_7 * Q[7][c];
+  for (c = 0; c < nc; ++c) dQ[15][c] = j15_4 * Q[4][c] + j15_5 * Q[5][c] + j15_6 * Q[6][c] + j15_7 * Q[7][c] + j15_15 * Q[15][c];
 }
 
-/* One RK4 step of the state x[NX] and the tangent matrix Q[NX][NX] (row = state component,
- * column = tangent vector), both in place.  Returns whether x stayed finite. */
-static int ss_tangent_step(casadi_real* x, casadi_real (*Q)[16], const casadi_real* p, casadi_real h) {
+/* One RK4 step of the state x[NX] and the first nc columns of the tangent matrix Q[NX][NX] (row =
+ * state component, column = tangent vector; each column's arithmetic is the same whatever nc), both
+ * in place.  Returns whether x stayed finite. */
+static int ss_tangent_step(casadi_real* x, casadi_real (*Q)[16], const casadi_real* p, casadi_real h, int nc) {
   casadi_real k1[16], k2[16], k3[16], k4[16], z[16];
   casadi_real K1[16][16], K2[16][16], K3[16][16], K4[16][16], Z[16][16];
   casadi_real sum = 0;
   int i, c;
-  ss_tangent_rhs(x, p, Q, k1, K1);
-  for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k1[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h / 2 * K1[i][c]; }
-  ss_tangent_rhs(z, p, Z, k2, K2);
-  for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k2[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h / 2 * K2[i][c]; }
-  ss_tangent_rhs(z, p, Z, k3, K3);
-  for (i = 0; i < 16; ++i) { z[i] = x[i] + h * k3[i]; for (c = 0; c < 16; ++c) Z[i][c] = Q[i][c] + h * K3[i][c]; }
-  ss_tangent_rhs(z, p, Z, k4, K4);
+  ss_tangent_rhs(x, p, Q, k1, K1, nc);
+  for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k1[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h / 2 * K1[i][c]; }
+  ss_tangent_rhs(z, p, Z, k2, K2, nc);
+  for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k2[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h / 2 * K2[i][c]; }
+  ss_tangent_rhs(z, p, Z, k3, K3, nc);
+  for (i = 0; i < 16; ++i) { z[i] = x[i] + h * k3[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h * K3[i][c]; }
+  ss_tangent_rhs(z, p, Z, k4, K4, nc);
   for (i = 0; i < 16; ++i) {
     x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-    for (c = 0; c < 16; ++c) Q[i][c] += h / 6 * (K1[i][c] + 2 * K2[i][c] + 2 * K3[i][c] + K4[i][c]);
+    for (c = 0; c < nc; ++c) Q[i][c] += h / 6 * (K1[i][c] + 2 * K2[i][c] + 2 * K3[i][c] + K4[i][c]);
     sum += x[i];
   }
   return isfinite(sum);
@@ -11754,7 +11755,7 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run(casadi_real* x, casadi_real
   casadi_real (*Q)[16] = (casadi_real (*)[16]) Qflat;
   long long s;
   for (s = 1; s <= nsteps; ++s)
-    if (!ss_tangent_step(x, Q, p, h)) return s;
+    if (!ss_tangent_step(x, Q, p, h, 16)) return s;
   return 0;
 }
 
@@ -11814,7 +11815,7 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run_qr(casadi_real* x, casadi_r
     casadi_real lo = INFINITY, hi = -INFINITY;
     k = nsteps - s < *mk ? nsteps - s : *mk;
     for (j = 1; j <= k; ++j)
-      if (!ss_tangent_step(x, Q, p, h)) return s + j;
+      if (!ss_tangent_step(x, Q, p, h, (int) ncol)) return s + j;
     s += k;
     if (perm) {
       for (i = 0; i < 16; ++i) {
