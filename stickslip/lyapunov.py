@@ -15,7 +15,7 @@ time scale of a :class:`~stickslip.params.PhysicalParameters` set for 1/s.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import nullcontext
 from dataclasses import dataclass, field
@@ -27,6 +27,7 @@ from .regimes import DEFAULT_TOL, classify
 from .runs import CHUNK_STEPS
 from .support import check_integer, check_number, progress
 from .symmetry import check_groups, is_equivariant, swap_permutation, symmetry_bases
+from .system import System
 
 MAX_RECORDS = 2000
 SPREAD_MAX = 24.0  # e^24 ~ 3e10: the spread of |R_ii| in one chunk that still leaves ~6 digits
@@ -513,7 +514,10 @@ def _run_members(system, members: list[_Member], h: float, nsteps: int, m: int, 
 
     def run(c: list[int]) -> dict[int, tuple]:
         if len(c) == 1:
-            return {c[0]: _scalar_member(system, members[c[0]], h, nsteps, m, blocks, t0, perm)}
+            part = {c[0]: _scalar_member(system, members[c[0]], h, nsteps, m, blocks, t0, perm)}
+            if bar is not None:
+                bar.update(nsteps)  # the scalar loop runs without a bar of its own
+            return part
         return _lanes_block(system, members, c, h, nsteps, m, blocks, t0, perm, bar)
 
     bar = progress(nsteps * len(chunks), quiet, min_total=1_000_000)
@@ -525,7 +529,8 @@ def _run_members(system, members: list[_Member], h: float, nsteps: int, m: int, 
     return done
 
 
-def largest_exponents_batch(system, params_list, *, n=2, transverse=0, groups=None,
+def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | Sequence[int] = 2,
+                            transverse: int | Sequence[int] = 0, groups: Sequence | None = None,
                             t_transient: float = 1000.0, t_end: float = 11000.0, h: float = 1e-3, x0=None,
                             renorm_every: float = 0.1, blocks: int = 10, tol: float = DEFAULT_TOL,
                             quiet: bool | None = None) -> list[LyapunovResult | TransverseResult]:

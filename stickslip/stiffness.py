@@ -49,8 +49,24 @@ def rk4_growth(z: np.ndarray) -> np.ndarray:
 
 
 def jacobian_entries(system: System, p: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The non-zero entries (k, nnz) of df/dx at the rows of X (k, n), from mapped CasADi calls,
-    and their row and column indices (nnz,)."""
+    """The non-zero entries of df/dx at many states, from mapped CasADi calls.
+
+    Parameters
+    ----------
+    system : System
+        The model (its generated ``jacobian``).
+    p : ndarray (n_parameters,)
+        Parameter vector.
+    X : ndarray (k, n_states)
+        The states.
+
+    Returns
+    -------
+    vals : ndarray (k, nnz)
+        The entries (1/tau) in the order of the Jacobian's sparsity triplets.
+    rows, cols : ndarray (nnz,)
+        Their row and column indices.
+    """
     f = system.function("jacobian")
     rows, cols = (np.asarray(v, int) for v in f.sparsity_out(0).get_triplet())
     vals = np.empty((len(X), len(rows)))

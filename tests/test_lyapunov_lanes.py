@@ -151,6 +151,7 @@ def test_a_diverging_member_is_named(system):
 
 
 def test_bad_input_names_the_value(system):
+    """Bad counts, lengths and spans are ParameterErrors naming the value and what is allowed."""
     ps = [{"V0": 0.02}, {"V0": 0.03}]
     kw = dict(t_transient=0.0, t_end=1.0, quiet=True)
     with pytest.raises(ParameterError, match=r"n\[1\]=17 is invalid"):
