@@ -79,9 +79,15 @@ def jacobian_entries(system: System, p: np.ndarray, X: np.ndarray) -> tuple[np.n
 
 
 def _radius_bounds(vals: np.ndarray, rows: np.ndarray, cols: np.ndarray, n: int) -> np.ndarray:
-    """min(max row sum, max column sum) of abs(J) per sample: upper bounds of the spectral radius."""
+    """min(max row sum, max column sum) of abs(J) per sample: upper bounds of the spectral radius.
+    Summed entry by entry, not as a product with an indicator matrix: a BLAS product this size
+    wakes OpenBLAS's threads, which then spin for ~0.1 s of CPU on the other core after every run."""
     a = np.abs(vals)
-    return np.minimum((a @ np.eye(n)[rows]).max(axis=1, initial=0.0), (a @ np.eye(n)[cols]).max(axis=1, initial=0.0))
+    rs, cs = np.zeros((len(a), n)), np.zeros((len(a), n))
+    for j, (r, c) in enumerate(zip(rows, cols)):
+        rs[:, r] += a[:, j]
+        cs[:, c] += a[:, j]
+    return np.minimum(rs.max(axis=1, initial=0.0), cs.max(axis=1, initial=0.0))
 
 
 def _largest_radius(vals, rows, cols, n: int, h: float) -> tuple[float, int, float, int]:

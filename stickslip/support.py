@@ -24,6 +24,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .errors import OutputError, ParameterError
 
@@ -182,13 +183,18 @@ def die_with_parent() -> None:
 
 
 def pool_worker() -> None:
-    """The initializer of the toolkit's process pools: the worker dies with its parent
-    (:func:`die_with_parent`) and NumPy stops advising transparent huge pages for its arrays.
-    A worker allocates a new record block per task (~200 MB for a batch of 8 paper-span sweep
-    points); with the advice the kernel compacts memory for 2 MB pages on first touch, which cost
-    0.3-0.5 s of system time per block here, against ~0.07 s with 4 KB pages (and no user time
-    lost).  Left on where NumPy has no such switch."""
+    """The initializer of the toolkit's process pools (one worker per core): the worker dies with
+    its parent (:func:`die_with_parent`), its BLAS runs on one thread, and NumPy stops advising
+    transparent huge pages for its arrays.
+
+    BLAS threads in every worker oversubscribe the cores, and OpenBLAS's idle threads spin after
+    each threaded product (~0.1 s of CPU each time), taking it from the other workers: ~0.5 s of
+    CPU per sweep task of 8 paper-span points.  A worker allocates a new record block per task
+    (~200 MB for such a task); with the huge-page advice the kernel compacts memory for 2 MB pages
+    on first touch, 0.3-0.5 s of system time per block here against ~0.07 s with 4 KB pages (and
+    no user time lost); the advice is left on where NumPy has no such switch."""
     die_with_parent()
+    threadpool_limits(1)
     try:
         from numpy._core.multiarray import _set_madvise_hugepage
     except ImportError:  # another NumPy layout: keep its default

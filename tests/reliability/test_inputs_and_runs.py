@@ -177,10 +177,12 @@ def test_huge_requests_are_refused_before_allocating():
         lyapunov_spectrum(System.load(), None, n=17, t_transient=0.0, t_end=1.0)
 
 
-def test_pool_workers_turn_off_numpy_huge_page_advice():
-    """The pool initializer (in a fresh interpreter, as a worker): NumPy's huge-page advice goes
-    from its default (on) to off; the calling process's own setting is not touched here."""
-    code = ("from numpy._core.multiarray import _get_madvise_hugepage as g; before = g(); "
-            "from stickslip.support import pool_worker; pool_worker(); print(before, g())")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
-    assert out[1] == "False"
+def test_pool_workers_run_blas_on_one_thread_without_huge_page_advice():
+    """The pool initializer, in a fresh interpreter (as a worker): every BLAS pool threadpoolctl
+    finds is limited to one thread, and NumPy's huge-page advice is off."""
+    code = ("import numpy; from threadpoolctl import threadpool_info; "
+            "from stickslip.support import pool_worker; pool_worker(); "
+            "from numpy._core.multiarray import _get_madvise_hugepage as g; "
+            "print(g(), sorted({i['num_threads'] for i in threadpool_info() if i['user_api'] == 'blas'}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False [1]"
