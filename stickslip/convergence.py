@@ -207,8 +207,8 @@ def convergence_study(system: System, params, *, t_transient: float = 1000.0, t_
     Times in tau from 0 (exponents, stick fractions and sync errors over [t_transient, t_end]);
     ``rtol`` for CVODES and the event-driven modes (atol = rtol / 100); ``mu_s`` the static
     coefficient at eps = 0 (default mu0); RK4 runs longer than ``max_rk4_steps`` are skipped.
-    ``quiet`` is accepted for the common signature.  Cost at the defaults: ~20-30 s per paper
-    case on one core, about half of it the eps = 0 row (run, saltation spectrum and
+    ``quiet`` is accepted for the common signature.  Cost at the defaults: ~12 s per paper
+    case on one core, a third of it the eps = 0 row (run, saltation spectrum and
     two-trajectory check; printed per row as ``seconds``)."""
     p = params
     kw = dict(t_end=t_end, t_transient=t_transient, h=h, record_every=record_every)

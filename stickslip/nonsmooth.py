@@ -40,7 +40,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .errors import ModelError, ParameterError, SimulationError
-from .stiff import _grid, check_tolerances, sx_function
+from .stiff import NumericCall, _grid, check_tolerances, sx_function
 from .system import System
 from .trajectory import Trajectory, run_metadata
 
@@ -114,9 +114,10 @@ class DryFriction:
         self.mu_s = mu
         self._modes: dict[tuple, tuple[ca.Function, ca.Function, ca.Function]] = {}
         self._tangents: dict[tuple, tuple[ca.Function, ca.Function, ca.Function]] = {}
-        self._gradients: dict[tuple, ca.Function] = {}
-        self.parts = ca.Function("parts", [x], [self._n, self._v])
-        self._load = ca.Function("load", [x], [ca.vertcat(*[self._G[r, k] for k, r in enumerate(self.rows)])])
+        self._gradients: dict[tuple, NumericCall] = {}
+        self._numeric: dict[tuple, tuple[NumericCall, NumericCall, NumericCall]] = {}
+        self.parts = NumericCall(ca.Function("parts", [x], [self._n, self._v]))
+        self._load = NumericCall(ca.Function("load", [x], [ca.vertcat(*[self._G[r, k] for k, r in enumerate(self.rows)])]))
 
     # ---- one mode ------------------------------------------------------------------------
     def _phi(self, mode: tuple[str, ...]) -> tuple[ca.SX, ca.SX]:
@@ -172,11 +173,18 @@ class DryFriction:
                                          ca.Function("gdot", [y], gd(x)))
         return self._tangents[(mode, n)]
 
-    def guard_gradient(self, mode: tuple[str, ...]) -> ca.Function:
-        """x -> dg/dx (2 nc x N): the gradients of a mode's guards (cached)."""
+    def numeric(self, mode: tuple[str, ...], n: int = 0) -> tuple[NumericCall, NumericCall, NumericCall]:
+        """:meth:`mode` (n = 0) or :meth:`tangent_mode` as fast numeric calls (cached)."""
+        if (mode, n) not in self._numeric:
+            fns = self.mode(mode) if n == 0 else self.tangent_mode(mode, n)
+            self._numeric[(mode, n)] = tuple(NumericCall(f) for f in fns)
+        return self._numeric[(mode, n)]
+
+    def guard_gradient(self, mode: tuple[str, ...]) -> NumericCall:
+        """x -> [dg/dx] (2 nc x N): the gradients of a mode's guards (cached)."""
         if mode not in self._gradients:
             g = self.mode(mode)[1](self._x)
-            self._gradients[mode] = ca.Function("dg", [self._x], [ca.jacobian(g, self._x)])
+            self._gradients[mode] = NumericCall(ca.Function("dg", [self._x], [ca.jacobian(g, self._x)]))
         return self._gradients[mode]
 
     def saltation(self, x_minus: np.ndarray, mode: tuple[str, ...], x_plus: np.ndarray, new: tuple[str, ...],
@@ -207,9 +215,9 @@ class DryFriction:
 
     def _jump(self, x_minus: np.ndarray, before: tuple, x_plus: np.ndarray, after: tuple, i: int) -> np.ndarray:
         """S = I + (f+ - f-) grad(g_i)^T / (grad(g_i)^T f-) for guard i of mode ``before``."""
-        fm = np.asarray(self.mode(before)[0](x_minus)).ravel()
-        fp = np.asarray(self.mode(after)[0](x_plus)).ravel()
-        dg = np.asarray(self.guard_gradient(before)(x_minus))[i]
+        fm = self.numeric(before)[0](x_minus)[0]
+        fp = self.numeric(after)[0](x_plus)[0]
+        dg = self.guard_gradient(before)(x_minus)[0][i]
         rate = float(dg @ fm)
         if not (math.isfinite(rate) and abs(rate) > 1e-14 * (np.linalg.norm(dg) * np.linalg.norm(fm))):
             raise SimulationError(f"grazing event {before} -> {after} (guard {i}: rate {rate:.3g}): the flow "
@@ -220,13 +228,13 @@ class DryFriction:
     def stick_force(self, x: np.ndarray, mode: tuple[str, ...], k: int) -> tuple[float, float]:
         """(F_req,k, mu_s n_k) with contact k stuck and the others in ``mode``."""
         trial = tuple("stick" if i == k else m for i, m in enumerate(mode))
-        force = np.asarray(self.mode(trial)[2](x)[1]).ravel()[k]
-        load = np.asarray(self._load(x)).ravel()[k]
+        force = self.numeric(trial)[2](x)[1][k]
+        load = self._load(x)[0][k]
         return float(force), float(self.mu_s[k] * load)
 
     def hold(self, x: np.ndarray, k: int, v_new: float = 0.0) -> None:
         """Set contact k's held velocity so that v_k = ``v_new`` (default 0 exactly; in place)."""
-        v = float(np.asarray(self.parts(x)[1]).ravel()[k])
+        v = float(self.parts(x)[1][k])
         x[self.held[k]] -= (v - v_new) / self.gain[k]
 
     def push_off(self, x: np.ndarray, k: int, mode: str) -> None:
@@ -237,7 +245,7 @@ class DryFriction:
         self.hold(x, k, PUSH_OFF if mode == "slip+" else -PUSH_OFF)
 
     def initial_mode(self, x: np.ndarray) -> tuple[str, ...]:
-        n, v = (np.asarray(a).ravel() for a in self.parts(x))
+        n, v = self.parts(x)
         mode = []
         for k in range(len(self.contacts)):
             mode.append("flight" if n[k] <= 0 else "slip+" if v[k] > 0 else "slip-" if v[k] < 0 else "stick")
@@ -263,7 +271,7 @@ class DryFriction:
         """The mode after guards ``hit`` (index 2k: contact k's mode guard, 2k + 1: its normal
         force) reached zero at state x (x is adjusted in place when a contact sticks)."""
         new, at_zero = list(mode), []
-        n, v = (np.asarray(a).ravel() for a in self.parts(x))
+        n, v = self.parts(x)
         for i in hit:
             k, normal = divmod(i, 2)
             if normal:
@@ -283,7 +291,7 @@ class DryFriction:
     def continue_mode(self, x: np.ndarray, mode: tuple[str, ...]) -> tuple[str, ...]:
         """``mode`` carried over to a nearby state x (a perturbed companion): contacts on the wrong
         side of their guard are put on the switching surface and resolved as at an event."""
-        n, v = (np.asarray(a).ravel() for a in self.parts(x))
+        n, v = self.parts(x)
         new = ["flight" if n[k] <= 0 else m if m != "flight" else "slip+" for k, m in enumerate(mode)]
         at_zero = [k for k, m in enumerate(new) if m == "stick" or (m == "slip+" and v[k] <= 0)
                    or (m == "slip-" and v[k] >= 0)]
@@ -367,13 +375,13 @@ def _segment(model: DryFriction, mode: tuple, y: np.ndarray, t: float, t_end: fl
     """Integrate one mode from (t, y) to its first event or t_end: (solution, t_e, y_e, guards hit).
     y is the state, followed by n tangent vectors (:meth:`DryFriction.tangent_mode`) when n > 0;
     crossings of ``plane`` go to it."""
-    f, g, gd = model.mode(mode) if n == 0 else model.tangent_mode(mode, n)
-    fun = lambda _t, y: np.asarray(f(y)).ravel()
+    f, g, gd = model.numeric(mode, n)
+    fun = lambda _t, y: f(y)[0]
     extra = {}
     if s.method in ("Radau", "BDF", "LSODA"):
         ys = ca.SX.sym("y", len(y))
-        J = ca.Function("J", [ys], [ca.jacobian(f(ys), ys)])
-        extra["jac"] = lambda _t, y: np.asarray(J(y))
+        J = NumericCall(ca.Function("J", [ys], [ca.jacobian(f.fn(ys), ys)]))
+        extra["jac"] = lambda _t, y: J(y)[0]
     events = _Guards(g, len(model.contacts)).events + ([plane.event()] if plane is not None else [])
     sol = solve_ivp(fun, (t, t_end), y, method=s.method, events=events, rtol=s.rtol, atol=s.atol,
                     dense_output=True, **extra)
@@ -386,7 +394,7 @@ def _segment(model: DryFriction, mode: tuple, y: np.ndarray, t: float, t_end: fl
     i = min((j for j, tj in enumerate(sol.t_events[:2 * len(model.contacts)]) if len(tj)),
             key=lambda j: sol.t_events[j][0])
     ta, ya = (sol.t[-2], sol.y[:, -2]) if len(sol.t) > 1 else (t, y)
-    rate = lambda y: (np.asarray(g(y)).ravel(), np.asarray(gd(y)[0]).ravel())
+    rate = lambda y: (g(y)[0], gd(y)[0])
     te, ye = _polish(fun, rate, i, ta, ya, sol.t[-1], sol.y[:, -1])
     gv, rv = rate(ye)
     hit = [j for j in range(len(gv)) if j == i or gv[j] <= 0 or gv[j] <= 1e-9 * max(-rv[j], 0.0)]
@@ -458,14 +466,14 @@ def simulate_dry(system: System, params, *, t_end: float = 12000.0, t_transient:
 class _Guards:
     """solve_ivp event callables for the guard vector g(x), evaluated once per (t, y)."""
 
-    def __init__(self, g: ca.Function, nc: int) -> None:
+    def __init__(self, g: NumericCall, nc: int) -> None:
         self._g, self._key, self._val = g, None, None
         self.events = [self._event(i) for i in range(2 * nc)]
 
     def _value(self, t: float, y: np.ndarray) -> np.ndarray:
         key = (t, y.tobytes())
         if key != self._key:
-            self._key, self._val = key, np.asarray(self._g(y)).ravel()
+            self._key, self._val = key, self._g(y)[0]
         return self._val
 
     def _event(self, i: int):

@@ -145,7 +145,7 @@ def dry_lyapunov_spectrum(system: System, params, n: int | None = None, *, t_tra
     edges = np.linspace(0, m, max(1, min(blocks, m)) + 1).round().astype(int)
     x, mode, logs, block_sums, lowest, rec_t, rec_v, n_events = _intervals(model, s, x, mode, Q, t_transient, dt,
                                                                            edges, quiet)
-    f = np.asarray(model.mode(mode)[0](x)).ravel()
+    f = model.numeric(mode)[0](x)[0]
     meta = dict(h=h, t_transient=t_transient, t_end=t_end, renorm_every=dt, x_final=x.copy(),
                 names=list(system.state_names))
     res = finish_spectrum(logs, rec_t, rec_v, block_sums, np.diff(edges) * dt, t_end - t_transient,

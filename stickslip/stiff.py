@@ -38,6 +38,34 @@ def sx_function(system: System, name: str) -> ca.Function:
     return ca.Function.load(str(Path(system.folder) / f"{name}.casadi"))
 
 
+class NumericCall:
+    """A CasADi Function of one dense vector, evaluated through its buffer interface: the
+    SWIG conversions of ``fn(x)`` cost ~35 us a call, this ~1 us (the event-driven modes call
+    their right-hand side ~10^5 times a run).  ``call(x)`` returns fresh dense NumPy outputs
+    (vectors 1-D, matrices 2-D); not re-entrant (one input buffer)."""
+
+    def __init__(self, fn: ca.Function) -> None:
+        if fn.n_in() != 1 or not fn.sparsity_in(0).is_dense() or fn.size2_in(0) != 1:
+            raise ValueError(f"NumericCall needs a function of one dense column vector; {fn.name()} has "
+                             f"inputs {[str(fn.sparsity_in(i).dim()) for i in range(fn.n_in())]}")
+        if not all(fn.sparsity_out(i).is_dense() for i in range(fn.n_out())):
+            xs = ca.SX.sym("x", fn.size1_in(0))
+            fn = ca.Function(fn.name(), [xs], [ca.densify(o) for o in fn.call([xs])])
+        self.fn = fn
+        self._x = np.zeros(fn.size1_in(0))
+        self._out = [np.zeros(fn.numel_out(i)) for i in range(fn.n_out())]
+        self._shape = [fn.size_out(i) for i in range(fn.n_out())]
+        self._buf, self._eval = fn.buffer()
+        self._buf.set_arg(0, memoryview(self._x))
+        for i, o in enumerate(self._out):
+            self._buf.set_res(i, memoryview(o))
+
+    def __call__(self, x: np.ndarray) -> list[np.ndarray]:
+        self._x[:] = x
+        self._eval()
+        return [o.copy() if c == 1 else o.reshape((r, c), order="F").copy() for o, (r, c) in zip(self._out, self._shape)]
+
+
 def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
     """Both tolerances finite and > 0, else ParameterError naming the bad one."""
     for name, v in (("rtol", rtol), ("atol", atol)):

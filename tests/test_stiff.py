@@ -1,13 +1,14 @@
 """Adaptive BDF (CVODES) runs: agreement with fine fixed-step RK4, the common grid, bad input."""
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 import pytest
 
 from stickslip.errors import ParameterError
 from stickslip.params import Parameters
 from stickslip.runs import simulate
-from stickslip.stiff import simulate_cvodes
+from stickslip.stiff import NumericCall, simulate_cvodes
 
 
 def test_cvodes_matches_rk4_on_a_smooth_case_to_its_tolerance(system):
@@ -83,3 +84,19 @@ def test_stick_slip_transitions_of_a_cvodes_run_are_crossings_of_the_belt_speed(
     b = poincare_section(ref, "dX_I2", 0.002, direction=+1, system=system)
     assert len(a) == len(b) >= 1
     np.testing.assert_allclose(a.t, b.t, atol=1e-5)
+
+
+def test_numeric_call_matches_the_casadi_call():
+    """The buffer-interface call gives CasADi's own fn(x) results (an independent evaluation path),
+    a sparse Jacobian output densified, and fresh arrays each call; a matrix input is refused."""
+    x = ca.SX.sym("x", 3)
+    fn = ca.Function("f", [x], [ca.jacobian(ca.vertcat(x[0] * x[1], ca.sin(x[2])), x), ca.tanh(x)])
+    call = NumericCall(fn)
+    v = np.array([0.3, -1.2, 2.5])
+    J, t = call(v)
+    assert np.array_equal(J, np.asarray(fn(v)[0])) and J.shape == (2, 3)
+    assert np.array_equal(t, np.asarray(fn(v)[1]).ravel()) and t.shape == (3,)
+    again = call(2 * v)[1]
+    assert not np.array_equal(again, t) and np.array_equal(t, np.tanh(v))
+    with pytest.raises(ValueError, match="one dense column vector"):
+        NumericCall(ca.Function("m", [ca.SX.sym("M", 2, 2)], [ca.SX(1)]))
