@@ -77,20 +77,26 @@ class StickslipFigure(Figure):
             super().show(warn)
 
 
+DPI = 110  # of the figures and their files: text is laid out once, at the resolution it is drawn
+
+
 def _new(nrows: int, ncols: int, w: float = 3.4, h: float = 2.9, **kw):
-    """A :class:`StickslipFigure` on its own Agg canvas and its axes (nrows x ncols, never squeezed)."""
-    fig = StickslipFigure(figsize=(w * ncols, h * nrows))
+    """A :class:`StickslipFigure` on its own Agg canvas and its axes (nrows x ncols, never squeezed),
+    laid out by Matplotlib's tight layout engine when it is drawn."""
+    fig = StickslipFigure(figsize=(w * ncols, h * nrows), dpi=DPI, layout="tight")
     FigureCanvasAgg(fig)
     axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
     return fig, axes
 
 
-def save(fig, path: str | Path, dpi: int = 110) -> Path:
-    """Write ``fig`` to ``path`` atomically (temporary file in the same folder, then rename)."""
+def save(fig, path: str | Path, dpi: int = DPI) -> Path:
+    """Write ``fig`` to ``path`` atomically (temporary file in the same folder, then rename); a
+    figure without a layout engine is cropped to its contents (``bbox_inches="tight"``)."""
     path = Path(path)
     make_folder(path.parent)
+    bbox = None if fig.get_layout_engine() is not None else "tight"
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=(path.suffix[1:] or "png"))
+        fig.savefig(tmp, dpi=dpi, bbox_inches=bbox, format=(path.suffix[1:] or "png"))
     return path
 
 
@@ -129,7 +135,6 @@ def phase_portraits(traj, title: str | None = None, max_points: int = 40000, ref
             axes[r, c].axis("off")
     what = "deviation from the equilibrium" if reference is not None else "dimensionless"
     fig.suptitle((title or "Phase trajectories") + f"  ({_span(traj.t)}, {what})")
-    fig.tight_layout()
     return fig
 
 
@@ -156,7 +161,6 @@ def autoscale_comparison(traj, reference, state: str, title: str | None = None):
     ax.set_title(f"deviation from the equilibrium (+): amplitude {np.ptp(q0):.1e}, at the end "
                  f"{abs(q0[-1]):.1e}", fontsize=9)
     fig.suptitle((title or "Autoscaled versus honest") + f"  ({_span(traj.t)})")
-    fig.tight_layout()
     return fig
 
 
@@ -207,7 +211,6 @@ def poincare_map(points, names: Sequence[str] | None = None, title: str | None =
             axes[r, c].axis("off")
     extra = f"; section {section_label}" if section_label else ""
     fig.suptitle((title or "Poincaré map") + f"  ({len(pts)} crossings{extra})")
-    fig.tight_layout()
     return fig
 
 
@@ -254,7 +257,6 @@ def power_spectra(spectra: Mapping[str, object], title: str | None = None, fmax:
     for c in range(n_panels, nrows * ncols):
         axes.flat[c].axis("off")
     fig.suptitle(title or "Power spectra")
-    fig.tight_layout()
     return fig
 
 
@@ -308,7 +310,6 @@ def bifurcation_diagram(result, title: str | None = None, show_exponents: bool =
     ax.set_title(title or f"Bifurcation diagram over {pname} ({spec.mode} start; {span}; "
                  f"{len(result.points)} points{'; ' + str(len(failed)) + ' failed' if failed else ''})",
                  fontsize=10)
-    fig.tight_layout()
     return fig
 
 
@@ -381,7 +382,6 @@ def regime_map(result, title: str | None = None):
                 axis.set_ticks(idx)
                 axis.set_ticklabels([f"{vals[i]:.3g}" for i in idx])
     fig.suptitle(title or f"Regime map over (${spec.param}$, ${spec.param2}$)")
-    fig.tight_layout()
     return fig
 
 
@@ -486,7 +486,6 @@ def equilibrium_stability(continuation, param: str = "V0", title: str | None = N
         ax2.text(1.01, 1.0, "\n".join(notes), transform=ax2.transAxes, fontsize=7, va="top", ha="left")
     fig.suptitle(title or f"Equilibrium and its stability along ${param}$"
                  + (" (green lines: the paper's cases)" if len(cases) else ""))
-    fig.tight_layout()
     return fig
 
 
@@ -511,7 +510,6 @@ def lyapunov_running(results: Mapping[str, object], title: str | None = None, n_
         ax.set_ylim(-lim, lim)
         ax.legend(fontsize=7, loc="lower right")
     fig.suptitle(title or "Lyapunov exponents (running estimates)")
-    fig.tight_layout()
     return fig
 
 
@@ -537,7 +535,6 @@ def transverse_vs_k(ks: Sequence[float], exps: Mapping[str, Sequence[float]], ti
     ax.legend(fontsize=7)
     ax.set_title(title or r"Stability of synchronisation against the coupling ($\lambda_\perp > 0$: unstable)",
                  fontsize=10)
-    fig.tight_layout()
     return fig
 
 
@@ -549,7 +546,6 @@ def time_series(traj, states: Sequence[str], title: str | None = None):
         ax.set_ylabel(symbol(n))
     axes[-1, 0].set_xlabel(r"$\tau$ [-]")
     fig.suptitle(title or "Time series")
-    fig.tight_layout()
     return fig
 
 
