@@ -1,8 +1,10 @@
 """``stickslip reproduce``: the whole story of the paper, with embedded defaults.
 
-Stages: (1) the tasks are queued on a process pool -- the two paper cases (section 5: V0 = 0.002
-and 0.05, zero start, RK4 h = 0.001, tau in [10,000, 12,000]), ``derivation.verify``, perturbed
-starts for a few k, probe belt speeds; (2) meanwhile, here: the equilibrium branch along V0 and
+Stages: (1) the tasks are queued on a process pool -- the transients tau in [0, 10,000] of every
+paper-protocol start in one SIMD batch, which unlocks the runs from there: the two paper cases
+(section 5: V0 = 0.002 and 0.05, zero start, RK4 h = 0.001, tau in [10,000, 12,000]), perturbed
+starts for a few k, probe belt speeds; ``derivation.verify``, the orbits and the eps study;
+(2) meanwhile, here: the equilibrium branch along V0 and
 the k-independence of the zero start; (3) each finished case unlocks its Lyapunov spectrum and
 transverse exponents; (4) figures, ``summary.json`` and ``report.md`` are written (atomically).
 """
@@ -25,22 +27,40 @@ from .schedule import Scheduler
 from .settings import FULL, K_CHECK_SPAN, QUICK, Settings
 from .summary import build_summary, equilibrium_entry, transverse_table
 from .objects import draw_diagram, task_convergence, task_orbits
-from .tasks import task_case, task_exponents, task_regime, task_variant, task_verify
+from .tasks import task_case, task_exponents, task_regime, task_transients, task_variant, task_verify
+
+
+def _starts(st: Settings) -> list[tuple[tuple, tuple]]:
+    """(tag, (V0, k, perturbation)) of every paper-protocol run known at the start: the cases,
+    their perturbed starts at each k, the probes."""
+    out = [(("case", i), (V0, st.k, 0.0)) for i, V0 in enumerate(st.cases)]
+    out += [(("perturbed", i, k), (V0, k, st.perturbation)) for i, V0 in enumerate(st.cases) for k in st.k_values]
+    return out + [(("probe", V0), (V0, st.k, 0.0)) for V0 in st.probes]
 
 
 def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
-    sd, T = st.to_dict(), st.t_end
-    for i, V0 in enumerate(st.cases):
-        sched.push(0, T, ("case", i), task_case, i, V0, st.k, sd, str(out))
+    """The transients of every start (one batch) first; then verify, the orbits and the eps study."""
+    sd = st.to_dict()
+    if st.t_transient > st.h:
+        sched.push(0, len(_starts(st)) * st.t_transient, ("transients",), task_transients,
+                   [m for _, m in _starts(st)], sd)
+    else:
+        _queue_runs(sched, st, out, {})
     sched.push(2, 1500.0, ("verify",), task_verify)
     sched.push(2, 2500.0, ("orbits",), task_orbits, sd)
     for V0 in st.cases:
         sched.push(2, 20000.0, ("convergence", V0), task_convergence, V0, st.k, sd)
-    for i, V0 in enumerate(st.cases):
-        for k in st.k_values:
-            sched.push(3, T + 4 * st.lyapunov_span_scan, ("perturbed", i, k), task_regime, V0, k, sd, st.perturbation)
-    for V0 in st.probes:  # early: a transversally unstable probe unlocks its perturbed start
-        sched.push(2, T + 4 * st.lyapunov_span_scan, ("probe", V0), task_regime, V0, st.k, sd, 0.0)
+
+
+def _queue_runs(sched: Scheduler, st: Settings, out: Path, states: dict) -> None:
+    """The paper-protocol runs, each from its state at t_transient in ``states`` (by tag) when there."""
+    sd, T = st.to_dict(), st.t_end - st.t_transient
+    for tag, (V0, k, d) in _starts(st):
+        if tag[0] == "case":
+            sched.push(0, T, tag, task_case, tag[1], V0, k, sd, str(out), states.get(tag))
+        else:  # probes early: a transversally unstable probe unlocks its perturbed start
+            sched.push(2 if tag[0] == "probe" else 3, T + 4 * st.lyapunov_span_scan, tag, task_regime, V0, k, sd, d,
+                       states.get(tag))
 
 
 def _queue_variants(sched: Scheduler, st: Settings) -> dict:
@@ -56,9 +76,12 @@ def _queue_variants(sched: Scheduler, st: Settings) -> dict:
     return folders
 
 
-def _unlock(sched: Scheduler, st: Settings, tag: tuple, result) -> None:
-    """A finished case unlocks its Lyapunov spectrum and transverse exponents (from x(t_transient));
-    a probe whose synchronous motion is transversally unstable, the perturbed start at that V0."""
+def _unlock(sched: Scheduler, st: Settings, out: Path, tag: tuple, result) -> None:
+    """The transients unlock the runs; a finished case its Lyapunov spectrum and transverse
+    exponents (from x(t_transient)); a probe whose synchronous motion is transversally unstable,
+    the perturbed start at that V0."""
+    if tag == ("transients",):
+        _queue_runs(sched, st, out, {t: x for (t, _), x in zip(_starts(st), result)})
     if tag[0] == "probe" and result.get("synchronisation") == "unstable":
         sched.push(3, st.t_end + 4 * st.lyapunov_span_scan, ("probe perturbed", tag[1]), task_regime, tag[1], st.k,
                    st.to_dict(), st.perturbation)
@@ -137,7 +160,8 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
     system = System.load()
     with Scheduler(executor, workers) as sched:
         _queue_first(sched, st, out)
-        bar = progress(len(sched.queue) + len(st.cases) * (1 + len(st.k_values)), quiet, 1, "task", "reproduce")
+        bar = progress(len(sched.queue) + len(_starts(st)) * (st.t_transient > st.h) + len(st.cases) * (1 + len(st.k_values)),
+                       quiet, 1, "task", "reproduce")
         sched.start()
         main = _main_stage(system, st, out)
         sched.mark("main: continuation, k check, equilibria")
@@ -146,7 +170,7 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
         if bar is not None:
             bar.total += len(main["variants"]) * len(st.cases)
         try:
-            results = sched.drain(lambda tag, r: _unlock(sched, st, tag, r), bar)
+            results = sched.drain(lambda tag, r: _unlock(sched, st, out, tag, r), bar)
         finally:
             if bar is not None:
                 bar.close()

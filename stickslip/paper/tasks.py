@@ -40,15 +40,58 @@ def _model(V0: float, k: float) -> tuple[System, Parameters]:
     return system, Parameters.defaults(system, V0=V0, k=k)
 
 
-def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None = None, restart=None):
+#: how the transients of :func:`task_transients` ran, in each continued run's metadata
+BATCH_TRANSIENT = ("RK4 at h in one SIMD batch with the other paper-protocol starts (stickslip_run_lanes; "
+                   "equal to a single run to round-off, not bit for bit)")
+
+
+def _start(system: System, st: Settings, perturbation: float) -> np.ndarray:
+    """The zero state plus ``perturbation`` on ``st.perturb_state`` (0: the paper's zero start)."""
+    return system.check_state({st.perturb_state: perturbation} if perturbation else None, "x0")
+
+
+def task_transients(members: list, s: dict) -> list[np.ndarray]:
+    """The transients tau in [0, t_transient] at h of the paper protocol's starts ``members``
+    ((V0, k, perturbation) each, :func:`_start`) as one SIMD batch on all cores; returns the state
+    at t_transient of each, from which :func:`_run` records the window."""
+    st = Settings(**s)
+    system = System.load()
+    ps = [Parameters.defaults(system, V0=V0, k=k) for V0, k, _ in members]
+    x0 = np.stack([_start(system, st, d) for *_, d in members])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", StepSizeWarning)  # the window's own run is monitored
+        runs = simulate(system, ps, t_end=st.t_transient, t_transient=st.t_transient - st.h, h=st.h, x0=x0,
+                        record_every=1, quiet=True)
+    return [r.x[-1].copy() for r in runs]
+
+
+def _continue(system: System, p: Parameters, st: Settings, x0: np.ndarray, transient: np.ndarray,
+              every: int) -> Trajectory:
+    """The paper protocol's window [t_transient, t_end] at st.h from the state ``transient`` that
+    :func:`task_transients` reached from x0; the metadata describe the whole run from x0."""
+    traj = simulate(system, p, t_end=st.t_end - st.t_transient, h=st.h, x0=transient, record_every=every,
+                    quiet=True)
+    t = (round(st.t_transient / st.h) + every * np.arange(len(traj.t))) * st.h
+    meta = dict(traj.meta, x0=list(map(float, x0)),
+                t_end=st.t_end, t_transient=st.t_transient,
+                transient={"tau": st.t_transient, "state": list(map(float, transient)), "method": BATCH_TRANSIENT})
+    return Trajectory(t, traj.x, traj.names, meta)
+
+
+def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None = None, restart=None,
+         transient: np.ndarray | None = None):
     """The paper protocol: from x0 (zeros) to t_end, recording [t_transient, t_end] (every
-    record_every steps at st.h: the same sample spacing at a smaller h).  ``restart``: (tau,
-    state) of an earlier run: continue from there, settle for half ``lyapunov_span_scan`` and record
-    a window as long as the paper's (times on the clock of the earlier run)."""
+    record_every steps at st.h: the same sample spacing at a smaller h); at st.h from
+    ``transient``, the state at t_transient of a batch (:func:`task_transients`), when given.
+    ``restart``: (tau, state) of an earlier run: continue from there, settle for half
+    ``lyapunov_span_scan`` and record a window as long as the paper's (times on the clock of the
+    earlier run)."""
     h = st.h if h is None else h
     every = int(round(st.record_every * st.h / h))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StepSizeWarning)  # recorded in the metadata and flagged in the label
+        if restart is None and transient is not None and h == st.h:
+            return _continue(system, p, st, system.check_state(x0, "x0"), transient, every)
         if restart is None:
             return simulate(system, p, t_end=st.t_end, t_transient=st.t_transient, h=h, x0=x0, record_every=every,
                             quiet=True)
@@ -138,13 +181,13 @@ def _draw_case(index: int, V0: float, k: float, traj, sec, spectra, at_rest: boo
     return names
 
 
-def task_case(index: int, V0: float, k: float, s: dict, out: str) -> dict:
-    """Simulate a paper case from zero, draw its figures, and measure section, spectra,
-    synchronisation, stick-slip and the equilibrium."""
+def task_case(index: int, V0: float, k: float, s: dict, out: str, transient: np.ndarray | None = None) -> dict:
+    """Simulate a paper case from zero (from ``transient``, its state at t_transient, when given),
+    draw its figures, and measure section, spectra, synchronisation, stick-slip and the equilibrium."""
     t0 = time.perf_counter()
     st = Settings(**s)
     system, p = _model(V0, k)
-    traj = _run(system, p, st)
+    traj = _run(system, p, st, transient=transient)
     t_sim = time.perf_counter() - t0
     amp = amplitude(traj.x, system.n_positions)
     at_rest = amp < AMPLITUDE_TOL  # crossings of round-off-sized wiggles are no Poincare map
@@ -200,20 +243,21 @@ def _exponents_fn(system, p, h: float, synchronous: bool, cache: dict):
     return f
 
 
-def task_regime(V0: float, k: float, s: dict, perturbation: float) -> dict:
+def task_regime(V0: float, k: float, s: dict, perturbation: float, transient: np.ndarray | None = None) -> dict:
     """The label of the run from the zero state plus ``perturbation`` on one subsystem-II
     coordinate (0: the paper's protocol), with its evidence (:func:`stickslip.evidence.label_motion`:
     the window extended while the label is unsettled, within 4 windows), at a step the stiffness
     monitor accepts (:func:`step_adequate`).  Exponents (in-manifold when the run is exactly
-    synchronous, else the full spectrum) over ``lyapunov_span_scan`` from the last window's start."""
+    synchronous, else the full spectrum) over ``lyapunov_span_scan`` from the last window's start;
+    ``transient``: the state at t_transient of a batch (:func:`task_transients`)."""
     st = Settings(**s)
     t0 = time.perf_counter()
     system, p = _model(V0, k)
-    x0 = {st.perturb_state: perturbation} if perturbation else None
+    x0 = _start(system, st, perturbation) if perturbation else None
     cache: dict = {}
 
     def run(h, restart):
-        traj = _run(system, p, st, x0, h, restart)
+        traj = _run(system, p, st, x0, h, restart, transient)
         sync = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, traj.x))) == 0.0
         cache.clear()
         cache["sync"] = sync
