@@ -47,7 +47,7 @@ def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
     else:
         _queue_runs(sched, st, out, {})
     sched.push(2, 1500.0, ("verify",), task_verify)
-    sched.push(2, 2500.0, ("orbits",), task_orbits, sd)
+    sched.push(2, 40000.0, ("orbits",), task_orbits, sd)  # costs: tau of RK4 work (orbits: ~10 s measured)
     for V0 in st.cases:
         sched.push(2, 20000.0, ("convergence", V0), task_convergence, V0, st.k, sd)
 
@@ -58,9 +58,8 @@ def _queue_runs(sched: Scheduler, st: Settings, out: Path, states: dict) -> None
     for tag, (V0, k, d) in _starts(st):
         if tag[0] == "case":
             sched.push(0, T, tag, task_case, tag[1], V0, k, sd, str(out), states.get(tag))
-        else:  # probes early: a transversally unstable probe unlocks its perturbed start
-            sched.push(2 if tag[0] == "probe" else 3, T + 4 * st.lyapunov_span_scan, tag, task_regime, V0, k, sd, d,
-                       states.get(tag))
+        else:  # a flagged run repeats at h/n and h/2n (~3x on average): before the variants
+            sched.push(2, 3 * (T + 4 * st.lyapunov_span_scan), tag, task_regime, V0, k, sd, d, states.get(tag))
 
 
 def _queue_variants(sched: Scheduler, st: Settings) -> dict:
@@ -70,7 +69,6 @@ def _queue_variants(sched: Scheduler, st: Settings) -> dict:
     folders = {name: str(derive_variant(name)) for name in VARIANTS}
     for name, folder in folders.items():
         for V0 in st.cases:
-            # before the perturbed starts: a flagged variant re-runs at a smaller step, the longest task
             sched.push(2, st.t_end + 4 * st.lyapunov_span_scan, ("variant", name, V0), task_variant, name, folder, V0,
                        st.to_dict())
     return folders

@@ -5,11 +5,13 @@ any Executor can run it.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
 import time
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -45,11 +47,23 @@ BATCH_TRANSIENT = ("RK4 at h in one SIMD batch with the other paper-protocol sta
                    "equal to a single run to round-off, not bit for bit)")
 
 
+def _quiet_steps(task):
+    """A task with StepSizeWarning off: a flagged step is in each run's metadata and in its label.
+    Set once per task, around any threads it starts (``warnings.catch_warnings`` is not thread-safe)."""
+    @functools.wraps(task)
+    def wrapped(*args, **kw):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", StepSizeWarning)
+            return task(*args, **kw)
+    return wrapped
+
+
 def _start(system: System, st: Settings, perturbation: float) -> np.ndarray:
     """The zero state plus ``perturbation`` on ``st.perturb_state`` (0: the paper's zero start)."""
     return system.check_state({st.perturb_state: perturbation} if perturbation else None, "x0")
 
 
+@_quiet_steps
 def task_transients(members: list, s: dict) -> list[np.ndarray]:
     """The transients tau in [0, t_transient] at h of the paper protocol's starts ``members``
     ((V0, k, perturbation) each, :func:`_start`) as one SIMD batch on all cores; returns the state
@@ -58,10 +72,8 @@ def task_transients(members: list, s: dict) -> list[np.ndarray]:
     system = System.load()
     ps = [Parameters.defaults(system, V0=V0, k=k) for V0, k, _ in members]
     x0 = np.stack([_start(system, st, d) for *_, d in members])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", StepSizeWarning)  # the window's own run is monitored
-        runs = simulate(system, ps, t_end=st.t_transient, t_transient=st.t_transient - st.h, h=st.h, x0=x0,
-                        record_every=1, quiet=True)
+    runs = simulate(system, ps, t_end=st.t_transient, t_transient=st.t_transient - st.h, h=st.h, x0=x0,
+                    record_every=1, quiet=True)
     return [r.x[-1].copy() for r in runs]
 
 
@@ -88,17 +100,15 @@ def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None =
     earlier run)."""
     h = st.h if h is None else h
     every = int(round(st.record_every * st.h / h))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", StepSizeWarning)  # recorded in the metadata and flagged in the label
-        if restart is None and transient is not None and h == st.h:
-            return _continue(system, p, st, system.check_state(x0, "x0"), transient, every)
-        if restart is None:
-            return simulate(system, p, t_end=st.t_end, t_transient=st.t_transient, h=h, x0=x0, record_every=every,
-                            quiet=True)
-        t0, state = restart
-        settle, window = st.lyapunov_span_scan / 2, st.t_end - st.t_transient
-        traj = simulate(system, p, t_end=settle + window, t_transient=settle, h=h, x0=state, record_every=every,
+    if restart is None and transient is not None and h == st.h:
+        return _continue(system, p, st, system.check_state(x0, "x0"), transient, every)
+    if restart is None:
+        return simulate(system, p, t_end=st.t_end, t_transient=st.t_transient, h=h, x0=x0, record_every=every,
                         quiet=True)
+    t0, state = restart
+    settle, window = st.lyapunov_span_scan / 2, st.t_end - st.t_transient
+    traj = simulate(system, p, t_end=settle + window, t_transient=settle, h=h, x0=state, record_every=every,
+                    quiet=True)
     return Trajectory(traj.t + t0, traj.x, traj.names, dict(traj.meta, restart_tau=t0))
 
 
@@ -124,29 +134,35 @@ def step_adequate(run, h: float, shortest=None, max_halvings: int = 4) -> tuple[
     smaller step (first h / n, n the smallest whole number that brings the step below
     ``shortest()``, the step :func:`stuck_step` predicted from the last run; then halving),
     restarted from the flagged run's first recorded state; once inside RK4's stability
-    region, once more at half that step: the label must agree.  Returns the motion, the step used,
-    and ``{"tried": [[h, label, flagged, max h|lambda|], ...], "verdict_check": ..., "note": ...}``."""
+    region, once more at half that step: the label must agree.  Each re-run's half step runs
+    ahead in a thread (it is the check or the next try: no extra work, both cores at the end of a
+    reproduction), so ``run`` must be thread-safe.  Returns the motion, the step used, and
+    ``{"tried": [[h, label, flagged, max h|lambda|], ...], "verdict_check": ..., "note": ...}``."""
     m = run(h, None)
 
     def row(h_, mm):
         return [h_, mm.label.text, mm.label.flagged, (mm.evidence.get("stiffness") or {}).get("max_h_lambda")]
 
-    tried, start = [row(h, m)], m.start
+    tried, start, half = [row(h, m)], m.start, None
     rec = {"tried": tried, "verdict_check": None, "note": "inside RK4's stability region at the paper's step"}
     if m.label.flagged:
         h0, bound = h, (shortest() if shortest is not None else 0.0)
         n = min(max(2, math.ceil(h0 / bound - 1e-9)) if bound > 0 else 2, 2 ** max_halvings)
         h = h0 / n  # h / n, n whole: the same sample spacing and end time
-        m = run(h, start)
-        tried.append(row(h, m))
-        while m.label.flagged and len(tried) <= max_halvings:
-            h /= 2
+        with ThreadPoolExecutor(max_workers=1) as pool:  # h/2 ahead: the check or the next try (GIL released in C)
+            ahead = pool.submit(run, h / 2, start)
             m = run(h, start)
             tried.append(row(h, m))
+            while m.label.flagged and len(tried) <= max_halvings:
+                h /= 2
+                m = ahead.result()
+                tried.append(row(h, m))
+                ahead = pool.submit(run, h / 2, start)
+            half = None if m.label.flagged else ahead.result()
+            ahead.cancel()
     if m.label.flagged:
         rec["note"] = f"could not: still outside RK4's stability region at h = {h:g}"
-    elif len(tried) > 1:
-        half = run(h / 2, start)
+    elif half is not None:
         same = (half.label.regime, half.label.attractor) == (m.label.regime, m.label.attractor)
         rec["verdict_check"] = {"h": h, "h_half": h / 2, "label_half": half.label.text, "same": same}
         rec["note"] = (f"re-run at h = {h:g} from the state at tau = {start[0]:,.0f}: inside the region, same label at "
@@ -181,6 +197,7 @@ def _draw_case(index: int, V0: float, k: float, traj, sec, spectra, at_rest: boo
     return names
 
 
+@_quiet_steps
 def task_case(index: int, V0: float, k: float, s: dict, out: str, transient: np.ndarray | None = None) -> dict:
     """Simulate a paper case from zero (from ``transient``, its state at t_transient, when given),
     draw its figures, and measure section, spectra, synchronisation, stick-slip and the equilibrium."""
@@ -243,6 +260,7 @@ def _exponents_fn(system, p, h: float, synchronous: bool, cache: dict):
     return f
 
 
+@_quiet_steps
 def task_regime(V0: float, k: float, s: dict, perturbation: float, transient: np.ndarray | None = None) -> dict:
     """The label of the run from the zero state plus ``perturbation`` on one subsystem-II
     coordinate (0: the paper's protocol), with its evidence (:func:`stickslip.evidence.label_motion`:
@@ -254,21 +272,20 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float, transient: np
     t0 = time.perf_counter()
     system, p = _model(V0, k)
     x0 = _start(system, st, perturbation) if perturbation else None
-    cache: dict = {}
+    caches: dict = {}  # per step h: the run's sync flag, stuck step and exponents
 
     def run(h, restart):
         traj = _run(system, p, st, x0, h, restart, transient)
         sync = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, traj.x))) == 0.0
-        cache.clear()
-        cache["sync"] = sync
-        cache["shortest"] = stuck_step(system, p, traj, h)
+        c = caches[h] = {"sync": sync, "shortest": stuck_step(system, p, traj, h)}
         return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
                             record_every=int(round(st.record_every * st.h / h)), section=_section(st),
-                            exponents=_exponents_fn(system, p, h, sync, cache), lyapunov_span=st.lyapunov_span_scan,
+                            exponents=_exponents_fn(system, p, h, sync, c), lyapunov_span=st.lyapunov_span_scan,
                             budget=None if restart is None else 0.0)
 
-    motion, h, step = step_adequate(run, st.h, lambda: cache["shortest"])
-    traj, sync_run = motion.trajectory, cache["sync"]
+    motion, h, step = step_adequate(run, st.h, lambda: caches[st.h]["shortest"])
+    traj, cache = motion.trajectory, caches[h]  # the adopted step's, not the h/2 check's
+    sync_run = cache["sync"]
     fn = _exponents_fn(system, p, h, sync_run, cache)
     if "x0" not in cache or not np.array_equal(cache["x0"], traj.x[0]):
         fn(traj.x[0], st.lyapunov_span_scan)
@@ -291,6 +308,7 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float, transient: np
             **extra, "seconds": time.perf_counter() - t0}
 
 
+@_quiet_steps
 def task_variant(name: str, folder: str, V0: float, s: dict) -> dict:
     """The paper protocol (zero start, h, [t_transient, t_end]) on an erratum variant of the model
     (``derivation.variants``) at belt speed V0, labelled with its evidence at an adequate step
@@ -301,21 +319,21 @@ def task_variant(name: str, folder: str, V0: float, s: dict) -> dict:
     system = System.load(folder)
     p = Parameters.defaults(system, V0=V0, k=st.k)
 
-    shortest: dict = {}
+    shortest: dict = {}  # per step h
     # V0 = 0.05: the question is whether a variant's motion settles on a periodic orbit: up to two
     # windows more (each twice the last) for slow convergence; the other case is labelled as run
     budget = 6 * (st.t_end - st.t_transient) if V0 == max(st.cases) else 0.0
 
     def run(h, restart):
         traj = _run(system, p, st, None, h, restart)
-        shortest["h"] = stuck_step(system, p, traj, h)
+        shortest[h] = stuck_step(system, p, traj, h)
         sync = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, traj.x))) == 0.0
         return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
                             record_every=int(round(st.record_every * st.h / h)), section=_section(st),
                             exponents=_exponents_fn(system, p, h, sync, {}), lyapunov_span=st.lyapunov_span_scan,
                             budget=budget if restart is None else 0.0)
 
-    motion, h, step = step_adequate(run, st.h, lambda: shortest["h"])
+    motion, h, step = step_adequate(run, st.h, lambda: shortest[st.h])
     return {"variant": name, "V0": V0, **motion.to_dict(), "span": motion.span, "h": h, "step": step,
             "amplitude": motion.evidence["amplitude"], "synchronous": motion.evidence.get("synchronous"),
             "notes": system.manifest.get("variant", {}).get("notes"), "seconds": time.perf_counter() - t0}
