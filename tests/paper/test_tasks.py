@@ -2,9 +2,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from stickslip.paper.settings import Settings
-from stickslip.paper.tasks import BATCH_TRANSIENT, _model, _run, task_transients
+from stickslip.paper.tasks import BATCH_TRANSIENT, _model, _run, step_adequate, task_transients
 
 
 def test_a_batched_transient_continues_like_the_single_run():
@@ -34,3 +35,40 @@ def test_a_smaller_step_runs_the_whole_protocol():
     system, p = _model(0.05, 0.1)
     got = _run(system, p, st, None, st.h / 2, transient=np.full(system.n_states, 7.0))
     assert "transient" not in got.meta and got.meta["h"] == st.h / 2 and abs(got.x[0, 0]) < 1.0
+
+
+def _fake_run(flagged_above: float, calls: list):
+    """run(h, restart) -> Motion, flagged while h > flagged_above; records each call's h."""
+    from stickslip.evidence import Motion
+    from stickslip.regimes import Label
+
+    def run(h, restart):
+        calls.append(h)
+        flag = h > flagged_above
+        return Motion(Label("periodic", f"periodic at {h:g}", "periodic", "fake", flag),
+                      {"span": [0.0, 1.0], "stiffness": {"max_h_lambda": h * 1e3}}, start=(0.0, np.zeros(2)))
+    return run
+
+
+@pytest.mark.parametrize("flagged_above, n_first, adopted", [(1.0, 1, 1.0), (0.3, 4, 0.25), (0.2, 4, 0.125),
+                                                            (0.05, 4, 0.03125)])
+def test_step_adequate_runs_each_step_once(flagged_above, n_first, adopted):
+    """The half step computed ahead in a thread is the check or the next try: the steps run are
+    exactly h, h/n, h/2n, ... down to the adopted step and its half (closed form of the sequence),
+    each once; the check is the adopted step's half."""
+    calls: list = []
+    m, h, rec = step_adequate(_fake_run(flagged_above, calls), 1.0, lambda: 0.26)
+    assert h == adopted and not m.label.flagged
+    expected = [1.0] if adopted == 1.0 else [1.0] + [1.0 / n_first / 2 ** i for i in range(10)
+                                                    if 1.0 / n_first / 2 ** i >= adopted / 2]
+    assert sorted(calls, reverse=True) == expected
+    assert [r[0] for r in rec["tried"]] == [c for c in expected if c >= adopted]
+    assert rec["verdict_check"] is None if adopted == 1.0 else rec["verdict_check"]["h_half"] == adopted / 2
+
+
+def test_step_adequate_gives_up_after_max_halvings():
+    calls: list = []
+    m, h, rec = step_adequate(_fake_run(1e-9, calls), 1.0, lambda: 0.5, max_halvings=2)
+    assert m.label.flagged and rec["note"].startswith("could not") and rec["verdict_check"] is None
+    assert [r[0] for r in rec["tried"]] == [1.0, 0.5, 0.25]
+    assert set(calls) <= {1.0, 0.5, 0.25, 0.125} and len(calls) == len(set(calls))  # at most one run ahead, unused
