@@ -207,6 +207,18 @@ def test_paper_orbit_at_0075_is_in_phase_stable_and_transversally_unstable(syste
             "synchronisation_stable", "trivial_multiplier_error", "residual"} <= set(d)
 
 
+def test_orbit_from_a_given_run_matches_its_own_run(system):
+    """``traj=``: a run made elsewhere (here a batch member, equal to the single run to round-off,
+    over a shorter record) seeds the same orbit as orbit_from_run's own run: same period to the
+    shooting tolerance, and no new run is made (a record at another step size sets the step)."""
+    p = Parameters.paper(V0=0.075, k=0.1)
+    run = simulate(system, [p, p.replace(V0=0.02)], t_end=12000.0, t_transient=11000.0, record_every=10,
+                   quiet=True)[0]
+    given = orbit_from_run(system, p, traj=run)
+    assert given.period == pytest.approx(orbit_from_run(system, p).period, abs=1e-8)
+    assert given.synchronous and abs(given.h - run.meta["h"]) < 1e-4 * run.meta["h"]  # period / whole steps
+
+
 def test_paper_orbit_at_005_does_not_exist_from_the_zero_start(system):
     with pytest.raises(ConvergenceError, match="at rest"):
         orbit_from_run(system, Parameters.paper(V0=0.05, k=0.1))

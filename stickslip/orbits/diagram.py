@@ -146,30 +146,40 @@ def _regime(o: dict) -> str:
             f"largest non-trivial |multiplier| {abs(lead):.4g}")
 
 
+def run_orbit(system, params, **kw) -> tuple[dict | None, str | None]:
+    """(:func:`orbit_from_run` as a dict, None), or (None, why there is none)."""
+    try:
+        return orbit_from_run(system, params, **kw).to_dict(), None
+    except ConvergenceError as exc:
+        return None, str(exc)
+
+
+def orbit_entry(param: str, value: float, from_run: dict | None, note: str | None, on_branches: list) -> dict:
+    """The orbits found at ``param = value``: from the run (or why not) and on the branches, whether
+    any exists, and the regime the first one implies."""
+    found = ([from_run] if from_run else []) + list(on_branches)
+    return {"from_run": from_run, "from_run_note": note, "on_branches": list(on_branches), "exists": bool(found),
+            "regime": _regime(found[0]) if found else
+            f"no periodic orbit found at {param} = {value:g} (from the run: {note})"}
+
+
 def paper_orbit_summary(system, params: Parameters, values=(0.05, 0.075), *, param: str = "V0",
                         branches=None, t_transient: float = 10000.0,
-                        t_end: float = 12000.0, h: float = 1e-3, x0=None, quiet: bool | None = True) -> dict:
+                        t_end: float = 12000.0, h: float = 1e-3, x0=None, quiet: bool | None = True,
+                        runs=None) -> dict:
     """For each value of ``param``: the orbit the motion from ``x0`` (zeros) settles on, if it is
-    periodic (``orbit_from_run``; else why not), and every cycle of ``branches`` (from
-    :func:`bifurcation_branches`) at that value.  Returns {value: {"from_run": dict | None,
-    "from_run_note", "on_branches": [dict], "exists": bool, "regime": str}}."""
+    periodic (``orbit_from_run``, on ``runs[value]`` when given, else a new run; else why not),
+    and every cycle of ``branches`` (from :func:`bifurcation_branches`) at that value.  Returns
+    {value: {"from_run": dict | None, "from_run_note", "on_branches": [dict], "exists": bool,
+    "regime": str}} (:func:`orbit_entry`)."""
     out = {}
     for v in values:
         p = params.replace(**{param: v})
-        entry: dict = {"from_run": None, "from_run_note": None, "on_branches": []}
-        try:
-            o = orbit_from_run(system, p, t_transient=t_transient, t_end=t_end, h=h, x0=x0, quiet=quiet)
-            entry["from_run"] = o.to_dict()
-        except ConvergenceError as exc:
-            entry["from_run_note"] = str(exc)
-        if branches:
-            entry["on_branches"] = orbit_at(system, params, param, v, branches)
-        found = ([entry["from_run"]] if entry["from_run"] else []) + entry["on_branches"]
-        entry["exists"] = bool(found)
-        entry["regime"] = (_regime(found[0]) if found else
-                           f"no periodic orbit found at {param} = {v:g} (from the run: {entry['from_run_note']})")
-        out[float(v)] = entry
+        fr, note = run_orbit(system, p, t_transient=t_transient, t_end=t_end, h=h, x0=x0, quiet=quiet,
+                             traj=(runs or {}).get(v))
+        out[float(v)] = orbit_entry(param, v, fr, note, orbit_at(system, params, param, v, branches) if branches
+                                    else [])
     return out
 
 
-__all__ = ["bifurcation_branches", "json_ready", "orbit_at", "paper_orbit_summary"]
+__all__ = ["bifurcation_branches", "json_ready", "orbit_at", "orbit_entry", "paper_orbit_summary", "run_orbit"]

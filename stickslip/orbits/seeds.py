@@ -23,6 +23,7 @@ import numpy as np
 from ..errors import ConvergenceError, SimulationError
 from ..sections import linear_form, poincare_section
 from ..runs import simulate
+from ..trajectory import Trajectory
 from .shooting import PeriodicOrbit, periodic_orbit
 
 _FORMS: dict = {}
@@ -138,17 +139,22 @@ def _recurrence(sec, size: float, max_multiple: int, rtol: float) -> tuple[int, 
 
 def orbit_from_run(system, params, *, t_transient: float = 10000.0, t_end: float = 12000.0, h: float = 1e-3,
                    x0=None, record_every: int = 10, plane=None, n_segments: int = 1, max_multiple: int = 8,
-                   rtol: float = 1e-3, tol: float = 1e-10, quiet: bool | None = None, groups=None) -> PeriodicOrbit:
+                   rtol: float = 1e-3, tol: float = 1e-10, quiet: bool | None = None, groups=None,
+                   traj: Trajectory | None = None) -> PeriodicOrbit:
     """The periodic orbit the motion from ``x0`` settles on: run to ``t_end`` (tau), take the
     Poincaré section ``plane`` (a state name or linear form; default the state that varies most,
     through its mean, upward) over [t_transient, t_end], find the smallest k <= ``max_multiple``
     for which the last section point returns (within ``rtol`` of the attractor's size) and
-    solve by shooting from it with the period of those k returns.
+    solve by shooting from it with the period of those k returns.  ``traj``: that run, already
+    made (its whole record is used, its step h is the shooting's; the run options are then unused).
 
     ConvergenceError when the motion settles at rest, has fewer than three returns, or does not
     return (quasi-periodic or chaotic motion: say which was seen)."""
-    traj = simulate(system, params, t_end=t_end, h=h, x0=x0, t_transient=t_transient,
-                    record_every=record_every, quiet=quiet)
+    if traj is None:
+        traj = simulate(system, params, t_end=t_end, h=h, x0=x0, t_transient=t_transient,
+                        record_every=record_every, quiet=quiet)
+    else:
+        h, t_transient, t_end = float(traj.meta.get("h", h)), float(traj.t[0]), float(traj.t[-1])
     p = system.check_parameters(params)
     spread = np.ptp(traj.x, axis=0)
     if float(np.max(spread)) <= 1e-9 * (1 + float(np.max(np.abs(traj.x)))):

@@ -12,7 +12,7 @@ from pathlib import Path
 from .. import plots
 from ..convergence import convergence_study
 from ..orbit_plots import complete_bifurcation_diagram
-from ..orbits import bifurcation_branches, json_ready, paper_orbit_summary
+from ..orbits import bifurcation_branches, json_ready, orbit_at, orbit_entry
 from ..params import Parameters
 from ..system import System
 from .settings import Settings
@@ -22,20 +22,26 @@ DIAGRAM_FIGURE = "fig_bifurcation_complete.png"
 
 def task_orbits(s: dict) -> dict:
     """The complete bifurcation diagram in V0 at the settings' k (its figure: :func:`draw_diagram`) and
-    the periodic orbits, if any, at the cases and probes (from the paper protocol's run and on
-    the computed cycle branches), with their periods and Floquet multipliers."""
+    the periodic orbits on its cycle branches at the cases and probes, with their periods and
+    Floquet multipliers (the orbits of the runs themselves come from the case and probe tasks:
+    :func:`join_orbits`)."""
     st = Settings(**s)
     t0 = time.perf_counter()
     system = System.load()
     p = Parameters.defaults(system, k=st.k)
     a, b, n = st.continuation
     diagram = bifurcation_branches(system, p, "V0", a, b, n=int(n), h=st.h)
-    values = tuple(sorted({*st.cases, *st.probes}))
-    orbits = paper_orbit_summary(system, p, values, branches=diagram["objects"], t_transient=st.t_transient,
-                                 t_end=st.t_end, h=st.h)
-    diagram = json_ready(diagram)
-    return {"diagram": diagram, "orbits": {f"{v:g}": o for v, o in orbits.items()}, "figure": DIAGRAM_FIGURE,
+    on = {f"{v:g}": orbit_at(system, p, "V0", v, diagram["objects"]) for v in sorted({*st.cases, *st.probes})}
+    return {"diagram": json_ready(diagram), "on_branches": on, "figure": DIAGRAM_FIGURE,
             "seconds": time.perf_counter() - t0}
+
+
+def join_orbits(task: dict, runs: list[dict]) -> dict:
+    """The orbits at each case and probe: the orbit its paper-protocol run settles on (the
+    ``"orbit"`` a case or probe task found on its own record, :func:`stickslip.orbits.run_orbit`)
+    with the cycles of the orbits task's branches at that V0 (:func:`stickslip.orbits.orbit_entry`)."""
+    by_value = {f"{r['V0']:g}": r["orbit"] for r in runs}
+    return {key: orbit_entry("V0", float(key), *by_value[key], on) for key, on in task["on_branches"].items()}
 
 
 def draw_diagram(task: dict, runs: list[dict], k: float, out: Path) -> None:

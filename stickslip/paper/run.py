@@ -26,7 +26,7 @@ from .report import report_markdown
 from .schedule import Scheduler
 from .settings import FULL, K_CHECK_SPAN, QUICK, Settings
 from .summary import build_summary, equilibrium_entry, transverse_table
-from .objects import draw_diagram, task_convergence, task_orbits
+from .objects import draw_diagram, join_orbits, task_convergence, task_orbits
 from .tasks import task_case, task_exponents, task_regime, task_transients, task_variant, task_verify
 
 
@@ -172,6 +172,8 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
         finally:
             if bar is not None:
                 bar.close()
+    runs = [results[("case", i)] for i in range(len(st.cases))] + [results[("probe", V0)] for V0 in st.probes]
+    results[("orbits",)]["orbits"] = join_orbits(results[("orbits",)], runs)
     _exponent_figures(results, main, st, out)
     summary = build_summary(system, st, results, main)
     summary["seconds"] = time.perf_counter() - t_start

@@ -22,6 +22,7 @@ from .. import plots
 from ..equilibria import fixed_points
 from ..evidence import Motion, gather, label_motion
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
+from ..orbits import run_orbit
 from ..params import Parameters
 from ..paths import cache_dir
 from ..regimes import AMPLITUDE_TOL, amplitude, classify_points, evidence_label, full_space_label, sync_stability
@@ -232,7 +233,7 @@ def task_case(index: int, V0: float, k: float, s: dict, out: str, transient: np.
                     for n, sp in spectra.items()},
         "synchronisation": synchronisation(traj).to_dict(), "stick_slip": stick_slip_statistics(traj, p),
         "equilibria": [f.to_dict() for f in eqs], "figures": figs, "evidence": ev,
-        "seconds": {"simulate": t_sim, "total": time.perf_counter() - t0},
+        "orbit": run_orbit(system, p, traj=traj), "seconds": {"simulate": t_sim, "total": time.perf_counter() - t0},
     }
 
 
@@ -296,6 +297,8 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float, transient: np
         extra = {"in_manifold": True, "transverse_max": float(cache["transverse"].exponents[0]),
                  "transverse_stderr": float(cache["transverse"].stderr[0]), "synchronisation": state,
                  "regime_full_space": full_space_label(motion.label, state)}
+    if not perturbation:  # a zero start: the orbit it settles on (on its last window), if periodic
+        extra["orbit"] = run_orbit(system, p, traj=traj)
     d = sync_error(system.state_names, system.groups, traj.x)
     sync = {"rms": float(np.sqrt(np.mean(d ** 2))), "max": float(np.max(d))}
     return {"V0": V0, "k": k, "perturbation": perturbation, "perturb_state": st.perturb_state,
