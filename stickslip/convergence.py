@@ -41,18 +41,22 @@ N_DRY = 4  # exponents of the saltation spectrum reported at eps = 0
 
 
 def largest_exponent(advance: Callable, x: np.ndarray, span: float, dt: float, blocks: int = 10,
-                     seed: int = 0) -> tuple[float, float]:
+                     seed: int = 0, reference: np.ndarray | None = None) -> tuple[float, float]:
     """(lambda_1, standard error from ``blocks`` block means) per unit tau: ``advance(state, k)``
     maps the state of trajectory k (0 reference, 1 companion) over dt.  The first tenth of
-    ``span`` aligns the companion with the most unstable direction and is not averaged."""
+    ``span`` aligns the companion with the most unstable direction and is not averaged.
+    ``reference``: the reference's states after each interval, already computed (rows; e.g. a
+    run's records every dt): only the companion is advanced."""
     rng = np.random.default_rng(seed)
     u = rng.standard_normal(len(x))
     y = x + D0 * u / np.linalg.norm(u)
     n = max(blocks, int(round(span / dt)))
+    if reference is not None and len(reference) < n:
+        raise ValueError(f"reference has {len(reference)} states; {n} intervals need {n}")
     skip = n // 10
     logs = np.empty(n)
     for i in range(n):
-        x, y = advance(x, 0), advance(y, 1)
+        x, y = (advance(x, 0) if reference is None else reference[i]), advance(y, 1)
         d = np.linalg.norm(y - x)
         if not (np.isfinite(d) and d > 0):
             raise SimulationError(f"the companion trajectory collapsed or diverged at step {i} (d = {d})")
@@ -144,7 +148,10 @@ def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_ste
             continue
         every = max(1, int(round(kw["record_every"] * h / step)))
         run, c1 = _timed(lambda: simulate(system, pe, t_end=kw["t_end"], h=step, x0=x0, t_transient=kw["t_transient"], record_every=every, quiet=True))
-        exp, c2 = _timed(lambda: largest_exponent(_rk4_advance(system, pe, step, n), run.x[0], span, n * step))
+        stride = n // every if n % every == 0 else 0  # the run's records are the reference's states (same steps)
+        ref = run.x[stride::stride] if stride else None
+        exp, c2 = _timed(lambda: largest_exponent(_rk4_advance(system, pe, step, n), run.x[0], span, n * step,
+                                                  reference=ref))
         rows.append(_row(system, "rk4", eps, run, exp, c1 + c2, h=step))
     return rows
 
@@ -207,7 +214,7 @@ def convergence_study(system: System, params, *, t_transient: float = 1000.0, t_
     Times in tau from 0 (exponents, stick fractions and sync errors over [t_transient, t_end]);
     ``rtol`` for CVODES and the event-driven modes (atol = rtol / 100); ``mu_s`` the static
     coefficient at eps = 0 (default mu0); RK4 runs longer than ``max_rk4_steps`` are skipped.
-    ``quiet`` is accepted for the common signature.  Cost at the defaults: ~12 s per paper
+    ``quiet`` is accepted for the common signature.  Cost at the defaults: ~10-12 s per paper
     case on one core, a third of it the eps = 0 row (run, saltation spectrum and
     two-trajectory check; printed per row as ``seconds``)."""
     p = params

@@ -158,6 +158,22 @@ def test_two_trajectory_rk4_interval_is_the_plain_run():
         _rk4_advance(system, p, 1e-3, 10)(np.full(system.n_states, np.inf), 0)
 
 
+def test_two_trajectory_exponent_on_a_recorded_reference():
+    """The RK4 rows take the reference's states from the run's records (every interval): the same
+    steps from the same state, so the exponent equals the one with the reference advanced
+    interval by interval, bit for bit (a chaotic case, where any difference would grow)."""
+    from stickslip.convergence import _rk4_advance, largest_exponent
+
+    system = ss.System.load()
+    p = system.check_parameters(ss.Parameters.paper(V0=0.002, k=0.1))
+    run = ss.simulate(system, p, t_end=300.0, t_transient=100.0, record_every=100, quiet=True)
+    advanced = largest_exponent(_rk4_advance(system, p, 1e-3, 1000), run.x[0], 200.0, 1.0)
+    recorded = largest_exponent(_rk4_advance(system, p, 1e-3, 1000), run.x[0], 200.0, 1.0, reference=run.x[10::10])
+    assert advanced == recorded and advanced[0] > 0
+    with pytest.raises(ValueError, match="reference has 20 states; 200 intervals"):
+        largest_exponent(_rk4_advance(system, p, 1e-3, 1000), run.x[0], 200.0, 1.0, reference=run.x[:20])
+
+
 def test_verdict_rules():
     """The three verdicts from hand-made rows (regimes at eps = 1e-4 (RK4), 1e-6, 0)."""
     from stickslip.convergence import verdict
