@@ -4,13 +4,15 @@ Stages: (1) the tasks are queued on a process pool -- the transients tau in [0, 
 paper-protocol start in one SIMD batch, which unlocks the runs from there: the two paper cases
 (section 5: V0 = 0.002 and 0.05, zero start, RK4 h = 0.001, tau in [10,000, 12,000]), perturbed
 starts for a few k, probe belt speeds; ``derivation.verify``, the orbits and the eps study;
-(2) meanwhile, here: the equilibrium branch along V0 and
-the k-independence of the zero start; (3) each finished case unlocks its Lyapunov spectrum and
-transverse exponents; (4) figures, ``summary.json`` and ``report.md`` are written (atomically).
+(2) meanwhile, here: the equilibrium branch along V0 and the k-independence of the zero start;
+(3) each finished case unlocks its Lyapunov spectrum and transverse exponents; (4) each figure
+of the pool's results is drawn here as soon as they are in; at the end ``summary.json`` and
+``report.md`` are written (atomically).
 """
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -116,18 +118,50 @@ def _main_stage(system: System, st: Settings, out: Path) -> dict:
             "parameters": Parameters.defaults(system, k=st.k).to_dict()}
 
 
-def _exponent_figures(results: dict, main: dict, st: Settings, out: Path) -> None:
-    lyap = {f"$V_0$ = {V0:g}": results[("lyapunov", i)] for i, V0 in enumerate(st.cases)}
-    plots.save(plots.lyapunov_running(lyap, offset=st.t_transient, title=f"Lyapunov spectra (k = {st.k:g}; averaged "
-                                      f"over tau in [{st.t_transient:,.0f}, {st.t_transient + st.lyapunov_span:,.0f}])"),
-               out / "fig_lyapunov.png")
-    tv, err, exact = transverse_table(results, st, main["equilibria_k"])
-    plots.save(plots.transverse_vs_k(list(st.k_values), tv, errors=err, exact=exact), out / "fig_transverse_vs_k.png")
-    runs = [results[("case", i)] for i in range(len(st.cases))] + [results[("probe", V0)] for V0 in st.probes]
-    draw_diagram(results[("orbits",)], runs, st.k, out)
-    studies = {f"$V_0$ = {V0:g}": results[("convergence", V0)] for V0 in st.cases}
-    plots.save(plots.convergence(studies, title=f"Regularised (eps > 0) against dry friction (eps = 0), k = {st.k:g}"),
-               out / "fig_convergence.png")
+def _run_tags(st: Settings) -> list[tuple]:
+    """The zero-start runs the diagram shows: the cases and the probes."""
+    return [("case", i) for i in range(len(st.cases))] + [("probe", V0) for V0 in st.probes]
+
+
+def _figure_plan(main: dict, st: Settings, out: Path) -> list[tuple[list[tuple], Callable[[dict], None]]]:
+    """(the result tags it needs, draw(results)) of each figure drawn from the pool's results: drawn
+    here as soon as those are in, while the pool works on."""
+    cases = range(len(st.cases))
+
+    def lyapunov(r: dict) -> None:
+        lyap = {f"$V_0$ = {V0:g}": r[("lyapunov", i)] for i, V0 in enumerate(st.cases)}
+        title = (f"Lyapunov spectra (k = {st.k:g}; averaged over tau in [{st.t_transient:,.0f}, "
+                 f"{st.t_transient + st.lyapunov_span:,.0f}])")
+        plots.save(plots.lyapunov_running(lyap, offset=st.t_transient, title=title), out / "fig_lyapunov.png")
+
+    def transverse(r: dict) -> None:
+        tv, err, exact = transverse_table(r, st, main["equilibria_k"])
+        plots.save(plots.transverse_vs_k(list(st.k_values), tv, errors=err, exact=exact),
+                   out / "fig_transverse_vs_k.png")
+
+    def diagram(r: dict) -> None:
+        draw_diagram(r[("orbits",)], [r[t] for t in _run_tags(st)], st.k, out)
+
+    def convergence(r: dict) -> None:
+        studies = {f"$V_0$ = {V0:g}": r[("convergence", V0)] for V0 in st.cases}
+        title = f"Regularised (eps > 0) against dry friction (eps = 0), k = {st.k:g}"
+        plots.save(plots.convergence(studies, title=title), out / "fig_convergence.png")
+
+    return [([("lyapunov", i) for i in cases], lyapunov),
+            ([("case", i) for i in cases] + [("transverse", i, k) for i in cases for k in st.k_values], transverse),
+            ([("orbits",), *_run_tags(st)], diagram), ([("convergence", V0) for V0 in st.cases], convergence)]
+
+
+def _draw_ready(plan: list, results: dict) -> None:
+    """Draw (and drop from ``plan``) every figure whose results are all in."""
+    for item in [it for it in plan if all(t in results for t in it[0])]:
+        item[1](results)
+        plan.remove(item)
+
+
+def _on_result(sched: Scheduler, st: Settings, out: Path, plan: list, tag: tuple, result) -> None:
+    _unlock(sched, st, out, tag, result)
+    _draw_ready(plan, sched.results)
 
 
 def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int | None = None,
@@ -158,8 +192,9 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
     system = System.load()
     with Scheduler(executor, workers) as sched:
         _queue_first(sched, st, out)
-        bar = progress(len(sched.queue) + len(_starts(st)) * (st.t_transient > st.h) + len(st.cases) * (1 + len(st.k_values)),
-                       quiet, 1, "task", "reproduce")
+        runs_later = len(_starts(st)) if st.t_transient > st.h else 0  # unlocked by the transients
+        bar = progress(len(sched.queue) + runs_later + len(st.cases) * (1 + len(st.k_values)), quiet, 1, "task",
+                       "reproduce")
         sched.start()
         main = _main_stage(system, st, out)
         sched.mark("main: continuation, k check, equilibria")
@@ -167,14 +202,14 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
         sched.mark("main: erratum variants derived")
         if bar is not None:
             bar.total += len(main["variants"]) * len(st.cases)
+        plan = _figure_plan(main, st, out)
         try:
-            results = sched.drain(lambda tag, r: _unlock(sched, st, out, tag, r), bar)
+            results = sched.drain(lambda tag, r: _on_result(sched, st, out, plan, tag, r), bar)
         finally:
             if bar is not None:
                 bar.close()
-    runs = [results[("case", i)] for i in range(len(st.cases))] + [results[("probe", V0)] for V0 in st.probes]
-    results[("orbits",)]["orbits"] = join_orbits(results[("orbits",)], runs)
-    _exponent_figures(results, main, st, out)
+    _draw_ready(plan, results)  # none left: every figure's results are in
+    results[("orbits",)]["orbits"] = join_orbits(results[("orbits",)], [results[t] for t in _run_tags(st)])
     summary = build_summary(system, st, results, main)
     summary["seconds"] = time.perf_counter() - t_start
     summary["timeline"] = sched.timeline
