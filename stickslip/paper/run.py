@@ -33,11 +33,13 @@ from .tasks import task_case, task_exponents, task_regime, task_transients, task
 
 
 def _starts(st: Settings) -> list[tuple[tuple, tuple]]:
-    """(tag, (V0, k, perturbation)) of every paper-protocol run known at the start: the cases,
-    their perturbed starts at each k, the probes."""
+    """(tag, (V0, k, perturbation)) of every paper-protocol start of the transients batch: the cases,
+    their perturbed starts at each k, the probes, and the probes' perturbed starts (run only when
+    the probe is transversally unstable: in the batch's padding lanes, for free with the defaults)."""
     out = [(("case", i), (V0, st.k, 0.0)) for i, V0 in enumerate(st.cases)]
     out += [(("perturbed", i, k), (V0, k, st.perturbation)) for i, V0 in enumerate(st.cases) for k in st.k_values]
-    return out + [(("probe", V0), (V0, st.k, 0.0)) for V0 in st.probes]
+    out += [(("probe", V0), (V0, st.k, 0.0)) for V0 in st.probes]
+    return out + [(("probe perturbed", V0), (V0, st.k, st.perturbation)) for V0 in st.probes]
 
 
 def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
@@ -58,9 +60,11 @@ def _queue_runs(sched: Scheduler, st: Settings, out: Path, states: dict) -> None
     """The paper-protocol runs, each from its state at t_transient in ``states`` (by tag) when there."""
     sd, T = st.to_dict(), st.t_end - st.t_transient
     for tag, (V0, k, d) in _starts(st):
+        if tag[0] == "probe perturbed":
+            continue  # unlocked by its probe
         if tag[0] == "case":
             sched.push(0, T, tag, task_case, tag[1], V0, k, sd, str(out), states.get(tag))
-        else:  # a flagged run repeats at h/n and h/2n (~3x on average): before the variants
+        else:  # a flagged run repeats at h/n and h/2n (~3x on average)
             sched.push(2, 3 * (T + 4 * st.lyapunov_span_scan), tag, task_regime, V0, k, sd, d, states.get(tag))
 
 
@@ -71,8 +75,9 @@ def _queue_variants(sched: Scheduler, st: Settings) -> dict:
     folders = {name: str(derive_variant(name)) for name in VARIANTS}
     for name, folder in folders.items():
         for V0 in st.cases:
-            sched.push(2, st.t_end + 4 * st.lyapunov_span_scan, ("variant", name, V0), task_variant, name, folder, V0,
-                       st.to_dict())
+            # the whole run from zero (no batched transient), and a flagged one repeats: the longest tasks
+            sched.push(2, 3 * (st.t_end + 4 * st.lyapunov_span_scan), ("variant", name, V0), task_variant, name,
+                       folder, V0, st.to_dict())
     return folders
 
 
@@ -80,11 +85,13 @@ def _unlock(sched: Scheduler, st: Settings, out: Path, tag: tuple, result) -> No
     """The transients unlock the runs; a finished case its Lyapunov spectrum and transverse
     exponents (from x(t_transient)); a probe whose synchronous motion is transversally unstable,
     the perturbed start at that V0."""
+    states = dict(zip([t for t, _ in _starts(st)], sched.results.get(("transients",), [])))
     if tag == ("transients",):
-        _queue_runs(sched, st, out, {t: x for (t, _), x in zip(_starts(st), result)})
+        _queue_runs(sched, st, out, states)
     if tag[0] == "probe" and result.get("synchronisation") == "unstable":
-        sched.push(3, st.t_end + 4 * st.lyapunov_span_scan, ("probe perturbed", tag[1]), task_regime, tag[1], st.k,
-                   st.to_dict(), st.perturbation)
+        T = st.t_end - st.t_transient
+        sched.push(1, 3 * (T + 4 * st.lyapunov_span_scan), ("probe perturbed", tag[1]), task_regime, tag[1], st.k,
+                   st.to_dict(), st.perturbation, states.get(("probe perturbed", tag[1])))
     if tag[0] != "case":
         return
     i = tag[1]
@@ -192,7 +199,7 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
     system = System.load()
     with Scheduler(executor, workers) as sched:
         _queue_first(sched, st, out)
-        runs_later = len(_starts(st)) if st.t_transient > st.h else 0  # unlocked by the transients
+        runs_later = len(_starts(st)) - len(st.probes) if st.t_transient > st.h else 0  # unlocked by the transients
         bar = progress(len(sched.queue) + runs_later + len(st.cases) * (1 + len(st.k_values)), quiet, 1, "task",
                        "reproduce")
         sched.start()
