@@ -38,22 +38,30 @@ RK4_STABLE = 2.78  # RK4's stability interval on the negative real axis
 D0 = 1e-8  # companion distance of the two-trajectory method
 STICK_TOL = 5.0  # regularised runs: stuck while |v_rel| < STICK_TOL eps
 N_DRY = 4  # exponents of the saltation spectrum reported at eps = 0
+BLOCKS = 10  # block means behind a two-trajectory exponent's standard error
 
 
-def largest_exponent(advance: Callable, x: np.ndarray, span: float, dt: float, blocks: int = 10,
+def _intervals(span: float, dt: float, blocks: int = BLOCKS) -> tuple[int, int]:
+    """(intervals, the first ones skipped) of a two-trajectory exponent over ``span``: span / dt,
+    the first tenth skipped, at least ``blocks`` averaged."""
+    n = max(1, int(round(span / dt)))
+    return max(n, n // 10 + blocks), n // 10
+
+
+def largest_exponent(advance: Callable, x: np.ndarray, span: float, dt: float, blocks: int = BLOCKS,
                      seed: int = 0, reference: np.ndarray | None = None) -> tuple[float, float]:
     """(lambda_1, standard error from ``blocks`` block means) per unit tau: ``advance(state, k)``
     maps the state of trajectory k (0 reference, 1 companion) over dt.  The first tenth of
     ``span`` aligns the companion with the most unstable direction and is not averaged.
-    ``reference``: the reference's states after each interval, already computed (rows; e.g. a
-    run's records every dt): only the companion is advanced."""
+    ``reference``: the reference's states after each interval, already computed (at least as many
+    rows as intervals, max(blocks, span / dt); e.g. a run's records every dt): then only the
+    companion is advanced (``advance(y, 1)``), never the reference."""
     rng = np.random.default_rng(seed)
     u = rng.standard_normal(len(x))
     y = x + D0 * u / np.linalg.norm(u)
-    n = max(blocks, int(round(span / dt)))
+    n, skip = _intervals(span, dt, blocks)
     if reference is not None and len(reference) < n:
         raise ValueError(f"reference has {len(reference)} states; {n} intervals need {n}")
-    skip = n // 10
     logs = np.empty(n)
     for i in range(n):
         x, y = (advance(x, 0) if reference is None else reference[i]), advance(y, 1)
@@ -129,6 +137,16 @@ def _rk4_advance(system: System, p: np.ndarray, h: float, n: int) -> Callable:
     return advance
 
 
+def _recorded_reference(records: np.ndarray, n: int, every: int, span: float, dt: float) -> np.ndarray | None:
+    """The reference's states after each interval of n steps, read from a run's ``records`` (one
+    every ``every`` steps from the reference's start: the same steps, bit for bit), or None when
+    the records do not fall on the interval ends or end before the last interval."""
+    if n % every:
+        return None
+    ref = records[n // every::n // every]
+    return ref if len(ref) >= _intervals(span, dt)[0] else None
+
+
 def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_steps) -> list[dict]:
     """CVODES, then RK4 at h and h/2 when stable and within max_rk4_steps, at one eps."""
     pe = system.check_parameters(p.replace(eps=eps))
@@ -148,10 +166,8 @@ def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_ste
             continue
         every = max(1, int(round(kw["record_every"] * h / step)))
         run, c1 = _timed(lambda: simulate(system, pe, t_end=kw["t_end"], h=step, x0=x0, t_transient=kw["t_transient"], record_every=every, quiet=True))
-        stride = n // every if n % every == 0 else 0  # the run's records are the reference's states (same steps)
-        ref = run.x[stride::stride] if stride else None
         exp, c2 = _timed(lambda: largest_exponent(_rk4_advance(system, pe, step, n), run.x[0], span, n * step,
-                                                  reference=ref))
+                                                  reference=_recorded_reference(run.x, n, every, span, n * step)))
         rows.append(_row(system, "rk4", eps, run, exp, c1 + c2, h=step))
     return rows
 

@@ -186,7 +186,7 @@ def label_motion(system: System, params=None, *, t_transient: float, t_end: floa
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", StepSizeWarning)  # recorded in the metadata, flagged in the label
             nxt = simulate(system, p, t_end=window, h=h, x0=traj.x[-1], record_every=record_every, quiet=quiet)
-        traj = Trajectory(nxt.t + t0, nxt.x, nxt.names, dict(nxt.meta, t_transient=t0, t_end=t0 + window))
+        traj = nxt.shifted(t0, t_transient=t0, t_end=t0 + window)
         spent += window
         previous = label
         label, ev, ex = _window_label(traj, system, p, section, exponents, lyapunov_span, orbit)

@@ -12,6 +12,9 @@ record_every) h with first = ceil(t_transient / h), up to t_end, so trajectories
 methods compare sample by sample.  The integration restarts every ``CHUNK_SAMPLES`` samples
 (bounded memory); section crossings follow from the returned Trajectory with
 :func:`stickslip.sections.poincare_section`.
+
+The runtime's CasADi glue lives here too: :func:`sx_function` (a generated function as SX, to
+differentiate) and :class:`NumericCall` (fast numeric calls through CasADi's buffer interface).
 """
 from __future__ import annotations
 

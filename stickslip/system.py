@@ -8,6 +8,7 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import json
+import threading
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -24,6 +25,7 @@ _LOADED: dict[tuple[Path, str], "System"] = {}
 MODEL_FORMAT = "stickslip-model-1"
 _DP = ctypes.POINTER(ctypes.c_double)
 _LLP = ctypes.POINTER(ctypes.c_longlong)
+_LANES_LOCK = threading.Lock()  # the first load of a lanes library (System._lanes)
 
 
 def _ptr(a: np.ndarray):
@@ -285,20 +287,21 @@ class System:
 
     def _lanes(self):
         """The batched kernel's library, compiled on first use (vectorised for this CPU), or
-        None without a compiler (batches then run member by member)."""
-        if self._lanes_lib is None:
-            try:
-                lib = build_library(self.source, LANES_FLAGS)
-            except CompileError:  # no -march=native or no libmvec here: plain -O3 lanes
-                lib = compiled_library(self.source, LANES_FALLBACK_FLAGS)
-            self._lanes_lib = False
-            if lib is not None:
-                self._lanes_lib = ctypes.CDLL(str(lib))
-                self._check_sizes(self._lanes_lib)
-                self._lanes_lib.stickslip_run_lanes.restype = ctypes.c_longlong
-                self._lanes_lib.stickslip_tangent_run.restype = ctypes.c_longlong
-                self._lanes_lib.stickslip_tangent_run_qr.restype = ctypes.c_longlong
-                self._lanes_lib.stickslip_tangent_run_qr_lanes.restype = ctypes.c_longlong
+        None without a compiler (batches then run member by member).  Thread-safe: another
+        thread waits for the first load rather than seeing a half-set-up library."""
+        with _LANES_LOCK:
+            if self._lanes_lib is None:
+                try:
+                    lib = build_library(self.source, LANES_FLAGS)
+                except CompileError:  # no -march=native or no libmvec here: plain -O3 lanes
+                    lib = compiled_library(self.source, LANES_FALLBACK_FLAGS)
+                loaded = False
+                if lib is not None:
+                    loaded = ctypes.CDLL(str(lib))
+                    self._check_sizes(loaded)
+                    for name in ("run_lanes", "tangent_run", "tangent_run_qr", "tangent_run_qr_lanes"):
+                        getattr(loaded, f"stickslip_{name}").restype = ctypes.c_longlong
+                self._lanes_lib = loaded
         return self._lanes_lib or None
 
     @property

@@ -55,6 +55,16 @@ class Trajectory:
         return (f"<b>Trajectory</b>: {self!r}"
                 f"<table><tr><th></th>{head}</tr><tr><td>end</td>{last}</tr></table>")
 
+    def shifted(self, t0: float, t: np.ndarray | None = None, **meta) -> Trajectory:
+        """The same samples on a clock ``t0`` later (a run continued from an earlier run's state at
+        tau = t0): times ``t`` (default self.t + t0, tau) and the stiffness monitor's ``at_tau``
+        shifted, the metadata updated with ``meta``."""
+        stiffness = dict(self.meta.get("stiffness") or {})
+        if stiffness.get("at_tau") is not None:
+            stiffness["at_tau"] = float(stiffness["at_tau"]) + t0
+        m = dict(self.meta, **meta, **({"stiffness": stiffness} if "stiffness" in self.meta else {}))
+        return Trajectory(self.t + t0 if t is None else t, self.x, self.names, m)
+
     @property
     def final_state(self) -> np.ndarray:
         """The state at the last sample (``simulate`` records the end of the run last)."""

@@ -174,6 +174,22 @@ def test_two_trajectory_exponent_on_a_recorded_reference():
         largest_exponent(_rk4_advance(system, p, 1e-3, 1000), run.x[0], 200.0, 1.0, reference=run.x[:20])
 
 
+def test_recorded_reference_only_where_the_records_fall_on_the_intervals():
+    """Records every 100 steps serve intervals of 1000 steps (every 10th record) but not of 3050
+    steps (between records) nor of 3000 steps over 200 tau (the records end before interval 67):
+    the study then advances the reference itself; a study with such an interval runs."""
+    from stickslip.convergence import _recorded_reference, convergence_study
+
+    rec = np.arange(2001.0)[:, None]  # record k = state after 100 k steps
+    assert np.array_equal(_recorded_reference(rec, 1000, 100, 200.0, 1.0)[:3, 0], [10.0, 20.0, 30.0])
+    assert _recorded_reference(rec, 3050, 100, 200.0, 3.05) is None
+    assert _recorded_reference(rec[:201], 3000, 100, 200.0, 3.0) is None
+    system = ss.System.load()
+    study = convergence_study(system, ss.Parameters.paper(V0=0.05, k=0.1), t_transient=10.0, t_end=30.0,
+                              eps_values=(1e-4,), renorm_every=3.0)
+    assert any(r["integrator"] == "rk4" and "largest_exponent" in r for r in study["rows"])
+
+
 def test_verdict_rules():
     """The three verdicts from hand-made rows (regimes at eps = 1e-4 (RK4), 1e-6, 0)."""
     from stickslip.convergence import verdict

@@ -207,16 +207,24 @@ def test_paper_orbit_at_0075_is_in_phase_stable_and_transversally_unstable(syste
             "synchronisation_stable", "trivial_multiplier_error", "residual"} <= set(d)
 
 
-def test_orbit_from_a_given_run_matches_its_own_run(system):
+def test_orbit_from_a_given_run_matches_its_own_run(system, monkeypatch):
     """``traj=``: a run made elsewhere (here a batch member, equal to the single run to round-off,
     over a shorter record) seeds the same orbit as orbit_from_run's own run: same period to the
     shooting tolerance, and no new run is made (a record at another step size sets the step)."""
     p = Parameters.paper(V0=0.075, k=0.1)
     run = simulate(system, [p, p.replace(V0=0.02)], t_end=12000.0, t_transient=11000.0, record_every=10,
                    quiet=True)[0]
+    own = orbit_from_run(system, p)
+    monkeypatch.setattr("stickslip.orbits.seeds.simulate", lambda *a, **k: pytest.fail("a new run was made"))
     given = orbit_from_run(system, p, traj=run)
-    assert given.period == pytest.approx(orbit_from_run(system, p).period, abs=1e-8)
+    assert given.period == pytest.approx(own.period, abs=1e-8)
     assert given.synchronous and abs(given.h - run.meta["h"]) < 1e-4 * run.meta["h"]  # period / whole steps
+    with pytest.raises(ParameterError, match="traj was run at other parameters: V_I0=0.075 \\(asked 0.02\\)"):
+        orbit_from_run(system, p.replace(V0=0.02), traj=run)
+    with pytest.raises(ParameterError, match="traj=ndarray is invalid"):
+        orbit_from_run(system, p, traj=run.x)
+    with pytest.raises(StateError, match="traj has 2 samples"):
+        orbit_from_run(system, p, traj=type(run)(run.t[:2], run.x[:2], run.names, run.meta))
 
 
 def test_paper_orbit_at_005_does_not_exist_from_the_zero_start(system):

@@ -167,3 +167,14 @@ def test_trajectory_roundtrip_and_bad_files(tmp_path, system):
         Trajectory.load(tmp_path / "foreign.npz")
     with pytest.raises(StateError, match="dX_I9"):
         traj["dX_I9"]
+
+
+def test_shifted_trajectory_moves_the_clock_and_the_monitor_time(system):
+    """A continued run on the earlier run's clock: times and the stiffness monitor's at_tau move by
+    t0 (closed form), states and the rest of the metadata stay; the original is unchanged."""
+    run = simulate(system, {"V0": 0.002}, t_end=2.0, record_every=100, quiet=True)
+    later = run.shifted(10.0, restart_tau=10.0)
+    assert np.array_equal(later.t, run.t + 10.0) and later.x is run.x and later.meta["restart_tau"] == 10.0
+    assert later.meta["stiffness"]["at_tau"] == run.meta["stiffness"]["at_tau"] + 10.0
+    assert later.meta["stiffness"]["max_h_lambda"] == run.meta["stiffness"]["max_h_lambda"]
+    assert "restart_tau" not in run.meta and run.t[0] == 0.0

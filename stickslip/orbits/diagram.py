@@ -165,18 +165,16 @@ def orbit_entry(param: str, value: float, from_run: dict | None, note: str | Non
 
 def paper_orbit_summary(system, params: Parameters, values=(0.05, 0.075), *, param: str = "V0",
                         branches=None, t_transient: float = 10000.0,
-                        t_end: float = 12000.0, h: float = 1e-3, x0=None, quiet: bool | None = True,
-                        runs=None) -> dict:
+                        t_end: float = 12000.0, h: float = 1e-3, x0=None, quiet: bool | None = True) -> dict:
     """For each value of ``param``: the orbit the motion from ``x0`` (zeros) settles on, if it is
-    periodic (``orbit_from_run``, on ``runs[value]`` when given, else a new run; else why not),
-    and every cycle of ``branches`` (from :func:`bifurcation_branches`) at that value.  Returns
+    periodic (``orbit_from_run``; else why not), and every cycle of ``branches`` (from
+    :func:`bifurcation_branches`) at that value.  Returns
     {value: {"from_run": dict | None, "from_run_note", "on_branches": [dict], "exists": bool,
     "regime": str}} (:func:`orbit_entry`)."""
     out = {}
     for v in values:
         p = params.replace(**{param: v})
-        fr, note = run_orbit(system, p, t_transient=t_transient, t_end=t_end, h=h, x0=x0, quiet=quiet,
-                             traj=(runs or {}).get(v))
+        fr, note = run_orbit(system, p, t_transient=t_transient, t_end=t_end, h=h, x0=x0, quiet=quiet)
         out[float(v)] = orbit_entry(param, v, fr, note, orbit_at(system, params, param, v, branches) if branches
                                     else [])
     return out

@@ -20,7 +20,7 @@ import math
 import casadi as ca
 import numpy as np
 
-from ..errors import ConvergenceError, SimulationError
+from ..errors import ConvergenceError, ParameterError, SimulationError, StateError
 from ..sections import linear_form, poincare_section
 from ..runs import simulate
 from ..trajectory import Trajectory
@@ -137,6 +137,21 @@ def _recurrence(sec, size: float, max_multiple: int, rtol: float) -> tuple[int, 
     return 0, best
 
 
+def _check_run(system, p: np.ndarray, traj) -> None:
+    """``traj`` must be a Trajectory of ``system``'s states with at least 3 samples, run at ``p``
+    (when its metadata say at which parameters)."""
+    if not isinstance(traj, Trajectory):
+        raise ParameterError(f"traj={type(traj).__name__} is invalid; allowed: a Trajectory (stickslip.simulate)")
+    if list(traj.names) != list(system.state_names) or len(traj.t) < 3:
+        raise StateError(f"traj has {len(traj.t)} samples of {list(traj.names)[:3]}...; allowed: >= 3 samples of "
+                         f"this system's states {list(system.state_names)[:3]}...")
+    ran = traj.meta.get("parameters") or {}
+    off = [f"{k}={ran[k]:g} (asked {v:g})" for k, v in zip(system.parameter_names, map(float, p))
+           if k in ran and not math.isclose(float(ran[k]), v, rel_tol=1e-12, abs_tol=0.0)]
+    if off:
+        raise ParameterError(f"traj was run at other parameters: {', '.join(off[:4])}; allowed: a run at params")
+
+
 def orbit_from_run(system, params, *, t_transient: float = 10000.0, t_end: float = 12000.0, h: float = 1e-3,
                    x0=None, record_every: int = 10, plane=None, n_segments: int = 1, max_multiple: int = 8,
                    rtol: float = 1e-3, tol: float = 1e-10, quiet: bool | None = None, groups=None,
@@ -150,12 +165,13 @@ def orbit_from_run(system, params, *, t_transient: float = 10000.0, t_end: float
 
     ConvergenceError when the motion settles at rest, has fewer than three returns, or does not
     return (quasi-periodic or chaotic motion: say which was seen)."""
+    p = system.check_parameters(params)
     if traj is None:
         traj = simulate(system, params, t_end=t_end, h=h, x0=x0, t_transient=t_transient,
                         record_every=record_every, quiet=quiet)
     else:
+        _check_run(system, p, traj)
         h, t_transient, t_end = float(traj.meta.get("h", h)), float(traj.t[0]), float(traj.t[-1])
-    p = system.check_parameters(params)
     spread = np.ptp(traj.x, axis=0)
     if float(np.max(spread)) <= 1e-9 * (1 + float(np.max(np.abs(traj.x)))):
         raise ConvergenceError(f"the motion is at rest over tau in [{t_transient:g}, {t_end:g}] (spread "

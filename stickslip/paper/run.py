@@ -215,7 +215,8 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
         finally:
             if bar is not None:
                 bar.close()
-    _draw_ready(plan, results)  # none left: every figure's results are in
+    if plan:  # every figure's results are in once the pool is drained
+        raise RuntimeError(f"figures left undrawn: {[tags for tags, _ in plan]} (results missing)")
     results[("orbits",)]["orbits"] = join_orbits(results[("orbits",)], [results[t] for t in _run_tags(st)])
     summary = build_summary(system, st, results, main)
     summary["seconds"] = time.perf_counter() - t_start

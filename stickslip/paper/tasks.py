@@ -84,11 +84,10 @@ def _continue(system: System, p: Parameters, st: Settings, x0: np.ndarray, trans
     :func:`task_transients` reached from x0; the metadata describe the whole run from x0."""
     traj = simulate(system, p, t_end=st.t_end - st.t_transient, h=st.h, x0=transient, record_every=every,
                     quiet=True)
-    t = (round(st.t_transient / st.h) + every * np.arange(len(traj.t))) * st.h
-    meta = dict(traj.meta, x0=list(map(float, x0)),
-                t_end=st.t_end, t_transient=st.t_transient,
-                transient={"tau": st.t_transient, "state": list(map(float, transient)), "method": BATCH_TRANSIENT})
-    return Trajectory(t, traj.x, traj.names, meta)
+    t = (round(st.t_transient / st.h) + every * np.arange(len(traj.t))) * st.h  # as the single run's, exactly
+    return traj.shifted(st.t_transient, t, x0=list(map(float, x0)), t_end=st.t_end, t_transient=st.t_transient,
+                        transient={"tau": st.t_transient, "state": list(map(float, transient)),
+                                   "method": BATCH_TRANSIENT})
 
 
 def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None = None, restart=None,
@@ -110,7 +109,7 @@ def _run(system: System, p: Parameters, st: Settings, x0=None, h: float | None =
     settle, window = st.lyapunov_span_scan / 2, st.t_end - st.t_transient
     traj = simulate(system, p, t_end=settle + window, t_transient=settle, h=h, x0=state, record_every=every,
                     quiet=True)
-    return Trajectory(traj.t + t0, traj.x, traj.names, dict(traj.meta, restart_tau=t0))
+    return traj.shifted(t0, restart_tau=t0)
 
 
 def _section(st: Settings) -> tuple:
@@ -130,14 +129,32 @@ def stuck_step(system: System, p, traj: Trajectory, h: float) -> float:
     return RK4_REAL_BOUND / max(worst, 1e-300)
 
 
+def _retry(run, h: float, start: tuple, tried: list, row, max_halvings: int) -> tuple:
+    """Runs from ``start`` at h, h/2, ... until one is not flagged (``tried`` at most
+    max_halvings + 1 rows), each next step computed ahead in a thread while the current one runs
+    (it is the check or the next try; none ahead of the last try allowed, so nothing is run for
+    nothing).  Returns (motion, h, the run at h/2 or None when still flagged)."""
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        m = None
+        while True:
+            ahead = pool.submit(run, h / 2, start) if len(tried) < max_halvings else None
+            m = run(h, start) if m is None else m
+            tried.append(row(h, m))
+            if not m.label.flagged:
+                return m, h, (ahead.result() if ahead is not None else run(h / 2, start))
+            if ahead is None:
+                return m, h, None
+            h, m = h / 2, ahead.result()
+
+
 def step_adequate(run, h: float, shortest=None, max_halvings: int = 4) -> tuple[Motion, float, dict]:
     """``run(h, restart) -> Motion`` at h; while the stiffness monitor flags the run, again at a
     smaller step (first h / n, n the smallest whole number that brings the step below
-    ``shortest()``, the step :func:`stuck_step` predicted from the last run; then halving),
-    restarted from the flagged run's first recorded state; once inside RK4's stability
-    region, once more at half that step: the label must agree.  Each re-run's half step runs
-    ahead in a thread (it is the check or the next try: no extra work, both cores at the end of a
-    reproduction), so ``run`` must be thread-safe.  Returns the motion, the step used, and
+    ``shortest()``, the step :func:`stuck_step` predicted from the last run; then halving, at
+    most ``max_halvings`` re-runs), restarted from the flagged run's first recorded state; once
+    inside RK4's stability region, once more at half that step: the label must agree.  The half
+    step runs ahead in a thread (:func:`_retry`: both cores at the end of a reproduction, no
+    extra work), so ``run`` must be thread-safe.  Returns the motion, the step used, and
     ``{"tried": [[h, label, flagged, max h|lambda|], ...], "verdict_check": ..., "note": ...}``."""
     m = run(h, None)
 
@@ -147,20 +164,9 @@ def step_adequate(run, h: float, shortest=None, max_halvings: int = 4) -> tuple[
     tried, start, half = [row(h, m)], m.start, None
     rec = {"tried": tried, "verdict_check": None, "note": "inside RK4's stability region at the paper's step"}
     if m.label.flagged:
-        h0, bound = h, (shortest() if shortest is not None else 0.0)
-        n = min(max(2, math.ceil(h0 / bound - 1e-9)) if bound > 0 else 2, 2 ** max_halvings)
-        h = h0 / n  # h / n, n whole: the same sample spacing and end time
-        with ThreadPoolExecutor(max_workers=1) as pool:  # h/2 ahead: the check or the next try (GIL released in C)
-            ahead = pool.submit(run, h / 2, start)
-            m = run(h, start)
-            tried.append(row(h, m))
-            while m.label.flagged and len(tried) <= max_halvings:
-                h /= 2
-                m = ahead.result()
-                tried.append(row(h, m))
-                ahead = pool.submit(run, h / 2, start)
-            half = None if m.label.flagged else ahead.result()
-            ahead.cancel()
+        bound = shortest() if shortest is not None else 0.0
+        n = min(max(2, math.ceil(h / bound - 1e-9)) if bound > 0 else 2, 2 ** max_halvings)
+        m, h, half = _retry(run, h / n, start, tried, row, max_halvings)  # h / n, n whole: same samples
     if m.label.flagged:
         rec["note"] = f"could not: still outside RK4's stability region at h = {h:g}"
     elif half is not None:
@@ -201,7 +207,8 @@ def _draw_case(index: int, V0: float, k: float, traj, sec, spectra, at_rest: boo
 @_quiet_steps
 def task_case(index: int, V0: float, k: float, s: dict, out: str, transient: np.ndarray | None = None) -> dict:
     """Simulate a paper case from zero (from ``transient``, its state at t_transient, when given),
-    draw its figures, and measure section, spectra, synchronisation, stick-slip and the equilibrium."""
+    draw its figures, and measure section, spectra, synchronisation, stick-slip, the equilibrium
+    and the periodic orbit the run settles on (``"orbit"``: :func:`stickslip.orbits.run_orbit`)."""
     t0 = time.perf_counter()
     st = Settings(**s)
     system, p = _model(V0, k)
@@ -268,7 +275,8 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float, transient: np
     the window extended while the label is unsettled, within 4 windows), at a step the stiffness
     monitor accepts (:func:`step_adequate`).  Exponents (in-manifold when the run is exactly
     synchronous, else the full spectrum) over ``lyapunov_span_scan`` from the last window's start;
-    ``transient``: the state at t_transient of a batch (:func:`task_transients`)."""
+    from a zero start also the periodic orbit of the last window (``"orbit"``).  ``transient``: the
+    state at t_transient of a batch (:func:`task_transients`)."""
     st = Settings(**s)
     t0 = time.perf_counter()
     system, p = _model(V0, k)

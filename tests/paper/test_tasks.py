@@ -24,6 +24,8 @@ def test_a_batched_transient_continues_like_the_single_run():
         assert np.max(np.abs(ref.x - got.x)) < 1e-10 * max(1.0, float(np.max(np.abs(ref.x))))
         assert got.meta["x0"] == ref.meta["x0"] and got.meta["x0"][system.index(st.perturb_state)] == d
         assert (got.meta["t_end"], got.meta["t_transient"]) == (st.t_end, st.t_transient)
+        worst = got.meta["stiffness"]["at_tau"]  # the monitor's sample time on the run's clock
+        assert st.t_transient <= worst <= st.t_end and worst == pytest.approx(ref.meta["stiffness"]["at_tau"])
         assert got.meta["transient"]["method"] == BATCH_TRANSIENT and got.meta["transient"]["tau"] == st.t_transient
     # a different start gives a different state: the members are not mixed up
     assert not np.allclose(states[0], states[1])
@@ -71,4 +73,4 @@ def test_step_adequate_gives_up_after_max_halvings():
     m, h, rec = step_adequate(_fake_run(1e-9, calls), 1.0, lambda: 0.5, max_halvings=2)
     assert m.label.flagged and rec["note"].startswith("could not") and rec["verdict_check"] is None
     assert [r[0] for r in rec["tried"]] == [1.0, 0.5, 0.25]
-    assert set(calls) <= {1.0, 0.5, 0.25, 0.125} and len(calls) == len(set(calls))  # at most one run ahead, unused
+    assert sorted(calls, reverse=True) == [1.0, 0.5, 0.25]  # nothing run ahead of the last try
