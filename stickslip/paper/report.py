@@ -25,7 +25,9 @@ def _header(s: dict, st: dict) -> list[str]:
     L += ["## Set-up", "",
           f"RK4 with h = {st['h']}, zero initial state, transient to tau = {st['t_transient']:,.0f}, "
           f"record tau in [{st['t_transient']:,.0f}, {st['t_end']:,.0f}] "
-          f"(every {st['record_every']} steps), section-4 parameters of the paper.",
+          f"(every {st['record_every']} steps), section-4 parameters of the paper. The transients of the cases, "
+          "probes and perturbed starts run together as one SIMD batch (equal to single runs to round-off, not "
+          "bit for bit); each run records its window from there with the scalar kernel.",
           f"Lyapunov exponents: Benettin/QR over {st['lyapunov_span']:,.0f} time units from the state at "
           f"tau = {st['t_transient']:,.0f}. Labels (`stickslip.regimes.decide`) read, in this order: the nearest "
           "equilibrium and its eigenvalues (at rest, below "
@@ -38,7 +40,9 @@ def _header(s: dict, st: dict) -> list[str]:
           "spectral lines (combinations of two frequencies: quasi-periodic). An unsettled label makes the "
           "window longer (probes and perturbed starts: up to 4 windows more). Every run carries a stiffness "
           "monitor, max h|lambda| of the Jacobian over its record; beyond RK4's stability bound 2.785 the label "
-          "is flagged and the run repeated at h/2 until it is inside and the label agrees at h and h/2. The "
+          "is flagged and the run repeated from its first recorded state at a smaller step (h/n from the "
+          "stuck-contact bound, then halving) until it is inside and the label agrees at that step and half "
+          "of it. The "
           "zero start stays exactly synchronous, so its motion is labelled with the exponents within the "
           "synchronisation manifold; the transverse ones decide whether that synchronous motion is stable.", "",
           f"**Coupling.** {s['coupling']['note']}. From the paper's zero initial state the two identical "
