@@ -212,6 +212,22 @@ def _prefixed(f: ca.Function, prefix: str) -> ca.Function:
     return ca.Function(prefix + f.name(), args, f.call(args), f.name_in(), f.name_out())
 
 
+#: The CasADi functions behind a guard: the native library of the time loops (lanes, tangent) is
+#: built with -DSS_KERNELS_ONLY and needs only what follows them (a fifth of the compile time).
+_KERNELS_ONLY = """#ifndef SS_KERNELS_ONLY  /* the CasADi-generated functions (casadi.external, embedding) */
+%s
+#else  /* SS_KERNELS_ONLY: what the printed time loops below need of CasADi's preamble */
+#include <math.h>
+#ifndef casadi_real
+#define casadi_real double
+#endif
+#ifndef CASADI_SYMBOL_EXPORT
+#define CASADI_SYMBOL_EXPORT
+#endif
+#endif  /* SS_KERNELS_ONLY */
+"""
+
+
 def c_source(funcs: dict[str, ca.Function], spec: OdeSpec, prefix: str = PREFIX) -> tuple[str, str]:
     """One C source and header: the CasADi-generated functions (named ``prefix + name``), the RK4
     time loops of :mod:`derivation.lanes` (scalar, lanes, tangent) and :mod:`derivation.tangent_lanes`,
@@ -230,7 +246,7 @@ def c_source(funcs: dict[str, ca.Function], spec: OdeSpec, prefix: str = PREFIX)
             os.chdir(cwd)
     sizes = {"prefix": prefix, "PREFIX": prefix.upper(), "nx": len(spec.states), "np": len(spec.parameters),
              "lanes": LANES, "states": _c_names(spec.states), "parameters": _c_names(spec.parameters)}
-    src += "\n#include <string.h>\n"
+    src = _KERNELS_ONLY % src + "\n#include <string.h>\n"
     src += lanes_source(spec.states, spec.rhs, spec.parameters, prefix)
     src += tangent_source(spec.states, spec.rhs, spec.parameters, prefix)
     src += tangent_lanes_source(spec.states, spec.rhs, spec.parameters, prefix)

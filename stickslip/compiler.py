@@ -20,7 +20,7 @@ from .paths import cache_dir
 
 FLAGS = ("-O3", "-fPIC", "-shared")
 #: Without AVX2 (or off x86-64): the lanes loop at plain -O3, no libmvec.
-LANES_FALLBACK_FLAGS = ("-O3", "-fopenmp-simd", "-DSS_SIMD_LOOP", "-fPIC", "-shared")
+LANES_FALLBACK_FLAGS = ("-O3", "-fopenmp-simd", "-DSS_SIMD_LOOP", "-DSS_KERNELS_ONLY", "-fPIC", "-shared")
 _warned: set[str] = set()
 
 
@@ -51,15 +51,17 @@ def vector_width(cpuinfo: str | None = None) -> int:
 
 
 def lanes_flags(width: int | None = None) -> tuple[str, ...]:
-    """Flags of the native library (lanes, scalar and tangent loops): ``-march=native`` with
-    ``-mprefer-vector-width`` set to the CPU's :func:`vector_width` (GCC prefers 256-bit vectors
-    on AVX-512 CPUs unless told; 512-bit measured ~1.9x faster per trajectory), tanh from glibc's
-    libmvec; :data:`LANES_FALLBACK_FLAGS` without AVX2.  The flags are part of the cache key."""
+    """Flags of the native library of the time loops (lanes and tangent loops): ``-march=native``
+    with ``-mprefer-vector-width`` set to the CPU's :func:`vector_width` (GCC prefers 256-bit
+    vectors on AVX-512 CPUs unless told; 512-bit measured ~1.9x faster per trajectory), tanh from
+    glibc's libmvec, and ``-DSS_KERNELS_ONLY`` (the printed loops without the CasADi functions,
+    which the scalar library carries); :data:`LANES_FALLBACK_FLAGS` without AVX2.  The flags are
+    part of the cache key."""
     width = vector_width() if width is None else width
     if not width:
         return LANES_FALLBACK_FLAGS
     return ("-O3", "-march=native", f"-mprefer-vector-width={width}", "-fopenmp-simd", "-DSS_SIMD",
-            "-fPIC", "-shared", "-lmvec")
+            "-DSS_KERNELS_ONLY", "-fPIC", "-shared", "-lmvec")
 
 
 #: The batched (lanes) kernel's flags on this CPU.
