@@ -51,7 +51,7 @@ def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
     else:
         _queue_runs(sched, st, out, {})
     sched.push(2, 1500.0, ("verify",), task_verify)
-    sched.push(2, 40000.0, ("orbits",), task_orbits, sd)  # costs: tau of RK4 work (orbits: ~10 s measured)
+    sched.push(2, 15000.0, ("orbits",), task_orbits, sd)  # costs: ~tau of RK4 work (orbits: ~3.5 s measured)
     for V0 in st.cases:
         sched.push(2, 20000.0, ("convergence", V0), task_convergence, V0, st.k, sd)
 
