@@ -10,7 +10,7 @@ import numpy as np
 
 from . import __version__
 from .errors import FileFormatError, StateError
-from .support import optional_import, write_npz
+from .support import check_number, optional_import, write_npz
 
 FORMAT = "stickslip-trajectory-1"
 
@@ -59,6 +59,9 @@ class Trajectory:
         """The same samples on a clock ``t0`` later (a run continued from an earlier run's state at
         tau = t0): times ``t`` (default self.t + t0, tau) and the stiffness monitor's ``at_tau``
         shifted, the metadata updated with ``meta``."""
+        t0 = check_number("t0", t0)
+        if t is not None and np.shape(t) != np.shape(self.t):
+            raise ValueError(f"t has shape {np.shape(t)}; allowed: the samples' shape {np.shape(self.t)}")
         stiffness = dict(self.meta.get("stiffness") or {})
         if stiffness.get("at_tau") is not None:
             stiffness["at_tau"] = float(stiffness["at_tau"]) + t0

@@ -178,3 +178,7 @@ def test_shifted_trajectory_moves_the_clock_and_the_monitor_time(system):
     assert later.meta["stiffness"]["at_tau"] == run.meta["stiffness"]["at_tau"] + 10.0
     assert later.meta["stiffness"]["max_h_lambda"] == run.meta["stiffness"]["max_h_lambda"]
     assert "restart_tau" not in run.meta and run.t[0] == 0.0
+    with pytest.raises(ParameterError, match="t0=nan"):
+        run.shifted(float("nan"))
+    with pytest.raises(ValueError, match="t has shape"):
+        run.shifted(1.0, run.t[:-1])
