@@ -54,7 +54,7 @@ def largest_exponent(advance: Callable, x: np.ndarray, span: float, dt: float, b
     maps the state of trajectory k (0 reference, 1 companion) over dt.  The first tenth of
     ``span`` aligns the companion with the most unstable direction and is not averaged.
     ``reference``: the reference's states after each interval, already computed (at least as many
-    rows as intervals, max(blocks, span / dt); e.g. a run's records every dt): then only the
+    rows as intervals, :func:`_intervals`; e.g. a run's records every dt): then only the
     companion is advanced (``advance(y, 1)``), never the reference."""
     rng = np.random.default_rng(seed)
     u = rng.standard_normal(len(x))

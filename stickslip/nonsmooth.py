@@ -117,7 +117,8 @@ class DryFriction:
         self._gradients: dict[tuple, NumericCall] = {}
         self._numeric: dict[tuple, tuple[NumericCall, NumericCall, NumericCall]] = {}
         self.parts = NumericCall(ca.Function("parts", [x], [self._n, self._v]))
-        self._load = NumericCall(ca.Function("load", [x], [ca.vertcat(*[self._G[r, k] for k, r in enumerate(self.rows)])]))
+        load = ca.vertcat(*[self._G[r, k] for k, r in enumerate(self.rows)])
+        self._load = NumericCall(ca.Function("load", [x], [load]))
 
     # ---- one mode ------------------------------------------------------------------------
     def _phi(self, mode: tuple[str, ...]) -> tuple[ca.SX, ca.SX]:

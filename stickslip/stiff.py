@@ -66,7 +66,8 @@ class NumericCall:
     def __call__(self, x: np.ndarray) -> list[np.ndarray]:
         self._x[:] = x
         self._eval()
-        return [o.copy() if c == 1 else o.reshape((r, c), order="F").copy() for o, (r, c) in zip(self._out, self._shape)]
+        return [o.copy() if c == 1 else o.reshape((r, c), order="F").copy()
+                for o, (r, c) in zip(self._out, self._shape)]
 
 
 def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
