@@ -25,7 +25,7 @@ _API = {
     "Continuation": "equilibria",
     "lyapunov_spectrum": "lyapunov", "transverse_exponents": "lyapunov", "LyapunovResult": "lyapunov",
     "kaplan_yorke": "lyapunov", "largest_exponents_batch": "lyapunov",
-    "classify": "regimes", "regime_of": "regimes",
+    "classify": "regimes", "regime_of": "regimes", "regime": "motion", "RegimeResult": "motion",
     "poincare_section": "sections", "Section": "sections", "local_maxima": "sections",
     "power_spectrum": "spectra", "Spectrum": "spectra",
     "synchronisation": "sync", "stick_slip_statistics": "sync",

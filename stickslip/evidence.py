@@ -38,7 +38,8 @@ LINE_FLOOR = 1e-3
 
 def nearest_equilibrium(system: System, p, x: np.ndarray, synchronous: bool = False) -> dict | None:
     """The equilibrium nearest to ``x`` with its eigenvalue of largest real part (in-phase block
-    for an exactly ``synchronous`` motion, whose transverse directions it never feels)."""
+    for an exactly ``synchronous`` motion, whose transverse directions it never feels) and the
+    largest real part of its anti-phase block (``max_real_transverse``, None without one)."""
     nq = system.n_positions or system.n_states
     pts = fixed_points(system, p, guesses=[np.asarray(x, float)[:nq], np.zeros(nq)], n_random=0)
     if not pts:
@@ -46,8 +47,10 @@ def nearest_equilibrium(system: System, p, x: np.ndarray, synchronous: bool = Fa
     fp = min(pts, key=lambda f: float(np.max(np.abs(f.x - x))))
     ev = fp.symmetric_eigenvalues if synchronous and fp.symmetric_eigenvalues is not None else fp.eigenvalues
     top = ev[int(np.argmax(np.real(ev)))]
+    anti = fp.antisymmetric_eigenvalues
     return {"x": fp.x, "max_real": float(top.real), "eigenvalue": [float(top.real), float(top.imag)],
-            "stable": bool(top.real < 0), "subspace": "in-phase block" if ev is not fp.eigenvalues else None}
+            "stable": bool(top.real < 0), "subspace": "in-phase block" if ev is not fp.eigenvalues else None,
+            "max_real_transverse": None if anti is None or not anti.size else float(np.max(anti.real))}
 
 
 def _spectrum(traj: Trajectory, state: str) -> dict:
@@ -57,6 +60,21 @@ def _spectrum(traj: Trajectory, state: str) -> dict:
     lines = [f for f, pw in sp.peaks if pw >= LINE_FLOOR * top]
     return {"state": state, "peaks": [[f, pw] for f, pw in sp.peaks[:5]], "resolution": df,
             **spectral_structure(lines, df)}
+
+
+def torus_lines(traj: Trajectory, states) -> dict:
+    """The line structure (:func:`stickslip.regimes.spectral_structure`) of the spectral lines of
+    several ``states`` together (each state's lines above :data:`LINE_FLOOR` of its strongest): two
+    frequencies of a torus may live in different states (uncoupled oscillators)."""
+    lines, df = [], 0.0
+    for state in states:
+        sp = power_spectrum(traj, state, n_peaks=8, prominence=1e-4)
+        df = max(df, float(sp.freq[1] - sp.freq[0]) if sp.freq.size > 1 else 0.0)
+        top = sp.peaks[0][1] if sp.peaks else 0.0
+        lines += [f for f, pw in sp.peaks if pw >= LINE_FLOOR * top]
+    lines = sorted(lines)
+    distinct = [f for i, f in enumerate(lines) if i == 0 or f - lines[i - 1] > 1.5 * df]
+    return {"states": list(states), "lines": distinct, "resolution": df, **spectral_structure(distinct, df)}
 
 
 def _deviation(x: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -195,7 +213,8 @@ def label_motion(system: System, params=None, *, t_transient: float, t_end: floa
     return Motion(label, ev, windows, ex, traj, start)
 
 
-def _default_section(system: System) -> tuple:
+def default_section(system: System) -> tuple:
+    """The paper's section (:data:`PAPER_SECTION`) where the states exist, else the first velocity = 0, downward."""
     names = system.state_names
     if all(n in names for n in PAPER_SECTION[::3]):
         return PAPER_SECTION
@@ -213,7 +232,7 @@ def step_verdict(system: System, params, traj: Trajectory, *, section=None, lyap
     max h abs(lambda)."""
     m = traj.meta
     p = system.check_parameters(params)
-    section = section or _default_section(system)
+    section = section or default_section(system)
     half = simulate(system, p, t_end=m["t_end"], h=m["h"] / 2, x0=np.array(m["x0"]), t_transient=m["t_transient"],
                     record_every=2 * m["record_every"], quiet=True)
     out: dict = {}

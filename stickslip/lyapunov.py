@@ -56,6 +56,7 @@ class LyapunovResult:
     x_final: np.ndarray | None = None
     names: list[str] = field(default_factory=list)
     at_rest: bool = False
+    Q_final: np.ndarray | None = None  # the tangent columns at t_end (largest_exponents_batch): Q0 to continue
 
     @property
     def sum(self) -> float:
@@ -398,8 +399,9 @@ def _per_member(name: str, value, size: int, low: int, high: int) -> list[int]:
     return [check_integer(f"{name}[{i}]", v, low=low, high=high) for i, v in enumerate(values)]
 
 
-def _members(system, params_list, n, transverse, groups, x0) -> tuple[list[_Member], np.ndarray | None]:
-    """The checked members of a batch and the swap permutation (None without transverse members)."""
+def _members(system, params_list, n, transverse, groups, x0, Q0=None) -> tuple[list[_Member], np.ndarray | None]:
+    """The checked members of a batch and the swap permutation (None without transverse members);
+    ``Q0``: None or one (n_states, k + n) array of tangent columns per member."""
     size, names = len(params_list), system.state_names
     ks = _per_member("transverse", transverse, size, 0, system.n_states)
     perm = Bs = Ba = None
@@ -414,6 +416,8 @@ def _members(system, params_list, n, transverse, groups, x0) -> tuple[list[_Memb
     x0s = list(x0) if many else [x0] * size
     if len(x0s) != size:
         raise StateError(f"x0 has {len(x0s)} states for {size} members; allowed: one state or one per member")
+    if Q0 is not None and len(Q0) != size:
+        raise StateError(f"Q0 has {len(Q0)} entries for {size} members; allowed: one (n_states, k + n) array each")
     members = []
     for i, (params, k, nn, x) in enumerate(zip(params_list, ks, ns, x0s)):
         p = system.check_parameters(params)
@@ -426,10 +430,16 @@ def _members(system, params_list, n, transverse, groups, x0) -> tuple[list[_Memb
                 raise ParameterError(f"member {i}: the subsystems are not identical at these parameters "
                                      f"(f(Px) != P f(x)); transverse exponents need equal I and II parameters")
             x[:] = 0.5 * (x + x[perm])
-            Q0 = np.hstack([Ba[:, :k], Bs[:, :nn]])
+            q = np.hstack([Ba[:, :k], Bs[:, :nn]])
         else:
-            Q0 = np.eye(system.n_states)[:, :nn]
-        members.append(_Member(p, x, Q0, nn, k))
+            q = np.eye(system.n_states)[:, :nn]
+        if Q0 is not None and Q0[i] is not None:
+            given = np.asarray(Q0[i], float)
+            if given.shape != q.shape or not np.all(np.isfinite(given)):
+                raise StateError(f"Q0[{i}] has shape {given.shape}; allowed: finite, ({q.shape[0]}, {q.shape[1]}) "
+                                 f"(transverse then in-manifold columns, as a result's Q_final)")
+            q = given.copy()
+        members.append(_Member(p, x, q, nn, k))
     return members, perm
 
 
@@ -487,8 +497,8 @@ def _lanes_block(system, members: list[_Member], idx: list[int], h: float, nstep
                                    f" of batch member {idx[min(b, len(idx) - 1)]}")
 
     rec_t, rec_v, sums, widths = _benettin_loop(advance, logs, h, nsteps, m, blocks, t0, bar)
-    return {i: ((logs[:, b].copy(), rec_t, rec_v[:, :, b], sums[:, :, b], widths), X[:, b].copy())
-            for b, i in enumerate(idx)}
+    return {i: ((logs[:, b].copy(), rec_t, rec_v[:, :, b], sums[:, :, b], widths), X[:, b].copy(),
+                Q[:members[i].Q0.shape[1], :, b].T.copy()) for b, i in enumerate(idx)}
 
 
 def _scalar_member(system, mem: _Member, h: float, nsteps: int, m: int, blocks: int, t0: float, perm) -> tuple:
@@ -499,7 +509,7 @@ def _scalar_member(system, mem: _Member, h: float, nsteps: int, m: int, blocks: 
     x = mem.x.copy()
     parts = _benettin(system, mem.p, x, Q, h, nsteps, m, mem.split, ncol, perm=perm if mem.k else None,
                       blocks=blocks, t0=t0, quiet=True)
-    return parts, x
+    return parts, x, Q[:, :ncol].copy()
 
 
 def _run_members(system, members: list[_Member], h: float, nsteps: int, m: int, blocks: int, t0: float, perm,
@@ -533,7 +543,7 @@ def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | S
                             transverse: int | Sequence[int] = 0, groups: Sequence | None = None,
                             t_transient: float = 1000.0, t_end: float = 11000.0, h: float = 1e-3, x0=None,
                             renorm_every: float = 0.1, blocks: int = 10, tol: float = DEFAULT_TOL,
-                            quiet: bool | None = None) -> list[LyapunovResult | TransverseResult]:
+                            Q0: Sequence | None = None, quiet: bool | None = None) -> list[LyapunovResult | TransverseResult]:
     """The largest Lyapunov exponents of many parameter sets at once: ``system.lanes`` members per
     SIMD block of the compiled Benettin loop, blocks on all cores.
 
@@ -562,6 +572,10 @@ def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | S
         Longest re-orthonormalisation interval (tau); it shrinks per member as in :func:`lyapunov_spectrum`.
     blocks, tol, quiet
         Block averages for the standard errors; the regime tolerance (1/tau); no progress bar.
+    Q0 : sequence of arrays, optional
+        Per member its tangent columns at t_transient (n_states, k + n), e.g. an earlier result's
+        ``Q_final`` with its ``x_final`` as x0: the Benettin run goes on where it stopped (no
+        re-alignment transient).  Default: unit vectors (or the manifold's bases).
 
     Returns
     -------
@@ -579,13 +593,14 @@ def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | S
         return []
     n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every)
     groups = system.groups if groups is None else groups
-    members, perm = _members(system, params_list, n, transverse, groups, x0)
+    members, perm = _members(system, params_list, n, transverse, groups, x0, Q0)
     _transients(system, members, h, n_tr, perm)
     done = _run_members(system, members, h, nsteps, m, blocks, n_tr * h, perm, quiet)
     out = []
     for i, mem in enumerate(members):
-        parts, x = done[i]
+        parts, x, q = done[i]
         meta, rest = _meta(system, h, n_tr, nsteps, m, x), _at_rest(system, x, mem.p)
         out.append(_transverse_result(parts, nsteps * h, mem.k, mem.k + mem.n, mem.k, tol, meta, rest) if mem.k
                    else finish_spectrum(*parts, nsteps * h, slice(0, mem.n), tol, "full", meta, rest))
+        out[-1].Q_final = q
     return out

@@ -168,12 +168,65 @@ def sync_stability(transverse, amp: float = np.inf, equilibrium: dict | None = N
 
 STABLE = {"stable": True, "unstable": False, "undecided": None}
 
+#: exponents are resolved beyond this many standard errors (the decisive rules, issue 19)
+CONFIDENCE = 4.0
+
+
+def resolved_sign(values, stderr, tol: float = DEFAULT_TOL, z: float = CONFIDENCE) -> list[str]:
+    """Per exponent (1/tau): "+" when above both ``z`` standard errors and ``tol``, "-" when below
+    both their negatives, "0" when the whole interval value ± z stderr lies inside ±tol, else "?"
+    (not resolved: extend the span); "<=" when only ``value + z stderr <= tol`` is (not positive)."""
+    lam = np.asarray(values, float).ravel()
+    se = np.nan_to_num(np.abs(np.asarray(stderr, float).ravel()), nan=np.inf)
+    out = []
+    for v, s in zip(lam, se):
+        if v - z * s > 0 and v > tol:
+            out.append("+")
+        elif v + z * s < 0 and v < -tol:
+            out.append("-")
+        elif abs(v) + z * s <= tol:
+            out.append("0")
+        elif v + z * s <= tol:
+            out.append("<=")  # not positive, not yet told from zero
+        else:
+            out.append("?")
+    return out
+
+
+def exponent_verdict(signs: list[str]) -> str | None:
+    """What resolved exponent signs (descending exponents of a flow, :func:`resolved_sign`) say: two
+    "+" -> "hyperchaotic"; one "+" with the next resolved not positive -> "chaotic"; "0", "0" on top -> "quasi-periodic" (a torus: still
+    to be shown by its lines); "0", "-" -> "periodic"; all "-" -> "fixed point"; None while an
+    exponent that decides is not resolved."""
+    if not signs or signs[0] == "?":
+        return None
+    pos = 0
+    for s in signs:
+        if s != "+":
+            break
+        pos += 1
+    if pos >= 2:
+        return "hyperchaotic"
+    rest = signs[pos:pos + 1]
+    if not rest or rest[0] == "?":
+        return None
+    if pos == 1:
+        return "chaotic"
+    if signs[0] == "<=":
+        return None
+    if signs[0] == "-":
+        return "fixed point"
+    nxt = signs[1:2]
+    if not nxt or nxt[0] in ("?", "<="):
+        return None
+    return "quasi-periodic" if nxt[0] == "0" else "periodic"
+
 
 # ---- the full rules: invariant objects, convergence evidence, exponents ---------------------------
 
 #: the categories of :class:`Label` (``regime``)
 LABELS = ("fixed point", "periodic", "quasi-periodic", "chaotic", "hyperchaotic", "transient", "escaping",
-          "unbounded / drifting", "undecided")
+          "unbounded", "unbounded / drifting", "multistable", "undecided")
 #: categories that are not the answer yet: a window with one of these is extended
 UNSETTLED = ("transient", "escaping", "undecided")
 #: an exponential trend counts when its fit explains this much of the variance of the log ...
@@ -184,8 +237,8 @@ MIN_EFOLDS = 1.0
 RATE_MATCH = 0.3
 #: section points recur (periodic orbit) when abs(P_(n+m) - P_n) / (their range) is below this
 PERIODIC_TOL = 1e-5
-#: section periods tried
-MAX_PERIOD = 16
+#: section periods tried (crossings per period)
+MAX_PERIOD = 64
 #: fewest crossings for a section verdict
 MIN_CROSSINGS = 12
 
@@ -237,9 +290,15 @@ def exponential_trend(t, y, blocks: int = 20) -> dict:
     return out
 
 
+def fit_rate(fit: dict | None) -> float:
+    """The rate of an :func:`exponential_trend` fit, NaN when there is none (JSON's null included)."""
+    r = None if not fit else fit.get("rate")
+    return float("nan") if r is None else float(r)
+
+
 def _is_trend(fit: dict | None, sign: int) -> bool:
-    return bool(fit and np.isfinite(fit["rate"]) and np.sign(fit["rate"]) == sign and fit["r2"] >= FIT_R2
-                and fit["efolds"] >= MIN_EFOLDS)
+    r = fit_rate(fit)
+    return bool(np.isfinite(r) and np.sign(r) == sign and fit["r2"] >= FIT_R2 and fit["efolds"] >= MIN_EFOLDS)
 
 
 def section_convergence(times, points) -> dict:
@@ -368,7 +427,7 @@ def _equilibrium_label(ev: dict) -> Label | None:
         return None
     re, lam = eq["max_real"], complex(*eq["eigenvalue"])
     which = f"its eigenvalue {lam.real:+.3e}{lam.imag:+.3e}i" + (f" ({eq['subspace']})" if eq.get("subspace") else "")
-    r = dist["rate"]
+    r = fit_rate(dist)
     match = np.isfinite(r) and abs(r - re) <= RATE_MATCH * max(abs(re), 1e-12)
     if _is_trend(dist, -1) and not (ev["amplitude"] < AMPLITUDE_TOL and dist["end"] < AMPLITUDE_TOL):
         return Label("transient", f"transient (converging to the equilibrium, rate {r:+.2e} per tau)", "fixed point",
@@ -403,7 +462,7 @@ def _section_label(ev: dict) -> Label | None:
         return Label("transient", f"transient (converging to a period-{m} orbit, rate {tr['rate']:+.2e} per tau)",
                      "periodic", f"the section spread |P(n+{m}) - P(n)| decays from {tr['start']:.1e} to "
                      f"{tr['end']:.1e} of the points' range ({tr['efolds']:.1f} e-folds, fit r2 {tr['r2']:.3f}); {rt}")
-    if tr and np.isfinite(tr["rate"]) and tr["rate"] < 0 and tr["r2"] >= FIT_R2:
+    if tr and fit_rate(tr) < 0 and tr["r2"] >= FIT_R2:
         return Label("undecided", f"undecided (span too short: the period-{m} section spread decays at "
                      f"{tr['rate']:+.2e} per tau, only {tr['efolds']:.2f} e-folds over the window)", "undecided",
                      f"section spread {spread:.1e} of the range, still decaying; {rt}")

@@ -199,7 +199,9 @@ def _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, qui
 
         def fail(done: int, _worst: int) -> Exception:
             lane = int(np.flatnonzero(status)[0])
-            return _diverged(system, X[:, lane], done + int(status[lane]), h, f" of batch member {lanes[lane]}")
+            exc = _diverged(system, X[:, lane], done + int(status[lane]), h, f" of batch member {lanes[lane]}")
+            exc.member, exc.tau = lanes[lane], (done + int(status[lane])) * h  # which member, when (tau)
+            return exc
 
         _integrate(lambda n, rel, every, k, nk: system.run_lanes(X, P, h, n, rel, every, out if nk else None, k,
                                                                  status), nsteps, first, record_every, True, fail)

@@ -1,0 +1,637 @@
+"""Decided motions (issue 19): an ensemble of starts in SIMD lanes, run window after window until the
+evidence decides what the motion is, or the budget is spent.
+
+:func:`regime` runs the start and ``members - 1`` perturbations of it (size ``perturbation``; for an
+exactly synchronous start, symmetric ones that keep the synchronisation manifold) as one batch of the
+lanes kernel.  After each window (the first ``window`` tau, then doubling) every unsettled member is
+judged, in this order (the rules are :mod:`stickslip.regimes`'s, the numbers :mod:`stickslip.evidence`'s):
+
+1. unbounded -- the state turned non-finite or left the box ``|x_i| <= box``;
+2. equilibria -- at rest on a stable equilibrium, or converging to / escaping from one at a fitted
+   rate that matches its eigenvalue's real part (``RATE_MATCH``);
+3. periodic orbits -- the section points recur (periods up to ``MAX_PERIOD`` crossings) or their
+   spread decays, then the orbit is solved by shooting (:func:`stickslip.orbits.orbit_from_run`);
+   it settles the member when its multipliers make it stable (in-phase ones for a synchronous motion);
+4. exponents -- the member's Lyapunov exponents over the window (in lanes, accumulated over windows);
+   the ensemble's mean and standard error decide: a value is resolved when more than ``confidence``
+   standard errors from zero, or inside ``±tol`` at that confidence.  Chaos ("chaotic" /
+   "hyperchaotic") is settled only when resolved and sustained over ``chaos_span``; a torus
+   ("quasi-periodic") only with two resolved zero exponents, two incommensurate spectral lines and no
+   recurrence up to ``MAX_PERIOD`` crossings.
+
+Members that settle on different objects are reported as such ("6 of 8 settle on ...; 2 still
+chaotic at the budget": a chaotic transient).  "undecided" is given only after the budget, with
+the reason.  Times are tau; rates and exponents per unit tau.
+"""
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ConvergenceError, ParameterError, SimulationError
+from .evidence import default_section, gather, nearest_equilibrium, torus_lines
+from .lyapunov import largest_exponents_batch
+from .orbits import orbit_from_run
+from .regimes import (DEFAULT_TOL, MAX_PERIOD, PERIODIC_TOL, RATE_MATCH, Label, evidence_label, exponent_verdict, fit_rate,
+                      full_space_label, resolved_sign)
+from .runs import simulate
+from .stiffness import StepSizeWarning
+from .support import check_integer, check_number, to_jsonable
+from .symmetry import swap_permutation, sync_error
+from .system import System
+from .trajectory import Trajectory
+
+#: the default evidence budget per start (tau)
+DEFAULT_BUDGET = 1e5
+#: exponents, rates: resolved beyond this many standard errors
+CONFIDENCE = 4.0
+#: at most this many samples per member and window are recorded (the record step grows with the window)
+MAX_SAMPLES = 50_000
+#: escaping counts as decided while the distance to the equilibrium is below this (the linear regime)
+ESCAPE_NEAR = 1e-3
+
+
+@dataclass
+class _Member:
+    """One start of the ensemble and what is known of it so far."""
+
+    index: int
+    x: np.ndarray
+    t: float = 0.0
+    label: Label | None = None
+    settled: bool = False
+    settled_at: float | None = None
+    windows: list = field(default_factory=list)
+    orbit: object = None
+    equilibrium: dict | None = None
+    chaotic_since: float | None = None
+    evidence: dict | None = None
+    mean: np.ndarray | None = None
+    place: np.ndarray | None = None  # the equilibrium a member settled on
+    period: float | None = None  # of the periodic orbit it settled on (tau)
+    lines: dict | None = None  # the spectral line structure of its last window (evidence.torus_lines)
+    recurrence: tuple | None = None  # (crossings, return time) of the last window's recurring section
+    Q: np.ndarray | None = None  # tangent columns where its exponent run stopped
+    x_tangent: np.ndarray | None = None  # and the state there
+    sums: dict = field(default_factory=dict)  # exponent accumulators: span, weighted sums, squared errors
+
+    def accumulate(self, key: str, values: np.ndarray, stderr: np.ndarray, span: float) -> None:
+        s = self.sums.setdefault(key, {"span": 0.0, "sum": np.zeros(len(values)), "var": np.zeros(len(values))})
+        s["span"] += span
+        s["sum"] = s["sum"] + np.asarray(values, float) * span
+        s["var"] = s["var"] + (np.nan_to_num(np.asarray(stderr, float), nan=0.0) * span) ** 2
+
+    def estimate(self, key: str) -> tuple[np.ndarray, np.ndarray, float] | None:
+        s = self.sums.get(key)
+        if not s or s["span"] <= 0:
+            return None
+        return s["sum"] / s["span"], np.sqrt(s["var"]) / s["span"], s["span"]
+
+    def to_dict(self) -> dict:
+        ex = self.estimate("exponents")
+        return {"member": self.index, "regime": self.label.regime if self.label else "undecided",
+                "label": self.label.text if self.label else "undecided", "attractor":
+                self.label.attractor if self.label else "undecided", "basis": self.label.basis if self.label else "",
+                "settled": self.settled, "settled_at": self.settled_at, "span": self.t, "windows": self.windows,
+                "period": self.period, "place": self.place,
+                "exponents": None if ex is None else {"values": ex[0], "block_stderr": ex[1], "span": ex[2]}}
+
+
+@dataclass(frozen=True)
+class _Context:
+    """What every judgement of one ensemble needs: the model, parameters and the options."""
+
+    system: System
+    p: np.ndarray
+    h: float
+    section: tuple
+    synchronous: bool
+    tol: float
+    confidence: float
+    box: float
+    chaos_span: float
+    n_exponents: int
+
+
+@dataclass
+class RegimeResult:
+    """What a motion is, with the evidence that decided it (:func:`regime`).
+
+    ``label``: the ensemble's :class:`~stickslip.regimes.Label` (within the synchronisation
+    manifold for an exactly synchronous start); ``full_space``: the full-space label of a
+    synchronous motion (transverse eigenvalues, anti-phase multipliers or transverse exponents),
+    else None; ``members``: per member its label, span (tau), when it settled and its exponents;
+    ``groups``: members grouped by the object they settled on; ``exponents``: the ensemble's mean,
+    standard error (``stderr``, of the ensemble) and block errors (``block_stderr``) of the members
+    still decided by exponents, 1/tau; ``transverse``: the same for the largest transverse exponent;
+    ``span``: the longest member's span (tau); ``stopped``: why the evidence stopped; ``cpu``: CPU
+    seconds spent."""
+
+    label: Label
+    full_space: str | None
+    members: list
+    groups: list
+    exponents: dict | None
+    transverse: dict | None
+    span: float
+    budget: float
+    stopped: str
+    cpu: float
+    synchronous: bool
+    orbit: object = None
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def regime(self) -> str:
+        return self.label.regime
+
+    def to_dict(self) -> dict:
+        return to_jsonable({**self.label.to_dict(), "full_space": self.full_space, "synchronous": self.synchronous,
+                            "span": self.span, "budget": self.budget, "stopped": self.stopped, "cpu_seconds": self.cpu,
+                            "members": self.members, "groups": self.groups, "exponents": self.exponents,
+                            "transverse": self.transverse, "meta": self.meta,
+                            "orbit": None if self.orbit is None else self.orbit.to_dict()})
+
+    def __repr__(self) -> str:
+        full = f"; full space: {self.full_space}" if self.full_space else ""
+        return (f"RegimeResult({self.label.text}{full}; {len(self.members)} members, span {self.span:.6g} tau of "
+                f"{self.budget:.6g}, {self.stopped}; {self.cpu:.1f} s CPU)")
+
+    def _repr_html_(self) -> str:
+        rows = "".join(f"<tr><td>{g['count']}</td><td>{g['label']}</td></tr>" for g in self.groups)
+        return (f"<b>RegimeResult</b>: {self.label.text}<br>{self.full_space or ''}<br>evidence: {self.label.basis}"
+                f"<table><tr><th>members</th><th>object</th></tr>{rows}</table>")
+
+
+def _starts(system: System, x0, members: int, perturbation: float, seed: int) -> tuple[list, bool]:
+    """The start and ``members - 1`` perturbations of it (max-norm ``perturbation``); symmetric
+    ones (kept on the manifold) when the start is exactly synchronous."""
+    x = system.check_state(x0, "x0").copy()
+    sync = bool(system.groups) and float(sync_error(system.state_names, system.groups, x[None, :])[0]) == 0.0
+    perm = swap_permutation(system.state_names, system.groups) if sync else None
+    rng = np.random.default_rng(seed)
+    out = [x]
+    for _ in range(members - 1):
+        d = rng.standard_normal(x.size)
+        if sync:
+            d = 0.5 * (d + d[perm])
+        out.append(x + perturbation * d / np.max(np.abs(d)))
+    return out, sync
+
+
+def _record_every(h: float, span: float, record_every: int) -> tuple[int, int]:
+    """(steps, record stride) of a window: at most :data:`MAX_SAMPLES` samples, a stride dividing the steps."""
+    steps = int(round(span / h))
+    every = max(record_every, -(-steps // MAX_SAMPLES))
+    return steps - steps % every if steps >= every else every, every
+
+
+def _run_window(ctx: _Context, active: list[_Member], span: float, record_every: int) -> dict:
+    """Every active member over ``span`` tau in one batch of the lanes kernel; a member that turns
+    non-finite is settled "unbounded" and the others run again."""
+    steps, every = _record_every(ctx.h, span, record_every)
+    while active:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", StepSizeWarning)  # recorded in the metadata, flagged in the label
+                runs = simulate(ctx.system, [ctx.p] * len(active), x0=np.array([m.x for m in active]),
+                                t_end=steps * ctx.h, h=ctx.h, record_every=every, quiet=True)
+        except SimulationError as exc:
+            i = getattr(exc, "member", None)
+            if i is None:
+                raise
+            m = active[i]
+            tau = m.t + float(getattr(exc, "tau", np.nan))
+            _settle(m, Label("unbounded", f"unbounded (the state became non-finite at tau = {tau:.6g})", "none",
+                             f"the run from tau = {m.t:.6g} diverged: {exc}"), tau)
+            active = active[:i] + active[i + 1:]
+            continue
+        return {m.index: tr.shifted(m.t, t_transient=m.t, t_end=m.t + steps * ctx.h) for m, tr in zip(active, runs)}
+    return {}
+
+
+def _settle(m: _Member, label: Label, tau: float) -> None:
+    m.label, m.settled, m.settled_at = label, True, float(tau)
+    m.windows.append([m.t, float(tau), label.text])
+
+
+def _matches(fit: dict, eq: dict) -> bool:
+    r, re = fit_rate(fit), eq["max_real"]
+    return bool(np.isfinite(r) and abs(r - re) <= RATE_MATCH * max(abs(re), 1e-12))
+
+
+def _in_space_stable(orbit, synchronous: bool) -> bool:
+    """Every non-trivial multiplier inside the unit circle: in-phase ones for a synchronous motion."""
+    mu = np.asarray(orbit.in_phase_multipliers if synchronous and orbit.synchronous else orbit.multipliers, complex)
+    rest = np.delete(mu, int(np.argmin(np.abs(mu - 1)))) if mu.size else mu
+    return bool(np.all(np.abs(rest) < 1))
+
+
+def _stationary(traj) -> bool:
+    """The window's two halves span the same extent (within a factor 2 in every state): no settling
+    or growth inside it, so a recurrence seen over the window is the motion's own."""
+    half = len(traj.t) // 2
+    a, b = np.ptp(traj.x[:half], axis=0), np.ptp(traj.x[half:], axis=0)
+    big = np.maximum(a, b) > 1e-9 * (1.0 + float(np.max(np.abs(traj.x))))
+    return bool(np.all((b[big] <= 2 * a[big]) & (a[big] <= 2 * b[big])))
+
+
+def _try_orbit(ctx: _Context, m: _Member, traj, period: float) -> bool:
+    """Shoot for the periodic orbit the window's section points recur on (multiple shooting, a
+    segment per ~100 tau of ``period``); settle ``m`` on it when stable."""
+    sec = (m.evidence or {}).get("section") or {}
+    try:
+        orbit = orbit_from_run(ctx.system, ctx.p, traj=traj, max_multiple=MAX_PERIOD, rtol=1e-3, tol=1e-10,
+                               n_segments=max(1, int(period // 100)))
+    except (ConvergenceError, SimulationError) as exc:
+        seen, m.recurrence = m.recurrence, (sec.get("period"), sec.get("return_time"))
+        if (sec.get("spread") or np.inf) > PERIODIC_TOL or not _stationary(traj) or seen is None or \
+                seen[0] != sec["period"] or abs(seen[1] - sec["return_time"]) > 1e-6 * sec["return_time"]:
+            return False  # a recurrence without an isolated orbit counts when two windows agree
+        m.period = float(sec["return_time"])
+        _settle(m, Label("periodic", f"periodic (period-{sec['period']}, T = {m.period:.6g} tau)", "periodic",
+                         f"{sec['crossings']} section crossings recur every {sec['period']} to {sec['spread']:.1e} "
+                         f"of their range (return time spread {sec['return_time_cv']:.1e}); no isolated orbit "
+                         f"by shooting ({exc})"), float(traj.t[-1]))
+        return True
+    speed = float(np.linalg.norm(ctx.system.rhs(orbit.x0, ctx.p))) * orbit.period
+    if speed < 1e-6 * (1.0 + float(np.max(np.abs(orbit.x0)))) or not _in_space_stable(orbit, ctx.synchronous):
+        return False  # an equilibrium passed off as an orbit (|f| T ~ 0), or an unstable orbit
+    m.orbit, m.period = orbit, float(orbit.period)
+    mu = np.abs(np.asarray(orbit.in_phase_multipliers if ctx.synchronous and orbit.synchronous
+                           else orbit.multipliers, complex))
+    lead = np.sort(mu)[-2] if mu.size > 1 else 0.0
+    _settle(m, Label("periodic", f"periodic (computed orbit, period {orbit.period:.6g} tau)", "periodic",
+                     f"section points recur; shooting converged (residual {orbit.residual:.1e}, |trivial "
+                     f"multiplier - 1| = {orbit.trivial_multiplier_error:.1e}); largest non-trivial "
+                     f"|multiplier| {lead:.4f} < 1" + (" (in-phase block)" if ctx.synchronous else "")),
+            float(traj.t[-1]))
+    return True
+
+
+def _judge(ctx: _Context, m: _Member, traj) -> bool:
+    """Rules 1-3 on one window of member ``m`` (settling it when they decide); True when only the
+    exponents can decide."""
+    end = float(traj.t[-1])
+    x = traj.x
+    if not np.all(np.isfinite(x)) or float(np.max(np.abs(x))) > ctx.box:
+        worst = float(np.max(np.abs(x[np.isfinite(x)]))) if np.any(np.isfinite(x)) else np.inf
+        _settle(m, Label("unbounded", f"unbounded (the state left the box |x_i| <= {ctx.box:g} by tau = {end:.6g})",
+                         "none", f"max |x_i| = {worst:.3g} over tau in [{traj.t[0]:.6g}, {end:.6g}]"), end)
+        return False
+    tail = traj.x[-max(4, len(traj.t) // 4):]
+    if float(np.max(np.ptp(tail, axis=0))) < 1e-6 * (1.0 + float(np.max(np.abs(tail)))):
+        traj = Trajectory(traj.t[-len(tail):], tail, traj.names, traj.meta)  # came to rest in the window
+    ev = gather(traj, ctx.system, ctx.p, section=ctx.section, synchronous=ctx.synchronous)
+    m.evidence = ev
+    label = evidence_label(ev)
+    eq, dist = ev.get("equilibrium"), ev.get("distance")
+    m.windows.append([float(traj.t[0]), end, label.text if label else "no object: exponents decide"])
+    if label is None:
+        npos = ctx.system.n_positions or ctx.system.n_states
+        m.lines = torus_lines(traj, ctx.system.state_names[:npos])
+        return True
+    m.label, m.equilibrium = label, eq
+    if label.regime == "fixed point" and label.attractor == "fixed point":
+        _settle(m, label, end)
+    elif label.regime == "transient" and label.attractor == "fixed point" and _matches(dist, eq):
+        _settle(m, Label("fixed point", f"fixed point (converging at {dist['rate']:+.2e} per tau, matching "
+                         f"its eigenvalue)", "fixed point", label.basis), end)
+    elif label.regime == "escaping" and _matches(dist, eq) and dist["end"] < ESCAPE_NEAR:
+        _settle(m, label, end)
+    elif label.attractor == "periodic" or label.regime == "undecided":
+        if not _try_orbit(ctx, m, traj, (ev.get("section") or {}).get("return_time") or 0.0):
+            return label.regime == "undecided" and label.attractor == "undecided" and \
+                (ev.get("section") or {}).get("crossings", 0) >= 12
+    return False
+
+
+def _run_exponents(ctx: _Context, needing: list[_Member], starts: dict, span: float) -> None:
+    """The window's exponents of the members only they can decide (in lanes, from the window's
+    start states, each tangent run going on from the last window's), accumulated over windows after
+    the first (which aligns the columns); a member's chaos is dated from the first window whose own
+    estimate resolves lambda1 > 0."""
+    res = largest_exponents_batch(ctx.system, [ctx.p] * len(needing), n=ctx.n_exponents,
+                                  transverse=1 if ctx.synchronous else 0, x0=[starts[m.index] for m in needing],
+                                  t_transient=0.0, t_end=span, h=ctx.h, tol=ctx.tol, Q0=[m.Q for m in needing],
+                                  quiet=True)
+    for m, r in zip(needing, res):
+        aligned = m.Q is not None  # the first window only aligns the tangent columns (its O(1/span) bias dropped)
+        m.Q, m.x_tangent = r.Q_final, r.x_final  # the Benettin run goes on from here next window
+        inner = r.tangential if ctx.synchronous else r
+        if m.chaotic_since is None and resolved_sign(inner.exponents[:1], inner.stderr[:1], ctx.tol,
+                                                     ctx.confidence)[0] == "+":
+            m.chaotic_since = m.t
+        if not aligned:
+            continue
+        m.accumulate("exponents", inner.exponents, inner.stderr, span)
+        if ctx.synchronous:
+            m.accumulate("transverse", r.exponents, r.stderr, span)
+
+
+def ensemble_exponents(members: list[_Member], key: str = "exponents") -> dict | None:
+    """Mean over the members of their exponents (1/tau), the ensemble's standard error, the
+    members' block errors (root mean square) and ``stderr`` = the larger of the ensemble's and the
+    block errors over sqrt(members), which decides."""
+    est = [m.estimate(key) for m in members]
+    est = [e for e in est if e is not None]
+    if not est:
+        return None
+    vals, blk = np.array([e[0] for e in est]), np.array([e[1] for e in est])
+    k = len(est)
+    mean = vals.mean(axis=0)
+    ens = vals.std(axis=0, ddof=1) / np.sqrt(k) if k > 1 else np.full(mean.shape, np.nan)
+    block = np.sqrt(np.mean(blk ** 2, axis=0))
+    se = np.fmax(np.nan_to_num(ens, nan=0.0), block / np.sqrt(k))
+    return {"values": mean, "stderr": se, "ensemble_stderr": ens, "block_stderr": block, "members": k,
+            "span": float(min(e[2] for e in est))}
+
+
+def _exponent_text(ens: dict, names=("lambda1", "lambda2", "lambda3")) -> str:
+    v, se = ens["values"], ens["stderr"]
+    return ", ".join(f"{n} = {a:+.4f} ± {b:.4f}" for n, a, b in zip(names, v, se))
+
+
+def _torus(m: _Member) -> bool:
+    """Positive evidence of a torus in the member's last window: two incommensurate spectral lines
+    and section points that do not recur within MAX_PERIOD crossings."""
+    sec = (m.evidence or {}).get("section") or {}
+    return (m.lines or {}).get("structure") == "two frequencies" and sec.get("crossings", 0) >= 2 * MAX_PERIOD \
+        and (sec.get("spread") or 0.0) > PERIODIC_TOL
+
+
+def _exponent_group(ctx: _Context, group: list[_Member]) -> None:
+    """Decide the members only exponents can decide, from the ensemble's exponents: chaos settles
+    once resolved and sustained over ``chaos_span``; a torus on resolved zeros with its lines."""
+    ens = ensemble_exponents(group)
+    if ens is None:
+        return
+    verdict = exponent_verdict(resolved_sign(ens["values"], ens["stderr"], ctx.tol, ctx.confidence))
+    what = (f"{_exponent_text(ens)} (ensemble of {ens['members']}, {ens['span']:.6g} tau each; block errors "
+            f"{', '.join(f'{b:.1e}' for b in ens['block_stderr'])}); resolved beyond {ctx.confidence:g} standard "
+            f"errors or inside ±{ctx.tol:g}")
+    for m in group:
+        if verdict in ("chaotic", "hyperchaotic"):
+            label = Label(verdict, verdict, verdict, what + "; section points do not recur")
+            if m.chaotic_since is not None and m.t - m.chaotic_since >= ctx.chaos_span - 1e-9:
+                _settle(m, label, m.t)
+            else:
+                m.label = label
+        elif verdict == "quasi-periodic" and _torus(m):
+            _settle(m, Label("quasi-periodic", "quasi-periodic", "quasi-periodic",
+                             f"{what}; spectral lines of {', '.join(m.lines['states'])} are combinations of f1, f2 = "
+                             f"{m.lines['pair']}; "
+                             f"no recurrence within {MAX_PERIOD} section crossings"), m.t)
+        else:
+            m.label = Label("undecided", f"undecided ({verdict or 'exponents not resolved'}: {_exponent_text(ens)})",
+                            "undecided", what)
+
+
+def _key(m: _Member) -> str:
+    lab = m.label
+    return "undecided" if lab is None else lab.attractor if lab.attractor not in ("none", "undecided") else lab.regime
+
+
+def _same_object(a: _Member, b: _Member) -> bool:
+    """Two members on one object: the same category and, for equilibria and orbits, the same place
+    (the equilibrium, or the time averages of the last window, within 1e-4 of the scale) and period (1e-4)."""
+    if _key(a) != _key(b):
+        return False
+    if _key(a) not in ("fixed point", "periodic"):
+        return True
+    pa, pb = (a.place, b.place) if _key(a) == "fixed point" else (a.mean, b.mean)
+    scale = 1.0 + max(float(np.max(np.abs(pa))), float(np.max(np.abs(pb))))
+    if float(np.max(np.abs(pa - pb))) > 1e-4 * scale:
+        return False
+    return _key(a) != "periodic" or (a.period is None) == (b.period is None) and (
+        a.period is None or abs(a.period - b.period) <= 1e-4 * a.period)
+
+
+def _object_name(m: _Member, names) -> str:
+    """A short name of what member ``m`` settled on (or does at the budget)."""
+    key = _key(m)
+    if key == "fixed point" and m.place is not None:
+        return "a fixed point at (" + ", ".join(f"{n} = {v:.4g}" for n, v in list(zip(names, m.place))[:3]) + ", ...)"
+    if key == "periodic" and m.period is not None:
+        return f"a periodic orbit of period {m.period:.6g} tau"
+    return m.label.text if m.label is not None else "undecided"
+
+
+def _groups(members: list[_Member]) -> list[list[_Member]]:
+    out: list[list[_Member]] = []
+    for m in members:
+        g = next((g for g in out if _same_object(g[0], m)), None)
+        if g is None:
+            out.append([m])
+        else:
+            g.append(m)
+    return sorted(out, key=len, reverse=True)
+
+
+def _group_text(g: list[_Member], total: int, names) -> str:
+    """"6 of 8 settle on <object> by tau = T" (or "... still <label> at the budget")."""
+    if not all(x.settled for x in g):
+        return f"{len(g)} of {total} still {_object_name(g[0], names)} at the budget"
+    last = max(x.settled_at or 0.0 for x in g)
+    verb = "settle on" if _key(g[0]) in ("fixed point", "periodic") else "are"
+    return f"{len(g)} of {total} {verb} {_object_name(g[0], names)} by tau = {last:.6g}"
+
+
+def _overall(members: list[_Member], groups: list[list[_Member]], names) -> Label:
+    """The ensemble's label: one object for all -> its label; objects and chaos, or objects reached
+    after chaos -> a chaotic transient; several objects -> multistable; else the largest group's."""
+    texts = "; ".join(_group_text(g, len(members), names) for g in groups)
+    chaos = ("chaotic", "hyperchaotic")
+    objects = [g for g in groups if g[0].settled and g[0].label.regime not in chaos]
+    chaotic = [g for g in groups if g[0].label is not None and g[0].label.regime in chaos]
+    history = any(x.chaotic_since is not None for g in objects for x in g)
+    lab = groups[0][0].label or Label("undecided", "undecided", "undecided", "")
+    if len(groups) == 1 and not all(x.settled for x in members):
+        return Label("undecided", f"undecided at the budget ({lab.text})", "undecided", f"{lab.basis}; {texts}")
+    if objects and (chaotic or history):
+        return Label("transient", f"transient chaos, then {objects[0][0].label.text}" if len(groups) == 1 else
+                     f"transient chaos ({texts})", objects[0][0].label.attractor,
+                     f"{objects[0][0].label.basis}; {texts}; chaotic first (lambda1 > 0 resolved over a window): a "
+                     f"chaotic transient, not a chaotic attractor")
+    if len(objects) > 1 and len(objects) == len(groups):
+        return Label("multistable", f"multistable ({texts})", "several",
+                     "members started within the perturbation settle on different objects: the start lies near a "
+                     "basin boundary")
+    if len(groups) == 1:
+        return Label(lab.regime, lab.text, lab.attractor, f"{lab.basis}; {texts}")
+    return Label(lab.regime, f"{lab.text} ({texts})", lab.attractor, f"{lab.basis}; {texts}")
+
+
+def _transverse_state(ctx: _Context, label: Label, members: list[_Member]) -> tuple[str, str]:
+    """("stable" | "unstable" | "undecided", basis) of the synchronisation of a synchronous motion:
+    the equilibrium's anti-phase eigenvalues, the orbit's anti-phase multipliers or the ensemble's
+    largest transverse exponent."""
+    m = members[0]
+    if label.attractor == "fixed point":
+        eq = nearest_equilibrium(ctx.system, ctx.p, m.x)
+        re = None if eq is None else eq.get("max_real_transverse")
+        if re is not None:
+            return ("stable" if re < 0 else "unstable"), f"anti-phase eigenvalues (max Re {re:+.3e})"
+    orbit = next((x.orbit for x in members if x.orbit is not None), None)
+    if label.attractor == "periodic" and orbit is not None and orbit.synchronous:
+        top = float(np.max(np.abs(orbit.anti_phase_multipliers)))
+        return ("stable" if top < 1 else "unstable"), f"largest anti-phase |multiplier| {top:.4g}"
+    ens = ensemble_exponents(members, "transverse")
+    if ens is None:
+        return "undecided", "no transverse evidence"
+    sign = resolved_sign(ens["values"][:1], ens["stderr"][:1], ctx.tol, ctx.confidence)[0]
+    state = {"+": "unstable", "-": "stable"}.get(sign, "undecided")
+    return state, f"largest transverse exponent {ens['values'][0]:+.4f} ± {ens['stderr'][0]:.4f} (ensemble of " \
+                  f"{ens['members']})"
+
+
+def _check_options(system, budget, members, perturbation, window, record_every, tol, confidence, box,
+                   chaos_span, n_exponents) -> tuple:
+    budget = check_number("budget", budget, low=0, low_open=True)
+    members = check_integer("members", members, low=1, high=64)
+    perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
+    window = check_number("window", min(window, budget), low=0, low_open=True)
+    chaos_span = check_number("chaos_span", budget / 10 if chaos_span is None else chaos_span, low=0, high=budget)
+    return (budget, members, perturbation, window, check_integer("record_every", record_every, low=1),
+            check_number("tol", tol, low=0, low_open=True), check_number("confidence", confidence, low=1),
+            check_number("box", box, low=0, low_open=True), chaos_span,
+            check_integer("n_exponents", n_exponents, low=2, high=system.n_states))
+
+
+def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDGET, members: int = 8,
+           perturbation: float = 1e-8, t_transient: float = 0.0, window: float = 2000.0, h: float = 1e-3,
+           record_every: int = 10, section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE,
+           box: float = 1e3, chaos_span: float | None = None, n_exponents: int = 3, seed: int = 0,
+           quiet: bool | None = True) -> RegimeResult:
+    """What the motion from ``x0`` is, decided by an ensemble run until its evidence is resolved.
+
+    Parameters
+    ----------
+    system, params
+        The model and its parameters (names or group names over the defaults).
+    x0 : vector or dict, optional
+        The start (zeros, the paper's).  An exactly synchronous start gets symmetric perturbations.
+    budget : float
+        Evidence budget per member (tau from the start); "undecided" only once it is spent.
+    members, perturbation, seed
+        Ensemble size (the start and ``members - 1`` perturbations of max-norm ``perturbation``, drawn
+        with ``seed``), one SIMD block of the lanes kernel per 8.
+    t_transient : float
+        Run this long (tau) before the first window is judged.
+    window : float
+        The first window (tau); each next one is twice the last, within the budget.
+    h, record_every
+        RK4 step (tau) and record stride (grown so that a window records at most 50,000 samples).
+    section : (plane state, value, direction, spectrum state), optional
+        The Poincare section (default the paper's dX_I2 = 0 downward, or the first velocity).
+    tol, confidence
+        Exponents are zero when inside ±tol (1/tau) at ``confidence`` standard errors, positive or
+        negative beyond both.
+    box : float
+        |x_i| above this is "unbounded".
+    chaos_span : float, optional
+        Chaos is settled only when sustained this long (tau; default budget / 10).
+    n_exponents : int
+        Exponents per member (in-manifold ones for a synchronous motion, plus one transverse).
+
+    Returns
+    -------
+    RegimeResult
+        The label, each member's label and span, the groups, the ensemble exponents, why it stopped.
+    """
+    t_cpu = time.process_time()
+    p = system.check_parameters(params)
+    h = system.check_step(h)
+    budget, members, perturbation, window, record_every, tol, confidence, box, chaos_span, n_exponents = \
+        _check_options(system, budget, members, perturbation, window, record_every, tol, confidence, box,
+                       chaos_span, n_exponents)
+    t_transient = check_number("t_transient", t_transient, low=0, high=budget)
+    starts, sync = _starts(system, x0, members, perturbation, seed)
+    ctx = _Context(system, p, h, tuple(section) if section else default_section(system), sync, tol, confidence, box,
+                   chaos_span, n_exponents)
+    ms = [_Member(i, x) for i, x in enumerate(starts)]
+    if t_transient > 0:
+        _advance(ctx, ms, t_transient)
+    stopped = _evidence_loop(ctx, ms, window, budget, record_every)
+    return _result(ctx, ms, budget, stopped, time.process_time() - t_cpu,
+                   {"x0": starts[0], "perturbation": perturbation, "seed": seed, "h": h, "t_transient": t_transient,
+                    "parameters": dict(zip(system.parameter_names, map(float, p)))})
+
+
+def _advance(ctx: _Context, ms: list[_Member], span: float) -> None:
+    """Every member ``span`` tau on, judged by nothing (a transient)."""
+    for m in ms:
+        m.windows.append([m.t, m.t + span, "transient (not judged)"])
+    for m, tr in zip(ms, _run_window(ctx, ms, span, 10).values()):
+        m.x, m.t = tr.x[-1].copy(), float(tr.t[-1])
+
+
+def _resume_chaos(ms: list[_Member]) -> None:
+    """Once a member has settled on an object after a chaotic phase, chaos is seen to be transient
+    here: members settled as chaotic run on (to the budget, or until they settle too)."""
+    if any(m.settled and m.chaotic_since is not None and _key(m) in ("fixed point", "periodic", "quasi-periodic")
+           for m in ms):
+        for m in ms:
+            if m.settled and m.label is not None and m.label.regime in ("chaotic", "hyperchaotic"):
+                m.settled, m.settled_at = False, None
+
+
+def _evidence_loop(ctx: _Context, ms: list[_Member], window: float, budget: float, record_every: int) -> str:
+    """Windows (each twice the last) of the unsettled members until all are settled or the budget is
+    spent; returns why it stopped."""
+    w = window
+    while True:
+        active = [m for m in ms if not m.settled]
+        if not active:
+            return f"every member decided by tau = {max(m.settled_at or 0.0 for m in ms):.6g}"
+        remaining = budget - max(m.t for m in active)
+        if remaining <= 1e-9 * budget:
+            return f"budget of {budget:.6g} tau spent ({len(active)} of {len(ms)} members not settled)"
+        starts = {m.index: m.x.copy() for m in active}
+        trajs = _run_window(ctx, active, min(w, remaining), record_every)
+        needing = [m for m in active if m.index in trajs and _judge(ctx, m, trajs[m.index])]
+        if needing:
+            tr = trajs[needing[0].index]
+            _run_exponents(ctx, needing, starts, float(tr.t[-1] - tr.t[0]))
+        for m in active:
+            if m.index in trajs:
+                tr = trajs[m.index]
+                m.x, m.t, m.mean = tr.x[-1].copy(), float(tr.t[-1]), tr.x.mean(axis=0)
+                if m in needing:  # the tangent run's own state, so that its columns stay its tangents
+                    m.x = m.x_tangent.copy()
+                else:
+                    m.Q = None
+        if needing:
+            _exponent_group(ctx, needing)
+        _resume_chaos(ms)
+        w *= 2
+
+
+def _result(ctx: _Context, ms: list[_Member], budget: float, stopped: str, cpu: float, meta: dict) -> RegimeResult:
+    for m in ms:
+        if _key(m) == "fixed point":
+            eq = nearest_equilibrium(ctx.system, ctx.p, m.x)
+            m.place = m.x.copy() if eq is None else np.asarray(eq["x"], float)
+    groups = _groups(ms)
+    names = ctx.system.state_names
+    label = _overall(ms, groups, names)
+    stiff = [m.evidence.get("stiffness") for m in ms if m.evidence and m.evidence.get("stiffness")]
+    worst = max(stiff, key=lambda s: s.get("max_h_lambda", 0.0), default=None)
+    if worst and not worst.get("inside", True):
+        label = Label(label.regime, label.text, label.attractor, label.basis + f"; RUN FLAGGED: max h abs(lambda) = "
+                      f"{worst['max_h_lambda']:.3g} > {worst['bound']}", True)
+    main = [m for m in groups[0] if m.sums.get("exponents")] or [m for m in ms if m.sums.get("exponents")]
+    full = None
+    if ctx.synchronous:
+        state, basis = _transverse_state(ctx, label, groups[0])
+        full = f"{full_space_label(label, state)} ({basis})"
+    orbit = next((m.orbit for m in groups[0] if m.orbit is not None), None)
+    return RegimeResult(label, full, [m.to_dict() for m in ms], [
+        {"count": len(g), "members": [m.index for m in g], "label": _group_text(g, len(ms), names),
+         "regime": g[0].label.regime if g[0].label else "undecided", "settled": all(m.settled for m in g),
+         "period": g[0].period} for g in groups],
+        ensemble_exponents(main), ensemble_exponents(main, "transverse"), max(m.t for m in ms), budget, stopped,
+        cpu, ctx.synchronous, orbit, meta)

@@ -1,0 +1,75 @@
+"""Acceptance tests of the decisive labeller (issue 19, :func:`stickslip.regime`) on systems whose
+answer is known: each label is checked against a closed form or a published value, never against
+the labeller itself."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from derivation.codegen import build_system
+from stickslip.motion import regime
+
+
+@pytest.fixture(scope="module")
+def lorenz():
+    x, y, z, s, r, b = sp.symbols("x y z sigma r b")
+    return build_system([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z], {s: 10.0, r: 28.0, b: 8 / 3},
+                        "Lorenz")
+
+
+@pytest.fixture(scope="module")
+def stuart_landau():
+    """Two uncoupled Stuart-Landau oscillators z' = (1 + i w - |z|^2) z: unit circles, frequencies w1, w2."""
+    x1, y1, x2, y2, w1, w2 = sp.symbols("x1 y1 x2 y2 w1 w2")
+    r1, r2 = x1**2 + y1**2, x2**2 + y2**2
+    return build_system([x1, y1, x2, y2], [(1 - r1) * x1 - w1 * y1, (1 - r1) * y1 + w1 * x1,
+                                           (1 - r2) * x2 - w2 * y2, (1 - r2) * y2 + w2 * x2],
+                        {w1: 1.0, w2: 31 / 30}, "two Stuart-Landau oscillators")
+
+
+def test_lorenz_r28_is_chaotic(lorenz):
+    """Lorenz at r = 28: lambda1 = 0.9056 (Sprott, Chaos and Time-Series Analysis, 2003, Table A.1:
+    0.9056, 0, -14.5723)."""
+    res = regime(lorenz, {"r": 28.0}, x0=[1.0, 1.0, 1.0], budget=2000.0, window=100.0, h=0.005,
+                 section=("z", 27.0, -1, "x"), tol=0.01)
+    assert res.regime == "chaotic", res
+    assert res.exponents["values"][0] == pytest.approx(0.9056, abs=4 * res.exponents["stderr"][0] + 0.01)
+    assert res.exponents["values"][2] == pytest.approx(-14.5723, abs=0.05)
+
+
+def test_lorenz_r23_transient_chaos_ends_on_the_fixed_points(lorenz):
+    """Lorenz at r = 23 (below r = 24.06, where the chaotic attractor is born): chaos is transient and
+    every start ends on C+ or C- = (+-sqrt(b (r - 1)), +-sqrt(b (r - 1)), r - 1)."""
+    res = regime(lorenz, {"r": 23.0}, x0=[10.0, -10.0, 10.0], budget=2000.0, window=20.0, h=0.005,
+                 section=("z", 22.0, -1, "x"), tol=0.01, perturbation=1e-3)
+    assert res.regime == "transient" and res.label.attractor == "fixed point", res
+    c = math.sqrt(8 / 3 * 22)
+    ends = [m for m in res.members if m["settled"]]
+    assert len(ends) >= 5
+    for m in ends:
+        assert m["attractor"] == "fixed point", m
+        assert min(np.max(np.abs(np.asarray(m["place"]) - [s * c, s * c, 22.0])) for s in (1, -1)) < 1e-8
+    assert "chaotic transient, not a chaotic attractor" in res.label.basis
+
+
+def test_commensurate_oscillators_are_periodic_with_30_crossings(stuart_landau):
+    """w2 / w1 = 31 / 30: the motion on the torus closes after 30 turns of oscillator 1 (T = 60 pi),
+    i.e. 30 crossings of its section per period."""
+    res = regime(stuart_landau, {"w1": 1.0, "w2": 31 / 30}, x0=[1.0, 0.0, 0.0, 1.0], budget=20000.0, window=2000.0,
+                 h=0.01, section=("y1", 0.0, +1, "x2"), tol=1e-3, members=4)
+    assert res.regime == "periodic", res
+    assert res.groups[0]["period"] == pytest.approx(60 * math.pi, rel=1e-6)
+    assert "period-30" in res.label.text
+
+
+def test_golden_ratio_oscillators_are_quasi_periodic(stuart_landau):
+    """w2 / w1 = golden ratio: no recurrence, two zero exponents, lines at w1 / 2 pi and w2 / 2 pi."""
+    phi = (1 + math.sqrt(5)) / 2
+    res = regime(stuart_landau, {"w1": 1.0, "w2": phi}, x0=[1.0, 0.0, 0.0, 1.0], budget=20000.0, window=2000.0,
+                 h=0.01, section=("y1", 0.0, +1, "x2"), tol=1e-3, members=4)
+    assert res.regime == "quasi-periodic", res
+    pair = sorted(float(f) for f in res.label.basis.split("f1, f2 = [")[1].split("]")[0].split(","))
+    assert pair == pytest.approx([1 / (2 * math.pi), phi / (2 * math.pi)], rel=2e-3)
