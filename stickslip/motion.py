@@ -498,7 +498,7 @@ def _check_options(system, budget, members, perturbation, window, record_every, 
     return (budget, members, perturbation, window, check_integer("record_every", record_every, low=1),
             check_number("tol", tol, low=0, low_open=True), check_number("confidence", confidence, low=1),
             check_number("box", box, low=0, low_open=True), chaos_span,
-            check_integer("n_exponents", n_exponents, low=2, high=system.n_states))
+            min(check_integer("n_exponents", n_exponents, low=2), system.n_states))
 
 
 def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDGET, members: int = 8,
@@ -535,7 +535,8 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     chaos_span : float, optional
         Chaos is settled only when sustained this long (tau; default budget / 10).
     n_exponents : int
-        Exponents per member (in-manifold ones for a synchronous motion, plus one transverse).
+        Exponents per member (at most the state dimension; in-manifold ones for a synchronous motion,
+        plus one transverse).
 
     Returns
     -------

@@ -73,3 +73,40 @@ def test_golden_ratio_oscillators_are_quasi_periodic(stuart_landau):
     assert res.regime == "quasi-periodic", res
     pair = sorted(float(f) for f in res.label.basis.split("f1, f2 = [")[1].split("]")[0].split(","))
     assert pair == pytest.approx([1 / (2 * math.pi), phi / (2 * math.pi)], rel=2e-3)
+
+
+def test_growing_oscillation_is_unbounded():
+    """x' = 0.01 x - y, y' = x + 0.01 y: r(t) = r0 e^(0.01 t) leaves the box |x_i| <= 1e3 at t = ln(1e3)/0.01 ~ 691."""
+    x, y, a = sp.symbols("x y a")
+    sysm = build_system([x, y], [a * x - y, x + a * y], {a: 0.01}, "growing oscillation")
+    res = regime(sysm, {"a": 0.01}, x0=[1.0, 0.0], budget=5000.0, window=200.0, h=0.01, section=("y", 0.0, +1, "x"),
+                 members=4)
+    assert res.regime == "unbounded", res
+    for m in res.members:
+        assert 691 * 0.9 < m["settled_at"] <= 691 * 2 + 200  # left the box in the window holding t ~ 691
+
+
+def test_rossler_hyperchaos_has_two_positive_exponents():
+    """Roessler's hyperchaos (1979): x' = -y - z, y' = x + 0.25 y + w, z' = 3 + x z, w' = -0.5 z + 0.05 w,
+    lambda = 0.112, 0.019, 0, -25.188 (Wolf, Swift, Swinney, Vastano, Physica D 16 (1985) 285, Table 1)."""
+    x, y, z, w, a, b, c, d = sp.symbols("x y z w a b c d")
+    ros = build_system([x, y, z, w], [-y - z, x + a * y + w, b + x * z, -c * z + d * w],
+                       {a: 0.25, b: 3.0, c: 0.5, d: 0.05}, "Roessler hyperchaos")
+    res = regime(ros, None, x0=[-10.0, -6.0, 0.0, 10.0], budget=20000.0, window=1000.0, h=0.01,
+                 section=("x", 0.0, +1, "y"), tol=2e-3)
+    assert res.regime == "hyperchaotic", res
+    lam, se = res.exponents["values"], res.exponents["stderr"]
+    assert lam[0] == pytest.approx(0.112, abs=max(4 * se[0], 0.01))
+    assert lam[1] == pytest.approx(0.019, abs=max(4 * se[1], 0.005))
+    assert lam[1] > 4 * se[1]
+
+
+def test_batch_and_single_paths_agree_within_their_errors(lorenz):
+    """The same chaotic case through two paths that differ by round-off (an 8-member ensemble and a
+    4-member one with other perturbations): the same label, exponents within the stated errors."""
+    kw = dict(x0=[1.0, 1.0, 1.0], budget=2000.0, window=100.0, h=0.005, section=("z", 27.0, -1, "x"), tol=0.01)
+    a = regime(lorenz, {"r": 28.0}, **kw)
+    b = regime(lorenz, {"r": 28.0}, members=4, seed=7, **kw)
+    assert a.regime == b.regime == "chaotic"
+    da, db = a.exponents, b.exponents
+    assert abs(da["values"][0] - db["values"][0]) <= 4 * math.hypot(da["stderr"][0], db["stderr"][0])
