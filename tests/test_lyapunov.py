@@ -28,12 +28,15 @@ def lorenz():
 
 @pytest.fixture(scope="module")
 def lorenz_spectrum(lorenz):
-    return lyapunov_spectrum(lorenz, np.array([SIGMA, RHO, BETA]), t_transient=10.0, t_end=1010.0, x0=[1.0, 1.0, 1.0])
+    """tol = 0.01: the zero exponent's resolution on Lorenz's time scale (lambda1 ~ 0.9)."""
+    return lyapunov_spectrum(lorenz, np.array([SIGMA, RHO, BETA]), t_transient=10.0, t_end=1010.0, x0=[1.0, 1.0, 1.0],
+                             tol=0.01)
 
 
 def test_lorenz_spectrum(lorenz_spectrum):
     np.testing.assert_allclose(lorenz_spectrum.exponents, [0.906, 0.0, -14.57], atol=0.02)
     assert lorenz_spectrum.regime == "chaotic"
+    assert classify(lorenz_spectrum.exponents, stderr=lorenz_spectrum.stderr) == "undecided"  # not within ±1e-3
     assert lorenz_spectrum.kaplan_yorke == pytest.approx(2 + 0.906 / 14.57, abs=0.01)
     assert lorenz_spectrum.running.shape == (len(lorenz_spectrum.times), 3)
     np.testing.assert_allclose(lorenz_spectrum.running[-1], lorenz_spectrum.exponents)
@@ -48,7 +51,9 @@ def test_lorenz_sum_is_the_constant_trace(lorenz_spectrum):
 def test_van_der_pol_limit_cycle_is_periodic():
     x, y, mu = sp.symbols("x y mu")
     vdp = build_system([x, y], [y, mu * (1 - x**2) * y - x], {mu: 1.0})
-    r = lyapunov_spectrum(vdp, np.array([1.0]), t_transient=100.0, t_end=1100.0, x0=[2.0, 0.0])
+    short = lyapunov_spectrum(vdp, np.array([1.0]), t_transient=100.0, t_end=1100.0, x0=[2.0, 0.0])
+    assert short.regime == "undecided"  # the zero exponent +- 4 stderr is not inside +-1e-3 over 1000
+    r = lyapunov_spectrum(vdp, np.array([1.0]), t_transient=100.0, t_end=4100.0, x0=[2.0, 0.0])
     assert abs(r.exponents[0]) < 1e-3
     assert r.exponents[1] < -0.5
     assert r.regime == "periodic" and not r.at_rest
@@ -147,9 +152,11 @@ def test_conserved_quantities_are_discounted_in_the_classification():
     pend = build_system([th, om], [om, -w**2 * sp.sin(th)], {w: 1.0})
     r = lyapunov_spectrum(pend, np.array([1.0]), t_transient=10.0, t_end=20010.0, h=0.05, x0=[1.0, 0.0], renorm_every=5.0)
     assert np.all(np.abs(r.exponents) < 1e-3)  # neutral shear: ~ ln(t)/t
-    assert r.regime == "quasi-periodic"
-    assert classify(r.exponents, stderr=r.stderr, conserved=1) == "periodic"
-    again = lyapunov_spectrum(pend, np.array([1.0]), t_transient=10.0, t_end=20010.0, h=0.05, x0=[1.0, 0.0], renorm_every=5.0, conserved=1)
+    assert r.regime.startswith("undecided")  # two zeros: exponents alone cannot say torus or orbit
+    # tol 2e-3: the shear's ln(t)/t bias (3.9e-4 +- 2.6e-4 here) is not inside +-1e-3 at 4 standard errors
+    assert classify(r.exponents, tol=2e-3, stderr=r.stderr, conserved=1) == "periodic"
+    again = lyapunov_spectrum(pend, np.array([1.0]), t_transient=10.0, t_end=20010.0, h=0.05, x0=[1.0, 0.0],
+                              renorm_every=5.0, conserved=1, tol=2e-3)
     assert again.regime == "periodic"
 
 

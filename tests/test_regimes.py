@@ -12,12 +12,14 @@ from stickslip.regimes import classify, regime_of, sync_stability
 def test_classify_and_kaplan_yorke():
     assert classify([-0.1, -0.5]) == "fixed point"
     assert classify([0.0004, -0.5]) == "periodic"
-    assert classify([0.0002, -0.0003, -1.0]) == "quasi-periodic"
+    assert classify([0.0002, -0.0003, -1.0]) == "undecided (two zero exponents)"  # a torus needs its lines
     assert classify([0.9, 0.0, -14.6]) == "chaotic"
     assert classify([0.2, 0.05, 0.0, -3.0]) == "hyperchaotic"
     assert classify([0.0004, 0.0004, -1.0], at_rest=True) == "fixed point"
     assert classify([0.02, -0.3, -1.0], tol=0.05) == "periodic"
-    assert classify([0.02, 0.0, -1.0], stderr=[0.01, 0.001, 0.1]) == "quasi-periodic"
+    assert classify([0.02, 0.0, -1.0], stderr=[0.01, 0.001, 0.1]) == "undecided"  # 0.02 +- 4 x 0.01 spans zero
+    assert classify([0.02, 0.004, -1.0], stderr=[0.002, 0.002, 0.1]) == "undecided"  # chaos or hyperchaos?
+    assert classify([0.02, 0.004, -1.0], stderr=[0.002, 0.0005, 0.1]) == "hyperchaotic"
     with pytest.raises(ParameterError):
         classify([])
     assert kaplan_yorke([-1.0, -2.0]) == 0.0
@@ -29,19 +31,21 @@ def test_regime_from_exponents_uses_the_standard_errors():
     class R:
         exponents = np.array([0.02, 0.004, -0.1])
         stderr = np.array([0.002, 0.002, 0.01])
-    assert regime_of(R, 0.1) == "chaotic"  # 0.004 is within 3 standard errors of zero
+    assert regime_of(R, 0.1) == "undecided"  # 0.004 is within 4 standard errors of zero and of tol
     R.stderr = np.array([0.001, 0.0005, 0.01])
     assert regime_of(R, 0.1) == "hyperchaotic"
+    R.exponents, R.stderr = np.array([0.02, 0.0002, -0.1]), np.array([0.002, 0.0001, 0.01])
+    assert regime_of(R, 0.1) == "chaotic"  # lambda2 resolved inside +-tol
     assert regime_of(R, 0.0) == "fixed point"
 
 
-def test_without_a_positive_exponent_the_section_tells_periodic_from_quasi_periodic():
+def test_without_a_positive_exponent_the_section_tells_periodic_and_nothing_says_quasi_periodic():
     class R:
         exponents = np.array([0.0002, -0.002, -0.1])
         stderr = np.array([0.001, 0.001, 0.01])
     assert regime_of(R, 0.1, np.tile([0.11, 0.13], 20)) == "periodic"
-    assert regime_of(R, 0.1, np.linspace(0.1, 0.2, 40)) == "quasi-periodic"
-    R.exponents = np.array([0.02, -0.002, -0.1])
+    assert regime_of(R, 0.1, np.linspace(0.1, 0.2, 40)) == "undecided"  # no lines, no resolved zeros
+    R.exponents, R.stderr = np.array([0.02, -0.002, -0.1]), np.array([0.001, 0.0001, 0.01])
     assert regime_of(R, 0.1, np.tile([0.11, 0.13], 20)) == "chaotic"  # a positive exponent wins
 
 
