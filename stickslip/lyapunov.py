@@ -38,7 +38,8 @@ SPREAD_MIN = 8.0
 class LyapunovResult:
     """``exponents`` sorted descending; ``times`` and ``running`` (len(times), n): running
     estimates; ``stderr``: standard error of each exponent from ``blocks`` equal block averages;
-    ``kaplan_yorke`` dimension; ``regime`` from :func:`classify`; ``subspace``: "full",
+    ``kaplan_yorke`` dimension with ``kaplan_yorke_stderr`` (NaN unless the spectrum is full:
+    a truncated one has no dimension); ``regime`` from :func:`classify`; ``subspace``: "full",
     "transverse" or "tangential" (in-manifold)."""
 
     exponents: np.ndarray
@@ -56,6 +57,7 @@ class LyapunovResult:
     x_final: np.ndarray | None = None
     names: list[str] = field(default_factory=list)
     at_rest: bool = False
+    kaplan_yorke_stderr: float = float("nan")
     Q_final: np.ndarray | None = None  # the tangent columns at t_end (largest_exponents_batch): Q0 to continue
 
     @property
@@ -64,7 +66,8 @@ class LyapunovResult:
 
     def to_dict(self) -> dict:
         return {"exponents": [float(v) for v in self.exponents], "stderr": [float(v) for v in self.stderr],
-                "sum": self.sum, "kaplan_yorke": float(self.kaplan_yorke), "regime": self.regime,
+                "sum": self.sum, "kaplan_yorke": float(self.kaplan_yorke),
+                "kaplan_yorke_stderr": float(self.kaplan_yorke_stderr), "regime": self.regime,
                 "subspace": self.subspace, "h": self.h, "t_transient": self.t_transient, "t_end": self.t_end,
                 "renorm_every": self.renorm_every, "at_rest": self.at_rest}
 
@@ -78,8 +81,9 @@ class LyapunovResult:
     def _repr_html_(self) -> str:
         rows = "".join(f"<tr><td>{i + 1}</td><td>{v:+.5f}</td><td>{s:.5f}</td></tr>"
                        for i, (v, s) in enumerate(zip(self.exponents, np.nan_to_num(self.stderr))))
-        return (f"<b>LyapunovResult</b> ({self.subspace}): regime <b>{self.regime}</b>, Kaplan–Yorke "
-                f"{self.kaplan_yorke:.2f}; tau in [{self.t_transient:g}, {self.t_end:g}], h = {self.h:g}"
+        ky = "" if np.isnan(self.kaplan_yorke) else \
+            f", Kaplan–Yorke {self.kaplan_yorke:.2f} ± {self.kaplan_yorke_stderr:.2f}"
+        return (f"<b>LyapunovResult</b> ({self.subspace}): regime <b>{self.regime}</b>{ky}; tau in [{self.t_transient:g}, {self.t_end:g}], h = {self.h:g}"
                 f"<table><tr><th>i</th><th>λ_i [1/τ]</th><th>std. error</th></tr>{rows}</table>")
 
 
@@ -98,6 +102,22 @@ def kaplan_yorke(exponents) -> float:
         return float(j)
     return float(j + c[j - 1] / abs(lam[j]))
 
+
+
+def kaplan_yorke_error(exponents, stderr) -> float:
+    """The standard error of :func:`kaplan_yorke` from the exponents' standard errors (first-order
+    propagation, independent errors): dD/dl_i = 1/|l_(j+1)| for i <= j, dD/dl_(j+1) = S_j / l_(j+1)^2."""
+    lam, se = np.asarray(exponents, float), np.nan_to_num(np.asarray(stderr, float), nan=np.inf)
+    o = np.argsort(-lam)
+    lam, se = lam[o], se[o]
+    if lam.size == 0 or lam[0] < 0:
+        return 0.0
+    c = np.cumsum(lam)
+    j = int(np.flatnonzero(c >= 0)[-1]) + 1
+    if j == lam.size:
+        return float("nan")
+    d = abs(lam[j])
+    return float(np.sqrt(np.sum(se[:j] ** 2) / d ** 2 + (c[j - 1] / d ** 2) ** 2 * se[j] ** 2))
 
 
 # ---- the Benettin loop -----------------------------------------------------------------------
@@ -250,8 +270,10 @@ def finish_spectrum(logs, rec_t, rec_v, block_sums, widths, span, sel, tol, subs
     else:
         stderr = np.full(len(idx), np.nan)
     regime = classify(lam, tol, None if nb < 2 else stderr, at_rest=at_rest, conserved=conserved)
-    return LyapunovResult(lam, rec_t, running, stderr, kaplan_yorke(lam), regime, subspace, blocks=nb,
-                          at_rest=at_rest, **meta)
+    full = subspace == "full" and len(idx) == len(meta.get("names") or ())  # Kaplan-Yorke needs every exponent
+    return LyapunovResult(lam, rec_t, running, stderr, kaplan_yorke(lam) if full else float("nan"), regime, subspace,
+                          blocks=nb, at_rest=at_rest, kaplan_yorke_stderr=kaplan_yorke_error(lam, stderr) if full
+                          else float("nan"), **meta)
 
 
 def _start(system, params, x0, h):
@@ -364,7 +386,7 @@ def _transverse_result(parts, span: float, split: int, ncol: int, keep: int, tol
     tang = finish_spectrum(*parts, span, np.arange(split, ncol), tol, "tangential", meta, rest)
     fields = {k: getattr(trans, k) for k in trans.__dataclass_fields__}
     fields.update(exponents=trans.exponents[:keep], running=trans.running[:, :keep], stderr=trans.stderr[:keep])
-    fields["kaplan_yorke"] = kaplan_yorke(fields["exponents"])
+    fields["kaplan_yorke"] = fields["kaplan_yorke_stderr"] = float("nan")  # not a full spectrum
     fields["regime"] = classify(fields["exponents"], tol, None if trans.blocks < 2 else fields["stderr"],
                                 at_rest=rest)
     return TransverseResult(**fields, tangential=tang)

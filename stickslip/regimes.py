@@ -212,7 +212,7 @@ def sync_stability(transverse, amp: float = np.inf, equilibrium: dict | None = N
 
     At rest the exact answer is the sign of the equilibrium's largest transverse eigenvalue
     (``equilibrium["max_real_part_transverse"]``); otherwise the largest transverse exponent
-    against max(tol, 3 standard errors)."""
+    resolved as :func:`resolved_sign` says (beyond 4 standard errors and tol)."""
     if amp < AMPLITUDE_TOL and equilibrium and equilibrium.get("max_real_part_transverse") is not None:
         re = equilibrium["max_real_part_transverse"]
         return ("stable" if re < 0 else "unstable"), f"equilibrium's transverse eigenvalues (max Re {re:+.2e})"
@@ -221,8 +221,8 @@ def sync_stability(transverse, amp: float = np.inf, equilibrium: dict | None = N
         raise ParameterError("sync_stability needs at least one transverse exponent")
     top = int(np.argmax(lam))
     se = float(np.nan_to_num(np.asarray(transverse.stderr, float)[top], nan=0.0))
-    thr = max(tol, 3 * se)
-    state = "stable" if lam[top] < -thr else ("unstable" if lam[top] > thr else "undecided")
+    sign = resolved_sign([lam[top]], [se], tol)[0]
+    state = {"+": "unstable", "-": "stable"}.get(sign, "undecided")
     return state, f"largest transverse exponent {lam[top]:+.2e} ± {se:.1e}"
 
 

@@ -1,4 +1,4 @@
-"""``stickslip equilibria``, ``stickslip continuation`` and ``stickslip lyapunov``."""
+"""``stickslip equilibria``, ``stickslip continuation``, ``stickslip lyapunov`` and ``stickslip regime``."""
 from __future__ import annotations
 
 import argparse
@@ -7,6 +7,7 @@ import numpy as np
 
 from ..equilibria import continuation, fixed_points
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
+from ..motion import DEFAULT_BUDGET, regime
 from ..regimes import STABLE, sync_stability
 from ..support import check_integer, check_number
 from ..symmetry import is_equivariant
@@ -71,7 +72,8 @@ def _lyapunov(args: argparse.Namespace) -> int:
         note = "subsystems not identical at these parameters: no synchronisation manifold, no transverse exponents"
     full = lyapunov_spectrum(system, params, n=args.n, conserved=args.conserved, **kw)
     out = {"parameters": params.to_dict(), "exponents": full.exponents, "stderr": full.stderr,
-           "sum": full.sum, "kaplan_yorke": full.kaplan_yorke, "regime": full.regime, "at_rest": full.at_rest,
+           "sum": full.sum, "kaplan_yorke": full.kaplan_yorke, "kaplan_yorke_stderr": full.kaplan_yorke_stderr,
+           "regime": full.regime, "at_rest": full.at_rest,
            "t_transient": full.t_transient, "t_end": full.t_end, "h": full.h, "renorm_every": full.renorm_every,
            "transverse_exponents": None, "tangential_exponents": None, "synchronisation_stable": None,
            "note": note}
@@ -87,12 +89,33 @@ def _lyapunov(args: argparse.Namespace) -> int:
     print(f"Lyapunov exponents over tau in [{full.t_transient:g}, {full.t_end:g}] (h = {full.h:g}):")
     for lam, se in zip(full.exponents, full.stderr):
         print(f"  {lam: .6e} +- {se:.1e}")
-    print(f"sum {full.sum:.6g}; Kaplan-Yorke dimension {full.kaplan_yorke:.4f}; regime: {full.regime}")
+    ky = (f"Kaplan-Yorke dimension {full.kaplan_yorke:.4f} ± {full.kaplan_yorke_stderr:.4f}"
+          if np.isfinite(full.kaplan_yorke) else "no Kaplan-Yorke dimension (not the full spectrum)")
+    print(f"sum {full.sum:.6g}; {ky}; regime from these exponents: {full.regime} (`stickslip regime` runs until "
+          f"the evidence decides)")
     if out["transverse_exponents"] is not None:
         print("transverse exponents: " + " ".join(f"{v:.4e}" for v in out["transverse_exponents"]))
         print(f"synchronisation: {out['synchronisation']}")
     if note:
         print(note)
+    return 0
+
+
+def _regime(args: argparse.Namespace) -> int:
+    system, params = model_from_args(args)
+    res = regime(system, params, x0=parse_state(system, args.x0), budget=args.budget, members=args.members,
+                 perturbation=args.perturbation, t_transient=args.t_transient, window=args.window, h=args.h,
+                 tol=args.tol, seed=args.seed)
+    if args.json:
+        emit_json({"parameters": params.to_dict(), **res.to_dict()})
+        return 0
+    print(f"regime: {res.label}")
+    if res.full_space:
+        print(f"full space: {res.full_space}")
+    print(f"evidence: {res.label.basis}")
+    for g in res.groups:
+        print(f"  {g['label']}")
+    print(f"span {res.span:.6g} tau of the budget {res.budget:.6g}; {res.stopped}; {res.cpu:.1f} s CPU")
     return 0
 
 
@@ -126,3 +149,16 @@ def register(sub) -> None:
     p.add_argument("--conserved", type=int, default=0,
                    help="number of conserved quantities of the flow (0 for the friction model)")
     p.set_defaults(func=_lyapunov)
+
+    p = sub.add_parser("regime", help="what the motion is: an ensemble run until the evidence decides")
+    add_model_options(p)
+    p.add_argument("--x0", default=None, help="initial state: 16 numbers or NAME=VALUE pairs (default: zeros)")
+    p.add_argument("--budget", type=float, default=DEFAULT_BUDGET, help="evidence budget per member, tau")
+    p.add_argument("--members", type=int, default=8, help="ensemble size (the start and its perturbations)")
+    p.add_argument("--perturbation", type=float, default=1e-8, help="max-norm of the members' perturbations")
+    p.add_argument("--t-transient", type=float, default=0.0, help="run this long before the first window, tau")
+    p.add_argument("--window", type=float, default=2000.0, help="first window, tau (each next one doubles)")
+    p.add_argument("--h", type=float, default=1e-3, help="RK4 step, tau")
+    p.add_argument("--tol", type=float, default=1e-3, help="exponents inside ±tol at 4 standard errors are zero")
+    p.add_argument("--seed", type=int, default=0, help="seed of the perturbations")
+    p.set_defaults(func=_regime)
