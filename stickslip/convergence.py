@@ -25,11 +25,13 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from .errors import SimulationError
-from .regimes import largest_exponent_regime
+from .evidence import nearest_equilibrium
+from .regimes import AMPLITUDE_TOL, FIT_R2, MIN_EFOLDS, RATE_MATCH, exponential_trend, fit_rate, largest_exponent_regime
 from .nonsmooth import DryFriction, NonsmoothTrajectory, Settings, integrate_modes, simulate_dry
 from .nonsmooth_analysis import dry_lyapunov_spectrum
 from .runs import simulate
 from .stiff import cvodes_integrator, simulate_cvodes
+from .symmetry import sync_error
 from .sync import stick_slip_statistics, synchronisation
 from .system import System
 
@@ -94,9 +96,25 @@ def _dry_advance(model: DryFriction, s: Settings, dt: float) -> Callable:
     return advance
 
 
+def _object(run, eq: dict | None) -> dict | None:
+    """What a row's run ends on, by the equilibrium ``eq`` (of the paper's eps): the max-norm distance
+    to it at the end, its exponential trend over [t_transient, t_end] (:func:`exponential_trend`),
+    and whether that is a convergence at its eigenvalue's rate (``converging``) or rest (``at_rest``)."""
+    if eq is None:
+        return None
+    d = np.max(np.abs(run.x - np.asarray(eq["x"], float)), axis=1)
+    fit = exponential_trend(run.t, d)
+    rate = fit_rate(fit)
+    match = bool(np.isfinite(rate) and abs(rate - eq["max_real"]) <= RATE_MATCH * abs(eq["max_real"]))
+    return {"distance_end": float(d[-1]), "rate": rate, "r2": fit["r2"], "efolds": fit["efolds"],
+            "eigenvalue_real": eq["max_real"], "at_rest": bool(d[-1] < AMPLITUDE_TOL),
+            "converging": bool(match and rate < 0 and fit["r2"] >= FIT_R2 and fit["efolds"] >= MIN_EFOLDS)}
+
+
 def _row(system: System, kind: str, eps: float, run, exp: tuple[float, float], cost: float,
-         method: str = "two-trajectory", **how) -> dict:
-    """One table row: the run's regime (from lambda_1, estimated by ``method``), stick fraction and
+         method: str = "two-trajectory", eq: dict | None = None, **how) -> dict:
+    """One table row: the run's regime (the equilibrium ``eq`` when the run rests at or converges to it
+    at its eigenvalue's rate, else from lambda_1, estimated by ``method``), stick fraction and
     synchronisation error.
     Regularised runs count a contact stuck while |V_j0 - dX_j2| < STICK_TOL eps (tanh(5) = 0.9999:
     inside the smoothing layer of eqs. 35-36)."""
@@ -106,10 +124,13 @@ def _row(system: System, kind: str, eps: float, run, exp: tuple[float, float], c
         stuck = [v["stuck_fraction"] for v in stick_slip_statistics(run, tol=STICK_TOL * eps)["subsystems"].values()]
     at_rest = bool(np.linalg.norm(run.x[-1, system.n_positions:]) < 1e-9)
     sync = synchronisation(run, groups=system.groups).rms if system.groups else None
+    obj = _object(run, eq)
+    settled = bool(obj and (obj["at_rest"] or obj["converging"]))  # the object decides before lambda_1
     return {"eps": eps, "integrator": kind, **how, "exponent_method": method, "largest_exponent": exp[0],
             "stderr": exp[1],
-            "regime": largest_exponent_regime(exp[0], exp[1], at_rest),
-            "stick_fraction": [float(v) for v in stuck], "stick_tol": STICK_TOL * eps, "sync_error_rms": sync, "seconds": round(cost, 2)}
+            "regime": "fixed point" if settled else largest_exponent_regime(exp[0], exp[1], at_rest),
+            "stick_fraction": [float(v) for v in stuck], "stick_tol": STICK_TOL * eps, "sync_error_rms": sync,
+            "object": obj, "seconds": round(cost, 2)}
 
 
 def _stiff_rate(system: System, p: np.ndarray, run) -> float:
@@ -147,7 +168,7 @@ def _recorded_reference(records: np.ndarray, n: int, every: int, span: float, dt
     return ref if len(ref) >= _intervals(span, dt)[0] else None
 
 
-def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_steps) -> list[dict]:
+def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_steps, eq) -> list[dict]:
     """CVODES, then RK4 at h and h/2 when stable and within max_rk4_steps, at one eps."""
     pe = system.check_parameters(p.replace(eps=eps))
     span = kw["t_end"] - kw["t_transient"]
@@ -155,7 +176,7 @@ def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_ste
     F = cvodes_integrator(system, [renorm_every], rtol, rtol * 1e-2)
     exp, c2 = _timed(lambda: largest_exponent(lambda x, _k: np.asarray(F(x0=x, p=pe)["xf"]).ravel(),
                                               run.x[0], span, renorm_every))
-    rows = [_row(system, "cvodes", eps, run, exp, c1 + c2, rtol=rtol, atol=rtol * 1e-2)]
+    rows = [_row(system, "cvodes", eps, run, exp, c1 + c2, eq=eq, rtol=rtol, atol=rtol * 1e-2)]
     rate = _stiff_rate(system, pe, run)
     for step in (h, h / 2):
         n = int(round(renorm_every / step))
@@ -168,11 +189,11 @@ def _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_ste
         run, c1 = _timed(lambda: simulate(system, pe, t_end=kw["t_end"], h=step, x0=x0, t_transient=kw["t_transient"], record_every=every, quiet=True))
         exp, c2 = _timed(lambda: largest_exponent(_rk4_advance(system, pe, step, n), run.x[0], span, n * step,
                                                   reference=_recorded_reference(run.x, n, every, span, n * step)))
-        rows.append(_row(system, "rk4", eps, run, exp, c1 + c2, h=step))
+        rows.append(_row(system, "rk4", eps, run, exp, c1 + c2, eq=eq, h=step))
     return rows
 
 
-def _dry_row(system, p, x0, kw, renorm_every, rtol, mu_s) -> dict:
+def _dry_row(system, p, x0, kw, renorm_every, rtol, mu_s, eq) -> dict:
     """eps = 0: the event-driven run, the N_DRY largest saltation exponents (lambda_1 decides the
     regime) and the two-trajectory lambda_1 of the same flow."""
     s = Settings(rtol=rtol, atol=rtol * 1e-2)
@@ -187,19 +208,28 @@ def _dry_row(system, p, x0, kw, renorm_every, rtol, mu_s) -> dict:
     except SimulationError as exc:  # a Zeno stop or a failed mode: the row says so
         return {"eps": 0.0, "integrator": "event-driven", "rtol": rtol, "failed": str(exc)}
     return _row(system, "event-driven", 0.0, run, (float(spec.exponents[0]), float(spec.stderr[0])),
-                c1 + c2 + c3, "saltation", rtol=rtol, atol=rtol * 1e-2, mu_s=model.mu_s.tolist(),
+                c1 + c2 + c3, "saltation", eq=eq, rtol=rtol, atol=rtol * 1e-2, mu_s=model.mu_s.tolist(),
                 events=len(run.events), exponents=spec.exponents.tolist(), exponent_stderr=spec.stderr.tolist(),
                 two_trajectory={"largest_exponent": two[0], "stderr": two[1], "seconds": round(c3, 2)})
 
 
 def verdict(rows: Sequence[dict]) -> tuple[str, str]:
-    """("holds for dry friction" | "an artefact of the regularisation" | "undecided", why) from
-    the regimes: the paper's eps (first row) against eps = 0, the smallest eps in between."""
+    """("holds for dry friction" | "an artefact of the regularisation" | "undecided", why): first by
+    objects (every row at rest at, or converging at its eigenvalue's rate to, the same equilibrium),
+    else from the regimes of lambda_1: the paper's eps (first row) against eps = 0, the smallest eps
+    in between."""
     ok = [r for r in rows if "regime" in r]
     paper = ok[0] if ok else None
     dry = next((r for r in rows if r["eps"] == 0.0), None)
     if dry is None or "regime" not in dry:
         return "undecided", f"the event-driven run failed: {dry.get('failed') if dry else 'missing'}"
+    objects = [r.get("object") or {} for r in ok]
+    if all(o.get("at_rest") or o.get("converging") for o in objects):  # the objects decide, not the exponents
+        stuck = max(max(r["stick_fraction"], default=0.0) for r in ok)
+        return "holds for dry friction", (
+            f"every eps and eps = 0 end on the same equilibrium (distance {max(o['distance_end'] for o in objects):.1e} "
+            f"at the end, decaying at {min(o['rate'] for o in objects):+.3e} to {max(o['rate'] for o in objects):+.3e} "
+            f"per tau against its eigenvalue's {objects[0]['eigenvalue_real']:+.3e}); largest stick fraction {stuck:g}")
     if dry["regime"] == "undecided" or (paper and paper["regime"] == "undecided"):
         return "undecided", ("the largest exponent is within 3 standard errors of zero at eps = 0 or at the "
                              "paper's eps: it cannot tell a periodic orbit from a torus or a slow approach to rest "
@@ -235,10 +265,14 @@ def convergence_study(system: System, params, *, t_transient: float = 1000.0, t_
     two-trajectory check; printed per row as ``seconds``)."""
     p = params
     kw = dict(t_end=t_end, t_transient=t_transient, h=h, record_every=record_every)
+    start = np.zeros(system.n_states) if x0 is None else system.check_state(x0, "x0")
+    sync = bool(system.groups) and float(sync_error(system.state_names, system.groups, start[None, :])[0]) == 0.0
+    # the paper's eps (every eps here saturates it: tanh(V0/eps) = 1); in-phase block for a synchronous start
+    eq = nearest_equilibrium(system, p, start, synchronous=sync)
     rows = []
     for eps in eps_values:
-        rows += _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_steps)
-    rows.append(_dry_row(system, p, x0, kw, renorm_every, rtol, mu_s))
+        rows += _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_steps, eq)
+    rows.append(_dry_row(system, p, x0, kw, renorm_every, rtol, mu_s, eq))
     rows.sort(key=lambda r: (-r["eps"], r["integrator"] != "rk4", r.get("h", 0) * -1))
     word, why = verdict(rows)
     return {"parameters": {k: float(v) for k, v in p.to_dict().items() if k in ("V_I0", "V_II0", "k_I", "k_II")},

@@ -277,7 +277,9 @@ def test_coulomb_cycle_monodromy_and_exponents_match_the_closed_form(oscillator)
                                 mu_s=MU_S, rtol=1e-11, atol=1e-13, quiet=True)
     assert res.collapsed == 1 and res.exponents[-1] < -1.0
     assert np.all(np.abs(res.exponents[:7]) < 0.02), res.exponents
-    assert isinstance(res, LyapunovResult) and res.regime == "quasi-periodic"  # 7 zeros: a 4-torus here
+    # 7 zeros (a 4-torus here), within 0.02 but not resolved at 4 standard errors over 20 periods: exponents
+    # alone never claim a torus (issue 19)
+    assert isinstance(res, LyapunovResult) and res.regime == "undecided"
 
 
 def test_saltation_matrices_of_every_event_kind_against_finite_differences(oscillator):
