@@ -231,7 +231,7 @@ def verdict(rows: Sequence[dict]) -> tuple[str, str]:
             f"at the end, decaying at {min(o['rate'] for o in objects):+.3e} to {max(o['rate'] for o in objects):+.3e} "
             f"per tau against its eigenvalue's {objects[0]['eigenvalue_real']:+.3e}); largest stick fraction {stuck:g}")
     if dry["regime"] == "undecided" or (paper and paper["regime"] == "undecided"):
-        return "undecided", ("the largest exponent is within 3 standard errors of zero at eps = 0 or at the "
+        return "undecided", ("the largest exponent is not resolved (4 standard errors and 0.001) at eps = 0 or at the "
                              "paper's eps: it cannot tell a periodic orbit from a torus or a slow approach to rest "
                              "(longer windows, or the section and orbit evidence, decide)")
     rk4 = [r for r in ok if r["eps"] == paper["eps"] and r["integrator"] == "rk4"]

@@ -9,6 +9,8 @@ fixed point's Jacobian commutes with the I <-> II swap and splits into the in-ph
 """
 from __future__ import annotations
 
+import warnings
+
 import math
 from dataclasses import dataclass, field
 
@@ -35,8 +37,8 @@ class FixedPoint:
     """One equilibrium x* (full state) with f(x*) = 0.
 
     ``eigenvalues`` of the Jacobian, sorted by decreasing real part; ``stable``: all real parts
-    < 0.  ``symmetric_eigenvalues`` / ``antisymmetric_eigenvalues``: those of the in-phase and
-    transverse blocks (None unless the system has groups, identical subsystems and x* is
+    < 0.  ``in_phase_eigenvalues`` / ``anti_phase_eigenvalues``: those of the in-phase and
+    anti-phase (transverse) blocks (None unless the system has groups, identical subsystems and x* is
     symmetric).  ``normal_forces``: n_j per subsystem (paper model) or None."""
 
     x: np.ndarray
@@ -44,8 +46,8 @@ class FixedPoint:
     eigenvalues: np.ndarray
     stable: bool
     normal_forces: dict | None
-    symmetric_eigenvalues: np.ndarray | None
-    antisymmetric_eigenvalues: np.ndarray | None
+    in_phase_eigenvalues: np.ndarray | None
+    anti_phase_eigenvalues: np.ndarray | None
     residual: float = 0.0
     names: list[str] = field(default_factory=list)
 
@@ -57,7 +59,7 @@ class FixedPoint:
         lead = self.eigenvalues[0] if self.eigenvalues.size else complex("nan")
         lines = [f"FixedPoint: {'stable' if self.stable else 'unstable'}, leading eigenvalue "
                  f"{lead.real:.6g}{lead.imag:+.6g}i, residual {self.residual:.1e}"]
-        for label, ev in (("in-phase", self.symmetric_eigenvalues), ("anti-phase", self.antisymmetric_eigenvalues)):
+        for label, ev in (("in-phase", self.in_phase_eigenvalues), ("anti-phase", self.anti_phase_eigenvalues)):
             if ev is not None:
                 lines.append(f"  {label} block: max Re = {np.max(ev.real):.6g} ({_unstable(ev)} unstable)")
         if self.normal_forces:
@@ -67,6 +69,20 @@ class FixedPoint:
     def _repr_html_(self) -> str:
         return html_pre(repr(self))
 
+    @property
+    def symmetric_eigenvalues(self) -> np.ndarray | None:
+        """Deprecated alias of :attr:`in_phase_eigenvalues`."""
+        warnings.warn("FixedPoint.symmetric_eigenvalues is deprecated: use in_phase_eigenvalues", DeprecationWarning,
+                      stacklevel=2)
+        return self.in_phase_eigenvalues
+
+    @property
+    def antisymmetric_eigenvalues(self) -> np.ndarray | None:
+        """Deprecated alias of :attr:`anti_phase_eigenvalues`."""
+        warnings.warn("FixedPoint.antisymmetric_eigenvalues is deprecated: use anti_phase_eigenvalues",
+                      DeprecationWarning, stacklevel=2)
+        return self.anti_phase_eigenvalues
+
     def to_dict(self) -> dict:
         """JSON-ready; eigenvalues as [re, im] pairs."""
         return {"x": [float(v) for v in self.x], "state": self.state,
@@ -75,8 +91,8 @@ class FixedPoint:
                 "normal_forces": self.normal_forces,
                 "contact": (None if self.normal_forces is None
                             else {k: bool(v > 0) for k, v in self.normal_forces.items()}),
-                "symmetric_eigenvalues": _pairs(self.symmetric_eigenvalues),
-                "antisymmetric_eigenvalues": _pairs(self.antisymmetric_eigenvalues),
+                "in_phase_eigenvalues": _pairs(self.in_phase_eigenvalues),
+                "anti_phase_eigenvalues": _pairs(self.anti_phase_eigenvalues),
                 "residual": float(self.residual)}
 
 
@@ -164,7 +180,7 @@ def fixed_points(system, params, guesses=None, tol: float = 1e-12, maxiter: int 
     ``guesses``: a list of unknown vectors (positions, or full states whose velocities are
     ignored, for mechanical models); default the origin plus ``n_random`` seeded points uniform
     in [-box, box].  ``tol``: residual norm.  Sorted: stable first, then by ``|x|``.
-    ``groups`` default ``system.groups`` (symmetric / antisymmetric eigenvalue split)."""
+    ``groups`` default ``system.groups`` (in-phase / anti-phase eigenvalue split)."""
     p = system.check_parameters(params)
     nq = system.n_positions or system.n_states
     if guesses is None:
@@ -197,8 +213,8 @@ class Continuation:
 
     ``branch``: one dict per solved value (FixedPoint.to_dict() plus the parameter value);
     ``bifurcations``: ``{"type": "fold" or "hopf", param: value, "frequency" (cycles per unit tau
-    of the critical pair, 0 for a fold), "omega" (its angular frequency), "subspace": "symmetric",
-    "antisymmetric" or None}``; ``stopped``: why the branch ended early, or None."""
+    of the critical pair, 0 for a fold), "omega" (its angular frequency), "subspace": "in-phase",
+    "anti-phase" or None}``; ``stopped``: why the branch ended early, or None."""
 
     param: str
     values: np.ndarray
@@ -236,8 +252,8 @@ def _param_value(params: Parameters, name: str) -> float:
 
 
 def _blocks(fp: FixedPoint) -> dict[str | None, np.ndarray]:
-    if fp.symmetric_eigenvalues is not None:
-        return {"symmetric": fp.symmetric_eigenvalues, "antisymmetric": fp.antisymmetric_eigenvalues}
+    if fp.in_phase_eigenvalues is not None:
+        return {"in-phase": fp.in_phase_eigenvalues, "anti-phase": fp.anti_phase_eigenvalues}
     return {None: fp.eigenvalues}
 
 
@@ -260,7 +276,7 @@ def continuation(system, params, param: str = "V0", start: float | None = None, 
     group name such as ``V0``) over ``n`` equally spaced values from ``start`` (default: the
     current value) to ``stop``; each step is seeded from the previous solution (the first from
     ``guess`` or the origin).  A change in the number of eigenvalues with positive real part
-    (per symmetric / antisymmetric block when the system splits) marks a bifurcation, located
+    (per in-phase / anti-phase block when the system splits) marks a bifurcation, located
     by bisection to ``tol`` in the parameter; the critical eigenvalue decides fold (real) or
     Hopf (complex pair).
 
@@ -399,9 +415,9 @@ def _fold(system, arc: _Arclength, y, t, ds, param, groups, tol: float = 1e-10) 
         else:
             hi = mid
     fp = _analyse(system, _full_state(system, yf[:-1]), arc.p(yf[-1]), 0.0, groups)
-    key = None if fp.symmetric_eigenvalues is None else (
-        "symmetric" if np.min(np.abs(fp.symmetric_eigenvalues)) < np.min(np.abs(fp.antisymmetric_eigenvalues))
-        else "antisymmetric")
+    key = None if fp.in_phase_eigenvalues is None else (
+        "in-phase" if np.min(np.abs(fp.in_phase_eigenvalues)) < np.min(np.abs(fp.anti_phase_eigenvalues))
+        else "anti-phase")
     return {"type": "fold", param: float(yf[-1]), "frequency": 0.0, "omega": 0.0, "subspace": key,
             "interval": [float(yf[-1]), float(yf[-1])], "crossing": 1, "frequencies": [0.0],
             "converged": bool((hi - lo) * ds <= tol), "method": "pseudo-arclength"}

@@ -45,9 +45,9 @@ def nearest_equilibrium(system: System, p, x: np.ndarray, synchronous: bool = Fa
     if not pts:
         return None
     fp = min(pts, key=lambda f: float(np.max(np.abs(f.x - x))))
-    ev = fp.symmetric_eigenvalues if synchronous and fp.symmetric_eigenvalues is not None else fp.eigenvalues
+    ev = fp.in_phase_eigenvalues if synchronous and fp.in_phase_eigenvalues is not None else fp.eigenvalues
     top = ev[int(np.argmax(np.real(ev)))]
-    anti = fp.antisymmetric_eigenvalues
+    anti = fp.anti_phase_eigenvalues
     return {"x": fp.x, "max_real": float(top.real), "eigenvalue": [float(top.real), float(top.imag)],
             "stable": bool(top.real < 0), "subspace": "in-phase block" if ev is not fp.eigenvalues else None,
             "max_real_transverse": None if anti is None or not anti.size else float(np.max(anti.real))}

@@ -205,8 +205,10 @@ def _run_window(ctx: _Context, active: list[_Member], span: float, record_every:
                 raise
             m = active[i]
             tau = m.t + float(getattr(exc, "tau", np.nan))
+            names = str(exc).split("state(s) ")[-1].split(" became")[0]
             _settle(m, Label("unbounded", f"unbounded (the state became non-finite at tau = {tau:.6g})", "none",
-                             f"the run from tau = {m.t:.6g} diverged: {exc}"), tau)
+                             f"the RK4 run at h = {ctx.h:g} turned {names} non-finite at tau = {tau:.6g}"), tau)
+            m.t = tau
             active = active[:i] + active[i + 1:]
             continue
         return {m.index: tr.shifted(m.t, t_transient=m.t, t_end=m.t + steps * ctx.h) for m, tr in zip(active, runs)}
@@ -285,7 +287,8 @@ def _judge(ctx: _Context, m: _Member, traj) -> bool:
     tail = traj.x[-max(4, len(traj.t) // 4):]
     if float(np.max(np.ptp(tail, axis=0))) < 1e-6 * (1.0 + float(np.max(np.abs(tail)))):
         traj = Trajectory(traj.t[-len(tail):], tail, traj.names, traj.meta)  # came to rest in the window
-    ev = gather(traj, ctx.system, ctx.p, section=ctx.section, synchronous=ctx.synchronous)
+    with np.errstate(invalid="ignore", over="ignore"):  # a growing motion's crossings may not refine: dropped
+        ev = gather(traj, ctx.system, ctx.p, section=ctx.section, synchronous=ctx.synchronous)
     m.evidence = ev
     label = evidence_label(ev)
     eq, dist = ev.get("equilibrium"), ev.get("distance")
@@ -373,8 +376,12 @@ def _exponent_group(ctx: _Context, group: list[_Member]) -> None:
     what = (f"{_exponent_text(ens)} (ensemble of {ens['members']}, {ens['span']:.6g} tau each; block errors "
             f"{', '.join(f'{b:.1e}' for b in ens['block_stderr'])}); resolved beyond {ctx.confidence:g} standard "
             f"errors or inside ±{ctx.tol:g}")
+    flagged = any(not ((m.evidence or {}).get("stiffness") or {}).get("inside", True) for m in group)
     for m in group:
-        if verdict in ("chaotic", "hyperchaotic"):
+        if verdict in ("chaotic", "hyperchaotic") and flagged:  # exponents of a step outside RK4's region
+            m.label = Label("undecided", f"undecided (the step left RK4's stability region: {_exponent_text(ens)})",
+                            "undecided", what)
+        elif verdict in ("chaotic", "hyperchaotic"):
             label = Label(verdict, verdict, verdict, what + "; section points do not recur")
             if m.chaotic_since is not None and m.t - m.chaotic_since >= ctx.chaos_span - 1e-9:
                 _settle(m, label, m.t)
@@ -386,8 +393,9 @@ def _exponent_group(ctx: _Context, group: list[_Member]) -> None:
                              f"{m.lines['pair']}; "
                              f"no recurrence within {MAX_PERIOD} section crossings"), m.t)
         else:
-            m.label = Label("undecided", f"undecided ({verdict or 'exponents not resolved'}: {_exponent_text(ens)})",
-                            "undecided", what)
+            why = {"quasi-periodic": "two zero exponents, but neither a recurrence within the section search nor "
+                   "two incommensurate lines", None: "exponents not resolved"}.get(verdict, f"exponents say {verdict}")
+            m.label = Label("undecided", f"undecided ({why}: {_exponent_text(ens)})", "undecided", what)
 
 
 def _key(m: _Member) -> str:
@@ -450,7 +458,12 @@ def _overall(members: list[_Member], groups: list[list[_Member]], names) -> Labe
     history = any(x.chaotic_since is not None for g in objects for x in g)
     lab = groups[0][0].label or Label("undecided", "undecided", "undecided", "")
     if len(groups) == 1 and not all(x.settled for x in members):
+        if lab.regime == "escaping" and "matching" in lab.text:  # the equilibrium repels it: that is decided
+            return Label("escaping", f"{lab.text}; still escaping at the budget", "none", f"{lab.basis}; {texts}")
         return Label("undecided", f"undecided at the budget ({lab.text})", "undecided", f"{lab.basis}; {texts}")
+    if len(objects) == 1 and _key(objects[0][0]) == "unbounded" and len(groups) == 1:
+        return Label("unbounded", lab.text + (" after a chaotic phase" if history else ""), "none",
+                     f"{lab.basis}; {texts}")
     if objects and (chaotic or history):
         return Label("transient", f"transient chaos, then {objects[0][0].label.text}" if len(groups) == 1 else
                      f"transient chaos ({texts})", objects[0][0].label.attractor,

@@ -22,7 +22,7 @@ LABELS = {"hopf": "H", "fold": "LPC", "period_doubling": "PD", "neimark_sacker":
 def _eq_status(q: Mapping) -> str:
     if q["stable"]:
         return "stable"
-    sym = q.get("symmetric_eigenvalues")
+    sym = q.get("in_phase_eigenvalues")
     if sym is not None and max(e[0] for e in sym) < 0:
         return "in-phase only"
     return "unstable"

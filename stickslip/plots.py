@@ -423,8 +423,8 @@ def _branch_columns(branch: Sequence[Mapping], param: str):
     for b in branch:
         full.append(_max_real(b.get("eigenvalues")) if b.get("eigenvalues") is not None
                     else float(b.get("max_real_part", np.nan)))
-        sym.append(_max_real(b.get("symmetric_eigenvalues")))
-        anti.append(_max_real(b.get("antisymmetric_eigenvalues")))
+        sym.append(_max_real(b.get("in_phase_eigenvalues")))
+        anti.append(_max_real(b.get("anti_phase_eigenvalues")))
         x = b.get("state") or b.get("x")
         if isinstance(x, Mapping):
             coord.append(float(x.get("X_I2", next(iter(x.values())))))

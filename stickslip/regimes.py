@@ -16,7 +16,8 @@ verdicts) comes from the functions here, so the rules are written once.
    multiples of one frequency or combinations of two: "periodic (period-m)", "transient
    (converging to a period-m orbit, rate r)", "quasi-periodic", "unbounded / drifting",
    "undecided (span too short: ...)";
-3. exponents with standard errors: "chaotic" / "hyperchaotic" only where no convergence is seen.
+3. exponents with standard errors, resolved at 4 of them (:func:`resolved_sign`): "chaotic" /
+   "hyperchaotic" only where no convergence is seen.
 
 Any label drawn from a run whose stiffness monitor (:mod:`stickslip.stiffness`) left RK4's
 stability region carries ``flagged=True``.
@@ -26,10 +27,12 @@ alone) are:
 
 - at rest (positions vary less than :data:`AMPLITUDE_TOL` over the record) -> ``fixed point``,
   whatever the finite-time exponents say;
-- an exponent counts as positive above max(``tol``, 3 standard errors) (tol = 1e-3 per unit tau);
-  two or more positive -> ``hyperchaotic``, one -> ``chaotic``;
+- an exponent is resolved positive / negative beyond both 4 standard errors and ``tol`` (1e-3 per
+  unit tau), zero when inside ±tol at 4 standard errors (:func:`resolved_sign`); two or more
+  positive -> ``hyperchaotic``, one with the next not positive -> ``chaotic``; unresolved -> ``undecided``;
 - otherwise the section values decide when given (a few values visited again and again ->
-  ``periodic``, a continuum -> ``quasi-periodic``), else the number of zero exponents.
+  ``periodic``), else the resolved zeros (one -> ``periodic``; two -> undecided: a torus needs its
+  lines and no recurrence, which only :func:`stickslip.regime` looks for).
 """
 from __future__ import annotations
 
@@ -60,18 +63,9 @@ def amplitude(x: np.ndarray, n_positions: int) -> float:
     return float(np.max(np.ptp(np.asarray(x)[:, :n_positions], axis=0)))
 
 
-def _thresholds(lam: np.ndarray, tol: float, stderr) -> np.ndarray:
-    thr = np.full(lam.shape, float(tol))
-    if stderr is not None:
-        se = np.nan_to_num(np.abs(np.asarray(stderr, float).ravel()), nan=0.0)
-        thr = np.maximum(thr, 3 * se)
-    return thr
-
-
 def n_significant(exponents, stderr, tol: float = DEFAULT_TOL) -> int:
-    """How many exponents lie above max(tol, 3 standard errors)."""
-    lam = np.asarray(exponents, float).ravel()
-    return int(np.count_nonzero(lam > _thresholds(lam, tol, stderr)))
+    """How many exponents are resolved positive (:func:`resolved_sign`: beyond 4 standard errors and tol)."""
+    return resolved_sign(exponents, np.zeros(np.size(exponents)) if stderr is None else stderr, tol).count("+")
 
 
 #: exponents are resolved beyond this many standard errors (the decisive rules, issue 19)
@@ -317,6 +311,8 @@ def section_convergence(times, points) -> dict:
     (:func:`exponential_trend`), ``return_time_cv`` the relative spread of t_(n+m) - t_n over the
     last quarter."""
     t, P = np.asarray(times, float), np.atleast_2d(np.asarray(points, float))
+    keep = np.isfinite(t) & np.all(np.isfinite(P), axis=1) if len(t) else np.zeros(0, bool)
+    t, P = t[keep], P[keep]  # a crossing the refinement could not place is no evidence
     n = len(t)
     out = {"crossings": int(n), "period": None, "spread": None, "trend": None, "return_time_cv": None}
     if n < MIN_CROSSINGS:
@@ -389,13 +385,13 @@ def _largest(pairs) -> float:
 
 
 def largest_exponent_regime(lam: float, stderr: float, at_rest: bool = False, tol: float = DEFAULT_TOL) -> str:
-    """What the largest exponent alone can say (1/tau): at rest or significantly negative (beyond
-    max(tol, 3 stderr)) -> "fixed point"; significantly positive -> "chaotic"; else "undecided":
-    one exponent at zero cannot tell a periodic orbit from a torus or a slow approach to rest."""
-    thr = max(tol, 3 * float(np.nan_to_num(stderr, nan=0.0)))
-    if at_rest or lam < -thr:
+    """What the largest exponent alone can say (1/tau), resolved as :func:`resolved_sign` says: at
+    rest or negative -> "fixed point"; positive -> "chaotic"; else "undecided": one exponent at
+    zero cannot tell a periodic orbit from a torus or a slow approach to rest."""
+    sign = resolved_sign([lam], [float(np.nan_to_num(stderr, nan=0.0))], tol)[0]
+    if at_rest or sign == "-":
         return "fixed point"
-    return "chaotic" if lam > thr else "undecided"
+    return "chaotic" if sign == "+" else "undecided"
 
 
 def orbit_text(found: dict) -> str:
@@ -489,17 +485,17 @@ def _exponent_label(ev: dict, exponents, tol: float) -> Label:
         return Label("undecided", "undecided (no exponents and no recurrence)", "undecided", spread)
     lam = np.asarray(exponents.exponents, float)
     se = np.nan_to_num(np.asarray(exponents.stderr, float))
-    n = n_significant(lam, se, tol)
+    verdict = exponent_verdict(resolved_sign(lam, se, tol))
     ex = f"lambda1 = {lam[0]:+.4f} ± {se[0]:.4f}" + (f", lambda2 = {lam[1]:+.4f} ± {se[1]:.4f}" if lam.size > 1 else "")
-    if n >= 1:
-        reg = "hyperchaotic" if n >= 2 else "chaotic"
-        return Label(reg, reg, reg, f"{ex} ({n} above max({tol:g}, 3 standard errors)); {spread}, not recurring")
-    if lines == "two frequencies":
+    if verdict in ("chaotic", "hyperchaotic"):
+        return Label(verdict, verdict, verdict, f"{ex} (resolved beyond {CONFIDENCE:g} standard errors and {tol:g}); "
+                     f"{spread}, not recurring")
+    if verdict == "quasi-periodic" and lines == "two frequencies":
         return Label("quasi-periodic", "quasi-periodic", "quasi-periodic",
                      f"{ex}; {spread}, not recurring; lines at combinations of f1, f2 = {spec['pair']}")
-    if lam[0] > tol:
-        return Label("undecided", f"undecided (span too short: {ex} is not resolved from zero)", "undecided",
-                     f"{spread}, not recurring; spectral lines: {lines}")
+    if verdict is None:
+        return Label("undecided", f"undecided (span too short: {ex} not resolved at {CONFIDENCE:g} standard "
+                     f"errors)", "undecided", f"{spread}, not recurring; spectral lines: {lines}")
     return Label("undecided", f"undecided (span too short: {spread}, not recurring, no positive exponent, "
                  f"spectral lines: {lines})", "undecided", ex)
 
@@ -520,7 +516,7 @@ def decide(ev: dict, exponents=None, orbit=None, tol: float = DEFAULT_TOL) -> La
     orbit : optional
         A computed periodic orbit (``multipliers``, ``stable``, ``period``): see :func:`orbit_label`.
     tol : float
-        Exponents within max(tol, 3 standard errors) of zero count as zero (1/tau).
+        Exponents inside ±tol at 4 standard errors count as zero (1/tau; :func:`resolved_sign`).
 
     Returns
     -------

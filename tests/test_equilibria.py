@@ -1,4 +1,4 @@
-"""Fixed points, eigenvalues, the symmetric / antisymmetric split and continuation."""
+"""Fixed points, eigenvalues, the in-phase / anti-phase split and continuation."""
 from __future__ import annotations
 
 import json
@@ -45,7 +45,7 @@ def test_paper_fixed_point_is_a_symmetric_root(system, V0):
     n_i = p["f_g"] - (p["e_I1"] * fp.x[system.index("Y_I1")] - p["e_I2"] * fp.x[system.index("phi_I")])
     assert fp.normal_forces["n_I"] == pytest.approx(n_i, abs=1e-15)
     # the blocks together are the whole spectrum
-    both = np.concatenate([fp.symmetric_eigenvalues, fp.antisymmetric_eigenvalues])
+    both = np.concatenate([fp.in_phase_eigenvalues, fp.anti_phase_eigenvalues])
     np.testing.assert_allclose(np.sort_complex(both), np.sort_complex(fp.eigenvalues), atol=1e-10)
     np.testing.assert_allclose(np.sort_complex(fp.eigenvalues), np.sort_complex(np.linalg.eigvals(fp.jacobian)),
                                atol=1e-10)
@@ -56,10 +56,10 @@ def test_paper_fixed_point_is_a_symmetric_root(system, V0):
 
 def test_paper_v0_002_is_unstable_and_in_phase_stable_at_005(system):
     fp = fixed_points(system, Parameters.paper(V0=0.002, k=0.1))[0]
-    assert not fp.stable and fp.symmetric_eigenvalues.real.max() > 0.1
+    assert not fp.stable and fp.in_phase_eigenvalues.real.max() > 0.1
     fp = fixed_points(system, Parameters.paper(V0=0.05, k=0.1))[0]
-    assert fp.symmetric_eigenvalues.real.max() < 0          # stable within x_I = x_II
-    assert fp.antisymmetric_eigenvalues.real.max() > 0      # a weak transverse (anti-phase) instability
+    assert fp.in_phase_eigenvalues.real.max() < 0          # stable within x_I = x_II
+    assert fp.anti_phase_eigenvalues.real.max() > 0      # a weak transverse (anti-phase) instability
 
 
 def test_lorenz_fixed_points_and_eigenvalues(lorenz):
@@ -71,7 +71,7 @@ def test_lorenz_fixed_points_and_eigenvalues(lorenz):
     origin = [f for f in fps if np.allclose(f.x, 0)][0]
     lam = sorted([-8 / 3, (-11 + np.sqrt(121 + 40 * 27)) / 2, (-11 - np.sqrt(121 + 40 * 27)) / 2])
     np.testing.assert_allclose(sorted(origin.eigenvalues.real), lam, atol=1e-10)
-    assert origin.symmetric_eigenvalues is None and origin.normal_forces is None
+    assert origin.in_phase_eigenvalues is None and origin.normal_forces is None
     assert not any(f.stable for f in fps)  # rho = 28 > the Hopf value 24.74
 
 
@@ -115,7 +115,7 @@ def test_paper_in_phase_hopf_where_the_stribeck_slope_vanishes(system):
     damping, and the in-phase block loses stability where it changes sign."""
     p = Parameters.paper(k=0.1)
     c = continuation(system, p, "V0", 0.03, 0.04, n=6)
-    sym = [b for b in c.bifurcations if b["subspace"] == "symmetric"]
+    sym = [b for b in c.bifurcations if b["subspace"] == "in-phase"]
     assert sym and all(b["type"] == "hopf" for b in sym)
     v_star = np.sqrt(p["alpha"] / (3 * p["beta"]))
     assert abs(sym[0]["V0"] - v_star) < 2e-6
@@ -138,8 +138,18 @@ def test_cli_equilibria_and_continuation_json(capsys):
     out = json.loads(capsys.readouterr().out)
     eq = out["equilibria"][0]
     assert len(eq["x"]) == 16 and isinstance(eq["stable"], bool)
-    assert all(len(e) == 2 for e in eq["eigenvalues"]) and len(eq["antisymmetric_eigenvalues"]) == 8
+    assert all(len(e) == 2 for e in eq["eigenvalues"]) and len(eq["anti_phase_eigenvalues"]) == 8
     assert main(["continuation", "--param", "V0", "--from", "0.03", "--to", "0.04", "--n", "3", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert len(out["branch"]) == 3 and "V0" in out["branch"][0]
     assert {"type", "V0", "frequency", "subspace"} <= set(out["bifurcations"][0])
+
+
+def test_old_block_names_are_deprecated_aliases(system):
+    """symmetric / antisymmetric were the old names of the in-phase / anti-phase blocks (issue 19)."""
+    fp = fixed_points(system, {"V0": 0.05, "k": 0.1})[0]
+    with pytest.warns(DeprecationWarning, match="in_phase_eigenvalues"):
+        assert fp.symmetric_eigenvalues is fp.in_phase_eigenvalues
+    with pytest.warns(DeprecationWarning, match="anti_phase_eigenvalues"):
+        assert fp.antisymmetric_eigenvalues is fp.anti_phase_eigenvalues
+    assert "in_phase_eigenvalues" in fp.to_dict() and "symmetric_eigenvalues" not in fp.to_dict()

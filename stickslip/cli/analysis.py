@@ -34,9 +34,9 @@ def _equilibria(args: argparse.Namespace) -> int:
                 print(f"  {name:10s} {v: .10g}")
         if f.normal_forces:
             print("  normal forces: " + ", ".join(f"{k} = {v:.6g}" for k, v in f.normal_forces.items()))
-        for label, ev in (("symmetric", f.symmetric_eigenvalues), ("antisymmetric", f.antisymmetric_eigenvalues)):
+        for label, ev in (("in-phase", f.in_phase_eigenvalues), ("anti-phase", f.anti_phase_eigenvalues)):
             if ev is not None:
-                print(f"  {label:13s} max Re = {np.max(ev.real):.6g}")
+                print(f"  {label:10s} max Re = {np.max(ev.real):.6g}")
     return 0
 
 

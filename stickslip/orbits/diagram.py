@@ -81,7 +81,7 @@ def bifurcation_branches(system, params: Parameters, param: str = "V0", start: f
     by pseudo-arclength, RK4 step ``h`` (tau), ``n_segments`` shooting segments, at most
     ``max_points`` orbits each) and, with ``period_doublings``, the doubled branch at each period
     doubling of those.  A degenerate Hopf point (several pairs at once) is reported with what
-    can be said; with ``degenerate`` = "in_phase" (the symmetric block's pairs) or "all", a
+    can be said; with ``degenerate`` = "in_phase" (the in-phase block's pairs) or "all", a
     branch is tried from each of its pairs too (Newton from the pair's eigenvector: found
     numerically, not implied by a normal form; for the paper model these branches are long and
     crowded with bifurcations, minutes rather than seconds).
@@ -104,7 +104,7 @@ def bifurcation_branches(system, params: Parameters, param: str = "V0", start: f
             continue
         if entry["criticality"] != "degenerate":
             _start_cycles(system, params, param, b, entry, bounds, opts, branches, objects, bifs, period_doublings)
-        elif degenerate == "all" or (degenerate == "in_phase" and b["subspace"] in ("symmetric", None)):
+        elif degenerate == "all" or (degenerate == "in_phase" and b["subspace"] in ("in-phase", None)):
             for f in b.get("frequencies", []):
                 _start_cycles(system, params, param, b, entry, bounds, opts, branches, objects, bifs,
                               period_doublings, omega=2 * math.pi * f)

@@ -6,7 +6,7 @@ from derivation.paper import CASES
 from ..regimes import n_significant
 
 REGIME_WORDS = ("hyperchaotic", "quasi-periodic", "fixed point", "chaotic", "periodic", "transient", "escaping",
-                "unbounded / drifting", "undecided")
+                "unbounded / drifting", "unbounded", "multistable", "undecided")
 
 
 def paper_cases() -> dict[float, str]:
@@ -32,8 +32,11 @@ _VERDICTS = {("chaotic", "chaotic"): "reproduced", ("chaotic", "hyperchaotic"): 
 
 
 def verdict(claimed: str, measured: str) -> str:
-    """``reproduced`` / ``partly`` / ``not reproduced`` from the claimed and measured regimes.
-    Hyperchaos counts as chaos; quasi-periodic and periodic are 'partly' each other."""
+    """``reproduced`` / ``partly`` / ``not reproduced`` / ``undecided`` from the claimed and measured
+    regimes: "not reproduced" only for a decided mismatch.  Hyperchaos counts as chaos;
+    quasi-periodic and periodic are 'partly' each other."""
+    if measured.startswith("undecided"):
+        return "undecided"
     return _VERDICTS.get((claimed, measured), "not reproduced")
 
 
@@ -56,7 +59,7 @@ def evidence(case: dict) -> str:
                 f"transverse ones {eq['max_real_part_transverse']:+.1e}")
     flag = " THE RUN IS FLAGGED BY THE STIFFNESS MONITOR: the label is not trustworthy." if case.get("flagged") else ""
     return (f"**{case['label']}** {sp}: {case['label_basis']}{stab}. Largest {which} Lyapunov exponent "
-            f"{ex[0]:+.4f} ± {se[0]:.4f} ({n} above max(0.001, 3 standard errors)); largest excursion of a position "
+            f"{ex[0]:+.4f} ± {se[0]:.4f} ({n} resolved positive: beyond 4 standard errors and 0.001); largest excursion of a position "
             f"{case['amplitude']:.1e}. The paper claims {case['claimed_regime']} motion; measured: "
             f"{case['regime']}.{flag}")
 
@@ -107,7 +110,7 @@ def claim_comparison(summary: dict) -> list[dict]:
 
 def _stable_ranges(summary: dict) -> list[list[float]]:
     """V0 intervals where the in-phase block is stable, from the bifurcation list."""
-    bifs = [b for b in summary["bifurcations"] if b.get("subspace") in ("symmetric", None)]
+    bifs = [b for b in summary["bifurcations"] if b.get("subspace") in ("in-phase", None)]
     a, b, _ = summary["settings"]["continuation"]
     edges = [a] + sorted(x["V0"] for x in bifs) + [b]
     ranges = []

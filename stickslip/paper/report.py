@@ -28,16 +28,21 @@ def _header(s: dict, st: dict) -> list[str]:
           f"(every {st['record_every']} steps), section-4 parameters of the paper. The transients of the cases, "
           "probes and perturbed starts run together as one SIMD batch (equal to single runs to round-off, not "
           "bit for bit); each run records its window from there with the scalar kernel.",
-          f"Lyapunov exponents: Benettin/QR over {st['lyapunov_span']:,.0f} time units from the state at "
-          f"tau = {st['t_transient']:,.0f}. Labels (`stickslip.regimes.decide`) read, in this order: the nearest "
+          f"**The verdicts read the decided labels** (`stickslip.regime`, *Decided motions* below): each start as "
+          f"an ensemble of {st['decide_members']} in the SIMD lanes, run in windows (2,000 tau, then doubling) "
+          f"until it is decided, within {st['decide_budget']:,.0f} tau per member, by the rules below with "
+          "section recurrence up to 64 crossings then shooting, and exponents resolved at 4 standard errors "
+          "(or inside ±0.001 at 4); 'undecided' only after the budget, with the reason.",
+          f"The paper protocol's own window: Lyapunov exponents by Benettin/QR over {st['lyapunov_span']:,.0f} time "
+          f"units from the state at tau = {st['t_transient']:,.0f}; window labels (`stickslip.regimes.decide`) read, in this order: the nearest "
           "equilibrium and its eigenvalues (at rest, below "
           f"{AMPLITUDE_TOL:g}: fixed point; distance decaying / growing exponentially: transient converging to it / "
           "escaping from it, with the fitted rate against the eigenvalue); the oscillation envelope (growing: "
-          "unbounded / drifting); the recurrence of the Poincaré section points |P(n+m) - P(n)| for m = 1..16 "
+          "unbounded / drifting); the recurrence of the Poincaré section points |P(n+m) - P(n)| for m = 1..64 "
           "(below 1e-5 of their range: periodic; decaying exponentially over at least one e-fold: transient "
           "converging to a period-m orbit; decaying more slowly: undecided, span too short); only then the "
-          "exponents (more than max(0.001, 3 standard errors) above zero: chaotic / hyperchaotic) and the "
-          "spectral lines (combinations of two frequencies: quasi-periodic). An unsettled label makes the "
+          "exponents (more than 4 standard errors and 0.001 above zero: chaotic / hyperchaotic) and the "
+          "spectral lines (combinations of two frequencies, with two zero exponents: quasi-periodic). An unsettled label makes the "
           "window longer (probes and perturbed starts: up to 4 windows more). Every run carries a stiffness "
           "monitor, max h|lambda| of the Jacobian over its record; beyond RK4's stability bound 2.785 the label "
           "is flagged and the run repeated from its first recorded state at a smaller step (h/n from the "
@@ -79,6 +84,26 @@ def _verdicts(s: dict, st: dict) -> list[str]:
     return L
 
 
+def _decided(s: dict, st: dict) -> list[str]:
+    """The decided motions (:func:`stickslip.regime`): one row per start, with its evidence and cost."""
+    rows = s.get("decided") or []
+    if not rows:
+        return []
+    L = ["## Decided motions", "",
+         f"Each start runs as an ensemble of {st['decide_members']} members (the start and perturbations of 1e-8; "
+         "symmetric ones for a synchronous start) in the SIMD lanes, window after window, until the invariant "
+         "objects or the exponents (resolved at 4 standard errors) decide, within "
+         f"{st['decide_budget']:,.0f} tau per member. The verdicts above read these labels.", "",
+         "| V0 | k | start | label | full space | span (tau) | members | stopped | CPU s |", "|---|---|---|---|---|---|---|---|---|"]
+    for d in rows:
+        L.append(f"| {d['V0']:g} | {d['k']:g} | {d['start']} | {_cell(d['label'])} | {_cell(d['full_space'] or '-')} "
+                 f"| {d['span']:,.0f} | {d['members']} | {_cell(d['stopped'])} | {d['cpu_seconds']:.1f} |")
+    L.append("")
+    for d in rows:
+        L.append(f"- V0 = {d['V0']:g}, {d['start']}: **{d['label']}** — {d['basis']}")
+    return L + [""]
+
+
 def _cases(s: dict, st: dict) -> list[str]:
     """One section per paper case with its figures."""
     L: list[str] = []
@@ -89,6 +114,10 @@ def _cases(s: dict, st: dict) -> list[str]:
                  f"manifold; in the full phase space: {c['regime_full_space']}). "
                  f"Largest excursion of a position over the record: {c['amplitude']:.3g}.")
         L.append("")
+        if c.get("decided"):
+            L.append(f"The label is the decided one (*Decided motions*); the numbers below are the paper protocol's "
+                     f"window alone (tau in [{c['span'][0]:,.0f}, {c['span'][1]:,.0f}], exponents over "
+                     f"{st['lyapunov_span']:,.0f} tau), which labelled it *{c['window_label']}*.")
         if c.get("in_manifold_exponents") is not None:
             L.append(f"In-manifold exponents: {_fmt_ex(c['in_manifold_exponents'])} (standard errors "
                      f"{_fmt_ex(c['in_manifold_stderr'], 3)}).")
@@ -327,7 +356,7 @@ def _variants(s: dict, st: dict) -> list[str]:
 def report_markdown(s: dict) -> str:
     """The whole report (Markdown) from a summary as written to ``summary.json``."""
     st = s["settings"]
-    sections = (_header, _verdicts, _cases, _equilibria, _objects, _lyapunov, _coupling, _probes, _convergence,
+    sections = (_header, _verdicts, _decided, _cases, _equilibria, _objects, _lyapunov, _coupling, _probes, _convergence,
                 _claims, _errata, _variants)
     return "\n".join(line for section in sections for line in section(s, st)) + "\n"
 

@@ -29,7 +29,7 @@ from .schedule import Scheduler
 from .settings import FULL, K_CHECK_SPAN, QUICK, Settings
 from .summary import build_summary, equilibrium_entry, transverse_table
 from .objects import draw_diagram, join_orbits, task_convergence, task_orbits
-from .tasks import task_case, task_exponents, task_regime, task_transients, task_variant, task_verify
+from .tasks import task_case, task_decide, task_exponents, task_regime, task_transients, task_variant, task_verify
 
 
 def _starts(st: Settings) -> list[tuple[tuple, tuple]]:
@@ -42,6 +42,12 @@ def _starts(st: Settings) -> list[tuple[tuple, tuple]]:
     return out + [(("probe perturbed", V0), (V0, st.k, st.perturbation)) for V0 in st.probes]
 
 
+def decided_starts(st: Settings) -> list[tuple[float, float]]:
+    """(V0, perturbation) of the starts whose label :func:`stickslip.regime` decides (at k = st.k): each
+    case from zero and perturbed, each probe from zero and perturbed."""
+    return [(V0, d) for V0 in (*st.cases, *st.probes) for d in (0.0, st.perturbation)]
+
+
 def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
     """The transients of every start (one batch) first; then verify, the orbits and the eps study."""
     sd = st.to_dict()
@@ -50,6 +56,8 @@ def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
                    [m for _, m in _starts(st)], sd)
     else:
         _queue_runs(sched, st, out, {})
+    for V0, d in decided_starts(st):  # the longest tasks: first
+        sched.push(0, 4 * st.decide_budget / 10, ("decided", V0, d), task_decide, V0, st.k, sd, d)
     sched.push(2, 1500.0, ("verify",), task_verify)
     sched.push(2, 15000.0, ("orbits",), task_orbits, sd)  # costs: ~tau of RK4 work (orbits: ~3.5 s measured)
     for V0 in st.cases:

@@ -10,7 +10,8 @@ class Settings:
     Each run goes from tau = 0 to ``t_end``; samples in [t_transient, t_end] are analysed (the
     paper's: [10,000, 12,000], h = 0.001, zero start).  Lyapunov exponents are averaged over
     ``lyapunov_span`` from the state at t_transient (``lyapunov_span_scan`` for the k scan and
-    the probes)."""
+    the probes).  The labels the verdicts read come from :func:`stickslip.regime` (an ensemble of
+    ``decide_members`` starts run until decided, within ``decide_budget`` tau each)."""
 
     cases: tuple[float, ...] = (0.002, 0.05)
     k: float = 0.1
@@ -26,6 +27,8 @@ class Settings:
     probes: tuple[float, ...] = (0.02, 0.075)
     continuation: tuple[float, float, int] = (0.001, 0.08, 80)
     section: tuple[str, float, int] = ("dX_I2", 0.0, -1)
+    decide_budget: float = 1e5
+    decide_members: int = 8
     quick: bool = False
 
     def to_dict(self) -> dict:
@@ -34,7 +37,7 @@ class Settings:
 
 FULL = Settings()
 QUICK = Settings(t_transient=1000.0, t_end=1500.0, lyapunov_span=800.0, lyapunov_span_scan=200.0,
-                 probes=(0.075,), continuation=(0.001, 0.08, 40), quick=True)
+                 probes=(0.075,), continuation=(0.001, 0.08, 40), decide_budget=4e3, quick=True)
 
 
 #: the paper's figure numbers (phase, Poincare map, spectra) of each case (section 5)

@@ -15,7 +15,7 @@ def equilibrium_entry(equilibria: list[dict]) -> dict | None:
     if not equilibria:
         return None
     e = equilibria[0]
-    sym, anti = e.get("symmetric_eigenvalues"), e.get("antisymmetric_eigenvalues")
+    sym, anti = e.get("in_phase_eigenvalues"), e.get("anti_phase_eigenvalues")
     top = lambda ev: None if ev is None else max(r for r, _ in ev)  # noqa: E731
     return {"point": e["state"], "stable": e["stable"], "max_real_part": e["max_real_part"],
             "stable_in_phase": None if sym is None else bool(top(sym) < 0), "max_real_part_in_phase": top(sym),
@@ -30,6 +30,22 @@ def measured(label: Label) -> str:
     return label.attractor if label.regime == "transient" else label.regime
 
 
+def decided_label(d: dict) -> Label:
+    """The :class:`Label` of a :func:`stickslip.paper.tasks.task_decide` result."""
+    return Label(d["regime"], d["label"], d["attractor"], d["basis"], d["flagged"])
+
+
+def decided_entry(d: dict) -> dict:
+    """One row of the decided motions: start, label, full-space label, evidence, span, members, cost."""
+    ex = d.get("exponents") or {}
+    return {"V0": d["V0"], "k": d["k"], "start": "zero" if not d["perturbation"] else
+            f"{d['perturb_state']} = {d['perturbation']:g}", "regime": measured(decided_label(d)), "label": d["label"],
+            "full_space": d.get("full_space"), "basis": d["basis"], "span": d["span"], "budget": d["budget"],
+            "members": len(d["members"]), "stopped": d["stopped"], "flagged": d["flagged"],
+            "exponents": ex.get("values"), "stderr": ex.get("stderr"), "cpu_seconds": d["cpu_seconds"],
+            "seconds": d["seconds"]}
+
+
 def _perturbed_label(pr: dict) -> Label:
     return Label(pr["regime"], pr["label"], pr["attractor"], pr["basis"], pr["flagged"])
 
@@ -39,6 +55,10 @@ def scan_entry(results: dict, i: int, k: float, st: Settings, equilibria_k: dict
     full phase space (on the manifold the spectrum is the union of the in-manifold and the
     transverse exponents), and the regime of a slightly asymmetric start."""
     tr, pr = results[("transverse", i, k)], results[("perturbed", i, k)]
+    dp = results.get(("decided", st.cases[i], st.perturbation)) if k == st.k else None
+    if dp is not None:  # the decided label of the perturbed start, where there is one
+        pr = dict(pr, regime=dp["regime"], label=dp["label"], attractor=dp["attractor"], basis=dp["basis"],
+                  flagged=dp["flagged"])
     amp, mx = results[("case", i)]["amplitude"], results[("case", i)]["maxima"]
     main = results[("transverse", i, st.k)].tangential  # the in-manifold motion is the same for every k
     if k == st.k:  # the case's own full spectrum (a longer run)
@@ -72,7 +92,9 @@ def case_entry(results: dict, i: int, V0: float, st: Settings, equilibria_k: dic
     claims = paper_cases()
     claim = claims.get(V0, claims.get(round(V0, 6), "no claim"))
     eq = equilibrium_entry(c["equilibria"])
-    label = decide(c["evidence"], tg if tg else ly)
+    window = decide(c["evidence"], tg if tg else ly)  # the paper protocol's window alone
+    dec = results.get(("decided", V0, 0.0))
+    label = decided_label(dec) if dec else window
     # at (or converging to) the equilibrium its transverse eigenvalues decide synchronisation exactly
     sync_state, basis = sync_stability(tr, 0.0 if label.attractor == "fixed point" else amp, eq)
     # the zero start stays exactly on the synchronisation manifold: the label of the motion reads
@@ -81,7 +103,9 @@ def case_entry(results: dict, i: int, V0: float, st: Settings, equilibria_k: dic
     entry = {
         "V0": V0, "k": st.k, "claim": claim, "claimed_regime": claimed_regime(claim),
         "regime": measured(label), "label": label.text, "label_basis": label.basis, "flagged": label.flagged,
-        "regime_full_space": full_space_label(label, sync_state, _perturbed_label(pr) if pr else None),
+        "regime_full_space": dec["full_space"] if dec and dec.get("full_space") else
+        full_space_label(label, sync_state, _perturbed_label(pr) if pr else None),
+        "window_label": window.text, "decided": dec is not None,
         "exponent_regime_full_space": regime_of(ly, amp, c["maxima"]),
         "evidence_numbers": c["evidence"], "stiffness": c["evidence"].get("stiffness"),
         "maxima_X_I2": c["maxima_class"], "lyapunov_regime": ly.regime,
@@ -126,6 +150,7 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
         "coupling": {"k": st.k, "note": "The paper gives no value for the coupling k (eq. 39); "
                      f"{st.k:g} is ours", "zero_start_check": main["k_check"], "k_values": list(st.k_values)},
         "cases": cases, "probes": [probe_entry(results, V0) for V0 in st.probes],
+        "decided": [decided_entry(results[key]) for key in sorted(k for k in results if k[0] == "decided")],
         "bifurcations": main["continuation"].bifurcations, "continuation_stopped": main["continuation"].stopped,
         "verify": results[("verify",)],
         "figures": {"equilibria": "fig_equilibria.png", "lyapunov": "fig_lyapunov.png",
@@ -158,7 +183,9 @@ def probe_entry(results: dict, V0: float) -> dict:
     """A probe's task result with the regime a verdict reads and, when its synchronous motion is
     transversally unstable, what the perturbed start does."""
     p = results[("probe", V0)]
-    out = dict(p, measured=measured(_perturbed_label(p)))
+    dec = results.get(("decided", V0, 0.0))
+    out = dict(p, measured=measured(decided_label(dec) if dec else _perturbed_label(p)),
+               decided_label=dec["label"] if dec else None)
     pert = results.get(("probe perturbed", V0))
     if pert is not None:
         out["perturbed_label"] = pert["label"]

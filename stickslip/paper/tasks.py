@@ -22,6 +22,7 @@ from .. import plots
 from ..equilibria import fixed_points
 from ..evidence import Motion, gather, label_motion
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
+from ..motion import regime
 from ..orbits import run_orbit
 from ..params import Parameters
 from ..paths import cache_dir
@@ -317,6 +318,20 @@ def task_regime(V0: float, k: float, s: dict, perturbation: float, transient: np
             "exponents": [float(v) for v in lyap.exponents[:6]], "lambda1": float(lyap.exponents[0]),
             "stderr1": float(lyap.stderr[0]), "sync_rms": sync["rms"], "sync_max": sync["max"],
             **extra, "seconds": time.perf_counter() - t0}
+
+
+@_quiet_steps
+def task_decide(V0: float, k: float, s: dict, perturbation: float) -> dict:
+    """The decided label of a paper-protocol start (zero, or zero plus ``perturbation`` on
+    ``perturb_state``): :func:`stickslip.regime` with the settings' budget and ensemble size at
+    the paper's step; the label every verdict of the report reads."""
+    st = Settings(**s)
+    system, p = _model(V0, k)
+    t0 = time.perf_counter()
+    res = regime(system, p, x0=_start(system, st, perturbation) if perturbation else None, budget=st.decide_budget,
+                 members=st.decide_members, h=st.h, section=_section(st))
+    return {"V0": V0, "k": k, "perturbation": perturbation, "perturb_state": st.perturb_state, **res.to_dict(),
+            "seconds": time.perf_counter() - t0}
 
 
 @_quiet_steps

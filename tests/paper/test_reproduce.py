@@ -58,7 +58,10 @@ def test_summary_has_one_entry_per_case_with_the_keys(quick_run):
         assert len(c["exponents"]) == 16 and len(c["transverse_exponents"]) == 8
         assert c["equilibrium"]["point"].keys() >= {"X_I1", "X_II2"}
         assert isinstance(c["equilibrium"]["stable"], bool)
-        assert c["verdict"] in ("reproduced", "not reproduced", "partly")
+        assert c["verdict"] in ("reproduced", "not reproduced", "partly", "undecided")
+        assert c["decided"], "the verdict reads the decided label (stickslip.regime)"
+        row = next(d for d in s["decided"] if d["V0"] == c["V0"] and d["start"] == "zero")
+        assert row["label"] == c["label"] and row["span"] <= row["budget"]
         # the verdict is computed from the measured regime against the claim
         assert c["verdict"] == verdict(claimed_regime(c["claim"]), c["regime"])
         assert c["regime"] in c["evidence"] and c["claimed_regime"] in c["evidence"]
@@ -96,7 +99,8 @@ def test_every_label_names_its_evidence_span_and_step(quick_run):
         assert c["flagged"] == (not c["stiffness"]["inside"])
         for e in c["coupling_scan"]:
             assert e["perturbed_span"][1] > e["perturbed_span"][0] and e["perturbed_h"] > 0
-            assert e["perturbed_flagged"] is False or "could not" in e["perturbed_step"]["note"]
+            assert e["perturbed_flagged"] is False or "could not" in e["perturbed_step"]["note"] \
+                or "RUN FLAGGED" in e["perturbed_basis"]  # a decided label says it rests on a flagged window
     for p in s["probes"]:
         assert p["span"][1] > p["span"][0] and p["h"] > 0 and "evidence" in p and "basis" in p
     v = s["errata_variants"]
