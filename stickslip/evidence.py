@@ -117,7 +117,7 @@ def gather(traj: Trajectory, system: System, params, *, section=PAPER_SECTION, s
         return ev
     eq = nearest_equilibrium(system, p, x[-1], synchronous) if equilibrium is True else equilibrium
     if eq is not None:
-        ev["equilibrium"] = {k: v for k, v in eq.items() if k != "x"}
+        ev["equilibrium"] = dict(eq)
         ev["distance"] = exponential_trend(traj.t, _deviation(x, np.asarray(eq["x"], float)))
     ev["envelope"] = exponential_trend(traj.t, _deviation(x[:, :npos], x[:, :npos].mean(0)))
     plane, value, direction, state = section

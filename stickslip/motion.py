@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ConvergenceError, ParameterError, SimulationError
+from .errors import ConvergenceError, SimulationError
 from .evidence import default_section, gather, nearest_equilibrium, torus_lines
 from .lyapunov import largest_exponents_batch
 from .orbits import orbit_from_run
@@ -50,8 +50,11 @@ DEFAULT_BUDGET = 1e5
 CONFIDENCE = 4.0
 #: at most this many samples per member and window are recorded (the record step grows with the window)
 MAX_SAMPLES = 50_000
-#: escaping counts as decided while the distance to the equilibrium is below this (the linear regime)
-ESCAPE_NEAR = 1e-3
+#: escaping counts as decided while the distance to the equilibrium is below this fraction of the state's
+#: scale 1 + max|x*| (still in its neighbourhood, where the linearisation's rate is what the fit shows)
+ESCAPE_NEAR = 0.5
+#: section points recurring to this fraction of their range are worth a shooting attempt
+NEAR_RECURRENCE = 1e-3
 
 
 @dataclass
@@ -66,11 +69,10 @@ class _Member:
     settled_at: float | None = None
     windows: list = field(default_factory=list)
     orbit: object = None
-    equilibrium: dict | None = None
     chaotic_since: float | None = None
     evidence: dict | None = None
     mean: np.ndarray | None = None
-    place: np.ndarray | None = None  # the equilibrium a member settled on
+    place: np.ndarray | None = None  # the equilibrium a member settled on, or its orbit's time average
     period: float | None = None  # of the periodic orbit it settled on (tau)
     lines: dict | None = None  # the spectral line structure of its last window (evidence.torus_lines)
     recurrence: tuple | None = None  # (crossings, return time) of the last window's recurring section
@@ -263,6 +265,9 @@ def _try_orbit(ctx: _Context, m: _Member, traj, period: float) -> bool:
     if speed < 1e-6 * (1.0 + float(np.max(np.abs(orbit.x0)))) or not _in_space_stable(orbit, ctx.synchronous):
         return False  # an equilibrium passed off as an orbit (|f| T ~ 0), or an unstable orbit
     m.orbit, m.period = orbit, float(orbit.period)
+    steps = max(1, int(round(orbit.period / ctx.h)))
+    one = simulate(ctx.system, ctx.p, x0=orbit.x0, t_end=steps * ctx.h, h=ctx.h, record_every=1, quiet=True)
+    m.place = one.x[:-1].mean(axis=0)  # the orbit's time average: a phase-free place to tell orbits apart
     mu = np.abs(np.asarray(orbit.in_phase_multipliers if ctx.synchronous and orbit.synchronous
                            else orbit.multipliers, complex))
     lead = np.sort(mu)[-2] if mu.size > 1 else 0.0
@@ -293,17 +298,22 @@ def _judge(ctx: _Context, m: _Member, traj) -> bool:
     label = evidence_label(ev)
     eq, dist = ev.get("equilibrium"), ev.get("distance")
     m.windows.append([float(traj.t[0]), end, label.text if label else "no object: exponents decide"])
+    sec = ev.get("section") or {}
+    if label is None and (sec.get("spread") or np.inf) <= NEAR_RECURRENCE and \
+            _try_orbit(ctx, m, traj, sec.get("return_time") or 0.0):
+        return False  # a slowly converging orbit whose spread fits no clean exponential: shooting finds it
     if label is None:
         npos = ctx.system.n_positions or ctx.system.n_states
         m.lines = torus_lines(traj, ctx.system.state_names[:npos])
         return True
-    m.label, m.equilibrium = label, eq
+    m.label = label
     if label.regime == "fixed point" and label.attractor == "fixed point":
         _settle(m, label, end)
     elif label.regime == "transient" and label.attractor == "fixed point" and _matches(dist, eq):
         _settle(m, Label("fixed point", f"fixed point (converging at {dist['rate']:+.2e} per tau, matching "
                          f"its eigenvalue)", "fixed point", label.basis), end)
-    elif label.regime == "escaping" and _matches(dist, eq) and dist["end"] < ESCAPE_NEAR:
+    elif label.regime == "escaping" and _matches(dist, eq) and \
+            dist["end"] < ESCAPE_NEAR * (1.0 + float(np.max(np.abs(eq["x"])))):
         _settle(m, label, end)
     elif label.attractor == "periodic" or label.regime == "undecided":
         if not _try_orbit(ctx, m, traj, (ev.get("section") or {}).get("return_time") or 0.0):
@@ -410,7 +420,7 @@ def _same_object(a: _Member, b: _Member) -> bool:
         return False
     if _key(a) not in ("fixed point", "periodic"):
         return True
-    pa, pb = (a.place, b.place) if _key(a) == "fixed point" else (a.mean, b.mean)
+    pa, pb = (a.place, b.place) if a.place is not None and b.place is not None else (a.mean, b.mean)
     scale = 1.0 + max(float(np.max(np.abs(pa))), float(np.max(np.abs(pb))))
     if float(np.max(np.abs(pa - pb))) > 1e-4 * scale:
         return False
