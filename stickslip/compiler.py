@@ -19,6 +19,11 @@ from .errors import CompileError
 from .paths import cache_dir
 
 FLAGS = ("-O3", "-fPIC", "-shared")
+#: In the time loops' flags where libmvec is used: GCC may then assume math functions leave errno
+#: alone and that floating-point operations do not trap (none is unmasked here), so it if-converts
+#: the loops and calls the vector tanh; without them the 8-lane loop stays scalar on AVX2 (2x slower).
+#: Neither changes finite arithmetic (unlike -ffast-math).
+IF_CONVERT_FLAGS = ("-fno-math-errno", "-fno-trapping-math")
 #: Without AVX2 (or off x86-64): the lanes loop at plain -O3, no libmvec.
 LANES_FALLBACK_FLAGS = ("-O3", "-fopenmp-simd", "-DSS_SIMD_LOOP", "-DSS_KERNELS_ONLY", "-fPIC", "-shared")
 _warned: set[str] = set()
@@ -54,14 +59,15 @@ def lanes_flags(width: int | None = None) -> tuple[str, ...]:
     """Flags of the native library of the time loops (lanes and tangent loops): ``-march=native``
     with ``-mprefer-vector-width`` set to the CPU's :func:`vector_width` (GCC prefers 256-bit
     vectors on AVX-512 CPUs unless told; 512-bit measured ~1.9x faster per trajectory), tanh from
-    glibc's libmvec, and ``-DSS_KERNELS_ONLY`` (the printed loops without the CasADi functions,
-    which the scalar library carries); :data:`LANES_FALLBACK_FLAGS` without AVX2.  The flags are
-    part of the cache key."""
+    glibc's libmvec, :data:`IF_CONVERT_FLAGS` (without them the 8-lane loop is not vectorised on
+    AVX2), and ``-DSS_KERNELS_ONLY`` (the printed loops without the CasADi functions, which the
+    scalar library carries); :data:`LANES_FALLBACK_FLAGS` without AVX2.  The flags are part of
+    the cache key."""
     width = vector_width() if width is None else width
     if not width:
         return LANES_FALLBACK_FLAGS
-    return ("-O3", "-march=native", f"-mprefer-vector-width={width}", "-fopenmp-simd", "-DSS_SIMD",
-            "-DSS_KERNELS_ONLY", "-fPIC", "-shared", "-lmvec")
+    return ("-O3", "-march=native", f"-mprefer-vector-width={width}", *IF_CONVERT_FLAGS, "-fopenmp-simd",
+            "-DSS_SIMD", "-DSS_KERNELS_ONLY", "-fPIC", "-shared", "-lmvec")
 
 
 #: The batched (lanes) kernel's flags on this CPU.
@@ -152,15 +158,22 @@ def _build(cc: str, source: Path, flags: tuple[str, ...], lib: Path, stamp: Path
             os.unlink(tmp)
 
 
+def cache_key(source: Path, flags: tuple[str, ...], cc: str, cpu: bytes | None = None) -> str:
+    """Name of the cache folder of ``source`` built by ``cc`` with ``flags``: a sha256 of the
+    source, the compiler path, the flags and, with ``-march=native``, the CPU signature (``cpu``,
+    default :func:`_cpu_signature`; ignored without ``-march=native``)."""
+    native = (_cpu_signature() if cpu is None else cpu) if "-march=native" in flags else b""
+    return hashlib.sha256(source.read_bytes() + " ".join((cc, *flags)).encode() + native).hexdigest()[:24]
+
+
 def build_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path:
     """The shared library built from ``source`` with ``flags``, compiled once and cached in
-    ``cache_dir()/<sha256(source, flags, compiler, CPU)>/`` next to a ``.sha256`` of its bytes;
+    ``cache_dir()/<key>/`` (:func:`cache_key`) next to a ``.sha256`` of its bytes;
     CompileError when there is no compiler or the build fails."""
     cc = find_compiler()
     if cc is None:
         raise CompileError("no C compiler found (set CC)")
-    native = _cpu_signature() if "-march=native" in flags else b""
-    key = hashlib.sha256(source.read_bytes() + " ".join((cc, *flags)).encode() + native).hexdigest()[:24]
+    key = cache_key(source, flags, cc)
     private_folder(cache_dir())
     folder = private_folder(cache_dir() / key)
     lib = folder / f"{source.stem}{'-lanes' if '-fopenmp-simd' in flags else ''}.so"

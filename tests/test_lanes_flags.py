@@ -1,0 +1,136 @@
+"""Issue 21: the time loops' compile flags.  ``-fno-math-errno -fno-trapping-math`` let GCC
+vectorise the 8-lane loop on AVX2; they must change no finite arithmetic, the scalar library keeps
+its plain -O3, and every flag tuple and CPU has its own cache entry."""
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+import pytest
+
+from stickslip import compiler
+from stickslip.errors import CompileError
+from stickslip.params import Parameters
+from stickslip.runs import simulate
+
+STEPS = 100_000
+
+#: libmvec's unmasked tanh variants (SSE, AVX2, AVX-512 ABI) computed lane by lane with glibc's
+#: scalar tanh; hidden, so a library linked with this file calls these instead of libmvec.
+SCALAR_TANH_SHIM = r"""
+#include <math.h>
+#include <immintrin.h>
+#define SHIM(name, type, n, load, store) \
+  __attribute__((visibility("hidden"))) type name(type x) { \
+    double a[n]; store(a, x); for (int i = 0; i < n; ++i) a[i] = tanh(a[i]); return load(a); }
+SHIM(_ZGVbN2v_tanh, __m128d, 2, _mm_loadu_pd, _mm_storeu_pd)
+#ifdef __AVX2__
+SHIM(_ZGVdN4v_tanh, __m256d, 4, _mm256_loadu_pd, _mm256_storeu_pd)
+#endif
+#ifdef __AVX512F__
+SHIM(_ZGVeN8v_tanh, __m512d, 8, _mm512_loadu_pd, _mm512_storeu_pd)
+#endif
+"""
+
+
+def old_flags(flags: tuple[str, ...]) -> tuple[str, ...]:
+    """``flags`` without :data:`compiler.IF_CONVERT_FLAGS` (the flags before issue 21)."""
+    return tuple(f for f in flags if f not in compiler.IF_CONVERT_FLAGS)
+
+
+def run_library(lib, system, nsteps: int = STEPS) -> np.ndarray:
+    """(lanes, nsteps + 1, n_states): every step of ``stickslip_run_lanes`` from ``lib``, V0 = 0.002,
+    k = 0.1 (chaotic) in every lane, lane b started with X_II1 = b * 1e-4 (lane 0 synchronous)."""
+    fn = ctypes.CDLL(str(lib)).stickslip_run_lanes
+    fn.restype = ctypes.c_longlong
+    W, n = system.lanes, system.n_states
+    p = system.check_parameters(Parameters.paper(V0=0.002, k=0.1))
+    P = np.ascontiguousarray(np.repeat(p[:, None], W, axis=1))
+    X = np.zeros((n, W))
+    X[system.index("X_II1")] = np.arange(W) * 1e-4
+    out, status = np.zeros((W, nsteps + 1, n)), np.zeros(W, dtype=np.int64)
+    ptr = ctypes.c_void_p
+    ll = ctypes.c_longlong
+    assert fn(ptr(X.ctypes.data), ptr(P.ctypes.data), ctypes.c_double(1e-3), ll(nsteps), ll(0), ll(1),
+              ptr(out.ctypes.data), ll(out[0].size), ll(W), ptr(status.ctypes.data)) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def native(system):
+    if not compiler.vector_width() or not system.batched:
+        pytest.skip("no AVX2 or no compiler: the lanes library is the plain fallback")
+    try:
+        return run_library(compiler.build_library(system.source, compiler.LANES_FLAGS), system)
+    except CompileError as exc:
+        pytest.skip(f"no native lanes library here: {exc}")
+
+
+def test_the_if_convert_flags_are_in_both_native_widths_and_nothing_unsafe_anywhere():
+    for width in (256, 512):
+        flags = compiler.lanes_flags(width)
+        assert set(compiler.IF_CONVERT_FLAGS) <= set(flags) and f"-mprefer-vector-width={width}" in flags
+    assert compiler.lanes_flags(0) == compiler.LANES_FALLBACK_FLAGS
+    assert compiler.FLAGS == ("-O3", "-fPIC", "-shared")  # scalar library: I/II synchrony bit for bit
+    unsafe = ("-ffast-math", "-Ofast", "-ffinite-math-only", "-funsafe-math-optimizations",
+              "-fassociative-math", "-freciprocal-math", "-fno-signed-zeros")
+    for flags in (compiler.FLAGS, compiler.LANES_FALLBACK_FLAGS, *map(compiler.lanes_flags, (256, 512))):
+        assert not set(unsafe) & set(flags)
+
+
+def test_the_cache_key_depends_on_flags_and_on_the_cpu_only_with_march_native(tmp_path, monkeypatch):
+    src = tmp_path / "k.c"
+    src.write_text("int k(void) { return 1; }\n")
+    new, cc = compiler.lanes_flags(256), "/usr/bin/cc"
+    assert compiler.cache_key(src, new, cc, b"cpu A") != compiler.cache_key(src, old_flags(new), cc, b"cpu A")
+    assert compiler.cache_key(src, new, cc, b"cpu A") != compiler.cache_key(src, new, cc, b"cpu B")
+    assert compiler.cache_key(src, new, cc, b"cpu A") == compiler.cache_key(src, new, cc, b"cpu A")
+    assert compiler.cache_key(src, compiler.FLAGS, cc, b"cpu A") == compiler.cache_key(src, compiler.FLAGS, cc,
+                                                                                        b"cpu B")
+    if compiler.find_compiler() is None:
+        pytest.skip("no compiler")
+    monkeypatch.setenv("STICKSLIP_CACHE", str(tmp_path / "cache"))
+    lib = compiler.build_library(src)
+    assert lib.parent.name == compiler.cache_key(src, compiler.FLAGS, compiler.find_compiler())
+    monkeypatch.setattr(compiler, "_cpu_signature", lambda: b"another CPU")
+    native = ("-O3", "-march=native", "-fPIC", "-shared")
+    first = compiler.build_library(src, native)
+    assert first.parent != lib.parent
+    monkeypatch.setattr(compiler, "_cpu_signature", lambda: b"a third CPU")
+    assert compiler.build_library(src, native).parent not in (first.parent, lib.parent)
+
+
+def test_the_new_flags_change_no_bit_when_the_same_tanh_is_called(system, native, tmp_path, monkeypatch):
+    """The flags alone: the lanes library built without them and with them, both with libmvec's
+    tanh replaced by glibc's scalar tanh (the old build calls that one on AVX2, where its loop was
+    not vectorised), runs 10^5 chaotic steps in 8 lanes bit for bit alike."""
+    shim = tmp_path / "scalar_tanh.c"
+    shim.write_text(SCALAR_TANH_SHIM)
+    monkeypatch.setenv("STICKSLIP_CACHE", str(tmp_path / "cache"))
+    flags = tuple(f for f in compiler.LANES_FLAGS if f != "-lmvec") + (str(shim),)
+    old = run_library(compiler.build_library(system.source, old_flags(flags)), system)
+    new = run_library(compiler.build_library(system.source, flags), system)
+    assert np.array_equal(old, new)
+    assert not np.array_equal(new[0], new[1])  # the lanes ran different trajectories
+
+
+def test_the_new_flags_against_the_old_ones_and_the_scalar_run(system, native):
+    """With libmvec's tanh (the library in use) against the build without the flags and against the
+    scalar library's runs, over 10^5 chaotic steps: whether any bit changed is printed; the
+    differences stay at the 1e-15 level (tanh's last bits grown by the chaos; measured on an AVX2
+    EPYC, max |x| = 0.117: 8.8e-16 against the old build, up to 1.2e-15 against the scalar runs,
+    whose difference from the old build is 8.8e-16 as well)."""
+    old = run_library(compiler.build_library(system.source, old_flags(compiler.LANES_FLAGS)), system)
+    scale = np.abs(old).max()
+    print(f"new flags vs old, {STEPS:,} steps: bit-identical: {'yes' if np.array_equal(old, native) else 'no'}; "
+          f"max |dx| / max |x| = {np.abs(old - native).max() / scale:.2e}")
+    assert np.abs(old - native).max() <= 2e-14 * scale
+    for b in (0, system.lanes - 1):
+        x0 = np.zeros(system.n_states)
+        x0[system.index("X_II1")] = b * 1e-4
+        single = simulate(system, Parameters.paper(V0=0.002, k=0.1), t_end=STEPS * 1e-3, x0=x0, record_every=1,
+                          quiet=True)
+        assert single.x.shape == native[b].shape
+        print(f"lane {b} vs the scalar run: max |dx| = {np.abs(single.x - native[b]).max():.2e}, "
+              f"old flags {np.abs(single.x - old[b]).max():.2e}")
+        assert np.abs(single.x - native[b]).max() <= 2e-14 * np.abs(single.x).max()
