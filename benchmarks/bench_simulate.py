@@ -141,6 +141,23 @@ def best_of(fn, repeat: int) -> tuple[float, float]:
     return wall, cpu
 
 
+def lanes_records(lib: Path, P: np.ndarray, nsteps: int) -> np.ndarray:
+    """(lanes, nsteps + 1, NX): every step of ``stickslip_run_lanes`` of the library ``lib`` from
+    the zero state, parameters P (NP, lanes)."""
+    import ctypes
+
+    fn = ctypes.CDLL(str(lib)).stickslip_run_lanes
+    fn.restype = ctypes.c_longlong
+    W = P.shape[1]
+    X, status = np.zeros((NX, W)), np.zeros(W, dtype=np.int64)
+    out = np.zeros((W, nsteps + 1, NX))
+    ptr, ll = ctypes.c_void_p, ctypes.c_longlong
+    if fn(ptr(X.ctypes.data), ptr(np.ascontiguousarray(P).ctypes.data), ctypes.c_double(H), ll(nsteps), ll(0),
+          ll(1), ptr(out.ctypes.data), ll(out[0].size), ll(W), ptr(status.ctypes.data)):
+        raise RuntimeError("lanes run diverged")
+    return out
+
+
 MEMORY_CHILD = textwrap.dedent("""
     import json, re, resource, sys, time, tracemalloc
     import numpy as np
@@ -368,6 +385,16 @@ def main(argv=None) -> int:
           f"first differing step: {int(nz[0]) if nz.size else 'none (bit-identical)'}; "
           f"max |dx| over the first 1,000 steps {per_step[:1001].max():.3e}")
     del trb, db
+    from stickslip.compiler import IF_CONVERT_FLAGS, build_library
+
+    before = tuple(f for f in LANES_FLAGS if f not in IF_CONVERT_FLAGS)  # the flags before issue 21
+    if before != LANES_FLAGS and system.batched:
+        P = np.repeat(p[:, None], system.lanes, axis=1)
+        new = lanes_records(build_library(system.source, LANES_FLAGS), P, n_cmp)
+        old = lanes_records(build_library(system.source, before), P, n_cmp)
+        print(f"lanes library with {' '.join(IF_CONVERT_FLAGS)} against without, same {n_cmp:,} steps: "
+              f"bit-identical: {'yes' if np.array_equal(new, old) else 'no'}; max |dx| = {np.abs(new - old).max():.3e}")
+        del new, old
     if x_vm is not None:
         ref_vm = np.empty((2, NX))
         xv = np.zeros(NX)
@@ -398,13 +425,15 @@ def main(argv=None) -> int:
     def verdict(ok: bool) -> str:
         return "MET" if ok else "NOT MET"
 
-    print("\ntargets:")
-    print(f"  single run >= 1.3x numba speed: {r_single:.2f}x -> {verdict(r_single >= 1.3)} "
+    # issue 13's targets (AVX-512), issue 21's on AVX2
+    t1, t8, t16 = (1.4, 3.0, 5.5) if vector_width() == 256 else (1.3, 4.5, 8.0)
+    print(f"\ntargets ({'AVX2, issue 21' if vector_width() == 256 else 'issue 13'}):")
+    print(f"  single run >= {t1}x numba speed: {r_single:.2f}x -> {verdict(r_single >= t1)} "
           f"(by CPU time: {c_numba / c_single:.2f}x)")
-    print(f"  batch of {B} (one core) per trajectory >= 4.5x numba single: {r_batch:.2f}x -> {verdict(r_batch >= 4.5)} "
-          f"(by CPU time per trajectory, threads summed: {c_numba / c_batch:.2f}x)")
-    print(f"  batch of {B2} (all {os.cpu_count()} cores) throughput >= 8x numba single: {r_all:.2f}x -> "
-          f"{verdict(r_all >= 8)} (by CPU time per trajectory: {c_numba / c_all:.2f}x, times {os.cpu_count()} "
+    print(f"  batch of {B} (one core) per trajectory >= {t8}x numba single: {r_batch:.2f}x -> "
+          f"{verdict(r_batch >= t8)} (by CPU time per trajectory, threads summed: {c_numba / c_batch:.2f}x)")
+    print(f"  batch of {B2} (all {os.cpu_count()} cores) throughput >= {t16}x numba single: {r_all:.2f}x -> "
+          f"{verdict(r_all >= t16)} (by CPU time per trajectory: {c_numba / c_all:.2f}x, times {os.cpu_count()} "
           f"cores if idle: {os.cpu_count() * c_numba / c_all:.2f}x)")
     for members, ratio in mem.items():
         print(f"  peak memory <= 1.1x recorded, {'single run' if members == 1 else f'batch of {members}'}: "
