@@ -2,7 +2,8 @@
 
 Run by hand:  python benchmarks/bench_lyapunov.py [--t 10000] [--V0 0.002] [--renorm-every 0.1] [--repeat 3]
 Prints seconds per run (best of --repeat, runs interleaved, and the spread), ns per RK4 step and the
-cost ratio (target <= 3x, issue 13), by wall and by CPU time (the machine may be shared).
+cost ratio (target <= 3x, issue 13; <= 2.5x on AVX2, issue 21), by wall and by CPU time (the machine
+may be shared).
 """
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import time
 
 import numpy as np
 
+from stickslip.compiler import vector_width
 from stickslip.lyapunov import lyapunov_spectrum
 from stickslip.params import Parameters
 from stickslip.runs import simulate
@@ -63,7 +65,8 @@ def main() -> None:
               f"{min(w):.2f}-{max(w):.2f} s), {min(cpus[name]):8.2f} s CPU")
     print(f"  bare tangent loop:     {c_bare:8.2f} s CPU  (re-orthonormalisation + Python: "
           f"{100 * (1 - c_bare / c_lyap):.0f} %)")
-    print(f"cost ratio lyapunov / simulate: {t_lyap / t_sim:.2f}x wall, {c_lyap / c_sim:.2f}x CPU (target <= 3x)")
+    print(f"cost ratio lyapunov / simulate: {t_lyap / t_sim:.2f}x wall, {c_lyap / c_sim:.2f}x CPU (target <= "
+          f"{'2.5x, AVX2, issue 21' if vector_width() == 256 else '3x, issue 13'})")
     print(f"largest exponents: {np.array2string(r.exponents[:4], precision=5)}; regime {r.regime}")
 
 
