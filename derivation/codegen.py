@@ -29,6 +29,7 @@ import numpy as np
 import sympy as sp
 
 from stickslip.errors import ModelError
+from stickslip.trust import is_trusted, private_cache, record
 
 from .build import validate_ode
 from .lanes import LANES, lanes_source, tangent_source
@@ -323,7 +324,8 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
 
     ``out`` may be new, empty or a generated model folder (replaced atomically); anything else
     raises :class:`stickslip.errors.OutputError` (see :mod:`derivation.output`).  ``build``
-    records how the folder was made (``manifest["build"]``).
+    records how the folder was made (``manifest["build"]``).  The folder is recorded as this
+    user's own (:mod:`stickslip.trust`), so its native code may be loaded.
     """
     funcs = casadi_functions(spec)
     funcs.update(extra or {})
@@ -342,7 +344,9 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
         manifest["files"] = file_hashes(tmp)
         (tmp / MANIFEST).write_text(json.dumps(manifest, indent=1, sort_keys=False) + "\n")
 
-    return install_folder(Path(out), fill)
+    written = install_folder(Path(out), fill)
+    record(written, (build or {}).get("generator", "write"))
+    return written
 
 
 def generator_hash() -> str:
@@ -503,7 +507,6 @@ def build_system(states, rhs, parameters, description: str = "user model"):
     stickslip.errors.ModelError
         Naming the bad state, parameter, default or right-hand side (:func:`derivation.build.validate_ode`).
     """
-    from stickslip.paths import cache_dir
     from stickslip.system import System
 
     states, rhs, values = validate_ode(states, rhs, parameters)
@@ -511,8 +514,8 @@ def build_system(states, rhs, parameters, description: str = "user model"):
     spec = OdeSpec(states, rhs, params, {p.name: v for p, v in values.items()}, description=str(description))
     model = repr((spec.states, spec.rhs, params, spec.defaults, spec.description))
     key = hashlib.sha256((model + generator_hash()).encode()).hexdigest()[:24]
-    folder = cache_dir() / "models" / key
-    if read_manifest(folder) is None or read_manifest(folder).get("format") != FORMAT:
+    folder = private_cache("models") / key
+    if not (folder / MANIFEST).is_file() or not is_trusted(folder):
         write(spec, folder, key, build={"generator": "derivation.codegen.build_system", "rebuildable": False})
     return System.load(folder)
 

@@ -1,10 +1,13 @@
-"""Writing a generated model folder safely: never over anything but a generated model, atomically.
+"""Writing a generated model folder safely: never over anything the toolkit did not write, atomically.
 
-A generated folder is recognised by its ``manifest.json`` (``"format": FORMAT``) and by holding
-nothing but the files that manifest lists.  A new folder is written beside the target, then
-swapped in (the old one renamed aside, the new one renamed into place, the old one deleted), so
-a reader sees the old model or the new one, never a mixture, and an interrupted write leaves the
-old model in place.
+A folder may be replaced only when it is new, empty, or a generated model of the current
+format (``manifest.json`` with ``"format": FORMAT``) holding nothing but the files its
+manifest lists, each with the sha256 listed: a user's file, folder or edit, a symbolic link,
+or an older or unknown manifest make it refused, naming what would be lost.  A new folder is
+written beside the target, then swapped in (the old one renamed aside, the new one renamed
+into place), so a reader sees the old model or the new one, never a mixture, and an
+interrupted write leaves the old model in place; the old one is deleted only once the new
+one is in place and only if it still holds nothing else.  Model folders are made 0700.
 """
 from __future__ import annotations
 
@@ -13,6 +16,7 @@ import json
 import os
 import shutil
 import tempfile
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -21,8 +25,6 @@ from stickslip.errors import OutputError
 #: The manifest's ``"format"`` marker of a generated model folder.
 FORMAT = "stickslip-model-1"
 MANIFEST = "manifest.json"
-#: What a generated folder held before manifests carried ``format`` and ``files``.
-_LEGACY_SUFFIXES = (".casadi", ".md", ".py", ".c", ".h")
 
 
 def _files(folder: Path) -> list[str]:
@@ -52,12 +54,50 @@ def read_manifest(folder: Path) -> dict | None:
     return manifest if "format" not in manifest and legacy <= set(manifest) else None
 
 
-def foreign_files(folder: Path, manifest: dict) -> list[str]:
-    """Files in a generated folder that its manifest does not account for (a user's files)."""
-    listed = manifest.get("files")
-    if isinstance(listed, dict):
-        return [f for f in _files(folder) if f != MANIFEST and f not in listed]
-    return [f for f in _files(folder) if f != MANIFEST and not f.endswith(_LEGACY_SUFFIXES)]
+def _entries(folder: Path) -> list[Path]:
+    """Everything under ``folder`` but ``__pycache__`` folders holding only ``.pyc`` files."""
+    out = []
+    for p in sorted(folder.rglob("*")):
+        parts = p.relative_to(folder).parts
+        if "__pycache__" in parts:
+            cache = folder.joinpath(*parts[:parts.index("__pycache__") + 1])
+            if p == cache or (p.suffix == ".pyc" and p.is_file() and not p.is_symlink()):
+                continue
+        out.append(p)
+    return out
+
+
+def not_written_by_us(folder: Path) -> list[str]:
+    """What a replacement of the generated folder ``folder`` would lose that the toolkit did not
+    write: files its manifest does not list or whose bytes differ, symbolic links, folders with
+    no listed file, listed files that are missing.  Raises OutputError when ``folder`` holds no
+    manifest of the current format."""
+    try:
+        manifest = json.loads((folder / MANIFEST).read_text())
+        listed = manifest["files"] if manifest.get("format") == FORMAT else None
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        listed = None
+    if not isinstance(listed, dict):
+        names = [p.relative_to(folder).as_posix() for p in _entries(folder)]
+        raise OutputError(f"output {folder} is a non-empty folder that is not a generated stickslip model of "
+                          f"this version (no manifest.json of format {FORMAT!r} listing its files; older "
+                          f"model folders too): refusing to replace it and its {len(names)} entries "
+                          f"({_some(names)}): give a new or empty folder, or move them out")
+    extra = []
+    for p in _entries(folder):
+        rel = p.relative_to(folder).as_posix()
+        if p.is_symlink():
+            extra.append(f"{rel} (symbolic link)")
+        elif p.is_dir():
+            if not any(name.startswith(rel + "/") for name in listed):
+                extra.append(f"{rel}/")
+        elif rel != MANIFEST and (rel not in listed or hashlib.sha256(p.read_bytes()).hexdigest() != listed[rel]):
+            extra.append(rel if rel not in listed else f"{rel} (edited)")
+    return extra + [f"{rel} (missing)" for rel in listed if not (folder / rel).is_file()]
+
+
+def _some(names: list[str]) -> str:
+    return ", ".join(names[:5]) + (", ..." if len(names) > 5 else "")
 
 
 def check_target(out: Path) -> Path:
@@ -77,16 +117,10 @@ def check_target(out: Path) -> Path:
         raise OutputError(f"output {out} is the current working directory or contains it; give a subfolder "
                           f"(e.g. --out {out / 'model'})")
     if out.is_dir() and any(out.iterdir()):
-        manifest = read_manifest(out)
-        if manifest is None:
-            raise OutputError(f"output {out} is a non-empty folder that is not a generated stickslip model "
-                              f"(no manifest.json with format {FORMAT!r}); refusing to replace it: give a new "
-                              f"or empty folder")
-        extra = foreign_files(out, manifest)
+        extra = not_written_by_us(out)
         if extra:
-            raise OutputError(f"output {out} is a generated model but also holds files it did not write "
-                              f"({', '.join(extra[:5])}{', ...' if len(extra) > 5 else ''}); refusing to "
-                              f"replace it: move them out or give another folder")
+            raise OutputError(f"output {out} is a generated model but also holds what stickslip did not write "
+                              f"({_some(extra)}); refusing to replace it: move them out or give another folder")
     return out
 
 
@@ -101,7 +135,8 @@ def install_folder(out: Path, fill: Callable[[Path], None]) -> Path:
     old = None
     try:
         fill(tmp)
-        os.chmod(tmp, 0o755)
+        for folder in [tmp, *(p for p in tmp.rglob("*") if p.is_dir())]:
+            os.chmod(folder, 0o700)  # whatever the umask
         check_target(out)  # again, just before the swap: nothing foreign arrived meanwhile
         if out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
@@ -116,5 +151,15 @@ def install_folder(out: Path, fill: Callable[[Path], None]) -> Path:
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
         if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+            _remove_old(old)
     return out
+
+
+def _remove_old(old: Path) -> None:
+    """Delete the replaced folder, unless something foreign arrived in it after the last check."""
+    if any(old.iterdir()) and not_written_by_us(old):
+        warnings.warn(f"the replaced model folder, kept as {old}, holds files stickslip did not write "
+                      f"({_some(not_written_by_us(old))}); it is left for you to sort out", RuntimeWarning,
+                      stacklevel=3)
+        return
+    shutil.rmtree(old, ignore_errors=True)

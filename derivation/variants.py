@@ -99,13 +99,13 @@ def _spec(name: str):
 
 def derive_variant(name: str, root: Path | None = None) -> Path:
     """Generate a variant (once, cached under a hash of its inputs) and return its folder."""
-    from stickslip.paths import cache_dir
+    from stickslip.trust import is_trusted, private_cache
 
     if name not in VARIANTS:
         raise ModelError(f"unknown variant {name!r}; allowed: {list(VARIANTS)}")
     key = hashlib.sha256((name + generator_hash() + Path(__file__).read_text()).encode()).hexdigest()[:20]
-    folder = (root or cache_dir() / "variants") / f"{name}-{key}"
-    if not (folder / "manifest.json").exists():
+    folder = (root or private_cache("variants")) / f"{name}-{key}"
+    if not (folder / "manifest.json").exists() or not is_trusted(folder):
         _, spec, notes = _spec(name)
         spec.description = f"paper model, variant {name}"
         folder.parent.mkdir(parents=True, exist_ok=True)

@@ -40,3 +40,8 @@ class ConvergenceError(SimulationError):
     def __init__(self, message: str, residual: float = float("nan")) -> None:
         super().__init__(message)
         self.residual = residual
+
+
+class UntrustedError(StickSlipError, PermissionError):
+    """A model folder whose native code this user neither generated nor trusted
+    (``stickslip trust DIR`` trusts it)."""

@@ -17,12 +17,13 @@ import numpy as np
 
 from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, build_library, compiled_library
 from .errors import CompileError, FileFormatError, ParameterError, StateError
+from .manifest import PREFIX, SIZE_SYMBOLS, validate
 from .params import Parameters
 from .paths import packaged_folder
 from .support import check_number
+from .trust import record, require_trusted
 
 _LOADED: dict[tuple[Path, str], "System"] = {}
-MODEL_FORMAT = "stickslip-model-1"
 _DP = ctypes.POINTER(ctypes.c_double)
 _LLP = ctypes.POINTER(ctypes.c_longlong)
 _LANES_LOCK = threading.Lock()  # the first load of a lanes library (System._lanes)
@@ -30,13 +31,6 @@ _LANES_LOCK = threading.Lock()  # the first load of a lanes library (System._lan
 
 def _ptr(a: np.ndarray):
     return a.ctypes.data_as(_DP)
-
-
-def _names(v, what: str) -> list[str]:
-    """A list of distinct non-empty strings from the manifest."""
-    if not (isinstance(v, list) and v and all(isinstance(n, str) and n for n in v)) or len(set(v)) != len(v):
-        raise TypeError(f"{what} must be a list of distinct names, got {v!r:.80}")
-    return list(v)
 
 
 def _check_arrays(where: str, arrays: dict) -> None:
@@ -59,48 +53,49 @@ def _records(where: str, nsteps: int, first: int, every: int) -> int:
 class System:
     """A generated model: ``rhs``, ``jacobian``, RK4 steps and loops, equilibrium functions."""
 
-    def __init__(self, folder: Path, compile: bool = True) -> None:
+    def __init__(self, folder: Path, compile: bool = True, trust: bool = False) -> None:
         self.folder = Path(folder)
         self._initialize_manifest()
         self._initialize_provenance()
+        if trust:
+            record(self.folder, "System.load(trust=True)")
+        require_trusted(self.folder)
         self._initialize_library(compile)
         self._functions: dict[str, ca.Function] = {}
         self._lanes_lib = None
 
     def _initialize_manifest(self) -> None:
-        """Names, sizes and defaults from ``manifest.json``; a malformed one is a FileFormatError."""
+        """Names, sizes and defaults from ``manifest.json``, checked against the schema first
+        (:func:`stickslip.manifest.validate`); a malformed one is a FileFormatError."""
         try:
-            m = json.loads((self.folder / "manifest.json").read_text())
-            self.state_names: list[str] = _names(m["states"], "states")
-            self.parameter_names: list[str] = _names(m["parameters"], "parameters")
-            self.defaults: dict[str, float] = {n: float(m["defaults"][n]) for n in self.parameter_names}
-            self.n_positions = int(m.get("n_positions", 0))
-            self.lanes = int(m["c"].get("lanes", 0))
-            source = str(m["c"]["source"])
-            if not isinstance(m["functions"], dict):
-                raise TypeError("functions is not a mapping")
-        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            raw = (self.folder / "manifest.json").read_bytes()
+            m = json.loads(raw)
+        except (OSError, ValueError) as exc:
             raise FileFormatError(f"{self.folder} is not a valid generated stickslip folder: "
                                   f"manifest.json: {type(exc).__name__}: {exc}") from None
-        self.manifest = m
+        try:
+            self.manifest = validate(m)
+        except FileFormatError as exc:
+            raise FileFormatError(f"{self.folder}/{exc}") from None
+        self.manifest_hash = hashlib.sha256(raw).hexdigest()
+        self.state_names: list[str] = list(m["states"])
+        self.parameter_names: list[str] = list(m["parameters"])
+        self.defaults: dict[str, float] = {n: float(m["defaults"][n]) for n in self.parameter_names}
+        self.n_positions = m["n_positions"]
+        self.lanes = m["c"].get("lanes", 0)
         self.n_states = len(self.state_names)
         self.n_parameters = len(self.parameter_names)
         self.groups = m.get("groups")
-        self.generated_hash = m.get("source_hash", "")
-        self.source = (self.folder / source).resolve()
+        self.generated_hash = m["source_hash"]
+        self.source = (self.folder / m["c"]["source"]).resolve()
         if not self.source.is_relative_to(self.folder.resolve()):
-            raise FileFormatError(f"{self.folder}/manifest.json names the C source {source!r}, outside the "
-                                  f"model folder; a model folder may only compile its own files")
+            raise FileFormatError(f"{self.folder}/manifest.json names the C source {m['c']['source']!r}, outside "
+                                  f"the model folder; a model folder may only compile its own files")
 
     def _initialize_provenance(self) -> None:
         """Every generated file must match the sha256 the generator recorded in the manifest
         (``"files"``), so edited or foreign code is never compiled or loaded."""
-        files = self.manifest.get("files")
-        if self.manifest.get("format") != MODEL_FORMAT or not isinstance(files, dict):
-            raise FileFormatError(f"{self.folder}/manifest.json has no format {MODEL_FORMAT!r} with file hashes: "
-                                  f"generated by an older stickslip or not at all; re-derive the folder")
-        if self.source.relative_to(self.folder.resolve()).as_posix() not in files:
-            raise FileFormatError(f"{self.folder}: the C source {self.source.name} is not a listed generated file")
+        files = self.manifest["files"]
         bad = []
         for rel, digest in files.items():
             path = (self.folder / rel).resolve()
@@ -129,26 +124,27 @@ class System:
 
     def _check_sizes(self, lib) -> None:
         """Refuse a manifest whose sizes (states, parameters, lanes) disagree with the compiled
-        code, before any buffer sized from the manifest is handed to it."""
+        code, before any buffer sized from the manifest is handed to it.  The size functions'
+        names are the generator's (:data:`stickslip.manifest.SIZE_SYMBOLS`), never the manifest's."""
         want = {"n_states": self.n_states, "n_parameters": self.n_parameters, "lanes": self.lanes}
-        for key, symbol in self.manifest["c"].get("sizes", {}).items():
-            fn = getattr(lib, str(symbol), None)
-            if key not in want or fn is None:
-                raise FileFormatError(f"{self.folder}: the compiled code exports no size {symbol!r} for {key!r}; "
-                                      f"re-derive the folder")
+        for key, symbol in SIZE_SYMBOLS.items():
+            fn = getattr(lib, symbol, None)
+            if fn is None:
+                raise FileFormatError(f"{self.folder}: the compiled code exports no {symbol}(); re-derive the folder")
             fn.restype, fn.argtypes = ctypes.c_longlong, []
             if int(fn()) != want[key]:
                 raise FileFormatError(f"{self.folder}: the compiled code has {key} = {int(fn())} but "
                                       f"manifest.json says {want[key]}; the manifest was edited: re-derive")
-        if set(want) - set(self.manifest["c"].get("sizes", {})):
-            raise FileFormatError(f"{self.folder}: manifest.json lists no compiled sizes: re-derive the folder")
 
     # ---- construction ---------------------------------------------------------------------
     @classmethod
-    def load(cls, path: str | Path | None = None) -> System:
-        """The packaged paper model, or the generated folder at ``path`` (a folder of native
-        code: load only folders you trust).  Loaded once per folder and manifest content, so a
-        folder re-derived in a running program is loaded afresh."""
+    def load(cls, path: str | Path | None = None, *, trust: bool = False) -> System:
+        """The packaged paper model, or the generated folder at ``path``.
+
+        Its native code is compiled and loaded only if your stickslip generated the folder or
+        you trusted it (``trust=True`` or ``stickslip trust DIR`` records its present content,
+        see :mod:`stickslip.trust`); else UntrustedError.  Loaded once per folder and manifest
+        content, so a folder re-derived in a running program is loaded afresh."""
         folder = Path(path).resolve() if path is not None else packaged_folder()
         if not folder.is_dir():
             raise FileFormatError(f"model folder {folder} is not a folder" if folder.exists()
@@ -158,7 +154,7 @@ class System:
         except OSError:
             raise FileFormatError(f"no readable manifest.json in {folder}: not a generated stickslip folder") from None
         if key not in _LOADED:
-            _LOADED[key] = cls(folder)
+            _LOADED[key] = cls(folder, trust=trust)
         return _LOADED[key]
 
     # ---- names ----------------------------------------------------------------------------
@@ -231,7 +227,7 @@ class System:
             if name not in self.manifest["functions"]:
                 raise KeyError(f"no generated function {name!r}; have {sorted(self.manifest['functions'])}")
             if self.library is not None:
-                self._functions[name] = ca.external(self.manifest["c"]["prefix"] + name, str(self.library))
+                self._functions[name] = ca.external(PREFIX + name, str(self.library))
             else:
                 self._functions[name] = ca.Function.load(str(self.folder / f"{name}.casadi"))
         return self._functions[name]

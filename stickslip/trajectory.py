@@ -17,9 +17,12 @@ FORMAT = "stickslip-trajectory-1"
 
 def run_metadata(system, p: np.ndarray, x0: np.ndarray, **fields) -> dict:
     """What every run records: the parameters by name, the start, the toolkit's version and the
-    hashes of the generated model and of the native code that ran, plus the run's own ``fields``."""
+    hashes of the generated C (``generated_hash``), of the manifest (``manifest_hash``) and of the
+    native code that ran (``native_hash``: the C source compiled, or ``"casadi-vm"``), plus the
+    run's own ``fields``."""
     return {"parameters": dict(zip(system.parameter_names, map(float, p))), "x0": list(map(float, x0)),
             "version": __version__, "generated_hash": system.generated_hash,
+            "manifest_hash": getattr(system, "manifest_hash", None),
             "native_hash": getattr(system, "native_hash", None), **fields}
 
 

@@ -1,4 +1,4 @@
-"""``stickslip derive`` and ``stickslip verify`` (they load the SymPy side lazily)."""
+"""``stickslip derive``, ``stickslip verify`` (they load the SymPy side lazily) and ``stickslip trust``."""
 from __future__ import annotations
 
 import argparse
@@ -16,8 +16,23 @@ def _derive(args: argparse.Namespace) -> int:
     return cli(out=args.out, check=args.check, n=args.n)
 
 
+def _trust(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from ..errors import FileFormatError
+    from ..system import System
+
+    folder = Path(args.dir).resolve()
+    if not folder.is_dir():
+        raise FileFormatError(f"model folder {folder} is not a folder" if folder.exists()
+                              else f"model folder {folder} does not exist")
+    System(folder, compile=False, trust=True)  # the manifest and every file's hash checked first
+    print(f"trusted {folder}: its native code may now be compiled and loaded (until any file in it changes)")
+    return 0
+
+
 def register(sub) -> None:
-    """Add the ``verify`` and ``derive`` subcommands."""
+    """Add the ``verify``, ``derive`` and ``trust`` subcommands."""
     p = sub.add_parser("verify", help="check every printed equation and number of the paper")
     p.add_argument("--json", action="store_true", help="print one JSON object (strict JSON: no NaN)")
     p.set_defaults(func=_verify)
@@ -36,3 +51,12 @@ def register(sub) -> None:
                         "command line) against a fresh derivation with the options it records; exit 1 naming "
                         "the files that differ")
     p.set_defaults(func=_derive)
+
+    p = sub.add_parser("trust", help="trust a model folder you did not generate, so its native code may be loaded",
+                       description="Record DIR's present content (the sha256 of every file, manifest included) "
+                                   "in your private trust record: its C code will then be compiled and loaded. "
+                                   "Folders your own stickslip derived are trusted already; any later edit of a "
+                                   "file makes the folder untrusted again. Only trust folders whose code you "
+                                   "would run.")
+    p.add_argument("dir", metavar="DIR", help="a generated model folder")
+    p.set_defaults(func=_trust)

@@ -32,22 +32,26 @@ def _edit_manifest(folder: Path, change) -> None:
     (folder / "manifest.json").write_text(json.dumps(m))
 
 
-def test_a_manifest_with_a_state_removed_is_refused_before_any_call(model):
-    """Item 2: the buffers would be one state short; the compiled code's own size says so."""
+def test_a_manifest_with_states_removed_is_refused_before_any_call(model):
+    """Item 2: the buffers would be two states short; even trusted, the compiled code's own size
+    says so (issue 20: an edited manifest is untrusted anyway)."""
     def drop(m):
-        m["states"] = m["states"][:-1]
+        m["states"] = [s for s in m["states"] if s not in ("X_II2", "dX_II2")]
+        m["n_positions"] = 7
+        del m["groups"], m["nonsmooth"]
     _edit_manifest(model, drop)
-    with pytest.raises(FileFormatError, match="n_states = 16 but manifest.json says 15"):
-        System(model)
+    with pytest.raises(FileFormatError, match="n_states = 16 but manifest.json says 14"):
+        System(model, trust=True)
 
 
 def test_a_manifest_with_a_parameter_removed_is_refused(model):
     def drop(m):
         gone = m["parameters"].pop()
         m["defaults"].pop(gone)
+        m["from_physical_outputs"].remove(gone)
     _edit_manifest(model, drop)
     with pytest.raises(FileFormatError, match="n_parameters"):
-        System(model)
+        System(model, trust=True)
 
 
 def test_an_edited_c_source_is_never_compiled(model):
@@ -67,7 +71,7 @@ def test_a_c_source_outside_the_folder_is_refused(model, tmp_path):
     def point_away(m):
         m["c"]["source"] = str(outside)
     _edit_manifest(model, point_away)
-    with pytest.raises(FileFormatError, match="outside the model folder"):
+    with pytest.raises(FileFormatError, match="c.source .* a relative path inside the model folder"):
         System(model)
 
 
@@ -139,7 +143,7 @@ def test_a_reloaded_folder_with_a_new_manifest_gives_the_new_model(model):
     def change(m):
         m["defaults"]["mu0"] = 0.25
     _edit_manifest(model, change)
-    second = System.load(model)
+    second = System.load(model, trust=True)
     assert second is not first and second.defaults["mu0"] == 0.25
 
 
