@@ -396,6 +396,21 @@ def _options(lam0: float, bounds: tuple[float, float], T0: float, ds: float, opt
                 max_period=o["max_period"] or 20 * T0, tol_param=o["tol_param"], tol_s=o["tol_s"])
 
 
+def _check_orbit_parameters(system, params: Parameters, orbit: PeriodicOrbit) -> None:
+    """Refuse an orbit of another system or computed at other parameters than ``params``."""
+    if not isinstance(orbit, PeriodicOrbit) or list(orbit.names) != list(system.state_names):
+        raise ParameterError(f"orbit must be a PeriodicOrbit of this system (states {system.state_names}), "
+                             f"got {type(orbit).__name__}")
+    p = system.check_parameters(params)
+    if orbit.params is None or orbit.params.shape != p.shape:
+        raise ParameterError("the orbit records no parameters of this system: compute it with periodic_orbit")
+    differ = [f"{n}={a:.10g} (asked {b:.10g})" for n, a, b in zip(system.parameter_names, orbit.params, p)
+              if not math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-300)]
+    if differ:
+        raise ParameterError(f"the orbit was computed at other parameters: {', '.join(differ[:4])}; "
+                             f"continue it from the parameters it was computed at")
+
+
 def continue_orbit(system, params: Parameters, orbit: PeriodicOrbit, param: str = "V0", *, stop: float,
                    bounds: tuple[float, float] | None = None, ds: float = 0.01, h: float | None = None,
                    tol: float = 1e-9, groups=None, **options) -> CycleBranch:
@@ -412,6 +427,7 @@ def continue_orbit(system, params: Parameters, orbit: PeriodicOrbit, param: str 
     where the parameter is stationary, to ``tol_s`` (1e-9) in arclength)."""
     if not isinstance(params, Parameters):
         raise ParameterError("continuation needs Parameters (to change a parameter by name)")
+    _check_orbit_parameters(system, params, orbit)
     _, lam0 = parameter_mask(params, param)
     if not (isinstance(stop, (int, float, np.floating)) and math.isfinite(stop)):
         raise ParameterError(f"stop={stop!r} is invalid; allowed: a finite number")

@@ -28,8 +28,18 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
 from ..errors import ConvergenceError, ParameterError, SimulationError, StateError
-from ..support import html_pre
+from ..support import check_integer, check_number, html_pre
 from ..symmetry import is_equivariant, swap_permutation, symmetry_bases
+
+
+#: Largest shooting tolerance accepted (relative max-norm residual): a looser one returns seeds.
+MAX_TOL = 1e-2
+#: A solution's period must be at least this many of the largest RK4 steps ``h`` ...
+MIN_PERIOD_STEPS = 10
+#: ... and at least this fraction of the seed's period guess (else Newton slid towards T = 0).
+MIN_PERIOD_FRACTION = 0.1
+#: A solution whose states vary by less than this along it (relative to 1 + max|x|) is an equilibrium.
+MIN_AMPLITUDE = 1e-8
 
 
 def check_period(period) -> float:
@@ -311,6 +321,25 @@ def _seed_segments(system, shoot: Shooting, x0, T: float) -> np.ndarray:
     return np.array(X)
 
 
+def check_orbit(shoot: Shooting, X: np.ndarray, T: float, guess: float, h: float, residual: float) -> None:
+    """Refuse (ConvergenceError, with the reason) a converged solution that is no periodic orbit:
+    a period below ``MIN_PERIOD_STEPS`` steps of ``h`` or ``MIN_PERIOD_FRACTION`` of the guess
+    (Newton slid towards T = 0), or states that vary by less than ``MIN_AMPLITUDE`` (relative) or
+    ten residuals along it (an equilibrium)."""
+    floor = max(MIN_PERIOD_STEPS * h, MIN_PERIOD_FRACTION * guess)
+    if T < floor:
+        raise ConvergenceError(f"Newton converged to a degenerate solution of period T = {T:.3g} tau, below the "
+                               f"floor {floor:.3g} (max of {MIN_PERIOD_STEPS} steps of h = {h:g} and "
+                               f"{MIN_PERIOD_FRACTION:g} x the period guess {guess:g}): not a periodic orbit; "
+                               f"give a period guess nearer the orbit's return time", residual)
+    amplitude = float(np.max(np.ptp(shoot.profile(X, T), axis=0)))
+    floor = max(MIN_AMPLITUDE * _scale(X), 10 * residual)
+    if amplitude < floor:
+        raise ConvergenceError(f"Newton converged to an equilibrium, not a periodic orbit: the states vary by "
+                               f"{amplitude:.3g} along it (at least {floor:.3g} needed); seed from a point on "
+                               f"a cycle (or use orbit_from_hopf)", residual)
+
+
 def periodic_orbit(system, params, x0, period: float, *, n_segments: int = 1, h: float = 1e-3,
                    tol: float = 1e-10, maxiter: int = 30, groups=None) -> PeriodicOrbit:
     """A periodic orbit near the seed (``x0``, ``period``) by Newton's method on the (multiple)
@@ -324,15 +353,19 @@ def periodic_orbit(system, params, x0, period: float, *, n_segments: int = 1, h:
     n_segments : M; more segments hold unstable orbits and long stick phases.
     h : the largest RK4 step (tau); the step used is T / (M N) with N steps per segment fixed
         from the seed, so the period is exact.
-    tol : residual max-norm tolerance, relative to ``1 + max|x|``.
+    tol : residual max-norm tolerance, relative to ``1 + max|x|``; in (0, ``MAX_TOL``].
+    maxiter : Jacobians (tangent runs) allowed, >= 1.
     groups : synchronisation groups (default ``system.groups``): a synchronous seed is kept
         synchronous and its multipliers are split into in-phase and anti-phase blocks.
 
-    Raises ConvergenceError (with ``.residual``) when Newton does not converge, ParameterError /
-    StateError for a bad period, parameters or seed.
+    Raises ConvergenceError (with ``.residual``) when Newton does not converge or converges to
+    no periodic orbit (:func:`check_orbit`: T -> 0 or an equilibrium), ParameterError /
+    StateError for a bad period, tolerance, parameters or seed.
     """
     p = system.check_parameters(params)
-    T = check_period(period)
+    T = guess = check_period(period)
+    tol = check_number("tol", tol, low=0, low_open=True, high=MAX_TOL)
+    maxiter = check_integer("maxiter", maxiter, low=1)
     shoot = Shooting.for_period(system, p, n_segments, T, h)
     X = _seed_segments(system, shoot, x0, T)
     split = symmetric_split(system, p, X[0], groups)
@@ -349,4 +382,5 @@ def periodic_orbit(system, params, x0, period: float, *, n_segments: int = 1, h:
         shoot = Shooting.for_period(system, p, n_segments, T, h)
         X, T, res, mono, more = newton(shoot, X, T, X[0].copy(), f_ref, tol, maxiter, perm)
         it += more
+    check_orbit(shoot, X, T, guess, h, res)
     return floquet(system, p, X, T, mono, res, shoot.steps, it, groups)
