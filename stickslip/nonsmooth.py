@@ -40,7 +40,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .errors import ModelError, ParameterError, SimulationError
-from .stiff import NumericCall, _grid, check_tolerances, sx_function
+from .grid import check_tolerances, sample_grid
+from .stiff import NumericCall, sx_function
 from .system import System
 from .trajectory import Trajectory, run_metadata
 
@@ -451,7 +452,7 @@ def simulate_dry(system: System, params, *, t_end: float = 12000.0, t_transient:
     ``zeno_events`` events within ``zeno_span`` tau raise ZenoError.  ``quiet`` is accepted for
     the common signature.  Returns a NonsmoothTrajectory with the phases and events."""
     s = Settings(method, rtol, atol, zeno_events, zeno_span)
-    first, dt, nrec = _grid(t_end, h, t_transient, record_every)
+    first, dt, nrec = sample_grid(t_end, h, t_transient, record_every, system.n_states)
     model = DryFriction(system, params, mu_s)
     x = system.check_state(x0, "x0").copy()
     start = x.copy()

@@ -9,6 +9,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from .errors import ParameterError, SimulationError, StateError
+from .grid import MAX_RECORD_BYTES, plan
 from .params import Parameters
 from .stiff import DEFAULT_ATOL, DEFAULT_RTOL, simulate_cvodes
 from .stiffness import step_adequacy
@@ -17,36 +18,6 @@ from .system import System
 from .trajectory import Trajectory, run_metadata
 
 CHUNK_STEPS = 1_000_000  # steps per compiled call: progress updates, no Python per step
-MAX_RECORD_BYTES = 8 * 2**30  # a run's recorded samples stay well inside memory
-
-
-def _plan(t_end: float, h: float, t_transient: float, record_every: int, n_states: int) -> tuple[int, int, int]:
-    """(total steps, first recorded step, number of records), validating the arguments."""
-    h = System.check_step(h)
-    t_end = check_number("t_end", t_end, low=0, low_open=True)
-    t_transient = check_number("t_transient", t_transient, low=0)
-    record_every = check_integer("record_every", record_every, low=1)
-    if not t_transient < t_end:
-        raise ParameterError(f"t_transient={t_transient!r} is invalid; allowed: 0 <= t_transient < t_end={t_end:g}")
-    nsteps = int(round(t_end / h))
-    if nsteps < 1:
-        raise ParameterError(f"h={h:g} is longer than the run (t_end={t_end:g}); allowed: h <= t_end")
-    if abs(nsteps * h - t_end) > 1e-6 * h:
-        raise ParameterError(f"t_end={t_end:g} is not a whole number of steps h={h:g}; "
-                             f"allowed: t_end = N h, e.g. {nsteps * h:g}")
-    first = int(math.ceil(t_transient / h - 1e-9))
-    if (nsteps - first) % record_every:
-        raise ParameterError(f"record_every={record_every} does not divide the {nsteps - first} recorded steps "
-                             f"(t_transient={t_transient:g} to t_end={t_end:g}, h={h:g}), so the last record "
-                             f"would not be the end state; allowed: a divisor, e.g. "
-                             f"{math.gcd(nsteps - first, record_every) or 1}")
-    nrec = (nsteps - first) // record_every + 1
-    size = nrec * n_states * 8  # bytes per recorded trajectory
-    if size > MAX_RECORD_BYTES:
-        raise ParameterError(f"recording {nrec:,} samples (t_end={t_end:g}, t_transient={t_transient:g}, "
-                             f"record_every={record_every}) needs ~{size / 2**30:.1f} GiB; allowed: at most "
-                             f"{MAX_RECORD_BYTES / 2**30:.0f} GiB: record later or less often")
-    return nsteps, first, nrec
 
 
 def _chunks(nsteps: int, first: int, every: int) -> Iterator[tuple[int, int, int, int, int]]:
@@ -152,7 +123,7 @@ def simulate(system: System, params=None, *, t_end: float = 12000.0, t_transient
                                record_every=record_every, quiet=quiet, rtol=rtol, atol=atol)
     if batch:
         return _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, quiet)
-    nsteps, first, nrec = _plan(t_end, h, t_transient, record_every, system.n_states)
+    nsteps, first, nrec = plan(t_end, h, t_transient, record_every, system.n_states)
     p = system.check_parameters(params).copy()  # a copy: the run reads what it was given at the start
     x = system.check_state(x0, "x0").copy()
     start = x.copy()
@@ -167,7 +138,7 @@ def simulate(system: System, params=None, *, t_end: float = 12000.0, t_transient
 
 def _simulate_batch(system, params, t_end, h, x0, t_transient, record_every, quiet) -> list[Trajectory]:
     """A batch: blocks of ``system.lanes`` members in the SIMD kernel, blocks on all cores."""
-    nsteps, first, nrec = _plan(t_end, h, t_transient, record_every, system.n_states)
+    nsteps, first, nrec = plan(t_end, h, t_transient, record_every, system.n_states)
     plist = list(params) if isinstance(params, (list, tuple)) else None
     if x0 is not None and np.ndim(x0) == 2:
         xs = [system.check_state(r, f"x0[{i}]") for i, r in enumerate(np.asarray(x0, float))]

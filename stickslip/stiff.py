@@ -24,7 +24,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .errors import ParameterError, SimulationError
+from .errors import SimulationError
+from .grid import check_tolerances, sample_grid
 from .system import System
 from .trajectory import Trajectory, run_metadata
 
@@ -68,28 +69,6 @@ class NumericCall:
         self._eval()
         return [o.copy() if c == 1 else o.reshape((r, c), order="F").copy()
                 for o, (r, c) in zip(self._out, self._shape)]
-
-
-def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
-    """Both tolerances finite and > 0, else ParameterError naming the bad one."""
-    for name, v in (("rtol", rtol), ("atol", atol)):
-        if isinstance(v, bool) or not (isinstance(v, (int, float, np.floating)) and math.isfinite(v) and v > 0):
-            raise ParameterError(f"tolerance {name}={v!r} is invalid; allowed: a finite number > 0")
-    return float(rtol), float(atol)
-
-
-def _grid(t_end: float, h: float, t_transient: float, record_every: int) -> tuple[float, float, int]:
-    """(first sample time, sample spacing, number of samples), validated like the RK4 runs."""
-    h = System.check_step(h)
-    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
-        raise ParameterError(f"t_end={t_end!r} is invalid; allowed: a finite number > 0")
-    if not (isinstance(t_transient, (int, float)) and math.isfinite(t_transient) and 0 <= t_transient < t_end):
-        raise ParameterError(f"t_transient={t_transient!r} is invalid; allowed: 0 <= t_transient < t_end={t_end}")
-    if not (isinstance(record_every, (int, np.integer)) and record_every >= 1):
-        raise ParameterError(f"record_every={record_every!r} is invalid; allowed: an integer >= 1")
-    first = math.ceil(t_transient / h - 1e-9) * h
-    dt = record_every * h
-    return first, dt, int(math.floor((t_end - first) / dt + 1e-9)) + 1
 
 
 def cvodes_integrator(system: System, grid, rtol: float, atol: float, name: str = "cvodes") -> ca.Function:
@@ -155,7 +134,7 @@ def simulate_cvodes(system: System, params, *, t_end: float = 12000.0, t_transie
     signature (CVODES runs show no progress bar).  The metadata record ``method = "cvodes"``,
     the tolerances and the number of restarts."""
     rtol, atol = check_tolerances(rtol, atol)
-    first, dt, nrec = _grid(t_end, h, t_transient, record_every)
+    first, dt, nrec = sample_grid(t_end, h, t_transient, record_every, system.n_states)
     p = system.check_parameters(params)
     x = system.check_state(np.zeros(system.n_states) if x0 is None else x0, "x0").copy()
     start = x.copy()

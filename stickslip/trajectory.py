@@ -26,6 +26,20 @@ def run_metadata(system, p: np.ndarray, x0: np.ndarray, **fields) -> dict:
             "native_hash": getattr(system, "native_hash", None), **fields}
 
 
+def _check_times(path, t: np.ndarray) -> None:
+    """A time axis of real finite numbers, strictly increasing, else FileFormatError."""
+    if t.dtype.kind != "f":
+        raise FileFormatError(f"{path}: times t have dtype {t.dtype}; allowed: real floating-point numbers")
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise FileFormatError(f"{path}: t[{bad[0]}] = {float(t[bad[0]])!r}; allowed: finite times (tau)")
+    back = np.flatnonzero(np.diff(t) <= 0)
+    if back.size:
+        i = back[0]
+        raise FileFormatError(f"{path}: t[{i + 1}] = {float(t[i + 1])!r} does not follow t[{i}] = {float(t[i])!r}; "
+                              f"allowed: strictly increasing times")
+
+
 @dataclass
 class Trajectory:
     """``t`` (samples,), ``x`` (samples, states), state ``names`` and run metadata ``meta``."""
@@ -115,8 +129,9 @@ class Trajectory:
             raise FileFormatError(f"{path} has format {found!r}; expected {FORMAT!r}")
         names = meta.pop("names", None)
         meta.pop("format")
-        if not (isinstance(names, list) and all(isinstance(n, str) for n in names)):
-            raise FileFormatError(f"{path}: metadata 'names' must be a list of state names, got {names!r:.80}")
+        if not (isinstance(names, list) and all(isinstance(n, str) for n in names)) or len(set(names)) != len(names):
+            raise FileFormatError(f"{path}: metadata 'names' must be a list of distinct state names, got {names!r:.80}")
         if x.ndim != 2 or t.ndim != 1 or x.shape != (len(t), len(names)) or x.dtype.kind != "f":
             raise FileFormatError(f"{path}: x has shape {x.shape} ({x.dtype}), t {t.shape}, {len(names)} names")
+        _check_times(path, t)
         return cls(t, x, names, meta)

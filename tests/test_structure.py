@@ -12,7 +12,7 @@ PACKAGES = ("stickslip", "derivation")
 #: the pipeline stage of each stickslip module (by first dotted component below ``stickslip``);
 #: modules not listed are analyses
 RANK = {"errors": 0, "paths": 0, "support": 0, "compiler": 1, "manifest": 1, "trust": 1, "params": 1,
-        "system": 1, "trajectory": 1, "runs": 2, "stiff": 2, "stiffness": 2, "stepcheck": 2,
+        "system": 1, "trajectory": 1, "grid": 2, "runs": 2, "stiff": 2, "stiffness": 2, "stepcheck": 2,
         "symmetry": 2, "sweeps": 4, "paper": 4, "cli": 5}
 ANALYSES = 3
 #: what derivation may use of the runtime: the leaves and the System it hands back
