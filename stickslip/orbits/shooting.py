@@ -358,9 +358,13 @@ def periodic_orbit(system, params, x0, period: float, *, n_segments: int = 1, h:
     groups : synchronisation groups (default ``system.groups``): a synchronous seed is kept
         synchronous and its multipliers are split into in-phase and anti-phase blocks.
 
-    Raises ConvergenceError (with ``.residual``) when Newton does not converge or converges to
-    no periodic orbit (:func:`check_orbit`: T -> 0 or an equilibrium), ParameterError /
-    StateError for a bad period, tolerance, parameters or seed.
+    Raises
+    ------
+    ConvergenceError
+        (with ``.residual``) Newton does not converge, or converges to no periodic orbit
+        (:func:`check_orbit`: the period slid towards 0, or an equilibrium).
+    ParameterError, StateError
+        A bad period, tolerance, parameters or seed.
     """
     p = system.check_parameters(params)
     T = guess = check_period(period)
