@@ -106,7 +106,8 @@ def kaplan_yorke(exponents) -> float:
 
 def kaplan_yorke_error(exponents, stderr) -> float:
     """The standard error of :func:`kaplan_yorke` from the exponents' standard errors (first-order
-    propagation, independent errors): dD/dl_i = 1/|l_(j+1)| for i <= j, dD/dl_(j+1) = S_j / l_(j+1)^2."""
+    propagation, independent errors): ``dD/dl_i = 1/abs(l_(j+1))`` for i <= j and
+    ``dD/dl_(j+1) = S_j / l_(j+1)^2``."""
     lam, se = np.asarray(exponents, float), np.nan_to_num(np.asarray(stderr, float), nan=np.inf)
     o = np.argsort(-lam)
     lam, se = lam[o], se[o]

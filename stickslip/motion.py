@@ -6,7 +6,7 @@ exactly synchronous start, symmetric ones that keep the synchronisation manifold
 lanes kernel.  After each window (the first ``window`` tau, then doubling) every unsettled member is
 judged, in this order (the rules are :mod:`stickslip.regimes`'s, the numbers :mod:`stickslip.evidence`'s):
 
-1. unbounded -- the state turned non-finite or left the box ``|x_i| <= box``;
+1. unbounded -- the state turned non-finite or left the box ``max abs(x_i) <= box``;
 2. equilibria -- at rest on a stable equilibrium, or converging to / escaping from one at a fitted
    rate that matches its eigenvalue's real part (``RATE_MATCH``);
 3. periodic orbits -- the section points recur (periods up to ``MAX_PERIOD`` crossings) or their
@@ -286,8 +286,8 @@ def _judge(ctx: _Context, m: _Member, traj) -> bool:
     x = traj.x
     if not np.all(np.isfinite(x)) or float(np.max(np.abs(x))) > ctx.box:
         worst = float(np.max(np.abs(x[np.isfinite(x)]))) if np.any(np.isfinite(x)) else np.inf
-        _settle(m, Label("unbounded", f"unbounded (the state left the box |x_i| <= {ctx.box:g} by tau = {end:.6g})",
-                         "none", f"max |x_i| = {worst:.3g} over tau in [{traj.t[0]:.6g}, {end:.6g}]"), end)
+        _settle(m, Label("unbounded", f"unbounded (the state left the box max abs(x_i) <= {ctx.box:g} by tau = {end:.6g})",
+                         "none", f"max abs(x_i) = {worst:.3g} over tau in [{traj.t[0]:.6g}, {end:.6g}]"), end)
         return False
     tail = traj.x[-max(4, len(traj.t) // 4):]
     if float(np.max(np.ptp(tail, axis=0))) < 1e-6 * (1.0 + float(np.max(np.abs(tail)))):
@@ -554,7 +554,7 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
         Exponents are zero when inside ±tol (1/tau) at ``confidence`` standard errors, positive or
         negative beyond both.
     box : float
-        |x_i| above this is "unbounded".
+        A state component beyond ±box is "unbounded".
     chaos_span : float, optional
         Chaos is settled only when sustained this long (tau; default budget / 10).
     n_exponents : int
