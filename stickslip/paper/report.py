@@ -193,36 +193,29 @@ def _lyapunov(s: dict, st: dict) -> list[str]:
 
 
 def _coupling(s: dict, st: dict) -> list[str]:
-    """Transverse exponents and perturbed starts against k."""
-    L: list[str] = []
-    L += ["## Coupling", "", "![Transverse exponents against k](fig_transverse_vs_k.png)", "",
-          f"Perturbed start: zero state with {st['perturb_state']} = {st['perturbation']:g} (one subsystem only).", "",
-          "| case | k | zero start (full space) | largest transverse exponent | synchronisation | "
-          "perturbed start: label | λ1 | sync error (rms) | span, h, max h·abs(λ) |",
-          "|---|---|---|---|---|---|---|---|---|"]
+    """Transverse exponents and perturbed starts against k: one table per case."""
+    L: list[str] = ["## Coupling", "", "![Transverse exponents against k](fig_transverse_vs_k.png)", "",
+                    f"Perturbed start: zero state with {st['perturb_state']} = {st['perturbation']:g} (one subsystem "
+                    f"only). At k = {s['coupling']['k']:g} its label is the decided one (*Decided motions*); at the "
+                    f"other k it is the paper protocol's window label.", ""]
     for c in s["cases"]:
+        L += [f"### V0 = {c['V0']:g}", "",
+              "| k | zero start (full space) | largest transverse exponent | synchronisation | perturbed start | "
+              "λ1 | sync error (rms) | span, h, max h·abs(λ) |", "|---|---|---|---|---|---|---|---|"]
         for e in c["coupling_scan"]:
             sp = e["perturbed_span"]
-            L.append(f"| V0 = {c['V0']:g} | {e['k']:g} | {e['zero_start_regime_full_space']} | "
+            L.append(f"| {e['k']:g} | {_cell(e['zero_start_regime_full_space'])} | "
                      f"{e['transverse_max']:+.5f} ± {e['transverse_stderr']:.5f} | "
-                     f"{e['synchronisation']} ({e['synchronisation_basis']}) | {e['perturbed_label']}"
+                     f"{e['synchronisation']} ({_cell(e['synchronisation_basis'])}) | {_cell(e['perturbed_label'])}"
                      f"{' **FLAGGED**' if e['perturbed_flagged'] else ''} | "
                      f"{e['perturbed_lambda1']:+.4f} ± {e['perturbed_stderr1']:.4f} | {e['perturbed_sync_rms']:.2e} | "
                      f"[{sp[0]:,.0f}, {sp[1]:,.0f}], {e['perturbed_h']:g}, {e['perturbed_max_h_lambda']:.2f} |")
-    L.append("")
-    for c in s["cases"]:
         scan = c["coupling_scan"]
-        regs = sorted({e["perturbed_regime"] for e in scan})
-        zero = sorted({e["zero_start_regime_full_space"] for e in scan})
-        stab = sorted({e["synchronisation"] for e in scan})
-        L.append(f"- V0 = {c['V0']:g}: zero start — the motion itself ({c['regime']}, within the synchronisation "
-                 f"manifold) does not depend on k; its classification in the full phase space, which counts the "
-                 f"transverse exponents, is {' / '.join(zero)} "
-                 f"({'depends on k' if len(zero) > 1 else 'the same for every k tried'}); synchronisation is "
-                 f"{' / '.join(stab)} ({'depends on k' if len(stab) > 1 else 'for every k tried'}). "
-                 f"Perturbed start: {' / '.join(regs)} — the answer "
-                 f"{'**depends** on k' if len(regs) > 1 else 'is the same for every k tried'}.")
-    L.append("")
+        per_k = "; ".join(f"at k = {e['k']:g}, {e['perturbed_regime']}" for e in scan)
+        L += ["", f"The zero start's motion ({c['regime']}, within the synchronisation manifold) does not depend on "
+              f"k. The perturbed start is {per_k}: the answer "
+              f"{'**depends** on k' if len({e['perturbed_regime'] for e in scan}) > 1 else 'is the same for every k tried'}.",
+              ""]
     return L
 
 
