@@ -29,8 +29,10 @@ from .evidence import nearest_equilibrium
 from .regimes import AMPLITUDE_TOL, FIT_R2, MIN_EFOLDS, RATE_MATCH, exponential_trend, fit_rate, largest_exponent_regime
 from .nonsmooth import DryFriction, NonsmoothTrajectory, Settings, integrate_modes, simulate_dry
 from .nonsmooth_analysis import dry_lyapunov_spectrum
+from .params import Parameters
 from .runs import simulate
 from .stiff import cvodes_integrator, simulate_cvodes
+from .support import check_number
 from .symmetry import sync_error
 from .sync import stick_slip_statistics, synchronisation
 from .system import System
@@ -263,7 +265,10 @@ def convergence_study(system: System, params, *, t_transient: float = 1000.0, t_
     ``quiet`` is accepted for the common signature.  Cost at the defaults: ~10-12 s per paper
     case on one core, a third of it the eps = 0 row (run, saltation spectrum and
     two-trajectory check; printed per row as ``seconds``)."""
-    p = params
+    p = Parameters.of(system, params)
+    system.check_parameters(p)
+    renorm_every = check_number("renorm_every", renorm_every, low=0, low_open=True)
+    DryFriction(system, p, mu_s)  # a bad mu_s is an error now, not after the regularised rows
     kw = dict(t_end=t_end, t_transient=t_transient, h=h, record_every=record_every)
     start = np.zeros(system.n_states) if x0 is None else system.check_state(x0, "x0")
     sync = bool(system.groups) and float(sync_error(system.state_names, system.groups, start[None, :])[0]) == 0.0

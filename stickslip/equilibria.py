@@ -156,6 +156,8 @@ def _analyse(system, x: np.ndarray, p: np.ndarray, residual: float, groups) -> F
 
 
 def _default_guesses(system, n: int, box: float, count: int) -> list[np.ndarray]:
+    box = check_number("box", box, low=0, low_open=True)
+    count = check_integer("n_random", count, low=0, high=MAX_RANDOM)
     rng = np.random.default_rng(0)
     return [np.zeros(n)] + [rng.uniform(-box, box, n) for _ in range(count)]
 
@@ -171,6 +173,10 @@ def _unknowns(system, g) -> np.ndarray:
     if not np.all(np.isfinite(g)):
         raise StateError(f"guess has non-finite entries: {g}")
     return g
+
+
+#: The most random Newton guesses of :func:`fixed_points` (each is a Newton solve).
+MAX_RANDOM = 10_000
 
 
 def fixed_points(system, params, guesses=None, tol: float = 1e-12, maxiter: int = 50,

@@ -31,7 +31,9 @@ events.  :mod:`stickslip.nonsmooth_analysis` builds Lyapunov spectra and Poincar
 from __future__ import annotations
 
 import math
+import numbers
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -42,6 +44,7 @@ from scipy.integrate import solve_ivp
 from .errors import ModelError, ParameterError, SimulationError
 from .grid import check_tolerances, sample_grid
 from .stiff import NumericCall, sx_function
+from .support import check_number
 from .system import System
 from .trajectory import Trajectory, run_metadata
 
@@ -83,6 +86,17 @@ class NonsmoothTrajectory(Trajectory):
         return self.mode_time("stick", t_from) / (self.phases[-1][1] - t_from)
 
 
+def _static_coefficients(mu_s, contacts: list[str]) -> np.ndarray:
+    """``mu_s`` (a number, or one per contact) as an array of len(contacts), or ParameterError."""
+    values = [mu_s] if isinstance(mu_s, numbers.Real) else mu_s
+    if isinstance(values, (str, bytes)) or not isinstance(values, Sequence | np.ndarray) \
+            or np.ndim(values) != 1 or len(values) not in (1, len(contacts)):
+        raise ParameterError(f"mu_s={mu_s!r} is invalid; allowed: a number or {len(contacts)} numbers, one per "
+                             f"contact ({', '.join(contacts)})")
+    mu = [check_number(f"mu_s[{i}]", v) for i, v in enumerate(values)]
+    return np.array(mu * len(contacts) if len(mu) == 1 else mu)
+
+
 class DryFriction:
     """The mode fields, guards and switching rules of ``system`` at parameters ``params``."""
 
@@ -106,7 +120,7 @@ class DryFriction:
         self._friction = sx_function(system, "nonsmooth_friction")
         fp, fm = (np.asarray(a).ravel() for a in self._friction(np.zeros(nc), self.p))
         kinetic = np.maximum(fp, -fm)
-        mu = fp.copy() if mu_s is None else np.broadcast_to(np.asarray(mu_s, float), (nc,)).copy()
+        mu = fp.copy() if mu_s is None else _static_coefficients(mu_s, self.contacts)
         bad = [f"{lab}: mu_s={float(m)!r} < {k:g}" for lab, m, k in zip(self.contacts, mu, kinetic)
                if not (math.isfinite(m) and m >= k - 1e-15)]
         if bad:

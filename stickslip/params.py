@@ -52,6 +52,17 @@ class Parameters:
         return cls._from_manifest(system.parameter_names, system.defaults, overrides)
 
     @classmethod
+    def of(cls, system: Model, params: Parameters | Mapping[str, float] | None) -> Parameters:
+        """``params`` as Parameters of ``system``: Parameters, a mapping of overrides over the defaults
+        (``{"V0": 0.05}``) or None (the defaults); anything else is a ParameterError."""
+        if params is None or isinstance(params, Mapping):
+            return cls.defaults(system, **(params or {}))
+        if isinstance(params, Parameters):
+            return params
+        raise ParameterError(f"params={params!r} is invalid; allowed: Parameters, a dict of parameter values "
+                             f"such as {{'V0': 0.05}}, or None (the defaults)")
+
+    @classmethod
     def paper(cls, **overrides: float) -> Parameters:
         """Section 4's values for the packaged model; e.g. ``Parameters.paper(V0=0.05, k=0.1)``.
 

@@ -5,7 +5,7 @@ import argparse
 
 import numpy as np
 
-from ..equilibria import continuation, fixed_points
+from ..equilibria import MAX_RANDOM, continuation, fixed_points
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
 from ..motion import DEFAULT_BUDGET, regime
 from ..regimes import STABLE, sync_stability
@@ -17,7 +17,7 @@ from .common import add_model_options, emit_json, model_from_args, parse_state
 def _equilibria(args: argparse.Namespace) -> int:
     system, params = model_from_args(args)
     check_number("--box", args.box, low=0, low_open=True)
-    check_integer("--random", args.random, low=0, high=10_000)
+    check_integer("--random", args.random, low=0, high=MAX_RANDOM)
     fps = fixed_points(system, params, box=args.box, n_random=args.random)
     out = {"parameters": params.to_dict(), "equilibria": [f.to_dict() for f in fps]}
     if args.json:

@@ -23,8 +23,9 @@ import numpy as np
 from ..errors import ConvergenceError, ParameterError, SimulationError, StateError
 from ..sections import linear_form, poincare_section
 from ..runs import simulate
+from ..support import check_integer, check_number
 from ..trajectory import Trajectory
-from .shooting import PeriodicOrbit, periodic_orbit
+from .shooting import MAX_TOL, PeriodicOrbit, periodic_orbit
 
 _FORMS: dict = {}
 
@@ -166,6 +167,8 @@ def orbit_from_run(system, params, *, t_transient: float = 10000.0, t_end: float
     ConvergenceError when the motion settles at rest, has fewer than three returns, or does not
     return (quasi-periodic or chaotic motion: say which was seen)."""
     p = system.check_parameters(params)
+    check_integer("n_segments", n_segments, low=1)
+    check_number("tol", tol, low=0, low_open=True, high=MAX_TOL)
     if traj is None:
         traj = simulate(system, params, t_end=t_end, h=h, x0=x0, t_transient=t_transient,
                         record_every=record_every, quiet=quiet)

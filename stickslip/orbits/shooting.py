@@ -54,16 +54,14 @@ class Shooting:
     segments of ``steps`` RK4 steps each (the step is T / (n_segments * steps))."""
 
     def __init__(self, system, p: np.ndarray, n_segments: int, steps: int) -> None:
-        if not (isinstance(n_segments, (int, np.integer)) and n_segments >= 1):
-            raise ParameterError(f"n_segments={n_segments!r} is invalid; allowed: an integer >= 1")
-        if not (isinstance(steps, (int, np.integer)) and steps >= 1):
-            raise ParameterError(f"steps={steps!r} per segment is invalid; allowed: an integer >= 1")
         self.system, self.p = system, p
-        self.m, self.steps, self.n = int(n_segments), int(steps), system.n_states
+        self.m, self.steps = check_integer("n_segments", n_segments, low=1), check_integer("steps", steps, low=1)
+        self.n = system.n_states
 
     @classmethod
     def for_period(cls, system, p, n_segments: int, period: float, h: float) -> Shooting:
         """Steps per segment chosen so that the step is at most ``h`` for this period."""
+        n_segments = check_integer("n_segments", n_segments, low=1)
         steps = max(1, math.ceil(period / (n_segments * system.check_step(h)) - 1e-9))
         return cls(system, p, n_segments, steps)
 

@@ -18,15 +18,42 @@ from .spec import SweepSpec, grid, validate
 from .store import SweepResult, finished, folder_lock, log_point, prepare_folder, result_of, write_point
 
 
+def check_scheduler(scheduler: str) -> str:
+    """A Dask scheduler address (``tcp://host:port``), or ParameterError naming it."""
+    try:
+        from distributed.comm.addressing import parse_address, parse_host_port
+    except ImportError:
+        raise ParameterError("--scheduler needs the optional dependency 'distributed' "
+                             "(pip install 'stickslip[dask]')") from None
+    try:
+        scheme, where = parse_address(scheduler) if isinstance(scheduler, str) else ("", "")
+        host = parse_host_port(where)[0] if scheme in ("tcp", "tls", "ws", "wss") else where
+    except ValueError:
+        host = ""
+    if not host:
+        raise ParameterError(f"scheduler={scheduler!r} is not a Dask scheduler address; allowed: "
+                             f"tcp://host:port (or host:port)")
+    return scheduler
+
+
+def check_run_options(workers, scheduler, batch, limit) -> None:
+    """The run options of :func:`run_sweep`, checked before any work (ParameterError naming the bad one)."""
+    for name, value in (("workers", workers), ("batch", batch), ("limit", limit)):
+        if value is not None:
+            check_integer(name, value, low=1)
+    if scheduler is not None:
+        check_scheduler(scheduler)
+
+
 def make_executor(workers: int | None = None, scheduler: str | None = None):
     """(executor, closer): a local process pool, or a Dask cluster's executor."""
     if scheduler:
+        from distributed import Client
+
         try:
-            from distributed import Client
-        except ImportError:
-            raise ParameterError("--scheduler needs the optional dependency 'distributed' "
-                                 "(pip install 'stickslip[dask]')") from None
-        client = Client(scheduler)
+            client = Client(check_scheduler(scheduler), timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise ParameterError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}") from None
         ex = client.get_executor()
 
         def close():
@@ -53,6 +80,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor: cf.Executor | None = N
     """
     folder = Path(out)
     validate(spec)
+    check_run_options(workers, scheduler, batch, limit)
     with folder_lock(folder):
         prepare_folder(folder, spec)
         done = finished(folder, spec.key())
