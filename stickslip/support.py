@@ -184,7 +184,7 @@ def die_with_parent() -> None:
 
 def pool_worker() -> None:
     """The initializer of the toolkit's process pools (one worker per core): the worker dies with
-    its parent (:func:`die_with_parent`), its BLAS runs on one thread, and NumPy stops advising
+    its parent (:func:`die_with_parent`), ignores Ctrl-C (the parent stops the pool), its BLAS runs on one thread, and NumPy stops advising
     transparent huge pages for its arrays.
 
     BLAS threads in every worker oversubscribe the cores, and OpenBLAS's idle threads spin after
@@ -194,6 +194,7 @@ def pool_worker() -> None:
     on first touch, 0.3-0.5 s of system time per block here against ~0.07 s with 4 KB pages (and
     no user time lost); the advice is left on where NumPy has no such switch."""
     die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle (one clean line)
     threadpool_limits(1)
     try:
         from numpy._core.multiarray import _set_madvise_hugepage

@@ -50,11 +50,20 @@ def _no_abbreviations(sub) -> None:
     sub.add_parser = add_parser
 
 
+#: What an interrupted command leaves, unless its subcommand sets ``kept`` (a function of the args).
+NOTHING_KEPT = "nothing was written (results are written only when a command finishes)"
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run one command; exit status 0 (done), 1 (a check failed), 2 (an error, printed)."""
+    """Run one command; exit status 0 (done), 1 (a check failed), 2 (an error, printed), 130 (Ctrl-C:
+    one line saying what was kept, no traceback)."""
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        kept = getattr(args, "kept", None)
+        print(f"stickslip {args.command}: interrupted: {kept(args) if kept else NOTHING_KEPT}", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # the reader went away (``stickslip verify | head``): stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())

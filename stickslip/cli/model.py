@@ -50,7 +50,8 @@ def register(sub) -> None:
                    help="check DIR: every file against the hashes in its manifest, and (when built from the "
                         "command line) against a fresh derivation with the options it records; exit 1 naming "
                         "the files that differ")
-    p.set_defaults(func=_derive)
+    p.set_defaults(func=_derive, kept=lambda a: "the new model is built aside and swapped in when complete: "
+                   f"{a.out or 'generated/'} holds the old model or the complete new one")
 
     p = sub.add_parser("trust", help="trust a model folder you did not generate, so its native code may be loaded",
                        description="Record DIR's present content (the sha256 of every file, manifest included) "

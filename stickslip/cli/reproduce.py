@@ -33,4 +33,5 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: up to 2)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=_reproduce)
+    p.set_defaults(func=_reproduce, kept=lambda a: f"the figures finished so far are kept in {a.out}; "
+                   f"summary.json and report.md are written when a run completes: run the same command again")

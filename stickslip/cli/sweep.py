@@ -90,4 +90,5 @@ def register(sub) -> None:
     p.add_argument("--batch", type=int, default=None, help="points per task (fresh mode)")
     p.add_argument("--limit", type=int, default=None, help="stop after this many new points")
     p.add_argument("--retry-failed", action="store_true", help="recompute points that failed before")
-    p.set_defaults(func=_sweep)
+    p.set_defaults(func=_sweep, kept=lambda a: f"finished sweep points are kept in {a.out}; run the same "
+                   f"command to resume")

@@ -1,0 +1,53 @@
+"""Issue 20, Ctrl-C: any command prints one line saying what was kept (no traceback), exit 130;
+the sweep's workers leave the interrupt to the parent."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from stickslip import cli
+
+
+def _interrupt(args):
+    raise KeyboardInterrupt
+
+
+@pytest.mark.parametrize("argv, kept", [
+    (["sweep", "-o", "DIR"], "finished sweep points are kept in DIR; run the same command to resume"),
+    (["reproduce", "--out", "DIR"], "the figures finished so far are kept in DIR"),
+    (["derive", "--out", "DIR"], "DIR holds the old model or the complete new one"),
+    (["simulate", "--t-end", "1"], "nothing was written"),
+])
+def test_ctrl_c_in_any_command_is_one_line_and_exit_130(monkeypatch, capsys, argv, kept):
+    parse = cli.build_parser
+
+    def parser():
+        p = parse()
+        original = p.parse_args
+        p.parse_args = lambda a=None: (lambda ns: (setattr(ns, "func", _interrupt), ns)[1])(original(a))
+        return p
+    monkeypatch.setattr(cli, "build_parser", parser)
+    assert cli.main(argv) == 130
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and kept in err and "Traceback" not in err, err
+
+
+def test_ctrl_c_during_a_sweep_on_a_pool_keeps_the_points(tmp_path):
+    out = tmp_path / "sweep"
+    p = subprocess.Popen([sys.executable, "-m", "stickslip.cli", "sweep", "--n", "4", "--t-transient", "1000",
+                          "--t-end", "2000", "--workers", "2", "--quiet", "-o", str(out)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.time() + 60
+    while not out.exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(2.0)
+    os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err and err.strip().count("\n") == 0, err
+    assert f"interrupted: finished sweep points are kept in {out}" in err
