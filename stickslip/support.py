@@ -1,4 +1,4 @@
-"""Shared machinery of the runtime: atomic files, the one JSON encoder, progress bars, argument checks.
+"""Shared machinery of the runtime: atomic files, folder locks, the one JSON encoder, progress bars, argument checks.
 
 Files: a temporary file in the target folder, then rename; a reader never sees a half-written
 file, an interrupted write leaves the old file (or none); files get the usual permissions
@@ -8,6 +8,7 @@ and :func:`check_integer` are the one way a public function validates a scalar a
 """
 from __future__ import annotations
 
+import fcntl
 import html
 import importlib
 import json
@@ -54,6 +55,25 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+@contextmanager
+def exclusive_lock(path: str | Path, busy: str) -> Iterator[None]:
+    """Hold an exclusive OS lock on the file ``path`` (created), or raise OutputError ``busy`` at
+    once.  A POSIX record lock (``lockf``): it dies with the process holding it and is not
+    inherited by forked workers."""
+    try:
+        fh = open(path, "a")
+    except OSError as exc:
+        raise OutputError(f"cannot write {path}: {exc.strerror}") from None
+    try:
+        try:
+            fcntl.lockf(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise OutputError(busy) from None
+        yield
+    finally:
+        fh.close()
 
 
 def make_folder(path: str | Path) -> Path:

@@ -21,9 +21,10 @@ from .. import plots
 from ..equilibria import continuation, fixed_points
 from ..params import Parameters
 from ..runs import simulate
-from ..support import dumps, make_folder, progress, to_jsonable, write_text
+from ..support import dumps, progress, to_jsonable, write_text
 from ..symmetry import partner_positions
 from ..system import System
+from .folder import results_folder
 from .report import report_markdown
 from .schedule import Scheduler
 from .settings import FULL, K_CHECK_SPAN, QUICK, Settings
@@ -186,7 +187,8 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
     Parameters
     ----------
     out : path
-        Output folder (created; files in it are replaced atomically).
+        Output folder (created and locked; files in it are replaced atomically, and only those an
+        earlier reproduce wrote: :func:`~stickslip.paper.folder.results_folder`).
     quick : bool
         Shortened spans (:data:`QUICK`): verdicts are indicative only.
     workers : int, optional
@@ -201,9 +203,14 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
     dict
         The summary (as written to ``summary.json``).
     """
-    t_start = time.perf_counter()
     st = settings or (QUICK if quick else FULL)
-    out = make_folder(out)
+    with results_folder(out) as folder:
+        return _reproduce_into(folder, st, workers, executor, quiet)
+
+
+def _reproduce_into(out: Path, st: Settings, workers: int | None, executor, quiet: bool | None) -> dict:
+    """The body of :func:`reproduce`, into the locked folder ``out``."""
+    t_start = time.perf_counter()
     system = System.load()
     with Scheduler(executor, workers) as sched:
         _queue_first(sched, st, out)

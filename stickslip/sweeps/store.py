@@ -4,7 +4,6 @@
 Point files carry the spec's key in their name, so points of different specs never collide."""
 from __future__ import annotations
 
-import fcntl
 import json
 import time
 import zipfile
@@ -16,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..errors import FileFormatError, OutputError, ParameterError
-from ..support import dumps, make_folder, optional_import, write_npz, write_text
+from ..errors import FileFormatError, ParameterError
+from ..support import dumps, exclusive_lock, make_folder, optional_import, write_npz, write_text
 from .spec import SPEC_FORMAT, SweepSpec
 
 POINT_FORMAT = "stickslip-sweep-point-1"
@@ -53,19 +52,11 @@ def read_point(path: Path) -> dict:
 @contextmanager
 def folder_lock(folder: Path) -> Iterator[None]:
     """Hold an exclusive OS lock on ``folder/.lock`` while a sweep runs there; a second sweep
-    into the same folder is refused at once.  A POSIX record lock (``lockf``): it dies with the
-    process holding it and is not inherited by forked workers."""
+    into the same folder is refused at once (:func:`~stickslip.support.exclusive_lock`)."""
     make_folder(folder)
-    fh = open(folder / ".lock", "a")
-    try:
-        try:
-            fcntl.lockf(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            raise OutputError(f"another sweep is running in {folder} (it holds {folder / '.lock'}); "
-                              f"wait for it or use another folder") from None
+    with exclusive_lock(folder / ".lock", f"another sweep is running in {folder} (it holds {folder / '.lock'}); "
+                        f"wait for it or use another folder"):
         yield
-    finally:
-        fh.close()
 
 
 def read_spec(folder: Path) -> SweepSpec:
