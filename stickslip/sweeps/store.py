@@ -1,11 +1,15 @@
 """A sweep folder: ``sweep.json``, one ``points/<key>-<id>.npz`` per finished point, ``log.jsonl``,
 ``.lock`` (held by the one process running the sweep); :class:`SweepResult`.
 
-Point files carry the spec's key in their name, so points of different specs never collide."""
+Point files carry the spec's key in their name, so points of different specs never collide, and the
+sha256 of their content under that key: an edited (or truncated) point file is reported with a
+warning and computed again."""
 from __future__ import annotations
 
+import hashlib
 import json
 import time
+import warnings
 import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -19,7 +23,7 @@ from ..errors import FileFormatError, ParameterError
 from ..support import dumps, exclusive_lock, make_folder, optional_import, write_npz, write_text
 from .spec import SPEC_FORMAT, SweepSpec
 
-POINT_FORMAT = "stickslip-sweep-point-1"
+POINT_FORMAT = "stickslip-sweep-point-2"
 
 
 def write_point(folder: Path, res: dict, key: str) -> Path:
@@ -31,21 +35,37 @@ def write_point(folder: Path, res: dict, key: str) -> Path:
             arrays[name] = np.asarray(res[name], float)
     meta = {k: v for k, v in res.items() if k not in arrays and k not in ("points", "times")}
     meta.update(format=POINT_FORMAT, key=key, version=__version__)
+    text = dumps(meta)
     path = folder / "points" / f"{key}-{res['id']}.npz"
-    write_npz(path, meta=np.array(dumps(meta)), **arrays)
+    write_npz(path, meta=np.array(text), content_hash=np.array(_content_hash(key, text, arrays)), **arrays)
     return path
 
 
+def _content_hash(key: str, meta_text: str, arrays: dict[str, np.ndarray]) -> str:
+    """sha256 of a point's metadata text and arrays (name, dtype, shape, bytes) under the spec ``key``."""
+    h = hashlib.sha256(f"{key}\n{meta_text}\n".encode())
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"{name} {a.dtype.str} {a.shape}\n".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
 def read_point(path: Path) -> dict:
-    """One point file's metadata and arrays; a truncated or foreign file is a FileFormatError."""
+    """One point file's metadata and arrays; a truncated or foreign file, or one whose content does
+    not match its hash (edited), is a FileFormatError."""
     try:
         with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-            arrays = {k: np.array(data[k]) for k in data.files if k != "meta"}
+            text, stored = str(data["meta"]), str(data["content_hash"])
+            meta = json.loads(text)
+            arrays = {k: np.array(data[k]) for k in data.files if k not in ("meta", "content_hash")}
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
         raise FileFormatError(f"{path} is not a sweep point file: {exc}") from None
-    if meta.get("format") != POINT_FORMAT:
-        raise FileFormatError(f"{path} has format {meta.get('format')!r}; expected {POINT_FORMAT!r}")
+    if not isinstance(meta, dict) or meta.get("format") != POINT_FORMAT:
+        raise FileFormatError(f"{path} has format {meta.get('format') if isinstance(meta, dict) else None!r}; "
+                              f"expected {POINT_FORMAT!r}")
+    if stored != _content_hash(str(meta.get("key")), text, arrays):
+        raise FileFormatError(f"{path}: its content does not match its hash (edited since it was computed)")
     return {**meta, **arrays}
 
 
@@ -89,13 +109,15 @@ def prepare_folder(folder: Path, spec: SweepSpec) -> None:
 
 
 def finished(folder: Path, key: str) -> dict[str, dict]:
-    """The readable point files of sweep ``key`` by id (unreadable ones are computed again)."""
+    """The readable point files of sweep ``key`` by id; an unreadable or edited one is reported (a
+    warning) and left out, so a run computes it again."""
     done = {}
     for f in sorted((folder / "points").glob(f"{key}-*.npz")):
         try:
             r = read_point(f)
-        except FileFormatError:
-            continue  # unreadable: computed again
+        except FileFormatError as exc:
+            warnings.warn(f"{exc}; not used: the point is computed again when the sweep runs", stacklevel=2)
+            continue
         if r.get("key") == key:
             done[r["id"]] = r
     return done
