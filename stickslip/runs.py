@@ -1,9 +1,8 @@
 """Fixed-step RK4 runs and batches in generated C (paper section 4: h = 0.001, zero start)."""
 from __future__ import annotations
 
-import math
 import os
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -13,7 +12,7 @@ from .grid import MAX_RECORD_BYTES, plan
 from .params import Parameters
 from .stiff import DEFAULT_ATOL, DEFAULT_RTOL, simulate_cvodes
 from .stiffness import step_adequacy
-from .support import check_integer, check_number, progress
+from .support import progress
 from .system import System
 from .trajectory import Trajectory, run_metadata
 

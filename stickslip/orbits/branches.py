@@ -478,7 +478,7 @@ def refine_hopf(system, params: Parameters, param: str, value: float, x_eq=None,
         return critical_pair(system.jacobian(x, params.replace(**{param: v}).vector()), omega)[0].real, x
 
     d = 1e-6 * (1 + abs(value))
-    (ga, xa), (gb, xb) = g(value - d, x_eq), g(value + d, x_eq)
+    (ga, _), (gb, xb) = g(value - d, x_eq), g(value + d, x_eq)
     a, b = value - d, value + d
     for _ in range(maxiter):
         if gb == ga or abs(b - a) <= tol * (1 + abs(b)):
