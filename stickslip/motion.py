@@ -467,10 +467,12 @@ def _overall(members: list[_Member], groups: list[list[_Member]], names) -> Labe
     chaotic = [g for g in groups if g[0].label is not None and g[0].label.regime in chaos]
     history = any(x.chaotic_since is not None for g in objects for x in g)
     lab = groups[0][0].label or Label("undecided", "undecided", "undecided", "")
-    if len(groups) == 1 and not all(x.settled for x in members):
-        if lab.regime == "escaping" and "matching" in lab.text:  # the equilibrium repels it: that is decided
+    settled = [g for g in groups if all(x.settled for x in g)]
+    if not settled:  # nothing decided within the budget
+        if len(groups) == 1 and lab.regime == "escaping" and "matching" in lab.text:  # the equilibrium repels it
             return Label("escaping", f"{lab.text}; still escaping at the budget", "none", f"{lab.basis}; {texts}")
         return Label("undecided", f"undecided at the budget ({lab.text})", "undecided", f"{lab.basis}; {texts}")
+    lab = settled[0][0].label  # the largest group that is decided speaks; the others are listed
     if len(objects) == 1 and _key(objects[0][0]) == "unbounded" and len(groups) == 1:
         return Label("unbounded", lab.text + (" after a chaotic phase" if history else ""), "none",
                      f"{lab.basis}; {texts}")
