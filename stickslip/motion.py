@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ConvergenceError, SimulationError
-from .evidence import default_section, gather, nearest_equilibrium, torus_lines
+from .evidence import default_section, gather, torus_lines
 from .lyapunov import largest_exponents_batch
 from .orbits import orbit_from_run
 from .regimes import (DEFAULT_TOL, MAX_PERIOD, PERIODIC_TOL, RATE_MATCH, Label, evidence_label, exponent_verdict, fit_rate,
@@ -496,7 +496,7 @@ def _transverse_state(ctx: _Context, label: Label, members: list[_Member]) -> tu
     largest transverse exponent."""
     m = members[0]
     if label.attractor == "fixed point":
-        eq = nearest_equilibrium(ctx.system, ctx.p, m.x)
+        eq = (m.evidence or {}).get("equilibrium")  # what gather found at the member's last window
         re = None if eq is None else eq.get("max_real_transverse")
         if re is not None:
             return ("stable" if re < 0 else "unstable"), f"anti-phase eigenvalues (max Re {re:+.3e})"
@@ -639,7 +639,7 @@ def _evidence_loop(ctx: _Context, ms: list[_Member], window: float, budget: floa
 def _result(ctx: _Context, ms: list[_Member], budget: float, stopped: str, cpu: float, meta: dict) -> RegimeResult:
     for m in ms:
         if _key(m) == "fixed point":
-            eq = nearest_equilibrium(ctx.system, ctx.p, m.x)
+            eq = (m.evidence or {}).get("equilibrium")  # already solved by gather; not again
             m.place = m.x.copy() if eq is None else np.asarray(eq["x"], float)
     groups = _groups(ms)
     names = ctx.system.state_names
