@@ -106,7 +106,8 @@ class Codim2Curve:
     ``values`` (N, 2): the two parameters along the curve; ``x`` (N, n_states): the equilibrium;
     ``omega`` (N,): angular frequency of the critical pair (1/tau; NaN beyond a Bogdanov-Takens
     point, where kappa < 0; 0 on a fold curve); ``kappa`` (N,) = omega^2; ``l1`` (N,): first
-    Lyapunov coefficient (Hopf curves, NaN where kappa <= 0); ``block``: "in-phase",
+    Lyapunov coefficient (Hopf curves; NaN where kappa <= 0 or where it is degenerate, i.e. its
+    terms are below 1e-10 ||J|| or cancel to round-off, so its sign means nothing); ``block``: "in-phase",
     "anti-phase" or None (no symmetry); ``special``: one dict per codim-2 point ({"type",
     name: value for both names, "omega", "other_block", "converged"}); ``stopped``: why each
     end stopped; ``seconds``: wall time."""
@@ -282,7 +283,8 @@ class _Curve:
         if self.prob.kind != "hopf" or kap <= 0:
             return math.nan
         x, p = y[:self.prob.n], self.prob.params(y)
-        return first_lyapunov_coefficient(self.prob.system, p, x, math.sqrt(kap))["l1"]
+        r = first_lyapunov_coefficient(self.prob.system, p, x, math.sqrt(kap))
+        return math.nan if r["criticality"] == "degenerate" else r["l1"]  # no sign to follow
 
     # -- the walk --
     def walk(self, y, c, t) -> tuple[list[np.ndarray], list[dict], str]:
@@ -328,7 +330,7 @@ class _Curve:
         if self.prob.kind == "hopf":
             for key, kind in (("kappa", "bogdanov_takens"), ("l1", "bautin")):
                 if before[key] * after[key] < 0:
-                    out.append(self.locate(y, t, c, ds, kind, lambda z, k=key: self.observe_one(z, k) > 0, None))
+                    out.append(self.locate(y, t, c, ds, kind, lambda z, k=key, s=before[key] > 0: (self.observe_one(z, k) > 0) == s, None))
         for blk, n0 in before["counts"].items():
             if after["counts"][blk] != n0:
                 out.append(self.locate(y, t, c, ds, None, lambda z, b=blk, n=n0: self.counts(z)[b] == n, blk))
@@ -401,11 +403,13 @@ def _start_point(system, params: Parameters, point, names, guess):
     value = check_number(f"point[{free!r}]", point[free])
     at = params.replace(**{free: value})
     seed = np.zeros(system.n_states) if guess is None else system.check_state(guess, "guess")
-    fps = fixed_points(system, at, guesses=[seed], groups=False)
-    if not fps:
-        raise ConvergenceError(f"no equilibrium found from the guess at {free} = {value:.8g}; pass guess=<state>")
+    # at a fold Newton on f alone converges slowly: a looser residual, else the guess itself
+    # (the extended system, regular there, then corrects it)
+    fps = fixed_points(system, at, guesses=[seed], groups=False) or \
+        fixed_points(system, at, guesses=[seed], groups=False, tol=1e-7, maxiter=200)
+    fp = fps[0] if fps else FixedPoint(seed, np.zeros((0, 0)), np.zeros(0, complex), False, None, None, None)
     omega = point.get("omega")
-    return at, fps[0], (float(omega) if omega else None), point.get("subspace"), fixed
+    return at, fp, (float(omega) if omega else None), point.get("subspace"), fixed
 
 
 def _choose_block(system, x, p, groups, kind, omega, subspace):
