@@ -3,8 +3,9 @@
 :func:`sync_chart` evaluates the equilibrium (steady sliding for the paper model) on a grid of
 the two parameters (natural continuation along the first one, row by row) and counts the
 unstable eigenvalues of its in-phase and anti-phase blocks.  Every change of a count between
-neighbouring cells that no curve found so far explains (one of the same block and kind within two
-cells, with a frequency within 2 %) is located by a one-parameter :func:`continuation` between the
+neighbouring cells that the curves found so far do not explain (fewer curves of that block within
+one cell than pairs crossing; a located crossing is skipped when a curve of the same block and
+kind passes within 1.5 cells with a frequency within 2 %) is located by a one-parameter :func:`continuation` between the
 two cells and continued in both parameters (:func:`stickslip.codim2.continue_hopf` /
 ``continue_fold``), once per crossing pair.  Regions are the connected components of cells with
 the same stability (in-phase, anti-phase); the curves are their boundaries, computed to the
@@ -86,13 +87,13 @@ def _axis(lo: float, hi: float, n: int, log: bool) -> np.ndarray:
     return np.geomspace(lo, hi, n) if log else np.linspace(lo, hi, n)
 
 
-def _grid(system, params, names, ga, gb, groups):
+def _grid(system, params, names, ga, gb, groups, guess):
     """Equilibria on the grid: states (n1, n0, n) (NaN where none) and unstable counts per block."""
     a, b = names
     X = np.full((len(gb), len(ga), system.n_states), np.nan)
     counts: dict = {}
     for i, vb in enumerate(gb):
-        seed = np.zeros(system.n_states)
+        seed = guess
         for j, va in enumerate(ga):
             fps = fixed_points(system, params.replace(**{a: float(va), b: float(vb)}), guesses=[seed], groups=groups)
             if not fps:
@@ -187,7 +188,7 @@ class _Seeder:
 
 def sync_chart(system, params, name_a: str, range_a: tuple[float, float], name_b: str, range_b: tuple[float, float],
                *, grid: tuple[int, int] = (41, 31), log: bool | None = None, options: CurveOptions | None = None,
-               groups=None, max_curves: int = 24) -> SyncChart:
+               groups=None, max_curves: int = 24, guess=None) -> SyncChart:
     """Hopf and fold curves of the equilibrium in two parameters and the regions they bound.
 
     Parameters
@@ -209,6 +210,8 @@ def sync_chart(system, params, name_a: str, range_a: tuple[float, float], name_b
         Synchronisation groups (default ``system.groups``).
     max_curves : int
         At most this many curves are continued.
+    guess : state, optional
+        Newton guess of the equilibrium at the start of each grid row (default zeros).
 
     Returns
     -------
@@ -233,7 +236,8 @@ def sync_chart(system, params, name_a: str, range_a: tuple[float, float], name_b
                            "log": (name_b,) if log else ()}).checked(names)
     groups = system.groups if groups is None else (groups or False)
     ga, gb = _axis(lo_a, hi_a, n0, False), _axis(lo_b, hi_b, n1, log)
-    X, counts = _grid(system, params, names, ga, gb, groups)
+    guess = np.zeros(system.n_states) if guess is None else system.check_state(guess, "guess")
+    X, counts = _grid(system, params, names, ga, gb, groups, guess)
     if not counts:
         raise ConvergenceError(f"no equilibrium found anywhere on the {n0} x {n1} grid")
     seeder = _Seeder(system, params, names, ga, gb, log, opts, groups, max_curves)

@@ -1,0 +1,160 @@
+"""Two-parameter continuation of Hopf and fold points (stickslip.codim2) and the chart
+(stickslip.chart), against closed forms of small systems built with build_system."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from derivation.codegen import build_system
+from stickslip.chart import sync_chart
+from stickslip.codim2 import CurveOptions, continue_fold, continue_hopf
+from stickslip.equilibria import continuation
+from stickslip.errors import ParameterError
+from stickslip.params import Parameters
+from stickslip.support import dumps
+
+
+def _brusselator():
+    x, y, a, b = sp.symbols("x y a b")
+    return build_system([x, y], [a - (b + 1) * x + x**2 * y, b * x - x**2 * y], {a: 1.0, b: 1.5})
+
+
+def _coupled_brusselators():
+    """Two identical Brusselators coupled through x with strength d."""
+    x1, y1, x2, y2, a, b, d = sp.symbols("x1 y1 x2 y2 a b d")
+    f = lambda x, y, xo: [a - (b + 1) * x + x**2 * y + d * (xo - x), b * x - x**2 * y]
+    return build_system([x1, y1, x2, y2], f(x1, y1, x2) + f(x2, y2, x1), {a: 1.0, b: 1.5, d: 0.3})
+
+
+GROUPS = [["x1", "x2"], ["y1", "y2"]]
+
+
+def test_brusselator_hopf_curve_is_b_equals_1_plus_a_squared():
+    """Closed form: the Brusselator's equilibrium (a, b/a) has trace b - 1 - a^2 and determinant
+    a^2, so its Hopf curve is b = 1 + a^2 with omega = a; the curve is continued from the Hopf
+    point that one-parameter continuation in b locates at a = 1."""
+    s = _brusselator()
+    P = Parameters.defaults(s)
+    hopf = [q for q in continuation(s, P, "b", 1.5, 3.0, n=16, guess=[1.0, 1.5]).bifurcations
+            if q["type"] == "hopf"]
+    r = continue_hopf(s, P, hopf[0], ("a", "b"), options=CurveOptions(bounds={"a": (0.3, 2.5)}), guess=[1.0, 2.0])
+    a, b = r.values.T
+    assert r.kind == "hopf" and r.block is None and len(a) > 20
+    assert a.min() < 0.31 and a.max() > 2.49  # both ends reached the box
+    assert np.max(np.abs(b - 1 - a**2)) < 1e-9
+    assert np.max(np.abs(r.omega - a)) < 1e-9
+    assert np.max(np.abs(r.x[:, 0] - a)) < 1e-9 and np.max(np.abs(r.x[:, 1] - b / a)) < 1e-9
+    assert not r.special and all("left the box" in w for w in r.stopped)
+    d = json.loads(dumps(r.to_dict()))
+    assert d["kind"] == "hopf" and len(d["a"]) == len(a)
+    assert "hopf curve in (a, b)" in repr(r)
+
+
+def test_bogdanov_takens_normal_form():
+    """x' = y, y' = b1 + b2 x + x^2 - x y (Kuznetsov's normal form, s = -1).  Closed forms: the fold
+    curve is b1 = b2^2 / 4 (double root x = -b2/2), the Hopf curve b1 = 0 with omega^2 = -b2 (for
+    b2 < 0; a neutral saddle, kappa = -b2 < 0, beyond); both meet at the BT point (0, 0), tangent
+    there to the b2 axis.  Both continuations locate the BT point."""
+    x, y, b1, b2 = sp.symbols("x y b1 b2")
+    s = build_system([x, y], [y, b1 + b2 * x + x**2 - x * y], {b1: 0.0, b2: -1.0})
+    P = Parameters.defaults(s)
+    c = continuation(s, P, "b1", -0.5, 0.5, n=21, guess=[1.2, 0.0])
+    fold = next(q for q in c.bifurcations if q["type"] == "fold")
+    hopf = next(q for q in c.bifurcations if q["type"] == "hopf")
+    opts = CurveOptions(bounds={"b1": (-1, 1), "b2": (-2, 2)})
+    rf = continue_fold(s, P, fold, ("b1", "b2"), options=opts, guess=[0.5, 0.0])
+    rh = continue_hopf(s, P, hopf, ("b1", "b2"), options=opts)
+    f1, f2 = rf.values.T
+    h1, h2 = rh.values.T
+    assert np.max(np.abs(f1 - f2**2 / 4)) < 1e-9 and np.max(np.abs(rf.x[:, 0] + f2 / 2)) < 1e-9
+    assert np.max(np.abs(h1)) < 1e-9 and np.max(np.abs(rh.kappa + h2)) < 1e-9
+    assert h2.min() < -1.9 and h2.max() > 1.9  # through BT into the neutral saddle
+    for r in (rf, rh):
+        bt = [q for q in r.special if q["type"] == "bogdanov_takens"]
+        assert len(bt) == 1 and abs(bt[0]["b1"]) < 1e-8 and abs(bt[0]["b2"]) < 1e-8 and bt[0]["converged"]
+    # the common tangent at BT: both curves' slope d b1 / d b2 -> 0 there
+    near = np.abs(f2) < 0.3
+    assert np.all(np.abs(f1[near]) <= 0.3 * np.abs(f2[near]))
+
+
+def test_bautin_normal_form_l1_zero_at_the_known_point():
+    """z' = (mu + i) z + c |z|^2 z - |z|^4 z with mu = b1 + b2^2, c = b2 - 1/2 (the Bautin normal form,
+    shifted).  Closed forms: the Hopf curve is b1 = -b2^2, omega = 1, and l1 = 2 c / omega =
+    2 (b2 - 1/2) in the normalisation of first_lyapunov_coefficient; the generalized Hopf point is
+    (b1, b2) = (-1/4, 1/2)."""
+    x, y, b1, b2 = sp.symbols("x y b1 b2")
+    r2, mu, c = x**2 + y**2, b1 + b2**2, b2 - sp.Rational(1, 2)
+    s = build_system([x, y], [mu * x - y + c * x * r2 - x * r2**2, x + mu * y + c * y * r2 - y * r2**2],
+                     {b1: -1.0, b2: 0.0})
+    P = Parameters.defaults(s)
+    hopf = continuation(s, P, "b1", -1.0, 1.0, n=21, guess=[0.0, 0.0]).bifurcations[0]
+    r = continue_hopf(s, P, hopf, ("b1", "b2"), options=CurveOptions(bounds={"b1": (-3, 1), "b2": (-1.5, 1.5)}))
+    v1, v2 = r.values.T
+    assert np.max(np.abs(v1 + v2**2)) < 1e-9 and np.max(np.abs(r.omega - 1)) < 1e-9
+    assert np.max(np.abs(r.l1 - 2 * (v2 - 0.5))) < 1e-7
+    gh = [q for q in r.special if q["type"] == "bautin"]
+    assert len(gh) == 1 and abs(gh[0]["b2"] - 0.5) < 1e-8 and abs(gh[0]["b1"] + 0.25) < 1e-8
+
+
+def test_coupled_oscillators_anti_phase_hopf_curve():
+    """Two Brusselators coupled through x by d.  On the synchronous equilibrium (a, b/a) the
+    in-phase block is the single Brusselator (Hopf: b = 1 + a^2, whatever d); the anti-phase
+    block is J - diag(2d, 0), trace b - 1 - a^2 - 2d, determinant a^2 (1 + 2d): its Hopf curve is
+    b = 1 + a^2 + 2d with omega = a sqrt(1 + 2d) (here a = 1: b = 2 + 2d)."""
+    s = _coupled_brusselators()
+    P = Parameters.defaults(s).replace(d=0.3)
+    g = [1.0, 1.5, 1.0, 1.5]
+    c = continuation(s, P, "b", 1.5, 3.5, n=21, guess=g, groups=GROUPS)
+    byblock = {q["subspace"]: q for q in c.bifurcations if q["type"] == "hopf"}
+    assert set(byblock) == {"in-phase", "anti-phase"}
+    opts = CurveOptions(bounds={"d": (0.05, 1.0)})
+    anti = continue_hopf(s, P, byblock["anti-phase"], ("d", "b"), options=opts, groups=GROUPS, guess=g)
+    inph = continue_hopf(s, P, byblock["in-phase"], ("d", "b"), options=opts, groups=GROUPS, guess=g)
+    assert anti.block == "anti-phase" and inph.block == "in-phase"
+    d, b = anti.values.T
+    assert d.min() < 0.051 and d.max() > 0.99
+    assert np.max(np.abs(b - 2 - 2 * d)) < 1e-9 and np.max(np.abs(anti.omega - np.sqrt(1 + 2 * d))) < 1e-9
+    assert np.max(np.abs(inph.values[:, 1] - 2)) < 1e-9 and np.max(np.abs(inph.omega - 1)) < 1e-9
+
+
+def test_chart_of_coupled_oscillators_matches_the_closed_form():
+    """sync_chart in (b, d) at a = 1: the in-phase Hopf line b = 2 and the anti-phase line b = 2 + 2d
+    (closed forms above) bound three regions; every cell's label agrees with the closed form
+    (cells within 0.02 of a line excepted)."""
+    s = _coupled_brusselators()
+    ch = sync_chart(s, Parameters.defaults(s), "b", (1.2, 4.0), "d", (0.05, 0.8), grid=(16, 6), groups=GROUPS,
+                    guess=[1.0, 1.5, 1.0, 1.5])
+    kinds = sorted((c.block, round(float(np.ptp(c.values[:, 0] - 2 * (c.block == "anti-phase") * c.values[:, 1])), 9))
+                   for c in ch.curves)
+    assert kinds == [("anti-phase", 0.0), ("in-phase", 0.0)]
+    gb, gd = np.meshgrid(*ch.grid)
+    want = 2 * (gb > 2) + (gb > 2 + 2 * gd)
+    far = (np.abs(gb - 2) > 0.02) & (np.abs(gb - 2 - 2 * gd) > 0.02)
+    assert np.array_equal(ch.codes[far], want[far])
+    stable = ch.stable_everywhere()
+    assert len(stable) == 1 and stable[0]["b"][1] < 2
+    d = json.loads(dumps(ch.to_dict()))
+    assert d["labels"]["0"] == "stable in both blocks" and len(d["curves"]) == 2
+
+
+def test_bad_input_is_named():
+    s = _brusselator()
+    P = Parameters.defaults(s)
+    point = {"type": "hopf", "b": 2.0, "omega": 1.0}
+    with pytest.raises(ParameterError, match="names="):
+        continue_hopf(s, P, point, ("a", "a"))
+    with pytest.raises(ParameterError, match="unknown|'z'"):
+        continue_hopf(s, P, point, ("a", "z"))
+    with pytest.raises(ParameterError, match="bounds"):
+        continue_hopf(s, P, point, ("a", "b"), options=CurveOptions(bounds={"a": (2.0, 1.0)}))
+    with pytest.raises(ParameterError, match="ds="):
+        continue_hopf(s, P, point, ("a", "b"), options=CurveOptions(ds=-1.0))
+    with pytest.raises(ParameterError, match="point="):
+        continue_hopf(s, P, {"c": 1.0}, ("a", "b"))
+    with pytest.raises(ParameterError, match="range of b"):
+        sync_chart(s, P, "a", (0.5, 2.0), "b", (3.0, 1.0))
+    with pytest.raises(ParameterError, match="grid"):
+        sync_chart(s, P, "a", (0.5, 2.0), "b", (1.0, 3.0), grid=(2, 5))
