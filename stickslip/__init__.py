@@ -35,6 +35,8 @@ _API = {
     "periodic_orbit": "orbits", "orbit_from_run": "orbits", "PeriodicOrbit": "orbits", "continue_orbit": "orbits",
     "cycles_from_hopf": "orbits", "cycles_from_period_doubling": "orbits", "CycleBranch": "orbits",
     "first_lyapunov_coefficient": "orbits", "bifurcation_branches": "orbits",
+    "continue_hopf": "codim2", "continue_fold": "codim2", "CurveOptions": "codim2", "Codim2Curve": "codim2",
+    "sync_chart": "chart", "SyncChart": "chart",
     "plots": None, "errors": None,
 }
 

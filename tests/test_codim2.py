@@ -158,3 +158,32 @@ def test_bad_input_is_named():
         sync_chart(s, P, "a", (0.5, 2.0), "b", (3.0, 1.0))
     with pytest.raises(ParameterError, match="grid"):
         sync_chart(s, P, "a", (0.5, 2.0), "b", (1.0, 3.0), grid=(2, 5))
+
+
+def test_paper_model_hopf_curves_in_V0_and_k(system):
+    """The paper model's steady sliding.  In-phase: the coupling spring is not stretched by
+    in-phase motion, so the in-phase block does not contain k and its Hopf curve must be the line
+    V0 = const (checked against the one-parameter bisection at k = 0.5, an independent method).
+    Anti-phase: a point in the middle of the continued curve is checked against one-parameter
+    continuation in V0 at that point's k (bisection on the eigenvalue count)."""
+    import stickslip as ss
+
+    P = Parameters.defaults(system).replace(k=0.03)
+    c = continuation(system, P, "V0", 0.036, 0.08, n=23)
+    hopf: dict = {}
+    for q in c.bifurcations:  # the first of each block (in-phase: V0 = 0.06995, then 0.07285)
+        hopf.setdefault(q["subspace"], q)
+    opts = ss.CurveOptions(bounds={"V0": (0.036, 0.08), "k": (0.02, 0.5)}, log=("k",))
+    inph = ss.continue_hopf(system, P, hopf["in-phase"], ("V0", "k"), options=opts)
+    anti = ss.continue_hopf(system, P, hopf["anti-phase"], ("V0", "k"), options=opts)
+    assert inph.block == "in-phase" and anti.block == "anti-phase"
+    assert inph.values[:, 1].min() < 0.021 and inph.values[:, 1].max() > 0.49
+    at_half = next(q for q in continuation(system, P.replace(k=0.5), "V0", 0.06, 0.075, n=4, tol=1e-9).bifurcations
+                   if q["subspace"] == "in-phase")
+    assert np.max(np.abs(inph.values[:, 0] - at_half["V0"])) < 1e-8
+    mid = len(anti.values) // 2
+    v0, k = anti.values[mid]
+    assert 0.02 < k < 0.5 and np.ptp(anti.values[:, 1]) > 0.02  # a genuine curve in k
+    one = [q for q in continuation(system, P.replace(k=float(k)), "V0", v0 - 0.002, v0 + 0.002, n=5,
+                                   tol=1e-10).bifurcations if q["subspace"] == "anti-phase"]
+    assert len(one) == 1 and abs(one[0]["V0"] - v0) < 1e-8 and abs(one[0]["omega"] - anti.omega[mid]) < 1e-6
