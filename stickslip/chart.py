@@ -163,6 +163,20 @@ class _Seeder:
         return sum(1 for c in self.curves if c.block == block and
                    np.min(np.linalg.norm(self.scaled(c.values[:, 0], c.values[:, 1]) - where, axis=1)) <= 1.0)
 
+    def scan(self, X, counts: dict) -> None:
+        """Seed a curve at every count change between neighbouring cells not yet explained."""
+        for key, cnt in counts.items():
+            n1, n0 = cnt.shape
+            for i in range(n1):
+                for j in range(n0):
+                    for di, dj in ((0, 1), (1, 0)):
+                        if i + di >= n1 or j + dj >= n0 or min(cnt[i, j], cnt[i + di, j + dj]) < 0:
+                            continue
+                        change = abs(int(cnt[i, j]) - int(cnt[i + di, j + dj]))
+                        mid = np.array([j + dj / 2, i + di / 2])
+                        if change and self.nearby(key, mid) < math.ceil(change / 2):
+                            self.seed(X, i, j, di, dj)
+
     def seed(self, X, i, j, di, dj) -> None:
         """The change between cell (i, j) and (i + di, j + dj)."""
         a, b = self.names
@@ -220,17 +234,8 @@ def sync_chart(system, params, name_a: str, range_a: tuple[float, float], name_b
     t0 = time.perf_counter()
     if not isinstance(params, Parameters):
         params = Parameters.defaults(system, **(params or {}))
-    lo_a, hi_a = (check_number(f"{name_a} range", v) for v in _pair(name_a, range_a))
-    lo_b, hi_b = (check_number(f"{name_b} range", v) for v in _pair(name_b, range_b))
-    for nm, lo, hi in ((name_a, lo_a, hi_a), (name_b, lo_b, hi_b)):
-        if not lo < hi:
-            raise ParameterError(f"range of {nm} ({lo:g}, {hi:g}) is invalid; allowed: lo < hi")
-    n0, n1 = (check_integer(f"grid[{i}]", g, low=3, high=1000) for i, g in enumerate(_pair("grid", grid)))
-    check_integer("max_curves", max_curves, low=0, high=1000)
-    log = bool(lo_b > 0 and hi_b / lo_b >= 100) if log is None else bool(log)
-    if log and lo_b <= 0:
-        raise ParameterError(f"log axis needs a positive range of {name_b}; got ({lo_b:g}, {hi_b:g})")
     names = (name_a, name_b)
+    (lo_a, hi_a), (lo_b, hi_b), (n0, n1), log = _checked(names, range_a, range_b, grid, log, max_curves)
     opts = CurveOptions(**{**(options.__dict__ if options else {}), "bounds": {name_a: (lo_a, hi_a),
                                                                               name_b: (lo_b, hi_b)},
                            "log": (name_b,) if log else ()}).checked(names)
@@ -241,20 +246,28 @@ def sync_chart(system, params, name_a: str, range_a: tuple[float, float], name_b
     if not counts:
         raise ConvergenceError(f"no equilibrium found anywhere on the {n0} x {n1} grid")
     seeder = _Seeder(system, params, names, ga, gb, log, opts, groups, max_curves)
-    for key, cnt in counts.items():
-        for i in range(n1):
-            for j in range(n0):
-                for di, dj in ((0, 1), (1, 0)):
-                    if i + di >= n1 or j + dj >= n0 or min(cnt[i, j], cnt[i + di, j + dj]) < 0:
-                        continue
-                    change = abs(int(cnt[i, j]) - int(cnt[i + di, j + dj]))
-                    mid = np.array([j + dj / 2, i + di / 2])
-                    if change and seeder.nearby(key, mid) < math.ceil(change / 2):
-                        seeder.seed(X, i, j, di, dj)
+    seeder.scan(X, counts)
     codes = _codes(counts)
     plain = None in counts
     regions = _regions(codes, names, ga, gb, PLAIN_LABELS if plain else LABELS)
     return SyncChart(names, (ga, gb), codes, counts, seeder.curves, regions, log, plain, time.perf_counter() - t0)
+
+
+def _checked(names, range_a, range_b, grid, log, max_curves):
+    """The two ranges, the grid and the log switch, checked (ParameterError naming a bad one)."""
+    ranges = []
+    for nm, rng in zip(names, (range_a, range_b)):
+        lo, hi = (check_number(f"{nm} range", v) for v in _pair(nm, rng))
+        if not lo < hi:
+            raise ParameterError(f"range of {nm} ({lo:g}, {hi:g}) is invalid; allowed: lo < hi")
+        ranges.append((lo, hi))
+    cells = tuple(check_integer(f"grid[{i}]", g, low=3, high=1000) for i, g in enumerate(_pair("grid", grid)))
+    check_integer("max_curves", max_curves, low=0, high=1000)
+    lo_b, hi_b = ranges[1]
+    log = bool(lo_b > 0 and hi_b / lo_b >= 100) if log is None else bool(log)
+    if log and lo_b <= 0:
+        raise ParameterError(f"log axis needs a positive range of {names[1]}; got ({lo_b:g}, {hi_b:g})")
+    return ranges[0], ranges[1], cells, log
 
 
 def _pair(name, value) -> tuple:
