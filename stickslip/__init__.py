@@ -36,7 +36,8 @@ _API = {
     "cycles_from_hopf": "orbits", "cycles_from_period_doubling": "orbits", "CycleBranch": "orbits",
     "first_lyapunov_coefficient": "orbits", "bifurcation_branches": "orbits",
     "continue_hopf": "codim2", "continue_fold": "codim2", "CurveOptions": "codim2", "Codim2Curve": "codim2",
-    "sync_chart": "chart", "SyncChart": "chart",
+    "sync_chart": "chart", "SyncChart": "chart", "transverse_chart": "cycle_chart",
+    "TransverseChart": "cycle_chart",
     "plots": None, "errors": None,
 }
 

@@ -42,6 +42,10 @@ from .support import check_integer, check_number, html_pre
 from .symmetry import is_equivariant, swap_permutation, symmetry_bases
 
 BLOCKS = ("in-phase", "anti-phase")
+#: l1 is followed only where its terms exceed this times ||J|| (|q| = 1): below, f is linear along the
+#: critical mode to that accuracy and the sign of l1 is round-off (the paper model's simple Hopf
+#: curves: terms of 1e-9 .. 1e-14, with ||J|| ~ 4)
+L1_RESOLVED = 1e-6
 
 
 @dataclass(frozen=True)
@@ -106,8 +110,11 @@ class Codim2Curve:
     ``values`` (N, 2): the two parameters along the curve; ``x`` (N, n_states): the equilibrium;
     ``omega`` (N,): angular frequency of the critical pair (1/tau; NaN beyond a Bogdanov-Takens
     point, where kappa < 0; 0 on a fold curve); ``kappa`` (N,) = omega^2; ``l1`` (N,): first
-    Lyapunov coefficient (Hopf curves; NaN where kappa <= 0 or where it is degenerate, i.e. its
-    terms are below 1e-10 ||J|| or cancel to round-off, so its sign means nothing); ``block``: "in-phase",
+    Lyapunov coefficient (Hopf curves; NaN where kappa <= 0 or where it is unresolved, i.e. its
+    terms are below :data:`L1_RESOLVED` ||J|| or cancel to round-off, so its sign means nothing); ``on_axis``:
+    how many eigenvalues (a pair counts once, a real one once) of the whole Jacobian lie within
+    1e-6 max|lambda| of the imaginary axis at the start: more than 1 means the start is degenerate
+    (several at once) and the codim-2 labels of that curve are formal; ``block``: "in-phase",
     "anti-phase" or None (no symmetry); ``special``: one dict per codim-2 point ({"type",
     name: value for both names, "omega", "other_block", "converged"}); ``stopped``: why each
     end stopped; ``seconds``: wall time."""
@@ -123,12 +130,15 @@ class Codim2Curve:
     special: list[dict]
     stopped: list[str]
     seconds: float
+    on_axis: int = 1
 
     def __repr__(self) -> str:
         a, b = self.names
         lines = [f"Codim2Curve: {self.kind} curve in ({a}, {b}), {self.block or 'whole system'}, {len(self.values)} "
                  f"points, {a} {self.values[:, 0].min():.6g} .. {self.values[:, 0].max():.6g}, {b} "
                  f"{self.values[:, 1].min():.6g} .. {self.values[:, 1].max():.6g}, {self.seconds:.2f} s"]
+        if self.on_axis > 1:
+            lines.append(f"  degenerate start: {self.on_axis} eigenvalues or pairs on the imaginary axis at once")
         for s in self.special:
             other = f", other pair in the {s['other_block']} block" if s.get("other_block") else ""
             lines.append(f"  {s['type']:17s} {a} = {s[a]:.8g}, {b} = {s[b]:.8g}, omega {s['omega']:.6g}{other}")
@@ -144,7 +154,7 @@ class Codim2Curve:
         return {"kind": self.kind, "names": list(self.names), "block": self.block,
                 a: self.values[:, 0].tolist(), b: self.values[:, 1].tolist(), "omega": self.omega.tolist(),
                 "kappa": self.kappa.tolist(), "l1": self.l1.tolist(), "special": self.special,
-                "stopped": self.stopped, "seconds": self.seconds}
+                "stopped": self.stopped, "seconds": self.seconds, "on_axis": self.on_axis}
 
 
 # ---- the extended systems --------------------------------------------------------------------
@@ -278,13 +288,17 @@ class _Curve:
         scale = 1e-10 * (1 + max(np.max(np.abs(e)) if e.size else 0 for e in self.others(y).values()))
         return {k: int(np.count_nonzero(e.real > scale)) for k, e in self.others(y).items()}
 
-    def l1(self, y) -> float:
+    def l1(self, y, gated: bool = True) -> float:
+        """l1 at y; NaN where kappa <= 0, or (``gated``) where it is unresolved (its terms below
+        L1_RESOLVED ||J||: the sign test between points needs both resolved, the bisection then
+        follows the raw value, which goes to 0 with the cubic terms at a Bautin point)."""
         kap = self.prob.kappa(y)
         if self.prob.kind != "hopf" or kap <= 0:
             return math.nan
         x, p = y[:self.prob.n], self.prob.params(y)
         r = first_lyapunov_coefficient(self.prob.system, p, x, math.sqrt(kap))
-        return math.nan if r["criticality"] == "degenerate" else r["l1"]  # no sign to follow
+        resolved = r["nonlinear_size"] >= L1_RESOLVED * np.linalg.norm(self.prob.system.jacobian(x, p))
+        return r["l1"] if not gated or (resolved and r["criticality"] != "degenerate") else math.nan
 
     # -- the walk --
     def walk(self, y, c, t) -> tuple[list[np.ndarray], list[dict], str]:
@@ -337,7 +351,7 @@ class _Curve:
         return out
 
     def observe_one(self, y, key):
-        return self.prob.kappa(y) if key == "kappa" else self.l1(y)
+        return self.prob.kappa(y) if key == "kappa" else self.l1(y, gated=False)
 
     def locate(self, y, t, c, ds, kind, same, blk) -> dict:
         """Bisection along the arclength on the indicator ``same`` (True on y's side)."""
@@ -477,7 +491,14 @@ def _continue(kind: str, system, params, point, names, options, groups, guess) -
     if opts.both_sides and not why_f.startswith("closed"):
         back, sp_b, why_b = curve.walk(y, c, -t)
         pts, special, stopped = back[::-1] + fwd[1:], sp_b[::-1] + sp_f, [why_b, why_f]
-    return _result(prob, curve, pts, special, stopped, time.perf_counter() - t0)
+    return _result(prob, curve, pts, special, stopped, time.perf_counter() - t0, _on_axis(system, prob, y))
+
+
+def _on_axis(system, prob: _Problem, y) -> int:
+    """Eigenvalues (pairs once) of the whole Jacobian within 1e-6 max|lambda| of the imaginary axis."""
+    ev = np.linalg.eigvals(system.jacobian(y[:prob.n], prob.params(y)))
+    near = ev[(np.abs(ev.real) <= 1e-6 * np.max(np.abs(ev))) & (ev.imag >= 0)]
+    return int(len(near))
 
 
 def _weights(prob: _Problem, params: Parameters, opts: CurveOptions) -> np.ndarray:
@@ -493,12 +514,12 @@ def _weights(prob: _Problem, params: Parameters, opts: CurveOptions) -> np.ndarr
     return W
 
 
-def _result(prob, curve: _Curve, pts, special, stopped, seconds) -> Codim2Curve:
+def _result(prob, curve: _Curve, pts, special, stopped, seconds, on_axis: int) -> Codim2Curve:
     Y = np.array(pts)
     kap = np.array([prob.kappa(y) for y in Y])
     omega = np.where(kap >= 0, np.sqrt(np.abs(kap)), np.nan) if prob.kind == "hopf" else np.zeros(len(Y))
     return Codim2Curve(prob.kind, prob.names, prob.block, np.array([prob.value(y) for y in Y]), Y[:, :prob.n],
-                       omega, kap, np.array([curve.l1(y) for y in Y]), special, stopped, seconds)
+                       omega, kap, np.array([curve.l1(y) for y in Y]), special, stopped, seconds, on_axis)
 
 
 def continue_hopf(system, params, point, names: tuple[str, str] = ("V0", "k"), *, options: CurveOptions | None = None,

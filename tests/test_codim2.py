@@ -187,3 +187,34 @@ def test_paper_model_hopf_curves_in_V0_and_k(system):
     one = [q for q in continuation(system, P.replace(k=float(k)), "V0", v0 - 0.002, v0 + 0.002, n=5,
                                    tol=1e-10).bifurcations if q["subspace"] == "anti-phase"]
     assert len(one) == 1 and abs(one[0]["V0"] - v0) < 1e-8 and abs(one[0]["omega"] - anti.omega[mid]) < 1e-6
+
+
+def test_transverse_chart_of_coupled_stuart_landau_oscillators():
+    """z_j' = (1 + i w) z_j - |z_j|^2 z_j + d (1 + i c) (z_k - z_j): the synchronous cycle |z| = 1 does
+    not depend on d.  Closed form (derived with z = e^{i w t}, w = z u, u = rho + i theta): the
+    transverse block is rho' = -(2 + 2d) rho + 2dc theta, theta' = -2dc rho - 2d theta, trace
+    -2 - 4d, determinant 4d (1 + d (1 + c^2)).  With c = 2 the cycle is transversally stable for
+    -1/2 < d < -1/5 and d > 0: the determinant vanishes at d = 0 and d = -1/(1 + c^2) (a real
+    multiplier through +1) and the trace at d = -1/2 (a complex pair through the circle, since the
+    determinant is c^2 - 1 > 0 there)."""
+    from stickslip.cycle_chart import transverse_chart
+    from stickslip.orbits import periodic_orbit
+
+    x1, y1, x2, y2, w, d, c = sp.symbols("x1 y1 x2 y2 w d c")
+
+    def f(x, y, xo, yo):
+        r2, dx, dy = x**2 + y**2, xo - x, yo - y
+        return [x - w * y - r2 * x + d * (dx - c * dy), y + w * x - r2 * y + d * (c * dx + dy)]
+
+    s = build_system([x1, y1, x2, y2], f(x1, y1, x2, y2) + f(x2, y2, x1, y1), {w: 1.0, d: 0.1, c: 2.0})
+    groups = [["x1", "x2"], ["y1", "y2"]]
+    P = Parameters.defaults(s)
+    o = periodic_orbit(s, P, [1.0, 0, 1.0, 0], 2 * np.pi, n_segments=2, h=2 * np.pi / 2000, groups=groups)
+    tc = transverse_chart(s, P, [o], "d", np.linspace(-0.7, 0.3, 11), name_a="w", groups=groups)
+    got = [(q["type"], q["d"]) for q in tc.crossings]
+    assert [t for t, _ in got] == ["neimark_sacker", "branch_point", "branch_point"]
+    assert np.allclose([v for _, v in got], [-0.5, -0.2, 0.0], atol=2e-6)
+    dd = tc.values_b
+    want = ((dd > -0.5) & (dd < -0.2)) | (dd > 0)
+    assert np.array_equal(tc.outside[0] == 0, want) and tc.in_phase_stable[0]
+    assert json.loads(dumps(tc.to_dict()))["crossings"][0]["type"] == "neimark_sacker"
