@@ -8,7 +8,7 @@ Built on an Agg canvas like :mod:`stickslip.plots`.
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from matplotlib.colors import ListedColormap
@@ -20,8 +20,14 @@ LINES = {"in-phase": "-", "anti-phase": "--", None: "-."}
 MARKS = {"bogdanov_takens": "BT", "bautin": "GH", "zero_hopf": "ZH", "double_hopf": "HH", "double_zero": "ZZ"}
 
 
-def sync_chart_figure(chart: Mapping, title: str | None = None):
-    """The figure of ``chart`` (``SyncChart.to_dict()`` or its JSON); returns the Figure."""
+def sync_chart_figure(chart: Mapping, title: str | None = None, cycles: Sequence[Mapping] = ()):
+    """The figure of ``chart`` (``SyncChart.to_dict()`` or its JSON); returns the Figure.
+
+    ``cycles``: optional entries ``{"branch": CycleBranch.to_dict(), "transverse":
+    TransverseChart.to_dict()}`` (:func:`stickslip.cycle_chart.cycle_charts`): the branch's in-phase
+    folds and Neimark-Sacker points are drawn as dotted vertical lines (they do not depend on the
+    second parameter when ``in_phase_change`` is round-off), the sampled transverse crossings
+    as markers (x: multiplier +1, triangle: -1, diamond: complex pair)."""
     a, b = chart["names"]
     fig, axes = _new(1, 1, w=7.0, h=4.8)
     ax = axes[0, 0]
@@ -38,6 +44,8 @@ def sync_chart_figure(chart: Mapping, title: str | None = None):
             ax.plot(s[a], s[b], "o", ms=3, color="tab:purple")
             ax.annotate(MARKS.get(s["type"], s["type"]), (s[a], s[b]), fontsize=6, xytext=(2, 2),
                         textcoords="offset points")
+    for entry in cycles:
+        _cycles(ax, entry, a, b)
     for code, colour in enumerate(COLOURS):
         if np.any(codes == code):
             ax.fill_between([], [], color=colour, label=chart["labels"][str(code)])
@@ -52,6 +60,19 @@ def sync_chart_figure(chart: Mapping, title: str | None = None):
     ax.legend(fontsize=6, loc="upper left", framealpha=0.85)
     ax.set_title(title or f"Stability of the equilibrium in ({a}, {b})")
     return fig
+
+
+CROSSING_MARKS = {"branch_point": "x", "period_doubling": "v", "neimark_sacker": "D"}
+
+
+def _cycles(ax, entry: Mapping, a: str, b: str) -> None:
+    for q in entry["branch"]["bifurcations"]:
+        if q["type"] in ("fold", "neimark_sacker") and not q.get("transverse"):
+            ax.axvline(q[a], color="tab:green", ls=":", lw=1.0)
+            ax.annotate("LPC" if q["type"] == "fold" else "NS", (q[a], 1.0), xycoords=("data", "axes fraction"),
+                        fontsize=6, rotation=90, va="top", ha="right")
+    for q in entry["transverse"]["crossings"]:
+        ax.plot(q[a], q[b], CROSSING_MARKS[q["type"]], ms=3.5, color="tab:green", mfc="none")
 
 
 __all__ = ["sync_chart_figure"]

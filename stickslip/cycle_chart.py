@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ConvergenceError, ParameterError
-from .orbits import CycleBranch, parameter_mask, periodic_orbit
+from .orbits import CycleBranch, cycles_from_hopf, parameter_mask, periodic_orbit
 from .params import Parameters
 from .support import check_number, html_pre
 
@@ -33,6 +33,10 @@ class TransverseChart:
     ``periods`` (n_a,); ``in_phase_stable`` (n_a,): every in-phase multiplier but the trivial
     one inside; ``outside`` (n_a, n_b): anti-phase multipliers outside the unit circle (-1 where
     shooting failed); ``max_modulus`` (n_a, n_b): the largest anti-phase |multiplier|;
+    ``in_phase_change`` (n_a,): the largest change over ``values_b`` of the sorted moduli of the
+    in-phase multipliers (0 to round-off when the second parameter does not act within the
+    synchronisation manifold, as k for the paper model: then the in-phase fold and NS of the
+    branch are lines in the second parameter);
     ``crossings``: {"type", name_a, name_b, "multiplier": [re, im], "converged"}; ``seconds``."""
 
     names: tuple[str, str]
@@ -44,6 +48,7 @@ class TransverseChart:
     max_modulus: np.ndarray
     crossings: list[dict]
     seconds: float
+    in_phase_change: np.ndarray | None = None
 
     def stable_cells(self) -> list[dict]:
         """Per cycle, the values of the second parameter where it is stable in both blocks."""
@@ -67,7 +72,8 @@ class TransverseChart:
         return {"names": list(self.names), a: self.values_a.tolist(), b: self.values_b.tolist(),
                 "periods": self.periods.tolist(), "in_phase_stable": self.in_phase_stable.tolist(),
                 "outside": self.outside.tolist(), "max_modulus": self.max_modulus.tolist(),
-                "crossings": self.crossings, "stable_cells": self.stable_cells(), "seconds": self.seconds}
+                "crossings": self.crossings, "stable_cells": self.stable_cells(), "seconds": self.seconds,
+                "in_phase_change": None if self.in_phase_change is None else self.in_phase_change.tolist()}
 
 
 class _Cycle:
@@ -163,10 +169,11 @@ def transverse_chart(system, params, orbits, name_b: str, values_b, *, name_a: s
     va = np.array([float(np.asarray(o.params)[mask_a][0]) for o in orbits])
     outside = np.full((len(orbits), len(vb)), -1)
     modulus = np.full((len(orbits), len(vb)), np.nan)
-    crossings = []
+    crossings, change = [], np.zeros(len(orbits))
     for i, o in enumerate(orbits):
         cyc = _Cycle(system, o, mask_b, tol, groups)
         solved = [cyc.at(v) for v in vb]
+        change[i] = _in_phase_change(o, solved)
         for j, s in enumerate(solved):
             outside[i, j] = cyc.outside(s)
             if s is not None and s.anti_phase_multipliers is not None:
@@ -177,7 +184,14 @@ def transverse_chart(system, params, orbits, name_b: str, values_b, *, name_a: s
                 crossings.append({name_a: float(va[i]), name_b: c.pop("value"), **c})
     inph = np.array([_in_phase_stable(o) for o in orbits])
     return TransverseChart((name_a, name_b), va, vb, np.array([o.period for o in orbits]), inph, outside, modulus,
-                           crossings, time.perf_counter() - t0)
+                           crossings, time.perf_counter() - t0, change)
+
+
+def _in_phase_change(o, solved) -> float:
+    ref = np.sort(np.abs(o.in_phase_multipliers))
+    got = [np.max(np.abs(np.sort(np.abs(s.in_phase_multipliers)) - ref)) for s in solved
+           if s is not None and s.in_phase_multipliers is not None]
+    return float(max(got)) if got else math.nan
 
 
 def _in_phase_stable(o) -> bool:
@@ -186,4 +200,35 @@ def _in_phase_stable(o) -> bool:
     return bool(np.all(np.abs(np.delete(mu, int(np.argmin(np.abs(mu - 1))))) < 1))
 
 
-__all__ = ["TransverseChart", "transverse_chart"]
+def cycle_charts(system, params, chart, *, n_values: int = 13, n_segments: int = 4) -> list[dict]:
+    """The synchronous cycles born on the chart's simple in-phase Hopf curves, and their transverse chart.
+
+    For every Hopf curve of ``chart`` (a :class:`~stickslip.chart.SyncChart`) in the in-phase block
+    with a simple start (``on_axis == 1``), the cycle branch is continued in the first parameter
+    from the curve's point nearest the current value of the second (:func:`~stickslip.orbits.cycles_from_hopf`,
+    within the chart's range) and its cycles are charted over ``n_values`` values of the second
+    parameter spanning the chart (geometric on a log chart).
+
+    Returns
+    -------
+    list of dict
+        ``{"hopf": {name: value}, "branch": CycleBranch, "transverse": TransverseChart}`` per curve.
+    """
+    a, b = chart.names
+    ga, gb = chart.grid
+    values = np.geomspace(gb[0], gb[-1], n_values) if chart.log else np.linspace(gb[0], gb[-1], n_values)
+    now = parameter_mask(params, b)[1]
+    out = []
+    for c in chart.curves:
+        if c.kind != "hopf" or c.block != "in-phase" or c.on_axis > 1:
+            continue
+        i = int(np.argmin(np.abs(c.values[:, 1] - now)))
+        at = params.replace(**{b: float(c.values[i, 1])})
+        br = cycles_from_hopf(system, at, a, float(c.values[i, 0]), bounds=(float(ga[0]), float(ga[-1])),
+                              omega=float(c.omega[i]), n_segments=n_segments)
+        out.append({"hopf": {a: float(c.values[i, 0]), b: float(c.values[i, 1])}, "branch": br,
+                    "transverse": transverse_chart(system, at, br, b, values)})
+    return out
+
+
+__all__ = ["TransverseChart", "transverse_chart", "cycle_charts"]
