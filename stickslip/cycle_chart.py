@@ -6,11 +6,12 @@ of the motion within the synchronisation manifold) and anti-phase ones (transver
 :class:`~stickslip.orbits.PeriodicOrbit`, e.g. ``continue_orbit(...).orbits``), re-solves each by
 shooting (:func:`~stickslip.orbits.periodic_orbit`, seeded by the orbit itself) at every value of
 a second parameter, and counts its anti-phase multipliers outside the unit circle.  Where the
-count changes between two values the crossing is bisected (in log for a log axis) to ``tol``
-relative, and typed by the crossing multiplier: +1 (``branch_point``, a symmetry-breaking
+count changes between two values the crossing is bisected (in log for a log axis) to ``rtol``,
+and typed by the crossing multiplier: +1 (``branch_point``, a symmetry-breaking
 pitchfork of cycles), -1 (``period_doubling``) or a complex pair (``neimark_sacker``).  The
 curves of transverse-stability loss are thus sampled at the branch's cycles: between two
-cycles nothing is known.
+cycles nothing is known, and two crossings between the same two values of the second parameter
+that leave the count unchanged are not seen.
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ import numpy as np
 from .errors import ConvergenceError, ParameterError
 from .orbits import CycleBranch, cycles_from_hopf, parameter_mask, periodic_orbit
 from .params import Parameters
-from .support import check_number, html_pre
+from .support import check_integer, check_number, html_pre
 
 
 @dataclass
@@ -98,10 +99,12 @@ class _Cycle:
             int(np.count_nonzero(np.abs(o.anti_phase_multipliers) > 1))
 
 
-def _crossing(cyc: _Cycle, lo, hi, olo, ohi, log: bool, rtol: float) -> dict:
-    """Bisection in the second parameter between lo (orbit olo) and hi (ohi) on the count outside."""
+def _crossing(cyc: _Cycle, lo, hi, olo, ohi, log: bool, rtol: float, scale: float) -> dict:
+    """Bisection in the second parameter between lo (orbit olo) and hi (ohi) on the count outside,
+    to ``rtol`` relative to the value (log axis) or to ``scale`` (linear axis)."""
     n_lo = cyc.outside(olo)
-    while abs(hi - lo) > rtol * abs(hi):
+    width = (lambda a, b: rtol * abs(b)) if log else (lambda a, b: rtol * scale)
+    while abs(hi - lo) > width(lo, hi):
         mid = math.sqrt(lo * hi) if log else 0.5 * (lo + hi)
         om = cyc.at(mid)
         if om is None or cyc.outside(om) < 0:
@@ -117,7 +120,7 @@ def _crossing(cyc: _Cycle, lo, hi, olo, ohi, log: bool, rtol: float) -> dict:
     else:
         kind = "branch_point" if near.real > 0 else "period_doubling"
     return {"type": kind, "value": 0.5 * (lo + hi), "multiplier": [float(near.real), float(near.imag)],
-            "converged": bool(abs(hi - lo) <= rtol * abs(hi)), "transverse": True,
+            "converged": bool(abs(hi - lo) <= width(lo, hi)), "transverse": True,
             "outside_before": n_lo, "outside_after": cyc.outside(ohi), "bracket": [float(lo), float(hi)]}
 
 
@@ -141,7 +144,8 @@ def transverse_chart(system, params, orbits, name_b: str, values_b, *, name_a: s
     tol : float
         Shooting tolerance.
     rtol : float
-        Relative accuracy of a located crossing in ``name_b``.
+        Accuracy of a located crossing in ``name_b``: relative to the value on a log axis, to
+        max |values_b| on a linear one.
     groups : list, optional
         Synchronisation groups (default ``system.groups``).
 
@@ -180,7 +184,7 @@ def transverse_chart(system, params, orbits, name_b: str, values_b, *, name_a: s
                 modulus[i, j] = float(np.max(np.abs(s.anti_phase_multipliers)))
         for j in range(len(vb) - 1):
             if min(outside[i, j], outside[i, j + 1]) >= 0 and outside[i, j] != outside[i, j + 1]:
-                c = _crossing(cyc, vb[j], vb[j + 1], solved[j], solved[j + 1], log, rtol)
+                c = _crossing(cyc, vb[j], vb[j + 1], solved[j], solved[j + 1], log, rtol, float(np.max(np.abs(vb))))
                 crossings.append({name_a: float(va[i]), name_b: c.pop("value"), **c})
     inph = np.array([_in_phase_stable(o) for o in orbits])
     return TransverseChart((name_a, name_b), va, vb, np.array([o.period for o in orbits]), inph, outside, modulus,
@@ -200,14 +204,16 @@ def _in_phase_stable(o) -> bool:
     return bool(np.all(np.abs(np.delete(mu, int(np.argmin(np.abs(mu - 1))))) < 1))
 
 
-def cycle_charts(system, params, chart, *, n_values: int = 13, n_segments: int = 4) -> list[dict]:
+def cycle_charts(system, params, chart, *, n_values: int = 13, n_segments: int = 4, groups=None,
+                 rtol: float = 1e-6) -> list[dict]:
     """The synchronous cycles born on the chart's simple in-phase Hopf curves, and their transverse chart.
 
     For every Hopf curve of ``chart`` (a :class:`~stickslip.chart.SyncChart`) in the in-phase block
     with a simple start (``on_axis == 1``), the cycle branch is continued in the first parameter
     from the curve's point nearest the current value of the second (:func:`~stickslip.orbits.cycles_from_hopf`,
     within the chart's range) and its cycles are charted over ``n_values`` values of the second
-    parameter spanning the chart (geometric on a log chart).
+    parameter spanning the chart (geometric on a log chart); ``groups``: synchronisation groups
+    (default ``system.groups``); ``rtol``: see :func:`transverse_chart`.
 
     Returns
     -------
@@ -216,6 +222,7 @@ def cycle_charts(system, params, chart, *, n_values: int = 13, n_segments: int =
     """
     a, b = chart.names
     ga, gb = chart.grid
+    check_integer("n_values", n_values, low=2, high=1000)
     values = np.geomspace(gb[0], gb[-1], n_values) if chart.log else np.linspace(gb[0], gb[-1], n_values)
     now = parameter_mask(params, b)[1]
     out = []
@@ -225,9 +232,9 @@ def cycle_charts(system, params, chart, *, n_values: int = 13, n_segments: int =
         i = int(np.argmin(np.abs(c.values[:, 1] - now)))
         at = params.replace(**{b: float(c.values[i, 1])})
         br = cycles_from_hopf(system, at, a, float(c.values[i, 0]), bounds=(float(ga[0]), float(ga[-1])),
-                              omega=float(c.omega[i]), n_segments=n_segments)
+                              omega=float(c.omega[i]), n_segments=n_segments, groups=groups)
         out.append({"hopf": {a: float(c.values[i, 0]), b: float(c.values[i, 1])}, "branch": br,
-                    "transverse": transverse_chart(system, at, br, b, values)})
+                    "transverse": transverse_chart(system, at, br, b, values, groups=groups, rtol=rtol)})
     return out
 
 

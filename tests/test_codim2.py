@@ -218,3 +218,37 @@ def test_transverse_chart_of_coupled_stuart_landau_oscillators():
     want = ((dd > -0.5) & (dd < -0.2)) | (dd > 0)
     assert np.array_equal(tc.outside[0] == 0, want) and tc.in_phase_stable[0]
     assert json.loads(dumps(tc.to_dict()))["crossings"][0]["type"] == "neimark_sacker"
+
+
+def test_cycle_charts_from_the_chart_of_coupled_stuart_landau_oscillators():
+    """As above with z_j' = (mu + i w) z_j - ...: the in-phase Hopf line mu = 0 and the anti-phase
+    Hopf line mu = 2d (the origin's anti-phase block is mu - 2d + i (w - 2dc)) bound the chart;
+    the cycles |z|^2 = mu born on mu = 0 have the transverse block trace -2 mu - 4d and
+    determinant 4d (mu + d (1 + c^2)): with c = 2 the sampled crossings must lie on d = -mu/2
+    (a complex pair) and on d = 0 or d = -mu/5 (a real multiplier +1)."""
+    from stickslip.cycle_chart import cycle_charts
+
+    x1, y1, x2, y2, mu, w, d, c = sp.symbols("x1 y1 x2 y2 mu w d c")
+
+    def f(x, y, xo, yo):
+        r2, dx, dy = x**2 + y**2, xo - x, yo - y
+        return [mu * x - w * y - r2 * x + d * (dx - c * dy), mu * y + w * x - r2 * y + d * (c * dx + dy)]
+
+    s = build_system([x1, y1, x2, y2], f(x1, y1, x2, y2) + f(x2, y2, x1, y1), {mu: 0.5, w: 1.0, d: 0.1, c: 2.0})
+    groups = [["x1", "x2"], ["y1", "y2"]]
+    P = Parameters.defaults(s)
+    ch = sync_chart(s, P, "mu", (-0.3, 0.3), "d", (-0.3, 0.3), grid=(5, 5), groups=groups)
+    lines = sorted((cv.block, cv.kind) for cv in ch.curves)
+    assert lines == [("anti-phase", "hopf"), ("in-phase", "hopf")]
+    anti = next(cv for cv in ch.curves if cv.block == "anti-phase")
+    assert np.max(np.abs(anti.values[:, 0] - 2 * anti.values[:, 1])) < 1e-9
+    out = cycle_charts(s, P, ch, n_values=8, n_segments=1, groups=groups, rtol=1e-4)
+    assert len(out) == 1
+    tc = out[0]["transverse"]
+    assert np.all(tc.in_phase_change < 1e-8)  # d does not act within the synchronisation manifold
+    kinds = {q["type"] for q in tc.crossings}
+    assert kinds == {"neimark_sacker", "branch_point"}
+    for q in tc.crossings:
+        m, dv = q["mu"], q["d"]
+        target = [-m / 2] if q["type"] == "neimark_sacker" else [0.0, -m / 5]
+        assert min(abs(dv - t) for t in target) < 1e-4
