@@ -165,8 +165,9 @@ class _Problem:
 
     y = (x, a, b, v[, kappa]); a and b are log(value) for ``log`` parameters."""
 
-    def __init__(self, system, params: Parameters, names, kind: str, basis: np.ndarray, log) -> None:
-        self.system, self.kind, self.names, self.basis = system, kind, tuple(names), basis
+    def __init__(self, system, params: Parameters, names, kind: str, block: str | None, basis: np.ndarray,
+                 log) -> None:
+        self.system, self.kind, self.names, self.block, self.basis = system, kind, tuple(names), block, basis
         self.log = tuple(n in log for n in names)
         n, m = system.n_states, basis.shape[1]
         self.n, self.m = n, m
@@ -464,8 +465,7 @@ def _continue(kind: str, system, params, point, names, options, groups, guess) -
     at, fp, omega, subspace, fixed = _start_point(system, params, point, names, guess)
     p = at.vector()
     block, B, lam, q = _choose_block(system, fp.x, p, groups, kind, omega, subspace)
-    prob = _Problem(system, at, names, kind, B, opts.log)
-    prob.block = block
+    prob = _Problem(system, at, names, kind, block, B, opts.log)
     ab = [parameter_mask(at, n)[1] for n in names]
     ab = [math.log(v) if lg else v for v, lg in zip(ab, prob.log)]
     v = np.real(q) / np.linalg.norm(np.real(q)) if kind == "fold" else np.real(q / q[np.argmax(np.abs(q))])
