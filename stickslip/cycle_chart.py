@@ -33,7 +33,7 @@ class TransverseChart:
 
     ``periods`` (n_a,); ``in_phase_stable`` (n_a,): every in-phase multiplier but the trivial
     one inside; ``outside`` (n_a, n_b): anti-phase multipliers outside the unit circle (-1 where
-    shooting failed); ``max_modulus`` (n_a, n_b): the largest anti-phase |multiplier|;
+    shooting failed); ``max_modulus`` (n_a, n_b): the largest anti-phase modulus;
     ``in_phase_change`` (n_a,): the largest change over ``values_b`` of the sorted moduli of the
     in-phase multipliers (0 to round-off when the second parameter does not act within the
     synchronisation manifold, as k for the paper model: then the in-phase fold and NS of the
@@ -145,7 +145,7 @@ def transverse_chart(system, params, orbits, name_b: str, values_b, *, name_a: s
         Shooting tolerance.
     rtol : float
         Accuracy of a located crossing in ``name_b``: relative to the value on a log axis, to
-        max |values_b| on a linear one.
+        the largest absolute value of ``values_b`` on a linear one.
     groups : list, optional
         Synchronisation groups (default ``system.groups``).
 
