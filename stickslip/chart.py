@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import ndimage
@@ -236,9 +236,8 @@ def sync_chart(system, params, name_a: str, range_a: tuple[float, float], name_b
         params = Parameters.defaults(system, **(params or {}))
     names = (name_a, name_b)
     (lo_a, hi_a), (lo_b, hi_b), (n0, n1), log = _checked(names, range_a, range_b, grid, log, max_curves)
-    opts = CurveOptions(**{**(options.__dict__ if options else {}), "bounds": {name_a: (lo_a, hi_a),
-                                                                              name_b: (lo_b, hi_b)},
-                           "log": (name_b,) if log else ()}).checked(names)
+    opts = replace(options or CurveOptions(), bounds={name_a: (lo_a, hi_a), name_b: (lo_b, hi_b)},
+                   log=(name_b,) if log else ()).checked(names)
     groups = system.groups if groups is None else (groups or False)
     ga, gb = _axis(lo_a, hi_a, n0, False), _axis(lo_b, hi_b, n1, log)
     guess = np.zeros(system.n_states) if guess is None else system.check_state(guess, "guess")

@@ -264,7 +264,7 @@ class _Curve:
     """One side of a curve: its points and the codim-2 points between them."""
 
     def __init__(self, prob: _Problem, groups, opts: CurveOptions, W: np.ndarray) -> None:
-        self.prob, self.groups, self.opts, self.W = prob, groups, opts, W
+        self.prob, self.opts, self.W = prob, opts, W
         self.bases = symmetry_bases(prob.system.state_names, groups) if groups else None
         self.own = prob.block
 
@@ -286,8 +286,10 @@ class _Curve:
         return blocks
 
     def counts(self, y) -> dict:
-        scale = 1e-10 * (1 + max(np.max(np.abs(e)) if e.size else 0 for e in self.others(y).values()))
-        return {k: int(np.count_nonzero(e.real > scale)) for k, e in self.others(y).items()}
+        """Per block, its non-critical eigenvalues with real part > 1e-10 (1 + max|lambda|)."""
+        others = self.others(y)
+        scale = 1e-10 * (1 + max(np.max(np.abs(e)) if e.size else 0 for e in others.values()))
+        return {k: int(np.count_nonzero(e.real > scale)) for k, e in others.items()}
 
     def l1(self, y, gated: bool = True) -> float:
         """l1 at y; NaN where kappa <= 0, or (``gated``) where it is unresolved (its terms below
