@@ -189,6 +189,22 @@ def test_paper_model_hopf_curves_in_V0_and_k(system):
     assert len(one) == 1 and abs(one[0]["V0"] - v0) < 1e-8 and abs(one[0]["omega"] - anti.omega[mid]) < 1e-6
 
 
+def test_paper_model_degenerate_line_at_the_friction_minimum(system):
+    """At V0* = sqrt(alpha / (3 beta)) the friction slope -alpha + 3 beta V0^2 vanishes (tanh(V0/eps)
+    is saturated), the linearisation is conservative and all four in-phase pairs cross at once.
+    Each pair's Hopf curve must be the line V0 = V0* (closed form) and be flagged degenerate."""
+    import stickslip as ss
+
+    P = Parameters.defaults(system).replace(k=0.03)
+    vstar = float(np.sqrt(P["alpha"] / (3 * P["beta"])))
+    rec = next(q for q in continuation(system, P, "V0", 0.03, 0.04, n=3).bifurcations if q["subspace"] == "in-phase")
+    assert rec["crossing"] == 8
+    opts = ss.CurveOptions(bounds={"V0": (0.03, 0.04), "k": (0.02, 0.05)})
+    curve = ss.continue_hopf(system, P, {**rec, "omega": 2 * np.pi * rec["frequencies"][0]}, ("V0", "k"), options=opts)
+    assert curve.block == "in-phase" and curve.on_axis >= 4 and "degenerate start" in repr(curve)
+    assert np.max(np.abs(curve.values[:, 0] - vstar)) < 1e-6 and np.ptp(curve.values[:, 1]) > 0.02
+
+
 def test_transverse_chart_of_coupled_stuart_landau_oscillators():
     """z_j' = (1 + i w) z_j - |z_j|^2 z_j + d (1 + i c) (z_k - z_j): the synchronous cycle |z| = 1 does
     not depend on d.  Closed form (derived with z = e^{i w t}, w = z u, u = rho + i theta): the

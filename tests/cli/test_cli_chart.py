@@ -9,18 +9,17 @@ from stickslip.cli import main
 
 
 def test_chart_json_and_plot(tmp_path, capsys):
-    """A small window of (V0, k) inside the region the full chart finds stable in both blocks
-    (V0* = sqrt(alpha / (3 beta)) < V0 < the anti-phase curve, k above the anti-phase line
-    k = 0.01406): the in-phase line V0* and the horizontal anti-phase Hopf line bound it; each
-    cell's code is checked against the eigenvalues of a fresh fixed-point solve."""
+    """A small window of (V0, k) across the anti-phase Hopf line k = 0.01406 (the full chart finds
+    it at every V0) and right of V0* = sqrt(alpha / (3 beta)): each cell's code is checked against
+    the eigenvalues of a fresh fixed-point solve, the line against a one-parameter bisection in k."""
     import stickslip as ss
 
     png = tmp_path / "chart.png"
-    rc = main(["chart", "--V0", "0.03", "0.045", "--k", "0.01", "0.03", "--grid", "4", "3", "--json",
+    rc = main(["chart", "--V0", "0.04", "0.05", "--k", "0.01", "0.02", "--grid", "3", "3", "--json",
                "--plot", str(png)])
     assert rc == 0
     d = json.loads(capsys.readouterr().out)
-    assert png.stat().st_size > 10_000 and d["names"] == ["V0", "k"] and not d["log"]
+    assert png.stat().st_size > 10_000 and d["names"] == ["V0", "k"] and not d["log"] and d["cycles"] == []
     s = ss.System.load()
     P = ss.Parameters.defaults(s)
     for i, k in enumerate(d["k"]):
@@ -28,12 +27,12 @@ def test_chart_json_and_plot(tmp_path, capsys):
             fp = ss.fixed_points(s, P.replace(V0=v, k=k), n_random=0)[0]
             want = 2 * (fp.in_phase_eigenvalues.real.max() > 0) + (fp.anti_phase_eigenvalues.real.max() > 0)
             assert d["codes"][i][j] == want
-    vstar = np.sqrt(P["alpha"] / (3 * P["beta"]))
-    lines = [c for c in d["curves"] if c["block"] == "in-phase"]
-    assert lines and all(abs(v - vstar) < 1e-6 for c in lines for v in c["V0"])
-    flat = [c for c in d["curves"] if c["block"] == "anti-phase" and np.ptp(c["k"]) < 1e-9]
-    assert flat and abs(flat[0]["k"][0] - 0.0140563) < 1e-6
-    assert d["stable_everywhere"] and d["stable_everywhere"][0]["V0"][0] > vstar
+    assert [c["block"] for c in d["curves"]] == ["anti-phase"]
+    line = d["curves"][0]
+    assert np.ptp(line["k"]) < 1e-9 and min(line["V0"]) <= 0.04 and max(line["V0"]) >= 0.05
+    one = ss.continuation(s, P.replace(V0=0.045), "k", 0.012, 0.016, n=3, tol=1e-10).bifurcations
+    assert len(one) == 1 and abs(one[0]["k"] - line["k"][0]) < 1e-8
+    assert d["stable_everywhere"] and d["stable_everywhere"][0]["k"][0] > line["k"][0]
 
 
 def test_chart_bad_range_is_an_error(capsys):
