@@ -268,3 +268,22 @@ def test_cycle_charts_from_the_chart_of_coupled_stuart_landau_oscillators():
         m, dv = q["mu"], q["d"]
         target = [-m / 2] if q["type"] == "neimark_sacker" else [0.0, -m / 5]
         assert min(abs(dv - t) for t in target) < 1e-4
+
+
+def test_fold_of_cycles_born_at_the_bautin_point_sampled():
+    """The same shifted Bautin normal form: its cycles rho^2 = u solve mu + c u - u^2 = 0, so for
+    c = b2 - 1/2 > 0 (l1 > 0, past the generalized Hopf point) the subcritical cycles fold at
+    c^2 + 4 mu = 0, i.e. b1 = -b2^2 - (b2 - 1/2)^2 / 4 (closed form): the fold-of-cycles curve born
+    tangentially at (b1, b2) = (-1/4, 1/2).  Sampled at two values of b2 by cycle continuation
+    from the Hopf curve b1 = -b2^2 (not continued in two parameters)."""
+    from stickslip.orbits import cycles_from_hopf
+
+    x, y, b1, b2 = sp.symbols("x y b1 b2")
+    r2, mu, c = x**2 + y**2, b1 + b2**2, b2 - sp.Rational(1, 2)
+    s = build_system([x, y], [mu * x - y + c * x * r2 - x * r2**2, x + mu * y + c * y * r2 - y * r2**2],
+                     {b1: -1.0, b2: 0.0})
+    for v2 in (0.7, 0.9):
+        P = Parameters.defaults(s).replace(b2=v2)
+        br = cycles_from_hopf(s, P, "b1", -v2**2, bounds=(-v2**2 - 0.2, -v2**2 + 0.2), n_segments=1)
+        folds = [q for q in br.bifurcations if q["type"] == "fold"]
+        assert len(folds) == 1 and abs(folds[0]["b1"] - (-v2**2 - (v2 - 0.5) ** 2 / 4)) < 1e-6
