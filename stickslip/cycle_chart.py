@@ -171,24 +171,24 @@ def transverse_chart(system, params, orbits, name_b: str, values_b, *, name_a: s
     mask_a, mask_b = parameter_mask(params, name_a)[0], parameter_mask(params, name_b)[0]
     log = bool(vb[0] > 0 and np.allclose(np.diff(np.log(vb)), np.log(vb[1] / vb[0])))
     va = np.array([float(np.asarray(o.params)[mask_a][0]) for o in orbits])
-    outside = np.full((len(orbits), len(vb)), -1)
-    modulus = np.full((len(orbits), len(vb)), np.nan)
-    crossings, change = [], np.zeros(len(orbits))
-    for i, o in enumerate(orbits):
-        cyc = _Cycle(system, o, mask_b, tol, groups)
-        solved = [cyc.at(v) for v in vb]
-        change[i] = _in_phase_change(o, solved)
-        for j, s in enumerate(solved):
-            outside[i, j] = cyc.outside(s)
-            if s is not None and s.anti_phase_multipliers is not None:
-                modulus[i, j] = float(np.max(np.abs(s.anti_phase_multipliers)))
-        for j in range(len(vb) - 1):
-            if min(outside[i, j], outside[i, j + 1]) >= 0 and outside[i, j] != outside[i, j + 1]:
-                c = _crossing(cyc, vb[j], vb[j + 1], solved[j], solved[j + 1], log, rtol, float(np.max(np.abs(vb))))
-                crossings.append({name_a: float(va[i]), name_b: c.pop("value"), **c})
+    rows = [_row(_Cycle(system, o, mask_b, tol, groups), vb, log, rtol) for o in orbits]
+    crossings = [{name_a: float(v), name_b: c.pop("value"), **c} for v, r in zip(va, rows) for c in r[2]]
     inph = np.array([_in_phase_stable(o) for o in orbits])
-    return TransverseChart((name_a, name_b), va, vb, np.array([o.period for o in orbits]), inph, outside, modulus,
-                           crossings, time.perf_counter() - t0, change)
+    return TransverseChart((name_a, name_b), va, vb, np.array([o.period for o in orbits]), inph,
+                           np.array([r[0] for r in rows]), np.array([r[1] for r in rows]), crossings,
+                           time.perf_counter() - t0, np.array([r[3] for r in rows]))
+
+
+def _row(cyc: _Cycle, vb: np.ndarray, log: bool, rtol: float) -> tuple:
+    """One cycle over ``vb``: (count outside, largest anti-phase modulus, crossings, in-phase change)."""
+    solved = [cyc.at(v) for v in vb]
+    outside = np.array([cyc.outside(s) for s in solved])
+    modulus = np.array([float(np.max(np.abs(s.anti_phase_multipliers)))
+                        if s is not None and s.anti_phase_multipliers is not None else np.nan for s in solved])
+    crossings = [_crossing(cyc, vb[j], vb[j + 1], solved[j], solved[j + 1], log, rtol, float(np.max(np.abs(vb))))
+                 for j in range(len(vb) - 1)
+                 if min(outside[j], outside[j + 1]) >= 0 and outside[j] != outside[j + 1]]
+    return outside, modulus, crossings, _in_phase_change(cyc.orbit, solved)
 
 
 def _in_phase_change(o, solved) -> float:
