@@ -66,13 +66,19 @@ CROSSING_MARKS = {"branch_point": "x", "period_doubling": "v", "neimark_sacker":
 
 
 def _cycles(ax, entry: Mapping, a: str, b: str) -> None:
+    seen = {t.get_label() for t in ax.lines}
     for q in entry["branch"]["bifurcations"]:
         if q["type"] in ("fold", "neimark_sacker") and not q.get("transverse"):
-            ax.axvline(q[a], color="tab:green", ls=":", lw=1.0)
+            label = "synchronous cycles: LPC / NS (in-phase)"
+            ax.axvline(q[a], color="tab:green", ls=":", lw=1.0, label=None if label in seen else label)
+            seen.add(label)
             ax.annotate("LPC" if q["type"] == "fold" else "NS", (q[a], 1.0), xycoords=("data", "axes fraction"),
                         fontsize=6, rotation=90, va="top", ha="right")
     for q in entry["transverse"]["crossings"]:
-        ax.plot(q[a], q[b], CROSSING_MARKS[q["type"]], ms=3.5, color="tab:green", mfc="none")
+        label = f"synchronous cycles: transverse {q['type'].replace('_', ' ')} (sampled)"
+        ax.plot(q[a], q[b], CROSSING_MARKS[q["type"]], ms=3.5, color="tab:green", mfc="none",
+                label=None if label in seen else label)
+        seen.add(label)
 
 
 __all__ = ["sync_chart_figure"]

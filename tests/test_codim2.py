@@ -268,6 +268,12 @@ def test_cycle_charts_from_the_chart_of_coupled_stuart_landau_oscillators():
         m, dv = q["mu"], q["d"]
         target = [-m / 2] if q["type"] == "neimark_sacker" else [0.0, -m / 5]
         assert min(abs(dv - t) for t in target) < 1e-4
+    from stickslip.chart_plots import sync_chart_figure
+
+    entry = json.loads(dumps({"branch": out[0]["branch"].to_dict(), "transverse": tc.to_dict()}))
+    fig = sync_chart_figure(json.loads(dumps(ch.to_dict())), cycles=[entry])
+    marks = [ln for ln in fig.axes[0].lines if ln.get_color() == "tab:green" and ln.get_marker() in ("x", "D")]
+    assert len(marks) == len(tc.crossings)
 
 
 def test_fold_of_cycles_born_at_the_bautin_point_sampled():
