@@ -464,6 +464,8 @@ def _continue(kind: str, system, params, point, names, options, groups, guess) -
     names = _check_names(params, names)
     opts = (options or CurveOptions()).checked(names)
     groups = system.groups if groups is None else (groups or None)
+    if isinstance(point, dict) and point.get("type", kind) != kind:
+        raise ParameterError(f"point is a {point['type']!r} record; continue_{kind} needs a {kind!r} one")
     at, fp, omega, subspace, fixed = _start_point(system, params, point, names, guess)
     p = at.vector()
     block, B, lam, q = _choose_block(system, fp.x, p, groups, kind, omega, subspace)

@@ -152,6 +152,8 @@ def test_bad_input_is_named():
         continue_hopf(s, P, point, ("a", "b"), options=CurveOptions(bounds={"a": (2.0, 1.0)}))
     with pytest.raises(ParameterError, match="ds="):
         continue_hopf(s, P, point, ("a", "b"), options=CurveOptions(ds=-1.0))
+    with pytest.raises(ParameterError, match="continue_fold needs a 'fold'"):
+        continue_fold(s, P, point, ("a", "b"))
     with pytest.raises(ParameterError, match="point="):
         continue_hopf(s, P, {"c": 1.0}, ("a", "b"))
     with pytest.raises(ParameterError, match="range of b"):
