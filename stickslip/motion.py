@@ -55,10 +55,16 @@ MAX_SAMPLES = 50_000
 ESCAPE_NEAR = 0.5
 #: section points recurring to this fraction of their range are worth a shooting attempt
 NEAR_RECURRENCE = 1e-3
+#: two chaotic sets (or tori) are one when every state's time average agrees within this fraction of
+#: its standard deviation (the window averages of one ergodic set differ by far less)
+FEATURE_MATCH = 0.25
+#: a member whose end state lies within this fraction of the scale of a stable orbit already found,
+#: with a matching section return time, is on that orbit (no second shooting)
+ON_KNOWN_ORBIT = 1e-6
 
 
 @dataclass
-class _Member:
+class Member:
     """One start of the ensemble and what is known of it so far."""
 
     index: int
@@ -71,7 +77,9 @@ class _Member:
     orbit: object = None
     chaotic_since: float | None = None
     evidence: dict | None = None
-    mean: np.ndarray | None = None
+    mean: np.ndarray | None = None  # the last window's time average of every state
+    spread: np.ndarray | None = None  # and its standard deviation (a chaotic set's features)
+    sync: float | None = None  # the largest synchronisation error |x_I - x_II| over the last window's last quarter
     place: np.ndarray | None = None  # the equilibrium a member settled on, or its orbit's time average
     period: float | None = None  # of the periodic orbit it settled on (tau)
     lines: dict | None = None  # the spectral line structure of its last window (evidence.torus_lines)
@@ -103,8 +111,9 @@ class _Member:
 
 
 @dataclass(frozen=True)
-class _Context:
-    """What every judgement of one ensemble needs: the model, parameters and the options."""
+class Evidence:
+    """What every judgement of a set of starts needs: the model, parameters and the options
+    (:func:`decide_starts`), and the stable orbits found so far."""
 
     system: System
     p: np.ndarray
@@ -116,6 +125,10 @@ class _Context:
     box: float
     chaos_span: float
     n_exponents: int
+    pooled: bool = True  # members share one ensemble of exponents (perturbations of one start)
+    known: list = field(default_factory=list)  # stable orbits found so far: (member, one period's samples)
+    budget: float = DEFAULT_BUDGET  # tau per member
+    settle_escape: bool = True  # escaping an equilibrium at its eigenvalue's rate decides (else: run on)
 
 
 @dataclass
@@ -168,7 +181,7 @@ class RegimeResult:
                 f"<table><tr><th>members</th><th>object</th></tr>{rows}</table>")
 
 
-def _starts(system: System, x0, members: int, perturbation: float, seed: int) -> tuple[list, bool]:
+def _starts(system: System, x0, members: int, perturbation: float, seed: int) -> list:
     """The start and ``members - 1`` perturbations of it (max-norm ``perturbation``); symmetric
     ones (kept on the manifold) when the start is exactly synchronous."""
     x = system.check_state(x0, "x0").copy()
@@ -181,7 +194,7 @@ def _starts(system: System, x0, members: int, perturbation: float, seed: int) ->
         if sync:
             d = 0.5 * (d + d[perm])
         out.append(x + perturbation * d / np.max(np.abs(d)))
-    return out, sync
+    return out
 
 
 def _record_every(h: float, span: float, record_every: int) -> tuple[int, int]:
@@ -191,7 +204,7 @@ def _record_every(h: float, span: float, record_every: int) -> tuple[int, int]:
     return steps - steps % every if steps >= every else every, every
 
 
-def _run_window(ctx: _Context, active: list[_Member], span: float, record_every: int) -> dict:
+def _run_window(ctx: Evidence, active: list[Member], span: float, record_every: int) -> dict:
     """Every active member over ``span`` tau in one batch of the lanes kernel; a member that turns
     non-finite is settled "unbounded" and the others run again."""
     steps, every = _record_every(ctx.h, span, record_every)
@@ -217,7 +230,7 @@ def _run_window(ctx: _Context, active: list[_Member], span: float, record_every:
     return {}
 
 
-def _settle(m: _Member, label: Label, tau: float) -> None:
+def _settle(m: Member, label: Label, tau: float) -> None:
     m.label, m.settled, m.settled_at = label, True, float(tau)
     m.windows.append([m.t, float(tau), label.text])
 
@@ -243,10 +256,12 @@ def _stationary(traj) -> bool:
     return bool(np.all((b[big] <= 2 * a[big]) & (a[big] <= 2 * b[big])))
 
 
-def _try_orbit(ctx: _Context, m: _Member, traj, period: float) -> bool:
+def _try_orbit(ctx: Evidence, m: Member, traj, period: float) -> bool:
     """Shoot for the periodic orbit the window's section points recur on (multiple shooting, a
     segment per ~100 tau of ``period``); settle ``m`` on it when stable."""
     sec = (m.evidence or {}).get("section") or {}
+    if _on_known_orbit(ctx, m, traj, sec):
+        return True
     try:
         orbit = orbit_from_run(ctx.system, ctx.p, traj=traj, max_multiple=MAX_PERIOD, rtol=1e-3, tol=1e-10,
                                n_segments=max(1, int(period // 100)))
@@ -265,9 +280,11 @@ def _try_orbit(ctx: _Context, m: _Member, traj, period: float) -> bool:
     if speed < 1e-6 * (1.0 + float(np.max(np.abs(orbit.x0)))) or not _in_space_stable(orbit, ctx.synchronous):
         return False  # an equilibrium passed off as an orbit (|f| T ~ 0), or an unstable orbit
     m.orbit, m.period = orbit, float(orbit.period)
-    steps = max(1, int(round(orbit.period / ctx.h)))
-    one = simulate(ctx.system, ctx.p, x0=orbit.x0, t_end=steps * ctx.h, h=ctx.h, record_every=1, quiet=True)
+    steps = max(1, int(np.ceil(orbit.period / ctx.h)))  # a step dividing the period: spectrally exact averages
+    one = simulate(ctx.system, ctx.p, x0=orbit.x0, t_end=orbit.period, h=orbit.period / steps, record_every=1,
+                   quiet=True)
     m.place = one.x[:-1].mean(axis=0)  # the orbit's time average: a phase-free place to tell orbits apart
+    ctx.known.append((m, one.x))
     mu = np.abs(np.asarray(orbit.in_phase_multipliers if ctx.synchronous and orbit.synchronous
                            else orbit.multipliers, complex))
     lead = np.sort(mu)[-2] if mu.size > 1 else 0.0
@@ -279,7 +296,35 @@ def _try_orbit(ctx: _Context, m: _Member, traj, period: float) -> bool:
     return True
 
 
-def _judge(ctx: _Context, m: _Member, traj) -> bool:
+def _path_distance(path: np.ndarray, x: np.ndarray) -> float:
+    """Max-norm distance from ``x`` to the polyline through the samples ``path`` (near its closest sample)."""
+    i = int(np.argmin(np.max(np.abs(path - x), axis=1)))
+    best = float(np.max(np.abs(path[i] - x)))
+    for a, b in ((i - 1, i), (i, i + 1)):
+        if 0 <= a and b < len(path):
+            d = path[b] - path[a]
+            s = float(np.clip(np.dot(x - path[a], d) / max(float(np.dot(d, d)), 1e-300), 0.0, 1.0))
+            best = min(best, float(np.max(np.abs(path[a] + s * d - x))))
+    return best
+
+
+def _on_known_orbit(ctx: Evidence, m: Member, traj, sec: dict) -> bool:
+    """Settle ``m`` on a stable orbit another member found, when its window ends within
+    :data:`ON_KNOWN_ORBIT` of that orbit's path and its section return time matches the period."""
+    end = traj.x[-1]
+    for other, path in ctx.known:
+        near = _path_distance(path, end) <= ON_KNOWN_ORBIT * (1.0 + float(np.max(np.abs(path))))
+        t_ret = sec.get("return_time") or 0.0
+        if near and t_ret and abs(t_ret - other.period) <= 1e-3 * other.period:
+            m.orbit, m.period, m.place = other.orbit, other.period, other.place
+            _settle(m, Label("periodic", other.label.text, "periodic", f"{other.label.basis}; this start ends within "
+                             f"{ON_KNOWN_ORBIT:g} of the scale of the orbit member {other.index} computed, with the "
+                             f"same section return time"), float(traj.t[-1]))
+            return True
+    return False
+
+
+def _judge(ctx: Evidence, m: Member, traj) -> bool:
     """Rules 1-3 on one window of member ``m`` (settling it when they decide); True when only the
     exponents can decide."""
     end = float(traj.t[-1])
@@ -312,7 +357,7 @@ def _judge(ctx: _Context, m: _Member, traj) -> bool:
     elif label.regime == "transient" and label.attractor == "fixed point" and _matches(dist, eq):
         _settle(m, Label("fixed point", f"fixed point (converging at {dist['rate']:+.2e} per tau, matching "
                          f"its eigenvalue)", "fixed point", label.basis), end)
-    elif label.regime == "escaping" and _matches(dist, eq) and \
+    elif label.regime == "escaping" and ctx.settle_escape and _matches(dist, eq) and \
             dist["end"] < ESCAPE_NEAR * (1.0 + float(np.max(np.abs(eq["x"])))):
         _settle(m, label, end)
     elif label.attractor == "periodic" or label.regime == "undecided":
@@ -322,7 +367,7 @@ def _judge(ctx: _Context, m: _Member, traj) -> bool:
     return False
 
 
-def _run_exponents(ctx: _Context, needing: list[_Member], starts: dict, span: float) -> None:
+def _run_exponents(ctx: Evidence, needing: list[Member], starts: dict, span: float) -> None:
     """The window's exponents of the members only they can decide (in lanes, from the window's
     start states, each tangent run going on from the last window's), accumulated over windows after
     the first (which aligns the columns); a member's chaos is dated from the first window whose own
@@ -345,7 +390,7 @@ def _run_exponents(ctx: _Context, needing: list[_Member], starts: dict, span: fl
             m.accumulate("transverse", r.exponents, r.stderr, span)
 
 
-def ensemble_exponents(members: list[_Member], key: str = "exponents") -> dict | None:
+def ensemble_exponents(members: list[Member], key: str = "exponents") -> dict | None:
     """Mean over the members of their exponents (1/tau), the ensemble's standard error, the
     members' block errors (root mean square) and ``stderr`` = the larger of the ensemble's and the
     block errors over sqrt(members), which decides."""
@@ -368,7 +413,7 @@ def _exponent_text(ens: dict, names=("lambda1", "lambda2", "lambda3")) -> str:
     return ", ".join(f"{n} = {a:+.4f} ± {b:.4f}" for n, a, b in zip(names, v, se))
 
 
-def _torus(m: _Member) -> bool:
+def _torus(m: Member) -> bool:
     """Positive evidence of a torus in the member's last window: two incommensurate spectral lines
     and section points that do not recur within MAX_PERIOD crossings."""
     sec = (m.evidence or {}).get("section") or {}
@@ -376,7 +421,7 @@ def _torus(m: _Member) -> bool:
         and (sec.get("spread") or 0.0) > PERIODIC_TOL
 
 
-def _exponent_group(ctx: _Context, group: list[_Member]) -> None:
+def _exponent_group(ctx: Evidence, group: list[Member]) -> None:
     """Decide the members only exponents can decide, from the ensemble's exponents: chaos settles
     once resolved and sustained over ``chaos_span``; a torus on resolved zeros with its lines."""
     ens = ensemble_exponents(group)
@@ -408,29 +453,35 @@ def _exponent_group(ctx: _Context, group: list[_Member]) -> None:
             m.label = Label("undecided", f"undecided ({why}: {_exponent_text(ens)})", "undecided", what)
 
 
-def _key(m: _Member) -> str:
+def object_kind(m: Member) -> str:
+    """What member ``m`` is on: its label's attractor ("fixed point", "periodic", a chaotic set...)
+    or, without one, its regime ("unbounded", "escaping", "undecided")."""
     lab = m.label
     return "undecided" if lab is None else lab.attractor if lab.attractor not in ("none", "undecided") else lab.regime
 
 
-def _same_object(a: _Member, b: _Member) -> bool:
+def same_object(a: Member, b: Member) -> bool:
     """Two members on one object: the same category and, for equilibria and orbits, the same place
-    (the equilibrium, or the time averages of the last window, within 1e-4 of the scale) and period (1e-4)."""
-    if _key(a) != _key(b):
+    (the equilibrium, or the time averages of the last window, within 1e-4 of the scale) and period
+    (1e-4); for chaotic sets and tori, time averages within :data:`FEATURE_MATCH` of the larger
+    standard deviation in every state."""
+    if object_kind(a) != object_kind(b):
         return False
-    if _key(a) not in ("fixed point", "periodic"):
+    if object_kind(a) in ("chaotic", "hyperchaotic", "quasi-periodic") and a.spread is not None and b.spread is not None:
+        return _same_features(a, b)
+    if object_kind(a) not in ("fixed point", "periodic"):
         return True
     pa, pb = (a.place, b.place) if a.place is not None and b.place is not None else (a.mean, b.mean)
     scale = 1.0 + max(float(np.max(np.abs(pa))), float(np.max(np.abs(pb))))
     if float(np.max(np.abs(pa - pb))) > 1e-4 * scale:
         return False
-    return _key(a) != "periodic" or (a.period is None) == (b.period is None) and (
+    return object_kind(a) != "periodic" or (a.period is None) == (b.period is None) and (
         a.period is None or abs(a.period - b.period) <= 1e-4 * a.period)
 
 
-def _object_name(m: _Member, names) -> str:
+def object_name(m: Member, names) -> str:
     """A short name of what member ``m`` settled on (or does at the budget)."""
-    key = _key(m)
+    key = object_kind(m)
     if key == "fixed point" and m.place is not None:
         return "a fixed point at (" + ", ".join(f"{n} = {v:.4g}" for n, v in list(zip(names, m.place))[:3]) + ", ...)"
     if key == "periodic" and m.period is not None:
@@ -438,10 +489,10 @@ def _object_name(m: _Member, names) -> str:
     return m.label.text if m.label is not None else "undecided"
 
 
-def _groups(members: list[_Member]) -> list[list[_Member]]:
-    out: list[list[_Member]] = []
+def group_members(members: list[Member]) -> list[list[Member]]:
+    out: list[list[Member]] = []
     for m in members:
-        g = next((g for g in out if _same_object(g[0], m)), None)
+        g = next((g for g in out if same_object(g[0], m)), None)
         if g is None:
             out.append([m])
         else:
@@ -449,16 +500,16 @@ def _groups(members: list[_Member]) -> list[list[_Member]]:
     return sorted(out, key=len, reverse=True)
 
 
-def _group_text(g: list[_Member], total: int, names) -> str:
+def _group_text(g: list[Member], total: int, names) -> str:
     """"6 of 8 settle on <object> by tau = T" (or "... still <label> at the budget")."""
     if not all(x.settled for x in g):
-        return f"{len(g)} of {total} still {_object_name(g[0], names)} at the budget"
+        return f"{len(g)} of {total} still {object_name(g[0], names)} at the budget"
     last = max(x.settled_at or 0.0 for x in g)
-    verb = "settle on" if _key(g[0]) in ("fixed point", "periodic") else "are"
-    return f"{len(g)} of {total} {verb} {_object_name(g[0], names)} by tau = {last:.6g}"
+    verb = "settle on" if object_kind(g[0]) in ("fixed point", "periodic") else "are"
+    return f"{len(g)} of {total} {verb} {object_name(g[0], names)} by tau = {last:.6g}"
 
 
-def _overall(members: list[_Member], groups: list[list[_Member]], names) -> Label:
+def _overall(members: list[Member], groups: list[list[Member]], names) -> Label:
     """The ensemble's label: one object for all -> its label; objects and chaos, or objects reached
     after chaos -> a chaotic transient; several objects -> multistable; else the largest group's."""
     texts = "; ".join(_group_text(g, len(members), names) for g in groups)
@@ -473,7 +524,7 @@ def _overall(members: list[_Member], groups: list[list[_Member]], names) -> Labe
             return Label("escaping", f"{lab.text}; still escaping at the budget", "none", f"{lab.basis}; {texts}")
         return Label("undecided", f"undecided at the budget ({lab.text})", "undecided", f"{lab.basis}; {texts}")
     lab = settled[0][0].label  # the largest group that is decided speaks; the others are listed
-    if len(objects) == 1 and _key(objects[0][0]) == "unbounded" and len(groups) == 1:
+    if len(objects) == 1 and object_kind(objects[0][0]) == "unbounded" and len(groups) == 1:
         return Label("unbounded", lab.text + (" after a chaotic phase" if history else ""), "none",
                      f"{lab.basis}; {texts}")
     if objects and (chaotic or history):
@@ -490,7 +541,7 @@ def _overall(members: list[_Member], groups: list[list[_Member]], names) -> Labe
     return Label(lab.regime, f"{lab.text} ({texts})", lab.attractor, f"{lab.basis}; {texts}")
 
 
-def _transverse_state(ctx: _Context, label: Label, members: list[_Member]) -> tuple[str, str]:
+def transverse_state(ctx: Evidence, label: Label, members: list[Member]) -> tuple[str, str]:
     """("stable" | "unstable" | "undecided", basis) of the synchronisation of a synchronous motion:
     the equilibrium's anti-phase eigenvalues, the orbit's anti-phase multipliers or the ensemble's
     largest transverse exponent."""
@@ -513,17 +564,44 @@ def _transverse_state(ctx: _Context, label: Label, members: list[_Member]) -> tu
                   f"{ens['members']})"
 
 
-def _check_options(system, budget, members, perturbation, window, record_every, tol, confidence, box,
-                   chaos_span, n_exponents) -> tuple:
+def decide_starts(system: System, params, starts, *, pooled: bool = False, budget: float = DEFAULT_BUDGET,
+                  t_transient: float = 0.0, window: float = 2000.0, h: float = 1e-3, record_every: int = 10,
+                  section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE, box: float = 1e3,
+                  chaos_span: float | None = None, n_exponents: int = 3,
+                  settle_escape: bool = True, known: list | None = None) -> tuple[Evidence, list[Member], str]:
+    """Run every start, in lanes batches, window after window until its motion is decided or the
+    budget is spent (the rules of :func:`regime`, whose options these are).
+
+    ``pooled``: the starts are perturbations of one start and share one ensemble of exponents;
+    otherwise each start's own exponents (with their block errors) decide it.  The starts count as
+    synchronous when every one of them is exactly synchronous.  ``settle_escape=False`` runs a
+    start escaping an equilibrium on until it reaches what it escapes to.  ``known``: stable orbits
+    found at the same parameters before (``Evidence.known`` of an earlier call).  Returns the evidence context, the
+    members (one per start, in order) and why the loop stopped.
+    """
+    p = system.check_parameters(params)
+    h = system.check_step(h)
     budget = check_number("budget", budget, low=0, low_open=True)
-    members = check_integer("members", members, low=1, high=64)
-    perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
     window = check_number("window", min(window, budget), low=0, low_open=True)
     chaos_span = check_number("chaos_span", budget / 10 if chaos_span is None else chaos_span, low=0, high=budget)
-    return (budget, members, perturbation, window, check_integer("record_every", record_every, low=1),
-            check_number("tol", tol, low=0, low_open=True), check_number("confidence", confidence, low=1),
-            check_number("box", box, low=0, low_open=True), chaos_span,
-            min(check_integer("n_exponents", n_exponents, low=2), system.n_states))
+    t_transient = check_number("t_transient", t_transient, low=0, high=budget)
+    xs = [system.check_state(x, f"starts[{i}]") for i, x in enumerate(starts)]
+    sync = bool(system.groups) and all(
+        float(sync_error(system.state_names, system.groups, x[None, :])[0]) == 0.0 for x in xs)
+    ctx = Evidence(system, p, h, tuple(section) if section else default_section(system), sync,
+                   check_number("tol", tol, low=0, low_open=True), check_number("confidence", confidence, low=1),
+                   check_number("box", box, low=0, low_open=True), chaos_span,
+                   min(check_integer("n_exponents", n_exponents, low=2), system.n_states), pooled, list(known or []),
+                   budget, settle_escape)
+    ms = [Member(i, x.copy()) for i, x in enumerate(xs)]
+    if t_transient > 0:
+        _advance(ctx, ms, t_transient)
+    stopped = _evidence_loop(ctx, ms, window, budget, check_integer("record_every", record_every, low=1))
+    for m in ms:
+        if object_kind(m) == "fixed point":
+            eq = (m.evidence or {}).get("equilibrium")  # already solved by gather; not again
+            m.place = m.x.copy() if eq is None else np.asarray(eq["x"], float)
+    return ctx, ms, stopped
 
 
 def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDGET, members: int = 8,
@@ -569,43 +647,38 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
         The label, each member's label and span, the groups, the ensemble exponents, why it stopped.
     """
     t_cpu = time.process_time()
-    p = system.check_parameters(params)
-    h = system.check_step(h)
-    budget, members, perturbation, window, record_every, tol, confidence, box, chaos_span, n_exponents = \
-        _check_options(system, budget, members, perturbation, window, record_every, tol, confidence, box,
-                       chaos_span, n_exponents)
-    t_transient = check_number("t_transient", t_transient, low=0, high=budget)
-    starts, sync = _starts(system, x0, members, perturbation, seed)
-    ctx = _Context(system, p, h, tuple(section) if section else default_section(system), sync, tol, confidence, box,
-                   chaos_span, n_exponents)
-    ms = [_Member(i, x) for i, x in enumerate(starts)]
-    if t_transient > 0:
-        _advance(ctx, ms, t_transient)
-    stopped = _evidence_loop(ctx, ms, window, budget, record_every)
-    return _result(ctx, ms, budget, stopped, time.process_time() - t_cpu,
-                   {"x0": starts[0], "perturbation": perturbation, "seed": seed, "h": h, "t_transient": t_transient,
-                    "parameters": dict(zip(system.parameter_names, map(float, p)))})
+    members = check_integer("members", members, low=1, high=64)
+    perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
+    starts = _starts(system, x0, members, perturbation, seed)
+    ctx, ms, stopped = decide_starts(system, params, starts, pooled=True, budget=budget, t_transient=t_transient,
+                                     window=window, h=h, record_every=record_every, section=section, tol=tol,
+                                     confidence=confidence, box=box, chaos_span=chaos_span, n_exponents=n_exponents)
+    return _result(ctx, ms, ctx.budget, stopped, time.process_time() - t_cpu,
+                   {"x0": starts[0], "perturbation": perturbation, "seed": seed, "h": ctx.h, "t_transient": t_transient,
+                    "parameters": dict(zip(system.parameter_names, map(float, ctx.p)))})
 
 
-def _advance(ctx: _Context, ms: list[_Member], span: float) -> None:
+def _advance(ctx: Evidence, ms: list[Member], span: float) -> None:
     """Every member ``span`` tau on, judged by nothing (a transient)."""
     for m in ms:
         m.windows.append([m.t, m.t + span, "transient (not judged)"])
-    for m, tr in zip(ms, _run_window(ctx, ms, span, 10).values()):
-        m.x, m.t = tr.x[-1].copy(), float(tr.t[-1])
+    trajs = _run_window(ctx, [m for m in ms if not m.settled], span, 10)
+    for m in ms:
+        if m.index in trajs:
+            m.x, m.t = trajs[m.index].x[-1].copy(), float(trajs[m.index].t[-1])
 
 
-def _resume_chaos(ms: list[_Member]) -> None:
+def _resume_chaos(ms: list[Member]) -> None:
     """Once a member has settled on an object after a chaotic phase, chaos is seen to be transient
     here: members settled as chaotic run on (to the budget, or until they settle too)."""
-    if any(m.settled and m.chaotic_since is not None and _key(m) in ("fixed point", "periodic", "quasi-periodic")
+    if any(m.settled and m.chaotic_since is not None and object_kind(m) in ("fixed point", "periodic", "quasi-periodic")
            for m in ms):
         for m in ms:
             if m.settled and m.label is not None and m.label.regime in ("chaotic", "hyperchaotic"):
                 m.settled, m.settled_at = False, None
 
 
-def _evidence_loop(ctx: _Context, ms: list[_Member], window: float, budget: float, record_every: int) -> str:
+def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float, record_every: int) -> str:
     """Windows (each twice the last) of the unsettled members until all are settled or the budget is
     spent; returns why it stopped."""
     w = window
@@ -625,23 +698,43 @@ def _evidence_loop(ctx: _Context, ms: list[_Member], window: float, budget: floa
         for m in active:
             if m.index in trajs:
                 tr = trajs[m.index]
-                m.x, m.t, m.mean = tr.x[-1].copy(), float(tr.t[-1]), tr.x.mean(axis=0)
+                _features(ctx, m, tr)
                 if m in needing:  # the tangent run's own state, so that its columns stay its tangents
                     m.x = m.x_tangent.copy()
                 else:
                     m.Q = None
-        if needing:
-            _exponent_group(ctx, needing)
+        for group in ([needing] if ctx.pooled else _feature_groups(needing)) if needing else []:
+            _exponent_group(ctx, group)
         _resume_chaos(ms)
         w *= 2
 
 
-def _result(ctx: _Context, ms: list[_Member], budget: float, stopped: str, cpu: float, meta: dict) -> RegimeResult:
+def _feature_groups(ms: list[Member]) -> list[list[Member]]:
+    """Independent starts whose windows have the same features (time averages within
+    :data:`FEATURE_MATCH` of the standard deviations: one chaotic set) pool their exponents."""
+    out: list[list[Member]] = []
     for m in ms:
-        if _key(m) == "fixed point":
-            eq = (m.evidence or {}).get("equilibrium")  # already solved by gather; not again
-            m.place = m.x.copy() if eq is None else np.asarray(eq["x"], float)
-    groups = _groups(ms)
+        g = next((g for g in out if _same_features(g[0], m)), None)
+        out.append([m]) if g is None else g.append(m)
+    return out
+
+
+def _same_features(a: Member, b: Member) -> bool:
+    width = np.maximum(np.maximum(a.spread, b.spread), 1e-12)
+    return bool(np.all(np.abs(a.mean - b.mean) <= FEATURE_MATCH * width))
+
+
+def _features(ctx: Evidence, m: Member, tr) -> None:
+    """The member's end state and its last window's features: time average, standard deviation and
+    synchronisation error."""
+    m.x, m.t, m.mean, m.spread = tr.x[-1].copy(), float(tr.t[-1]), tr.x.mean(axis=0), tr.x.std(axis=0)
+    if ctx.system.groups:
+        tail = tr.x[-max(1, len(tr.t) // 4):]
+        m.sync = float(np.max(sync_error(ctx.system.state_names, ctx.system.groups, tail)))
+
+
+def _result(ctx: Evidence, ms: list[Member], budget: float, stopped: str, cpu: float, meta: dict) -> RegimeResult:
+    groups = group_members(ms)
     names = ctx.system.state_names
     label = _overall(ms, groups, names)
     stiff = [m.evidence.get("stiffness") for m in ms if m.evidence and m.evidence.get("stiffness")]
@@ -652,7 +745,7 @@ def _result(ctx: _Context, ms: list[_Member], budget: float, stopped: str, cpu: 
     main = [m for m in groups[0] if m.sums.get("exponents")] or [m for m in ms if m.sums.get("exponents")]
     full = None
     if ctx.synchronous:
-        state, basis = _transverse_state(ctx, label, groups[0])
+        state, basis = transverse_state(ctx, label, groups[0])
         full = f"{full_space_label(label, state)} ({basis})"
     orbit = next((m.orbit for m in groups[0] if m.orbit is not None), None)
     return RegimeResult(label, full, [m.to_dict() for m in ms], [

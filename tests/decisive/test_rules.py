@@ -5,14 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from stickslip.motion import _groups, _Member, _overall
+from stickslip.motion import group_members, Member, _overall
 from stickslip.regimes import Label
 
 NAMES = ["x", "y"]
 
 
-def _member(i: int, label: Label, settled: bool, mean) -> _Member:
-    m = _Member(i, np.zeros(2), t=100.0, label=label, settled=settled, settled_at=100.0 if settled else None)
+def _member(i: int, label: Label, settled: bool, mean) -> Member:
+    m = Member(i, np.zeros(2), t=100.0, label=label, settled=settled, settled_at=100.0 if settled else None)
     m.mean = np.asarray(mean, float)
     return m
 
@@ -20,7 +20,7 @@ def _member(i: int, label: Label, settled: bool, mean) -> _Member:
 def test_nothing_settled_is_undecided_even_when_provisionally_periodic():
     lab = Label("periodic", "periodic (period-1)", "periodic", "section recurs")
     ms = [_member(0, lab, False, [0.0, 0.0]), _member(1, lab, False, [1.0, 0.0])]
-    out = _overall(ms, _groups(ms), NAMES)
+    out = _overall(ms, group_members(ms), NAMES)
     assert out.regime == "undecided" and "at the budget" in out.text
 
 
@@ -28,7 +28,7 @@ def test_escaping_at_the_eigenvalue_rate_is_decided_at_the_budget():
     lab = Label("escaping", "escaping (from the equilibrium at rate +1e-4 per tau, matching its eigenvalue)", "none",
                 "distance grows")
     ms = [_member(i, lab, False, [0.0, 0.0]) for i in range(3)]
-    assert _overall(ms, _groups(ms), NAMES).regime == "escaping"
+    assert _overall(ms, group_members(ms), NAMES).regime == "escaping"
 
 
 def test_the_largest_settled_group_speaks_and_the_rest_is_listed():
@@ -37,5 +37,5 @@ def test_the_largest_settled_group_speaks_and_the_rest_is_listed():
     ms = [_member(0, fp, True, [0.0, 0.0]), _member(1, und, False, [0.0, 0.0]), _member(2, und, False, [0.0, 0.0])]
     for m in ms[:1]:
         m.place = np.zeros(2)
-    out = _overall(ms, _groups(ms), NAMES)
+    out = _overall(ms, group_members(ms), NAMES)
     assert out.regime == "fixed point" and "still" in out.text and "at the budget" in out.text
