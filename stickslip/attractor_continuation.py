@@ -1,0 +1,190 @@
+"""Global continuation of attractors along one parameter (issue 23): the attractor set at each
+value (:func:`stickslip.attractors.attractors`), the points of one value's attractors reused as
+seeds at the next, attractors matched between neighbouring values by object distance (an optimal
+assignment, :func:`scipy.optimize.linear_sum_assignment`), births and deaths recorded.  A folder
+makes it resumable: each finished value is one JSON file, never recomputed."""
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from .attractors import Attractor, AttractorSet, attractors
+from .errors import OutputError, StickSlipError
+from .support import dumps, make_folder, to_jsonable, write_text
+from .system import System
+
+#: attractors at neighbouring values are one when their distance (relative to their scale) is below this
+MATCH = 0.2
+#: the folder's own spec file (a folder with other files and without it is refused)
+SPEC = "attractors.json"
+
+
+@dataclass
+class AttractorContinuation:
+    """Attractor sets along ``name`` (:func:`continue_attractors`): ``values``, ``sets``, per set the
+    global ``ids`` of its entries (matched across values; exit classes keep one id per kind),
+    ``births`` and ``deaths`` as (id, value) at the first value where an id appears / is gone."""
+
+    name: str
+    values: list
+    sets: list
+    ids: list
+    births: list
+    deaths: list
+    cpu: float
+    meta: dict = field(default_factory=dict)
+
+    def fractions(self) -> np.ndarray:
+        """(values, ids) fractions of the sampled starts; 0 where an id is absent."""
+        out = np.zeros((len(self.values), 1 + max((max(i) for i in self.ids if i), default=-1)))
+        for row, (s, ids) in enumerate(zip(self.sets, self.ids)):
+            for a, i in zip(s.attractors, ids):
+                out[row, i] = a.fraction
+        return out
+
+    def entry(self, i: int) -> Attractor | None:
+        """The first attractor carrying id ``i``."""
+        return next((a for s, ids in zip(self.sets, self.ids) for a, j in zip(s.attractors, ids) if j == i), None)
+
+    def to_dict(self) -> dict:
+        return to_jsonable({"name": self.name, "values": self.values, "ids": self.ids, "births": self.births,
+                            "deaths": self.deaths, "cpu": self.cpu, "meta": self.meta,
+                            "sets": [s.to_dict() for s in self.sets]})
+
+    def __repr__(self) -> str:
+        rows = []
+        for v, s, ids in zip(self.values, self.sets, self.ids):
+            parts = [f"#{i} {a.label} {a.fraction:.0%}" for a, i in zip(s.attractors, ids)]
+            rows.append(f"  {self.name} = {v:.6g}: " + "; ".join(parts))
+        return (f"AttractorContinuation({len(self.values)} values of {self.name}, {len(self.births)} births, "
+                f"{len(self.deaths)} deaths, {self.cpu:.1f} s CPU)\n" + "\n".join(rows))
+
+
+def distance(a: Attractor, b: Attractor) -> float:
+    """How far apart two attractors are, relative to their scale: inf for different kinds; the
+    place (equilibrium, orbit average) and period for objects; time averages over spreads for
+    chaotic sets; 0 between exit classes of one kind."""
+    if a.kind != b.kind:
+        return np.inf
+    if not a.is_attractor:
+        return 0.0
+    if a.kind in ("fixed point", "periodic") and a.place is not None and b.place is not None:
+        scale = 1.0 + max(float(np.max(np.abs(a.place))), float(np.max(np.abs(b.place))))
+        d = float(np.max(np.abs(a.place - b.place))) / scale
+        if a.kind == "periodic" and a.period and b.period:
+            d = max(d, abs(a.period - b.period) / max(a.period, b.period))
+        return d
+    if a.mean is None or b.mean is None:
+        return np.inf
+    width = np.maximum(np.maximum(a.spread, b.spread), 1e-12)
+    return float(np.max(np.abs(a.mean - b.mean) / width))
+
+
+def match(prev: list, new: list, prev_ids: list, next_id: int, threshold: float = MATCH) -> tuple[list, int]:
+    """Global ids for the attractors ``new``: those of ``prev`` they match (optimal assignment of
+    :func:`distance` below ``threshold``), new ids for the rest."""
+    ids = [-1] * len(new)
+    if prev and new:
+        cost = np.array([[distance(a, b) for b in new] for a in prev])
+        rows, cols = linear_sum_assignment(np.where(np.isfinite(cost), cost, 1e9))
+        for r, c in zip(rows, cols):
+            if cost[r, c] <= threshold:
+                ids[c] = prev_ids[r]
+    for c in range(len(new)):
+        if ids[c] < 0:
+            ids[c], next_id = next_id, next_id + 1
+    return ids, next_id
+
+
+def continue_attractors(system: System, params, name: str, values, *, folder: str | Path | None = None,
+                        threshold: float = MATCH, quiet: bool = True, **options) -> AttractorContinuation:
+    """The attractor set at each of ``values`` of parameter ``name``, matched from value to value.
+
+    Parameters
+    ----------
+    system, params
+        The model and the other parameters.
+    name, values
+        The parameter continued and its values (in the order given; each value's attractor
+        points seed the next).
+    folder : path, optional
+        Keeps one JSON file per finished value; a rerun resumes (same options required).
+    threshold : float
+        Matching distance (:func:`distance`) below which two attractors are one.
+    options
+        Those of :func:`stickslip.attractors.attractors` (n, starts, around, size, symmetry,
+        budget, ...).
+    """
+    t_cpu = time.process_time()
+    values = _check_values(system, params, name, values)
+    store = _Store(folder, system, params, name, values, options) if folder is not None else None
+    sets, ids, births, deaths, next_id = [], [], [], [], 0
+    for i, v in enumerate(values):
+        p = {**(params or {}), name: v}
+        seeds = [a.point for a in sets[-1].attractors if a.is_attractor and a.point is not None] if sets else None
+        s = store.load(i) if store else None
+        if s is None:
+            s = attractors(system, p, seeds=np.array(seeds) if seeds else None, **options)
+            if store:
+                store.save(i, s)
+        if not quiet:
+            print(f"{name} = {v:.6g}: {len(s.attractors)} classes, {s.cpu:.1f} s CPU", flush=True)
+        new_ids, next_id = match(sets[-1].attractors if sets else [], s.attractors, ids[-1] if ids else [],
+                                 next_id, threshold)
+        births += [(j, v) for j in new_ids if i > 0 and j not in ids[-1]]
+        deaths += [(j, v) for j in (ids[-1] if ids else []) if j not in new_ids]
+        sets.append(s)
+        ids.append(new_ids)
+    return AttractorContinuation(name, values, sets, ids, births, deaths, time.process_time() - t_cpu,
+                                 {"options": to_jsonable(options), "threshold": threshold})
+
+
+def _check_values(system: System, params, name: str, values) -> list:
+    if name not in system.parameter_names:
+        raise StickSlipError(f"parameter {name!r} is not one of the model's: {', '.join(system.parameter_names)}")
+    vals = [float(v) for v in np.atleast_1d(np.asarray(values, float))]
+    if not vals or not all(np.isfinite(vals)):
+        raise StickSlipError(f"values of {name} must be finite numbers, at least one; got {values!r}")
+    for v in vals:
+        system.check_parameters({**(params or {}), name: v})
+    return vals
+
+
+class _Store:
+    """One JSON file per finished value in a folder the toolkit made (its spec file names the run)."""
+
+    def __init__(self, folder, system, params, name, values, options):
+        self.folder = make_folder(folder)
+        spec = {"format": 1, "model": system.manifest_hash, "parameters": to_jsonable(params or {}), "name": name,
+                "values": values, "options": to_jsonable(options)}
+        self.key = hashlib.sha256(dumps(spec).encode()).hexdigest()[:16]
+        path = self.folder / SPEC
+        if path.exists():
+            old = json.loads(path.read_text())
+            if old.get("key") != self.key:
+                raise OutputError(f"{self.folder} holds an attractor continuation with other options "
+                                  f"({path}); use another folder")
+        elif any(self.folder.iterdir()):
+            raise OutputError(f"{self.folder} is not empty and is not an attractor continuation folder: "
+                              f"refusing to write into it")
+        else:
+            write_text(path, dumps({**spec, "key": self.key}, indent=1))
+
+    def _path(self, i: int) -> Path:
+        return self.folder / f"value_{i:04d}.json"
+
+    def load(self, i: int) -> AttractorSet | None:
+        path = self._path(i)
+        if not path.exists():
+            return None
+        d = json.loads(path.read_text())
+        return AttractorSet.from_dict(d["set"]) if d.get("key") == self.key else None
+
+    def save(self, i: int, s: AttractorSet) -> None:
+        write_text(self._path(i), dumps({"key": self.key, "set": s.to_dict()}))
