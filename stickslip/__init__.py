@@ -35,7 +35,10 @@ _API = {
     "periodic_orbit": "orbits", "orbit_from_run": "orbits", "PeriodicOrbit": "orbits", "continue_orbit": "orbits",
     "cycles_from_hopf": "orbits", "cycles_from_period_doubling": "orbits", "CycleBranch": "orbits",
     "first_lyapunov_coefficient": "orbits", "bifurcation_branches": "orbits",
-    "plots": None, "errors": None,
+    "attractors": "basins", "AttractorSet": "basins", "Attractor": "basins",
+    "sync_basin_stability": "basins", "BasinStability": "basins",
+    "continue_attractors": "attractor_continuation", "AttractorContinuation": "attractor_continuation",
+    "plots": None, "errors": None, "attractor_plots": None,
 }
 
 __all__ = sorted(_API) + ["__version__"]

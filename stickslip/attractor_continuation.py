@@ -1,5 +1,5 @@
 """Global continuation of attractors along one parameter (issue 23): the attractor set at each
-value (:func:`stickslip.attractors.attractors`), the points of one value's attractors reused as
+value (:func:`stickslip.basins.attractors`), the points of one value's attractors reused as
 seeds at the next, attractors matched between neighbouring values by object distance (an optimal
 assignment, :func:`scipy.optimize.linear_sum_assignment`), births and deaths recorded.  A folder
 makes it resumable: each finished value is one JSON file, never recomputed."""
@@ -14,9 +14,10 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .attractors import Attractor, AttractorSet, attractors
+from .basins import Attractor, AttractorSet, attractors
 from .errors import OutputError, StickSlipError
 from .support import dumps, make_folder, to_jsonable, write_text
+from .params import Parameters
 from .system import System
 
 #: attractors at neighbouring values are one when their distance (relative to their scale) is below this
@@ -118,15 +119,16 @@ def continue_attractors(system: System, params, name: str, values, *, folder: st
     threshold : float
         Matching distance (:func:`distance`) below which two attractors are one.
     options
-        Those of :func:`stickslip.attractors.attractors` (n, starts, around, size, symmetry,
+        Those of :func:`stickslip.basins.attractors` (n, starts, around, size, symmetry,
         budget, ...).
     """
     t_cpu = time.process_time()
-    values = _check_values(system, params, name, values)
-    store = _Store(folder, system, params, name, values, options) if folder is not None else None
+    base = Parameters.of(system, params)
+    values = _check_values(system, base, name, values)
+    store = _Store(folder, system, base, name, values, options) if folder is not None else None
     sets, ids, births, deaths, next_id = [], [], [], [], 0
     for i, v in enumerate(values):
-        p = {**(params or {}), name: v}
+        p = base.replace(**{name: v})
         seeds = [a.point for a in sets[-1].attractors if a.is_attractor and a.point is not None] if sets else None
         s = store.load(i) if store else None
         if s is None:
@@ -145,14 +147,13 @@ def continue_attractors(system: System, params, name: str, values, *, folder: st
                                  {"options": to_jsonable(options), "threshold": threshold})
 
 
-def _check_values(system: System, params, name: str, values) -> list:
-    if name not in system.parameter_names:
-        raise StickSlipError(f"parameter {name!r} is not one of the model's: {', '.join(system.parameter_names)}")
+def _check_values(system: System, base: Parameters, name: str, values) -> list:
+    base.targets(name)  # a parameter or group name, or a clear error
     vals = [float(v) for v in np.atleast_1d(np.asarray(values, float))]
     if not vals or not all(np.isfinite(vals)):
         raise StickSlipError(f"values of {name} must be finite numbers, at least one; got {values!r}")
     for v in vals:
-        system.check_parameters({**(params or {}), name: v})
+        system.check_parameters(base.replace(**{name: v}))
     return vals
 
 
@@ -161,7 +162,7 @@ class _Store:
 
     def __init__(self, folder, system, params, name, values, options):
         self.folder = make_folder(folder)
-        spec = {"format": 1, "model": system.manifest_hash, "parameters": to_jsonable(params or {}), "name": name,
+        spec = {"format": 1, "model": system.manifest_hash, "parameters": params.to_dict(), "name": name,
                 "values": values, "options": to_jsonable(options)}
         self.key = hashlib.sha256(dumps(spec).encode()).hexdigest()[:16]
         path = self.folder / SPEC

@@ -14,7 +14,7 @@ import sys
 from .. import __version__
 from ..errors import StickSlipError
 
-COMMAND_MODULES = ("model", "simulate", "analysis", "sweep", "reproduce", "convergence", "orbits")
+COMMAND_MODULES = ("model", "simulate", "analysis", "sweep", "reproduce", "convergence", "orbits", "attractors")
 
 
 def build_parser() -> argparse.ArgumentParser:

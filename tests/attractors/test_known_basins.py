@@ -1,4 +1,4 @@
-"""Acceptance tests of the attractor search (issue 23, :func:`stickslip.attractors.attractors`) on
+"""Acceptance tests of the attractor search (issue 23, :func:`stickslip.basins.attractors`) on
 systems whose basins are known in closed form; each start's class is checked against the closed
 form (or an independent SciPy integration), never against the labeller itself."""
 from __future__ import annotations
@@ -11,7 +11,7 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 from derivation.codegen import build_system
-from stickslip.attractors import attractors, wilson_interval
+from stickslip.basins import attractors, wilson_interval
 from stickslip.errors import StickSlipError
 
 
