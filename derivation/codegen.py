@@ -483,7 +483,7 @@ def default_out() -> Path:
     return packaged_folder()
 
 
-def build_system(states, rhs, parameters, description: str = "user model"):
+def build_system(states, rhs, parameters, description: str = "user model", groups=None):
     """Build a System from any ODE x' = rhs(x, p) given in SymPy, via the same code generator.
 
     Parameters
@@ -496,6 +496,10 @@ def build_system(states, rhs, parameters, description: str = "user model"):
         The parameters (none also a state) with their finite default values.
     description : str
         Shown in the System's repr and manifest.
+    groups : sequence of (name, name) pairs, optional
+        States of two identical subsystems that the swap exchanges (e.g. ``[("x1", "x2"), ("y1",
+        "y2")]``); the right-hand side must commute with the swap (checked symbolically).  Enables
+        the synchronisation tools (sync error, in-/anti-phase splits, transverse exponents).
 
     Returns
     -------
@@ -511,13 +515,35 @@ def build_system(states, rhs, parameters, description: str = "user model"):
 
     states, rhs, values = validate_ode(states, rhs, parameters)
     params = list(values)
-    spec = OdeSpec(states, rhs, params, {p.name: v for p, v in values.items()}, description=str(description))
-    model = repr((spec.states, spec.rhs, params, spec.defaults, spec.description))
+    spec = OdeSpec(states, rhs, params, {p.name: v for p, v in values.items()}, description=str(description),
+                   groups=_swap_groups(states, rhs, groups))
+    model = repr((spec.states, spec.rhs, params, spec.defaults, spec.description, spec.groups))
     key = hashlib.sha256((model + generator_hash()).encode()).hexdigest()[:24]
     folder = private_cache("models") / key
     if not (folder / MANIFEST).is_file() or not is_trusted(folder):
         write(spec, folder, key, build={"generator": "derivation.codegen.build_system", "rebuildable": False})
     return System.load(folder)
+
+
+def _swap_groups(states, rhs, groups) -> list[list[str]] | None:
+    """``groups`` as lists of state names, checked: known, disjoint pairs, and f(P x) = P f(x) for
+    the swap P they define (identical subsystems)."""
+    if groups is None:
+        return None
+    names = [s.name for s in states]
+    pairs = [[str(a), str(b)] for a, b in groups]
+    flat = [n for g in pairs for n in g]
+    if not pairs or any(n not in names for n in flat) or len(set(flat)) != len(flat):
+        raise ModelError(f"groups must be disjoint pairs of state names from {names}; got {groups!r}")
+    perm = list(range(len(states)))
+    for a, b in pairs:
+        perm[names.index(a)], perm[names.index(b)] = names.index(b), names.index(a)
+    swap = {states[i]: states[perm[i]] for i in range(len(states))}
+    for i, f in enumerate(rhs):
+        if sp.expand(f.subs(swap, simultaneous=True) - rhs[perm[i]]) != 0:
+            raise ModelError(f"groups {pairs}: the right-hand side does not commute with the swap (d{names[i]}/dt "
+                             f"swapped is not d{names[perm[i]]}/dt); the subsystems are not identical")
+    return pairs
 
 
 def diff_folders(a: Path, b: Path) -> list[str]:

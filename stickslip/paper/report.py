@@ -104,6 +104,29 @@ def _decided(s: dict, st: dict) -> list[str]:
     return L + [""]
 
 
+def _coexisting(s: dict, st: dict) -> list[str]:
+    """Which motions coexist (:func:`stickslip.attractors`): per V0 and sampler, each attractor
+    with its basin fraction and interval, synchronous or not."""
+    rows = s.get("coexisting") or []
+    if not rows:
+        return []
+    L = ["## Which motions coexist", "",
+         f"From {st['atlas_n']} starts uniform within ±{st['atlas_size']:g} of the zero state in every state "
+         "(symmetric: kept on the synchronisation manifold; generic: not), each decided by its own evidence "
+         f"within {st['atlas_budget']:,.0f} tau, grouped by the object it ends on. Fractions with Wilson 95 % "
+         "intervals; 'unbounded' and 'undecided at the budget' are classes of their own, never attractors.", "",
+         "| V0 | k | starts | attractor | fraction [95 %] | synchronous | CPU s |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        for a in r["attractors"]:
+            sync = {True: "yes", False: "no", None: "-"}[a.get("synchronous")]
+            if a.get("transverse"):
+                sync += f" ({a['transverse']})"
+            lo, hi = a["interval"]
+            L.append(f"| {r['V0']:g} | {r['k']:g} | {r['symmetry']} | {_cell(a['label'])} | {a['fraction']:.0%} "
+                     f"[{lo:.0%}, {hi:.0%}] | {sync} | {r['cpu']:.0f} |")
+    return L + [""]
+
+
 def _cases(s: dict, st: dict) -> list[str]:
     """One section per paper case with its figures."""
     L: list[str] = []
@@ -349,7 +372,7 @@ def _variants(s: dict, st: dict) -> list[str]:
 def report_markdown(s: dict) -> str:
     """The whole report (Markdown) from a summary as written to ``summary.json``."""
     st = s["settings"]
-    sections = (_header, _verdicts, _decided, _cases, _equilibria, _objects, _lyapunov, _coupling, _probes, _convergence,
+    sections = (_header, _verdicts, _decided, _coexisting, _cases, _equilibria, _objects, _lyapunov, _coupling, _probes, _convergence,
                 _claims, _errata, _variants)
     return "\n".join(line for section in sections for line in section(s, st)) + "\n"
 

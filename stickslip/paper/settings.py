@@ -11,7 +11,9 @@ class Settings:
     paper's: [10,000, 12,000], h = 0.001, zero start).  Lyapunov exponents are averaged over
     ``lyapunov_span`` from the state at t_transient (``lyapunov_span_scan`` for the k scan and
     the probes).  The labels the verdicts read come from :func:`stickslip.regime` (an ensemble of
-    ``decide_members`` starts run until decided, within ``decide_budget`` tau each)."""
+    ``decide_members`` starts run until decided, within ``decide_budget`` tau each).  Which motions
+    coexist: :func:`stickslip.attractors` from ``atlas_n`` starts within ``atlas_size`` of the zero
+    state (symmetric and generic), within ``atlas_budget`` tau each."""
 
     cases: tuple[float, ...] = (0.002, 0.05)
     k: float = 0.1
@@ -29,6 +31,9 @@ class Settings:
     section: tuple[str, float, int] = ("dX_I2", 0.0, -1)
     decide_budget: float = 1e5
     decide_members: int = 8
+    atlas_n: int = 16
+    atlas_budget: float = 2e4
+    atlas_size: float = 1e-3
     quick: bool = False
 
     def to_dict(self) -> dict:
@@ -37,7 +42,8 @@ class Settings:
 
 FULL = Settings()
 QUICK = Settings(t_transient=1000.0, t_end=1500.0, lyapunov_span=800.0, lyapunov_span_scan=200.0,
-                 probes=(0.075,), continuation=(0.001, 0.08, 40), decide_budget=4e3, quick=True)
+                 probes=(0.075,), continuation=(0.001, 0.08, 40), decide_budget=4e3, atlas_n=8,
+                 atlas_budget=2e3, quick=True)
 
 
 #: the paper's figure numbers (phase, Poincare map, spectra) of each case (section 5)

@@ -151,6 +151,7 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
                      f"{st.k:g} is ours", "zero_start_check": main["k_check"], "k_values": list(st.k_values)},
         "cases": cases, "probes": [probe_entry(results, V0) for V0 in st.probes],
         "decided": [decided_entry(results[key]) for key in sorted(k for k in results if k[0] == "decided")],
+        "coexisting": [results[key] for key in sorted(k for k in results if k[0] == "attractors")],
         "bifurcations": main["continuation"].bifurcations, "continuation_stopped": main["continuation"].stopped,
         "verify": results[("verify",)],
         "figures": {"equilibria": "fig_equilibria.png", "lyapunov": "fig_lyapunov.png",

@@ -22,6 +22,7 @@ from .. import plots
 from ..equilibria import fixed_points
 from ..evidence import Motion, gather, label_motion
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
+from ..basins import attractors
 from ..motion import regime
 from ..orbits import run_orbit
 from ..params import Parameters
@@ -332,6 +333,18 @@ def task_decide(V0: float, k: float, s: dict, perturbation: float) -> dict:
                  members=st.decide_members, h=st.h, section=_section(st))
     return {"V0": V0, "k": k, "perturbation": perturbation, "perturb_state": st.perturb_state, **res.to_dict(),
             "seconds": time.perf_counter() - t0}
+
+
+def task_attractors(V0: float, k: float, s: dict, symmetry: str | None) -> dict:
+    """Which motions coexist at (V0, k): :func:`stickslip.attractors` from the settings' starts
+    around the zero state (``symmetry``: "symmetric" keeps them synchronous, None generic), at the
+    paper's step."""
+    st = Settings(**s)
+    system, p = _model(V0, k)
+    t0 = time.perf_counter()
+    res = attractors(system, p, n=st.atlas_n, size=st.atlas_size, symmetry=symmetry, budget=st.atlas_budget,
+                     h=st.h, section=_section(st))
+    return {"V0": V0, "k": k, "symmetry": symmetry or "generic", **res.to_dict(), "seconds": time.perf_counter() - t0}
 
 
 @_quiet_steps
