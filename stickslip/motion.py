@@ -83,6 +83,7 @@ class Member:
     place: np.ndarray | None = None  # the equilibrium a member settled on, or its orbit's time average
     period: float | None = None  # of the periodic orbit it settled on (tau)
     lines: dict | None = None  # the spectral line structure of its last window (evidence.torus_lines)
+    window: Trajectory | None = None  # that window, kept until its exponents are judged
     recurrence: tuple | None = None  # (crossings, return time) of the last window's recurring section
     Q: np.ndarray | None = None  # tangent columns where its exponent run stopped
     x_tangent: np.ndarray | None = None  # and the state there
@@ -348,8 +349,7 @@ def _judge(ctx: Evidence, m: Member, traj) -> bool:
             _try_orbit(ctx, m, traj, sec.get("return_time") or 0.0):
         return False  # a slowly converging orbit whose spread fits no clean exponential: shooting finds it
     if label is None:
-        npos = ctx.system.n_positions or ctx.system.n_states
-        m.lines = torus_lines(traj, ctx.system.state_names[:npos])
+        m.lines, m.window = None, traj  # the lines are read only if the exponents say torus
         return True
     m.label = label
     if label.regime == "fixed point" and label.attractor == "fixed point":
@@ -413,10 +413,12 @@ def _exponent_text(ens: dict, names=("lambda1", "lambda2", "lambda3")) -> str:
     return ", ".join(f"{n} = {a:+.4f} ± {b:.4f}" for n, a, b in zip(names, v, se))
 
 
-def _torus(m: Member) -> bool:
+def _torus(ctx: Evidence, m: Member) -> bool:
     """Positive evidence of a torus in the member's last window: two incommensurate spectral lines
     and section points that do not recur within MAX_PERIOD crossings."""
     sec = (m.evidence or {}).get("section") or {}
+    if m.lines is None and m.window is not None:
+        m.lines = torus_lines(m.window, ctx.system.state_names[:ctx.system.n_positions or ctx.system.n_states])
     return (m.lines or {}).get("structure") == "two frequencies" and sec.get("crossings", 0) >= 2 * MAX_PERIOD \
         and (sec.get("spread") or 0.0) > PERIODIC_TOL
 
@@ -442,7 +444,7 @@ def _exponent_group(ctx: Evidence, group: list[Member]) -> None:
                 _settle(m, label, m.t)
             else:
                 m.label = label
-        elif verdict == "quasi-periodic" and _torus(m):
+        elif verdict == "quasi-periodic" and _torus(ctx, m):
             _settle(m, Label("quasi-periodic", "quasi-periodic", "quasi-periodic",
                              f"{what}; spectral lines of {', '.join(m.lines['states'])} are combinations of f1, f2 = "
                              f"{m.lines['pair']}; "
@@ -705,6 +707,8 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
                     m.Q = None
         for group in ([needing] if ctx.pooled else _feature_groups(needing)) if needing else []:
             _exponent_group(ctx, group)
+        for m in needing:
+            m.window = None
         _resume_chaos(ms)
         w *= 2
 

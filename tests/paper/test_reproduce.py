@@ -136,3 +136,20 @@ def test_reproduce_reports_the_computed_objects_and_the_smoothing_study(quick_ru
         assert any(r["eps"] == 0.0 and r["integrator"] == "event-driven" for r in study["rows"])
     text = (out / "report.md").read_text()
     assert "Computed invariant objects" in text and "Smoothing" in text and "fig_convergence.png" in text
+
+
+def test_coexisting_motions_for_every_case_and_probe(quick_run):
+    """Which motions coexist: per V0 (cases and probes) and sampler one attractor set whose classes
+    account for every start, each with a fraction inside its interval; the report shows them."""
+    out, s = quick_run
+    st = s["settings"]
+    rows = s["coexisting"]
+    assert sorted((r["V0"], r["symmetry"]) for r in rows) == sorted(
+        (V0, sym) for V0 in (*st["cases"], *st["probes"]) for sym in ("symmetric", "generic"))
+    for r in rows:
+        assert r["n"] == st["atlas_n"] and sum(a["count"] for a in r["attractors"]) == r["n"]
+        for a in r["attractors"]:
+            assert a["interval"][0] <= a["fraction"] <= a["interval"][1]
+        if r["symmetry"] == "symmetric":  # starts on the manifold stay there
+            assert all(a["synchronous"] for a in r["attractors"] if a["kind"] not in ("unbounded", "undecided"))
+    assert "## Which motions coexist" in (out / "report.md").read_text()
