@@ -95,7 +95,7 @@ class AttractorSet:
     """What coexists at one parameter point (:func:`attractors`): ``attractors`` (largest fraction
     first, exit classes included), the number of sampled starts ``n`` and of seeds ``n_seeds``, the
     ``sampler`` in words, the ``budget`` and longest ``span`` per start (tau), ``stopped``, ``cpu``
-    seconds and ``meta`` (parameters, options)."""
+    seconds, ``meta`` (parameters, options) and each sampled start's span ``spans`` (tau)."""
 
     attractors: list
     n: int
@@ -106,6 +106,7 @@ class AttractorSet:
     stopped: str
     cpu: float
     meta: dict = field(default_factory=dict)
+    spans: list = field(default_factory=list)  # tau each sampled start ran
 
     @property
     def fractions(self) -> dict:
@@ -228,7 +229,8 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
     return AttractorSet(classes, len(xs), len(extra), sampler, ctx.budget, max(m.t for m in ms), stopped,
                         time.process_time() - t_cpu,
                         {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "h": ctx.h,
-                         "seed": seed, "synchronous_starts": ctx.synchronous, "section": list(ctx.section)})
+                         "seed": seed, "synchronous_starts": ctx.synchronous, "section": list(ctx.section)},
+                        [m.t for m in ms[len(extra):]])
 
 
 def _kind(m: Member) -> str:
