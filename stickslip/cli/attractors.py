@@ -13,6 +13,7 @@ from ..basins import attractors, sync_basin_stability
 from ..errors import ParameterError
 from ..plots import save
 from ..support import check_integer
+from ..sweeps.atlas import attractor_atlas
 from .common import add_model_options, emit_json, model_from_args, parse_state
 
 
@@ -38,6 +39,8 @@ def _attractors(args: argparse.Namespace) -> int:
     if args.start is None or args.stop is None:
         raise ParameterError("--param needs --from and --to (the range of values)")
     values = np.linspace(args.start, args.stop, check_integer("--values", args.values, low=1, high=10_000))
+    if args.param2 is not None:
+        return _atlas(args, system, params, values)
     cont = continue_attractors(system, params, args.param, values, folder=args.out, quiet=args.quiet or args.json,
                                **_sampler(args, system), **_evidence(args))
     if args.plot:
@@ -47,6 +50,23 @@ def _attractors(args: argparse.Namespace) -> int:
         emit_json({"parameters": params.to_dict(), **cont.to_dict()})
     else:
         print(cont)
+    return 0
+
+
+def _atlas(args: argparse.Namespace, system, params, values) -> int:
+    if not args.values2 or args.out is None:
+        raise ParameterError("--param2 needs --values2 (one or more values) and -o/--out (the atlas folder)")
+    rows = attractor_atlas(system, params, args.param, values, args.param2, args.values2, args.out,
+                           workers=args.workers, scheduler=args.scheduler, **_sampler(args, system), **_evidence(args))
+    if args.plot:
+        for v, cont in zip(args.values2, rows):
+            save(fractions_plot(cont), args.plot.with_name(f"{args.plot.stem}_{args.param2}-{v:g}{args.plot.suffix}"))
+    if args.json:
+        emit_json({"parameters": params.to_dict(), "param2": args.param2, "values2": args.values2,
+                   "rows": [c.to_dict() for c in rows]})
+    else:
+        for v, cont in zip(args.values2, rows):
+            print(f"{args.param2} = {v:g}: {cont}")
     return 0
 
 
@@ -85,6 +105,10 @@ def register(sub) -> None:
     p.add_argument("--values", type=int, default=40, help="number of values of --param")
     p.add_argument("-o", "--out", default=None, help="folder keeping each finished value (a rerun resumes)")
     p.add_argument("--plot", type=_png, default=None, help="stacked-fraction figure (and NAME_values.EXT)")
+    p.add_argument("--param2", default=None, help="a second parameter (e.g. k): one continuation per value")
+    p.add_argument("--values2", type=float, nargs="+", default=None, help="the values of --param2")
+    p.add_argument("--workers", type=int, default=None, help="local processes for the --param2 rows")
+    p.add_argument("--scheduler", default=None, help="a Dask scheduler address for the --param2 rows")
     p.set_defaults(func=_attractors)
 
     p = sub.add_parser("basin-stability", help="fraction of perturbations of the synchronous attractor that return")
