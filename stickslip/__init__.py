@@ -38,7 +38,10 @@ _API = {
     "continue_hopf": "codim2", "continue_fold": "codim2", "CurveOptions": "codim2", "Codim2Curve": "codim2",
     "sync_chart": "chart", "SyncChart": "chart", "transverse_chart": "cycle_chart",
     "TransverseChart": "cycle_chart",
-    "plots": None, "errors": None,
+    "attractors": "basins", "AttractorSet": "basins", "Attractor": "basins",
+    "sync_basin_stability": "basins", "BasinStability": "basins",
+    "continue_attractors": "attractor_continuation", "AttractorContinuation": "attractor_continuation",
+    "plots": None, "errors": None, "attractor_plots": None,
 }
 
 __all__ = sorted(_API) + ["__version__"]
