@@ -224,7 +224,8 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
     extra = [] if seeds is None else [system.check_state(x, "seeds[i]") for x in np.atleast_2d(seeds)]
     ctx, ms, stopped = decide_starts(system, params, extra + list(xs), pooled=False, budget=budget, window=window,
                                      h=h, record_every=record_every, section=section, tol=tol, box=box,
-                                     chaos_span=chaos_span, n_exponents=n_exponents, settle_escape=False)
+                                     chaos_span=chaos_span, n_exponents=n_exponents, settle_escape=False,
+                                     chaos_to_budget=True)
     classes = classify_members(ctx, ms, len(extra))
     return AttractorSet(classes, len(xs), len(extra), sampler, ctx.budget, max(m.t for m in ms), stopped,
                         time.process_time() - t_cpu,
@@ -345,7 +346,8 @@ def sync_basin_stability(system: System, params=None, *, size=1e-3, n: int = 64,
     if float(sync_error(system.state_names, system.groups, x_ref)[0]) != 0.0:
         raise StickSlipError("around must be an exactly synchronous state (subsystem I equal to subsystem II)")
     kw = dict(budget=budget, window=window, h=h, **options)
-    ctx, (ref,), _ = decide_starts(system, params, x_ref, pooled=False, settle_escape=False, **kw)
+    ctx, (ref,), _ = decide_starts(system, params, x_ref, pooled=False, settle_escape=False, chaos_to_budget=True,
+                                   **kw)
     meta = {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "seed": seed, "h": ctx.h}
     if not ref.settled or _kind(ref) not in OBJECTS:
         return BasinStability(None, [], ctx.budget, time.process_time() - t_cpu,
@@ -356,7 +358,8 @@ def sync_basin_stability(system: System, params=None, *, size=1e-3, n: int = 64,
     rows = []
     for s in sizes:
         starts = points + rng.uniform(-s, s, points.shape)
-        c2, ms, _ = decide_starts(system, ctx.p, starts, pooled=False, settle_escape=False, known=ctx.known, **kw)
+        c2, ms, _ = decide_starts(system, ctx.p, starts, pooled=False, settle_escape=False, known=ctx.known,
+                                  chaos_to_budget=True, **kw)
         back = [m for m in ms if _kind(m) == _kind(ref) and same_object(ref, m) and _returned_sync(c2, m)]
         others = {a.label: a.count for a in classify_members(c2, [m for m in ms if m not in back])}
         rows.append({"size": s, "n": n, "returned": len(back), "fraction": len(back) / n,

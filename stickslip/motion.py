@@ -76,6 +76,8 @@ class Member:
     windows: list = field(default_factory=list)
     orbit: object = None
     chaotic_since: float | None = None
+    chaos: Label | None = None  # its exponents' chaotic label, once resolved
+    aperiodic: bool = False  # its last window showed no object (only exponents could decide)
     evidence: dict | None = None
     mean: np.ndarray | None = None  # the last window's time average of every state
     spread: np.ndarray | None = None  # and its standard deviation (a chaotic set's features)
@@ -130,6 +132,7 @@ class Evidence:
     known: list = field(default_factory=list)  # stable orbits found so far: (member, one period's samples)
     budget: float = DEFAULT_BUDGET  # tau per member
     settle_escape: bool = True  # escaping an equilibrium at its eigenvalue's rate decides (else: run on)
+    chaos_to_budget: bool = False  # chaos settles only at the budget (exponents stop once resolved)
 
 
 @dataclass
@@ -440,7 +443,10 @@ def _exponent_group(ctx: Evidence, group: list[Member]) -> None:
                             "undecided", what)
         elif verdict in ("chaotic", "hyperchaotic"):
             label = Label(verdict, verdict, verdict, what + "; section points do not recur")
-            if m.chaotic_since is not None and m.t - m.chaotic_since >= ctx.chaos_span - 1e-9:
+            m.chaos = label
+            if ctx.chaos_to_budget:
+                m.label = label
+            elif m.chaotic_since is not None and m.t - m.chaotic_since >= ctx.chaos_span - 1e-9:
                 _settle(m, label, m.t)
             else:
                 m.label = label
@@ -570,7 +576,8 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
                   t_transient: float = 0.0, window: float = 2000.0, h: float = 1e-3, record_every: int = 10,
                   section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE, box: float = 1e3,
                   chaos_span: float | None = None, n_exponents: int = 3,
-                  settle_escape: bool = True, known: list | None = None) -> tuple[Evidence, list[Member], str]:
+                  settle_escape: bool = True, known: list | None = None,
+                  chaos_to_budget: bool = False) -> tuple[Evidence, list[Member], str]:
     """Run every start, in lanes batches, window after window until its motion is decided or the
     budget is spent (the rules of :func:`regime`, whose options these are).
 
@@ -578,7 +585,9 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     otherwise each start's own exponents (with their block errors) decide it.  The starts count as
     synchronous when every one of them is exactly synchronous.  ``settle_escape=False`` runs a
     start escaping an equilibrium on until it reaches what it escapes to.  ``known``: stable orbits
-    found at the same parameters before (``Evidence.known`` of an earlier call).  Returns the evidence context, the
+    found at the same parameters before (``Evidence.known`` of an earlier call).
+    ``chaos_to_budget``: chaos is an attractor only when it lasts to the budget (its exponents stop
+    once resolved; the windows go on, watching for an object).  Returns the evidence context, the
     members (one per start, in order) and why the loop stopped.
     """
     p = system.check_parameters(params)
@@ -594,11 +603,13 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
                    check_number("tol", tol, low=0, low_open=True), check_number("confidence", confidence, low=1),
                    check_number("box", box, low=0, low_open=True), chaos_span,
                    min(check_integer("n_exponents", n_exponents, low=2), system.n_states), pooled, list(known or []),
-                   budget, settle_escape)
+                   budget, settle_escape, chaos_to_budget)
     ms = [Member(i, x.copy()) for i, x in enumerate(xs)]
     if t_transient > 0:
         _advance(ctx, ms, t_transient)
     stopped = _evidence_loop(ctx, ms, window, budget, check_integer("record_every", record_every, low=1))
+    if ctx.chaos_to_budget:
+        _close_chaos(ms)
     for m in ms:
         if object_kind(m) == "fixed point":
             eq = (m.evidence or {}).get("equilibrium")  # already solved by gather; not again
@@ -670,6 +681,16 @@ def _advance(ctx: Evidence, ms: list[Member], span: float) -> None:
             m.x, m.t = trajs[m.index].x[-1].copy(), float(trajs[m.index].t[-1])
 
 
+def _close_chaos(ms: list[Member]) -> None:
+    """Members whose chaos was resolved and whose windows showed no object up to the budget are
+    chaotic through it."""
+    for m in ms:
+        if not m.settled and m.chaos is not None and m.aperiodic:
+            since = m.chaotic_since if m.chaotic_since is not None else 0.0
+            _settle(m, Label(m.chaos.regime, f"{m.chaos.text} through the budget (from tau = {since:.6g} to "
+                             f"{m.t:.6g})", m.chaos.attractor, m.chaos.basis + "; no object up to the budget"), m.t)
+
+
 def _resume_chaos(ms: list[Member]) -> None:
     """Once a member has settled on an object after a chaotic phase, chaos is seen to be transient
     here: members settled as chaotic run on (to the budget, or until they settle too)."""
@@ -693,7 +714,12 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
             return f"budget of {budget:.6g} tau spent ({len(active)} of {len(ms)} members not settled)"
         starts = {m.index: m.x.copy() for m in active}
         trajs = _run_window(ctx, active, min(w, remaining), record_every)
-        needing = [m for m in active if m.index in trajs and _judge(ctx, m, trajs[m.index])]
+        needing = []
+        for m in active:
+            if m.index in trajs:
+                m.aperiodic = _judge(ctx, m, trajs[m.index])
+                if m.aperiodic and not (ctx.chaos_to_budget and m.chaos is not None):
+                    needing.append(m)
         if needing:
             tr = trajs[needing[0].index]
             _run_exponents(ctx, needing, starts, float(tr.t[-1] - tr.t[0]))
