@@ -55,6 +55,8 @@ MAX_SAMPLES = 50_000
 ESCAPE_NEAR = 0.5
 #: section points recurring to this fraction of their range are worth a shooting attempt
 NEAR_RECURRENCE = 1e-3
+#: at most this many ensemble members (eight SIMD blocks of the lanes kernel)
+MAX_MEMBERS = 64
 
 
 @dataclass
@@ -516,7 +518,7 @@ def _transverse_state(ctx: _Context, label: Label, members: list[_Member]) -> tu
 def _check_options(system, budget, members, perturbation, window, record_every, tol, confidence, box,
                    chaos_span, n_exponents) -> tuple:
     budget = check_number("budget", budget, low=0, low_open=True)
-    members = check_integer("members", members, low=1, high=64)
+    members = check_integer("members", members, low=1, high=MAX_MEMBERS)
     perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
     window = check_number("window", min(window, budget), low=0, low_open=True)
     chaos_span = check_number("chaos_span", budget / 10 if chaos_span is None else chaos_span, low=0, high=budget)

@@ -5,7 +5,9 @@ import argparse
 import sys
 
 from .. import plots
+from ..regimes import DEFAULT_TOL
 from ..sweeps import SweepSpec, grid, run_sweep
+from ..sweeps.spec import SWEEP_BUDGET, SWEEP_MEMBERS, SWEEP_WINDOW
 from .common import add_model_options, emit_json, model_from_args, overrides_from_args
 
 
@@ -27,8 +29,8 @@ def _sweep(args: argparse.Namespace) -> int:
         state=args.state, method=args.method, section_state=args.section_state,
         section_value=args.section_value, direction=args.direction,
         t_transient=args.t_transient, t_end=args.t_end, h=args.h, record_every=args.record_every,
-        lyapunov=args.lyapunov, transverse=args.transverse, n_exponents=args.n_exponents,
-        n_transverse=args.n_transverse, lyapunov_span=args.lyapunov_span, base=base, perturb=perturb, model=args.model)
+        budget=args.budget, members=args.members, window=args.window, n_exponents=args.n_exponents, tol=args.tol,
+        base=base, perturb=perturb, model=args.model)
     res = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, batch=args.batch,
                     quiet=args.quiet or None, limit=args.limit, retry_failed=args.retry_failed)
     if args.plot:
@@ -68,16 +70,18 @@ def register(sub) -> None:
     p.add_argument("--t-end", type=float, default=12000.0, help="end time of each run, tau")
     p.add_argument("--h", type=float, default=1e-3, help="RK4 step, tau")
     p.add_argument("--record-every", type=int, default=10)
-    p.add_argument("--lyapunov", action="store_true", help="largest exponents at every point")
-    p.add_argument("--transverse", action="store_true", help="transverse exponents at every point")
-    p.add_argument("--n-exponents", type=int, default=4, help="largest (in-manifold) exponents per point")
-    p.add_argument("--n-transverse", type=int, default=1, help="largest transverse exponents per point "
-                   "(synchronous runs, or with --transverse)")
-    p.add_argument("--lyapunov-span", type=float, default=1000.0, help="span averaged for the exponents, tau")
+    p.add_argument("--budget", type=float, default=SWEEP_BUDGET, help="each point's label is decided by "
+                   "`stickslip regime` from the run's final state: evidence budget per member, tau")
+    p.add_argument("--members", type=int, default=SWEEP_MEMBERS, help="ensemble members of each decision")
+    p.add_argument("--window", type=float, default=SWEEP_WINDOW, help="first evidence window, tau (then doubling)")
+    p.add_argument("--n-exponents", type=int, default=3, help="exponents per member where only exponents decide "
+                   "(in-manifold ones plus the largest transverse one for a synchronous run)")
+    p.add_argument("--tol", type=float, default=DEFAULT_TOL, help="an exponent inside +-tol (1/tau) at 4 "
+                   "standard errors is zero")
     p.add_argument("--perturb", type=float, default=0.0, help="add this to --perturb-state at the start")
     p.add_argument("--perturb-state", default="X_II1")
     p.add_argument("--map", action="store_true", help="2-D map over (--param, --param2): regime and "
-                   "largest exponent")
+                   "largest exponent (where exponents decided)")
     p.add_argument("--param2", default="k")
     p.add_argument("--from2", type=float, default=0.01)
     p.add_argument("--to2", type=float, default=1.0)

@@ -7,8 +7,9 @@ measure) and written into one output folder:
     the spec (a rerun with a different spec into the same folder is refused);
 ``points/<id>.npz``
     one file per finished point, written atomically the moment its result arrives: the
-    section points (or local maxima) of the observed state, the final state, optional
-    Lyapunov exponents, the regime, the error of a failed point;
+    section points (or local maxima) of the observed state, the final state, the label decided by
+    :func:`stickslip.motion.regime` from that state (with its exponents where they decided, span,
+    CPU time and the whole ``decision``), the error of a failed point;
 ``log.jsonl``
     one line per point computed (its id, worker process, seconds), appended as results arrive.
 

@@ -9,18 +9,21 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from ..errors import ParameterError
+from ..motion import MAX_MEMBERS
 from ..params import Parameters
+from ..regimes import DEFAULT_TOL
 from ..support import check_integer, check_number
 from ..system import System
 
-SPEC_FORMAT = "stickslip-sweep-1"
+#: format 2 (issue 19): every point's label is decided by :func:`stickslip.motion.regime`
+SPEC_FORMAT = "stickslip-sweep-2"
 MODES = ("fresh", "follow")
 KINDS = ("bifurcation", "map")
 METHODS = ("maxima", "section")
 #: at most this many values per swept parameter (each point is a run: more cannot finish anyway)
 MAX_VALUES = 1_000_000
-#: fields added to the spec after its format was fixed, with their defaults (see SweepSpec.key)
-_LATER = {"n_transverse": 1}
+#: a sweep point's decision: evidence budget per member (tau after the point's run), members, first window
+SWEEP_BUDGET, SWEEP_MEMBERS, SWEEP_WINDOW = 20000.0, 8, 2000.0
 
 
 @dataclass(frozen=True)
@@ -31,10 +34,15 @@ class SweepSpec:
     parameter overrides (``{"k": 0.1}``); ``x0`` is the initial state of fresh runs (zeros when
     None) and ``perturb`` adds an asymmetric kick to it (``{"X_II1": 1e-6}``) to leave the
     synchronisation manifold.  Times are dimensionless tau from the start of each run: samples
-    in [t_transient, t_end] are analysed (the paper's: [10,000, 12,000] at h = 0.001);
-    ``lyapunov_span`` is the span over which exponents are averaged, from the state at t_end:
-    the ``n_exponents`` largest (in-manifold ones for a synchronous run) and, for synchronous
-    runs or with ``transverse``, the ``n_transverse`` largest transverse ones.
+    in [t_transient, t_end] are the diagram's (the paper's: [10,000, 12,000] at h = 0.001).
+
+    Each point's label is decided by :func:`stickslip.motion.regime` from the run's state at
+    ``t_end``: an ensemble of ``members`` starts (that state and ``members - 1`` perturbations of
+    1e-8), judged window after window (the first ``window`` tau, then doubling) until decided or
+    ``budget`` tau per member are spent; ``n_exponents`` exponents per member when only exponents
+    can decide (in-manifold ones, plus the largest transverse one, for a synchronous run), zero
+    when inside ``±tol`` (1/tau) at 4 standard errors.
+    The default budget, 20,000 tau, is a fifth of the direct call's (10^5): a sweep has many points.
     """
 
     param: str = "V0"
@@ -52,11 +60,11 @@ class SweepSpec:
     t_end: float = 12000.0
     h: float = 1e-3
     record_every: int = 10
-    lyapunov: bool = False
-    transverse: bool = False
-    n_exponents: int = 4
-    n_transverse: int = 1
-    lyapunov_span: float = 1000.0
+    budget: float = SWEEP_BUDGET
+    members: int = SWEEP_MEMBERS
+    window: float = SWEEP_WINDOW
+    n_exponents: int = 3
+    tol: float = DEFAULT_TOL
     base: dict = field(default_factory=dict)
     x0: tuple[float, ...] | None = None
     perturb: dict = field(default_factory=dict)
@@ -83,11 +91,13 @@ class SweepSpec:
             raise ParameterError(f"direction={self.direction!r} is invalid; allowed: +1, -1, 0")
         check_number("t_transient", self.t_transient, low=0)
         check_number("t_end", self.t_end, low=self.t_transient, low_open=True)
-        check_number("lyapunov_span", self.lyapunov_span, low=0)
         check_number("h", self.h, low=0, low_open=True)
         check_integer("record_every", self.record_every, low=1)
-        check_integer("n_exponents", self.n_exponents, low=1)
-        check_integer("n_transverse", self.n_transverse, low=1)
+        object.__setattr__(self, "budget", check_number("budget", self.budget, low=0, low_open=True))
+        object.__setattr__(self, "members", check_integer("members", self.members, low=1, high=MAX_MEMBERS))
+        object.__setattr__(self, "window", check_number("window", self.window, low=0, low_open=True))
+        check_integer("n_exponents", self.n_exponents, low=2)
+        object.__setattr__(self, "tol", check_number("tol", self.tol, low=0, low_open=True))
         check_integer("max_points", self.max_points, low=1)
         object.__setattr__(self, "values", tuple(float(v) for v in self.values))
         object.__setattr__(self, "values2", tuple(float(v) for v in self.values2))
@@ -116,14 +126,10 @@ class SweepSpec:
         return cls(**d)
 
     def key(self) -> str:
-        """A hash of everything that changes the results.  Fields added later (``_LATER``) enter
-        it only away from their defaults and only in sweeps whose results they change (those with
-        exponents), so folders of plain sweeps written before them keep their key, and an older
-        folder with exponents (all transverse exponents, from 16 columns) is never resumed with
-        newer points."""
-        exponents = self.lyapunov or self.transverse or self.kind == "map"
-        d = {k: v for k, v in self.to_dict().items() if k not in _LATER or exponents or v != _LATER[k]}
-        text = json.dumps(d, sort_keys=True, default=float)
+        """A hash of everything that changes the results (every field, the decision's options
+        ``budget``, ``members``, ``window``, ``n_exponents``, ``tol`` included): a changed option is another
+        sweep, whose points are computed anew."""
+        text = json.dumps(self.to_dict(), sort_keys=True, default=float)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def point_list(self) -> list[dict]:
@@ -168,7 +174,7 @@ def initial_state(system: System, spec: SweepSpec) -> np.ndarray:
 
 def validate(spec: SweepSpec) -> None:
     """Fail before any work (and before any folder is written) on a spec no point could run:
-    unknown parameter or state names, non-finite values, no recording, no Lyapunov span."""
+    unknown parameter or state names, non-finite values, no recording."""
     system = System.load(spec.model)
     for p in (spec.point_list()[0], spec.point_list()[-1]):
         system.check_parameters(make_params(system, spec, p["values"]))
@@ -176,7 +182,8 @@ def validate(spec: SweepSpec) -> None:
     system.index(spec.state)
     if spec.method == "section":
         system.index(spec.section_state or "d" + spec.state)
-    if (spec.lyapunov or spec.transverse or spec.kind == "map") and not spec.lyapunov_span > 0:
-        raise ParameterError(f"lyapunov_span={spec.lyapunov_span!r} is invalid with exponents on; allowed: > 0")
+    if spec.n_exponents > system.n_states:
+        raise ParameterError(f"n_exponents={spec.n_exponents!r} is invalid for {system.n_states} states; allowed: "
+                             f"2 to {system.n_states}")
 
 

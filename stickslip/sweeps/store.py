@@ -23,7 +23,8 @@ from ..errors import FileFormatError, ParameterError
 from ..support import dumps, exclusive_lock, make_folder, optional_import, write_npz, write_text
 from .spec import SPEC_FORMAT, SweepSpec
 
-POINT_FORMAT = "stickslip-sweep-point-2"
+#: format 3 (issue 19): the label, exponents and ``decision`` come from :func:`stickslip.motion.regime`
+POINT_FORMAT = "stickslip-sweep-point-3"
 
 
 def write_point(folder: Path, res: dict, key: str) -> Path:
@@ -85,10 +86,17 @@ def read_spec(folder: Path) -> SweepSpec:
     path = folder / "sweep.json"
     try:
         d = json.loads(path.read_text())
-        spec = SweepSpec.from_dict(d)
     except FileNotFoundError:
         raise FileFormatError(f"{folder} has no sweep.json: not a sweep folder") from None
-    except (ValueError, TypeError) as exc:
+    except ValueError as exc:
+        raise FileFormatError(f"{path} is not a valid sweep spec: {exc}") from None
+    old = d.get("format") if isinstance(d, dict) else None
+    if isinstance(old, str) and old.startswith("stickslip-sweep-") and old != SPEC_FORMAT:
+        raise FileFormatError(f"{path} has format {old!r}, written by an older stickslip whose point labels were "
+                              f"not decided by regime(); expected {SPEC_FORMAT!r}: run the sweep into a new folder")
+    try:
+        spec = SweepSpec.from_dict(d)
+    except (ValueError, TypeError, AttributeError) as exc:
         raise FileFormatError(f"{path} is not a valid sweep spec: {exc}") from None
     if d.get("format") != SPEC_FORMAT or d.get("key") != spec.key():
         raise FileFormatError(f"{path} does not match its key (format {d.get('format')!r}, key {d.get('key')!r}, "
@@ -189,10 +197,12 @@ class SweepResult:
         return f"<b>SweepResult</b>: {self!r}".replace("SweepResult(", "(", 1)
 
     def to_dataframe(self):
-        """One row per finished point: the parameter value(s), regime, amplitude, sync error,
-        exponents lambda1 / lambda_t (NaN where not computed), error (needs the optional pandas)."""
+        """One row per finished point: the parameter value(s), regime, label, full-space label,
+        amplitude, sync error, exponents lambda1 / lambda_t (None where the decision needed none),
+        decision span (tau), CPU seconds, error (needs the optional pandas)."""
         pd = optional_import("pandas")
-        cols = ("regime", "amplitude", "sync_error", "lambda1", "lambda_t", "error")
+        cols = ("regime", "label", "full_space", "amplitude", "sync_error", "lambda1", "lambda_t", "span", "cpu",
+                "error")
         rows = [{**p["values"], "id": p["id"], "branch": p["branch"], **{c: p.get(c) for c in cols}}
                 for p in self.points]
         return pd.DataFrame(rows)
