@@ -14,7 +14,7 @@ CMD = [sys.executable, "-m", "stickslip.cli"]
 @pytest.mark.parametrize("command, shown", [
     ("simulate", ["--t-end T_END", "(default: 12000.0)", "--t-transient", "(default: 0.0)", "--record-every"]),
     ("lyapunov", ["--t-end T_END", "(default: 11000.0)", "--t-transient"]),
-    ("sweep", ["--t-end T_END", "(default: 12000.0)", "--lyapunov-span"]),
+    ("sweep", ["--t-end T_END", "(default: 12000.0)", "--budget BUDGET", "(default: 20000.0)", "--members"]),
 ])
 def test_help_shows_defaults_and_the_python_names(command, shown):
     text = subprocess.run([*CMD, command, "--help"], capture_output=True, text=True, check=True).stdout

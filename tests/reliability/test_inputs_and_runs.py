@@ -22,7 +22,7 @@ from stickslip.sweeps.store import folder_lock
 from stickslip.system import System
 from stickslip.trajectory import Trajectory
 
-FAST = dict(t_transient=10.0, t_end=20.0, record_every=10)
+FAST = dict(t_transient=10.0, t_end=20.0, record_every=10, budget=20.0, members=2)
 
 
 def _strict(text: str):

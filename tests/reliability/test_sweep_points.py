@@ -8,7 +8,7 @@ import pytest
 from stickslip.sweeps import SweepSpec, load_sweep, run_sweep
 from stickslip.sweeps.store import read_point
 
-FAST = dict(t_transient=10.0, t_end=20.0, record_every=10)
+FAST = dict(t_transient=10.0, t_end=20.0, record_every=10, budget=20.0, members=2)
 
 
 def _edit(path, **arrays) -> None:

@@ -8,14 +8,14 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from stickslip.errors import ParameterError, StateError
+from stickslip.errors import FileFormatError, ParameterError, StateError
 from stickslip.regimes import classify_points
 from stickslip.sections import local_maxima
 from stickslip.sweeps import SweepSpec, grid, load_sweep, run_sweep
 from stickslip.sweeps.point import compute_batch
 
-# tiny spans: each point is a few thousand RK4 steps
-FAST = dict(t_transient=30.0, t_end=60.0, record_every=10)
+# tiny spans: each point is a few thousand RK4 steps, its decision two members over 20 tau
+FAST = dict(t_transient=30.0, t_end=60.0, record_every=10, budget=20.0, members=2)
 
 
 def _log(folder) -> list[dict]:
@@ -56,25 +56,30 @@ def test_grid_and_spec_validation():
     assert SweepSpec.from_dict(spec.to_dict()).key() == spec.key()
 
 
-def test_n_transverse_is_checked_and_keys_change_only_where_results_do():
-    """A field added later (n_transverse) stays out of a plain sweep's key at its default (the key
-    is the hash of the spec as written before the field existed: old folders resume), and enters
-    the key of every sweep with exponents (whose stored exponents it changes: old folders are not
-    mixed with new points)."""
-    import hashlib
-
-    def old_key(spec):
-        old = {k: v for k, v in spec.to_dict().items() if k != "n_transverse"}
-        return hashlib.sha256(json.dumps(old, sort_keys=True, default=float).encode()).hexdigest()[:16], old
-
-    plain = SweepSpec(values=(0.01, 0.02))
-    assert plain.key() == old_key(plain)[0] and SweepSpec.from_dict(old_key(plain)[1]) == plain
-    spec = SweepSpec(values=(0.01, 0.02), lyapunov=True)
-    assert spec.key() != old_key(spec)[0]
-    assert SweepSpec(values=(0.01, 0.02), lyapunov=True, n_transverse=2).key() != spec.key()
-    assert SweepSpec.from_dict(old_key(spec)[1]) == spec
-    with pytest.raises(ParameterError, match="n_transverse=0"):
-        SweepSpec(values=(0.01,), n_transverse=0)
+def test_decision_options_are_checked_and_enter_the_key(tmp_path):
+    """The decision's options are validated with errors naming them, each changes the spec key (a
+    changed option is another sweep: its points are computed anew), and a folder of the older format
+    (labels not from regime()) is refused with a message saying so."""
+    for kwargs, name in (({"budget": 0.0}, "budget=0.0"), ({"members": 0}, "members=0"), ({"members": 65}, "members=65"),
+                         ({"window": -1.0}, "window=-1.0"), ({"n_exponents": 1}, "n_exponents=1"),
+                         ({"tol": 0.0}, "tol=0.0"), ({"budget": "long"}, "budget='long'")):
+        with pytest.raises(ParameterError, match=name):
+            SweepSpec(values=(0.01,), **kwargs)
+    with pytest.raises(ParameterError, match="n_exponents=17"):
+        run_sweep(SweepSpec(values=(0.01,), n_exponents=17, **FAST), tmp_path / "n", workers=1, quiet=True)
+    spec = SweepSpec(values=(0.01, 0.02), **FAST)
+    keys = {spec.key()} | {SweepSpec(values=(0.01, 0.02), **{**FAST, k: v}).key()
+                           for k, v in (("budget", 40.0), ("members", 3), ("window", 10.0), ("n_exponents", 4),
+                                        ("tol", 2e-3))}
+    assert len(keys) == 6
+    run_sweep(spec, tmp_path / "s", workers=1, quiet=True)
+    with pytest.raises(ParameterError, match="another sweep"):
+        run_sweep(SweepSpec(values=(0.01, 0.02), **{**FAST, "budget": 40.0}), tmp_path / "s", workers=1, quiet=True)
+    d = json.loads((tmp_path / "s" / "sweep.json").read_text())
+    d.update(format="stickslip-sweep-1", lyapunov=False)
+    (tmp_path / "s" / "sweep.json").write_text(json.dumps(d))
+    with pytest.raises(FileFormatError, match="stickslip-sweep-1.*older stickslip.*regime"):
+        load_sweep(tmp_path / "s")
 
 
 def test_interrupted_sweep_resumes_without_losing_or_repeating_points(tmp_path):
@@ -143,7 +148,7 @@ def test_follow_mode_walks_both_directions_seeded_from_the_previous_point(tmp_pa
     fresh = compute_batch(spec.to_dict(), [spec.point_list()[1]])[0]
     assert not np.array_equal(fresh["x_end"], up[1]["x_end"])
     # interrupted follow sweeps resume each chain where it stopped
-    spec2 = SweepSpec(values=values, mode="follow", t_transient=20.0, t_end=40.0)
+    spec2 = SweepSpec(values=values, mode="follow", t_transient=20.0, t_end=40.0, budget=20.0, members=2)
     with cf.ThreadPoolExecutor(max_workers=1) as ex:
         part = run_sweep(spec2, tmp_path / "fol2", executor=ex, limit=3, quiet=True)
     assert 3 <= part.computed < 8
@@ -165,53 +170,67 @@ def test_sweep_on_a_dask_local_cluster(tmp_path):
         assert np.array_equal(a["points"], b["points"])
 
 
-def test_lyapunov_on_request_and_a_regime_map_with_plots(tmp_path):
+def test_a_regime_map_with_plots(tmp_path):
+    """A 2x2 map: every cell has its decided regime and a stored decision; the maps draw (the
+    exponent panel shows NaN where no exponents were needed)."""
     from stickslip import plots
 
-    spec = SweepSpec(values=(0.002, 0.05), lyapunov=True, transverse=True, lyapunov_span=20.0, **FAST)
-    res = run_sweep(spec, tmp_path / "ly", workers=2, batch=1, quiet=True)
-    for p in res.points:
-        assert np.isfinite(p["lambda1"]) and np.isfinite(p["lambda_t"])
-        assert p["exponents"].shape == (4,) and p["transverse"].shape == (1,)  # n_transverse = 1
-    png = plots.save(plots.bifurcation_diagram(res), tmp_path / "bif.png")
-    assert _png_has_data(png)
-    mspec = SweepSpec(kind="map", values=(0.002, 0.05), param2="k", values2=(0.05, 0.5), n_exponents=2,
-                      lyapunov_span=20.0, **FAST)
+    mspec = SweepSpec(kind="map", values=(0.002, 0.05), param2="k", values2=(0.05, 0.5), **FAST)
     m = run_sweep(mspec, tmp_path / "map", workers=2, batch=2, quiet=True)
-    assert m.complete and m.grid("lambda1").shape == (2, 2)
-    assert np.isfinite(m.grid("lambda1")).all() and all(r is not None for r in m.grid("regime").ravel())
+    assert m.complete and not m.failed and m.grid("lambda1").shape == (2, 2)
+    assert all(r is not None for r in m.grid("regime").ravel())
+    for p in m.points:
+        assert p["regime"] == p["decision"]["regime"] and p["span"] == p["decision"]["span"] == 20.0
+        assert (p["lambda1"] is None) == (p["decision"]["exponents"] is None)
     assert _png_has_data(plots.save(plots.regime_map(m), tmp_path / "map.png"))
+    assert _png_has_data(plots.save(plots.bifurcation_diagram(run_sweep(
+        SweepSpec(values=(0.002, 0.05), **FAST), tmp_path / "bif", workers=1, quiet=True)), tmp_path / "bif.png"))
 
 
-def test_exponents_of_a_batch_of_points_are_batched_and_match_the_unbatched_functions(system):
-    """The points of a task share one lanes run of their exponents; independent checks: a point's
-    exponents are bit-identical in batches of 3 and of 2 (lane independence), and equal to
-    :func:`transverse_exponents` (synchronous zero start: 8 + 8 columns asked for, the
-    unbatched function's columns) and :func:`lyapunov_spectrum` (perturbed start) of the point's
-    final state, to round-off."""
-    from stickslip.lyapunov import lyapunov_spectrum, transverse_exponents
-    from stickslip.sweeps.spec import make_params
+@pytest.fixture(scope="module")
+def lorenz():
+    import sympy as sp
 
-    for perturb in ({}, {"X_II1": 1e-4}):
-        spec = SweepSpec(values=(0.01, 0.03, 0.05), lyapunov=True, n_exponents=8, n_transverse=8,
-                         lyapunov_span=5.0, perturb=perturb, **FAST)
-        pts = spec.point_list()
-        three = compute_batch(spec.to_dict(), pts)
-        two = compute_batch(spec.to_dict(), pts[1:])
-        for a, b in zip(three[1:], two):
-            assert a["error"] is None and np.array_equal(a["x_end"], b["x_end"])
-            assert np.array_equal(a["exponents"], b["exponents"]) and a["lambda1"] == b["lambda1"]
-        p, r = make_params(system, spec, pts[1]["values"]), three[1]
-        kw = dict(t_transient=0.0, t_end=5.0, x0=r["x_end"], quiet=True)
-        if perturb:
-            ref = lyapunov_spectrum(system, p, n=8, **kw)
-            assert "transverse" not in r
-        else:
-            ref = transverse_exponents(system, p, **kw)
-            np.testing.assert_allclose(r["transverse"][:7], ref.exponents[:7], rtol=1e-9, atol=1e-12)
-            assert r["lambda_t"] == pytest.approx(ref.exponents[0], rel=1e-9)
-            ref = ref.tangential
-        np.testing.assert_allclose(r["exponents"][:7], ref.exponents[:7], rtol=1e-9, atol=1e-12)
+    from derivation.codegen import build_system
+
+    x, y, z, s, r, b = sp.symbols("x y z sigma r b")
+    return build_system([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z], {s: 10.0, r: 28.0, b: 8 / 3},
+                        "Lorenz")
+
+
+def test_a_point_is_labelled_by_regime_from_its_final_state(lorenz):
+    """A Lorenz sweep over r with known answers: r = 28 is chaotic with lambda1 = 0.9056 (Sprott,
+    Chaos and Time-Series Analysis, 2003, Table A.1), r = 0.5 rests on the origin (stable for r < 1:
+    no exponents needed).  Independent path: each point's stored label, exponents and decision are
+    those of a direct :func:`stickslip.regime` call from the point's final state with the same options."""
+    from stickslip.motion import regime
+
+    spec = SweepSpec(param="r", values=(28.0, 0.5), x0=(1.0, 1.0, 1.0), t_transient=5.0, t_end=10.0, h=0.005,
+                     state="x", method="section", section_state="z", section_value=27.0, direction=-1,
+                     budget=1000.0, window=100.0, members=4, tol=0.01, model=str(lorenz.folder))
+    chaos, rest = compute_batch(spec.to_dict(), spec.point_list())
+    assert chaos["error"] is None and chaos["regime"] == "chaotic", chaos["label"]
+    assert chaos["lambda1"] == pytest.approx(0.9056, abs=4 * chaos["stderr"][0] + 0.01)
+    assert rest["regime"] == "fixed point" and rest["lambda1"] is None and rest["exponents"] is None
+    for point, r in ((chaos, 28.0), (rest, 0.5)):
+        direct = regime(lorenz, {"r": r}, x0=point["x_end"], budget=1000.0, window=100.0, members=4, h=0.005,
+                        section=("z", 27.0, -1, "x"), tol=0.01)
+        assert point["label"] == direct.label.text and point["full_space"] == direct.full_space
+        assert point["span"] == direct.span and point["stopped"] == direct.stopped
+        if direct.exponents is not None:
+            np.testing.assert_array_equal(point["exponents"], direct.exponents["values"])
+        assert point["decision"]["members"] == direct.to_dict()["members"]
+
+
+def test_the_runs_of_a_batch_of_points_do_not_depend_on_their_batch_mates():
+    """Lane independence: a point's run (its section points and final state) and hence its decision
+    are bit-identical in a task of 3 points and of 2."""
+    spec = SweepSpec(values=(0.01, 0.03, 0.05), perturb={"X_II1": 1e-4}, **FAST)
+    pts = spec.point_list()
+    three, two = compute_batch(spec.to_dict(), pts), compute_batch(spec.to_dict(), pts[1:])
+    for a, b in zip(three[1:], two):
+        assert a["error"] is None and np.array_equal(a["x_end"], b["x_end"]) and np.array_equal(a["points"], b["points"])
+        assert a["label"] == b["label"] and a["decision"]["members"] == b["decision"]["members"]
 
 
 def test_sweep_command_line(tmp_path, capsys):
@@ -220,7 +239,7 @@ def test_sweep_command_line(tmp_path, capsys):
     out, png = tmp_path / "cli", tmp_path / "cli.png"
     args = ["sweep", "--param", "V0", "--from", "0.002", "--to", "0.06", "--n", "6", "-o", str(out),
             "--plot", str(png), "--t-transient", "30", "--t-end", "60", "--workers", "2", "--quiet",
-            "--mode", "follow", "--json"]
+            "--mode", "follow", "--json", "--budget", "20", "--members", "2"]
     assert main(args) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["finished"] == 12 and summary["missing"] == 0 and summary["mode"] == "follow"
@@ -229,6 +248,8 @@ def test_sweep_command_line(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["computed_now"] == 0
     assert main(["sweep", "--state", "nope", "-o", str(tmp_path / "x"), "--n", "2"]) == 2
     assert "unknown state" in capsys.readouterr().err
+    assert main(["sweep", "--members", "0", "-o", str(tmp_path / "y"), "--n", "2"]) == 2
+    assert "members=0" in capsys.readouterr().err
 
 
 def test_a_truncated_point_file_is_computed_again(tmp_path):
