@@ -28,7 +28,7 @@ _API = {
     "classify": "regimes", "regime_of": "regimes", "regime": "motion", "RegimeResult": "motion",
     "poincare_section": "sections", "Section": "sections", "local_maxima": "sections",
     "power_spectrum": "spectra", "Spectrum": "spectra",
-    "synchronisation": "sync", "stick_slip_statistics": "sync",
+    "synchronisation": "sync", "stick_slip_statistics": "sync", "stick_fraction": "sync",
     "sweep": "sweeps", "bifurcation": "sweeps", "regime_map": "sweeps", "load_sweep": "sweeps",
     "SweepSpec": "sweeps", "SweepResult": "sweeps",
     "reproduce": "paper",

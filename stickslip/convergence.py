@@ -27,20 +27,19 @@ import numpy as np
 from .errors import SimulationError
 from .evidence import nearest_equilibrium
 from .regimes import AMPLITUDE_TOL, FIT_R2, MIN_EFOLDS, RATE_MATCH, exponential_trend, fit_rate, largest_exponent_regime
-from .nonsmooth import DryFriction, NonsmoothTrajectory, Settings, integrate_modes, simulate_dry
+from .nonsmooth import DryFriction, Settings, integrate_modes, simulate_dry
 from .nonsmooth_analysis import dry_lyapunov_spectrum
 from .params import Parameters
 from .runs import simulate
 from .stiff import cvodes_integrator, simulate_cvodes
 from .support import check_number
 from .symmetry import sync_error
-from .sync import stick_slip_statistics, synchronisation
+from .sync import stick_fraction, stick_text, synchronisation
 from .system import System
 
 EPS_VALUES = (1e-4, 1e-5, 1e-6)
 RK4_STABLE = 2.78  # RK4's stability interval on the negative real axis
 D0 = 1e-8  # companion distance of the two-trajectory method
-STICK_TOL = 5.0  # regularised runs: stuck while |v_rel| < STICK_TOL eps
 N_DRY = 4  # exponents of the saltation spectrum reported at eps = 0
 BLOCKS = 10  # block means behind a two-trajectory exponent's standard error
 
@@ -117,13 +116,9 @@ def _row(system: System, kind: str, eps: float, run, exp: tuple[float, float], c
          method: str = "two-trajectory", eq: dict | None = None, **how) -> dict:
     """One table row: the run's regime (the equilibrium ``eq`` when the run rests at or converges to it
     at its eigenvalue's rate, else from lambda_1, estimated by ``method``), stick fraction and
-    synchronisation error.
-    Regularised runs count a contact stuck while |V_j0 - dX_j2| < STICK_TOL eps (tanh(5) = 0.9999:
-    inside the smoothing layer of eqs. 35-36)."""
-    if isinstance(run, NonsmoothTrajectory):
-        stuck = run.stick_fraction().tolist()
-    else:
-        stuck = [v["stuck_fraction"] for v in stick_slip_statistics(run, tol=STICK_TOL * eps)["subsystems"].values()]
+    synchronisation error.  The stick fraction is :func:`stickslip.sync.stick_fraction` with its default
+    tolerance (|v_rel| < 5 eps; 1e-9 for the event-driven run at eps = 0), stored as ``stick_tol``."""
+    stuck = stick_fraction(run)
     at_rest = bool(np.linalg.norm(run.x[-1, system.n_positions:]) < 1e-9)
     sync = synchronisation(run, groups=system.groups).rms if system.groups else None
     obj = _object(run, eq)
@@ -131,7 +126,7 @@ def _row(system: System, kind: str, eps: float, run, exp: tuple[float, float], c
     return {"eps": eps, "integrator": kind, **how, "exponent_method": method, "largest_exponent": exp[0],
             "stderr": exp[1],
             "regime": "fixed point" if settled else largest_exponent_regime(exp[0], exp[1], at_rest),
-            "stick_fraction": [float(v) for v in stuck], "stick_tol": STICK_TOL * eps, "sync_error_rms": sync,
+            "stick_fraction": list(stuck["fractions"].values()), "stick_tol": stuck["tol"], "sync_error_rms": sync,
             "object": obj, "seconds": round(cost, 2)}
 
 
@@ -227,11 +222,12 @@ def verdict(rows: Sequence[dict]) -> tuple[str, str]:
         return "undecided", f"the event-driven run failed: {dry.get('failed') if dry else 'missing'}"
     objects = [r.get("object") or {} for r in ok]
     if all(o.get("at_rest") or o.get("converging") for o in objects):  # the objects decide, not the exponents
-        stuck = max(max(r["stick_fraction"], default=0.0) for r in ok)
+        most = max(ok, key=lambda r: max(r["stick_fraction"], default=0.0))
+        stuck = stick_text(max(most["stick_fraction"], default=0.0), most["stick_tol"])
         return "holds for dry friction", (
             f"every eps and eps = 0 end on the same equilibrium (distance {max(o['distance_end'] for o in objects):.1e} "
             f"at the end, decaying at {min(o['rate'] for o in objects):+.3e} to {max(o['rate'] for o in objects):+.3e} "
-            f"per tau against its eigenvalue's {objects[0]['eigenvalue_real']:+.3e}); largest stick fraction {stuck:g}")
+            f"per tau against its eigenvalue's {objects[0]['eigenvalue_real']:+.3e}); largest {stuck} at eps = {most['eps']:g}")
     if dry["regime"] == "undecided" or (paper and paper["regime"] == "undecided"):
         return "undecided", ("the largest exponent is not resolved (4 standard errors and 0.001) at eps = 0 or at the "
                              "paper's eps: it cannot tell a periodic orbit from a torus or a slow approach to rest "

@@ -71,18 +71,14 @@ class NonsmoothTrajectory(Trajectory):
     contacts: list = field(default_factory=list)
 
     def mode_time(self, mode: str, t_from: float | None = None) -> np.ndarray:
-        """Time spent per contact in ``mode`` on [t_from (default t_transient), end] (tau)."""
+        """Time spent per contact in ``mode`` on [t_from (default t_transient), end] (tau), from the
+        phases (the stick fraction of a run is :func:`stickslip.sync.stick_fraction`'s, for every run)."""
         t_from = self.meta.get("t_transient", 0.0) if t_from is None else t_from
         out = np.zeros(len(self.contacts))
         for t0, t1, modes in self.phases:
             span = max(0.0, t1 - max(t0, t_from))
             out += span * np.array([m == mode for m in modes])
         return out
-
-    def stick_fraction(self, t_from: float | None = None) -> np.ndarray:
-        """Fraction of [t_from, end] each contact spends sticking."""
-        t_from = self.meta.get("t_transient", 0.0) if t_from is None else t_from
-        return self.mode_time("stick", t_from) / (self.phases[-1][1] - t_from)
 
 
 def _static_coefficients(mu_s, contacts: list[str]) -> np.ndarray:

@@ -19,6 +19,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .support import atomic_path, make_folder
+from .sync import STICK_TOL_DRY, STICK_TOL_EPS
 
 SUBSYSTEM_COLOURS = {"I": "tab:blue", "II": "tab:orange"}
 REGIME_COLOURS = {"fixed point": "#4c72b0", "periodic": "#55a868", "quasi-periodic": "#c4ad66",
@@ -567,7 +568,8 @@ def convergence(studies: Mapping[str, Mapping], title: str | None = None):
             ax_l.errorbar([e], [r["largest_exponent"]], yerr=[r["stderr"] or 0.0], fmt=m, color=f"C{c}", ms=5,
                           label=label if r is rows[0] else None)
             ax_s.plot([e], [r["stick_fraction"][0]], m, color=f"C{c}", ms=5)
-    for ax, lab in ((ax_l, r"largest exponent $\lambda_1$ [1/$\tau$]"), (ax_s, "stick fraction (subsystem I)")):
+    for ax, lab in ((ax_l, r"largest exponent $\lambda_1$ [1/$\tau$]"), (ax_s, f"stick fraction, subsystem I\n(|v_rel| < {STICK_TOL_EPS:g} eps; "
+                                                                   f"{STICK_TOL_DRY:.0e} at eps = 0)")):
         ax.set_xscale("log")
         ax.set_xlabel(r"$\varepsilon$ (leftmost point: $\varepsilon$ = 0, event-driven)")
         ax.set_ylabel(lab)

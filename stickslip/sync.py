@@ -108,25 +108,39 @@ def _summary(durations: list[float]) -> dict:
     return {"count": int(d.size), "mean": float(d.mean()), "max": float(d.max()), "min": float(d.min())}
 
 
-def stick_slip_statistics(trajectory: Trajectory, params=None, tol: float = 1e-4,
-                          t_from: float | None = None) -> dict:
-    """Per subsystem j: fraction of time stuck (``|V_j0 - dX_j2| < tol``), stick and slip
-    durations (count, mean, max, min; runs cut by the ends of the record are included),
-    and contact loss (n_j <= 0): fraction of time and number of events (entries into n_j <= 0).
+#: the stick fraction's tolerance: a contact j is stuck while |v_rel| = |V_j0 - dX_j2| < STICK_TOL_EPS * eps,
+#: inside the smoothing layer of the regularised friction law (eqs. 35-36; tanh(5) = 0.9999)
+STICK_TOL_EPS = 5.0
+#: ... and, for dry friction (eps = 0), while |v_rel| < STICK_TOL_DRY: the event-driven stick mode holds
+#: v_rel = 0 to round-off, and a slip phase passes this band in ~1e-9 / |dv_rel/dtau| tau
+STICK_TOL_DRY = 1e-9
 
-    ``params``: Parameters or a name -> value mapping; default the trajectory's metadata.
-    The default ``tol`` = 1e-4 is the friction law's smoothing scale eps of the paper (a stuck
-    mass moves with the belt to within ~eps)."""
-    if not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol > 0):
-        raise ParameterError(f"tol={tol!r} is invalid; allowed: a finite number > 0")
+
+def stick_tolerance(eps: float) -> float:
+    """The stick fraction's tolerance on |v_rel| (1, dimensionless velocity) for friction smoothing
+    ``eps``: ``STICK_TOL_EPS * eps`` (5 eps), or ``STICK_TOL_DRY`` (1e-9) for dry friction (eps = 0)."""
+    eps = float(eps)
+    if not (np.isfinite(eps) and eps >= 0):
+        raise ParameterError(f"eps={eps!r} is invalid; allowed: a finite number >= 0")
+    return STICK_TOL_EPS * eps if eps > 0 else STICK_TOL_DRY
+
+
+def _parameter_dict(trajectory: Trajectory, params) -> dict:
+    """``params`` (Parameters or a mapping) as name -> value; default the trajectory's metadata."""
     if params is None:
         pdict = dict(trajectory.meta.get("parameters") or {})
         if not pdict:
             raise ParameterError("the trajectory carries no parameters; pass params")
-    elif hasattr(params, "to_dict"):
-        pdict = params.to_dict()
-    else:
-        pdict = dict(params)
+        return pdict
+    return params.to_dict() if hasattr(params, "to_dict") else dict(params)
+
+
+def _stuck(trajectory: Trajectory, pdict: dict, tol: float | None, t_from: float | None) -> tuple:
+    """(samples' t, x, tolerance, {j: stuck mask}) of the stick fraction (:func:`stick_fraction`)."""
+    if tol is None:
+        tol = stick_tolerance(trajectory.meta.get("eps", pdict.get("eps", 0.0)))
+    if not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol > 0):
+        raise ParameterError(f"tol={tol!r} is invalid; allowed: a finite number > 0")
     names = list(trajectory.names)
     labels = subsystem_labels(names, list(pdict))
     if not labels:
@@ -135,12 +149,43 @@ def stick_slip_statistics(trajectory: Trajectory, params=None, tol: float = 1e-4
     sel = slice(None) if t_from is None else trajectory.t >= t_from
     t, x = trajectory.t[sel], trajectory.x[sel]
     if len(t) < 2:
-        raise StateError(f"stick_slip_statistics needs at least 2 samples; got {len(t)}")
-    forces = normal_forces(names, x, pdict)
+        raise StateError(f"a stick fraction needs at least 2 samples; got {len(t)}")
+    return t, x, float(tol), {j: np.abs(pdict[f"V_{j}0"] - x[:, names.index(f"dX_{j}2")]) < tol for j in labels}
+
+
+def stick_fraction(trajectory: Trajectory, params=None, *, tol: float | None = None,
+                   t_from: float | None = None) -> dict:
+    """The one stick fraction of the toolkit: per contact j, the fraction of the recorded samples in
+    [t_from, end] at which its relative velocity |v_rel| = |V_j0 - dX_j2| is below ``tol``.
+
+    ``tol`` (dimensionless velocity): default :func:`stick_tolerance` of the run's friction smoothing
+    eps (the metadata's ``eps``, 0 for an event-driven dry-friction run, else the parameter): 5 eps
+    for the regularised law, 1e-9 for dry friction (whose stick mode holds v_rel = 0).  ``params``:
+    Parameters or a name -> value mapping (default the trajectory's metadata).  Returns
+    ``{"fractions": {j: fraction}, "tol", "t_from", "t_to"}``; print it with :func:`stick_text`."""
+    pdict = _parameter_dict(trajectory, params)
+    t, _, tol, stuck = _stuck(trajectory, pdict, tol, t_from)
+    return {"fractions": {j: float(m.mean()) for j, m in stuck.items()}, "tol": tol, "t_from": float(t[0]),
+            "t_to": float(t[-1])}
+
+
+def stick_text(fraction: float, tol: float) -> str:
+    """How a stick fraction is printed everywhere: ``"stick fraction 0.31 (|v_rel| < 5e-04)"``."""
+    return f"stick fraction {fraction:.2f} (|v_rel| < {tol:.0e})"
+
+
+def stick_slip_statistics(trajectory: Trajectory, params=None, tol: float | None = None,
+                          t_from: float | None = None) -> dict:
+    """Per subsystem j: the stick fraction (``stuck_fraction``, :func:`stick_fraction` with its
+    tolerance ``tol``), stick and slip durations (count, mean, max, min; runs cut by the ends of
+    the record are included), and contact loss (n_j <= 0): fraction of time and number of events
+    (entries into n_j <= 0).  ``params``: Parameters or a name -> value mapping; default the
+    trajectory's metadata."""
+    pdict = _parameter_dict(trajectory, params)
+    t, x, tol, stuck_by = _stuck(trajectory, pdict, tol, t_from)
+    forces = normal_forces(list(trajectory.names), x, pdict)
     out = {"tol": tol, "t_from": float(t[0]), "t_to": float(t[-1]), "subsystems": {}}
-    for j in labels:
-        v = x[:, names.index(f"dX_{j}2")]
-        stuck = np.abs(pdict[f"V_{j}0"] - v) < tol
+    for j, stuck in stuck_by.items():
         nj = forces[f"n_{j}"]
         lost = nj <= 0
         events = int(np.count_nonzero(lost[1:] & ~lost[:-1]) + (1 if lost[0] else 0))

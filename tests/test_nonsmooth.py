@@ -61,7 +61,26 @@ def test_coulomb_oscillator_matches_the_closed_form_orbit(oscillator):
                      MU_K * N + A * np.cos(s - t_stick) + V * np.sin(s - t_stick))
     np.testing.assert_allclose(run["X_I2"], exact, rtol=0, atol=1e-8)
     stuck = sum(min(max(40.0 - k * period, 0.0), t_stick) for k in range(10))
-    assert run.stick_fraction()[0] == pytest.approx(stuck / 40.0, abs=1e-9)
+    assert run.mode_time("stick")[0] == pytest.approx(stuck, abs=1e-8)
+
+
+def test_the_stick_fraction_of_an_event_driven_run_is_its_stick_phases(oscillator):
+    """The one stick fraction (:func:`stickslip.sync.stick_fraction`, samples with |v_rel| < 1e-9 for
+    dry friction) against the closed form's stick phases (t_stick = 2 (mu_s - mu_k) N / V of each
+    period t_stick + t_slip): equal within the sampling resolution, one sample (1e-3 tau) per phase edge."""
+    from stickslip.sync import STICK_TOL_DRY, stick_fraction, stick_text
+
+    system, p, x0 = oscillator
+    run = simulate_dry(system, p, t_end=40.0, x0=x0, mu_s=MU_S, h=1e-3, record_every=1, rtol=1e-12, atol=1e-14)
+    A = (MU_S - MU_K) * N
+    t_stick, t_slip = 2 * A / V, 2 * math.pi - 2 * math.atan2(A, V)
+    exact = sum(min(max(40.0 - k * (t_stick + t_slip), 0.0), t_stick) for k in range(10)) / 40.0
+    sf = stick_fraction(run)
+    assert sf["tol"] == STICK_TOL_DRY and list(sf["fractions"]) == ["I"]
+    edges = 2 * math.ceil(40.0 / (t_stick + t_slip))
+    assert abs(sf["fractions"]["I"] - exact) <= edges * 1e-3 / 40.0 + 1e-12, (sf, exact)
+    assert 0.05 < exact < 0.95  # both phases present: the check can fail either way
+    assert stick_text(sf["fractions"]["I"], sf["tol"]) == f"stick fraction {sf['fractions']['I']:.2f} (|v_rel| < 1e-09)"
 
 
 def test_event_time_agrees_with_bisection_on_fine_rk4(system):

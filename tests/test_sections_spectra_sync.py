@@ -11,7 +11,7 @@ from stickslip.params import Parameters
 from stickslip.sections import poincare_section
 from stickslip.runs import simulate
 from stickslip.spectra import power_spectrum
-from stickslip.sync import stick_slip_statistics, synchronisation
+from stickslip.sync import stick_fraction, stick_slip_statistics, stick_text, stick_tolerance, synchronisation
 from stickslip.system import System
 from stickslip.trajectory import Trajectory
 
@@ -138,6 +138,34 @@ def test_paper_model_zero_start_stays_synchronised(system):
     tr = simulate(system, Parameters.paper(V0=0.002, k=0.1), t_end=200.0, record_every=10)
     s = synchronisation(tr)
     assert s.max == 0.0 and s.phase_pair == ("dX_I2", "dX_II2")
+
+
+def test_stick_fraction_of_a_trajectory_with_known_sticking_samples(system):
+    """A record built with 31 of 100 samples stuck: |v_rel| = 0, or just inside the tolerance 5 eps
+    (0.99 of it), the rest just outside (1.01) or far: 0.31 for I; II always stuck: 1.0.  The default
+    tolerance is 5 eps of the run's parameters, 1e-9 for a dry-friction run (metadata eps = 0)."""
+    p = Parameters.paper(V0=0.002, k=0.1)
+    eps = p.to_dict()["eps"]
+    tol = 5 * eps
+    t = np.arange(100) * 0.1
+    x = np.zeros((100, 16))
+    v = np.full(100, 0.002 - 0.01)  # slipping
+    v[:20], v[20:31] = 0.002, 0.002 - 0.99 * tol  # stuck: exactly, and just inside
+    v[31:40] = 0.002 + 1.01 * tol  # just outside
+    x[:, system.index("dX_I2")], x[:, system.index("dX_II2")] = v, 0.002
+    tr = Trajectory(t, x, list(system.state_names), {"parameters": p.to_dict()})
+    sf = stick_fraction(tr)
+    assert sf["tol"] == pytest.approx(tol) and sf["fractions"] == {"I": 0.31, "II": 1.0}
+    assert stick_text(sf["fractions"]["I"], sf["tol"]) == "stick fraction 0.31 (|v_rel| < 5e-04)"
+    assert stick_slip_statistics(tr)["subsystems"]["I"]["stuck_fraction"] == 0.31  # the same definition
+    assert stick_fraction(tr, tol=1.0)["fractions"]["I"] == 1.0 and stick_fraction(tr, t_from=5.0)["fractions"]["I"] == 0.0
+    dry = Trajectory(t, x, list(system.state_names), {"parameters": p.to_dict(), "eps": 0.0})
+    assert stick_fraction(dry)["tol"] == stick_tolerance(0.0) == 1e-9 and stick_fraction(dry)["fractions"]["I"] == 0.2
+    for bad in ({"tol": 0.0}, {"tol": float("nan")}):
+        with pytest.raises(ParameterError, match="tol="):
+            stick_fraction(tr, **bad)
+    with pytest.raises(ParameterError, match="eps=-1"):
+        stick_tolerance(-1.0)
 
 
 def test_stick_slip_statistics(system):

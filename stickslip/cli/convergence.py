@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 
 from ..convergence import convergence_study
+from ..sync import stick_text
 from .common import add_model_options, emit_json, model_from_args, parse_state
 
 
@@ -17,7 +18,7 @@ def _convergence(args: argparse.Namespace) -> int:
         emit_json(out)
         return 0
     print(f"{'eps':>8} {'integrator':13} {'step/tol':>9} {'lambda_1':>10} {'stderr':>8} {'lambda by':14} {'regime':12} "
-          f"{'stick':>6} {'sync rms':>9} {'s':>6}")
+          f"{'stick':36} {'sync rms':>9} {'s':>6}")
     for r in out["rows"]:
         how = r.get("h", r.get("rtol"))
         if "regime" not in r:
@@ -25,7 +26,8 @@ def _convergence(args: argparse.Namespace) -> int:
             continue
         sync = "-" if r["sync_error_rms"] is None else f"{r['sync_error_rms']:.1e}"
         print(f"{r['eps']:8.0e} {r['integrator']:13} {how:9.2g} {r['largest_exponent']:10.4f} "
-              f"{r['stderr']:8.4f} {r['exponent_method']:14} {r['regime']:12} {max(r['stick_fraction']):6.3f} "
+              f"{r['stderr']:8.4f} {r['exponent_method']:14} {r['regime']:12} "
+              f"{stick_text(max(r['stick_fraction']), r['stick_tol']):36} "
               f"{sync:>9} {r['seconds']:6.1f}")
         if "exponents" in r:
             shown = ", ".join(f"{v:+.4f}±{e:.4f}" for v, e in zip(r["exponents"], r["exponent_stderr"]))

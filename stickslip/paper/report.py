@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 
 from ..regimes import AMPLITUDE_TOL
+from ..sync import stick_text
 
 
 def _fmt_ex(ex, n=6) -> str:
@@ -143,7 +144,7 @@ def _cases(s: dict, st: dict) -> list[str]:
             L.append("No spectral peaks: the orbit is at rest (the spectra show round-off, ~1e-22).")
         ss = c["stick_slip"]["subsystems"].get("I", {})
         if ss:
-            L.append(f"Stick-slip (subsystem I): stuck {100 * ss['stuck_fraction']:.1f} % of the time, "
+            L.append(f"Stick-slip (subsystem I): {stick_text(ss['stuck_fraction'], c['stick_slip']['tol'])}, "
                      f"{ss['stick']['count']} stick phases, contact lost {100 * ss['contact_loss_fraction']:.1f} % of the time.")
         L.append("")
         for key, cap in (("phase", "Phase trajectories"), ("autoscale", "Autoscaled versus deviation"),
@@ -266,7 +267,7 @@ def _convergence(s: dict, st: dict) -> list[str]:
     """The eps -> 0 study of each case: regularised against dry friction."""
     L = ["## Smoothing: regularised (eps > 0) against dry friction (eps = 0)", "",
          "![Exponent and stick fraction against eps](fig_convergence.png)", "",
-         "| V0 | eps | integrator | step / tolerance | λ1 [1/τ] (method) | regime | stick fraction I | "
+         "| V0 | eps | integrator | step / tolerance | λ1 [1/τ] (method) | regime | stick, subsystem I | "
          "sync error (rms) |", "|---|---|---|---|---|---|---|---|"]
     for v, study in s["convergence"].items():
         for r in study["rows"]:
@@ -278,7 +279,7 @@ def _convergence(s: dict, st: dict) -> list[str]:
             sync = "—" if r.get("sync_error_rms") is None else f"{r['sync_error_rms']:.1e}"
             L.append(f"| {v} | {r['eps']:g} | {r['integrator']} | {how:g} | {r['largest_exponent']:+.4f} ± "
                      f"{r['stderr']:.4f} ({r.get('exponent_method', '')}) | {r['regime']} | "
-                     f"{r['stick_fraction'][0]:.2f} | {sync} |")
+                     f"{stick_text(r['stick_fraction'][0], r['stick_tol'])} | {sync} |")
         L.append(f"| {v} | | **verdict** | | **{study['verdict']}** | {study['why']} | | |")
     L += ["", "RK4 keeps the two identical subsystems bit-identical, so its runs stay on the synchronisation "
           "manifold; CVODES and the event-driven runs are not bit-symmetric and, where synchronisation is "
