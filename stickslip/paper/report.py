@@ -277,10 +277,12 @@ def _convergence(s: dict, st: dict) -> list[str]:
                          f"| | | |")
                 continue
             sync = "—" if r.get("sync_error_rms") is None else f"{r['sync_error_rms']:.1e}"
+            stick = stick_text(r["stick_fraction"][0], r["stick_tol"]).replace("|", "\\|")  # Markdown's escaped bar
             L.append(f"| {v} | {r['eps']:g} | {r['integrator']} | {how:g} | {r['largest_exponent']:+.4f} ± "
                      f"{r['stderr']:.4f} ({r.get('exponent_method', '')}) | {r['regime']} | "
-                     f"{stick_text(r['stick_fraction'][0], r['stick_tol'])} | {sync} |")
-        L.append(f"| {v} | | **verdict** | | **{study['verdict']}** | {study['why']} | | |")
+                     f"{stick} | {sync} |")
+        why = study["why"].replace("|", "\\|")  # the stick fraction's |v_rel|
+        L.append(f"| {v} | | **verdict** | | **{study['verdict']}** | {why} | | |")
     L += ["", "RK4 keeps the two identical subsystems bit-identical, so its runs stay on the synchronisation "
           "manifold; CVODES and the event-driven runs are not bit-symmetric and, where synchronisation is "
           "transversally unstable, leave it (their sync error grows). The exponents are averaged over the "
