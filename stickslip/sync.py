@@ -117,7 +117,7 @@ STICK_TOL_DRY = 1e-9
 
 
 def stick_tolerance(eps: float) -> float:
-    """The stick fraction's tolerance on |v_rel| (1, dimensionless velocity) for friction smoothing
+    """The stick fraction's tolerance on ``|v_rel|`` (dimensionless velocity) for friction smoothing
     ``eps``: ``STICK_TOL_EPS * eps`` (5 eps), or ``STICK_TOL_DRY`` (1e-9) for dry friction (eps = 0)."""
     eps = float(eps)
     if not (np.isfinite(eps) and eps >= 0):
@@ -156,11 +156,11 @@ def _stuck(trajectory: Trajectory, pdict: dict, tol: float | None, t_from: float
 def stick_fraction(trajectory: Trajectory, params=None, *, tol: float | None = None,
                    t_from: float | None = None) -> dict:
     """The one stick fraction of the toolkit: per contact j, the fraction of the recorded samples in
-    [t_from, end] at which its relative velocity |v_rel| = |V_j0 - dX_j2| is below ``tol``.
+    [t_from, end] at which its relative velocity ``|v_rel| = |V_j0 - dX_j2|`` is below ``tol``.
 
     ``tol`` (dimensionless velocity): default :func:`stick_tolerance` of the run's friction smoothing
     eps (the metadata's ``eps``, 0 for an event-driven dry-friction run, else the parameter): 5 eps
-    for the regularised law, 1e-9 for dry friction (whose stick mode holds v_rel = 0).  ``params``:
+    for the regularised law, 1e-9 for dry friction (whose stick mode holds ``v_rel = 0``).  ``params``:
     Parameters or a name -> value mapping (default the trajectory's metadata).  Returns
     ``{"fractions": {j: fraction}, "tol", "t_from", "t_to"}``; print it with :func:`stick_text`."""
     pdict = _parameter_dict(trajectory, params)
