@@ -46,7 +46,8 @@ def check_run_options(workers, scheduler, batch, limit) -> None:
 
 
 def make_executor(workers: int | None = None, scheduler: str | None = None):
-    """(executor, closer): a local process pool, or a Dask cluster's executor."""
+    """(executor, closer): a local process pool, or a Dask cluster's executor; ``closer(interrupted)``
+    shuts it down (and ends a local pool's workers when ``interrupted``)."""
     if scheduler:
         from distributed import Client
 
@@ -56,13 +57,21 @@ def make_executor(workers: int | None = None, scheduler: str | None = None):
             raise ParameterError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}") from None
         ex = client.get_executor()
 
-        def close():
+        def close(interrupted: bool = False) -> None:
             ex.shutdown(wait=False)
             client.close()
         return ex, close
     n = (os.cpu_count() or 1) if workers is None else check_integer("workers", workers, low=1)
-    ex = cf.ProcessPoolExecutor(max_workers=n, initializer=pool_worker)
-    return ex, lambda: ex.shutdown(wait=False, cancel_futures=True)
+    pool = cf.ProcessPoolExecutor(max_workers=n, initializer=pool_worker)
+
+    def close_pool(interrupted: bool = False) -> None:
+        """Shut the pool down; when interrupted (Ctrl-C, an error), also end its workers: a running
+        point's decision can take minutes, and the finished points are already written."""
+        running = list((getattr(pool, "_processes", None) or {}).values()) if interrupted else []
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in running:
+            proc.terminate()
+    return pool, close_pool
 
 
 def run_sweep(spec: SweepSpec, out: str | Path, executor: cf.Executor | None = None,
@@ -114,16 +123,18 @@ def _execute(spec, folder, done, executor, workers, scheduler, batch, quiet, lim
         if (callback is not None and callback(res) is False) or (limit is not None and state["computed"] >= limit):
             state["stop"] = True
 
+    interrupted = True
     try:
         if spec.mode == "fresh":
             _run_fresh(spec, executor, todo, batch, n_workers, accept, state)
         else:
             _run_follow(spec, executor, done, accept, state)
+        interrupted = False
     finally:
         if bar is not None:
             bar.close()
         if closer is not None:
-            closer()
+            closer(interrupted)
     return state["computed"]
 
 
