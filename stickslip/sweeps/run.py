@@ -242,5 +242,6 @@ def bifurcation(param: str = "V0", start: float = 0.001, stop: float = 0.08, n: 
 
 def regime_map(values: Sequence[float], values2: Sequence[float], out: str | Path = "map",
                param: str = "V0", param2: str = "k", **options) -> SweepResult:
-    """A 2-D map of the regime and the largest Lyapunov exponent over (param, param2)."""
+    """A 2-D map of the decided regime and the largest Lyapunov exponent (where exponents decided)
+    over (param, param2)."""
     return sweep(param, values, out, kind="map", param2=param2, values2=tuple(values2), **options)
