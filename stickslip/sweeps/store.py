@@ -191,7 +191,8 @@ class SweepResult:
         span = f"{self.spec.param} in [{min(self.spec.values):g}, {max(self.spec.values):g}]"
         return (f"SweepResult({self.spec.kind}, {self.spec.mode}, {span}: {len(self.points)} of "
                 f"{len(self.points) + len(self.missing)} points done, {len(self.failed)} failed; {regimes}; "
-                f"tau in [{self.spec.t_transient:g}, {self.spec.t_end:g}], h = {self.spec.h:g})")
+                f"tau in [{self.spec.t_transient:g}, {self.spec.t_end:g}], h = {self.spec.h:g}; labels by regime(): "
+                f"{self.spec.members} members, budget {self.spec.budget:g} tau)")
 
     def _repr_html_(self) -> str:
         return f"<b>SweepResult</b>: {self!r}".replace("SweepResult(", "(", 1)
