@@ -55,6 +55,8 @@ MAX_SAMPLES = 50_000
 ESCAPE_NEAR = 0.5
 #: section points recurring to this fraction of their range are worth a shooting attempt
 NEAR_RECURRENCE = 1e-3
+#: at most this many ensemble members (eight SIMD blocks of the lanes kernel)
+MAX_MEMBERS = 64
 #: two chaotic sets (or tori) are one when every state's time average agrees within this fraction of
 #: its standard deviation (the window averages of one ergodic set differ by far less)
 FEATURE_MATCH = 0.25
@@ -660,7 +662,7 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
         The label, each member's label and span, the groups, the ensemble exponents, why it stopped.
     """
     t_cpu = time.process_time()
-    members = check_integer("members", members, low=1, high=64)
+    members = check_integer("members", members, low=1, high=MAX_MEMBERS)
     perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
     starts = _starts(system, x0, members, perturbation, seed)
     ctx, ms, stopped = decide_starts(system, params, starts, pooled=True, budget=budget, t_transient=t_transient,
