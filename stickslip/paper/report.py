@@ -220,8 +220,8 @@ def _coupling(s: dict, st: dict) -> list[str]:
     """Transverse exponents and perturbed starts against k: one table per case."""
     L: list[str] = ["## Coupling", "", "![Transverse exponents against k](fig_transverse_vs_k.png)", "",
                     f"Perturbed start: zero state with {st['perturb_state']} = {st['perturbation']:g} (one subsystem "
-                    f"only). At k = {s['coupling']['k']:g} its label is the decided one (*Decided motions*); at the "
-                    f"other k it is the paper protocol's window label.", ""]
+                    f"only). Its label at every k is the decided one (*Decided motions*); span, h and stiffness are "
+                    f"the paper protocol's run.", ""]
     for c in s["cases"]:
         L += [f"### V0 = {c['V0']:g}", "",
               "| k | zero start (full space) | largest transverse exponent | synchronisation | perturbed start | "
@@ -359,14 +359,13 @@ def _variants(s: dict, st: dict) -> list[str]:
          "Each math-changing finding of `stickslip verify` gives a model variant, derived through the same "
          "pipeline (`derivation/variants.py`): eq. 8's k_II1x term with phi_I as printed (coefficients from the "
          "physical set that reproduces section 4), the exact contact indicator of eq. 39, and a_II2, c_II2, c_I3 "
-         "from the printed formulas of eqs. 13, 22, 23 at that physical set. Paper protocol on each (zero start, "
-         f"record [{st['t_transient']:,.0f}, {st['t_end']:,.0f}]).", "",
-         "| variant | V0 | label | span, h, max h·abs(λ) | basis |", "|---|---|---|---|---|"]
+         "from the printed formulas of eqs. 13, 22, 23 at that physical set. On each (zero start, "
+         f"label decided as for the cases: `stickslip.regime`, {st['decide_members']} members, within "
+         f"{st['decide_budget']:,.0f} tau each).", "",
+         "| variant | V0 | label | span (tau), h, stopped | CPU s | basis |", "|---|---|---|---|---|---|"]
     for r in v["runs"]:
-        sp = r["span"]
-        stf = (r.get("evidence") or {}).get("stiffness") or {}
-        L.append(f"| {r['variant']} | {r['V0']:g} | {r['label']}{' **FLAGGED**' if r['flagged'] else ''} | "
-                 f"[{sp[0]:,.0f}, {sp[1]:,.0f}], {r['h']:g}, {stf.get('max_h_lambda', float('nan')):.2f} | "
+        L.append(f"| {r['variant']} | {r['V0']:g} | {_cell(r['label'])}{' **FLAGGED**' if r['flagged'] else ''} | "
+                 f"{r['span']:,.0f}, {r['h']:g}, {_cell(r['stopped'])} | {r['cpu_seconds']:.0f} | "
                  f"{_cell(r['basis']) if len(r['basis']) < 80 else r['basis'][:160].replace('|', '/')} |")
     L += ["", f"**Answer:** {v['conclusion']}.", ""]
     return L

@@ -43,10 +43,11 @@ def _starts(st: Settings) -> list[tuple[tuple, tuple]]:
     return out + [(("probe perturbed", V0), (V0, st.k, st.perturbation)) for V0 in st.probes]
 
 
-def decided_starts(st: Settings) -> list[tuple[float, float]]:
-    """(V0, perturbation) of the starts whose label :func:`stickslip.regime` decides (at k = st.k): each
-    case from zero and perturbed, each probe from zero and perturbed."""
-    return [(V0, d) for V0 in (*st.cases, *st.probes) for d in (0.0, st.perturbation)]
+def decided_starts(st: Settings) -> list[tuple[float, float, float]]:
+    """(V0, k, perturbation) of the starts whose label :func:`stickslip.regime` decides: each case and
+    probe from zero and perturbed at k = st.k, and each case perturbed at the other k of the scan."""
+    out = [(V0, st.k, d) for V0 in (*st.cases, *st.probes) for d in (0.0, st.perturbation)]
+    return out + [(V0, k, st.perturbation) for V0 in st.cases for k in st.k_values if k != st.k]
 
 
 def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
@@ -57,8 +58,8 @@ def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
                    [m for _, m in _starts(st)], sd)
     else:
         _queue_runs(sched, st, out, {})
-    for V0, d in decided_starts(st):  # the longest tasks: first
-        sched.push(0, 4 * st.decide_budget / 10, ("decided", V0, d), task_decide, V0, st.k, sd, d)
+    for V0, k, d in decided_starts(st):  # the longest tasks: first
+        sched.push(0, 4 * st.decide_budget / 10, ("decided", V0, k, d), task_decide, V0, k, sd, d)
     for V0 in (*st.cases, *st.probes):
         for sym in ("symmetric", None):
             sched.push(1, st.atlas_n * st.atlas_budget / 20, ("attractors", V0, sym or "generic"), task_attractors,
@@ -88,9 +89,9 @@ def _queue_variants(sched: Scheduler, st: Settings) -> dict:
     folders = {name: str(derive_variant(name)) for name in VARIANTS}
     for name, folder in folders.items():
         for V0 in st.cases:
-            # the whole run from zero (no batched transient), and a flagged one repeats: the longest tasks
-            sched.push(2, 3 * (st.t_end + 4 * st.lyapunov_span_scan), ("variant", name, V0), task_variant, name,
-                       folder, V0, st.to_dict())
+            # decided like the cases (an ensemble within the budget): among the longest tasks
+            sched.push(1, 4 * st.decide_budget / 10, ("variant", name, V0), task_variant, name, folder, V0,
+                       st.to_dict())
     return folders
 
 

@@ -42,7 +42,7 @@ class Settings:
 
 FULL = Settings()
 QUICK = Settings(t_transient=1000.0, t_end=1500.0, lyapunov_span=800.0, lyapunov_span_scan=200.0,
-                 probes=(0.075,), continuation=(0.001, 0.08, 40), decide_budget=4e3, atlas_n=8,
+                 probes=(0.075,), continuation=(0.001, 0.08, 40), decide_budget=4e3, decide_members=4, atlas_n=8,
                  atlas_budget=2e3, quick=True)
 
 

@@ -55,7 +55,7 @@ def scan_entry(results: dict, i: int, k: float, st: Settings, equilibria_k: dict
     full phase space (on the manifold the spectrum is the union of the in-manifold and the
     transverse exponents), and the regime of a slightly asymmetric start."""
     tr, pr = results[("transverse", i, k)], results[("perturbed", i, k)]
-    dp = results.get(("decided", st.cases[i], st.perturbation)) if k == st.k else None
+    dp = results.get(("decided", st.cases[i], k, st.perturbation))
     if dp is not None:  # the decided label of the perturbed start, where there is one
         pr = dict(pr, regime=dp["regime"], label=dp["label"], attractor=dp["attractor"], basis=dp["basis"],
                   flagged=dp["flagged"])
@@ -93,7 +93,7 @@ def case_entry(results: dict, i: int, V0: float, st: Settings, equilibria_k: dic
     claim = claims.get(V0, claims.get(round(V0, 6), "no claim"))
     eq = equilibrium_entry(c["equilibria"])
     window = decide(c["evidence"], tg if tg else ly)  # the paper protocol's window alone
-    dec = results.get(("decided", V0, 0.0))
+    dec = results.get(("decided", V0, st.k, 0.0))
     label = decided_label(dec) if dec else window
     # at (or converging to) the equilibrium its transverse eigenvalues decide synchronisation exactly
     sync_state, basis = sync_stability(tr, 0.0 if label.attractor == "fixed point" else amp, eq)
@@ -149,7 +149,7 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
         "settings": st.to_dict(), "parameters": main["parameters"],
         "coupling": {"k": st.k, "note": "The paper gives no value for the coupling k (eq. 39); "
                      f"{st.k:g} is ours", "zero_start_check": main["k_check"], "k_values": list(st.k_values)},
-        "cases": cases, "probes": [probe_entry(results, V0) for V0 in st.probes],
+        "cases": cases, "probes": [probe_entry(results, V0, st.k) for V0 in st.probes],
         "decided": [decided_entry(results[key]) for key in sorted(k for k in results if k[0] == "decided")],
         "coexisting": [results[key] for key in sorted(k for k in results if k[0] == "attractors")],
         "bifurcations": main["continuation"].bifurcations, "continuation_stopped": main["continuation"].stopped,
@@ -180,11 +180,11 @@ def invariant_objects(task: dict, summary: dict) -> dict:
                          for b in diagram["branches"]]}
 
 
-def probe_entry(results: dict, V0: float) -> dict:
+def probe_entry(results: dict, V0: float, k: float) -> dict:
     """A probe's task result with the regime a verdict reads and, when its synchronous motion is
     transversally unstable, what the perturbed start does."""
     p = results[("probe", V0)]
-    dec = results.get(("decided", V0, 0.0))
+    dec = results.get(("decided", V0, k, 0.0))
     out = dict(p, measured=measured(decided_label(dec) if dec else _perturbed_label(p)),
                decided_label=dec["label"] if dec else None)
     pert = results.get(("probe perturbed", V0))
@@ -211,6 +211,5 @@ def erratum_study(results: dict, st: Settings, variants: dict, cases: list[dict]
                            "no variant makes V0 = 0.05 periodic") + "; " +
                           ("the measured regime changes for " + "; ".join(changed) if changed else
                            "no variant changes the measured regime of either case where it is decided")
-                          + ("; undecided at these spans (exponents over "
-                             f"{st.lyapunov_span_scan:,.0f} tau, not the cases' {st.lyapunov_span:,.0f}): "
+                          + (f"; undecided within the budget of {st.decide_budget:,.0f} tau: "
                              + ", ".join(undecided) if undecided else "")}

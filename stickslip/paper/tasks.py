@@ -349,32 +349,15 @@ def task_attractors(V0: float, k: float, s: dict, symmetry: str | None) -> dict:
 
 @_quiet_steps
 def task_variant(name: str, folder: str, V0: float, s: dict) -> dict:
-    """The paper protocol (zero start, h, [t_transient, t_end]) on an erratum variant of the model
-    (``derivation.variants``) at belt speed V0, labelled with its evidence at an adequate step
-    (exponents over ``lyapunov_span_scan``; at the larger belt speed an unsettled label gets up to
-    two windows more)."""
+    """The decided label (:func:`stickslip.regime`, the settings' budget and ensemble, the paper's
+    step, zero start) of an erratum variant of the model (``derivation.variants``) at belt speed V0:
+    the same decision as the packaged model's cases."""
     st = Settings(**s)
     t0 = time.perf_counter()
     system = System.load(folder)
-    p = Parameters.defaults(system, V0=V0, k=st.k)
-
-    shortest: dict = {}  # per step h
-    # V0 = 0.05: the question is whether a variant's motion settles on a periodic orbit: up to two
-    # windows more (each twice the last) for slow convergence; the other case is labelled as run
-    budget = 6 * (st.t_end - st.t_transient) if V0 == max(st.cases) else 0.0
-
-    def run(h, restart):
-        traj = _run(system, p, st, None, h, restart)
-        shortest[h] = stuck_step(system, p, traj, h)
-        sync = bool(system.groups) and float(np.max(sync_error(system.state_names, system.groups, traj.x))) == 0.0
-        return label_motion(system, p, t_transient=st.t_transient, t_end=st.t_end, h=h, traj=traj,
-                            record_every=int(round(st.record_every * st.h / h)), section=_section(st),
-                            exponents=_exponents_fn(system, p, h, sync, {}), lyapunov_span=st.lyapunov_span_scan,
-                            budget=budget if restart is None else 0.0)
-
-    motion, h, step = step_adequate(run, st.h, lambda: shortest[st.h])
-    return {"variant": name, "V0": V0, **motion.to_dict(), "span": motion.span, "h": h, "step": step,
-            "amplitude": motion.evidence["amplitude"], "synchronous": motion.evidence.get("synchronous"),
+    res = regime(system, Parameters.defaults(system, V0=V0, k=st.k), budget=st.decide_budget,
+                 members=st.decide_members, h=st.h, section=_section(st))
+    return {"variant": name, "V0": V0, **res.to_dict(), "h": st.h,
             "notes": system.manifest.get("variant", {}).get("notes"), "seconds": time.perf_counter() - t0}
 
 

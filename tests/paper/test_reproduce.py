@@ -105,6 +105,11 @@ def test_every_label_names_its_evidence_span_and_step(quick_run):
         assert p["span"][1] > p["span"][0] and p["h"] > 0 and "evidence" in p and "basis" in p
     v = s["errata_variants"]
     assert {r["variant"] for r in v["runs"]} == {"eq8_as_printed", "exact_indicator", "printed_coefficients"}
+    st = s["settings"]
+    for r in v["runs"]:  # decided like the cases: an ensemble within the budget
+        assert len(r["members"]) == st["decide_members"] and 0 < r["span"] <= st["decide_budget"]
+    decided = {(d["V0"], d["k"], d["start"] != "zero") for d in s["decided"]}
+    assert {(V0, k, True) for V0 in st["cases"] for k in st["k_values"]} <= decided  # every coupling row
     assert "Could an erratum explain the paper?" in text and v["conclusion"] in text
 
 
