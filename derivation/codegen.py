@@ -32,6 +32,7 @@ from stickslip.errors import ModelError
 from stickslip.trust import is_trusted, private_cache, record
 
 from .build import validate_ode
+from .c_api import DENSE, dense_source, document_header, info_source
 from .lanes import LANES, lanes_source, tangent_source
 from .tangent_lanes import tangent_lanes_source
 from .laws import Laws, stribeck_tanh
@@ -154,59 +155,6 @@ def casadi_functions(spec: OdeSpec) -> dict[str, ca.Function]:
             "equilibrium_residual": res, "equilibrium_jacobian": eqj}
 
 
-_HEADER_EXTRA = """
-/* fixed-step RK4 time loops printed from SymPy (derivation/lanes.py, derivation/tangent_lanes.py) */
-long long %(prefix)srun(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
-    long long first, long long every, casadi_real* out);
-long long %(prefix)srun_lanes(casadi_real* x, const casadi_real* p, casadi_real h, long long nsteps,
-    long long first, long long every, casadi_real* out, long long stride, long long nout, long long* status);
-long long %(prefix)stangent_run(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
-    long long nsteps);
-long long %(prefix)stangent_run_qr(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
-    long long nsteps, long long m, long long* mk, long long ncol, long long split, const long long* perm,
-    casadi_real spread_max, casadi_real spread_min, casadi_real* logs);
-long long %(prefix)stangent_run_qr_lanes(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
-    long long nsteps, long long m, long long* mk, long long ncol, const long long* split, const long long* used,
-    const long long* perm, const long long* project, casadi_real spread_max, casadi_real spread_min,
-    casadi_real* logs, long long* status);
-
-/* model sizes (also exported as functions, for loaders that check them) and names in manifest
- * order, each list NULL-terminated */
-#define %(PREFIX)sN_STATES %(nx)d
-#define %(PREFIX)sN_PARAMETERS %(np)d
-#define %(PREFIX)sN_LANES %(lanes)d
-long long %(prefix)sn_states(void);
-long long %(prefix)sn_parameters(void);
-long long %(prefix)sn_lanes(void);
-extern const char* const %(prefix)sstate_names[%(PREFIX)sN_STATES + 1];
-extern const char* const %(prefix)sparameter_names[%(PREFIX)sN_PARAMETERS + 1];
-"""
-
-_MODEL_INFO = """
-/* ---- model sizes and names (derivation/codegen.py) ---- */
-CASADI_SYMBOL_EXPORT long long %(prefix)sn_states(void) { return %(nx)d; }
-CASADI_SYMBOL_EXPORT long long %(prefix)sn_parameters(void) { return %(np)d; }
-CASADI_SYMBOL_EXPORT long long %(prefix)sn_lanes(void) { return %(lanes)d; }
-CASADI_SYMBOL_EXPORT const char* const %(prefix)sstate_names[%(nx)d + 1] = {%(states)s};
-CASADI_SYMBOL_EXPORT const char* const %(prefix)sparameter_names[%(np)d + 1] = {%(parameters)s};
-"""
-
-
-def _c_string(text: str) -> str:
-    """A C string literal: printable ASCII kept, everything else (and " \\ ?) as octal escapes."""
-    out = []
-    for ch in text:
-        if ch.isascii() and ch.isprintable() and ch not in '"\\?':
-            out.append(ch)
-        else:
-            out.extend(f"\\{b:03o}" for b in ch.encode())
-    return '"' + "".join(out) + '"'
-
-
-def _c_names(symbols: list[sp.Symbol]) -> str:
-    return ", ".join([_c_string(s.name) for s in symbols] + ["0"])
-
-
 def _prefixed(f: ca.Function, prefix: str) -> ca.Function:
     """The same SX function under the name ``prefix + f.name()`` (its C symbols are prefixed)."""
     args = f.sx_in()
@@ -232,29 +180,28 @@ _KERNELS_ONLY = """#ifndef SS_KERNELS_ONLY  /* the CasADi-generated functions (c
 def c_source(funcs: dict[str, ca.Function], spec: OdeSpec, prefix: str = PREFIX) -> tuple[str, str]:
     """One C source and header: the CasADi-generated functions (named ``prefix + name``), the RK4
     time loops of :mod:`derivation.lanes` (scalar, lanes, tangent) and :mod:`derivation.tangent_lanes`,
-    and the model's sizes and names (``prefix + n_states()`` ..., ``PREFIX_N_STATES`` ...)."""
+    and from :mod:`derivation.c_api` the dense Jacobians, the model's sizes, names and defaults
+    (``prefix + n_states()`` ..., ``PREFIX_N_STATES`` ...) and the header's comments and guard."""
+    prefixed = {name: _prefixed(f, prefix) for name, f in funcs.items()}
     with tempfile.TemporaryDirectory() as tmp:
         cwd = os.getcwd()
         os.chdir(tmp)
         try:
             cg = ca.CodeGenerator(f"{C_NAME}.c", {"with_header": True, "casadi_int": "long long int"})
-            for name in funcs:
-                cg.add(_prefixed(funcs[name], prefix))
+            for f in prefixed.values():
+                cg.add(f)
             cg.generate()
             src = Path(f"{C_NAME}.c").read_text()
             hdr = Path(f"{C_NAME}.h").read_text()
         finally:
             os.chdir(cwd)
-    sizes = {"prefix": prefix, "PREFIX": prefix.upper(), "nx": len(spec.states), "np": len(spec.parameters),
-             "lanes": LANES, "states": _c_names(spec.states), "parameters": _c_names(spec.parameters)}
     src = _KERNELS_ONLY % src + "\n#include <string.h>\n"
     src += lanes_source(spec.states, spec.rhs, spec.parameters, prefix)
     src += tangent_source(spec.states, spec.rhs, spec.parameters, prefix)
     src += tangent_lanes_source(spec.states, spec.rhs, spec.parameters, prefix)
-    src += _MODEL_INFO % sizes
-    guard = "#ifdef __cplusplus\n} /* extern \"C\" */"
-    extra = _HEADER_EXTRA % sizes
-    hdr = hdr.replace(guard, extra + "\n" + guard) if guard in hdr else hdr + extra
+    src += info_source(spec.states, spec.parameters, spec.defaults, prefix, LANES)
+    src += dense_source(prefixed, hdr, prefix)
+    hdr = document_header(hdr, prefixed, spec.states, spec.parameters, spec.defaults, prefix, LANES)
     return src, hdr
 
 
@@ -307,7 +254,9 @@ def _manifest(spec: OdeSpec, funcs: dict[str, ca.Function], src: str, inputs_has
               "lanes": LANES,
               "sizes": {"n_states": f"{PREFIX}n_states", "n_parameters": f"{PREFIX}n_parameters",
                         "lanes": f"{PREFIX}n_lanes"},
-              "names": {"states": f"{PREFIX}state_names", "parameters": f"{PREFIX}parameter_names"}},
+              "names": {"states": f"{PREFIX}state_names", "parameters": f"{PREFIX}parameter_names"},
+              "defaults": f"{PREFIX}parameter_defaults",
+              "dense": {name: f"{PREFIX}{name}_dense" for name in DENSE if name in funcs}},
         **(manifest_extra or {}),
         "build": build,
         "inputs_hash": inputs_hash,
@@ -352,7 +301,8 @@ def write(spec: OdeSpec, out: Path, inputs_hash: str, definitions: dict[str, str
 def generator_hash() -> str:
     """sha256 of the derivation modules that build a generated folder."""
     h = hashlib.sha256()
-    for name in ("model", "lagrange", "nondim", "laws", "lanes", "tangent_lanes", "codegen", "output", "nonsmooth"):
+    for name in ("model", "lagrange", "nondim", "laws", "lanes", "tangent_lanes", "codegen", "c_api", "output",
+                 "nonsmooth"):
         h.update(name.encode() + (Path(__file__).parent / f"{name}.py").read_bytes())
     return h.hexdigest()
 

@@ -12288,9 +12288,45 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run_qr_lanes(casadi_real* xflat
   return 0;
 }
 
-/* ---- model sizes and names (derivation/codegen.py) ---- */
+/* ---- model sizes, names and defaults (derivation/c_api.py) ---- */
 CASADI_SYMBOL_EXPORT long long stickslip_n_states(void) { return 16; }
 CASADI_SYMBOL_EXPORT long long stickslip_n_parameters(void) { return 33; }
 CASADI_SYMBOL_EXPORT long long stickslip_n_lanes(void) { return 8; }
 CASADI_SYMBOL_EXPORT const char* const stickslip_state_names[16 + 1] = {"X_I1", "Y_I1", "phi_I", "X_I2", "X_II1", "Y_II1", "phi_II", "X_II2", "dX_I1", "dY_I1", "dphi_I", "dX_I2", "dX_II1", "dY_II1", "dphi_II", "dX_II2", 0};
 CASADI_SYMBOL_EXPORT const char* const stickslip_parameter_names[33 + 1] = {"a_I1", "a_I2", "a_I3", "b_I1", "b_I2", "c_I1", "c_I2", "c_I3", "c_I4", "e_I1", "e_I2", "k_I", "a_II1", "a_II2", "a_II3", "b_II1", "b_II2", "c_II1", "c_II2", "c_II3", "c_II4", "d_II1", "d_II2", "e_II1", "e_II2", "k_II", "f_g", "mu0", "alpha", "beta", "eps", "V_I0", "V_II0", 0};
+CASADI_SYMBOL_EXPORT const casadi_real stickslip_parameter_defaults[33] = {0.07836, 0.03344, 0.04058, 0.09375, 0.03314, 0.02689, 0.02666, 0.06181, 0.03264, 1.37931, 0.47237, 0.1, 0.07836, 0.03344, 0.04058, 0.09375, 0.03314, 0.02689, 0.02666, 0.06181, 0.03264, 1.0, 1.0, 1.37931, 0.47237, 0.1, 0.00529, 0.8, 15.59, 4252.12, 0.0001, 0.002, 0.002};
+
+#ifndef SS_KERNELS_ONLY
+/* ---- dense row-major copies of sparse outputs (derivation/c_api.py) ---- */
+/* out[i * ncol + j] = entry (i, j) of the matrix whose non-zeros nz have CasADi pattern sp */
+static void ss_row_major(const casadi_int* sp, const casadi_real* nz, casadi_real* out) {
+  casadi_int nrow = sp[0], ncol = sp[1], i, j, k;
+  for (k = 0; k < nrow * ncol; ++k) out[k] = 0;
+  if (sp[2] == 1) {  /* CasADi's dense shorthand {nrow, ncol, 1}: column-major */
+    for (j = 0; j < ncol; ++j) for (i = 0; i < nrow; ++i) out[i * ncol + j] = nz[j * nrow + i];
+    return;
+  }
+  for (j = 0; j < ncol; ++j)
+    for (k = sp[2 + j]; k < sp[3 + j]; ++k) out[sp[3 + ncol + k] * ncol + j] = nz[k];
+}
+
+CASADI_SYMBOL_EXPORT int stickslip_jacobian_dense(const casadi_real* x, const casadi_real* p, casadi_real* J) {
+  const casadi_real* arg[2] = {x, p};
+  casadi_real nz[38], w[1];
+  casadi_real* res[1] = {nz};
+  casadi_int iw[1];
+  int status = stickslip_jacobian(arg, res, iw, w, 0);
+  if (!status) ss_row_major(stickslip_jacobian_sparsity_out(0), nz, J);
+  return status;
+}
+
+CASADI_SYMBOL_EXPORT int stickslip_equilibrium_jacobian_dense(const casadi_real* q, const casadi_real* p, casadi_real* J) {
+  const casadi_real* arg[2] = {q, p};
+  casadi_real nz[28], w[1];
+  casadi_real* res[1] = {nz};
+  casadi_int iw[1];
+  int status = stickslip_equilibrium_jacobian(arg, res, iw, w, 0);
+  if (!status) ss_row_major(stickslip_equilibrium_jacobian_sparsity_out(0), nz, J);
+  return status;
+}
+#endif  /* SS_KERNELS_ONLY */
