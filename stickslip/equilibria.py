@@ -19,7 +19,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .errors import ParameterError, StateError
 from .params import Parameters
-from .support import check_integer, check_number, html_pre
+from .support import SavedResult, check_integer, check_number, html_pre
 from .symmetry import is_equivariant, normal_forces, swap_permutation, symmetry_bases
 
 
@@ -33,7 +33,7 @@ def _sorted_eig(J: np.ndarray) -> np.ndarray:
 
 
 @dataclass
-class FixedPoint:
+class FixedPoint(SavedResult):
     """One equilibrium x* (full state) with f(x*) = 0.
 
     ``eigenvalues`` of the Jacobian, sorted by decreasing real part; ``stable``: all real parts
@@ -214,7 +214,7 @@ def fixed_points(system, params, guesses=None, tol: float = 1e-12, maxiter: int 
 
 
 @dataclass
-class Continuation:
+class Continuation(SavedResult):
     """A branch of equilibria over ``values`` of ``param``, and the bifurcations on it.
 
     ``branch``: one dict per solved value (FixedPoint.to_dict() plus the parameter value);

@@ -25,7 +25,7 @@ import numpy as np
 from .errors import ParameterError, SimulationError, StateError
 from .regimes import DEFAULT_TOL, classify
 from .runs import CHUNK_STEPS
-from .support import check_integer, check_number, progress
+from .support import SavedResult, check_integer, check_number, progress
 from .symmetry import check_groups, is_equivariant, swap_permutation, symmetry_bases
 from .system import System
 
@@ -35,7 +35,7 @@ SPREAD_MIN = 8.0
 
 
 @dataclass
-class LyapunovResult:
+class LyapunovResult(SavedResult):
     """``exponents`` sorted descending; ``times`` and ``running`` (len(times), n): running
     estimates; ``stderr``: standard error of each exponent from ``blocks`` equal block averages;
     ``kaplan_yorke`` dimension with ``kaplan_yorke_stderr`` (NaN unless the spectrum is full:

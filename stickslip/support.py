@@ -8,6 +8,7 @@ and :func:`check_integer` are the one way a public function validates a scalar a
 """
 from __future__ import annotations
 
+import dataclasses
 import fcntl
 import html
 import importlib
@@ -20,6 +21,7 @@ import sys
 import tempfile
 import threading
 import time
+import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -27,7 +29,7 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .errors import OutputError, ParameterError
+from .errors import FileFormatError, OutputError, ParameterError
 
 
 def _umask() -> int:
@@ -92,12 +94,67 @@ def write_text(path: str | Path, text: str) -> Path:
     return Path(path)
 
 
-def write_npz(path: str | Path, **arrays) -> Path:
-    """``numpy.savez`` atomically (the name is kept as given, no ``.npz`` appended)."""
+def write_npz(path: str | Path, compressed: bool = False, **arrays) -> Path:
+    """``numpy.savez`` (``compressed``: ``numpy.savez_compressed``, deflate) atomically (the name
+    is kept as given, no ``.npz`` appended)."""
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            np.savez(fh, **arrays)
+            (np.savez_compressed if compressed else np.savez)(fh, **arrays)
     return Path(path)
+
+
+RESULT_FORMAT = "stickslip-result-1"
+
+
+def save_result(path: str | Path, obj) -> Path:
+    """Write the dataclass ``obj`` (a FixedPoint, LyapunovResult, ...) to a compressed ``.npz``,
+    atomically.
+
+    Layout: every field holding a NumPy array is an array entry of that name (complex arrays
+    kept), a list of arrays of one shape is stacked into one entry; every other field is in the
+    JSON entry ``meta`` (:func:`dumps`: ``{"format": RESULT_FORMAT, "type": class name,
+    "fields": {...}, "arrays": [...], "array_lists": [...]}``).  Read it with :func:`load_result`.
+    """
+    arrays, lists, fields = {}, [], {}
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if isinstance(v, np.ndarray):
+            arrays[f.name] = v
+        elif isinstance(v, list) and v and all(isinstance(a, np.ndarray) for a in v):
+            arrays[f.name] = np.stack(v)
+            lists.append(f.name)
+        else:
+            fields[f.name] = v
+    meta = {"format": RESULT_FORMAT, "type": type(obj).__name__, "fields": fields, "arrays": sorted(arrays),
+            "array_lists": lists}
+    return write_npz(path, compressed=True, meta=np.array(dumps(meta)), **arrays)
+
+
+def load_result(path: str | Path, cls):
+    """The ``cls`` instance written by :func:`save_result`; a missing, foreign or truncated file, or
+    one of another type, is a :class:`stickslip.errors.FileFormatError` naming it.  Floats saved as
+    JSON ``null`` (NaN, infinities) come back as NaN."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            arrays = {name: np.array(data[name]) for name in meta["arrays"]}
+    except FileNotFoundError:
+        raise FileFormatError(f"no result file {path}") from None
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, zipfile.BadZipFile, EOFError) as exc:
+        raise FileFormatError(f"{path} is not a stickslip result file: {exc}") from None
+    if not isinstance(meta, dict) or meta.get("format") != RESULT_FORMAT or meta.get("type") != cls.__name__:
+        found = (meta.get("format"), meta.get("type")) if isinstance(meta, dict) else type(meta).__name__
+        raise FileFormatError(f"{path} holds {found!r}; expected ({RESULT_FORMAT!r}, {cls.__name__!r})")
+    values = dict(meta.get("fields") or {}, **arrays)
+    for name in meta.get("array_lists") or []:
+        values[name] = list(values[name])
+    for f in dataclasses.fields(cls):
+        if values.get(f.name, 0) is None and f.type in ("float", float):
+            values[f.name] = math.nan
+    known = {f.name for f in dataclasses.fields(cls) if f.init}
+    if set(values) - known:
+        raise FileFormatError(f"{path}: fields {sorted(set(values) - known)} are not fields of {cls.__name__}")
+    return cls(**values)
 
 
 def to_jsonable(o):
@@ -127,6 +184,20 @@ def dumps(obj, indent: int | None = None) -> str:
     """``json.dumps`` of :func:`to_jsonable` (strict JSON: never ``NaN``)."""
     return json.dumps(to_jsonable(obj), indent=indent, allow_nan=False)
 
+
+
+class SavedResult:
+    """Mixin of the result dataclasses: :meth:`save` and :meth:`load` through :func:`save_result`."""
+
+    def save(self, path: str | Path) -> Path:
+        """Write this result to ``path`` (compressed ``.npz``: arrays plus a JSON ``meta`` entry,
+        see :func:`save_result`), atomically; returns the path."""
+        return save_result(path, self)
+
+    @classmethod
+    def load(cls, path: str | Path):
+        """Read a result written by :meth:`save` (FileFormatError for another file or type)."""
+        return load_result(path, cls)
 
 # ---- progress --------------------------------------------------------------------------------
 def progress(total: int, quiet: bool | None, min_total: int = 10_000_000, unit: str = "step",

@@ -10,7 +10,7 @@ import numpy as np
 
 from . import __version__
 from .errors import FileFormatError, StateError
-from .support import check_number, optional_import, write_npz
+from .support import atomic_path, check_number, dumps, optional_import, write_npz
 
 FORMAT = "stickslip-trajectory-1"
 
@@ -24,6 +24,17 @@ def run_metadata(system, p: np.ndarray, x0: np.ndarray, **fields) -> dict:
             "version": __version__, "generated_hash": system.generated_hash,
             "manifest_hash": getattr(system, "manifest_hash", None),
             "native_hash": getattr(system, "native_hash", None), **fields}
+
+
+def state_long_name(name: str, names: list[str]) -> str:
+    """A readable description of the state ``name`` among ``names`` (dimensionless, section 3's
+    scaling): a coordinate q whose ``dq`` is also a state is "position q" ("angle q" for
+    ``phi*``), ``dq`` is "velocity dq/dtau"; any other name is itself."""
+    if name.startswith("d") and name[1:] in names:
+        return f"velocity d{name[1:]}/dtau"
+    if "d" + name in names:
+        return f"angle {name}" if name.startswith("phi") else f"position {name}"
+    return name
 
 
 def _check_times(path, t: np.ndarray) -> None:
@@ -91,11 +102,29 @@ class Trajectory:
         return self.x[-1].copy()
 
     def to_xarray(self):
-        """An ``xarray.DataArray`` (dims ``t``, ``state``; attrs: the metadata as JSON).
-        Needs the optional ``xarray`` (``pip install 'stickslip[xarray]'``)."""
+        """An ``xarray.DataArray`` ``x`` (dims ``t``, ``state``) with CF-style attributes.
+
+        ``t`` is dimensionless time (``units`` "1", ``long_name`` "dimensionless time tau"); each
+        state's ``long_name`` (:func:`state_long_name`) is in the coordinate ``long_name`` along
+        ``state``; the states are dimensionless (``units`` "1"); ``attrs["meta"]`` holds the
+        run's metadata as JSON.  Needs the optional ``xarray`` (``pip install 'stickslip[xarray]'``).
+        """
         xr = optional_import("xarray")
-        return xr.DataArray(self.x, coords={"t": self.t, "state": list(self.names)}, dims=("t", "state"),
-                            name="x", attrs={"meta": json.dumps(self.meta, default=str)})
+        return xr.DataArray(
+            self.x, dims=("t", "state"), name="x",
+            coords={"t": ("t", self.t, {"units": "1", "long_name": "dimensionless time tau"}),
+                    "state": list(self.names),
+                    "long_name": ("state", [state_long_name(n, self.names) for n in self.names])},
+            attrs={"units": "1", "long_name": "dimensionless state", "meta": dumps(self.meta)})
+
+    def to_netcdf(self, path: str | Path) -> Path:
+        """Write :meth:`to_xarray` as netCDF (``path``; the scipy engine, netCDF3, unless netCDF4 is
+        installed), atomically.  Needs the optional ``xarray``."""
+        path = Path(path)
+        data = self.to_xarray()
+        with atomic_path(path) as tmp:
+            data.to_netcdf(tmp)
+        return path
 
     def to_dataframe(self):
         """A ``pandas.DataFrame`` indexed by t, one column per state (needs the optional pandas)."""
@@ -103,10 +132,16 @@ class Trajectory:
         return pd.DataFrame(self.x, index=pd.Index(self.t, name="t"), columns=list(self.names))
 
     def save(self, path: str | Path) -> Path:
-        """Write ``.npz`` with a JSON metadata entry, atomically (temporary file, then rename)."""
+        """Write a compressed ``.npz`` (``numpy.savez_compressed``), atomically.
+
+        Layout: ``t`` float64 (samples,), tau; ``x`` float64 (samples, states), states in the
+        order of ``names``; ``meta`` a 0-d string array holding JSON: the run metadata plus
+        ``"format": "stickslip-trajectory-1"`` and ``"names"``.  Any npz reader opens it
+        (``numpy.load(path)["x"]``); :meth:`load` also reads the uncompressed files of
+        earlier versions."""
         path = Path(path)
         meta = dict(self.meta, format=FORMAT, names=list(self.names))
-        write_npz(path, t=self.t, x=self.x, meta=np.array(json.dumps(meta)))
+        write_npz(path, compressed=True, t=self.t, x=self.x, meta=np.array(json.dumps(meta)))
         return path
 
     @classmethod

@@ -28,7 +28,7 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
 from ..errors import ConvergenceError, ParameterError, SimulationError, StateError
-from ..support import check_integer, check_number, html_pre
+from ..support import SavedResult, check_integer, check_number, html_pre
 from ..symmetry import is_equivariant, swap_permutation, symmetry_bases
 
 
@@ -145,7 +145,7 @@ def symmetric_split(system, p: np.ndarray, x: np.ndarray, groups=None) -> tuple 
 
 
 @dataclass
-class PeriodicOrbit:
+class PeriodicOrbit(SavedResult):
     """A periodic orbit x(tau + T) = x(tau) of the discretised flow (RK4, step ``h`` = T / steps).
 
     ``x0``: state at the phase point; ``segments``: the M shooting segment starts (M, n);

@@ -132,6 +132,12 @@ def log_point(folder: Path, res: dict) -> None:
         fh.write(line)
 
 
+#: The columns of :meth:`SweepResult.to_dataframe` after the parameters, id and branch; the
+#: numeric ones are float64 (NaN where a point has no value).
+_NUMERIC = ("amplitude", "sync_error", "lambda1", "lambda_t")
+_COLUMNS = ("regime", *_NUMERIC, "error")
+
+
 @dataclass
 class SweepResult:
     """All finished points of a sweep folder, in spec order; ``missing`` ids not done yet."""
@@ -192,13 +198,17 @@ class SweepResult:
         """One row per finished point: the parameter value(s), regime, amplitude, sync error,
         exponents lambda1 / lambda_t (NaN where not computed), error (needs the optional pandas)."""
         pd = optional_import("pandas")
-        cols = ("regime", "amplitude", "sync_error", "lambda1", "lambda_t", "error")
-        rows = [{**p["values"], "id": p["id"], "branch": p["branch"], **{c: p.get(c) for c in cols}}
+        rows = [{**p["values"], "id": p["id"], "branch": p["branch"], **{c: p.get(c) for c in _COLUMNS}}
                 for p in self.points]
-        return pd.DataFrame(rows)
+        params = [self.spec.param] + ([self.spec.param2] if self.spec.kind == "map" else [])
+        frame = pd.DataFrame(rows, columns=[*params, "id", "branch", *_COLUMNS])
+        numeric = [*params, *_NUMERIC]
+        frame[numeric] = frame[numeric].astype(float)  # None (not computed, a failed point) -> NaN
+        return frame
 
     def to_xarray(self):
-        """The points' fields as an ``xarray.Dataset`` over the point id (needs the optional xarray)."""
+        """The points' fields as an ``xarray.Dataset`` over the point id, numbers as float64 with NaN
+        where missing (needs the optional xarray)."""
         return self.to_dataframe().set_index("id").to_xarray()
 
     def summary(self) -> dict:

@@ -9,7 +9,6 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from stickslip.params import Parameters
 from stickslip.paths import packaged_folder
