@@ -200,13 +200,64 @@ class SavedResult:
         return load_result(path, cls)
 
 # ---- progress --------------------------------------------------------------------------------
+#: ``--progress`` choices: a tqdm bar on a terminal and plain lines elsewhere (auto), always a bar,
+#: always plain lines, nothing.
+PROGRESS_MODES = ("auto", "bar", "plain", "none")
+_progress = {"mode": "auto"}
+#: Units counted in whole tasks: plain mode prints a line for each one that finishes.
+TASK_UNITS = ("task", "pt")
+#: Plain mode's interval between lines for other units (steps, intervals), seconds.
+PLAIN_INTERVAL = 10.0
+
+
+def set_progress_mode(mode: str) -> None:
+    """How :func:`progress` reports from now on in this process (``--progress``): one of
+    :data:`PROGRESS_MODES`."""
+    if mode not in PROGRESS_MODES:
+        raise ParameterError(f"progress mode {mode!r} is invalid; allowed: {', '.join(PROGRESS_MODES)}")
+    _progress["mode"] = mode
+
+
+class PlainProgress:
+    """Progress as plain lines on stderr (a log, CI, ``nohup``): ``desc: done/total units (elapsed
+    s)``, one line per finished task (:data:`TASK_UNITS`) or at most one per :data:`PLAIN_INTERVAL`
+    seconds, and the last one always.  tqdm's interface as used here: ``update``, ``total``
+    (may grow), ``close``."""
+
+    def __init__(self, total: int, unit: str, desc: str | None) -> None:
+        self.total, self.unit, self.desc, self.n = total, unit, desc or "progress", 0
+        self.interval = 0.0 if unit in TASK_UNITS else PLAIN_INTERVAL
+        self._t0 = self._last = time.perf_counter()
+
+    def update(self, n: int = 1) -> None:
+        self.n += n
+        now = time.perf_counter()
+        if now - self._last >= self.interval or self.n >= self.total:
+            self._last = now
+            print(f"{self.desc}: {self.n:,}/{self.total:,} {self.unit}{'s' if self.total != 1 else ''} "
+                  f"({now - self._t0:.1f} s)", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        """Nothing to clear (each line is final)."""
+
+
 def progress(total: int, quiet: bool | None, min_total: int = 10_000_000, unit: str = "step",
              desc: str | None = None):
-    """A tqdm bar (``tqdm.auto``: a widget in Jupyter) for work of at least ``min_total`` units
-    (default: 10^7 RK4 steps, ~2 s); None when ``quiet``, or when ``quiet`` is None and stderr
-    is no terminal."""
-    if quiet or (quiet is None and not sys.stderr.isatty()) or total < max(min_total, 1):
+    """A progress reporter for work of at least ``min_total`` units (default: 10^7 RK4 steps,
+    ~2 s), or None: nothing when ``quiet`` or in mode "none" (:func:`set_progress_mode`); a tqdm
+    bar (``tqdm.auto``: a widget in Jupyter) in mode "bar", and in mode "auto" (the default) with
+    stderr a terminal or ``quiet=False``; :class:`PlainProgress` lines in mode "plain", and in mode
+    "auto" with ``quiet`` None and no terminal for work counted in tasks (:data:`TASK_UNITS`:
+    reproduce's tasks, a sweep's points; a long run's steps stay silent there)."""
+    mode = _progress["mode"]
+    if quiet or mode == "none" or total < max(min_total, 1):
         return None
+    if mode == "auto" and quiet is None and not sys.stderr.isatty():
+        if unit not in TASK_UNITS:
+            return None
+        mode = "plain"
+    if mode == "plain":
+        return PlainProgress(total, unit, desc)
     from tqdm.auto import tqdm
 
     return tqdm(total=total, unit=unit, unit_scale=unit == "step", file=sys.stderr, leave=False, desc=desc)

@@ -13,6 +13,7 @@ import sys
 
 from .. import __version__
 from ..errors import StickSlipError
+from ..support import set_progress_mode
 
 COMMAND_MODULES = ("model", "simulate", "analysis", "sweep", "reproduce", "convergence", "orbits")
 
@@ -58,6 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run one command; exit status 0 (done), 1 (a check failed), 2 (an error, printed), 130 (Ctrl-C:
     one line saying what was kept, no traceback)."""
     args = build_parser().parse_args(argv)
+    set_progress_mode("none" if getattr(args, "quiet", False) else getattr(args, "progress", "auto"))
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:

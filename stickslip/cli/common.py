@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import ParameterError, StateError
 from ..params import Parameters
-from ..support import dumps
+from ..support import PROGRESS_MODES, dumps
 from ..system import System
 
 
@@ -21,7 +21,15 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--model", default=None, help="a generated folder (default: the packaged paper model); "
                    "it holds native code that is compiled and run: use only folders you trust")
     p.add_argument("--json", action="store_true", help="print one JSON object to stdout")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_progress_options(p)
+
+
+def add_progress_options(p: argparse.ArgumentParser) -> None:
+    """``--progress auto|bar|plain|none`` and ``--quiet`` (= none), read by :func:`stickslip.cli.main`."""
+    p.add_argument("--progress", choices=PROGRESS_MODES, default="auto",
+                   help="progress on stderr: auto (a bar on a terminal, a plain line per finished task "
+                   "otherwise), bar, plain or none")
+    p.add_argument("--quiet", action="store_true", help="no progress (--progress none)")
 
 
 def overrides_from_args(args: argparse.Namespace, system: System, skip: tuple = ()) -> dict[str, object]:

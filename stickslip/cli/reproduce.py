@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 
 from ..paper import reproduce
-from .common import emit_json
+from .common import add_progress_options, emit_json
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -32,6 +32,6 @@ def register(sub) -> None:
     p.add_argument("--quick", action="store_true", help="shorter spans (a smoke test, ~20 s)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: up to 2)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_progress_options(p)
     p.set_defaults(func=_reproduce, kept=lambda a: f"the figures finished so far are kept in {a.out}; "
                    f"summary.json and report.md are written when a run completes: run the same command again")

@@ -117,6 +117,8 @@ def test_claims_and_verdicts():
     assert verdict("periodic", "quasi-periodic") == "partly"
     assert verdict("periodic", "fixed point") == "not reproduced"
     assert verdict("chaotic", "periodic") == "not reproduced"
+    for undecided in ("undecided", "undecided: exponents unresolved within the budget"):  # never "not reproduced"
+        assert verdict("chaotic", undecided) == verdict("periodic", undecided) == "undecided"
     assert set(paper_cases()) == {0.002, 0.05}
 
 
