@@ -51,7 +51,43 @@ def _records(where: str, nsteps: int, first: int, every: int) -> int:
 
 
 class System:
-    """A generated model: ``rhs``, ``jacobian``, RK4 steps and loops, equilibrium functions."""
+    """A generated model: ``rhs``, ``jacobian``, RK4 steps and loops, equilibrium functions.
+
+    Load one with :meth:`load` (the packaged paper model, or a folder ``stickslip derive`` wrote).
+
+    Attributes
+    ----------
+    folder : pathlib.Path
+        The generated model folder.
+    manifest : dict
+        Its ``manifest.json``, validated (:mod:`stickslip.manifest`).
+    state_names : list of str
+        The states (positions, then velocities), in the order of every state vector.
+    parameter_names : list of str
+        The parameters, in the order of every parameter vector.
+    defaults : dict of str to float
+        The default value of each parameter (dimensionless; section 4's values for the paper).
+    n_states : int
+        Number of states.
+    n_parameters : int
+        Number of parameters.
+    n_positions : int
+        Number of positions (half the states), 0 for a model with no position/velocity split.
+    groups : list of list of str or None
+        Equivalent states of identical subsystems (the I/II pairs), or None.
+    lanes : int
+        Trajectories per SIMD batch of the generated lanes loop.
+    source : pathlib.Path
+        The generated C source.
+    library : pathlib.Path or None
+        The compiled scalar library (None: CasADi's virtual machine runs instead).
+    generated_hash : str
+        sha256 of the C source (recorded in every run's metadata, as are the next two).
+    manifest_hash : str
+        sha256 of ``manifest.json``.
+    native_hash : str
+        sha256 of the C source compiled into ``library``, or ``"casadi-vm"``.
+    """
 
     def __init__(self, folder: Path, compile: bool = True, trust: bool = False) -> None:
         self.folder = Path(folder)
