@@ -28,14 +28,20 @@ _API = {
     "classify": "regimes", "regime_of": "regimes", "regime": "motion", "RegimeResult": "motion",
     "poincare_section": "sections", "Section": "sections", "local_maxima": "sections",
     "power_spectrum": "spectra", "Spectrum": "spectra",
-    "synchronisation": "sync", "stick_slip_statistics": "sync",
+    "synchronisation": "sync", "stick_slip_statistics": "sync", "stick_fraction": "sync",
     "sweep": "sweeps", "bifurcation": "sweeps", "regime_map": "sweeps", "load_sweep": "sweeps",
     "SweepSpec": "sweeps", "SweepResult": "sweeps",
     "reproduce": "paper",
     "periodic_orbit": "orbits", "orbit_from_run": "orbits", "PeriodicOrbit": "orbits", "continue_orbit": "orbits",
     "cycles_from_hopf": "orbits", "cycles_from_period_doubling": "orbits", "CycleBranch": "orbits",
     "first_lyapunov_coefficient": "orbits", "bifurcation_branches": "orbits",
-    "plots": None, "errors": None,
+    "continue_hopf": "codim2", "continue_fold": "codim2", "CurveOptions": "codim2", "Codim2Curve": "codim2",
+    "sync_chart": "chart", "SyncChart": "chart", "transverse_chart": "cycle_chart",
+    "TransverseChart": "cycle_chart",
+    "attractors": "basins", "AttractorSet": "basins", "Attractor": "basins",
+    "sync_basin_stability": "basins", "BasinStability": "basins",
+    "continue_attractors": "attractor_continuation", "AttractorContinuation": "attractor_continuation",
+    "plots": None, "errors": None, "attractor_plots": None,
 }
 
 __all__ = sorted(_API) + ["__version__"]

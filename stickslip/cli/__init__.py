@@ -15,7 +15,8 @@ from .. import __version__
 from ..errors import StickSlipError
 from ..support import set_progress_mode
 
-COMMAND_MODULES = ("model", "simulate", "analysis", "sweep", "reproduce", "convergence", "orbits")
+COMMAND_MODULES = ("model", "simulate", "analysis", "sweep", "reproduce", "convergence", "orbits", "attractors",
+                   "chart")
 
 
 def build_parser() -> argparse.ArgumentParser:

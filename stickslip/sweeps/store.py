@@ -23,7 +23,8 @@ from ..errors import FileFormatError, ParameterError
 from ..support import dumps, exclusive_lock, make_folder, optional_import, write_npz, write_text
 from .spec import SPEC_FORMAT, SweepSpec
 
-POINT_FORMAT = "stickslip-sweep-point-2"
+#: format 3 (issue 19): the label, exponents and ``decision`` come from :func:`stickslip.motion.regime`
+POINT_FORMAT = "stickslip-sweep-point-3"
 
 
 def write_point(folder: Path, res: dict, key: str) -> Path:
@@ -85,10 +86,17 @@ def read_spec(folder: Path) -> SweepSpec:
     path = folder / "sweep.json"
     try:
         d = json.loads(path.read_text())
-        spec = SweepSpec.from_dict(d)
     except FileNotFoundError:
         raise FileFormatError(f"{folder} has no sweep.json: not a sweep folder") from None
-    except (ValueError, TypeError) as exc:
+    except ValueError as exc:
+        raise FileFormatError(f"{path} is not a valid sweep spec: {exc}") from None
+    old = d.get("format") if isinstance(d, dict) else None
+    if isinstance(old, str) and old.startswith("stickslip-sweep-") and old != SPEC_FORMAT:
+        raise FileFormatError(f"{path} has format {old!r}, written by an older stickslip whose point labels were "
+                              f"not decided by regime(); expected {SPEC_FORMAT!r}: run the sweep into a new folder")
+    try:
+        spec = SweepSpec.from_dict(d)
+    except (ValueError, TypeError, AttributeError) as exc:
         raise FileFormatError(f"{path} is not a valid sweep spec: {exc}") from None
     if d.get("format") != SPEC_FORMAT or d.get("key") != spec.key():
         raise FileFormatError(f"{path} does not match its key (format {d.get('format')!r}, key {d.get('key')!r}, "
@@ -134,8 +142,8 @@ def log_point(folder: Path, res: dict) -> None:
 
 #: The columns of :meth:`SweepResult.to_dataframe` after the parameters, id and branch; the
 #: numeric ones are float64 (NaN where a point has no value).
-_NUMERIC = ("amplitude", "sync_error", "lambda1", "lambda_t")
-_COLUMNS = ("regime", *_NUMERIC, "error")
+_NUMERIC = ("amplitude", "sync_error", "lambda1", "lambda_t", "span", "cpu")
+_COLUMNS = ("regime", "label", "full_space", *_NUMERIC, "error")
 
 
 @dataclass
@@ -189,14 +197,17 @@ class SweepResult:
         span = f"{self.spec.param} in [{min(self.spec.values):g}, {max(self.spec.values):g}]"
         return (f"SweepResult({self.spec.kind}, {self.spec.mode}, {span}: {len(self.points)} of "
                 f"{len(self.points) + len(self.missing)} points done, {len(self.failed)} failed; {regimes}; "
-                f"tau in [{self.spec.t_transient:g}, {self.spec.t_end:g}], h = {self.spec.h:g})")
+                f"tau in [{self.spec.t_transient:g}, {self.spec.t_end:g}], h = {self.spec.h:g}; labels by regime(): "
+                f"{self.spec.members} members, budget {self.spec.budget:g} tau)")
 
     def _repr_html_(self) -> str:
         return f"<b>SweepResult</b>: {self!r}".replace("SweepResult(", "(", 1)
 
     def to_dataframe(self):
-        """One row per finished point: the parameter value(s), regime, amplitude, sync error,
-        exponents lambda1 / lambda_t (NaN where not computed), error (needs the optional pandas)."""
+        """One row per finished point: the parameter value(s), regime, label, full-space label,
+        amplitude, sync error, exponents lambda1 / lambda_t, decision span (tau), CPU seconds (numbers
+        as float64, NaN where the decision needed none or the point failed), error (needs the
+        optional pandas)."""
         pd = optional_import("pandas")
         rows = [{**p["values"], "id": p["id"], "branch": p["branch"], **{c: p.get(c) for c in _COLUMNS}}
                 for p in self.points]
