@@ -45,7 +45,7 @@ class Attractor:
     "undecided"; ``label``: the decided label's text; ``count`` of the sampled starts (seeds not
     counted) and ``fraction`` with its Wilson 95 % ``interval``; ``members``: indices of the starts
     (seeds first) that end on it; ``synchronous``: True/False (None without symmetry groups) with
-    ``sync_error`` (|x_I - x_II| on it); ``transverse``: the stability of its synchronisation when
+    ``sync_error`` (``|x_I - x_II|`` on it); ``transverse``: the stability of its synchronisation when
     the attractor lies in the manifold ("stable", "unstable" or None, with ``transverse_basis``);
     ``period`` (tau), ``place`` (the equilibrium or the orbit's time average), ``mean``/``spread``
     (time average and standard deviation of the last window: a chaotic set's features),

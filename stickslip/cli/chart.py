@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import emit_json, overrides_from_args
+from .common import add_progress_options, emit_json, overrides_from_args
 
 
 def _chart(args: argparse.Namespace) -> int:
@@ -54,7 +54,7 @@ def register(sub) -> None:
                    "stability over k, sampled at the branch's cycles (~1-2 min)")
     p.add_argument("--plot", default=None, metavar="PNG", help="write the chart figure here")
     p.add_argument("--json", action="store_true", help="print one JSON object to stdout")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_progress_options(p)
     p.set_defaults(func=_chart)
 
 

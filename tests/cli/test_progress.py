@@ -63,7 +63,7 @@ def test_the_long_commands_take_progress():
     from stickslip.cli import build_parser
 
     parser = build_parser()
-    for command in (["reproduce"], ["sweep"], ["lyapunov"], ["simulate"]):
+    for command in (["reproduce"], ["sweep"], ["lyapunov"], ["simulate"], ["chart"], ["attractors"]):
         assert parser.parse_args(command + ["--progress", "plain"]).progress == "plain"
     with pytest.raises(SystemExit):
         parser.parse_args(["reproduce", "--progress", "loud"])

@@ -269,19 +269,22 @@ def test_bad_state_names_fail_before_any_work(tmp_path):
 
 
 def test_tables_of_a_sweep_with_a_failed_point_hold_nan_in_float_columns(tmp_path):
-    """to_dataframe / to_xarray: the numeric columns are float64, NaN for the failed point, so
-    pandas' mean is the mean of the points that ran (compared with the points' own values)."""
+    """to_dataframe / to_xarray: the numeric columns are float64, NaN for the failed point and
+    where a decision needed no exponent, so pandas' mean is the mean of the points that ran
+    (compared with the points' own values)."""
     import pandas as pd  # the test extra installs pandas and xarray
-    spec = SweepSpec(param="a1", values=(0.07, -50.0, 0.08), lyapunov=True, lyapunov_span=10.0,
-                     n_exponents=1, **FAST)  # a1 = -50: the run diverges
+
+    spec = SweepSpec(param="a1", values=(0.07, -50.0, 0.08), **FAST)  # a1 = -50: the run diverges
     res = run_sweep(spec, tmp_path / "t", workers=1, quiet=True)
     df = res.to_dataframe()
     assert list(df.columns) == ["a1", "id", "branch", "regime", "label", "full_space", "amplitude", "sync_error",
                                 "lambda1", "lambda_t", "span", "cpu", "error"]
     for c in ("a1", "amplitude", "sync_error", "lambda1", "lambda_t", "span", "cpu"):
         assert df[c].dtype == np.float64, c
-    ran = [p["lambda1"] for p in res.points if not p.get("error")]
-    assert len(ran) == 2 and np.isnan(df.lambda1[1]) and "diverged" in df.error[1] and pd.isna(df.error[0])
-    assert df.lambda1.mean() == pytest.approx(np.mean(ran), rel=1e-15)
+    ran = [p for p in res.points if not p.get("error")]
+    assert len(ran) == 2 and "diverged" in df.error[1] and pd.isna(df.error[0])
+    assert np.isnan(df.amplitude[1]) and np.isnan(df.lambda1[1])
+    assert df.amplitude.mean() == pytest.approx(np.mean([p["amplitude"] for p in ran]), rel=1e-15)
+    assert df.lambda1.isna().sum() == 1 + sum(p.get("lambda1") is None for p in ran)
     ds = res.to_xarray()
-    assert ds["lambda1"].dtype == np.float64 and int(ds["lambda1"].isnull().sum()) == 1
+    assert ds["amplitude"].dtype == np.float64 and int(ds["amplitude"].isnull().sum()) == 1
