@@ -140,6 +140,12 @@ def log_point(folder: Path, res: dict) -> None:
         fh.write(line)
 
 
+#: The columns of :meth:`SweepResult.to_dataframe` after the parameters, id and branch; the
+#: numeric ones are float64 (NaN where a point has no value).
+_NUMERIC = ("amplitude", "sync_error", "lambda1", "lambda_t", "span", "cpu")
+_COLUMNS = ("regime", "label", "full_space", *_NUMERIC, "error")
+
+
 @dataclass
 class SweepResult:
     """All finished points of a sweep folder, in spec order; ``missing`` ids not done yet."""
@@ -199,17 +205,21 @@ class SweepResult:
 
     def to_dataframe(self):
         """One row per finished point: the parameter value(s), regime, label, full-space label,
-        amplitude, sync error, exponents lambda1 / lambda_t (None where the decision needed none),
-        decision span (tau), CPU seconds, error (needs the optional pandas)."""
+        amplitude, sync error, exponents lambda1 / lambda_t, decision span (tau), CPU seconds (numbers
+        as float64, NaN where the decision needed none or the point failed), error (needs the
+        optional pandas)."""
         pd = optional_import("pandas")
-        cols = ("regime", "label", "full_space", "amplitude", "sync_error", "lambda1", "lambda_t", "span", "cpu",
-                "error")
-        rows = [{**p["values"], "id": p["id"], "branch": p["branch"], **{c: p.get(c) for c in cols}}
+        rows = [{**p["values"], "id": p["id"], "branch": p["branch"], **{c: p.get(c) for c in _COLUMNS}}
                 for p in self.points]
-        return pd.DataFrame(rows)
+        params = [self.spec.param] + ([self.spec.param2] if self.spec.kind == "map" else [])
+        frame = pd.DataFrame(rows, columns=[*params, "id", "branch", *_COLUMNS])
+        numeric = [*params, *_NUMERIC]
+        frame[numeric] = frame[numeric].astype(float)  # None (not computed, a failed point) -> NaN
+        return frame
 
     def to_xarray(self):
-        """The points' fields as an ``xarray.Dataset`` over the point id (needs the optional xarray)."""
+        """The points' fields as an ``xarray.Dataset`` over the point id, numbers as float64 with NaN
+        where missing (needs the optional xarray)."""
         return self.to_dataframe().set_index("id").to_xarray()
 
     def summary(self) -> dict:
