@@ -38,7 +38,7 @@ from .laws import Laws, stribeck_tanh
 from .model import ROMAN, ExtraForces, H
 from .nondim import DimensionlessSystem, rename_coefficients
 from .nonsmooth import nonsmooth_functions
-from .output import FORMAT, MANIFEST, check_target, file_hashes, install_folder, read_manifest
+from .output import FORMAT, MANIFEST, check_target, clear_cache_entry, file_hashes, install_folder, read_manifest
 
 C_NAME = "stickslip_model"
 #: Prefix of every exported C symbol.
@@ -516,6 +516,7 @@ def build_system(states, rhs, parameters, description: str = "user model"):
     key = hashlib.sha256((model + generator_hash()).encode()).hexdigest()[:24]
     folder = private_cache("models") / key
     if not (folder / MANIFEST).is_file() or not is_trusted(folder):
+        clear_cache_entry(folder)
         write(spec, folder, key, build={"generator": "derivation.codegen.build_system", "rebuildable": False})
     return System.load(folder)
 

@@ -7,7 +7,10 @@ or an older or unknown manifest make it refused, naming what would be lost.  A n
 written beside the target, then swapped in (the old one renamed aside, the new one renamed
 into place), so a reader sees the old model or the new one, never a mixture, and an
 interrupted write leaves the old model in place; the old one is deleted only once the new
-one is in place and only if it still holds nothing else.  Model folders are made 0700.
+one is in place and only if it still holds nothing else.  Model folders are made 0700 (their
+files 0600) whatever the umask.  A folder of the cache that the toolkit regenerates by itself
+(``build_system``, the variants) and that holds anything else is moved aside, not refused
+(:func:`clear_cache_entry`): no user chose that folder, so "give another folder" cannot apply.
 """
 from __future__ import annotations
 
@@ -21,6 +24,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from stickslip.errors import OutputError
+from stickslip.support import make_folder, set_aside
 
 #: The manifest's ``"format"`` marker of a generated model folder.
 FORMAT = "stickslip-model-1"
@@ -124,19 +128,35 @@ def check_target(out: Path) -> Path:
     return out
 
 
+def clear_cache_entry(folder: Path) -> None:
+    """Let :func:`install_folder` regenerate the cache's model folder ``folder``: one holding
+    anything the toolkit did not write (an edited or foreign file, an unreadable manifest) is
+    moved aside with a warning naming both paths (:func:`~stickslip.support.set_aside`), never
+    deleted; one holding only its own files is left to be replaced."""
+    if not folder.is_dir() or not any(folder.iterdir()):
+        return
+    try:
+        extra = not_written_by_us(folder)
+    except OutputError:
+        extra = [f"no manifest.json of format {FORMAT!r}"]
+    if extra:
+        set_aside(folder, f"it no longer holds what stickslip generated there ({_some(extra)})", stacklevel=4)
+
+
 def install_folder(out: Path, fill: Callable[[Path], None]) -> Path:
     """Write a new folder with ``fill(tmp)`` beside ``out`` and swap it in (see the module docstring).
 
     ``out`` is checked with :func:`check_target` first; returns the absolute target.
     """
     out = check_target(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    make_folder(out.parent, private=True)  # missing parents 0700 too, whatever the umask
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.new-", dir=out.parent))
     old = None
     try:
         fill(tmp)
-        for folder in [tmp, *(p for p in tmp.rglob("*") if p.is_dir())]:
-            os.chmod(folder, 0o700)  # whatever the umask
+        for path in [tmp, *tmp.rglob("*")]:  # whatever the umask: folders 0700, files 0600
+            if not path.is_symlink():
+                os.chmod(path, 0o700 if path.is_dir() else 0o600)
         check_target(out)  # again, just before the swap: nothing foreign arrived meanwhile
         if out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))

@@ -30,6 +30,7 @@ from .lagrange import lagrange_equations
 from .laws import Indicator, Laws, stribeck_tanh
 from .model import MechanicalModel, build_model
 from .nondim import nondimensionalise, physical_to_dimensionless
+from .output import clear_cache_entry
 from .verify import DEFAULT_K
 from .verify.compare import fill, parse
 from .verify.context import physical_namespace
@@ -108,7 +109,7 @@ def derive_variant(name: str, root: Path | None = None) -> Path:
     if not (folder / "manifest.json").exists() or not is_trusted(folder):
         _, spec, notes = _spec(name)
         spec.description = f"paper model, variant {name}"
-        folder.parent.mkdir(parents=True, exist_ok=True)
+        clear_cache_entry(folder)
         write(spec, folder, key, manifest_extra={"variant": {"name": name, "notes": json.loads(
             json.dumps(notes, default=float))}})
     return folder

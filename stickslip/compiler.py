@@ -1,15 +1,19 @@
 """Compile the generated C source once, cache the shared library by a hash of source + flags.
 
-The cache is private to the user (folders 0700, entries owned by the user and not writable by
-others): it holds libraries that get loaded into the process.  A compile that fails, leaves no
-loadable library, or loses its folder never leaves a stamped entry behind.
+The cache is private to the user (folders 0700 whatever the umask, entries owned by the user and
+not writable by others): it holds libraries that get loaded into the process.  A compile that
+fails, leaves no loadable library, or loses its folder never leaves a stamped entry behind; an
+entry that no longer matches its stamp, or does not load, is moved aside (never deleted) with a
+warning and built again.
 """
 from __future__ import annotations
 
 import ctypes
 import hashlib
+import json
 import os
 import shutil
+import stat
 import subprocess
 import tempfile
 import warnings
@@ -17,6 +21,7 @@ from pathlib import Path
 
 from .errors import CompileError
 from .paths import cache_dir
+from .support import mkdir_private, set_aside
 
 FLAGS = ("-O3", "-fPIC", "-shared")
 #: In the time loops' flags where libmvec is used: GCC may then assume math functions leave errno
@@ -99,11 +104,11 @@ def _digest(path: Path) -> str:
 
 
 def private_folder(path: Path) -> Path:
-    """Create ``path`` (and parents) with mode 0700; refuse one owned by another user or
-    writable by group or others (it would hold code that gets loaded)."""
+    """Create ``path`` (and its missing parents) with mode 0700 whatever the umask
+    (:func:`~stickslip.support.mkdir_private`); refuse one owned by another user or writable by
+    group or others (it would hold code that gets loaded)."""
     try:
-        path.mkdir(parents=True, exist_ok=True, mode=0o700)
-        st = path.stat()
+        st = mkdir_private(path).stat()
     except OSError as exc:
         raise CompileError(f"cannot use the cache folder {path}: {exc.strerror}") from None
     if hasattr(os, "getuid") and st.st_uid != os.getuid():
@@ -115,18 +120,43 @@ def private_folder(path: Path) -> Path:
     return path
 
 
-def _trusted(lib: Path, stamp: Path) -> bool:
-    """A cached library that may be loaded: ours, not writable by others, bytes as stamped."""
+def _stamp_text(key: str, digest: str) -> str:
+    """The stamp beside a library: the sha256 of its bytes under the entry's cache key."""
+    return json.dumps({"key": key, "sha256": digest}) + "\n"
+
+
+def _problem(lib: Path, stamp: Path, key: str) -> str | None:
+    """Why the cached ``lib`` may not be loaded (None: it may): it is not a plain file of ours,
+    is writable by others, or its bytes or key differ from its stamp's.  ``"absent"``: no
+    library, or an intact one stamped by an older version (both simply built again)."""
     try:
-        st = lib.stat()
-        ok = (not hasattr(os, "getuid") or st.st_uid == os.getuid()) and not st.st_mode & 0o022
-        return ok and st.st_size > 0 and stamp.read_text().strip() == _digest(lib)
+        st = lib.lstat()
+    except FileNotFoundError:
+        return "absent"
+    if not stat.S_ISREG(st.st_mode):
+        return "it is not a plain file"
+    if (hasattr(os, "getuid") and st.st_uid != os.getuid()) or st.st_mode & 0o022:
+        return "it belongs to another user or is writable by others"
+    try:
+        text, digest = stamp.read_text(), _digest(lib)
     except OSError:
-        return False
+        return "it has no readable stamp (.sha256) of its bytes"
+    if text.strip() == digest:
+        return "absent"  # a stamp of an older version (no key): intact, rebuilt with the key
+    try:
+        record = json.loads(text)
+    except ValueError:
+        record = None
+    if not isinstance(record, dict) or record.get("sha256") != digest:
+        return "its bytes differ from the sha256 recorded when it was built"
+    if record.get("key") != key:
+        return f"it was built for another cache entry ({record.get('key')!r:.40})"
+    return None
 
 
-def _build(cc: str, source: Path, flags: tuple[str, ...], lib: Path, stamp: Path) -> None:
-    """Compile into a temporary file beside ``lib``, check it loads, then stamp and rename."""
+def _build(cc: str, source: Path, flags: tuple[str, ...], lib: Path, stamp: Path, key: str) -> None:
+    """Compile into a temporary file beside ``lib``, check it loads, then stamp and rename
+    (the stamp first: a reader never sees the new library with the old stamp)."""
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=lib.parent)
     os.close(fd)
     try:
@@ -146,13 +176,12 @@ def _build(cc: str, source: Path, flags: tuple[str, ...], lib: Path, stamp: Path
             raise CompileError(f"{cc} produced no loadable library for {source.name}: {exc}") from None
         finally:
             os.unlink(probe)
-        digest = _digest(Path(tmp))
         os.chmod(tmp, 0o700)
-        os.replace(tmp, lib)
         sfd, stamp_tmp = tempfile.mkstemp(suffix=".sha256", dir=lib.parent)  # unique: workers may race
         with os.fdopen(sfd, "w") as fh:
-            fh.write(digest + "\n")
+            fh.write(_stamp_text(key, _digest(Path(tmp))))
         os.replace(stamp_tmp, stamp)
+        os.replace(tmp, lib)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -168,27 +197,56 @@ def cache_key(source: Path, flags: tuple[str, ...], cc: str, cpu: bytes | None =
 
 def build_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path:
     """The shared library built from ``source`` with ``flags``, compiled once and cached in
-    ``cache_dir()/<key>/`` (:func:`cache_key`) next to a ``.sha256`` of its bytes;
+    ``cache_dir()/<key>/`` (:func:`cache_key`) next to a ``.sha256`` stamp of its bytes and key.
+    An entry that fails the stamp (:func:`_problem`: edited, copied from another entry, not ours)
+    is moved aside with a warning (:func:`~stickslip.support.set_aside`) and built again.
     CompileError when there is no compiler or the build fails."""
     cc = find_compiler()
     if cc is None:
         raise CompileError("no C compiler found (set CC)")
     key = cache_key(source, flags, cc)
-    private_folder(cache_dir())
-    folder = private_folder(cache_dir() / key)
+    folder = private_folder(private_folder(cache_dir()) / key)
     lib = folder / f"{source.stem}{'-lanes' if '-fopenmp-simd' in flags else ''}.so"
     stamp = lib.with_name(lib.name + ".sha256")
-    if not _trusted(lib, stamp):
+    problem = _problem(lib, stamp, key)
+    if problem is not None:
         try:
-            _build(cc, source, flags, lib, stamp)
+            if problem != "absent":
+                set_aside(folder, f"the cached library {lib.name} may not be loaded: {problem}", stacklevel=4)
+                private_folder(folder)
+            _build(cc, source, flags, lib, stamp, key)
         except OSError as exc:  # the cache vanished or filled up meanwhile
             raise CompileError(f"compiling {source.name} into {folder} failed: {exc}") from None
     return lib
 
 
-def compiled_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path | None:
-    """:func:`build_library`, or None with one warning (the caller falls back to CasADi's
+def load_library(source: Path, flags: tuple[str, ...] = FLAGS) -> tuple[Path, ctypes.CDLL]:
+    """:func:`build_library` and the library loaded; a cached library that does not load (its
+    stamp matched, yet it is no library of this machine) is moved aside and built once more."""
+    lib = build_library(source, flags)
+    try:
+        return lib, ctypes.CDLL(str(lib))
+    except OSError as exc:
+        set_aside(lib.parent, f"the cached library {lib.name} does not load ({exc})", stacklevel=3)
+    lib = build_library(source, flags)
+    try:
+        return lib, ctypes.CDLL(str(lib))
+    except OSError as exc:
+        raise CompileError(f"the library {lib} built from {source.name} does not load: {exc}") from None
+
+
+def loaded_library(source: Path, flags: tuple[str, ...] = FLAGS) -> tuple[Path, ctypes.CDLL] | None:
+    """:func:`load_library`, or None with one warning (the caller falls back to CasADi's
     virtual machine, ~5-10x slower)."""
+    try:
+        return load_library(source, flags)
+    except CompileError as exc:
+        _warn_once(f"{exc}; falling back to CasADi's virtual machine, which is ~5-10x slower")
+        return None
+
+
+def compiled_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path | None:
+    """:func:`build_library`, or None with one warning (as :func:`loaded_library`)."""
     try:
         return build_library(source, flags)
     except CompileError as exc:

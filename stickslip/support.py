@@ -15,11 +15,13 @@ import json
 import math
 import numbers
 import os
+import secrets
 import signal
 import sys
 import tempfile
 import threading
 import time
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -37,8 +39,9 @@ def _umask() -> int:
 
 
 @contextmanager
-def atomic_path(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path next to ``path``; on success it replaces ``path``."""
+def atomic_path(path: str | Path, mode: int | None = None) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; on success it replaces ``path``, with permissions
+    ``mode`` (default: 0666 less the umask)."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
@@ -50,7 +53,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     os.close(fd)
     try:
         yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, 0o666 & ~_umask() if mode is None else mode)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
@@ -76,18 +79,50 @@ def exclusive_lock(path: str | Path, busy: str) -> Iterator[None]:
         fh.close()
 
 
-def make_folder(path: str | Path) -> Path:
-    """Create ``path`` (and parents), or raise OutputError naming it."""
+def make_folder(path: str | Path, *, private: bool = False) -> Path:
+    """Create ``path`` (and parents), or raise OutputError naming it; ``private``: as
+    :func:`mkdir_private`."""
     path = Path(path)
     try:
-        path.mkdir(parents=True, exist_ok=True)
+        mkdir_private(path) if private else path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(f"cannot create folder {path}: {exc.strerror}") from None
     return path
 
 
-def write_text(path: str | Path, text: str) -> Path:
-    with atomic_path(path) as tmp:
+def mkdir_private(path: Path) -> Path:
+    """Create the folder ``path`` and its missing parents with mode 0700 whatever the umask (an
+    existing folder is left as it is); OSError when that is impossible."""
+    path = Path(path)
+    for folder in reversed([p for p in (path, *path.parents) if not p.is_dir()]):
+        try:
+            folder.mkdir(mode=0o700)
+        except FileExistsError:  # made meanwhile by another process, or a file (mkdir below fails)
+            continue
+        os.chmod(folder, 0o700)
+    if not path.is_dir():
+        raise NotADirectoryError(20, "Not a directory", str(path))
+    return path
+
+
+def set_aside(path: Path, why: str, stacklevel: int = 3) -> Path | None:
+    """Rename the damaged or tampered cache entry ``path`` (file or folder) to a new sibling
+    ``<name>.tampered-<UTC time>-<random>`` -- never deleting it -- and warn, naming both paths
+    and ``why``; None when it vanished meanwhile (another process moved it first)."""
+    when = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+    aside = path.with_name(f"{path.name}.tampered-{when}-{secrets.token_hex(4)}")
+    try:
+        os.rename(path, aside)
+    except FileNotFoundError:
+        return None
+    warnings.warn(f"{path}: {why}; moved aside to {aside} (kept for you to inspect or delete) and built "
+                  f"again", RuntimeWarning, stacklevel=stacklevel)
+    return aside
+
+
+def write_text(path: str | Path, text: str, mode: int | None = None) -> Path:
+    """``text`` written atomically (:func:`atomic_path`, permissions ``mode``)."""
+    with atomic_path(path, mode) as tmp:
         tmp.write_text(text)
     return Path(path)
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, build_library, compiled_library
+from .compiler import LANES_FALLBACK_FLAGS, LANES_FLAGS, load_library, loaded_library
 from .errors import CompileError, FileFormatError, ParameterError, StateError
 from .manifest import PREFIX, SIZE_SYMBOLS, validate
 from .params import Parameters
@@ -112,12 +112,13 @@ class System:
 
     def _initialize_library(self, compile: bool) -> None:
         """The compiled scalar library (None: CasADi's VM), its sizes checked against the manifest."""
-        self.library = compiled_library(self.source) if compile else None
+        loaded = loaded_library(self.source) if compile else None
+        self.library = loaded[0] if loaded else None
         rel = self.source.relative_to(self.folder.resolve()).as_posix()
         self.native_hash = self.manifest["files"][rel] if self.library else "casadi-vm"
         self._lib = None
-        if self.library is not None:
-            lib = ctypes.CDLL(str(self.library))
+        if loaded is not None:
+            lib = loaded[1]
             self._check_sizes(lib)
             lib.stickslip_run.restype = ctypes.c_longlong
             self._lib = lib
@@ -288,12 +289,10 @@ class System:
         with _LANES_LOCK:
             if self._lanes_lib is None:
                 try:
-                    lib = build_library(self.source, LANES_FLAGS)
+                    _, loaded = load_library(self.source, LANES_FLAGS)
                 except CompileError:  # no -march=native or no libmvec here: plain -O3 lanes
-                    lib = compiled_library(self.source, LANES_FALLBACK_FLAGS)
-                loaded = False
-                if lib is not None:
-                    loaded = ctypes.CDLL(str(lib))
+                    _, loaded = loaded_library(self.source, LANES_FALLBACK_FLAGS) or (None, False)
+                if loaded:
                     self._check_sizes(loaded)
                     for name in ("run_lanes", "tangent_run", "tangent_run_qr", "tangent_run_qr_lanes"):
                         getattr(loaded, f"stickslip_{name}").restype = ctypes.c_longlong

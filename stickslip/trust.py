@@ -44,9 +44,8 @@ def record(folder: str | Path, how: str) -> str:
     folder = Path(folder).resolve()
     hashes = folder_hashes(folder)
     key = fingerprint(hashes)
-    path = write_text(private_cache("trust") / f"{key}.json",
-                      json.dumps({"folder": str(folder), "how": how, "files": hashes}, indent=1) + "\n")
-    os.chmod(path, 0o600)
+    write_text(private_cache("trust") / f"{key}.json",
+               json.dumps({"folder": str(folder), "how": how, "files": hashes}, indent=1) + "\n", mode=0o600)
     return key
 
 

@@ -31,7 +31,7 @@ from ..sections import local_maxima, poincare_section
 from ..runs import simulate
 from ..spectra import power_spectrum
 from ..stiffness import RK4_REAL_BOUND, StepSizeWarning, step_adequacy
-from ..support import to_jsonable, write_text
+from ..support import mkdir_private, set_aside, to_jsonable, write_text
 from ..sync import stick_slip_statistics, synchronisation
 from ..symmetry import sync_error
 from ..system import System
@@ -397,16 +397,17 @@ def task_verify(use_cache: bool = True) -> dict:
     if cache is not None and cache.exists():
         try:
             out = dict(json.loads(cache.read_text()), cached=True)
-        except ValueError:
-            out = None  # a damaged cache entry: computed again
+        except (ValueError, TypeError, OSError):  # a damaged cache entry: kept aside, computed again
+            set_aside(cache, "the cached verify summary is not a JSON object", stacklevel=2)
+            out = None
     if out is None:
         from derivation.verify import verify  # SymPy: loaded only when the check runs
 
         out = to_jsonable(_verify_summary(verify()))
         if cache is not None:
             try:
-                cache.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
-                write_text(cache, json.dumps(out))
+                mkdir_private(cache.parent)
+                write_text(cache, json.dumps(out), mode=0o600)
             except OSError:
                 pass  # no cache: the next run computes it again
         out["cached"] = False
