@@ -6,9 +6,11 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
-import shutil
 import subprocess
+import sys
+import warnings
 from pathlib import Path
 
 import pytest
@@ -16,12 +18,7 @@ import sympy as sp
 
 from derivation.codegen import OdeSpec, build_system, write
 from stickslip import compiler
-from stickslip.paths import packaged_folder
 from stickslip.runs import simulate
-from stickslip.system import System
-
-SOURCE = packaged_folder() / "c" / "stickslip_model.c"
-
 
 @pytest.fixture
 def cache(tmp_path, monkeypatch) -> Path:
@@ -31,61 +28,90 @@ def cache(tmp_path, monkeypatch) -> Path:
     return tmp_path / "cache"
 
 
-def _aside(cache: Path, entry: Path) -> list[Path]:
-    return sorted(p for p in cache.iterdir() if p.name.startswith(entry.name + ".tampered-"))
+def _aside(folder: Path) -> list[Path]:
+    return sorted(p for p in folder.parent.iterdir() if p.name.startswith(folder.name + ".tampered-"))
 
 
-def _tiny_library(tmp_path: Path) -> Path:
-    """Another model's library: it exports the size functions, with other sizes."""
-    src = tmp_path / "other.c"
-    src.write_text("long long stickslip_n_states(void){return 2;}\n"
+def _c_file(tmp_path: Path, n_states: int = 2) -> Path:
+    """A small library source exporting the size functions (fast to compile)."""
+    src = tmp_path / f"sizes{n_states}.c"
+    src.write_text(f"long long stickslip_n_states(void){{return {n_states};}}\n"
                    "long long stickslip_n_parameters(void){return 1;}\n"
                    "long long stickslip_n_lanes(void){return 8;}\n")
-    return compiler.build_library(src)
+    return src
 
 
-def test_an_edited_library_is_moved_aside_and_rebuilt(cache):
+def _replace(path: Path, data: bytes) -> None:
+    """Tamper by rename (a loaded library edited in place would crash the process that maps it)."""
+    tmp = path.with_name(path.name + ".edit")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def test_an_edited_library_is_moved_aside_and_rebuilt(cache, tmp_path):
     """Before: the edited bytes were overwritten by the rebuild without a word (deleted)."""
-    lib = compiler.build_library(SOURCE)
+    src = _c_file(tmp_path)
+    lib = compiler.build_library(src)
     edited = lib.read_bytes() + b"tampered"
     lib.write_bytes(edited)
     with pytest.warns(RuntimeWarning, match="moved aside") as rec:
-        again = compiler.build_library(SOURCE)
-    [aside] = _aside(cache, lib.parent)
+        again = compiler.build_library(src)
+    [aside] = _aside(lib.parent)
     message = str(rec[0].message)
-    assert str(lib.parent) in message and str(aside) in message
+    assert str(lib.parent) in message and str(aside) in message and "differ from the sha256" in message
     assert (aside / lib.name).read_bytes() == edited  # kept, renamed
     assert again == lib and lib.read_bytes() != edited
-    assert compiler.build_library(SOURCE) == lib  # the rebuilt entry is accepted as it is
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert compiler.build_library(src) == lib  # the rebuilt entry is accepted as it is
+
+
+def _load_in_a_new_process(folder: Path, cache: Path) -> subprocess.CompletedProcess:
+    """System.load(folder) and an RK4 run of x'' = -x from (1, 0) to t = 1, in a fresh process."""
+    code = ("import stickslip as ss; from stickslip.runs import simulate; s = ss.System.load(%r); "
+            "t = simulate(s, None, t_end=1.0, h=1e-3, record_every=1000, x0=[1.0, 0.0]); "
+            "print(s.compiled, repr(float(t.x[-1, 0])))" % str(folder))
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env={**os.environ, "STICKSLIP_CACHE": str(cache)})
 
 
 def test_another_entrys_library_copied_in_is_rebuilt_not_blamed_on_the_manifest(cache, tmp_path):
-    """Before: System failed on every later run with "the manifest was edited: re-derive", which
-    cannot help (the cache entry, not the model, is wrong)."""
-    lib = compiler.build_library(SOURCE)  # built, not yet loaded by this process
-    other = _tiny_library(tmp_path)
-    shutil.copyfile(other, lib)
-    shutil.copyfile(other.with_name(other.name + ".sha256"), lib.with_name(lib.name + ".sha256"))
-    with pytest.warns(RuntimeWarning, match="moved aside"):
-        system = System(packaged_folder())
-    assert system.compiled and _aside(cache, lib.parent)
-    traj = simulate(system, None, t_end=0.1, record_every=10)
-    assert traj.x.shape == (11, 16)
+    """Another entry's library and stamp copied over a model's.  Before: every later run failed
+    with "the compiled code has n_states = 3 ...; the manifest was edited: re-derive", which
+    cannot help (the cache entry is wrong, not the model).  After: moved aside, rebuilt; the run
+    ends at cos(1) (closed form; RK4 at h = 1e-3 is within 1e-12 of it)."""
+    system = build_system(*_tiny())
+    other = compiler.build_library(_c_file(tmp_path, 3))
+    lib = system.library
+    _replace(lib.with_name(lib.name + ".sha256"), other.with_name(other.name + ".sha256").read_bytes())
+    _replace(lib, other.read_bytes())
+    proc = _load_in_a_new_process(system.folder, cache)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
+    assert "moved aside" in proc.stderr and "built for another cache entry" in proc.stderr
+    compiled, x_end = proc.stdout.split()
+    assert compiled == "True" and abs(float(x_end) - math.cos(1.0)) < 1e-12
+    [aside] = _aside(lib.parent)
+    assert (aside / lib.name).read_bytes() == other.read_bytes()
 
 
 def test_a_library_that_does_not_load_is_moved_aside_and_rebuilt(cache):
     """Garbage bytes with a stamp that matches them (so the stamp check passes).  Before: a raw
     OSError ("invalid ELF header") from System on every later run."""
-    lib = compiler.build_library(SOURCE)  # built, not yet loaded by this process
+    system = build_system(*_tiny())
+    lib = system.library
     stamp = lib.with_name(lib.name + ".sha256")
-    lib.write_bytes(b"\x7fELF not really")
-    stamp.write_text(stamp.read_text().replace(json.loads(stamp.read_text())["sha256"],
-                                               hashlib.sha256(lib.read_bytes()).hexdigest()))
-    with pytest.warns(RuntimeWarning, match="does not load"):
-        system = System(packaged_folder())
-    assert system.compiled
-    [aside] = _aside(cache, lib.parent)
-    assert (aside / lib.name).read_bytes() == b"\x7fELF not really"
+    garbage = b"\x7fELF not really"
+    digest, text = hashlib.sha256(garbage).hexdigest(), stamp.read_text()
+    forged = json.dumps(dict(json.loads(text), sha256=digest)) if text.startswith("{") else digest  # (or bare)
+    _replace(stamp, forged.encode())
+    _replace(lib, garbage)
+    proc = _load_in_a_new_process(system.folder, cache)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
+    assert "does not load" in proc.stderr and "moved aside" in proc.stderr
+    compiled, x_end = proc.stdout.split()
+    assert compiled == "True" and abs(float(x_end) - math.cos(1.0)) < 1e-12
+    [aside] = _aside(lib.parent)
+    assert (aside / lib.name).read_bytes() == garbage
 
 
 def _tiny(a: float = 1.0):
@@ -103,12 +129,12 @@ def test_an_edited_build_system_folder_is_moved_aside_and_regenerated(cache):
     src.write_text(edited)
     with pytest.warns(RuntimeWarning, match="moved aside") as rec:
         again = build_system(*_tiny())
-    [aside] = _aside(folder.parent, folder)
+    [aside] = _aside(folder)
     assert str(folder) in str(rec[0].message) and str(aside) in str(rec[0].message)
     assert (aside / "c" / "stickslip_model.c").read_text() == edited
     assert again.folder == folder and again.compiled
     traj = simulate(again, None, t_end=1.0, h=1e-3, record_every=1000, x0=[1.0, 0.0])
-    assert abs(traj.x[-1, 0] - 0.5403023058681398) < 1e-9  # cos(1): the regenerated model runs
+    assert abs(traj.x[-1, 0] - math.cos(1.0)) < 1e-12  # closed form: the regenerated model runs
 
 
 def test_a_damaged_verify_summary_is_moved_aside(cache, monkeypatch):
@@ -152,11 +178,11 @@ def test_caches_and_model_folders_are_private_whatever_the_umask(tmp_path, monke
     assert (tmp_path / "a" / "b" / "cache" / "trust").is_dir() and (tmp_path / "a" / "b" / "cache" / "models").is_dir()
 
 
-def test_a_new_cache_root_under_umask_zero_is_usable_by_a_subprocess(tmp_path):
-    """The umask of a fresh process (not pytest's): the compile cache root is 0700."""
+def test_a_new_cache_root_under_umask_zero_in_a_fresh_process(tmp_path):
+    """The umask of a fresh process (not pytest's): the compile cache root and library are 0700."""
     env = {**os.environ, "STICKSLIP_CACHE": str(tmp_path / "cache")}
-    code = "import os; os.umask(0); from stickslip import compiler, paths; " \
-           "lib = compiler.build_library(paths.packaged_folder() / 'c' / 'stickslip_model.c'); " \
+    code = "import os; os.umask(0); from stickslip import compiler; " \
+           f"lib = compiler.build_library(__import__('pathlib').Path({str(_c_file(tmp_path))!r})); " \
            "print(oct(os.stat(os.environ['STICKSLIP_CACHE']).st_mode & 0o777), oct(lib.stat().st_mode & 0o777))"
-    out = subprocess.run(["python", "-c", code], env=env, capture_output=True, text=True, check=True).stdout.split()
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout.split()
     assert out == ["0o700", "0o700"]
