@@ -47,7 +47,7 @@ def _continuation(args: argparse.Namespace) -> int:
         return continuation_with_cycles(args)
     system, params = model_from_args(args)
     c = continuation(system, params, param=args.param, start=args.start, stop=args.stop, n=args.n,
-                     tol=args.tol)
+                     **({} if args.tol is None else {"tol": args.tol}))
     if args.json:
         emit_json(c.to_dict())
         return 0
@@ -132,7 +132,9 @@ def register(sub) -> None:
     p.add_argument("--from", dest="start", type=float, default=None, help="first value (default: the current one)")
     p.add_argument("--to", dest="stop", type=float, required=True, help="last value")
     p.add_argument("--n", type=int, default=51, help="number of values")
-    p.add_argument("--tol", type=float, default=1e-6, help="bifurcation location tolerance")
+    p.add_argument("--tol", type=float, default=None,
+                   help="bifurcation location tolerance in the parameter (default 1e-6; with --cycles, on cycle "
+                        "branches relative and in arclength at folds, default 1e-7 and 1e-9)")
     p.add_argument("--cycles", action="store_true", help="also every cycle branch born at a Hopf point")
     p.set_defaults(func=_continuation)
 

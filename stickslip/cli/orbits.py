@@ -42,7 +42,8 @@ def continuation_with_cycles(args: argparse.Namespace) -> int:
 
     system, params = model_from_args(args)
     start = args.start if args.start is not None else parameter_mask(params, args.param)[1]
-    r = json_ready(bifurcation_branches(system, params, args.param, start, args.stop, n=args.n))
+    r = json_ready(bifurcation_branches(system, params, args.param, start, args.stop, n=args.n,
+                                        location_tol=args.tol))
     if args.json:
         emit_json(r)
         return 0

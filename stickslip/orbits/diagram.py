@@ -13,6 +13,7 @@ import numpy as np
 from ..equilibria import continuation
 from ..errors import ConvergenceError
 from ..params import Parameters
+from ..support import check_number
 from .branches import CycleBranch, cycles_from_hopf, cycles_from_period_doubling
 from .seeds import orbit_from_run
 from .shooting import periodic_orbit
@@ -75,7 +76,7 @@ def _start_cycles(system, params, param, b: dict, entry: dict, bounds, options, 
 def bifurcation_branches(system, params: Parameters, param: str = "V0", start: float = 0.001,
                          stop: float = 0.08, *, n: int = 51, h: float = 1e-3, n_segments: int = 4,
                          max_points: int = 80, period_doublings: bool = False, degenerate: str | None = None,
-                         **options) -> dict:
+                         location_tol: float | None = None, **options) -> dict:
     """Equilibrium branch in ``param`` over [start, stop] (``n`` values, pseudo-arclength past
     folds), the cycle branch born at each simple Hopf point on it (followed within [start, stop]
     by pseudo-arclength, RK4 step ``h`` (tau), ``n_segments`` shooting segments, at most
@@ -84,14 +85,24 @@ def bifurcation_branches(system, params: Parameters, param: str = "V0", start: f
     can be said; with ``degenerate`` = "in_phase" (the in-phase block's pairs) or "all", a
     branch is tried from each of its pairs too (Newton from the pair's eigenvector: found
     numerically, not implied by a normal form; for the paper model these branches are long and
-    crowded with bifurcations, minutes rather than seconds).
+    crowded with bifurcations, minutes rather than seconds).  ``location_tol`` (``--tol`` of
+    ``stickslip continuation --cycles``): where bifurcations are located, in the parameter on the
+    equilibrium branch (``continuation``'s ``tol``, default 1e-6) and on the cycle branches
+    (``tol_param``, relative, default 1e-7; ``tol_s`` in arclength at folds, default 1e-9);
+    other ``options`` go to :func:`~stickslip.orbits.branches.cycles_from_hopf` (``tol``: the
+    shooting residual).
 
     Returns {"param", "branches": [{"kind": "equilibrium" | "cycle", "points", "bifurcations",
     "stopped", ...}], "bifurcations": [{"type", param, "branch", "multiplier" or "eigenvalue",
     "criticality", "subspace", ...}], "seconds"}; ``"objects"``: {branch index: CycleBranch}
     (not JSON; dropped by :func:`json_ready`)."""
     t0 = time.perf_counter()
-    eq = continuation(system, params, param, start, stop, n=n)
+    located = {}
+    if location_tol is not None:
+        location_tol = check_number("location_tol", location_tol, low=0, low_open=True)
+        options = {"tol_param": location_tol, "tol_s": location_tol, **options}
+        located = {"tol": location_tol}
+    eq = continuation(system, params, param, start, stop, n=n, **located)
     branches = [{"kind": "equilibrium", "param": param, "points": eq.branch, "bifurcations": eq.bifurcations,
                  "stopped": eq.stopped}]
     bifs, objects = [], {}
