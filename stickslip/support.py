@@ -22,6 +22,7 @@ import tempfile
 import threading
 import time
 import warnings
+import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -29,7 +30,7 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .errors import OutputError, ParameterError
+from .errors import FileFormatError, OutputError, ParameterError
 
 
 def _umask() -> int:
@@ -125,6 +126,70 @@ def write_text(path: str | Path, text: str, mode: int | None = None) -> Path:
     with atomic_path(path, mode) as tmp:
         tmp.write_text(text)
     return Path(path)
+
+
+#: At most this many bytes of data per compressed byte in a deflated member (deflate's limit ~1032).
+_MAX_DEFLATE_RATIO = 1100
+
+
+def read_npz(path: str | Path) -> dict[str, np.ndarray]:
+    """The arrays of the .npz archive ``path`` (no pickles), each member checked before anything
+    is allocated: its size must fit the file, and an array header must describe exactly the data
+    behind it (a header claiming 119 GiB in a few kB is refused, not allocated).
+
+    Raises
+    ------
+    FileNotFoundError
+        No file ``path``.
+    stickslip.errors.FileFormatError
+        Not an .npz archive, a member whose header or size does not match its data (naming the
+        member, the claimed shape and size), or an array of Python objects.
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            if fh.read(4) not in (b"PK\x03\x04", b"PK\x05\x06"):
+                raise FileFormatError(f"{path} is not an .npz archive")
+        disk = os.path.getsize(path)
+        with zipfile.ZipFile(path) as zf:
+            for info in zf.infolist():
+                _check_member(path, zf, info, disk)
+        with np.load(path, allow_pickle=False) as data:
+            return {k: np.array(data[k]) for k in data.files}
+    except FileNotFoundError:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        if isinstance(exc, FileFormatError):
+            raise
+        raise FileFormatError(f"{path} is not a readable .npz archive: {exc}") from None
+
+
+def _check_member(path: Path, zf: zipfile.ZipFile, info: zipfile.ZipInfo, disk: int) -> None:
+    """Refuse a member of ``zf`` whose sizes or array header disagree with what it holds."""
+    ratio = 1 if info.compress_type == zipfile.ZIP_STORED else _MAX_DEFLATE_RATIO
+    if info.compress_size > disk or info.file_size > ratio * info.compress_size + 1024:
+        raise FileFormatError(f"{path}: member {info.filename} claims {_size(info.file_size)} in "
+                              f"{_size(info.compress_size)} of a {_size(disk)} file")
+    with zf.open(info) as fh:
+        if fh.read(len(np.lib.format.MAGIC_PREFIX)) != np.lib.format.MAGIC_PREFIX:
+            return  # raw bytes: at most file_size, checked above
+        version = (ord(fh.read(1)), ord(fh.read(1)))
+        readers = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+        if version not in readers:
+            raise FileFormatError(f"{path}: member {info.filename} is .npy format {version}; allowed: 1.0, 2.0")
+        shape, _, dtype = readers[version](fh)
+        data = info.file_size - fh.tell()
+    if dtype.hasobject:
+        raise FileFormatError(f"{path}: member {info.filename} holds Python objects; refused (no pickles)")
+    claimed = math.prod(shape) * dtype.itemsize
+    if claimed != data:
+        raise FileFormatError(f"{path}: member {info.filename} claims an array of shape {shape} ({dtype}, "
+                              f"{_size(claimed)}) but holds {data} bytes of data")
+
+
+def _size(n: int) -> str:
+    """``n`` bytes for a message: bytes, or GiB to one decimal."""
+    return f"{n} bytes" if n < 2**30 else f"{n / 2**30:.1f} GiB"
 
 
 def write_npz(path: str | Path, **arrays) -> Path:

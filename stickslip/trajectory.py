@@ -10,7 +10,7 @@ import numpy as np
 
 from . import __version__
 from .errors import FileFormatError, StateError
-from .support import check_number, optional_import, write_npz
+from .support import check_number, optional_import, read_npz, write_npz
 
 FORMAT = "stickslip-trajectory-1"
 
@@ -113,14 +113,13 @@ class Trajectory:
     def load(cls, path: str | Path) -> Trajectory:
         """Read a file written by :meth:`save`; a truncated or foreign file is a FileFormatError."""
         try:
-            data = np.load(path, allow_pickle=False)
-            if not isinstance(data, np.lib.npyio.NpzFile):
-                raise ValueError("a single array, not an .npz archive")
-            with data:
-                meta = json.loads(str(data["meta"]))
-                t, x = np.array(data["t"]), np.array(data["x"])
+            data = read_npz(path)
+            meta = json.loads(str(data["meta"]))
+            t, x = data["t"], data["x"]
         except FileNotFoundError:
             raise FileFormatError(f"no trajectory file {path}") from None
+        except FileFormatError:
+            raise
         except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
             reason = "not an .npz archive" if "pickle" in str(exc) else str(exc)
             raise FileFormatError(f"{path} is not a stickslip trajectory file: {reason}") from None

@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import FileFormatError, ParameterError
-from ..support import dumps, exclusive_lock, make_folder, optional_import, write_npz, write_text
+from ..support import dumps, exclusive_lock, make_folder, optional_import, read_npz, write_npz, write_text
 from .spec import SPEC_FORMAT, SweepSpec
 
 POINT_FORMAT = "stickslip-sweep-point-2"
@@ -55,10 +55,9 @@ def read_point(path: Path) -> dict:
     """One point file's metadata and arrays; a truncated or foreign file, or one whose content does
     not match its hash (edited), is a FileFormatError."""
     try:
-        with np.load(path, allow_pickle=False) as data:
-            text, stored = str(data["meta"]), str(data["content_hash"])
-            meta = json.loads(text)
-            arrays = {k: np.array(data[k]) for k in data.files if k not in ("meta", "content_hash")}
+        arrays = read_npz(path)
+        text, stored = str(arrays.pop("meta")), str(arrays.pop("content_hash"))
+        meta = json.loads(text)
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
         raise FileFormatError(f"{path} is not a sweep point file: {exc}") from None
     if not isinstance(meta, dict) or meta.get("format") != POINT_FORMAT:
