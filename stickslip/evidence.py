@@ -18,10 +18,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .equilibria import fixed_points
+from .errors import ParameterError, StateError
 from .lyapunov import lyapunov_spectrum, transverse_exponents
 from .regimes import (UNSETTLED, Label, amplitude, decide, evidence_label, exponential_trend,
                       section_convergence, spectral_structure)
-from .sections import poincare_section
+from .sections import linear_form, poincare_section
 from .runs import simulate
 from .spectra import power_spectrum
 from .stiffness import StepSizeWarning
@@ -220,6 +221,26 @@ def default_section(system: System) -> tuple:
         return PAPER_SECTION
     npos = system.n_positions or len(names) // 2
     return (names[npos] if npos < len(names) else names[0], 0.0, -1, names[0])
+
+
+def check_section(system: System, section) -> tuple:
+    """``section`` as (plane, value, direction, spectrum state) -- the plane a state name, a
+    {name: coefficient} mapping or a vector (:func:`~stickslip.sections.linear_form`), the
+    direction +1, -1 or 0 -- or ParameterError/StateError naming what is wrong; None: the
+    :func:`default_section`."""
+    if section is None:
+        return default_section(system)
+    if isinstance(section, (str, bytes)) or not hasattr(section, "__len__") or len(section) != 4:
+        raise ParameterError(f"section={section!r:.80} is invalid; allowed: (plane state, value, direction, "
+                             f"spectrum state), e.g. {default_section(system)}")
+    plane, value, direction, state = section
+    linear_form(system.state_names, plane)
+    check_number("section value", value)
+    if direction not in (-1, 0, 1) or isinstance(direction, bool):
+        raise ParameterError(f"section direction={direction!r} is invalid; allowed: +1, -1 or 0")
+    if state not in system.state_names:
+        raise StateError(f"section spectrum state {state!r} is unknown; allowed: {list(system.state_names)}")
+    return tuple(section)
 
 
 def step_verdict(system: System, params, traj: Trajectory, *, section=None, lyapunov_span: float = 1000.0,

@@ -124,7 +124,10 @@ def kaplan_yorke_error(exponents, stderr) -> float:
 # ---- the Benettin loop -----------------------------------------------------------------------
 
 
-def _check_times(t_transient, t_end, h, renorm_every):
+def _check_times(t_transient, t_end, h, renorm_every, blocks):
+    """The transient and averaged steps and the renormalisation stride, every option checked
+    (``blocks`` >= 1: one block gives no standard errors)."""
+    check_integer("blocks", blocks, low=1)
     t_end = check_number("t_end", t_end, low=0, low_open=True)
     t_transient = check_number("t_transient", t_transient, low=0)
     renorm_every = check_number("renorm_every", renorm_every, low=0, low_open=True)
@@ -303,7 +306,7 @@ def lyapunov_spectrum(system, params, n: int | None = None, *, t_transient: floa
     if not (isinstance(conserved, (int, np.integer)) and 0 <= conserved < n):
         raise ParameterError(f"conserved={conserved!r} is invalid; allowed: an integer 0 <= conserved < n={n}")
     p, h, x = _start(system, params, x0, h)
-    n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every)
+    n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every, blocks)
     _transient(system, x, p, h, n_tr)
     Q = np.zeros((N, N))
     if Q0 is None:
@@ -354,7 +357,7 @@ def transverse_exponents(system, params, groups=None, *, t_transient: float = 10
         raise ParameterError("the subsystems are not identical at these parameters (f(Px) != P f(x)); "
                              "the synchronisation manifold is not invariant: set the I and II "
                              "parameters equal (e.g. V0=..., k=...)")
-    n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every)
+    n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every, blocks)
     perm = swap_permutation(names, groups)
     Bs, Ba = symmetry_bases(names, groups)
     na, ns = Ba.shape[1], Bs.shape[1]
@@ -611,10 +614,13 @@ def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | S
     member, and every member without a compiler, runs alone (:func:`_benettin`).  A failing member
     raises SimulationError naming it."""
     h = system.check_step(h)
+    if not isinstance(params_list, (list, tuple, np.ndarray)):
+        raise ParameterError(f"params_list={params_list!r:.60} is invalid; allowed: a list of parameter sets "
+                             f"(Parameters, dicts such as {{'V0': 0.05}}, vectors or None), one per member")
     params_list = list(params_list)
     if not params_list:
         return []
-    n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every)
+    n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every, blocks)
     groups = system.groups if groups is None else groups
     members, perm = _members(system, params_list, n, transverse, groups, x0, Q0)
     _transients(system, members, h, n_tr, perm)

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ConvergenceError, SimulationError
-from .evidence import default_section, gather, torus_lines
+from .evidence import check_section, gather, torus_lines
 from .lyapunov import largest_exponents_batch
 from .orbits import orbit_from_run
 from .regimes import (DEFAULT_TOL, MAX_PERIOD, PERIODIC_TOL, RATE_MATCH, Label, evidence_label, exponent_verdict, fit_rate,
@@ -575,9 +575,9 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
         _check_options(system, budget, members, perturbation, window, record_every, tol, confidence, box,
                        chaos_span, n_exponents)
     t_transient = check_number("t_transient", t_transient, low=0, high=budget)
-    starts, sync = _starts(system, x0, members, perturbation, seed)
-    ctx = _Context(system, p, h, tuple(section) if section else default_section(system), sync, tol, confidence, box,
-                   chaos_span, n_exponents)
+    section = check_section(system, section)
+    starts, sync = _starts(system, x0, members, perturbation, check_integer("seed", seed, low=0))
+    ctx = _Context(system, p, h, section, sync, tol, confidence, box, chaos_span, n_exponents)
     ms = [_Member(i, x) for i, x in enumerate(starts)]
     if t_transient > 0:
         _advance(ctx, ms, t_transient)

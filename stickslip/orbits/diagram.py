@@ -11,10 +11,10 @@ import time
 import numpy as np
 
 from ..equilibria import continuation
-from ..errors import ConvergenceError
+from ..errors import ConvergenceError, ParameterError
 from ..params import Parameters
 from ..support import check_number
-from .branches import CycleBranch, cycles_from_hopf, cycles_from_period_doubling
+from .branches import _DEFAULTS, CycleBranch, cycles_from_hopf, cycles_from_period_doubling
 from .seeds import orbit_from_run
 from .shooting import periodic_orbit
 
@@ -26,6 +26,11 @@ DEGENERATE_NOTE = ("{k} eigenvalue pairs cross the imaginary axis at the same va
                    "whatever oscillation exists nearby involves several modes.  For the paper model this is "
                    "V0 = sqrt(alpha / (3 beta)), where the slope of the friction law, the model's only "
                    "damping, vanishes.")
+
+
+#: What ``**options`` of :func:`bifurcation_branches` may hold: cycles_from_hopf's own options and the
+#: continuation's (``max_points`` is named).
+_HOPF_OPTIONS = ("amplitude", "ds", "tol", "groups", *(k for k in _DEFAULTS if k != "max_points"))
 
 
 def _hopf_entry(b: dict, param: str) -> dict:
@@ -97,6 +102,10 @@ def bifurcation_branches(system, params: Parameters, param: str = "V0", start: f
     "criticality", "subspace", ...}], "seconds"}; ``"objects"``: {branch index: CycleBranch}
     (not JSON; dropped by :func:`json_ready`)."""
     t0 = time.perf_counter()
+    unknown = set(options) - set(_HOPF_OPTIONS)
+    if unknown:
+        raise ParameterError(f"unknown option(s) {sorted(unknown)}; allowed: {sorted(_HOPF_OPTIONS)} besides the "
+                             f"named ones")
     located = {}
     if location_tol is not None:
         location_tol = check_number("location_tol", location_tol, low=0, low_open=True)

@@ -8,9 +8,11 @@ import pytest
 from stickslip.cli import main
 from stickslip.convergence import convergence_study
 from stickslip.equilibria import fixed_points
-from stickslip.errors import ParameterError
+from stickslip.errors import ParameterError, StickSlipError
+from stickslip.lyapunov import largest_exponents_batch, lyapunov_spectrum
+from stickslip.motion import regime
 from stickslip.nonsmooth import simulate_dry
-from stickslip.orbits import orbit_from_run, periodic_orbit
+from stickslip.orbits import bifurcation_branches, orbit_from_run, periodic_orbit
 from stickslip.params import Parameters
 from stickslip.sweeps import SweepSpec, run_sweep
 from stickslip.system import System
@@ -31,9 +33,19 @@ def system():
     (lambda s: convergence_study(s, None, t_end=1.0, t_transient=0.0, mu_s=[1, 2, 3]), "mu_s=[1, 2, 3]"),
     (lambda s: convergence_study(s, None, t_end=1.0, t_transient=0.0, renorm_every=0), "renorm_every=0"),
     (lambda s: convergence_study(s, [0.05], t_end=1.0, t_transient=0.0), "params=[0.05] is invalid"),
+    # second round: bad inputs of the newer APIs that gave a raw traceback or were silently accepted
+    (lambda s: regime(s, None, section="garbage"), "section='garbage' is invalid"),
+    (lambda s: regime(s, None, section=("dX_I2", 0.0, 2, "X_I2")), "direction=2 is invalid"),
+    (lambda s: regime(s, None, seed=-1), "seed=-1 is invalid"),
+    (lambda s: regime(s, None, seed="a"), "seed='a' is invalid"),
+    (lambda s: largest_exponents_batch(s, None), "params_list=None is invalid"),
+    (lambda s: largest_exponents_batch(s, [None], blocks=0, t_transient=0.0, t_end=1.0), "blocks=0 is invalid"),
+    (lambda s: lyapunov_spectrum(s, None, 2, blocks=0, t_transient=0.0, t_end=1.0), "blocks=0 is invalid"),
+    (lambda s: bifurcation_branches(s, Parameters.paper(), "V0", 0.01, 0.02, n=3, bogus=1),
+     "unknown option(s) ['bogus']"),
 ])
 def test_bad_api_arguments_are_clear_errors(system, call, needle):
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(StickSlipError) as info:
         call(system)
     assert needle in str(info.value)
 
