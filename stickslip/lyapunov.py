@@ -565,6 +565,14 @@ def _run_members(system, members: list[_Member], h: float, nsteps: int, m: int, 
     return done
 
 
+def _member_list(params_list) -> list:
+    """``params_list`` as a list, or ParameterError when it is no list of parameter sets."""
+    if not isinstance(params_list, (list, tuple, np.ndarray)):
+        raise ParameterError(f"params_list={params_list!r:.60} is invalid; allowed: a list of parameter sets "
+                             f"(Parameters, dicts such as {{'V0': 0.05}}, vectors or None), one per member")
+    return list(params_list)
+
+
 def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | Sequence[int] = 2,
                             transverse: int | Sequence[int] = 0, groups: Sequence | None = None,
                             t_transient: float = 1000.0, t_end: float = 11000.0, h: float = 1e-3, x0=None,
@@ -614,10 +622,7 @@ def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | S
     member, and every member without a compiler, runs alone (:func:`_benettin`).  A failing member
     raises SimulationError naming it."""
     h = system.check_step(h)
-    if not isinstance(params_list, (list, tuple, np.ndarray)):
-        raise ParameterError(f"params_list={params_list!r:.60} is invalid; allowed: a list of parameter sets "
-                             f"(Parameters, dicts such as {{'V0': 0.05}}, vectors or None), one per member")
-    params_list = list(params_list)
+    params_list = _member_list(params_list)
     if not params_list:
         return []
     n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every, blocks)
