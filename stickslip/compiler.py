@@ -9,6 +9,7 @@ warning and built again.
 from __future__ import annotations
 
 import ctypes
+import fcntl
 import hashlib
 import json
 import os
@@ -17,6 +18,8 @@ import stat
 import subprocess
 import tempfile
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import CompileError
@@ -205,19 +208,32 @@ def build_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path:
     if cc is None:
         raise CompileError("no C compiler found (set CC)")
     key = cache_key(source, flags, cc)
-    folder = private_folder(private_folder(cache_dir()) / key)
+    root = private_folder(cache_dir())
+    folder = private_folder(root / key)
     lib = folder / f"{source.stem}{'-lanes' if '-fopenmp-simd' in flags else ''}.so"
     stamp = lib.with_name(lib.name + ".sha256")
-    problem = _problem(lib, stamp, key)
-    if problem is not None:
-        try:
-            if problem != "absent":
-                set_aside(folder, f"the cached library {lib.name} may not be loaded: {problem}", stacklevel=4)
+    try:
+        with _entry_lock(root / f"{key}.lock"):  # no other process between its stamp and library
+            problem = _problem(lib, stamp, key)
+            if problem not in (None, "absent"):
+                set_aside(folder, f"the cached library {lib.name} may not be loaded: {problem}", stacklevel=5)
                 private_folder(folder)
-            _build(cc, source, flags, lib, stamp, key)
-        except OSError as exc:  # the cache vanished or filled up meanwhile
-            raise CompileError(f"compiling {source.name} into {folder} failed: {exc}") from None
+            if problem is not None:
+                _build(cc, source, flags, lib, stamp, key)
+    except OSError as exc:  # the cache vanished or filled up meanwhile
+        raise CompileError(f"compiling {source.name} into {folder} failed: {exc}") from None
     return lib
+
+
+@contextmanager
+def _entry_lock(path: Path) -> Iterator[None]:
+    """Wait for, then hold, an exclusive lock (``lockf``, per process) on the file ``path`` (0600)."""
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+    try:
+        fcntl.lockf(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
 
 
 def load_library(source: Path, flags: tuple[str, ...] = FLAGS) -> tuple[Path, ctypes.CDLL]:
