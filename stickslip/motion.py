@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ConvergenceError, SimulationError
-from .evidence import default_section, gather, torus_lines
+from .evidence import check_section, gather, torus_lines
 from .lyapunov import largest_exponents_batch
 from .orbits import orbit_from_run
 from .regimes import (DEFAULT_TOL, MAX_PERIOD, PERIODIC_TOL, RATE_MATCH, Label, evidence_label, exponent_verdict, fit_rate,
@@ -601,7 +601,7 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     xs = [system.check_state(x, f"starts[{i}]") for i, x in enumerate(starts)]
     sync = bool(system.groups) and all(
         float(sync_error(system.state_names, system.groups, x[None, :])[0]) == 0.0 for x in xs)
-    ctx = Evidence(system, p, h, tuple(section) if section else default_section(system), sync,
+    ctx = Evidence(system, p, h, check_section(system, section), sync,
                    check_number("tol", tol, low=0, low_open=True), check_number("confidence", confidence, low=1),
                    check_number("box", box, low=0, low_open=True), chaos_span,
                    min(check_integer("n_exponents", n_exponents, low=2), system.n_states), pooled, list(known or []),
@@ -664,7 +664,7 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     t_cpu = time.process_time()
     members = check_integer("members", members, low=1, high=MAX_MEMBERS)
     perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
-    starts = _starts(system, x0, members, perturbation, seed)
+    starts = _starts(system, x0, members, perturbation, check_integer("seed", seed, low=0))
     ctx, ms, stopped = decide_starts(system, params, starts, pooled=True, budget=budget, t_transient=t_transient,
                                      window=window, h=h, record_every=record_every, section=section, tol=tol,
                                      confidence=confidence, box=box, chaos_span=chaos_span, n_exponents=n_exponents)

@@ -16,11 +16,13 @@ import json
 import math
 import numbers
 import os
+import secrets
 import signal
 import sys
 import tempfile
 import threading
 import time
+import warnings
 import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -39,8 +41,9 @@ def _umask() -> int:
 
 
 @contextmanager
-def atomic_path(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path next to ``path``; on success it replaces ``path``."""
+def atomic_path(path: str | Path, mode: int | None = None) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; on success it replaces ``path``, with permissions
+    ``mode`` (default: 0666 less the umask)."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
@@ -52,7 +55,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     os.close(fd)
     try:
         yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, 0o666 & ~_umask() if mode is None else mode)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
@@ -78,20 +81,116 @@ def exclusive_lock(path: str | Path, busy: str) -> Iterator[None]:
         fh.close()
 
 
-def make_folder(path: str | Path) -> Path:
-    """Create ``path`` (and parents), or raise OutputError naming it."""
+def make_folder(path: str | Path, *, private: bool = False) -> Path:
+    """Create ``path`` (and parents), or raise OutputError naming it; ``private``: as
+    :func:`mkdir_private`."""
     path = Path(path)
     try:
-        path.mkdir(parents=True, exist_ok=True)
+        mkdir_private(path) if private else path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(f"cannot create folder {path}: {exc.strerror}") from None
     return path
 
 
-def write_text(path: str | Path, text: str) -> Path:
-    with atomic_path(path) as tmp:
+def mkdir_private(path: Path) -> Path:
+    """Create the folder ``path`` and its missing parents with mode 0700 whatever the umask (an
+    existing folder is left as it is); OSError when that is impossible."""
+    path = Path(path)
+    for folder in reversed([p for p in (path, *path.parents) if not p.is_dir()]):
+        try:
+            folder.mkdir(mode=0o700)
+        except FileExistsError:  # made meanwhile by another process, or a file (mkdir below fails)
+            continue
+        os.chmod(folder, 0o700)
+    if not path.is_dir():
+        raise NotADirectoryError(20, "Not a directory", str(path))
+    return path
+
+
+def set_aside(path: Path, why: str, stacklevel: int = 3) -> Path | None:
+    """Rename the damaged or tampered cache entry ``path`` (file or folder) to a new sibling
+    ``<name>.tampered-<UTC time>-<random>`` -- never deleting it -- and warn, naming both paths
+    and ``why``; None when it vanished meanwhile (another process moved it first)."""
+    when = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+    aside = path.with_name(f"{path.name}.tampered-{when}-{secrets.token_hex(4)}")
+    try:
+        os.rename(path, aside)
+    except FileNotFoundError:
+        return None
+    warnings.warn(f"{path}: {why}; moved aside to {aside} (kept for you to inspect or delete) and built "
+                  f"again", RuntimeWarning, stacklevel=stacklevel)
+    return aside
+
+
+def write_text(path: str | Path, text: str, mode: int | None = None) -> Path:
+    """``text`` written atomically (:func:`atomic_path`, permissions ``mode``)."""
+    with atomic_path(path, mode) as tmp:
         tmp.write_text(text)
     return Path(path)
+
+
+#: At most this many bytes of data per compressed byte in a deflated member (deflate's limit ~1032).
+_MAX_DEFLATE_RATIO = 1100
+
+
+def read_npz(path: str | Path) -> dict[str, np.ndarray]:
+    """The arrays of the .npz archive ``path`` (no pickles), each member checked before anything
+    is allocated: its size must fit the file, and an array header must describe exactly the data
+    behind it (a header claiming 119 GiB in a few kB is refused, not allocated).
+
+    Raises
+    ------
+    FileNotFoundError
+        No file ``path``.
+    stickslip.errors.FileFormatError
+        Not an .npz archive, a member whose header or size does not match its data (naming the
+        member, the claimed shape and size), or an array of Python objects.
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            if fh.read(4) not in (b"PK\x03\x04", b"PK\x05\x06"):
+                raise FileFormatError(f"{path} is not an .npz archive")
+        disk = os.path.getsize(path)
+        with zipfile.ZipFile(path) as zf:
+            for info in zf.infolist():
+                _check_member(path, zf, info, disk)
+        with np.load(path, allow_pickle=False) as data:
+            return {k: np.array(data[k]) for k in data.files}
+    except FileNotFoundError:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        if isinstance(exc, FileFormatError):
+            raise
+        raise FileFormatError(f"{path} is not a readable .npz archive: {exc}") from None
+
+
+def _check_member(path: Path, zf: zipfile.ZipFile, info: zipfile.ZipInfo, disk: int) -> None:
+    """Refuse a member of ``zf`` whose sizes or array header disagree with what it holds."""
+    ratio = 1 if info.compress_type == zipfile.ZIP_STORED else _MAX_DEFLATE_RATIO
+    if info.compress_size > disk or info.file_size > ratio * info.compress_size + 1024:
+        raise FileFormatError(f"{path}: member {info.filename} claims {_size(info.file_size)} in "
+                              f"{_size(info.compress_size)} of a {_size(disk)} file")
+    with zf.open(info) as fh:
+        if fh.read(len(np.lib.format.MAGIC_PREFIX)) != np.lib.format.MAGIC_PREFIX:
+            return  # raw bytes: at most file_size, checked above
+        version = (ord(fh.read(1)), ord(fh.read(1)))
+        readers = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+        if version not in readers:
+            raise FileFormatError(f"{path}: member {info.filename} is .npy format {version}; allowed: 1.0, 2.0")
+        shape, _, dtype = readers[version](fh)
+        data = info.file_size - fh.tell()
+    if dtype.hasobject:
+        raise FileFormatError(f"{path}: member {info.filename} holds Python objects; refused (no pickles)")
+    claimed = math.prod(shape) * dtype.itemsize
+    if claimed != data:
+        raise FileFormatError(f"{path}: member {info.filename} claims an array of shape {shape} ({dtype}, "
+                              f"{_size(claimed)}) but holds {data} bytes of data")
+
+
+def _size(n: int) -> str:
+    """``n`` bytes for a message: bytes, or GiB to one decimal."""
+    return f"{n} bytes" if n < 2**30 else f"{n / 2**30:.1f} GiB"
 
 
 def write_npz(path: str | Path, compressed: bool = False, **arrays) -> Path:
@@ -135,11 +234,13 @@ def load_result(path: str | Path, cls):
     one of another type, is a :class:`stickslip.errors.FileFormatError` naming it.  Floats saved as
     JSON ``null`` (NaN, infinities) come back as NaN."""
     try:
-        with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-            arrays = {name: np.array(data[name]) for name in meta["arrays"]}
+        data = read_npz(path)  # every member checked before anything is allocated
+        meta = json.loads(str(data["meta"]))
+        arrays = {name: np.array(data[name]) for name in meta["arrays"]}
     except FileNotFoundError:
         raise FileFormatError(f"no result file {path}") from None
+    except FileFormatError:
+        raise
     except (OSError, ValueError, KeyError, TypeError, AttributeError, zipfile.BadZipFile, EOFError) as exc:
         raise FileFormatError(f"{path} is not a stickslip result file: {exc}") from None
     if not isinstance(meta, dict) or meta.get("format") != RESULT_FORMAT or meta.get("type") != cls.__name__:
