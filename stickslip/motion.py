@@ -40,7 +40,7 @@ from .regimes import (DEFAULT_TOL, MAX_PERIOD, PERIODIC_TOL, RATE_MATCH, Label, 
 from .runs import simulate
 from .stiffness import StepSizeWarning
 from .support import check_integer, check_number, to_jsonable
-from .symmetry import swap_permutation, sync_error
+from .symmetry import is_equivariant, swap_permutation, sync_error
 from .system import System
 from .trajectory import Trajectory
 
@@ -187,11 +187,18 @@ class RegimeResult:
                 f"<table><tr><th>members</th><th>object</th></tr>{rows}</table>")
 
 
-def _starts(system: System, x0, members: int, perturbation: float, seed: int) -> list:
+def _synchronous(system: System, p: np.ndarray, xs) -> bool:
+    """Every state of ``xs`` exactly synchronous, in a model whose subsystems are identical at ``p``
+    (only then does the motion stay on the synchronisation manifold)."""
+    return bool(system.groups) and is_equivariant(system, p) and all(
+        float(sync_error(system.state_names, system.groups, np.asarray(x)[None, :])[0]) == 0.0 for x in xs)
+
+
+def _starts(system: System, p: np.ndarray, x0, members: int, perturbation: float, seed: int) -> list:
     """The start and ``members - 1`` perturbations of it (max-norm ``perturbation``); symmetric
     ones (kept on the manifold) when the start is exactly synchronous."""
     x = system.check_state(x0, "x0").copy()
-    sync = bool(system.groups) and float(sync_error(system.state_names, system.groups, x[None, :])[0]) == 0.0
+    sync = _synchronous(system, p, [x])
     perm = swap_permutation(system.state_names, system.groups) if sync else None
     rng = np.random.default_rng(seed)
     out = [x]
@@ -585,7 +592,7 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
 
     ``pooled``: the starts are perturbations of one start and share one ensemble of exponents;
     otherwise each start's own exponents (with their block errors) decide it.  The starts count as
-    synchronous when every one of them is exactly synchronous.  ``settle_escape=False`` runs a
+    synchronous when every one of them is exactly synchronous (and the subsystems identical at ``params``).  ``settle_escape=False`` runs a
     start escaping an equilibrium on until it reaches what it escapes to.  ``known``: stable orbits
     found at the same parameters before (``Evidence.known`` of an earlier call).
     ``chaos_to_budget``: chaos is an attractor only when it lasts to the budget (its exponents stop
@@ -599,8 +606,7 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     chaos_span = check_number("chaos_span", budget / 10 if chaos_span is None else chaos_span, low=0, high=budget)
     t_transient = check_number("t_transient", t_transient, low=0, high=budget)
     xs = [system.check_state(x, f"starts[{i}]") for i, x in enumerate(starts)]
-    sync = bool(system.groups) and all(
-        float(sync_error(system.state_names, system.groups, x[None, :])[0]) == 0.0 for x in xs)
+    sync = _synchronous(system, p, xs)
     ctx = Evidence(system, p, h, check_section(system, section), sync,
                    check_number("tol", tol, low=0, low_open=True), check_number("confidence", confidence, low=1),
                    check_number("box", box, low=0, low_open=True), chaos_span,
@@ -664,7 +670,8 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     t_cpu = time.process_time()
     members = check_integer("members", members, low=1, high=MAX_MEMBERS)
     perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
-    starts = _starts(system, x0, members, perturbation, check_integer("seed", seed, low=0))
+    starts = _starts(system, system.check_parameters(params), x0, members, perturbation,
+                     check_integer("seed", seed, low=0))
     ctx, ms, stopped = decide_starts(system, params, starts, pooled=True, budget=budget, t_transient=t_transient,
                                      window=window, h=h, record_every=record_every, section=section, tol=tol,
                                      confidence=confidence, box=box, chaos_span=chaos_span, n_exponents=n_exponents)

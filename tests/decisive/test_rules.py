@@ -39,3 +39,13 @@ def test_the_largest_settled_group_speaks_and_the_rest_is_listed():
         m.place = np.zeros(2)
     out = _overall(ms, group_members(ms), NAMES)
     assert out.regime == "fixed point" and "still" in out.text and "at the budget" in out.text
+
+
+def test_a_zero_start_of_unequal_subsystems_is_not_treated_as_synchronous(system):
+    """V_I0 != V_II0: the zero start is I/II-symmetric but the flow is not (f(Px) != P f(x)), so the
+    motion leaves the manifold; regime() runs it in the full space (no transverse exponents, which
+    would be refused) -- the erratum variants of eq. 8 are such models."""
+    from stickslip.motion import regime
+
+    res = regime(system, {"V_I0": 0.05, "V_II0": 0.051}, budget=400.0, window=200.0, members=2)
+    assert res.synchronous is False and res.full_space is None
