@@ -239,8 +239,6 @@ def load_result(path: str | Path, cls):
         arrays = {name: np.array(data[name]) for name in meta["arrays"]}
     except FileNotFoundError:
         raise FileFormatError(f"no result file {path}") from None
-    except FileFormatError:
-        raise
     except (OSError, ValueError, KeyError, TypeError, AttributeError, zipfile.BadZipFile, EOFError) as exc:
         raise FileFormatError(f"{path} is not a stickslip result file: {exc}") from None
     if not isinstance(meta, dict) or meta.get("format") != RESULT_FORMAT or meta.get("type") != cls.__name__:
