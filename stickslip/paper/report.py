@@ -128,6 +128,27 @@ def _coexisting(s: dict, st: dict) -> list[str]:
     return L + [""]
 
 
+def _chart(s: dict, st: dict) -> list[str]:
+    """Where steady sliding is stable in (V0, k): the regions of :func:`stickslip.sync_chart`."""
+    c = s.get("sync_chart")
+    if not c:
+        return []
+    L = ["## Where steady sliding is stable in (V0, k)", "", f"![Synchronisation chart]({c['figure']})", "",
+         "The paper gives no k. Hopf curves of the equilibrium continued in two parameters (`stickslip.sync_chart`, "
+         f"{len(c['V0'])} x {len(c['k'])} cells, V0 {c['V0'][0]:g}..{c['V0'][-1]:g}, k {c['k'][0]:g}..{c['k'][-1]:g}), "
+         "split into the in-phase and anti-phase blocks; a region's extent is known to one cell, its bounding "
+         "curves to the continuation tolerance.", "",
+         "| region | share of cells | V0 | k |", "|---|---|---|---|"]
+    for r in c["regions"]:
+        L.append(f"| {_cell(r['label'])} | {r['fraction']:.1%} | {r['V0'][0]:.4g} .. {r['V0'][1]:.4g} | "
+                 f"{r['k'][0]:.4g} .. {r['k'][1]:.4g} |")
+    stable = c.get("stable_everywhere") or []
+    L += ["", "**Answer:** steady sliding is stable in both blocks " + (
+        "in " + "; ".join(f"V0 {r['V0'][0]:.4g}..{r['V0'][1]:.4g}, k {r['k'][0]:.4g}..{r['k'][1]:.4g}" for r in stable)
+        if stable else "nowhere in this window") + ".", ""]
+    return L
+
+
 def _cases(s: dict, st: dict) -> list[str]:
     """One section per paper case with its figures."""
     L: list[str] = []
@@ -374,7 +395,7 @@ def _variants(s: dict, st: dict) -> list[str]:
 def report_markdown(s: dict) -> str:
     """The whole report (Markdown) from a summary as written to ``summary.json``."""
     st = s["settings"]
-    sections = (_header, _verdicts, _decided, _coexisting, _cases, _equilibria, _objects, _lyapunov, _coupling, _probes, _convergence,
+    sections = (_header, _verdicts, _decided, _coexisting, _chart, _cases, _equilibria, _objects, _lyapunov, _coupling, _probes, _convergence,
                 _claims, _errata, _variants)
     return "\n".join(line for section in sections for line in section(s, st)) + "\n"
 

@@ -30,7 +30,7 @@ from .schedule import Scheduler
 from .settings import FULL, K_CHECK_SPAN, QUICK, Settings
 from .summary import build_summary, equilibrium_entry, transverse_table
 from .objects import draw_diagram, join_orbits, task_convergence, task_orbits
-from .tasks import task_attractors, task_case, task_decide, task_exponents, task_regime, task_transients, task_variant, task_verify
+from .tasks import task_attractors, task_case, task_chart, task_decide, task_exponents, task_regime, task_transients, task_variant, task_verify
 
 
 def _starts(st: Settings) -> list[tuple[tuple, tuple]]:
@@ -65,6 +65,7 @@ def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
             sched.push(1, st.atlas_n * st.atlas_budget / 20, ("attractors", V0, sym or "generic"), task_attractors,
                        V0, st.k, sd, sym)
     sched.push(2, 1500.0, ("verify",), task_verify)
+    sched.push(2, 4000.0, ("chart",), task_chart, sd, str(out))
     sched.push(2, 15000.0, ("orbits",), task_orbits, sd)  # costs: ~tau of RK4 work (orbits: ~3.5 s measured)
     for V0 in st.cases:
         sched.push(2, 20000.0, ("convergence", V0), task_convergence, V0, st.k, sd)

@@ -34,6 +34,8 @@ class Settings:
     atlas_n: int = 16
     atlas_budget: float = 2e4
     atlas_size: float = 1e-3
+    chart: tuple[float, float, float, float] = (0.001, 0.08, 0.01, 10.0)  # V0 range, k range
+    chart_grid: tuple[int, int] = (41, 31)
     quick: bool = False
 
     def to_dict(self) -> dict:
@@ -43,7 +45,7 @@ class Settings:
 FULL = Settings()
 QUICK = Settings(t_transient=1000.0, t_end=1500.0, lyapunov_span=800.0, lyapunov_span_scan=200.0,
                  probes=(0.075,), continuation=(0.001, 0.08, 40), decide_budget=4e3, decide_members=4, atlas_n=8,
-                 atlas_budget=2e3, quick=True)
+                 atlas_budget=2e3, chart_grid=(13, 9), quick=True)
 
 
 #: the paper's figure numbers (phase, Poincare map, spectra) of each case (section 5)

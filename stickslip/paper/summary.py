@@ -152,6 +152,7 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
         "cases": cases, "probes": [probe_entry(results, V0, st.k) for V0 in st.probes],
         "decided": [decided_entry(results[key]) for key in sorted(k for k in results if k[0] == "decided")],
         "coexisting": [results[key] for key in sorted(k for k in results if k[0] == "attractors")],
+        "sync_chart": results.get(("chart",)),
         "bifurcations": main["continuation"].bifurcations, "continuation_stopped": main["continuation"].stopped,
         "verify": results[("verify",)],
         "figures": {"equilibria": "fig_equilibria.png", "lyapunov": "fig_lyapunov.png",

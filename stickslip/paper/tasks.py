@@ -23,6 +23,8 @@ from ..equilibria import fixed_points
 from ..evidence import Motion, gather, label_motion
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
 from ..basins import attractors
+from ..chart import sync_chart
+from ..chart_plots import sync_chart_figure
 from ..motion import regime
 from ..orbits import run_orbit
 from ..params import Parameters
@@ -333,6 +335,18 @@ def task_decide(V0: float, k: float, s: dict, perturbation: float) -> dict:
                  members=st.decide_members, h=st.h, section=_section(st))
     return {"V0": V0, "k": k, "perturbation": perturbation, "perturb_state": st.perturb_state, **res.to_dict(),
             "seconds": time.perf_counter() - t0}
+
+
+def task_chart(s: dict, out: str) -> dict:
+    """Where steady sliding is stable in (V0, k) (:func:`stickslip.sync_chart`: the in-phase and
+    anti-phase Hopf curves and the regions they bound), with its figure in ``out``."""
+    st = Settings(**s)
+    system, p = _model(st.cases[0], st.k)
+    a, b, c, d = st.chart
+    chart = sync_chart(system, p, "V0", (a, b), "k", (c, d), grid=tuple(st.chart_grid))
+    out_d = to_jsonable(chart.to_dict())
+    plots.save(sync_chart_figure(out_d), Path(out) / "fig_sync_chart.png")
+    return {**out_d, "figure": "fig_sync_chart.png"}
 
 
 def task_attractors(V0: float, k: float, s: dict, symmetry: str | None) -> dict:

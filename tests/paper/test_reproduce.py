@@ -16,7 +16,7 @@ FIGURES = ["fig2_phase_V0-0.002.png", "fig3_poincare_V0-0.002.png", "fig4_spectr
            "fig5_phase_V0-0.05.png", "fig5b_autoscaled_V0-0.05.png", "fig6_poincare_V0-0.05.png",
            "fig7_spectra_V0-0.05.png",
            "fig_equilibria.png", "fig_lyapunov.png", "fig_transverse_vs_k.png", "fig_bifurcation_complete.png",
-           "fig_convergence.png"]
+           "fig_convergence.png", "fig_sync_chart.png"]
 
 
 @pytest.fixture(scope="module")
@@ -160,3 +160,16 @@ def test_coexisting_motions_for_every_case_and_probe(quick_run):
         if r["symmetry"] == "symmetric":  # starts on the manifold stay there
             assert all(a["synchronous"] for a in r["attractors"] if a["kind"] not in ("unbounded", "undecided"))
     assert "## Which motions coexist" in (out / "report.md").read_text()
+
+
+def test_sync_chart_section(quick_run):
+    """Where steady sliding is stable in (V0, k): regions covering every cell of the chart, and the
+    in-phase Hopf line at V0 = 0.0728536 (independent of k: in-phase motion leaves the coupling spring
+    unstretched) among its curves."""
+    out, s = quick_run
+    c = s["sync_chart"]
+    assert sum(r["cells"] for r in c["regions"]) == len(c["V0"]) * len(c["k"])
+    hopf = [cv for cv in c["curves"] if cv["kind"] == "hopf" and cv["block"] == "in-phase"]
+    assert any(abs(min(cv["V0"]) - 0.0728536) < 1e-5 and abs(max(cv["V0"]) - 0.0728536) < 1e-5
+               for cv in hopf), [(min(cv["V0"]), max(cv["V0"])) for cv in hopf]
+    assert "## Where steady sliding is stable in (V0, k)" in (out / "report.md").read_text()
