@@ -16,7 +16,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .basins import Attractor, AttractorSet, attractors
 from .errors import OutputError, StickSlipError
-from .support import dumps, make_folder, to_jsonable, write_text
+from .support import check_number, dumps, make_folder, to_jsonable, write_text
 from .params import Parameters
 from .system import System
 
@@ -124,7 +124,8 @@ def continue_attractors(system: System, params, name: str, values, *, folder: st
     """
     t_cpu = time.process_time()
     base = Parameters.of(system, params)
-    values = _check_values(system, base, name, values)
+    values = check_values(system, base, name, values)
+    threshold = check_number("threshold", threshold, low=0, low_open=True)
     store = _Store(folder, system, base, name, values, options) if folder is not None else None
     sets, ids, births, deaths, next_id = [], [], [], [], 0
     for i, v in enumerate(values):
@@ -147,9 +148,14 @@ def continue_attractors(system: System, params, name: str, values, *, folder: st
                                  {"options": to_jsonable(options), "threshold": threshold})
 
 
-def _check_values(system: System, base: Parameters, name: str, values) -> list:
+def check_values(system: System, base: Parameters, name: str, values) -> list:
+    """``values`` of parameter (or group) ``name`` as floats, each valid over ``base``; a clear error
+    for an unknown name, no values, or non-numeric / non-finite ones."""
     base.targets(name)  # a parameter or group name, or a clear error
-    vals = [float(v) for v in np.atleast_1d(np.asarray(values, float))]
+    try:
+        vals = [float(v) for v in np.atleast_1d(np.asarray(values, float))]
+    except (TypeError, ValueError):
+        vals = [np.nan]
     if not vals or not all(np.isfinite(vals)):
         raise StickSlipError(f"values of {name} must be finite numbers, at least one; got {values!r}")
     for v in vals:

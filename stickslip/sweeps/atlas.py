@@ -5,9 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 
-from ..attractor_continuation import AttractorContinuation, continue_attractors
+from ..attractor_continuation import AttractorContinuation, check_values, continue_attractors
 from ..errors import ParameterError
 from ..params import Parameters
 from ..support import make_folder
@@ -29,25 +28,28 @@ def attractor_atlas(system: System, params, name: str, values, name2: str, value
     """Attractor continuations along ``name`` (``values``), one per value of ``name2``
     (``values2``), computed in parallel and kept in ``out/<name2>_<i>/`` (a rerun resumes).
 
-    ``workers``: local processes (default: the CPU count; they die with the caller);
+    ``workers``: local processes (default 1: each row's lanes batches already use every core; more
+    workers pay when rows are many and starts few; they die with the caller);
     ``scheduler``: a Dask scheduler address instead, checked (and reached) before any work;
     ``options``: those of :func:`stickslip.attractor_continuation.continue_attractors`.
     Returns the continuations in the order of ``values2``.
     """
     check_run_options(workers, scheduler, None, None)
     base = Parameters.of(system, params)
-    base.targets(name2)
-    vals2 = [float(v) for v in np.atleast_1d(np.asarray(values2, float))]
-    if not vals2 or not np.all(np.isfinite(vals2)):
-        raise ParameterError(f"values of {name2} must be finite numbers, at least one; got {values2!r}")
+    if set(base.targets(name)) & set(base.targets(name2)):
+        raise ParameterError(f"the two parameters {name!r} and {name2!r} overlap; give two different ones")
+    vals, vals2 = check_values(system, base, name, values), check_values(system, base, name2, values2)
     root = make_folder(out)
-    executor, close = make_executor(workers, scheduler)
+    executor, close = make_executor(1 if workers is None and scheduler is None else workers, scheduler)
     futures: list = []
+    interrupted = True
     try:
-        futures = [executor.submit(_row, str(system.folder), base.to_dict(), name, list(map(float, values)), name2,
-                                   v, str(root / f"{name2}_{i:03d}"), options) for i, v in enumerate(vals2)]
-        return [f.result() for f in futures]
+        futures = [executor.submit(_row, str(system.folder), base.to_dict(), name, vals, name2, v,
+                                   str(root / f"{name2}_{i:03d}"), options) for i, v in enumerate(vals2)]
+        out_rows = [f.result() for f in futures]
+        interrupted = False
+        return out_rows
     finally:
         for f in futures:
             f.cancel()
-        close()
+        close(interrupted)  # Ctrl-C or a failed row: the running rows' workers end too

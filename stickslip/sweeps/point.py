@@ -10,6 +10,7 @@ import traceback
 
 import numpy as np
 
+from ..evidence import default_section
 from ..motion import RegimeResult, regime
 from ..regimes import amplitude, classify_points
 from ..runs import simulate
@@ -30,13 +31,17 @@ def _section_points(system, traj, spec: SweepSpec) -> tuple[np.ndarray, np.ndarr
     return np.asarray(sec.t, float), np.asarray(vals, float)
 
 
-def decision_section(spec: SweepSpec) -> tuple:
+def decision_section(spec: SweepSpec, system: System) -> tuple:
     """The section the decision reads, (plane state, value, direction, observed state): the diagram's
     plane for ``method="section"`` (downward when ``direction`` is 0), and for maxima the downward
-    zero crossings of the observed state's velocity, where its maxima lie."""
+    zero crossings of the observed state's velocity (``d<state>``), where its maxima lie -- or, for a
+    state without such a velocity in ``system``, the first velocity's (:func:`default_section`)."""
     if spec.method == "section":
         return (spec.section_state or "d" + spec.state, spec.section_value, spec.direction or -1, spec.state)
-    return ("d" + spec.state, 0.0, -1, spec.state)
+    if "d" + spec.state in system.state_names:
+        return ("d" + spec.state, 0.0, -1, spec.state)
+    plane, value, direction, _ = default_section(system)
+    return (plane, value, direction, spec.state)
 
 
 def decide_point(system: System, spec: SweepSpec, params, x_end: np.ndarray) -> RegimeResult:
@@ -44,7 +49,7 @@ def decide_point(system: System, spec: SweepSpec, params, x_end: np.ndarray) -> 
     spec's ``budget`` (tau per member), ``members``, first ``window``, ``n_exponents``, ``tol``,
     ``h``, ``record_every`` and :func:`decision_section`."""
     return regime(system, params, x0=x_end, budget=spec.budget, members=spec.members, window=spec.window,
-                  h=spec.h, record_every=spec.record_every, section=decision_section(spec),
+                  h=spec.h, record_every=spec.record_every, section=decision_section(spec, system),
                   n_exponents=spec.n_exponents, tol=spec.tol, quiet=True)
 
 

@@ -288,3 +288,13 @@ def test_tables_of_a_sweep_with_a_failed_point_hold_nan_in_float_columns(tmp_pat
     assert df.lambda1.isna().sum() == 1 + sum(p.get("lambda1") is None for p in ran)
     ds = res.to_xarray()
     assert ds["amplitude"].dtype == np.float64 and int(ds["amplitude"].isnull().sum()) == 1
+
+
+def test_a_maxima_sweep_of_a_model_without_d_velocities_is_decided(lorenz):
+    """Lorenz has no 'dx' state: the decision of a maxima sweep reads the first velocity's section
+    (default_section) instead of failing.  r = 0.5: the origin is stable (r < 1), a fixed point."""
+    spec = SweepSpec(param="r", values=(0.5,), x0=(1.0, 1.0, 1.0), t_transient=5.0, t_end=10.0, h=0.005,
+                     state="x", method="maxima", budget=200.0, window=50.0, members=2, tol=0.01,
+                     model=str(lorenz.folder))
+    (point,) = compute_batch(spec.to_dict(), spec.point_list())
+    assert point["error"] is None and point["regime"] == "fixed point", point["error"] or point["label"]
