@@ -6,6 +6,7 @@ makes it resumable: each finished value is one JSON file, never recomputed."""
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 import time
 from dataclasses import dataclass, field
@@ -15,7 +16,8 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .basins import Attractor, AttractorSet, attractors
-from .errors import OutputError, StickSlipError
+from . import __version__
+from .errors import FileFormatError, OutputError, StickSlipError
 from .support import check_number, dumps, make_folder, to_jsonable, write_text
 from .params import Parameters
 from .system import System
@@ -168,15 +170,20 @@ class _Store:
 
     def __init__(self, folder, system, params, name, values, options):
         self.folder = make_folder(folder)
-        spec = {"format": 1, "model": system.manifest_hash, "parameters": params.to_dict(), "name": name,
-                "values": values, "options": to_jsonable(options)}
+        resolved = {k: v.default for k, v in inspect.signature(attractors).parameters.items()
+                    if v.default is not inspect.Parameter.empty}
+        spec = {"format": 1, "version": __version__, "model": system.manifest_hash, "parameters": params.to_dict(),
+                "name": name, "values": values, "options": to_jsonable({**resolved, **options})}
         self.key = hashlib.sha256(dumps(spec).encode()).hexdigest()[:16]
         path = self.folder / SPEC
         if path.exists():
-            old = json.loads(path.read_text())
-            if old.get("key") != self.key:
-                raise OutputError(f"{self.folder} holds an attractor continuation with other options "
-                                  f"({path}); use another folder")
+            try:
+                old = json.loads(path.read_text())
+            except (OSError, ValueError) as exc:
+                raise FileFormatError(f"{path} is not a readable attractor continuation spec: {exc}") from None
+            if not isinstance(old, dict) or old.get("key") != self.key:
+                raise OutputError(f"{self.folder} holds an attractor continuation with other options, parameters "
+                                  f"or toolkit version ({path}); use another folder")
         elif any(self.folder.iterdir()):
             raise OutputError(f"{self.folder} is not empty and is not an attractor continuation folder: "
                               f"refusing to write into it")
@@ -190,8 +197,11 @@ class _Store:
         path = self._path(i)
         if not path.exists():
             return None
-        d = json.loads(path.read_text())
-        return AttractorSet.from_dict(d["set"]) if d.get("key") == self.key else None
+        try:
+            d = json.loads(path.read_text())
+            return AttractorSet.from_dict(d["set"]) if d.get("key") == self.key else None
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            return None  # damaged or foreign: computed again (and rewritten: the folder is the toolkit's)
 
     def save(self, i: int, s: AttractorSet) -> None:
         write_text(self._path(i), dumps({"key": self.key, "set": s.to_dict()}))

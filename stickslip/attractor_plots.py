@@ -27,11 +27,10 @@ def fractions_plot(cont, ax=None):
     f = cont.fractions()
     vals = np.asarray(cont.values, float)
     width = 0.8 * (np.min(np.diff(vals)) if len(vals) > 1 else max(abs(vals[0]), 1.0) * 0.1)
-    colours = (f"C{i % 10}" for i in range(f.shape[1]))
     bottom = np.zeros(len(vals))
     for i in range(f.shape[1]):
         a = cont.entry(i)
-        colour = EXIT_COLOURS.get(a.kind) or next(colours)
+        colour = EXIT_COLOURS.get(a.kind) or f"C{i % 10}"  # as in attractor_values_plot
         ax.bar(vals, f[:, i], width, bottom=bottom, color=colour, edgecolor="white", linewidth=0.3,
                hatch="//" if a.synchronous else None, label=f"#{i} {_short(a)}")
         bottom += f[:, i]

@@ -26,7 +26,7 @@ from .motion import Evidence, Member, decide_starts, object_kind, object_name, s
 from .regimes import DEFAULT_TOL
 from .runs import simulate
 from .support import check_integer, check_number, to_jsonable
-from .symmetry import swap_permutation, sync_error
+from .symmetry import is_equivariant, swap_permutation, sync_error
 from .system import System
 
 #: the synchronisation error |x_I - x_II| of a synchronous attractor, as a fraction of 1 + max|x|
@@ -110,7 +110,9 @@ class AttractorSet:
 
     @property
     def fractions(self) -> dict:
-        return {a.label: a.fraction for a in self.attractors}
+        """``{"#i label": fraction}`` in the order of ``attractors`` (the index keeps two attractors
+        with one label, e.g. mirror-image orbits, apart)."""
+        return {f"#{i} {a.label}": a.fraction for i, a in enumerate(self.attractors)}
 
     def to_dict(self) -> dict:
         return to_jsonable({**{k: v for k, v in self.__dict__.items() if k != "attractors"},
@@ -158,13 +160,16 @@ def sample_starts(system: System, starts=None, *, around="zero", size: float = 1
     if isinstance(around, str) and around != "zero":
         raise StickSlipError(f"around must be 'zero', a state vector or a dict of states; got {around!r}")
     if starts is not None and not isinstance(starts, dict):
-        arr = np.asarray(starts, float)
+        try:
+            arr = np.asarray(starts, float)
+        except (TypeError, ValueError):
+            raise StickSlipError(f"starts must be a dict of state ranges or a numeric array; got {starts!r}") from None
         if arr.ndim != 2 or arr.shape[1] != system.n_states or arr.shape[0] < 1 or not np.all(np.isfinite(arr)):
             raise StickSlipError(f"starts must be a finite array of shape (m >= 1, {system.n_states}); got shape "
                                  f"{arr.shape}")
         return arr.copy(), f"{arr.shape[0]} given starts"
     n = check_integer("n", n, low=1, high=100_000)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(check_integer("seed", seed, low=0))
     if isinstance(starts, dict):
         return _box(system, starts, center, n, rng)
     size = check_number("size", size, low=0, low_open=True)
@@ -185,6 +190,8 @@ def _box(system: System, box: dict, center: np.ndarray, n: int, rng) -> tuple[np
     for name, bounds in box.items():
         if name not in names:
             raise StickSlipError(f"starts: {name!r} is not a state of the model; states: {', '.join(names)}")
+        if not isinstance(bounds, (tuple, list)) or len(bounds) != 2:
+            raise StickSlipError(f"starts[{name!r}] must be (low, high); got {bounds!r}")
         lo, hi = (check_number(f"starts[{name!r}]", b) for b in bounds)
         if not hi > lo:
             raise StickSlipError(f"starts[{name!r}] must be (low, high) with high > low; got {bounds!r}")
@@ -303,7 +310,8 @@ class BasinStability:
     """The basin stability of a synchronous attractor (:func:`sync_basin_stability`): the
     ``reference`` attractor (decided from the synchronous start), and per perturbation size a row
     with the starts ``n``, how many ``returned`` to it (same object, synchronous), the ``fraction``
-    with its Wilson 95 % ``interval`` and where the others went (``elsewhere``: label -> count)."""
+    with its Wilson 95 % ``interval`` and where the others went (``elsewhere``: a list of label, count
+    and whether synchronous)."""
 
     reference: Attractor | None
     rows: list
@@ -325,8 +333,9 @@ class BasinStability:
 
 
 def sync_basin_stability(system: System, params=None, *, size=1e-3, n: int = 64, around="zero",
-                         budget: float = 2e4, window: float = 1000.0, h: float = 1e-3, seed: int = 0,
-                         **options) -> BasinStability:
+                         budget: float = 2e4, window: float = 1000.0, h: float = 1e-3, record_every: int = 10,
+                         section=None, tol: float = DEFAULT_TOL, box: float = 1e3, chaos_span: float | None = None,
+                         n_exponents: int = 3, seed: int = 0) -> BasinStability:
     """The fraction of generic perturbations of max size ``size`` (a number or a sequence: the
     curve) from points on the synchronous attractor that return to it (Menck et al. 2013).
 
@@ -334,18 +343,26 @@ def sync_basin_stability(system: System, params=None, *, size=1e-3, n: int = 64,
     state) settles on, decided in the synchronisation manifold; the perturbed starts are points on
     it (the equilibrium; random phases of the orbit; random samples of a chaotic set over
     :data:`SAMPLE_SPAN` tau) plus uniform perturbations in ``[-size, size]`` in every state, each
-    decided by its own evidence (``options``: those of :func:`attractors`).  A start returns when
-    it ends on the same object with synchronisation error within :data:`SYNC_TOL`.
+    decided by its own evidence (the evidence options are those of :func:`attractors`).  A start
+    returns when it ends on the same object with synchronisation error within :data:`SYNC_TOL`.
+    The subsystems must be identical at ``params``.
     """
     t_cpu = time.process_time()
     if not system.groups:
         raise StickSlipError("sync_basin_stability needs a model with symmetry groups (identical subsystems)")
-    sizes = [check_number("size", s, low=0, low_open=True) for s in np.atleast_1d(np.asarray(size, float))]
+    sizes = [check_number("size", s, low=0, low_open=True) for s in np.atleast_1d(np.asarray(size, object))]
+    if not sizes:
+        raise StickSlipError("size must be a number or a non-empty sequence of numbers")
     n = check_integer("n", n, low=1, high=100_000)
+    rng = np.random.default_rng(check_integer("seed", seed, low=0))
+    if not is_equivariant(system, system.check_parameters(params)):
+        raise StickSlipError("sync_basin_stability needs identical subsystems at these parameters (f(Px) = P f(x)); "
+                             "set the I and II parameters equal")
     x_ref = system.check_state(None if isinstance(around, str) and around == "zero" else around, "around")[None, :]
     if float(sync_error(system.state_names, system.groups, x_ref)[0]) != 0.0:
         raise StickSlipError("around must be an exactly synchronous state (subsystem I equal to subsystem II)")
-    kw = dict(budget=budget, window=window, h=h, **options)
+    kw = dict(budget=budget, window=window, h=h, record_every=record_every, section=section, tol=tol, box=box,
+              chaos_span=chaos_span, n_exponents=n_exponents)
     ctx, (ref,), _ = decide_starts(system, params, x_ref, pooled=False, settle_escape=False, chaos_to_budget=True,
                                    **kw)
     meta = {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "seed": seed, "h": ctx.h}
@@ -353,7 +370,6 @@ def sync_basin_stability(system: System, params=None, *, size=1e-3, n: int = 64,
         return BasinStability(None, [], ctx.budget, time.process_time() - t_cpu,
                               {**meta, "reason": ref.label.text if ref.label else "no evidence"})
     reference = classify_members(ctx, [ref])[0]
-    rng = np.random.default_rng(seed)
     points = _points_on(ctx, ref, n, rng)
     rows = []
     for s in sizes:
@@ -361,7 +377,8 @@ def sync_basin_stability(system: System, params=None, *, size=1e-3, n: int = 64,
         c2, ms, _ = decide_starts(system, ctx.p, starts, pooled=False, settle_escape=False, known=ctx.known,
                                   chaos_to_budget=True, **kw)
         back = [m for m in ms if _kind(m) == _kind(ref) and same_object(ref, m) and _returned_sync(c2, m)]
-        others = {a.label: a.count for a in classify_members(c2, [m for m in ms if m not in back])}
+        others = [{"label": a.label, "count": a.count, "synchronous": a.synchronous}
+                  for a in classify_members(c2, [m for m in ms if m not in back])]
         rows.append({"size": s, "n": n, "returned": len(back), "fraction": len(back) / n,
                      "interval": wilson_interval(len(back), n), "elsewhere": others})
     return BasinStability(reference, rows, ctx.budget, time.process_time() - t_cpu, meta)

@@ -326,6 +326,8 @@ def _on_known_orbit(ctx: Evidence, m: Member, traj, sec: dict) -> bool:
     :data:`ON_KNOWN_ORBIT` of that orbit's path and its section return time matches the period."""
     end = traj.x[-1]
     for other, path in ctx.known:
+        if not ctx.synchronous and not _in_space_stable(other.orbit, False):
+            continue  # found within the manifold, where only its in-phase multipliers were judged
         near = _path_distance(path, end) <= ON_KNOWN_ORBIT * (1.0 + float(np.max(np.abs(path))))
         t_ret = sec.get("return_time") or 0.0
         if near and t_ret and abs(t_ret - other.period) <= 1e-3 * other.period:
@@ -616,8 +618,9 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     if t_transient > 0:
         _advance(ctx, ms, t_transient)
     stopped = _evidence_loop(ctx, ms, window, budget, check_integer("record_every", record_every, low=1))
-    if ctx.chaos_to_budget:
-        _close_chaos(ms)
+    closed = _close_chaos(ms) if ctx.chaos_to_budget else 0
+    if closed:
+        stopped += f"; {closed} of them chaotic through the budget"
     for m in ms:
         if object_kind(m) == "fixed point":
             eq = (m.evidence or {}).get("equilibrium")  # already solved by gather; not again
@@ -690,14 +693,15 @@ def _advance(ctx: Evidence, ms: list[Member], span: float) -> None:
             m.x, m.t = trajs[m.index].x[-1].copy(), float(trajs[m.index].t[-1])
 
 
-def _close_chaos(ms: list[Member]) -> None:
+def _close_chaos(ms: list[Member]) -> int:
     """Members whose chaos was resolved and whose windows showed no object up to the budget are
-    chaotic through it."""
-    for m in ms:
-        if not m.settled and m.chaos is not None and m.aperiodic:
+    chaotic through it; returns how many."""
+    closing = [m for m in ms if not m.settled and m.chaos is not None and m.aperiodic]
+    for m in closing:
             since = m.chaotic_since if m.chaotic_since is not None else 0.0
             _settle(m, Label(m.chaos.regime, f"{m.chaos.text} through the budget (from tau = {since:.6g} to "
                              f"{m.t:.6g})", m.chaos.attractor, m.chaos.basis + "; no object up to the budget"), m.t)
+    return len(closing)
 
 
 def _resume_chaos(ms: list[Member]) -> None:

@@ -12,7 +12,6 @@ from stickslip.sections import poincare_section
 from stickslip.runs import simulate
 from stickslip.spectra import power_spectrum
 from stickslip.sync import stick_fraction, stick_slip_statistics, stick_text, stick_tolerance, synchronisation
-from stickslip.system import System
 from stickslip.trajectory import Trajectory
 
 W = 1.3

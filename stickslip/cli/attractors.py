@@ -29,6 +29,12 @@ def _evidence(args: argparse.Namespace) -> dict:
 
 def _attractors(args: argparse.Namespace) -> int:
     system, params = model_from_args(args)
+    unused = [flag for flag, v, needs in (("--values2", args.values2, args.param2), ("--workers", args.workers,
+              args.param2), ("--scheduler", args.scheduler, args.param2), ("--param2", args.param2, args.param),
+              ("-o/--out", args.out, args.param), ("--plot", args.plot, args.param)) if v is not None and needs is None]
+    if unused:
+        raise ParameterError(f"{', '.join(unused)} only apply along a parameter (--param, and --param2 for the "
+                             f"second one); give them with it or leave them out")
     if args.param is None:
         res = attractors(system, params, **_sampler(args, system), **_evidence(args))
         if args.json:

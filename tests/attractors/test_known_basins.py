@@ -122,7 +122,7 @@ def test_wilson_interval_matches_the_closed_form():
 
 @pytest.mark.parametrize("kw, word", [
     (dict(starts={"nope": (0, 1)}), "nope"), (dict(starts={"x": (1, 0)}), "high > low"),
-    (dict(n=0), "n"), (dict(size=-1.0), "size"), (dict(symmetry="sideways"), "symmetry"),
+    (dict(n=0), "n=0"), (dict(size=-1.0), "size"), (dict(symmetry="sideways"), "symmetry"),
     (dict(starts=np.zeros((3, 5))), "shape"), (dict(budget=0.0), "budget"), (dict(around="one"), "around")])
 def test_bad_input_is_refused_before_any_work(duffing, kw, word):
     with pytest.raises(StickSlipError, match=word):

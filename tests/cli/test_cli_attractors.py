@@ -27,7 +27,7 @@ def test_attractors_json_at_v0_005_symmetric_starts():
 
 
 @pytest.mark.parametrize("args, word", [
-    (("attractors", "--n", "0"), "n"), (("attractors", "--param", "V0"), "--from"),
+    (("attractors", "--n", "0"), "n=0"), (("attractors", "--workers", "2"), "--workers"), (("attractors", "--param", "V0"), "--from"),
     (("attractors", "--size", "-1"), "size"), (("attractors", "--plot", "x.txt"), ".png"),
     (("attractors", "--param", "V0", "--from", "0.01", "--to", "0.02", "--param2", "k"), "--values2"),
     (("basin-stability", "--around", "X_I1=0.1"), "synchronous")])

@@ -2,9 +2,7 @@
 from __future__ import annotations
 
 import json
-import sys
 
-import numpy as np
 import pytest
 
 from stickslip.paper.claims import claimed_regime, paper_cases, verdict
