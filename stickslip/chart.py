@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import ndimage
@@ -40,7 +40,8 @@ class SyncChart:
     second parameter; see :data:`LABELS`); ``counts``: {block: (n1, n0) unstable eigenvalues};
     ``curves``: the Hopf and fold curves; ``regions``: one dict per connected region ({"code",
     "label", "cells", "fraction", name: [lo, hi] per parameter, "point": a cell centre inside});
-    ``log``: whether the second axis is logarithmic; ``seconds``: wall time."""
+    ``log``: whether the second axis is logarithmic; ``seconds``: wall time; ``notes``: the stability
+    changes whose curve was not continued (a failed continuation, or ``max_curves`` reached), and why."""
 
     names: tuple[str, str]
     grid: tuple[np.ndarray, np.ndarray]
@@ -51,6 +52,7 @@ class SyncChart:
     log: bool
     plain: bool
     seconds: float
+    notes: list = field(default_factory=list)  # stability changes whose curve was not continued, and why
 
     def stable_everywhere(self) -> list[dict]:
         """The regions where the equilibrium is stable (in both blocks)."""
@@ -63,6 +65,7 @@ class SyncChart:
         for c in self.curves:
             lines.append(f"  {c.kind} curve ({c.block or 'whole system'}): {len(c.values)} points, "
                          f"{len(c.special)} codim-2 points")
+        lines += [f"  not continued: {n}" for n in self.notes]
         for r in self.regions:
             lines.append(f"  region {r['label']}: {r['fraction']:.1%} of the cells, {a} {r[a][0]:.4g} .. {r[a][1]:.4g}, "
                          f"{b} {r[b][0]:.4g} .. {r[b][1]:.4g}")
@@ -77,7 +80,7 @@ class SyncChart:
                 "codes": self.codes.tolist(), "labels": {str(k): v for k, v in self._labels().items()},
                 "counts": {str(k): v.tolist() for k, v in self.counts.items()},
                 "curves": [c.to_dict() for c in self.curves], "regions": self.regions,
-                "stable_everywhere": self.stable_everywhere(), "seconds": self.seconds}
+                "stable_everywhere": self.stable_everywhere(), "seconds": self.seconds, "notes": self.notes}
 
     def _labels(self) -> dict:
         return PLAIN_LABELS if self.plain else LABELS
@@ -189,7 +192,11 @@ class _Seeder:
             omegas = [2 * math.pi * f for f in rec.get("frequencies", [rec["frequency"]])] or [rec["omega"]]
             for om in (omegas if rec["type"] == "hopf" else [0.0]):
                 where = self.scaled(rec[free] if dj else ga[j], gb[i] if dj else rec[free])
-                if len(self.curves) >= self.max_curves or self.explained(rec["type"], rec["subspace"], where, om):
+                if self.explained(rec["type"], rec["subspace"], where, om):
+                    continue
+                if len(self.curves) >= self.max_curves:
+                    self.notes.append(f"{rec['type']} at {free} = {rec[free]:.8g}: not continued (max_curves = "
+                                      f"{self.max_curves} reached)")
                     continue
                 point = {**rec, "omega": om}
                 go = continue_hopf if rec["type"] == "hopf" else continue_fold
@@ -232,8 +239,7 @@ def sync_chart(system, params, name_a: str, range_a: tuple[float, float], name_b
     SyncChart
     """
     t0 = time.perf_counter()
-    if not isinstance(params, Parameters):
-        params = Parameters.defaults(system, **(params or {}))
+    params = Parameters.of(system, params)  # Parameters, a dict of names or None (else a clear error)
     names = (name_a, name_b)
     (lo_a, hi_a), (lo_b, hi_b), (n0, n1), log = _checked(names, range_a, range_b, grid, log, max_curves)
     opts = replace(options or CurveOptions(), bounds={name_a: (lo_a, hi_a), name_b: (lo_b, hi_b)},
@@ -249,11 +255,14 @@ def sync_chart(system, params, name_a: str, range_a: tuple[float, float], name_b
     codes = _codes(counts)
     plain = None in counts
     regions = _regions(codes, names, ga, gb, PLAIN_LABELS if plain else LABELS)
-    return SyncChart(names, (ga, gb), codes, counts, seeder.curves, regions, log, plain, time.perf_counter() - t0)
+    return SyncChart(names, (ga, gb), codes, counts, seeder.curves, regions, log, plain, time.perf_counter() - t0,
+                     seeder.notes)
 
 
 def _checked(names, range_a, range_b, grid, log, max_curves):
     """The two ranges, the grid and the log switch, checked (ParameterError naming a bad one)."""
+    if names[0] == names[1]:
+        raise ParameterError(f"the chart needs two different parameters; got {names[0]!r} twice")
     ranges = []
     for nm, rng in zip(names, (range_a, range_b)):
         lo, hi = (check_number(f"{nm} range", v) for v in _pair(nm, rng))

@@ -403,8 +403,10 @@ def _check_names(params: Parameters, names) -> tuple[str, str]:
             and names[0] != names[1]):
         raise ParameterError(f"names={names!r} is invalid; allowed: two different parameter or group names, "
                              f"e.g. ('V0', 'k')")
-    for n in names:
-        parameter_mask(params, n)  # ParameterError for an unknown name or a group whose members differ
+    masks = [parameter_mask(params, n)[0] for n in names]  # ParameterError: unknown name, unequal group
+    if np.any(masks[0] & masks[1]):
+        raise ParameterError(f"names={names!r} overlap (both set {np.array(params.names)[masks[0] & masks[1]].tolist()}); "
+                             f"allowed: two parameters or groups that set different entries")
     return tuple(names)
 
 
@@ -459,8 +461,7 @@ def _choose_block(system, x, p, groups, kind, omega, subspace):
 
 def _continue(kind: str, system, params, point, names, options, groups, guess) -> Codim2Curve:
     t0 = time.perf_counter()
-    if not isinstance(params, Parameters):
-        params = Parameters.defaults(system, **(params or {}))
+    params = Parameters.of(system, params)  # Parameters, a dict of names or None (else a clear error)
     names = _check_names(params, names)
     opts = (options or CurveOptions()).checked(names)
     groups = system.groups if groups is None else (groups or None)

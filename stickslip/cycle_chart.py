@@ -154,8 +154,7 @@ def transverse_chart(system, params, orbits, name_b: str, values_b, *, name_a: s
     TransverseChart
     """
     t0 = time.perf_counter()
-    if not isinstance(params, Parameters):
-        params = Parameters.defaults(system, **(params or {}))
+    params = Parameters.of(system, params)  # Parameters, a dict of names or None (else a clear error)
     if isinstance(orbits, CycleBranch):
         name_a = name_a or orbits.param
         orbits = orbits.orbits
@@ -220,6 +219,7 @@ def cycle_charts(system, params, chart, *, n_values: int = 13, n_segments: int =
     list of dict
         ``{"hopf": {name: value}, "branch": CycleBranch, "transverse": TransverseChart}`` per curve.
     """
+    params = Parameters.of(system, params)
     a, b = chart.names
     ga, gb = chart.grid
     check_integer("n_values", n_values, low=2, high=1000)

@@ -160,6 +160,16 @@ def test_bad_input_is_named():
         sync_chart(s, P, "a", (0.5, 2.0), "b", (3.0, 1.0))
     with pytest.raises(ParameterError, match="grid"):
         sync_chart(s, P, "a", (0.5, 2.0), "b", (1.0, 3.0), grid=(2, 5))
+    with pytest.raises(ParameterError, match="two different parameters"):
+        sync_chart(s, P, "a", (0.5, 2.0), "a", (1.0, 3.0))
+    with pytest.raises(ParameterError, match="params="):
+        sync_chart(s, np.array([1.0, 2.0]), "a", (0.5, 2.0), "b", (1.0, 3.0))
+
+
+def test_overlapping_group_names_are_refused(system):
+    """V0 sets V_I0 and V_II0: continuing (V0, V_I0) would weight V_I0 twice."""
+    with pytest.raises(ParameterError, match="overlap"):
+        continue_hopf(system, Parameters.paper(), {"type": "hopf", "V0": 0.07, "omega": 0.3}, ("V0", "V_I0"))
 
 
 def test_paper_model_hopf_curves_in_V0_and_k(system):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 
@@ -14,7 +13,7 @@ from ..errors import ParameterError
 from ..plots import save
 from ..support import check_integer
 from ..sweeps.atlas import attractor_atlas
-from .common import add_model_options, emit_json, model_from_args, parse_state
+from .common import add_model_options, emit_json, figure_path, model_from_args, parse_state
 
 
 def _sampler(args: argparse.Namespace, system) -> dict:
@@ -110,7 +109,7 @@ def register(sub) -> None:
     p.add_argument("--to", dest="stop", type=float, default=None, help="last value of --param")
     p.add_argument("--values", type=int, default=40, help="number of values of --param")
     p.add_argument("-o", "--out", default=None, help="folder keeping each finished value (a rerun resumes)")
-    p.add_argument("--plot", type=_png, default=None, help="stacked-fraction figure (and NAME_values.EXT)")
+    p.add_argument("--plot", type=figure_path, default=None, help="stacked-fraction figure (and NAME_values.EXT)")
     p.add_argument("--param2", default=None, help="a second parameter (e.g. k): one continuation per value")
     p.add_argument("--values2", type=float, nargs="+", default=None, help="the values of --param2")
     p.add_argument("--workers", type=int, default=None, help="local processes for the --param2 rows")
@@ -122,10 +121,3 @@ def register(sub) -> None:
     _add_evidence(p)
     p.add_argument("--size", type=float, nargs="+", default=[1e-3], help="perturbation size(s): one row each")
     p.set_defaults(func=_basin_stability)
-
-
-def _png(text: str) -> Path:
-    path = Path(text)
-    if path.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise argparse.ArgumentTypeError(f"--plot must end in .png, .pdf or .svg; got {text!r}")
-    return path

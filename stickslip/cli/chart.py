@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import add_progress_options, emit_json, overrides_from_args
+from .common import add_progress_options, emit_json, figure_path, overrides_from_args
 
 
 def _chart(args: argparse.Namespace) -> int:
@@ -52,7 +52,7 @@ def register(sub) -> None:
     p.add_argument("--cycles", action="store_true", help="also the synchronous cycles born on the simple in-phase "
                    "Hopf curves: their in-phase folds / Neimark-Sacker points and transverse (anti-phase) "
                    "stability over k, sampled at the branch's cycles (~1-2 min)")
-    p.add_argument("--plot", default=None, metavar="PNG", help="write the chart figure here")
+    p.add_argument("--plot", type=figure_path, default=None, metavar="PNG", help="write the chart figure here")
     p.add_argument("--json", action="store_true", help="print one JSON object to stdout")
     add_progress_options(p)
     p.set_defaults(func=_chart)

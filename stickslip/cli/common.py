@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -86,6 +87,14 @@ def _number(text: str, what: str) -> float:
         return float(text)
     except ValueError:
         raise StateError(f"{what}: {text!r} is not a number") from None
+
+
+def figure_path(text: str) -> Path:
+    """An argparse type: a figure's path ending in .png, .pdf or .svg (checked before any work)."""
+    path = Path(text)
+    if path.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise argparse.ArgumentTypeError(f"--plot must end in .png, .pdf or .svg; got {text!r}")
+    return path
 
 
 def emit_json(obj) -> None:

@@ -38,3 +38,12 @@ def test_chart_json_and_plot(tmp_path, capsys):
 def test_chart_bad_range_is_an_error(capsys):
     assert main(["chart", "--V0", "0.08", "0.001", "--grid", "3", "3"]) == 2
     assert "range of V0" in capsys.readouterr().err
+
+
+def test_a_bad_plot_name_fails_before_any_work():
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", "stickslip.cli", "chart", "--plot", "chart.txt"], capture_output=True,
+                          text=True)
+    assert proc.returncode == 2 and ".png" in proc.stderr and "Traceback" not in proc.stderr
