@@ -35,6 +35,8 @@ SYNC_TOL = 1e-6
 OBJECTS = ("fixed point", "periodic", "quasi-periodic", "chaotic", "hyperchaotic")
 #: a run of at most this many tau samples points on a chaotic reference attractor
 SAMPLE_SPAN = 200.0
+#: starts decided together (one evidence loop; memory ~6.4 MB per start and window)
+CHUNK = 64
 
 
 @dataclass
@@ -229,16 +231,31 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
     t_cpu = time.process_time()
     xs, sampler = sample_starts(system, starts, around=around, size=size, symmetry=symmetry, n=n, seed=seed)
     extra = [] if seeds is None else [system.check_state(x, "seeds[i]") for x in np.atleast_2d(seeds)]
-    ctx, ms, stopped = decide_starts(system, params, extra + list(xs), pooled=False, budget=budget, window=window,
-                                     h=h, record_every=record_every, section=section, tol=tol, box=box,
-                                     chaos_span=chaos_span, n_exponents=n_exponents, settle_escape=False,
-                                     chaos_to_budget=True)
+    ctx, ms, stopped = _decide(system, params, extra + list(xs), [], budget=budget, window=window, h=h,
+                               record_every=record_every, section=section, tol=tol, box=box, chaos_span=chaos_span,
+                               n_exponents=n_exponents)
     classes = classify_members(ctx, ms, len(extra))
     return AttractorSet(classes, len(xs), len(extra), sampler, ctx.budget, max(m.t for m in ms), stopped,
                         time.process_time() - t_cpu,
                         {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "h": ctx.h,
                          "seed": seed, "synchronous_starts": ctx.synchronous, "section": list(ctx.section)},
                         [m.t for m in ms[len(extra):]])
+
+
+def _decide(system: System, params, starts: list, known: list, **options) -> tuple[Evidence, list[Member], str]:
+    """Each start decided by its own evidence (:func:`stickslip.motion.decide_starts`: escaping runs
+    on, chaos must last to the budget), in chunks of :data:`CHUNK` (bounded memory); stable orbits
+    found in one chunk (or passed in ``known``) are reused by the next."""
+    ms, stops = [], []
+    for k in range(0, len(starts), CHUNK):
+        ctx, part, stopped = decide_starts(system, params, starts[k:k + CHUNK], pooled=False, settle_escape=False,
+                                           chaos_to_budget=True, known=known, **options)
+        for m in part:
+            m.index += k
+        ms, known = ms + part, ctx.known
+        stops.append(stopped)
+    stopped = stops[0] if len(stops) == 1 else f"{len(stops)} chunks of up to {CHUNK} starts: " + "; ".join(stops)
+    return ctx, ms, stopped
 
 
 def _kind(m: Member) -> str:
@@ -363,8 +380,7 @@ def sync_basin_stability(system: System, params=None, *, size=1e-3, n: int = 64,
         raise StickSlipError("around must be an exactly synchronous state (subsystem I equal to subsystem II)")
     kw = dict(budget=budget, window=window, h=h, record_every=record_every, section=section, tol=tol, box=box,
               chaos_span=chaos_span, n_exponents=n_exponents)
-    ctx, (ref,), _ = decide_starts(system, params, x_ref, pooled=False, settle_escape=False, chaos_to_budget=True,
-                                   **kw)
+    ctx, (ref,), _ = _decide(system, params, list(x_ref), [], **kw)
     meta = {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "seed": seed, "h": ctx.h}
     if not ref.settled or _kind(ref) not in OBJECTS:
         return BasinStability(None, [], ctx.budget, time.process_time() - t_cpu,
@@ -374,8 +390,7 @@ def sync_basin_stability(system: System, params=None, *, size=1e-3, n: int = 64,
     rows = []
     for s in sizes:
         starts = points + rng.uniform(-s, s, points.shape)
-        c2, ms, _ = decide_starts(system, ctx.p, starts, pooled=False, settle_escape=False, known=ctx.known,
-                                  chaos_to_budget=True, **kw)
+        c2, ms, _ = _decide(system, ctx.p, list(starts), ctx.known, **kw)
         back = [m for m in ms if _kind(m) == _kind(ref) and same_object(ref, m) and _returned_sync(c2, m)]
         others = [{"label": a.label, "count": a.count, "synchronous": a.synchronous}
                   for a in classify_members(c2, [m for m in ms if m not in back])]

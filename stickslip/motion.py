@@ -50,6 +50,8 @@ DEFAULT_BUDGET = 1e5
 CONFIDENCE = 4.0
 #: at most this many samples per member and window are recorded (the record step grows with the window)
 MAX_SAMPLES = 50_000
+#: members per lanes batch of a window (a member turning non-finite re-runs only its batch)
+RUN_BATCH = 16
 #: escaping counts as decided while the distance to the equilibrium is below this fraction of the state's
 #: scale 1 + max|x*| (still in its neighbourhood, where the linearisation's rate is what the fit shows)
 ESCAPE_NEAR = 0.5
@@ -218,8 +220,16 @@ def _record_every(h: float, span: float, record_every: int) -> tuple[int, int]:
 
 
 def _run_window(ctx: Evidence, active: list[Member], span: float, record_every: int) -> dict:
-    """Every active member over ``span`` tau in one batch of the lanes kernel; a member that turns
-    non-finite is settled "unbounded" and the others run again."""
+    """Every active member over ``span`` tau in batches of the lanes kernel (:data:`RUN_BATCH`
+    members: two blocks, both cores); a member that turns non-finite is settled "unbounded" and
+    the others of its batch run again."""
+    out: dict = {}
+    for k in range(0, len(active), RUN_BATCH):
+        out.update(_run_batch(ctx, active[k:k + RUN_BATCH], span, record_every))
+    return out
+
+
+def _run_batch(ctx: Evidence, active: list[Member], span: float, record_every: int) -> dict:
     steps, every = _record_every(ctx.h, span, record_every)
     while active:
         try:
