@@ -19,6 +19,9 @@ PREFIX = "stickslip_"
 #: The compiled sizes checked against the manifest: manifest key -> C function.
 SIZE_SYMBOLS = {"n_states": f"{PREFIX}n_states", "n_parameters": f"{PREFIX}n_parameters",
                 "lanes": f"{PREFIX}n_lanes"}
+#: The C API's other fixed names (for a reader of the manifest; the runtime never looks them up).
+DENSE_SYMBOLS = {"jacobian": f"{PREFIX}jacobian_dense", "equilibrium_jacobian": f"{PREFIX}equilibrium_jacobian_dense"}
+DEFAULTS_SYMBOL = f"{PREFIX}parameter_defaults"
 #: Functions every generated folder has.
 REQUIRED_FUNCTIONS = ("rhs", "jacobian", "rk4_step", "tangent_step", "equilibrium_residual",
                       "equilibrium_jacobian")
@@ -108,6 +111,10 @@ def _c_entry(m: dict) -> None:
         _fail("c.prefix", c.get("prefix"), repr(PREFIX))
     if c.get("sizes", SIZE_SYMBOLS) != SIZE_SYMBOLS:
         _fail("c.sizes", c.get("sizes"), f"{SIZE_SYMBOLS} (the generator's names)")
+    if c.get("dense", DENSE_SYMBOLS) != DENSE_SYMBOLS:
+        _fail("c.dense", c.get("dense"), f"{DENSE_SYMBOLS} (the generator's names)")
+    if c.get("defaults", DEFAULTS_SYMBOL) != DEFAULTS_SYMBOL:
+        _fail("c.defaults", c.get("defaults"), repr(DEFAULTS_SYMBOL))
     _int("c.lanes", c.get("lanes", 0), 0, 64)
     _relative("c.header", c.get("header", "c/header.h"))
 

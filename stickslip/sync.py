@@ -138,7 +138,11 @@ def _parameter_dict(trajectory: Trajectory, params) -> dict:
 def _stuck(trajectory: Trajectory, pdict: dict, tol: float | None, t_from: float | None) -> tuple:
     """(samples' t, x, tolerance, {j: stuck mask}) of the stick fraction (:func:`stick_fraction`)."""
     if tol is None:
-        tol = stick_tolerance(trajectory.meta.get("eps", pdict.get("eps", 0.0)))
+        eps = trajectory.meta["eps"] if trajectory.meta.get("eps") is not None else pdict.get("eps")
+        if eps is None:
+            raise ParameterError("the stick fraction's tolerance follows the friction smoothing eps, which neither "
+                                 "the trajectory's metadata nor the parameters give; pass tol")
+        tol = stick_tolerance(eps)
     if not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol > 0):
         raise ParameterError(f"tol={tol!r} is invalid; allowed: a finite number > 0")
     names = list(trajectory.names)

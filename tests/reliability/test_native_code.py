@@ -180,3 +180,17 @@ def test_time_loops_refuse_buffers_the_c_code_would_overrun():
         system.run_lanes(X, P, 1e-3, 3, 0, 1, block, 0, np.zeros(W - 1, np.int64))
     assert not block.any()  # nothing was written
     assert system.run_lanes(X, P, 1e-3, 3, 0, 1, block, 0, st) == 0 and block[:, 3].any() and not block[:, 4:].any()
+
+
+@pytest.mark.parametrize("key, value", [("dense", {"jacobian": "abort", "equilibrium_jacobian": "exit"}),
+                                        ("defaults", "abort")])
+def test_manifest_c_names_are_the_generators(key, value):
+    """The C names a manifest lists for a reader (dense Jacobians, defaults) must be the fixed ones:
+    an edited name is refused by the schema before anything is used."""
+    from stickslip.manifest import validate
+
+    m = json.loads((packaged_folder() / "manifest.json").read_text())
+    validate(json.loads(json.dumps(m)))  # the packaged one passes
+    m["c"][key] = value
+    with pytest.raises(FileFormatError, match=f"c.{key}"):
+        validate(m)
