@@ -51,8 +51,9 @@ class Attractor:
     the attractor lies in the manifold ("stable", "unstable" or None, with ``transverse_basis``);
     ``period`` (tau), ``place`` (the equilibrium or the orbit's time average), ``mean``/``spread``
     (time average and standard deviation of the last window: a chaotic set's features),
-    ``exponents`` (mean of the members' own, 1/tau), ``point`` (a state on it: seeds the next
-    parameter value)."""
+    ``exponents`` (of a chaotic set or torus: mean of the members' own, 1/tau), ``point`` (a state
+    on it: seeds the next parameter value), ``after_chaos``: how many of its sampled starts reached
+    it after a chaotic phase (lambda1 > 0 resolved over a window: a chaotic transient)."""
 
     kind: str
     label: str
@@ -71,6 +72,7 @@ class Attractor:
     exponents: np.ndarray | None = None
     point: np.ndarray | None = None
     basis: str = ""
+    after_chaos: int = 0
 
     @property
     def is_attractor(self) -> bool:
@@ -89,7 +91,8 @@ class Attractor:
         lo, hi = self.interval
         sync = {True: ", synchronous", False: ", not synchronous", None: ""}[self.synchronous]
         trans = f" (synchronisation {self.transverse})" if self.transverse else ""
-        return f"{self.fraction:6.1%} [{lo:.1%}, {hi:.1%}]  {self.label}{sync}{trans}"
+        chaos = f"; {self.after_chaos} of {self.count} after a chaotic transient" if self.after_chaos else ""
+        return f"{self.fraction:6.1%} [{lo:.1%}, {hi:.1%}]  {self.label}{sync}{trans}{chaos}"
 
 
 @dataclass
@@ -275,19 +278,20 @@ def classify_members(ctx: Evidence, ms: list[Member], n_seeds: int = 0) -> list[
         else:
             g.append(m)
     n = len(ms) - n_seeds
-    out = [_attractor(ctx, g, sum(1 for m in g if m.index >= n_seeds), n) for g in groups]
+    out = [_attractor(ctx, g, sum(1 for m in g if m.index >= n_seeds), n, n_seeds) for g in groups]
     return sorted(out, key=lambda a: (not a.is_attractor, -a.count))
 
 
-def _attractor(ctx: Evidence, g: list[Member], count: int, n: int) -> Attractor:
+def _attractor(ctx: Evidence, g: list[Member], count: int, n: int, n_seeds: int) -> Attractor:
     m = next((x for x in g if x.orbit is not None), g[0])
     kind = _kind(m)
-    est = [x.estimate("exponents") for x in g]
-    est = [e[0] for e in est if e is not None]
+    est = [x.estimate("exponents") for x in g] if kind in ("chaotic", "hyperchaotic", "quasi-periodic") else []
+    est = [e[0] for e in est if e is not None]  # an object's are its transient's: not shown
     a = Attractor(kind, _name(kind, g, ctx.system.state_names), count, count / n if n else 0.0,
                   wilson_interval(count, n), [x.index for x in g], period=m.period, place=m.place, mean=m.mean,
                   spread=m.spread, exponents=np.mean(est, axis=0) if est else None, point=m.x.copy(),
-                  basis=m.label.basis if m.label is not None else "")
+                  basis=m.label.basis if m.label is not None else "",
+                  after_chaos=sum(1 for x in g if x.chaotic_since is not None and x.index >= n_seeds))
     if ctx.system.groups and a.is_attractor:
         _synchronisation(ctx, a, g)
     return a

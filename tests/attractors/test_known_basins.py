@@ -109,6 +109,7 @@ def test_lorenz_r23_two_fixed_points_after_transient_chaos(lorenz):
     assert len(fps) == 2 and sum(a.count for a in fps) == 32, res
     assert sorted(round(float(a.place[0]), 6) for a in fps) == [round(-c, 6), round(c, 6)]
     assert all(a.interval[0] <= 0.5 <= a.interval[1] for a in fps)
+    assert sum(a.after_chaos for a in fps) >= 16 and all(a.exponents is None for a in fps)  # transients, counted
 
 
 def test_wilson_interval_matches_the_closed_form():
