@@ -116,7 +116,8 @@ def _coexisting(s: dict, st: dict) -> list[str]:
          "(symmetric: kept on the synchronisation manifold; generic: not), each decided by its own evidence "
          f"within {st['atlas_budget']:,.0f} tau, grouped by the object it ends on. Fractions with Wilson 95 % "
          "intervals; 'unbounded' and 'undecided at the budget' are classes of their own, never attractors.", "",
-         "| V0 | k | starts | attractor | fraction [95 %] | synchronous | CPU s |", "|---|---|---|---|---|---|---|"]
+         "| V0 | k | starts | attractor | fraction [95 %] | synchronous | after chaos | CPU s |",
+         "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         for a in r["attractors"]:
             sync = {True: "yes", False: "no", None: "-"}[a.get("synchronous")]
@@ -124,7 +125,7 @@ def _coexisting(s: dict, st: dict) -> list[str]:
                 sync += f" ({a['transverse']})"
             lo, hi = a["interval"]
             L.append(f"| {r['V0']:g} | {r['k']:g} | {r['symmetry']} | {_cell(a['label'])} | {a['fraction']:.0%} "
-                     f"[{lo:.0%}, {hi:.0%}] | {sync} | {r['cpu']:.0f} |")
+                     f"[{lo:.0%}, {hi:.0%}] | {sync} | {a.get('after_chaos', 0)} of {a['count']} | {r['cpu']:.0f} |")
     return L + [""]
 
 
