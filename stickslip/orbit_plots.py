@@ -13,9 +13,14 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from matplotlib.lines import Line2D
+
 from .plots import _new, symbol
 
 STYLES = {"stable": ("black", "-"), "in-phase only": ("tab:orange", "-"), "unstable": ("tab:gray", "--")}
+KEY = {"stable": "stable", "in-phase only": "stable in-phase only (transversally unstable)", "unstable": "unstable"}
+#: special points closer than this (fraction of the axes, in x and in y) share one label
+NEAR = (0.03, 0.06)
 LABELS = {"hopf": "H", "fold": "LPC", "period_doubling": "PD", "neimark_sacker": "NS", "branch_point": "BP"}
 
 
@@ -58,10 +63,12 @@ def complete_bifurcation_diagram(result: Mapping, state: str = "X_I2", sweep: tu
     parameter, for every branch of ``result`` (:func:`stickslip.orbits.bifurcation_branches`);
     ``sweep``: optional (values, amplitudes) of a brute-force sweep, drawn as grey dots under it."""
     param = result["param"]
-    fig, axes = _new(1, 1, w=7.0, h=4.2)
+    fig, axes = _new(1, 1, w=7.3, h=4.2)
     ax = axes[0, 0]
+    handles = []
     if sweep is not None:
-        ax.plot(np.asarray(sweep[0]), np.asarray(sweep[1]), "o", ms=4, color="0.6", label="runs (half range)")
+        handles += ax.plot(np.asarray(sweep[0]), np.asarray(sweep[1]), "o", ms=4, color="0.6",
+                           label="runs (half range)")
     seen = set()
     for b in result["branches"]:
         pts = b["points"]
@@ -70,23 +77,45 @@ def complete_bifurcation_diagram(result: Mapping, state: str = "X_I2", sweep: tu
         status = [(_eq_status if b["kind"] == "equilibrium" else _cycle_status)(q) for q in pts]
         for st, xs, ys in _runs(x, y, status):
             colour, ls = STYLES[st]
-            ax.plot(xs, ys, ls, color=colour, lw=1.4, label=None if st in seen else st)
+            ax.plot(xs, ys, ls, color=colour, lw=1.4)
             seen.add(st)
-    for bif in result["bifurcations"]:
-        _mark(ax, bif, result["branches"], param, state)
+    marks = [_mark(bif, result["branches"], param, state) for bif in result["bifurcations"]]
+    _draw_marks(ax, marks)
+    # the whole key of line styles, a style that no branch has said so
+    handles += [Line2D([], [], color=c, ls=ls, lw=1.4, label=KEY[st] + ("" if st in seen else " (none here)"))
+                for st, (c, ls) in STYLES.items()]
+    if marks:
+        handles.append(Line2D([], [], ls="", marker="o", ms=4, mfc="white", mec="tab:red",
+                              label="bifurcation: " + ", ".join(sorted({m[2] for m in marks}))))
     ax.set_xlabel(symbol(param) if param != "V0" else "$V_0$ [-]")
     ax.set_ylabel(f"amplitude of {symbol(state)}")
-    ax.legend(fontsize=7, loc="upper center")
-    ax.set_title(title or f"Equilibrium and cycle branches in {param}")
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    ax.set_title(title or f"Equilibrium and cycle branches in {param}", fontsize=10)
     return fig
 
 
-def _mark(ax, bif: Mapping, branches: Sequence[Mapping], param: str, state: str) -> None:
+def _mark(bif: Mapping, branches: Sequence[Mapping], param: str, state: str) -> tuple[float, float, str]:
+    """(parameter value, amplitude, label) of one special point."""
     v = bif[param]
     if bif["type"] == "hopf":
-        label, y = ("DH" if bif.get("criticality") == "degenerate" and bif.get("crossing", 2) > 2 else "H"), 0.0
-    else:
-        label = "LP" if branches[bif["branch"]]["kind"] == "equilibrium" else LABELS.get(bif["type"], bif["type"])
-        y = _amplitude(bif, state)  # cycle bifurcations carry their orbit's min / max; equilibria: 0
-    ax.plot([v], [y], "o", ms=4, mfc="white", mec="tab:red")
-    ax.annotate(label, (v, y), textcoords="offset points", xytext=(3, 4), fontsize=7, color="tab:red")
+        return v, 0.0, "DH" if bif.get("criticality") == "degenerate" and bif.get("crossing", 2) > 2 else "H"
+    label = "LP" if branches[bif["branch"]]["kind"] == "equilibrium" else LABELS.get(bif["type"], bif["type"])
+    return v, _amplitude(bif, state), label  # cycle bifurcations carry their orbit's min / max; equilibria: 0
+
+
+def _draw_marks(ax, marks: Sequence[tuple[float, float, str]]) -> None:
+    """Open red circles at the special points; one label per group of points closer than
+    :data:`NEAR` on the axes (``"H, LPC"``), so that labels never overprint."""
+    if not marks:
+        return
+    ax.plot([m[0] for m in marks], [m[1] for m in marks], "o", ls="", ms=4, mfc="white", mec="tab:red")
+    ax.get_xlim(), ax.get_ylim()  # brings the view limits up to date with the data drawn
+    frac = ax.transLimits.transform([(m[0], m[1]) for m in marks])  # data -> axes fraction at the final limits
+    groups: list[list[int]] = []
+    for i in np.argsort(frac[:, 0], kind="stable"):
+        g = next((g for g in groups if np.all(np.abs(frac[g[-1]] - frac[i]) < NEAR)), None)
+        (g.append(int(i)) if g is not None else groups.append([int(i)]))
+    for g in groups:
+        labels = ", ".join(dict.fromkeys(marks[i][2] for i in g))
+        ax.annotate(labels, (marks[g[0]][0], marks[g[0]][1]), textcoords="offset points", xytext=(3, 4),
+                    fontsize=7, color="tab:red")

@@ -17,7 +17,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
+from .regimes import exponent_verdict, resolved_sign
 from .support import atomic_path, make_folder
 
 SUBSYSTEM_COLOURS = {"I": "tab:blue", "II": "tab:orange"}
@@ -100,6 +102,36 @@ def save(fig, path: str | Path, dpi: int = DPI) -> Path:
     return path
 
 
+def _readable(values, label: str) -> tuple[np.ndarray, str]:
+    """Values to draw and their axis label (``label`` is mathtext without units), so that tick
+    labels stay short: values that vary by less than 1 % of their size are drawn as the deviation
+    from a reference near their middle, rounded to the digits that matter (the reference in the
+    label: ``X_I2 - 0.0519069``); a power of 1000 that takes them into [0.01, 1000) is divided
+    out (also in the label: ``(...) / 10^-6``).  Returns (drawn values, label with ``[-]``)."""
+    v = np.asarray(values, float)
+    fin = v[np.isfinite(v)]
+    if not fin.size:
+        return v, label + " [-]"
+    mid, spread = 0.5 * (fin.min() + fin.max()), float(np.ptp(fin))
+    ref, text = 0.0, label
+    if mid != 0 and spread < 1e-2 * abs(mid):
+        digits = min(10, int(np.ceil(np.log10(abs(mid) / max(spread, 1e-10 * abs(mid))))) + 1)
+        ref = float(f"{mid:.{digits}g}")
+        text = f"{label} {'$-$' if ref > 0 else '+'} {abs(ref):.{digits}g}"
+    top = float(np.max(np.abs(fin - ref)))
+    e = int(3 * np.floor(np.log10(top) / 3)) if top > 0 and not 1e-2 <= top < 1e3 else 0
+    if e:
+        text = f"({text})\n/ $10^{{{e}}}$" if ref else f"{text} / $10^{{{e}}}$"
+    return (v - ref) / 10.0 ** e, text + " [-]"
+
+
+def _plain_ticks(ax, nbins: int = 4) -> None:
+    """Tick labels without Matplotlib's offset or multiplier texts (the values drawn are already
+    readable, :func:`_readable`), at most ``nbins`` + 1 on the x axis of a small panel."""
+    ax.ticklabel_format(style="plain", useOffset=False)
+    ax.xaxis.set_major_locator(MaxNLocator(nbins))
+
+
 def _span(t) -> str:
     t = np.asarray(t)
     return rf"$\tau \in [{t[0]:.0f}, {t[-1]:.0f}]$" if t.size else ""
@@ -122,14 +154,16 @@ def phase_portraits(traj, title: str | None = None, max_points: int = 40000, ref
         for c, n in enumerate(names):
             ax = axes[r, c]
             q, dq = traj[n][::step], traj[_velocity(n)][::step]
-            ax.plot(q, dq, lw=0.4, color=SUBSYSTEM_COLOURS.get(sub, "k"))
-            ax.plot(q[-1:], dq[-1:], "o", ms=3, color="k")
             dev = r"$\Delta$" if reference is not None else ""
-            ax.set_xlabel(dev + symbol(n))
-            ax.set_ylabel(dev + symbol(_velocity(n)))
+            x, xlabel = _readable(q, dev + symbol(n, False))
+            y, ylabel = _readable(dq, dev + symbol(_velocity(n), False))
+            ax.plot(x, y, lw=0.4, color=SUBSYSTEM_COLOURS.get(sub, "k"))
+            ax.plot(x[-1:], y[-1:], "o", ms=3, color="k")
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
             ax.set_title(f"subsystem {sub}" + (f": amplitude {np.ptp(q):.1e}" if reference is not None else ""),
                          fontsize=9)
-            ax.ticklabel_format(style="sci", scilimits=(-3, 3), useOffset=False)
+            _plain_ticks(ax)
             _flat_note(ax, q, dq)
         for c in range(len(names), ncols):
             axes[r, c].axis("off")
@@ -149,16 +183,18 @@ def autoscale_comparison(traj, reference, state: str, title: str | None = None):
     ax.plot(q, dq, lw=0.4, color="tab:blue")
     ax.set_xlabel(symbol(state))
     ax.set_ylabel(symbol(_velocity(state)))
-    ax.set_title("as an autoscaled plot draws it (note the axis offset)", fontsize=9)
+    ax.set_title("as an autoscaled plot draws it\n(note the axis offset)", fontsize=9)
     ax.xaxis.set_label_coords(0.5, -0.16)  # below matplotlib's offset text
     ax = axes[0, 1]
     dq0, q0 = dq - reference[j], q - reference[i]
-    ax.plot(q0, dq0, lw=0.4, color="tab:red")
-    ax.plot([0], [0], "+", ms=10, color="k")
-    ax.ticklabel_format(style="sci", scilimits=(-3, 3), useOffset=False)
-    ax.set_xlabel(r"$\Delta$" + symbol(state))
-    ax.set_ylabel(r"$\Delta$" + symbol(_velocity(state)))
-    ax.set_title(f"deviation from the equilibrium (+): amplitude {np.ptp(q0):.1e}, at the end "
+    x, xlabel = _readable(np.append(q0, 0.0), r"$\Delta$" + symbol(state, False))
+    y, ylabel = _readable(np.append(dq0, 0.0), r"$\Delta$" + symbol(_velocity(state), False))
+    ax.plot(x[:-1], y[:-1], lw=0.4, color="tab:red")
+    ax.plot(x[-1:], y[-1:], "+", ms=10, color="k")
+    _plain_ticks(ax)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(f"deviation from the equilibrium (+)\namplitude {np.ptp(q0):.1e}, at the end "
                  f"{abs(q0[-1]):.1e}", fontsize=9)
     fig.suptitle((title or "Autoscaled versus honest") + f"  ({_span(traj.t)})")
     return fig
@@ -189,23 +225,29 @@ def poincare_map(points, names: Sequence[str] | None = None, title: str | None =
             ax = axes[r, c]
             i, j = names.index(n), names.index(_velocity(n))
             col = SUBSYSTEM_COLOURS.get(sub, "k")
+            _plain_ticks(ax)
             if len(pts) and np.ptp(pts[:, j]) <= 1e-12 * (1 + np.max(np.abs(pts[:, j]))):
                 # the section is on this velocity: draw the first-return map of the coordinate
-                ax.plot(pts[:-1, i], pts[1:, i], ".", ms=3, color=col)
-                ax.set_xlabel(f"{symbol(n, False)} at crossing $n$ [-]")
-                ax.set_ylabel(f"{symbol(n, False)} at crossing $n+1$ [-]")
+                x, xlabel = _readable(pts[:, i], symbol(n, False))
+                ax.plot(x[:-1], x[1:], ".", ms=3, color=col)
+                ax.set_xlabel(xlabel.replace(" [-]", " at crossing $n$ [-]"))
+                ax.set_ylabel(xlabel.replace(" [-]", " at crossing $n+1$ [-]"))
                 ax.set_title(f"subsystem {sub}: first-return map", fontsize=9)
                 continue
+            drawn = pts if len(pts) else np.asarray(rest_state, float).reshape(-1, len(names)) \
+                if rest_state is not None else np.empty((0, len(names)))
+            x, xlabel = _readable(drawn[:, i], symbol(n, False))
+            y, ylabel = _readable(drawn[:, j], symbol(_velocity(n), False))
             if len(pts):
-                ax.plot(pts[:, i], pts[:, j], ".", ms=3, color=col)
+                ax.plot(x, y, ".", ms=3, color=col)
             elif rest_state is not None:
-                ax.plot([rest_state[i]], [rest_state[j]], "x", ms=9, mew=2, color="tab:red")
+                ax.plot(x, y, "x", ms=9, mew=2, color="tab:red")
                 ax.text(0.5, 0.85, "no crossings: fixed point", transform=ax.transAxes,
                         ha="center", fontsize=8, color="tab:red")
             else:
                 ax.text(0.5, 0.5, "no crossings", transform=ax.transAxes, ha="center")
-            ax.set_xlabel(symbol(n))
-            ax.set_ylabel(symbol(_velocity(n)))
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
             ax.set_title(f"subsystem {sub}", fontsize=9)
         for c in range(len(coords), ncols):
             axes[r, c].axis("off")
@@ -242,12 +284,11 @@ def power_spectra(spectra: Mapping[str, object], title: str | None = None, fmax:
                         color=SUBSYSTEM_COLOURS.get(sub, "k"), label=f"{symbol(coords[c], False)}")
             peaks = getattr(s, "peaks", None)
             if peaks is not None and sub in ("I", ""):
-                pk = [pp[0] if np.ndim(pp) else pp for pp in list(peaks)[:3]]
-                for fp in pk:
-                    if np.isfinite(fp) and 0 < fp <= fmax:
-                        ax.axvline(fp, color="0.6", lw=0.6, ls=":")
-                        ax.annotate(f"{fp:.4f}", (fp, 1.0), xycoords=("data", "axes fraction"), fontsize=6,
-                                    rotation=90, ha="right", va="top", color="0.3")
+                pk = [fp for fp in (pp[0] if np.ndim(pp) else pp for pp in list(peaks)[:3])
+                      if np.isfinite(fp) and 0 < fp <= fmax]
+                for fp in pk:  # the frequencies in the legend: labels at the lines would overprint
+                    ax.axvline(fp, color="0.6", lw=0.6, ls=":",
+                               label="peaks: " + ", ".join(f"{v:.4f}" for v in pk) if fp == pk[0] else None)
         ax.set_xlabel(r"frequency $f$ [1/$\tau$]")
         ax.set_ylabel(r"PSD [$\tau$] (state$^2$ per unit $f$)")
         ax.set_xlim(0, fmax)
@@ -318,19 +359,24 @@ def _regime_scatter(ax, points, param: str) -> None:
     point whose run was flagged by the stiffness monitor is circled in red)."""
     marks = {"fresh": ".", "up": ".", "down": "+"}
     seen: set = set()
+    branches, flagged = set(), False
     for p in points:
         y = np.asarray(p.get("points", []), float).ravel()
         if not y.size:
             continue
         reg = str(p.get("regime", "?"))
         x = np.full(y.size, p["values"][param])
-        ax.plot(x, y, marks.get(p.get("branch"), "."), ms=1.5, color=REGIME_COLOURS.get(reg, "k"),
+        ax.plot(x, y, marks.get(p.get("branch"), "."), ms=4, mew=0.8, color=REGIME_COLOURS.get(reg, "k"),
                 rasterized=True, label=None if reg in seen else reg)
         seen.add(reg)
+        branches.add(p.get("branch"))
         if p.get("flagged"):
-            ax.plot(x[:1], y[:1], "o", mfc="none", ms=6, color="tab:red")
+            flagged = True
+            ax.plot(x[:1], y[:1], "o", mfc="none", ms=8, color="tab:red")
+    notes = (["dots: up, +: down"] if {"up", "down"} <= branches else []) + (["red ring: step flagged"] if flagged else [])
     if seen:
-        ax.legend(markerscale=6, fontsize=7, loc="best", title="regime (red ring: step flagged)", title_fontsize=7)
+        ax.legend(markerscale=1.5, fontsize=7, loc="best", title_fontsize=7,
+                  title="regime" + (f" ({'; '.join(notes)})" if notes else ""))
 
 
 def regime_map(result, title: str | None = None):
@@ -499,13 +545,14 @@ def lyapunov_running(results: Mapping[str, object], title: str | None = None, n_
         t = np.asarray(r.times, float) + offset
         run = np.asarray(r.running, float).reshape(len(t), -1)
         ex = np.asarray(r.exponents, float)
+        se = np.asarray(getattr(r, "stderr", np.full(ex.size, np.nan)), float).ravel()
         for i in range(min(n_show, run.shape[1])):
-            ax.plot(t, run[:, i], lw=1, label=f"$\\lambda_{{{i + 1}}}$ = {ex[i]:+.2e}")
+            ax.plot(t, run[:, i], lw=1, label=f"$\\lambda_{{{i + 1}}}$ = {ex[i]:+.2e} ± {se[i]:.1e}")
         ax.axhline(0, color="0.4", lw=0.6)
         ax.set_xlabel(r"$\tau$ [-]")
         ax.set_ylabel(r"running estimate [1/$\tau$]")
-        reg = getattr(r, "regime", "")
-        ax.set_title(f"{label}" + (f" — {reg}" if reg else ""), fontsize=10)
+        verdict = exponent_verdict(resolved_sign(ex, se))  # the toolkit's one rule (regimes.py)
+        ax.set_title(f"{label}: " + (verdict or "signs not resolved (4 standard errors)"), fontsize=10)
         lim = max(5 * np.nanmax(np.abs(ex[: min(n_show, ex.size)])), 1e-4) if ex.size else 1
         ax.set_ylim(-lim, lim)
         ax.legend(fontsize=7, loc="lower right")
@@ -542,8 +589,10 @@ def time_series(traj, states: Sequence[str], title: str | None = None):
     """Time series of some states (e.g. the synchronisation error)."""
     fig, axes = _new(len(states), 1, w=8, h=2.2, sharex=True)
     for ax, n in zip(axes[:, 0], states):
-        ax.plot(traj.t, traj[n], lw=0.6)
-        ax.set_ylabel(symbol(n))
+        y, ylabel = _readable(traj[n], symbol(n, False))
+        ax.plot(traj.t, y, lw=0.6)
+        ax.set_ylabel(ylabel)
+        ax.ticklabel_format(style="plain", useOffset=False)
     axes[-1, 0].set_xlabel(r"$\tau$ [-]")
     fig.suptitle(title or "Time series")
     return fig
@@ -557,19 +606,26 @@ def convergence(studies: Mapping[str, Mapping], title: str | None = None):
     fig, axes = _new(1, 2, w=4.2, h=3.2)
     ax_l, ax_s = axes[0]
     markers = {"rk4": "s", "cvodes": "o", "event-driven": "*"}
+    every = [r for study in studies.values() for r in study["rows"] if "regime" in r]
+    finite = [r["eps"] for r in every if r["eps"] > 0]
+    lo, hi = (min(finite), max(finite)) if finite else (1e-6, 1e-4)
+    zero_at = lo / 10 ** 1.5  # half-way between decades: never at a tick of a finite eps
     for c, (label, study) in enumerate(studies.items()):
         rows = [r for r in study["rows"] if "regime" in r]
-        finite = [r["eps"] for r in rows if r["eps"] > 0]
-        zero_at = (min(finite) if finite else 1e-6) / 10
         for r in rows:
             e = r["eps"] or zero_at
             m = markers.get(r["integrator"], "x")
             ax_l.errorbar([e], [r["largest_exponent"]], yerr=[r["stderr"] or 0.0], fmt=m, color=f"C{c}", ms=5,
                           label=label if r is rows[0] else None)
             ax_s.plot([e], [r["stick_fraction"][0]], m, color=f"C{c}", ms=5)
+    decades = 10.0 ** np.arange(np.floor(np.log10(lo)), np.ceil(np.log10(hi)) + 1)
     for ax, lab in ((ax_l, r"largest exponent $\lambda_1$ [1/$\tau$]"), (ax_s, "stick fraction (subsystem I)")):
         ax.set_xscale("log")
-        ax.set_xlabel(r"$\varepsilon$ (leftmost point: $\varepsilon$ = 0, event-driven)")
+        ax.set_xticks([zero_at, *decades], ["0", *(f"$10^{{{int(np.log10(d))}}}$" for d in decades)])
+        ax.minorticks_off()
+        ax.axvline(np.sqrt(zero_at * decades[0]), color="0.5", lw=0.6, ls=(0, (2, 2)))  # the axis break
+        ax.set_xlim(zero_at / 3, decades[-1] * 3)
+        ax.set_xlabel(r"$\varepsilon$ [-] (0: event-driven dry friction)")
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
     ax_l.axhline(0, color="0.5", lw=0.6)

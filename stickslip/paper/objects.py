@@ -18,6 +18,8 @@ from ..system import System
 from .settings import Settings
 
 DIAGRAM_FIGURE = "fig_bifurcation_complete.png"
+#: the complete diagram is a paper figure: 7.3 in at 220 dpi, 1606 px wide
+PAPER_DPI = 220
 
 
 def task_orbits(s: dict) -> dict:
@@ -48,9 +50,9 @@ def draw_diagram(task: dict, runs: list[dict], k: float, out: Path) -> None:
     """The complete bifurcation diagram over the zero-start runs of the cases and probes (half
     range of X_I2 over each record, grey), the figure ``reproduce`` shows."""
     points = ([r["V0"] for r in runs], [r["half_range_X_I2"] for r in runs])
-    title = f"Equilibria and periodic orbits of eq. 39 along $V_0$ (k = {k:g}); grey: the paper-protocol runs"
+    title = f"Equilibria and periodic orbits of eq. 39 along $V_0$ (k = {k:g})\ngrey: the paper-protocol runs"
     plots.save(complete_bifurcation_diagram(task["diagram"], state="X_I2", sweep=points, title=title),
-               out / DIAGRAM_FIGURE)
+               out / DIAGRAM_FIGURE, dpi=PAPER_DPI)
 
 
 def task_convergence(V0: float, k: float, s: dict) -> dict:
