@@ -22,6 +22,8 @@ KEY = {"stable": "stable", "in-phase only": "stable in-phase only (transversally
 #: special points closer than this (fraction of the axes, in x and in y) share one label
 NEAR = (0.03, 0.06)
 LABELS = {"hopf": "H", "fold": "LPC", "period_doubling": "PD", "neimark_sacker": "NS", "branch_point": "BP"}
+NAMES = {"H": "Hopf", "DH": "degenerate Hopf", "LP": "fold", "LPC": "fold of cycles", "PD": "period doubling",
+         "NS": "Neimark-Sacker", "BP": "branch point"}
 
 
 def _eq_status(q: Mapping) -> str:
@@ -86,7 +88,7 @@ def complete_bifurcation_diagram(result: Mapping, state: str = "X_I2", sweep: tu
                 for st, (c, ls) in STYLES.items()]
     if marks:
         handles.append(Line2D([], [], ls="", marker="o", ms=4, mfc="white", mec="tab:red",
-                              label="bifurcation: " + ", ".join(sorted({m[2] for m in marks}))))
+                              label="\n".join(f"{m}: {NAMES.get(m, m)}" for m in sorted({m[2] for m in marks}))))
     ax.set_xlabel(symbol(param) if param != "V0" else "$V_0$ [-]")
     ax.set_ylabel(f"amplitude of {symbol(state)}")
     ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)

@@ -212,7 +212,7 @@ def figures(system, near_rest, cycling) -> dict:
         "plots.regime_map": lambda: plots.regime_map(_sweep("map")),
         "plots.equilibrium_stability": lambda: plots.equilibrium_stability(cont),
         "plots.lyapunov_running": lambda: plots.lyapunov_running(
-            {"a": _lyapunov([0.02, 0.01, 0.005, 0.001], [0.03] * 4), "b": _lyapunov([0.05, 0.0, -0.01, -0.3], [1e-3] * 4)}),
+            {"a": _lyapunov([0.02, 0.01, 0.005, 0.001], [0.03] * 4), "b": _lyapunov([0.05, 0.0, -0.01, -0.3], [1e-5] * 4)}),
         "plots.transverse_vs_k": lambda: plots.transverse_vs_k([0.01, 0.1, 1.0], {"a": [0.01, -0.02, -0.1]},
                                                               exact={"a": [0.011, -0.021, -0.09]}),
         "plots.time_series": lambda: plots.time_series(traj, ["X_I2", "phi_I"]),
@@ -240,3 +240,98 @@ def test_every_public_plot_function_is_rendered_here(figures):
     "attractor_plots.attractor_values_plot", "chart_plots.sync_chart_figure"])
 def test_default_figure_has_no_overlapping_or_clipped_text(figures, name):
     assert text_problems(figures[name]()) == []
+
+
+def test_lyapunov_titles_say_what_the_signs_resolve_to():
+    """Four positive running estimates within their errors of zero are not titled with the
+    stored regime ("quasi-periodic") but with regimes.exponent_verdict of the resolved signs."""
+    fig = plots.lyapunov_running({"a": _lyapunov([0.02, 0.01, 0.005, 0.001], [0.03] * 4),
+                                  "b": _lyapunov([0.05, 0.0, -0.01, -0.3], [1e-5] * 4)})
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles == ["a: signs not resolved (4 standard errors)", "b: chaotic"]
+
+
+def test_readable_values_keep_the_reference_and_the_scale_in_the_label():
+    """Values 0.0519068 +- 1e-7 become deviations in units of 1e-9 from a reference the label
+    states; the drawn values times the scale plus the reference give the data back."""
+    v = 0.0519068 + 1e-7 * np.sin(np.linspace(0, 6, 50))
+    drawn, label = plots._readable(v, "$X$")
+    ref = float(label.split("$-$ ")[1].split(")")[0])
+    assert "/ $10^{-9}$" in label and abs(ref - 0.0519068) < 1e-7
+    assert np.allclose(drawn * 1e-9 + ref, v, rtol=0, atol=1e-15)
+    assert np.max(np.abs(drawn)) < 1e3
+    plain, same = plots._readable([0.1, 0.5, -0.3], "$X$")
+    assert same == "$X$ [-]" and np.array_equal(plain, [0.1, 0.5, -0.3])
+
+
+# ---- the figures reproduce draws ------------------------------------------------------------------
+def _png_width(path) -> int:
+    with open(path, "rb") as f:
+        return int.from_bytes(f.read(24)[16:20], "big")  # IHDR width (PNG specification)
+
+
+@pytest.fixture(scope="module")
+def reproduce_figures(system, near_rest, cycling, tmp_path_factory) -> dict:
+    """Every figure of ``reproduce`` (file name -> Figure), drawn by the functions reproduce calls,
+    on the short runs and synthetic results of the shapes the tasks return."""
+    from stickslip.paper import objects, run, tasks
+    from stickslip.paper.settings import QUICK
+    from stickslip.regimes import amplitude
+
+    out = tmp_path_factory.mktemp("reproduce")
+    drawn, save = {}, plots.save
+
+    def keep(fig, path, **kw):
+        drawn[path.name] = fig
+        return save(fig, path, **kw)
+
+    plots.save = keep
+    try:
+        st = QUICK
+        for index, (V0, traj, ref) in enumerate(((0.002, cycling, None), (0.05, *near_rest))):
+            sec = poincare_section(traj, "dX_I2", 0.0, direction=-1, system=system)
+            spectra = {n: power_spectrum(traj, n) for n in system.state_names[:system.n_positions]}
+            amp = amplitude(traj.x, system.n_positions)
+            tasks._draw_case(index, V0, st.k, traj, sec, spectra, ref is not None, amp, st, out, ref)
+        cont = continuation(system, Parameters.defaults(system, k=st.k), "V0", start=0.001, stop=0.08, n=17)
+        plots.save(plots.equilibrium_stability(cont, cases=st.cases), out / "fig_equilibria.png")  # as run._main_stage
+        cases = range(len(st.cases))
+        r = {("orbits",): {"diagram": _diagram()}, ("case", 0): {"amplitude": 0.1}, ("case", 1): {"amplitude": 0.0}}
+        for j, (t, V0) in enumerate(zip(run._run_tags(st), (*st.cases, *st.probes))):
+            r.setdefault(t, {}).update(V0=V0, half_range_X_I2=0.02 * j)
+        r.update({("lyapunov", i): _lyapunov([0.01, 0.0, -0.01, -0.2], [1e-4] * 4) for i in cases})
+        r.update({("transverse", i, k): _lyapunov([0.01 - k, -0.1], [1e-4] * 2) for i in cases for k in st.k_values})
+        r.update({("convergence", V0): _study(0.01 * i) for i, V0 in enumerate(st.cases)})
+        main = {"equilibria_k": {(i, k): {"max_real_part_transverse": -k} for i in cases for k in st.k_values}}
+        for _, draw in run._figure_plan(main, st, out):
+            draw(r)
+    finally:
+        plots.save = save
+    return {"figures": drawn, "out": out}
+
+
+def test_reproduce_draws_every_figure_here(reproduce_figures):
+    names = set(reproduce_figures["figures"])
+    assert {"fig2_phase_V0-0.002.png", "fig3_poincare_V0-0.002.png", "fig4_spectra_V0-0.002.png",
+            "fig5_phase_V0-0.05.png", "fig5b_autoscaled_V0-0.05.png", "fig6_poincare_V0-0.05.png",
+            "fig7_spectra_V0-0.05.png", "fig_equilibria.png", "fig_lyapunov.png", "fig_transverse_vs_k.png",
+            "fig_bifurcation_complete.png", "fig_convergence.png"} == names
+
+
+def test_reproduce_figures_have_no_overlapping_or_clipped_text(reproduce_figures):
+    problems = {name: text_problems(fig) for name, fig in reproduce_figures["figures"].items()}
+    assert {name: p for name, p in problems.items() if p} == {}
+
+
+def test_the_complete_diagram_is_paper_size(reproduce_figures):
+    """>= 1600 px wide, read from the written PNG's header."""
+    assert _png_width(reproduce_figures["out"] / "fig_bifurcation_complete.png") >= 1600
+
+
+def test_an_orbit_at_rest_has_no_spectral_peaks_marked(reproduce_figures):
+    """fig7 at rest: the summary reports no peaks (round-off), so the figure marks none; fig4 does."""
+    def peak_lines(fig):
+        return [ln for ax in fig.axes for ln in ax.lines if ln.get_label().startswith("peaks:")]
+    figs = reproduce_figures["figures"]
+    assert peak_lines(figs["fig7_spectra_V0-0.05.png"]) == []
+    assert peak_lines(figs["fig4_spectra_V0-0.002.png"])

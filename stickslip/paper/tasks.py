@@ -5,6 +5,7 @@ any Executor can run it.
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import json
@@ -201,6 +202,8 @@ def _draw_case(index: int, V0: float, k: float, traj, sec, spectra, at_rest: boo
     plots.save(plots.poincare_map(sec.points[:0] if at_rest else sec.points, sec.names,
                                   title=f"Poincaré map, {label}", section_label=sec_label,
                                   rest_state=traj.x[-1]), out / names["poincare"])
+    if at_rest:  # the summary reports no peaks at rest (round-off): the figure marks none either
+        spectra = {n: dataclasses.replace(sp, peaks=[]) for n, sp in spectra.items()}
     plots.save(plots.power_spectra(spectra, title=f"Power spectra, {label} ({plots._span(traj.t)})"),
                out / names["spectra"])
     return names
