@@ -21,6 +21,7 @@ from matplotlib.ticker import MaxNLocator
 
 from .regimes import exponent_verdict, resolved_sign
 from .support import atomic_path, make_folder
+from .sync import STICK_TOL_DRY, STICK_TOL_EPS
 
 SUBSYSTEM_COLOURS = {"I": "tab:blue", "II": "tab:orange"}
 REGIME_COLOURS = {"fixed point": "#4c72b0", "periodic": "#55a868", "quasi-periodic": "#c4ad66",
@@ -619,7 +620,8 @@ def convergence(studies: Mapping[str, Mapping], title: str | None = None):
                           label=label if r is rows[0] else None)
             ax_s.plot([e], [r["stick_fraction"][0]], m, color=f"C{c}", ms=5)
     decades = 10.0 ** np.arange(np.floor(np.log10(lo)), np.ceil(np.log10(hi)) + 1)
-    for ax, lab in ((ax_l, r"largest exponent $\lambda_1$ [1/$\tau$]"), (ax_s, "stick fraction (subsystem I)")):
+    for ax, lab in ((ax_l, r"largest exponent $\lambda_1$ [1/$\tau$]"), (ax_s, f"stick fraction, subsystem I\n(|v_rel| < {STICK_TOL_EPS:g} eps; "
+                                                                   f"{STICK_TOL_DRY:.0e} at eps = 0)")):
         ax.set_xscale("log")
         ax.set_xticks([zero_at, *decades], ["0", *(f"$10^{{{int(np.log10(d))}}}$" for d in decades)])
         ax.minorticks_off()

@@ -149,7 +149,7 @@ def _sweep(kind="bifurcation") -> SweepResult:
     values = tuple(np.round(np.linspace(0.02, 0.06, 9), 4))
     values2 = (0.05, 0.1, 0.2) if kind == "map" else ()
     spec = SweepSpec(values=values, kind=kind, param2="k" if kind == "map" else None, values2=values2,
-                     t_transient=100.0, t_end=200.0, lyapunov=True)
+                     t_transient=100.0, t_end=200.0)
     rng = np.random.default_rng(1)
     points = []
     for i, v in enumerate(values):

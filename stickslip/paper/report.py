@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 
 from ..regimes import AMPLITUDE_TOL
+from ..sync import stick_text
 
 
 def _fmt_ex(ex, n=6) -> str:
@@ -166,7 +167,7 @@ def _cases(s: dict, st: dict) -> list[str]:
             L.append("No spectral peaks: the orbit is at rest (the spectra show round-off, ~1e-22).")
         ss = c["stick_slip"]["subsystems"].get("I", {})
         if ss:
-            L.append(f"Stick-slip (subsystem I): stuck {100 * ss['stuck_fraction']:.1f} % of the time, "
+            L.append(f"Stick-slip (subsystem I): {stick_text(ss['stuck_fraction'], c['stick_slip']['tol'])}, "
                      f"{ss['stick']['count']} stick phases, contact lost {100 * ss['contact_loss_fraction']:.1f} % of the time.")
         L.append("")
         for key, cap in (("phase", "Phase trajectories"), ("autoscale", "Autoscaled versus deviation"),
@@ -219,8 +220,8 @@ def _coupling(s: dict, st: dict) -> list[str]:
     """Transverse exponents and perturbed starts against k: one table per case."""
     L: list[str] = ["## Coupling", "", "![Transverse exponents against k](fig_transverse_vs_k.png)", "",
                     f"Perturbed start: zero state with {st['perturb_state']} = {st['perturbation']:g} (one subsystem "
-                    f"only). At k = {s['coupling']['k']:g} its label is the decided one (*Decided motions*); at the "
-                    f"other k it is the paper protocol's window label.", ""]
+                    f"only). Its label at every k is the decided one (*Decided motions*); span, h and stiffness are "
+                    f"the paper protocol's run.", ""]
     for c in s["cases"]:
         L += [f"### V0 = {c['V0']:g}", "",
               "| k | zero start (full space) | largest transverse exponent | synchronisation | perturbed start | "
@@ -289,7 +290,7 @@ def _convergence(s: dict, st: dict) -> list[str]:
     """The eps -> 0 study of each case: regularised against dry friction."""
     L = ["## Smoothing: regularised (eps > 0) against dry friction (eps = 0)", "",
          "![Exponent and stick fraction against eps](fig_convergence.png)", "",
-         "| V0 | eps | integrator | step / tolerance | λ1 [1/τ] (method) | regime | stick fraction I | "
+         "| V0 | eps | integrator | step / tolerance | λ1 [1/τ] (method) | regime | stick, subsystem I | "
          "sync error (rms) |", "|---|---|---|---|---|---|---|---|"]
     for v, study in s["convergence"].items():
         for r in study["rows"]:
@@ -299,10 +300,12 @@ def _convergence(s: dict, st: dict) -> list[str]:
                          f"| | | |")
                 continue
             sync = "—" if r.get("sync_error_rms") is None else f"{r['sync_error_rms']:.1e}"
+            stick = stick_text(r["stick_fraction"][0], r["stick_tol"]).replace("|", "\\|")  # Markdown's escaped bar
             L.append(f"| {v} | {r['eps']:g} | {r['integrator']} | {how:g} | {r['largest_exponent']:+.4f} ± "
                      f"{r['stderr']:.4f} ({r.get('exponent_method', '')}) | {r['regime']} | "
-                     f"{r['stick_fraction'][0]:.2f} | {sync} |")
-        L.append(f"| {v} | | **verdict** | | **{study['verdict']}** | {study['why']} | | |")
+                     f"{stick} | {sync} |")
+        why = study["why"].replace("|", "\\|")  # the stick fraction's |v_rel|
+        L.append(f"| {v} | | **verdict** | | **{study['verdict']}** | {why} | | |")
     L += ["", "RK4 keeps the two identical subsystems bit-identical, so its runs stay on the synchronisation "
           "manifold; CVODES and the event-driven runs are not bit-symmetric and, where synchronisation is "
           "transversally unstable, leave it (their sync error grows). The exponents are averaged over the "
@@ -356,14 +359,13 @@ def _variants(s: dict, st: dict) -> list[str]:
          "Each math-changing finding of `stickslip verify` gives a model variant, derived through the same "
          "pipeline (`derivation/variants.py`): eq. 8's k_II1x term with phi_I as printed (coefficients from the "
          "physical set that reproduces section 4), the exact contact indicator of eq. 39, and a_II2, c_II2, c_I3 "
-         "from the printed formulas of eqs. 13, 22, 23 at that physical set. Paper protocol on each (zero start, "
-         f"record [{st['t_transient']:,.0f}, {st['t_end']:,.0f}]).", "",
-         "| variant | V0 | label | span, h, max h·abs(λ) | basis |", "|---|---|---|---|---|"]
+         "from the printed formulas of eqs. 13, 22, 23 at that physical set. On each (zero start, "
+         f"label decided as for the cases: `stickslip.regime`, {st['decide_members']} members, within "
+         f"{st['decide_budget']:,.0f} tau each).", "",
+         "| variant | V0 | label | span (tau), h, stopped | CPU s | basis |", "|---|---|---|---|---|---|"]
     for r in v["runs"]:
-        sp = r["span"]
-        stf = (r.get("evidence") or {}).get("stiffness") or {}
-        L.append(f"| {r['variant']} | {r['V0']:g} | {r['label']}{' **FLAGGED**' if r['flagged'] else ''} | "
-                 f"[{sp[0]:,.0f}, {sp[1]:,.0f}], {r['h']:g}, {stf.get('max_h_lambda', float('nan')):.2f} | "
+        L.append(f"| {r['variant']} | {r['V0']:g} | {_cell(r['label'])}{' **FLAGGED**' if r['flagged'] else ''} | "
+                 f"{r['span']:,.0f}, {r['h']:g}, {_cell(r['stopped'])} | {r['cpu_seconds']:.0f} | "
                  f"{_cell(r['basis']) if len(r['basis']) < 80 else r['basis'][:160].replace('|', '/')} |")
     L += ["", f"**Answer:** {v['conclusion']}.", ""]
     return L
