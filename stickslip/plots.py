@@ -5,8 +5,11 @@ they never touch the global backend or open windows, and work in worker processe
 notebooks alike (display one with ``IPython.display.display(fig)``).
 
 All quantities are dimensionless (the paper's section 3 scaling): axis labels carry the
-paper's symbols with ``[-]``; time is tau and frequency is per unit tau.  :func:`save` writes a
-figure atomically (temporary file, then rename).
+paper's symbols with ``[-]``; time is tau and frequency is per unit tau.  Values that vary by less
+than 1 % of their size (a motion near an equilibrium) are drawn as deviations from a reference the
+axis label states, with a power of 1000 divided out in the label, so tick labels stay short and no
+offset text is needed (:func:`_readable`).  :func:`save` writes a figure atomically (temporary
+file, then rename).
 """
 from __future__ import annotations
 
@@ -107,7 +110,7 @@ def _readable(values, label: str) -> tuple[np.ndarray, str]:
     """Values to draw and their axis label (``label`` is mathtext without units), so that tick
     labels stay short: values that vary by less than 1 % of their size are drawn as the deviation
     from a reference near their middle, rounded to the digits that matter (the reference in the
-    label: ``X_I2 - 0.0519069``); a power of 1000 that takes them into [0.01, 1000) is divided
+    label: ``X_I2 - 0.0519069``; not a single value); a power of 1000 that takes them into [0.01, 1000) is divided
     out (also in the label: ``(...) / 10^-6``).  Returns (drawn values, label with ``[-]``)."""
     v = np.asarray(values, float)
     fin = v[np.isfinite(v)]
@@ -115,7 +118,7 @@ def _readable(values, label: str) -> tuple[np.ndarray, str]:
         return v, label + " [-]"
     mid, spread = 0.5 * (fin.min() + fin.max()), float(np.ptp(fin))
     ref, text = 0.0, label
-    if mid != 0 and spread < 1e-2 * abs(mid):
+    if 0 < spread < 1e-2 * abs(mid):  # one value (a point at rest) is drawn as it is
         digits = min(10, int(np.ceil(np.log10(abs(mid) / max(spread, 1e-10 * abs(mid))))) + 1)
         ref = float(f"{mid:.{digits}g}")
         text = f"{label} {'$-$' if ref > 0 else '+'} {abs(ref):.{digits}g}"
@@ -260,7 +263,8 @@ def poincare_map(points, names: Sequence[str] | None = None, title: str | None =
 # ---- figures 4 and 7: power spectra --------------------------------------------------------
 def power_spectra(spectra: Mapping[str, object], title: str | None = None, fmax: float | None = None):
     """Power spectra (``{state: Spectrum}``, each with ``freq``, ``power``, optional ``peaks``),
-    one panel per coordinate with subsystems I and II overlaid (Figs. 4, 7)."""
+    one panel per coordinate with subsystems I and II overlaid (Figs. 4, 7); the first three peaks
+    of subsystem I as dotted lines, their frequencies in the legend."""
     names = list(spectra)
     groups = coordinates(names) if all(not n.startswith("d") for n in names) else {"": names}
     first = next(iter(groups.values()))
@@ -358,7 +362,7 @@ def bifurcation_diagram(result, title: str | None = None, show_exponents: bool =
 def _regime_scatter(ax, points, param: str) -> None:
     """Section points of each sweep point coloured by its regime label (marker by branch; a
     point whose run was flagged by the stiffness monitor is circled in red)."""
-    marks = {"fresh": ".", "up": ".", "down": "+"}
+    marks = {"fresh": "o", "up": "o", "down": "+"}
     seen: set = set()
     branches, flagged = set(), False
     for p in points:
@@ -367,14 +371,14 @@ def _regime_scatter(ax, points, param: str) -> None:
             continue
         reg = str(p.get("regime", "?"))
         x = np.full(y.size, p["values"][param])
-        ax.plot(x, y, marks.get(p.get("branch"), "."), ms=4, mew=0.8, color=REGIME_COLOURS.get(reg, "k"),
+        ax.plot(x, y, marks.get(p.get("branch"), "o"), ms=3, mew=0.8, color=REGIME_COLOURS.get(reg, "k"),
                 rasterized=True, label=None if reg in seen else reg)
         seen.add(reg)
         branches.add(p.get("branch"))
         if p.get("flagged"):
             flagged = True
             ax.plot(x[:1], y[:1], "o", mfc="none", ms=8, color="tab:red")
-    notes = (["dots: up, +: down"] if {"up", "down"} <= branches else []) + (["red ring: step flagged"] if flagged else [])
+    notes = (["circles: up, +: down"] if {"up", "down"} <= branches else []) + (["red ring: step flagged"] if flagged else [])
     if seen:
         ax.legend(markerscale=1.5, fontsize=7, loc="best", title_fontsize=7,
                   title="regime" + (f" ({'; '.join(notes)})" if notes else ""))
@@ -540,7 +544,9 @@ def equilibrium_stability(continuation, param: str = "V0", title: str | None = N
 def lyapunov_running(results: Mapping[str, object], title: str | None = None, n_show: int = 6,
                      offset: float = 0.0):
     """Running Lyapunov estimates against time, one panel per result (``{label: LyapunovResult}``
-    with ``times``, ``running`` (times x exponents) and ``exponents``)."""
+    with ``times``, ``running`` (times x exponents), ``exponents`` and ``stderr``), each titled
+    with what the signs resolved at 4 standard errors say (:func:`stickslip.regimes.resolved_sign`,
+    :func:`~stickslip.regimes.exponent_verdict`), not with a stored regime."""
     fig, axes = _new(1, len(results), w=5.2, h=3.8)
     for ax, (label, r) in zip(axes.flat, results.items()):
         t = np.asarray(r.times, float) + offset
@@ -603,7 +609,8 @@ def time_series(traj, states: Sequence[str], title: str | None = None):
 def convergence(studies: Mapping[str, Mapping], title: str | None = None):
     """Largest exponent (with 1-sigma bars) and stick fraction of subsystem I against the
     regularisation width eps, per case (``{label: convergence_study result}``); eps = 0 (the
-    event-driven dry-friction flow) is drawn at the left edge of the log axis, marked "0"."""
+    event-driven dry-friction flow) is drawn at the left edge of the log axis, at a tick labelled
+    "0" half-way between decades (never at a tick of a finite eps), past a dashed break."""
     fig, axes = _new(1, 2, w=4.2, h=3.2)
     ax_l, ax_s = axes[0]
     markers = {"rk4": "s", "cvodes": "o", "event-driven": "*"}

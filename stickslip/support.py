@@ -291,6 +291,13 @@ def check_integer(name: str, value, *, low: int | None = None, high: int | None 
     raise error(f"{name}={value!r} is invalid; allowed: an integer{' ' + ' and '.join(bound) if bound else ''}")
 
 
+def check_choice(name: str, value, allowed, error: type = ParameterError):
+    """``value`` if it is one of ``allowed``, else ``error`` naming it and the choices."""
+    if isinstance(value, str) and value in allowed:
+        return value
+    raise error(f"{name}={value!r} is invalid; allowed: one of {', '.join(map(repr, allowed))}")
+
+
 def optional_import(name: str):
     """Import an optional dependency (xarray, pandas), or say how to install it."""
     try:

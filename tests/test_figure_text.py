@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import inspect
 import itertools
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -296,7 +295,7 @@ def reproduce_figures(system, near_rest, cycling, tmp_path_factory) -> dict:
         cont = continuation(system, Parameters.defaults(system, k=st.k), "V0", start=0.001, stop=0.08, n=17)
         plots.save(plots.equilibrium_stability(cont, cases=st.cases), out / "fig_equilibria.png")  # as run._main_stage
         cases = range(len(st.cases))
-        r = {("orbits",): {"diagram": _diagram()}, ("case", 0): {"amplitude": 0.1}, ("case", 1): {"amplitude": 0.0}}
+        r = {("orbits",): {"diagram": _diagram(), "figure": st.figure_name(objects.DIAGRAM_FIGURE)}, ("case", 0): {"amplitude": 0.1}, ("case", 1): {"amplitude": 0.0}}
         for j, (t, V0) in enumerate(zip(run._run_tags(st), (*st.cases, *st.probes))):
             r.setdefault(t, {}).update(V0=V0, half_range_X_I2=0.02 * j)
         r.update({("lyapunov", i): _lyapunov([0.01, 0.0, -0.01, -0.2], [1e-4] * 4) for i in cases})
@@ -335,3 +334,26 @@ def test_an_orbit_at_rest_has_no_spectral_peaks_marked(reproduce_figures):
     figs = reproduce_figures["figures"]
     assert peak_lines(figs["fig7_spectra_V0-0.05.png"]) == []
     assert peak_lines(figs["fig4_spectra_V0-0.002.png"])
+
+
+def test_reproduce_writes_its_figures_in_the_format_asked_and_links_them(cycling, system, tmp_path):
+    """--format svg: the case figures are SVG files (their own header, not PNG bytes), the
+    names the summary and report use carry the suffix; another format is refused, named."""
+    from stickslip.cli import build_parser
+    from stickslip.errors import ParameterError
+    from stickslip.paper import report, tasks
+    from stickslip.paper.settings import QUICK, Settings
+
+    st = Settings(**{**QUICK.to_dict(), "figure_format": "svg"})
+    sec = poincare_section(cycling, "dX_I2", 0.0, direction=-1, system=system)
+    spectra = {n: power_spectrum(cycling, n) for n in ("X_I1", "X_II1")}
+    names = tasks._draw_case(0, 0.002, 0.1, cycling, sec, spectra, False, 0.1, st, tmp_path)
+    assert sorted(names.values()) == ["fig2_phase_V0-0.002.svg", "fig3_poincare_V0-0.002.svg",
+                                      "fig4_spectra_V0-0.002.svg"]
+    for n in names.values():
+        head = (tmp_path / n).read_text()[:400]
+        assert "<svg" in head
+    assert "(fig_lyapunov.svg)" in "\n".join(report._lyapunov({"figures": {"lyapunov": st.figure_name("fig_lyapunov")}}, {}))
+    with pytest.raises(ParameterError, match="figure_format='jpg' is invalid; allowed: one of 'png', 'pdf', 'svg'"):
+        Settings(figure_format="jpg")
+    assert build_parser().parse_args(["reproduce", "--format", "pdf"]).format == "pdf"

@@ -6,12 +6,14 @@ import time
 from pathlib import Path
 
 from ..paper import reproduce
+from ..paper.settings import FIGURE_FORMATS
 from .common import add_progress_options, emit_json
 
 
 def _reproduce(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
-    s = reproduce(out=args.out, quick=args.quick, workers=args.workers, quiet=args.quiet or None)
+    s = reproduce(out=args.out, quick=args.quick, workers=args.workers, quiet=args.quiet or None,
+                  figure_format=args.format)
     if args.json:
         emit_json(s)
         return 0
@@ -32,6 +34,8 @@ def register(sub) -> None:
     p.add_argument("--quick", action="store_true", help="shorter spans (a smoke test, ~20 s)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: up to 2)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--format", choices=FIGURE_FORMATS, default="png",
+                   help="file format of the figures (pdf and svg: vector); the report links them")
     add_progress_options(p)
     p.set_defaults(func=_reproduce, kept=lambda a: f"the figures finished so far are kept in {a.out}; "
                    f"summary.json and report.md are written when a run completes: run the same command again")

@@ -1,6 +1,6 @@
 """The results folder of ``reproduce``: one run at a time, and nothing overwritten that it did not write.
 
-Its own outputs (``summary.json``, ``report.md``, ``fig*.png``) are listed with their sha256 in
+Its own outputs (``summary.json``, ``report.md``, ``fig*.png`` / ``.pdf`` / ``.svg``) are listed with their sha256 in
 :data:`LISTING`; a file with one of those names that is not listed with its current hash (the
 user's own, or edited since) is refused before any work.  A second run into the folder while one
 holds :data:`LOCK` is refused at once.
@@ -15,15 +15,17 @@ from pathlib import Path
 
 from ..errors import OutputError
 from ..support import dumps, exclusive_lock, make_folder, write_text
+from .settings import FIGURE_FORMATS
 
 LISTING = ".stickslip-reproduce.json"
 LOCK = ".stickslip-reproduce.lock"
 LISTING_FORMAT = 1
+FIGURE_SUFFIXES = tuple(f".{f}" for f in FIGURE_FORMATS)
 
 
 def is_output_name(name: str) -> bool:
     """Whether reproduce may write a file of this name (its summary, report and figures)."""
-    return name in ("summary.json", "report.md") or (name.startswith("fig") and name.endswith(".png"))
+    return name in ("summary.json", "report.md") or (name.startswith("fig") and name.endswith(FIGURE_SUFFIXES))
 
 
 def _sha256(path: Path) -> str | None:

@@ -17,7 +17,7 @@ from ..params import Parameters
 from ..system import System
 from .settings import Settings
 
-DIAGRAM_FIGURE = "fig_bifurcation_complete.png"
+DIAGRAM_FIGURE = "fig_bifurcation_complete"  # the stem: Settings.figure_name adds the format
 #: the complete diagram is a paper figure: 7.3 in at 220 dpi, 1606 px wide
 PAPER_DPI = 220
 
@@ -34,7 +34,7 @@ def task_orbits(s: dict) -> dict:
     a, b, n = st.continuation
     diagram = bifurcation_branches(system, p, "V0", a, b, n=int(n), h=st.h)
     on = {f"{v:g}": orbit_at(system, p, "V0", v, diagram["objects"]) for v in sorted({*st.cases, *st.probes})}
-    return {"diagram": json_ready(diagram), "on_branches": on, "figure": DIAGRAM_FIGURE,
+    return {"diagram": json_ready(diagram), "on_branches": on, "figure": st.figure_name(DIAGRAM_FIGURE),
             "seconds": time.perf_counter() - t0}
 
 
@@ -48,11 +48,11 @@ def join_orbits(task: dict, runs: list[dict]) -> dict:
 
 def draw_diagram(task: dict, runs: list[dict], k: float, out: Path) -> None:
     """The complete bifurcation diagram over the zero-start runs of the cases and probes (half
-    range of X_I2 over each record, grey), the figure ``reproduce`` shows."""
+    range of X_I2 over each record, grey), the figure ``reproduce`` shows (file: ``task["figure"]``)."""
     points = ([r["V0"] for r in runs], [r["half_range_X_I2"] for r in runs])
     title = f"Equilibria and periodic orbits of eq. 39 along $V_0$ (k = {k:g})\ngrey: the paper-protocol runs"
     plots.save(complete_bifurcation_diagram(task["diagram"], state="X_I2", sweep=points, title=title),
-               out / DIAGRAM_FIGURE, dpi=PAPER_DPI)
+               out / task["figure"], dpi=PAPER_DPI)
 
 
 def task_convergence(V0: float, k: float, s: dict) -> dict:

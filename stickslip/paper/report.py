@@ -185,7 +185,7 @@ def _cases(s: dict, st: dict) -> list[str]:
 def _equilibria(s: dict, st: dict) -> list[str]:
     """The equilibrium branch and its bifurcations."""
     L: list[str] = []
-    L += ["## Equilibria and stability along V0", "", "![Equilibria](fig_equilibria.png)", ""]
+    L += ["## Equilibria and stability along V0", "", f"![Equilibria]({s['figures']['equilibria']})", ""]
     if s["bifurcations"]:
         L += ["| type | V0 | frequency [1/tau] | subspace | unstable eigenvalues before -> after |",
               "|---|---|---|---|---|"]
@@ -212,13 +212,13 @@ def _equilibria(s: dict, st: dict) -> list[str]:
 def _lyapunov(s: dict, st: dict) -> list[str]:
     """The Lyapunov figure."""
     L: list[str] = []
-    L += ["## Lyapunov spectra", "", "![Lyapunov](fig_lyapunov.png)", ""]
+    L += ["## Lyapunov spectra", "", f"![Lyapunov]({s['figures']['lyapunov']})", ""]
     return L
 
 
 def _coupling(s: dict, st: dict) -> list[str]:
     """Transverse exponents and perturbed starts against k: one table per case."""
-    L: list[str] = ["## Coupling", "", "![Transverse exponents against k](fig_transverse_vs_k.png)", "",
+    L: list[str] = ["## Coupling", "", f"![Transverse exponents against k]({s['figures']['transverse_vs_k']})", "",
                     f"Perturbed start: zero state with {st['perturb_state']} = {st['perturbation']:g} (one subsystem "
                     f"only). Its label at every k is the decided one (*Decided motions*); span, h and stiffness are "
                     f"the paper protocol's run.", ""]
@@ -289,7 +289,7 @@ def _objects(s: dict, st: dict) -> list[str]:
 def _convergence(s: dict, st: dict) -> list[str]:
     """The eps -> 0 study of each case: regularised against dry friction."""
     L = ["## Smoothing: regularised (eps > 0) against dry friction (eps = 0)", "",
-         "![Exponent and stick fraction against eps](fig_convergence.png)", "",
+         f"![Exponent and stick fraction against eps]({s['figures']['convergence']})", "",
          "| V0 | eps | integrator | step / tolerance | λ1 [1/τ] (method) | regime | stick, subsystem I | "
          "sync error (rms) |", "|---|---|---|---|---|---|---|---|"]
     for v, study in s["convergence"].items():

@@ -11,6 +11,7 @@ of the pool's results is drawn here as soon as they are in; at the end ``summary
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -124,7 +125,7 @@ def _main_stage(system: System, st: Settings, out: Path) -> dict:
     the equilibrium at each (case, k)."""
     a, b, n = st.continuation
     cont = continuation(system, Parameters.defaults(system, k=st.k), "V0", start=a, stop=b, n=int(n))
-    plots.save(plots.equilibrium_stability(cont, cases=st.cases), out / "fig_equilibria.png")
+    plots.save(plots.equilibrium_stability(cont, cases=st.cases), out / st.figure_name("fig_equilibria"))
     kk = sorted({*st.k_values, st.k})
     same = [simulate(system, {"V0": st.cases[0], "k": k_}, t_end=K_CHECK_SPAN, record_every=100, quiet=True).x
             for k_ in kk]
@@ -153,12 +154,12 @@ def _figure_plan(main: dict, st: Settings, out: Path) -> list[tuple[list[tuple],
         lyap = {f"$V_0$ = {V0:g}": r[("lyapunov", i)] for i, V0 in enumerate(st.cases)}
         title = (f"Lyapunov spectra (k = {st.k:g}; averaged over tau in [{st.t_transient:,.0f}, "
                  f"{st.t_transient + st.lyapunov_span:,.0f}])")
-        plots.save(plots.lyapunov_running(lyap, offset=st.t_transient, title=title), out / "fig_lyapunov.png")
+        plots.save(plots.lyapunov_running(lyap, offset=st.t_transient, title=title), out / st.figure_name("fig_lyapunov"))
 
     def transverse(r: dict) -> None:
         tv, err, exact = transverse_table(r, st, main["equilibria_k"])
         plots.save(plots.transverse_vs_k(list(st.k_values), tv, errors=err, exact=exact),
-                   out / "fig_transverse_vs_k.png")
+                   out / st.figure_name("fig_transverse_vs_k"))
 
     def diagram(r: dict) -> None:
         draw_diagram(r[("orbits",)], [r[t] for t in _run_tags(st)], st.k, out)
@@ -166,7 +167,7 @@ def _figure_plan(main: dict, st: Settings, out: Path) -> list[tuple[list[tuple],
     def convergence(r: dict) -> None:
         studies = {f"$V_0$ = {V0:g}": r[("convergence", V0)] for V0 in st.cases}
         title = f"Regularised (eps > 0) against dry friction (eps = 0), k = {st.k:g}"
-        plots.save(plots.convergence(studies, title=title), out / "fig_convergence.png")
+        plots.save(plots.convergence(studies, title=title), out / st.figure_name("fig_convergence"))
 
     return [([("lyapunov", i) for i in cases], lyapunov),
             ([("case", i) for i in cases] + [("transverse", i, k) for i in cases for k in st.k_values], transverse),
@@ -186,7 +187,8 @@ def _on_result(sched: Scheduler, st: Settings, out: Path, plan: list, tag: tuple
 
 
 def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int | None = None,
-              executor=None, quiet: bool | None = None, settings: Settings | None = None) -> dict:
+              executor=None, quiet: bool | None = None, settings: Settings | None = None,
+              figure_format: str | None = None) -> dict:
     """Reproduce the paper: run every stage and write figures, ``summary.json`` and ``report.md``.
 
     Parameters
@@ -202,6 +204,9 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
         No progress bar.
     settings : Settings, optional
         Spans and choices (default :data:`FULL`, the paper's protocol).
+    figure_format : str, optional
+        "png" (the default), "pdf" or "svg" (vector) for every figure, over the settings' own;
+        the report links the files written.
 
     Returns
     -------
@@ -209,6 +214,8 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
         The summary (as written to ``summary.json``).
     """
     st = settings or (QUICK if quick else FULL)
+    if figure_format is not None:
+        st = dataclasses.replace(st, figure_format=figure_format)  # checked by Settings
     with results_folder(out) as folder:
         return _reproduce_into(folder, st, workers, executor, quiet)
 

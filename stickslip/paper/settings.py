@@ -3,6 +3,12 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
+from ..support import check_choice
+
+#: the file formats of reproduce's figures (Matplotlib's writers; pdf and svg are vector)
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+
 @dataclass(frozen=True)
 class Settings:
     """Spans and choices of a reproduction run.
@@ -13,7 +19,8 @@ class Settings:
     the probes).  The labels the verdicts read come from :func:`stickslip.regime` (an ensemble of
     ``decide_members`` starts run until decided, within ``decide_budget`` tau each).  Which motions
     coexist: :func:`stickslip.attractors` from ``atlas_n`` starts within ``atlas_size`` of the zero
-    state (symmetric and generic), within ``atlas_budget`` tau each."""
+    state (symmetric and generic), within ``atlas_budget`` tau each.  Figures are written as
+    ``figure_format`` (one of :data:`FIGURE_FORMATS`)."""
 
     cases: tuple[float, ...] = (0.002, 0.05)
     k: float = 0.1
@@ -35,9 +42,17 @@ class Settings:
     atlas_budget: float = 2e4
     atlas_size: float = 1e-3
     quick: bool = False
+    figure_format: str = "png"
+
+    def __post_init__(self) -> None:
+        check_choice("figure_format", self.figure_format, FIGURE_FORMATS)
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+    def figure_name(self, stem: str) -> str:
+        """The file name of a figure: ``stem`` with the settings' ``figure_format`` as suffix."""
+        return f"{stem}.{self.figure_format}"
 
 
 FULL = Settings()

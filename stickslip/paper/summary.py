@@ -154,10 +154,10 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
         "coexisting": [results[key] for key in sorted(k for k in results if k[0] == "attractors")],
         "bifurcations": main["continuation"].bifurcations, "continuation_stopped": main["continuation"].stopped,
         "verify": results[("verify",)],
-        "figures": {"equilibria": "fig_equilibria.png", "lyapunov": "fig_lyapunov.png",
-                    "transverse_vs_k": "fig_transverse_vs_k.png"},
+        "figures": {"equilibria": st.figure_name("fig_equilibria"), "lyapunov": st.figure_name("fig_lyapunov"),
+                    "transverse_vs_k": st.figure_name("fig_transverse_vs_k")},
     }
-    summary["figures"].update(bifurcation_complete=results[("orbits",)]["figure"], convergence="fig_convergence.png")
+    summary["figures"].update(bifurcation_complete=results[("orbits",)]["figure"], convergence=st.figure_name("fig_convergence"))
     summary["invariant_objects"] = invariant_objects(results[("orbits",)], summary)
     summary["convergence"] = {f"{V0:g}": results[("convergence", V0)] for V0 in st.cases}
     summary["errata_variants"] = erratum_study(results, st, main.get("variants", {}), cases)

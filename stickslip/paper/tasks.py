@@ -189,11 +189,12 @@ def _draw_case(index: int, V0: float, k: float, traj, sec, spectra, at_rest: boo
     fig_phase, fig_sec, fig_psd = FIGURE_NUMBERS.get(index, (0, 0, 0))
     label = f"$V_0$ = {V0:g}, $k$ = {k:g}"
     plane, value, direction = st.section
-    names = {"phase": f"fig{fig_phase}_phase_V0-{V0:g}.png", "poincare": f"fig{fig_sec}_poincare_V0-{V0:g}.png",
-             "spectra": f"fig{fig_psd}_spectra_V0-{V0:g}.png"}
+    names = {"phase": st.figure_name(f"fig{fig_phase}_phase_V0-{V0:g}"),
+             "poincare": st.figure_name(f"fig{fig_sec}_poincare_V0-{V0:g}"),
+             "spectra": st.figure_name(f"fig{fig_psd}_spectra_V0-{V0:g}")}
     plots.save(plots.phase_portraits(traj, title=f"Phase trajectories, {label}", reference=ref), out / names["phase"])
     if ref is not None:
-        names["autoscale"] = f"fig{fig_phase}b_autoscaled_V0-{V0:g}.png"
+        names["autoscale"] = st.figure_name(f"fig{fig_phase}b_autoscaled_V0-{V0:g}")
         plots.save(plots.autoscale_comparison(traj, ref, "X_I2", title=f"{label}: the same run drawn twice"),
                    out / names["autoscale"])
     sec_label = f"{plots.symbol(plane, False)} = {value:g}, {'decreasing' if direction < 0 else 'increasing'}"
