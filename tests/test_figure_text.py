@@ -52,13 +52,12 @@ def _drawn_texts(fig: Figure) -> list[Text]:
 
 
 def _shown(t: Text) -> bool:
-    """False for texts of an invisible parent (an axis turned off, a hidden legend)."""
-    a = t
-    while a is not None:
-        if not a.get_visible():
-            return False
-        a = getattr(a, "axes", None) if a is t else None
-    return t.axes is None or t.axes.axison or t in t.axes.texts or t is t.axes.title
+    """Whether the renderer draws ``t``: in an axes turned off (``ax.axis("off")``) only its titles
+    and its own texts are drawn, not its axis labels."""
+    ax = t.axes
+    if ax is None or ax.axison:
+        return True
+    return t in ax.texts or t in (ax.title, ax._left_title, ax._right_title)
 
 
 def text_problems(fig: Figure, tol: float = 0.5) -> list[str]:
