@@ -24,6 +24,8 @@ from ..equilibria import fixed_points
 from ..evidence import Motion, gather, label_motion
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
 from ..basins import attractors
+from ..chart import sync_chart
+from ..chart_plots import sync_chart_figure
 from ..motion import regime
 from ..orbits import run_orbit
 from ..params import Parameters
@@ -33,7 +35,7 @@ from ..sections import local_maxima, poincare_section
 from ..runs import simulate
 from ..spectra import power_spectrum
 from ..stiffness import RK4_REAL_BOUND, StepSizeWarning, step_adequacy
-from ..support import to_jsonable, write_text
+from ..support import mkdir_private, set_aside, to_jsonable, write_text
 from ..sync import stick_slip_statistics, synchronisation
 from ..symmetry import sync_error
 from ..system import System
@@ -339,6 +341,18 @@ def task_decide(V0: float, k: float, s: dict, perturbation: float) -> dict:
             "seconds": time.perf_counter() - t0}
 
 
+def task_chart(s: dict, out: str) -> dict:
+    """Where steady sliding is stable in (V0, k) (:func:`stickslip.sync_chart`: the in-phase and
+    anti-phase Hopf curves and the regions they bound), with its figure in ``out``."""
+    st = Settings(**s)
+    system, p = _model(st.cases[0], st.k)
+    a, b, c, d = st.chart
+    chart = sync_chart(system, p, "V0", (a, b), "k", (c, d), grid=tuple(st.chart_grid))
+    out_d = to_jsonable(chart.to_dict())
+    plots.save(sync_chart_figure(out_d), Path(out) / "fig_sync_chart.png")
+    return {**out_d, "figure": "fig_sync_chart.png"}
+
+
 def task_attractors(V0: float, k: float, s: dict, symmetry: str | None) -> dict:
     """Which motions coexist at (V0, k): :func:`stickslip.attractors` from the settings' starts
     around the zero state (``symmetry``: "symmetric" keeps them synchronous, None generic), at the
@@ -397,16 +411,17 @@ def task_verify(use_cache: bool = True) -> dict:
     if cache is not None and cache.exists():
         try:
             out = dict(json.loads(cache.read_text()), cached=True)
-        except ValueError:
-            out = None  # a damaged cache entry: computed again
+        except (ValueError, TypeError, OSError):  # a damaged cache entry: kept aside, computed again
+            set_aside(cache, "the cached verify summary is not a JSON object", stacklevel=2)
+            out = None
     if out is None:
         from derivation.verify import verify  # SymPy: loaded only when the check runs
 
         out = to_jsonable(_verify_summary(verify()))
         if cache is not None:
             try:
-                cache.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
-                write_text(cache, json.dumps(out))
+                mkdir_private(cache.parent)
+                write_text(cache, json.dumps(out), mode=0o600)
             except OSError:
                 pass  # no cache: the next run computes it again
         out["cached"] = False
