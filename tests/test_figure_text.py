@@ -293,6 +293,7 @@ def reproduce_figures(system, near_rest, cycling, tmp_path_factory) -> dict:
             tasks._draw_case(index, V0, st.k, traj, sec, spectra, ref is not None, amp, st, out, ref)
         cont = continuation(system, Parameters.defaults(system, k=st.k), "V0", start=0.001, stop=0.08, n=17)
         plots.save(plots.equilibrium_stability(cont, cases=st.cases), out / "fig_equilibria.png")  # as run._main_stage
+        tasks.draw_chart(_chart(), st, out)
         cases = range(len(st.cases))
         r = {("orbits",): {"diagram": _diagram(), "figure": st.figure_name(objects.DIAGRAM_FIGURE)}, ("case", 0): {"amplitude": 0.1}, ("case", 1): {"amplitude": 0.0}}
         for j, (t, V0) in enumerate(zip(run._run_tags(st), (*st.cases, *st.probes))):
@@ -313,7 +314,7 @@ def test_reproduce_draws_every_figure_here(reproduce_figures):
     assert {"fig2_phase_V0-0.002.png", "fig3_poincare_V0-0.002.png", "fig4_spectra_V0-0.002.png",
             "fig5_phase_V0-0.05.png", "fig5b_autoscaled_V0-0.05.png", "fig6_poincare_V0-0.05.png",
             "fig7_spectra_V0-0.05.png", "fig_equilibria.png", "fig_lyapunov.png", "fig_transverse_vs_k.png",
-            "fig_bifurcation_complete.png", "fig_convergence.png"} == names
+            "fig_bifurcation_complete.png", "fig_convergence.png", "fig_sync_chart.png"} == names
 
 
 def test_reproduce_figures_have_no_overlapping_or_clipped_text(reproduce_figures):

@@ -349,8 +349,14 @@ def task_chart(s: dict, out: str) -> dict:
     a, b, c, d = st.chart
     chart = sync_chart(system, p, "V0", (a, b), "k", (c, d), grid=tuple(st.chart_grid))
     out_d = to_jsonable(chart.to_dict())
-    plots.save(sync_chart_figure(out_d), Path(out) / "fig_sync_chart.png")
-    return {**out_d, "figure": "fig_sync_chart.png"}
+    return {**out_d, "figure": draw_chart(out_d, st, Path(out))}
+
+
+def draw_chart(chart: dict, st: Settings, out: Path) -> str:
+    """The chart's figure (``SyncChart.to_dict()``) in ``out``; returns its file name."""
+    name = st.figure_name("fig_sync_chart")
+    plots.save(sync_chart_figure(chart), out / name)
+    return name
 
 
 def task_attractors(V0: float, k: float, s: dict, symmetry: str | None) -> dict:
