@@ -110,8 +110,8 @@ def _readable(values, label: str) -> tuple[np.ndarray, str]:
     """Values to draw and their axis label (``label`` is mathtext without units), so that tick
     labels stay short: values that vary by less than 1 % of their size are drawn as the deviation
     from a reference near their middle, rounded to the digits that matter (the reference in the
-    label: ``X_I2 - 0.0519069``; not a single value); a power of 1000 that takes them into [0.01, 1000) is divided
-    out (also in the label: ``(...) / 10^-6``).  Returns (drawn values, label with ``[-]``)."""
+    label: ``X_I2 - 0.0519069``; not a single value); a power of 1000 that takes them into
+    [0.01, 1000) is divided out (also in the label: ``(...) / 10^-6``).  Returns (drawn values, label with ``[-]``)."""
     v = np.asarray(values, float)
     fin = v[np.isfinite(v)]
     if not fin.size:
@@ -378,7 +378,8 @@ def _regime_scatter(ax, points, param: str) -> None:
         if p.get("flagged"):
             flagged = True
             ax.plot(x[:1], y[:1], "o", mfc="none", ms=8, color="tab:red")
-    notes = (["circles: up, +: down"] if {"up", "down"} <= branches else []) + (["red ring: step flagged"] if flagged else [])
+    notes = ["circles: up, +: down"] if {"up", "down"} <= branches else []
+    notes += ["red ring: step flagged"] if flagged else []
     if seen:
         ax.legend(markerscale=1.5, fontsize=7, loc="best", title_fontsize=7,
                   title="regime" + (f" ({'; '.join(notes)})" if notes else ""))
@@ -610,14 +611,14 @@ def convergence(studies: Mapping[str, Mapping], title: str | None = None):
     """Largest exponent (with 1-sigma bars) and stick fraction of subsystem I against the
     regularisation width eps, per case (``{label: convergence_study result}``); eps = 0 (the
     event-driven dry-friction flow) is drawn at the left edge of the log axis, at a tick labelled
-    "0" half-way between decades (never at a tick of a finite eps), past a dashed break."""
+    "0" 1.5 decades below the smallest eps (never at a tick of a finite eps), past a dashed break."""
     fig, axes = _new(1, 2, w=4.2, h=3.2)
     ax_l, ax_s = axes[0]
     markers = {"rk4": "s", "cvodes": "o", "event-driven": "*"}
     every = [r for study in studies.values() for r in study["rows"] if "regime" in r]
     finite = [r["eps"] for r in every if r["eps"] > 0]
     lo, hi = (min(finite), max(finite)) if finite else (1e-6, 1e-4)
-    zero_at = lo / 10 ** 1.5  # half-way between decades: never at a tick of a finite eps
+    zero_at = lo / 10 ** 1.5  # off the decades: never at a tick of a finite eps
     for c, (label, study) in enumerate(studies.items()):
         rows = [r for r in study["rows"] if "regime" in r]
         for r in rows:

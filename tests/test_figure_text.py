@@ -153,9 +153,11 @@ def _sweep(kind="bifurcation") -> SweepResult:
     for i, v in enumerate(values):
         for j, v2 in enumerate(values2 or (None,)):
             reg = "fixed point" if v < 0.035 else "periodic" if v < 0.05 else "chaotic"
-            pts = [0.01] if reg == "fixed point" else list(0.05 + 0.01 * rng.standard_normal(1 if reg == "periodic" else 40))
+            n = {"fixed point": 0, "periodic": 1}.get(reg, 40)
+            pts = list(0.05 + 0.01 * rng.standard_normal(n)) if n else [0.01]
             vals = {"V0": v, **({"k": v2} if v2 is not None else {})}
-            points.append({"index": i * max(len(values2), 1) + j, "values": vals, "branch": "fresh", "points": pts, "regime": reg,
+            points.append({"index": i * max(len(values2), 1) + j, "values": vals, "branch": "fresh", "points": pts,
+                           "regime": reg,
                            "lambda1": {"fixed point": -0.01, "periodic": 0.0, "chaotic": 0.02}[reg],
                            "lambda_t": -0.005, "error": None})
     return SweepResult(spec=spec, points=points, missing=[])
@@ -163,14 +165,17 @@ def _sweep(kind="bifurcation") -> SweepResult:
 
 def _continuation_of_attractors() -> AttractorContinuation:
     def att(kind, frac, period=None, sync=None, lam=-0.01):
-        return Attractor(kind=kind, label=kind, count=int(100 * frac), fraction=frac, interval=(frac - 0.05, frac + 0.05),
-                         members=[], synchronous=sync, period=period, exponents=np.array([lam]))
+        return Attractor(kind=kind, label=kind, count=int(100 * frac), fraction=frac,
+                         interval=(frac - 0.05, frac + 0.05), members=[], synchronous=sync, period=period,
+                         exponents=np.array([lam]))
     sets, ids = [], []
     for v in (0.03, 0.04, 0.05):
         a = [att("fixed point", 0.6, sync=True), att("periodic", 0.3, period=21.3, lam=0.0), att("undecided", 0.1)]
-        sets.append(AttractorSet(attractors=a, n=100, n_seeds=0, sampler="box", budget=1e3, span=1e3, stopped="", cpu=1.0))
+        sets.append(AttractorSet(attractors=a, n=100, n_seeds=0, sampler="box", budget=1e3, span=1e3, stopped="",
+                                 cpu=1.0))
         ids.append([0, 1, 2])
-    return AttractorContinuation(name="V0", values=[0.03, 0.04, 0.05], sets=sets, ids=ids, births=[], deaths=[], cpu=3.0)
+    return AttractorContinuation(name="V0", values=[0.03, 0.04, 0.05], sets=sets, ids=ids, births=[], deaths=[],
+                                 cpu=3.0)
 
 
 def _chart() -> dict:
@@ -210,7 +215,8 @@ def figures(system, near_rest, cycling) -> dict:
         "plots.regime_map": lambda: plots.regime_map(_sweep("map")),
         "plots.equilibrium_stability": lambda: plots.equilibrium_stability(cont),
         "plots.lyapunov_running": lambda: plots.lyapunov_running(
-            {"a": _lyapunov([0.02, 0.01, 0.005, 0.001], [0.03] * 4), "b": _lyapunov([0.05, 0.0, -0.01, -0.3], [1e-5] * 4)}),
+            {"a": _lyapunov([0.02, 0.01, 0.005, 0.001], [0.03] * 4),
+             "b": _lyapunov([0.05, 0.0, -0.01, -0.3], [1e-5] * 4)}),
         "plots.transverse_vs_k": lambda: plots.transverse_vs_k([0.01, 0.1, 1.0], {"a": [0.01, -0.02, -0.1]},
                                                               exact={"a": [0.011, -0.021, -0.09]}),
         "plots.time_series": lambda: plots.time_series(traj, ["X_I2", "phi_I"]),
@@ -295,7 +301,8 @@ def reproduce_figures(system, near_rest, cycling, tmp_path_factory) -> dict:
         plots.save(plots.equilibrium_stability(cont, cases=st.cases), out / "fig_equilibria.png")  # as run._main_stage
         tasks.draw_chart(_chart(), st, out)
         cases = range(len(st.cases))
-        r = {("orbits",): {"diagram": _diagram(), "figure": st.figure_name(objects.DIAGRAM_FIGURE)}, ("case", 0): {"amplitude": 0.1}, ("case", 1): {"amplitude": 0.0}}
+        r = {("orbits",): {"diagram": _diagram(), "figure": st.figure_name(objects.DIAGRAM_FIGURE)},
+             ("case", 0): {"amplitude": 0.1}, ("case", 1): {"amplitude": 0.0}}
         for j, (t, V0) in enumerate(zip(run._run_tags(st), (*st.cases, *st.probes))):
             r.setdefault(t, {}).update(V0=V0, half_range_X_I2=0.02 * j)
         r.update({("lyapunov", i): _lyapunov([0.01, 0.0, -0.01, -0.2], [1e-4] * 4) for i in cases})
@@ -353,7 +360,8 @@ def test_reproduce_writes_its_figures_in_the_format_asked_and_links_them(cycling
     for n in names.values():
         head = (tmp_path / n).read_text()[:400]
         assert "<svg" in head
-    assert "(fig_lyapunov.svg)" in "\n".join(report._lyapunov({"figures": {"lyapunov": st.figure_name("fig_lyapunov")}}, {}))
+    lines = report._lyapunov({"figures": {"lyapunov": st.figure_name("fig_lyapunov")}}, {})
+    assert "(fig_lyapunov.svg)" in "\n".join(lines)
     with pytest.raises(ParameterError, match="figure_format='jpg' is invalid; allowed: one of 'png', 'pdf', 'svg'"):
         Settings(figure_format="jpg")
     assert build_parser().parse_args(["reproduce", "--format", "pdf"]).format == "pdf"

@@ -155,7 +155,8 @@ def _figure_plan(main: dict, st: Settings, out: Path) -> list[tuple[list[tuple],
         lyap = {f"$V_0$ = {V0:g}": r[("lyapunov", i)] for i, V0 in enumerate(st.cases)}
         title = (f"Lyapunov spectra (k = {st.k:g}; averaged over tau in [{st.t_transient:,.0f}, "
                  f"{st.t_transient + st.lyapunov_span:,.0f}])")
-        plots.save(plots.lyapunov_running(lyap, offset=st.t_transient, title=title), out / st.figure_name("fig_lyapunov"))
+        plots.save(plots.lyapunov_running(lyap, offset=st.t_transient, title=title),
+                   out / st.figure_name("fig_lyapunov"))
 
     def transverse(r: dict) -> None:
         tv, err, exact = transverse_table(r, st, main["equilibria_k"])
