@@ -20,7 +20,7 @@ from .plots import _new, symbol
 STYLES = {"stable": ("black", "-"), "in-phase only": ("tab:orange", "-"), "unstable": ("tab:gray", "--")}
 KEY = {"stable": "stable", "in-phase only": "stable in-phase only (transversally unstable)", "unstable": "unstable"}
 #: special points closer than this (fraction of the axes, in x and in y) share one label
-NEAR = (0.03, 0.06)
+NEAR = (0.05, 0.06)
 LABELS = {"hopf": "H", "fold": "LPC", "period_doubling": "PD", "neimark_sacker": "NS", "branch_point": "BP"}
 NAMES = {"H": "Hopf", "DH": "degenerate Hopf", "LP": "fold", "LPC": "fold of cycles", "PD": "period doubling",
          "NS": "Neimark-Sacker", "BP": "branch point"}
@@ -120,4 +120,4 @@ def _draw_marks(ax, marks: Sequence[tuple[float, float, str]]) -> None:
     for g in groups:
         labels = ", ".join(dict.fromkeys(marks[i][2] for i in g))
         ax.annotate(labels, (marks[g[0]][0], marks[g[0]][1]), textcoords="offset points", xytext=(3, 4),
-                    fontsize=7, color="tab:red")
+                    fontsize=7, color="tab:red", bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 0.5})
