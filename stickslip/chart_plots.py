@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from matplotlib.colors import ListedColormap
 
-from .plots import _new
+from .plots import _label_points, _new
 
 COLOURS = ["#cfe8cf", "#f7dcb4", "#c9dcf0", "#dddddd"]  # codes 0..3
 LINES = {"in-phase": "-", "anti-phase": "--", None: "-."}
@@ -34,16 +34,15 @@ def sync_chart_figure(chart: Mapping, title: str | None = None, cycles: Sequence
     codes = np.ma.masked_less(np.asarray(chart["codes"], float), 0)
     ax.pcolormesh(np.asarray(chart[a]), np.asarray(chart[b]), codes, cmap=ListedColormap(COLOURS), vmin=-0.5,
                   vmax=3.5, shading="nearest")
-    seen = set()
+    seen, special = set(), []
     for c in chart["curves"]:
         label = f"{c['kind']} ({c['block'] or 'whole system'})"
         ax.plot(c[a], c[b], LINES[c["block"]], color="black" if c["kind"] == "hopf" else "tab:red", lw=1.2,
                 label=None if label in seen else label)
         seen.add(label)
-        for s in c["special"]:
-            ax.plot(s[a], s[b], "o", ms=3, color="tab:purple")
-            ax.annotate(MARKS.get(s["type"], s["type"]), (s[a], s[b]), fontsize=6, xytext=(2, 2),
-                        textcoords="offset points")
+        special += c["special"]  # a point where curves meet is listed by each of them: labelled once
+    for s in special:
+        ax.plot(s[a], s[b], "o", ms=3, color="tab:purple")
     for entry in cycles:
         _cycles(ax, entry, a, b)
     for code, colour in enumerate(COLOURS):
@@ -55,6 +54,8 @@ def sync_chart_figure(chart: Mapping, title: str | None = None, cycles: Sequence
     lo_b, hi_b = min(chart[b]), max(chart[b])
     ax.set_xlim(lo_a, hi_a)
     ax.set_ylim(lo_b, hi_b)
+    _label_points(ax, [(s[a], s[b]) for s in special], [MARKS.get(s["type"], s["type"]) for s in special],
+                  fontsize=6)
     ax.set_xlabel("$V_0$ [-]" if a == "V0" else a)
     ax.set_ylabel("coupling $k$ [-]" if b == "k" else b)
     ax.legend(fontsize=6, loc="upper left", framealpha=0.85)

@@ -15,12 +15,10 @@ import numpy as np
 
 from matplotlib.lines import Line2D
 
-from .plots import _new, symbol
+from .plots import _label_points, _new, symbol
 
 STYLES = {"stable": ("black", "-"), "in-phase only": ("tab:orange", "-"), "unstable": ("tab:gray", "--")}
 KEY = {"stable": "stable", "in-phase only": "stable in-phase only (transversally unstable)", "unstable": "unstable"}
-#: special points closer than this (fraction of the axes, in x and in y) share one label
-NEAR = (0.05, 0.06)
 LABELS = {"hopf": "H", "fold": "LPC", "period_doubling": "PD", "neimark_sacker": "NS", "branch_point": "BP"}
 NAMES = {"H": "Hopf", "DH": "degenerate Hopf", "LP": "fold", "LPC": "fold of cycles", "PD": "period doubling",
          "NS": "Neimark-Sacker", "BP": "branch point"}
@@ -106,18 +104,10 @@ def _mark(bif: Mapping, branches: Sequence[Mapping], param: str, state: str) -> 
 
 
 def _draw_marks(ax, marks: Sequence[tuple[float, float, str]]) -> None:
-    """Open red circles at the special points; one label per group of points closer than
-    :data:`NEAR` on the axes (``"H, LPC"``), so that labels never overprint."""
+    """Open red circles at the special points, nearby ones sharing one label (``"H, LPC"``:
+    :func:`stickslip.plots._label_points`), so that labels never overprint."""
     if not marks:
         return
     ax.plot([m[0] for m in marks], [m[1] for m in marks], "o", ls="", ms=4, mfc="white", mec="tab:red")
-    ax.get_xlim(), ax.get_ylim()  # brings the view limits up to date with the data drawn
-    frac = ax.transLimits.transform([(m[0], m[1]) for m in marks])  # data -> axes fraction at the final limits
-    groups: list[list[int]] = []
-    for i in np.argsort(frac[:, 0], kind="stable"):
-        g = next((g for g in groups if np.all(np.abs(frac[g[-1]] - frac[i]) < NEAR)), None)
-        (g.append(int(i)) if g is not None else groups.append([int(i)]))
-    for g in groups:
-        labels = ", ".join(dict.fromkeys(marks[i][2] for i in g))
-        ax.annotate(labels, (marks[g[0]][0], marks[g[0]][1]), textcoords="offset points", xytext=(3, 4),
-                    fontsize=7, color="tab:red", bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 0.5})
+    _label_points(ax, [m[:2] for m in marks], [m[2] for m in marks], fontsize=7, color="tab:red",
+                  bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 0.5})

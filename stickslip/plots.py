@@ -136,6 +136,33 @@ def _plain_ticks(ax, nbins: int = 4) -> None:
     ax.xaxis.set_major_locator(MaxNLocator(nbins))
 
 
+#: points closer than this (fractions of the axes in x and in y) share one label (:func:`_label_points`)
+LABEL_NEAR = (0.05, 0.06)
+
+
+def _label_points(ax, xy, labels: Sequence[str], near: tuple[float, float] = LABEL_NEAR, **text) -> None:
+    """One annotation per group of points (data coordinates ``xy``) closer than ``near`` on the axes,
+    their distinct labels joined (``"H, LPC"``), so that labels of nearby points never overprint.
+    Call it once the axes' scales and limits are final; ``text``: Matplotlib text properties."""
+    if not len(labels):
+        return
+    ax.get_xlim(), ax.get_ylim()  # brings the view limits up to date with the data drawn
+    xy = np.asarray(xy, float).reshape(-1, 2)
+    frac = (ax.transData + ax.transAxes.inverted()).transform(xy)  # any axis scale
+    inside = np.all((frac >= 0) & (frac <= 1), axis=1)  # a point outside the axes is not labelled
+    xy, frac, labels = xy[inside], frac[inside], [lab for lab, i in zip(labels, inside) if i]
+    groups: list[list[int]] = []
+    for i in np.argsort(frac[:, 0], kind="stable"):
+        g = next((g for g in groups if np.all(np.abs(frac[g[-1]] - frac[i]) < near)), None)
+        if g is None:
+            groups.append([int(i)])
+        else:
+            g.append(int(i))
+    for g in groups:
+        ax.annotate(", ".join(dict.fromkeys(labels[i] for i in g)), tuple(xy[g[0]]), textcoords="offset points",
+                    xytext=(3, 4), **text)
+
+
 def _span(t) -> str:
     t = np.asarray(t)
     return rf"$\tau \in [{t[0]:.0f}, {t[-1]:.0f}]$" if t.size else ""

@@ -17,7 +17,7 @@ import itertools
 import numpy as np
 import pytest
 from matplotlib.figure import Figure
-from matplotlib.text import Text
+from matplotlib.text import Annotation, Text
 
 from stickslip import attractor_plots, chart_plots, orbit_plots, plots
 from stickslip.basins import Attractor, AttractorSet
@@ -37,8 +37,10 @@ NOT_FIGURES = {"symbol", "subsystem", "coordinates", "save"}  # the public helpe
 
 # ---- the check --------------------------------------------------------------------------------
 def _drawn_texts(fig: Figure) -> list[Text]:
-    """Every visible, non-empty text the renderer draws: tick labels only of the ticks drawn."""
+    """Every visible, non-empty text the renderer draws: tick labels only of the ticks drawn,
+    annotations only where Matplotlib draws them (their point inside the axes, unless unclipped)."""
     fig.canvas.draw()
+    r = fig.canvas.get_renderer()
     tick_labels, drawn = set(), []
     for ax in fig.axes:
         for axis in ax._axis_map.values():
@@ -47,7 +49,7 @@ def _drawn_texts(fig: Figure) -> list[Text]:
             for t in axis._update_ticks():
                 drawn += [lab for lab in (t.label1, t.label2) if lab.get_visible()]
     others = [t for t in fig.findobj(Text) if id(t) not in tick_labels and t.get_visible()
-              and _shown(t)]
+              and _shown(t) and (not isinstance(t, Annotation) or t._check_xy(r))]
     return [t for t in drawn + others if t.get_text().strip()]
 
 
@@ -182,11 +184,13 @@ def _chart() -> dict:
     V0 = np.linspace(0.01, 0.06, 6)
     k = np.geomspace(0.01, 1.0, 5)
     codes = np.where(V0[None, :] > 0.035, 0, 3) * np.ones((5, 1))
-    curve = {"kind": "hopf", "block": "in-phase", "V0": [0.035] * 5, "k": list(k),
-             "special": [{"type": "bogdanov_takens", "V0": 0.035, "k": 0.1}]}
+    hh = [{"type": "double_hopf", "V0": v, "k": 0.1} for v in (0.0005, 0.035, 0.0351, 0.05)]  # one outside
+    curve = {"kind": "hopf", "block": "in-phase", "V0": [0.035] * 5, "k": list(k), "special": hh[1:2]}
+    anti = {"kind": "hopf", "block": "anti-phase", "V0": list(V0[:5]), "k": [0.1] * 5,  # where curves meet both list it
+            "special": hh + [{"type": "bautin", "V0": 0.0352, "k": 0.105}]}
     return {"names": ["V0", "k"], "V0": list(V0), "k": list(k), "log": True, "codes": codes.tolist(),
             "labels": {"0": "stable in both blocks", "1": "stable in-phase only", "2": "stable anti-phase only",
-                       "3": "unstable in both"}, "curves": [curve]}
+                       "3": "unstable in both"}, "curves": [curve, anti]}
 
 
 # ---- every public plot function -------------------------------------------------------------------
