@@ -3,9 +3,9 @@ axis labels, titles, legends, annotations) overlap, and none leaves the canvas.
 
 Each public plot function of stickslip.plots, orbit_plots, attractor_plots and chart_plots, and
 every figure ``reproduce`` draws (stickslip/paper: the case figures, the complete diagram, the
-equilibria, Lyapunov, transverse and convergence figures), is rendered on small inputs built
-here (one short run near the equilibrium and one on the limit cycle, synthetic results with
-the shapes the analyses return).  The check is independent of the plotting code: it draws the
+equilibria, Lyapunov, transverse, convergence and chart figures), is rendered on small inputs built
+here (a 200-tau run 1e-6 from the stable equilibrium at V0 = 0.05, a 200-tau window of the
+stick-slip oscillation at V0 = 0.002, synthetic results with the shapes the analyses return).  The check is independent of the plotting code: it draws the
 figure (``fig.canvas.draw()``) and compares the window extents Matplotlib's renderer reports
 for every visible text pairwise, and against the figure's own extent.
 """
@@ -37,29 +37,23 @@ NOT_FIGURES = {"symbol", "subsystem", "coordinates", "save"}  # the public helpe
 
 # ---- the check --------------------------------------------------------------------------------
 def _drawn_texts(fig: Figure) -> list[Text]:
-    """Every visible, non-empty text the renderer draws: tick labels only of the ticks drawn,
-    annotations only where Matplotlib draws them (their point inside the axes, unless unclipped)."""
+    """Every visible, non-empty text the renderer draws: tick labels only of the ticks drawn, no
+    axis texts of an axes turned off (``ax.axis("off")``), annotations only where Matplotlib draws
+    them (their point inside the axes, unless unclipped)."""
     fig.canvas.draw()
     r = fig.canvas.get_renderer()
-    tick_labels, drawn = set(), []
+    skip, drawn = set(), []
     for ax in fig.axes:
         for axis in ax._axis_map.values():
-            for t in axis.get_major_ticks() + axis.get_minor_ticks():
-                tick_labels.update((id(t.label1), id(t.label2)))
+            skip.update(id(t) for t in axis.findobj(Text))  # tick labels, axis label, offset text
+            if not ax.axison:
+                continue
             for t in axis._update_ticks():
                 drawn += [lab for lab in (t.label1, t.label2) if lab.get_visible()]
-    others = [t for t in fig.findobj(Text) if id(t) not in tick_labels and t.get_visible()
-              and _shown(t) and (not isinstance(t, Annotation) or t._check_xy(r))]
+            drawn += [t for t in (axis.label, axis.offsetText) if t.get_visible()]
+    others = [t for t in fig.findobj(Text) if id(t) not in skip and t.get_visible()
+              and (not isinstance(t, Annotation) or t._check_xy(r))]
     return [t for t in drawn + others if t.get_text().strip()]
-
-
-def _shown(t: Text) -> bool:
-    """Whether the renderer draws ``t``: in an axes turned off (``ax.axis("off")``) only its titles
-    and its own texts are drawn, not its axis labels."""
-    ax = t.axes
-    if ax is None or ax.axison:
-        return True
-    return t in ax.texts or t in (ax.title, ax._left_title, ax._right_title)
 
 
 def text_problems(fig: Figure, tol: float = 0.5) -> list[str]:
@@ -88,6 +82,14 @@ def test_the_check_finds_overlap_and_clipping():
     problems = text_problems(fig)
     assert any("overlap: 'one text' and 'another text'" in p for p in problems)
     assert any("outside" in p and "leaves the canvas" in p for p in problems)
+    fig, axes = plots._new(1, 2)
+    axes[0, 0].set_xticks(range(20), [f"label {i}" for i in range(20)])  # tick labels running together
+    axes[0, 1].set_xlabel("not drawn: the axes is off")
+    axes[0, 1].set_title("drawn")
+    axes[0, 1].axis("off")
+    problems = text_problems(fig)
+    assert "overlap: 'label 0' and 'label 1'" in problems
+    assert not any("not drawn" in p for p in problems)
 
 
 # ---- inputs -------------------------------------------------------------------------------------
