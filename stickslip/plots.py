@@ -5,8 +5,11 @@ they never touch the global backend or open windows, and work in worker processe
 notebooks alike (display one with ``IPython.display.display(fig)``).
 
 All quantities are dimensionless (the paper's section 3 scaling): axis labels carry the
-paper's symbols with ``[-]``; time is tau and frequency is per unit tau.  :func:`save` writes a
-figure atomically (temporary file, then rename).
+paper's symbols with ``[-]``; time is tau and frequency is per unit tau.  Values that vary by less
+than 1 % of their size (a motion near an equilibrium) are drawn as deviations from a reference the
+axis label states, with a power of 1000 divided out in the label, so tick labels stay short and no
+offset text is needed (:func:`_readable`).  :func:`save` writes a figure atomically (temporary
+file, then rename).
 """
 from __future__ import annotations
 
@@ -17,7 +20,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
+from .regimes import exponent_verdict, resolved_sign
 from .support import atomic_path, make_folder
 from .sync import STICK_TOL_DRY, STICK_TOL_EPS
 
@@ -101,6 +106,63 @@ def save(fig, path: str | Path, dpi: int = DPI) -> Path:
     return path
 
 
+def _readable(values, label: str) -> tuple[np.ndarray, str]:
+    """Values to draw and their axis label (``label`` is mathtext without units), so that tick
+    labels stay short: values that vary by less than 1 % of their size are drawn as the deviation
+    from a reference near their middle, rounded to the digits that matter (the reference in the
+    label: ``X_I2 - 0.0519069``; not a single value); a power of 1000 that takes them into
+    [0.01, 1000) is divided out (also in the label: ``(...) / 10^-6``).  Returns (drawn values, label with ``[-]``)."""
+    v = np.asarray(values, float)
+    fin = v[np.isfinite(v)]
+    if not fin.size:
+        return v, label + " [-]"
+    mid, spread = 0.5 * (fin.min() + fin.max()), float(np.ptp(fin))
+    ref, text = 0.0, label
+    if 0 < spread < 1e-2 * abs(mid):  # one value (a point at rest) is drawn as it is
+        digits = min(10, int(np.ceil(np.log10(abs(mid) / max(spread, 1e-10 * abs(mid))))) + 1)
+        ref = float(f"{mid:.{digits}g}")
+        text = f"{label} {'$-$' if ref > 0 else '+'} {abs(ref):.{digits}g}"
+    top = float(np.max(np.abs(fin - ref)))
+    e = int(3 * np.floor(np.log10(top) / 3)) if top > 0 and not 1e-2 <= top < 1e3 else 0
+    if e:
+        text = f"({text})\n/ $10^{{{e}}}$" if ref else f"{text} / $10^{{{e}}}$"
+    return (v - ref) / 10.0 ** e, text + " [-]"
+
+
+def _plain_ticks(ax, nbins: int = 4) -> None:
+    """Tick labels without Matplotlib's offset or multiplier texts (the values drawn are already
+    readable, :func:`_readable`), at most ``nbins`` + 1 on the x axis of a small panel."""
+    ax.ticklabel_format(style="plain", useOffset=False)
+    ax.xaxis.set_major_locator(MaxNLocator(nbins))
+
+
+#: points closer than this (fractions of the axes in x and in y) share one label (:func:`_label_points`)
+LABEL_NEAR = (0.05, 0.06)
+
+
+def _label_points(ax, xy, labels: Sequence[str], near: tuple[float, float] = LABEL_NEAR, **text) -> None:
+    """One annotation per group of points (data coordinates ``xy``) closer than ``near`` on the axes,
+    their distinct labels joined (``"H, LPC"``), so that labels of nearby points never overprint.
+    Call it once the axes' scales and limits are final; ``text``: Matplotlib text properties."""
+    if not len(labels):
+        return
+    ax.get_xlim(), ax.get_ylim()  # brings the view limits up to date with the data drawn
+    xy = np.asarray(xy, float).reshape(-1, 2)
+    frac = (ax.transData + ax.transAxes.inverted()).transform(xy)  # any axis scale
+    inside = np.all((frac >= 0) & (frac <= 1), axis=1)  # a point outside the axes is not labelled
+    xy, frac, labels = xy[inside], frac[inside], [lab for lab, i in zip(labels, inside) if i]
+    groups: list[list[int]] = []
+    for i in np.argsort(frac[:, 0], kind="stable"):
+        g = next((g for g in groups if np.all(np.abs(frac[g[-1]] - frac[i]) < near)), None)
+        if g is None:
+            groups.append([int(i)])
+        else:
+            g.append(int(i))
+    for g in groups:
+        ax.annotate(", ".join(dict.fromkeys(labels[i] for i in g)), tuple(xy[g[0]]), textcoords="offset points",
+                    xytext=(3, 4), **text)
+
+
 def _span(t) -> str:
     t = np.asarray(t)
     return rf"$\tau \in [{t[0]:.0f}, {t[-1]:.0f}]$" if t.size else ""
@@ -123,14 +185,16 @@ def phase_portraits(traj, title: str | None = None, max_points: int = 40000, ref
         for c, n in enumerate(names):
             ax = axes[r, c]
             q, dq = traj[n][::step], traj[_velocity(n)][::step]
-            ax.plot(q, dq, lw=0.4, color=SUBSYSTEM_COLOURS.get(sub, "k"))
-            ax.plot(q[-1:], dq[-1:], "o", ms=3, color="k")
             dev = r"$\Delta$" if reference is not None else ""
-            ax.set_xlabel(dev + symbol(n))
-            ax.set_ylabel(dev + symbol(_velocity(n)))
+            x, xlabel = _readable(q, dev + symbol(n, False))
+            y, ylabel = _readable(dq, dev + symbol(_velocity(n), False))
+            ax.plot(x, y, lw=0.4, color=SUBSYSTEM_COLOURS.get(sub, "k"))
+            ax.plot(x[-1:], y[-1:], "o", ms=3, color="k")
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
             ax.set_title(f"subsystem {sub}" + (f": amplitude {np.ptp(q):.1e}" if reference is not None else ""),
                          fontsize=9)
-            ax.ticklabel_format(style="sci", scilimits=(-3, 3), useOffset=False)
+            _plain_ticks(ax)
             _flat_note(ax, q, dq)
         for c in range(len(names), ncols):
             axes[r, c].axis("off")
@@ -150,16 +214,18 @@ def autoscale_comparison(traj, reference, state: str, title: str | None = None):
     ax.plot(q, dq, lw=0.4, color="tab:blue")
     ax.set_xlabel(symbol(state))
     ax.set_ylabel(symbol(_velocity(state)))
-    ax.set_title("as an autoscaled plot draws it (note the axis offset)", fontsize=9)
+    ax.set_title("as an autoscaled plot draws it\n(note the axis offset)", fontsize=9)
     ax.xaxis.set_label_coords(0.5, -0.16)  # below matplotlib's offset text
     ax = axes[0, 1]
     dq0, q0 = dq - reference[j], q - reference[i]
-    ax.plot(q0, dq0, lw=0.4, color="tab:red")
-    ax.plot([0], [0], "+", ms=10, color="k")
-    ax.ticklabel_format(style="sci", scilimits=(-3, 3), useOffset=False)
-    ax.set_xlabel(r"$\Delta$" + symbol(state))
-    ax.set_ylabel(r"$\Delta$" + symbol(_velocity(state)))
-    ax.set_title(f"deviation from the equilibrium (+): amplitude {np.ptp(q0):.1e}, at the end "
+    x, xlabel = _readable(np.append(q0, 0.0), r"$\Delta$" + symbol(state, False))
+    y, ylabel = _readable(np.append(dq0, 0.0), r"$\Delta$" + symbol(_velocity(state), False))
+    ax.plot(x[:-1], y[:-1], lw=0.4, color="tab:red")
+    ax.plot(x[-1:], y[-1:], "+", ms=10, color="k")
+    _plain_ticks(ax)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(f"deviation from the equilibrium (+)\namplitude {np.ptp(q0):.1e}, at the end "
                  f"{abs(q0[-1]):.1e}", fontsize=9)
     fig.suptitle((title or "Autoscaled versus honest") + f"  ({_span(traj.t)})")
     return fig
@@ -190,23 +256,29 @@ def poincare_map(points, names: Sequence[str] | None = None, title: str | None =
             ax = axes[r, c]
             i, j = names.index(n), names.index(_velocity(n))
             col = SUBSYSTEM_COLOURS.get(sub, "k")
+            _plain_ticks(ax)
             if len(pts) and np.ptp(pts[:, j]) <= 1e-12 * (1 + np.max(np.abs(pts[:, j]))):
                 # the section is on this velocity: draw the first-return map of the coordinate
-                ax.plot(pts[:-1, i], pts[1:, i], ".", ms=3, color=col)
-                ax.set_xlabel(f"{symbol(n, False)} at crossing $n$ [-]")
-                ax.set_ylabel(f"{symbol(n, False)} at crossing $n+1$ [-]")
+                x, xlabel = _readable(pts[:, i], symbol(n, False))
+                ax.plot(x[:-1], x[1:], ".", ms=3, color=col)
+                ax.set_xlabel(xlabel.replace(" [-]", " at crossing $n$ [-]"))
+                ax.set_ylabel(xlabel.replace(" [-]", " at crossing $n+1$ [-]"))
                 ax.set_title(f"subsystem {sub}: first-return map", fontsize=9)
                 continue
+            drawn = pts if len(pts) else np.asarray(rest_state, float).reshape(-1, len(names)) \
+                if rest_state is not None else np.empty((0, len(names)))
+            x, xlabel = _readable(drawn[:, i], symbol(n, False))
+            y, ylabel = _readable(drawn[:, j], symbol(_velocity(n), False))
             if len(pts):
-                ax.plot(pts[:, i], pts[:, j], ".", ms=3, color=col)
+                ax.plot(x, y, ".", ms=3, color=col)
             elif rest_state is not None:
-                ax.plot([rest_state[i]], [rest_state[j]], "x", ms=9, mew=2, color="tab:red")
+                ax.plot(x, y, "x", ms=9, mew=2, color="tab:red")
                 ax.text(0.5, 0.85, "no crossings: fixed point", transform=ax.transAxes,
                         ha="center", fontsize=8, color="tab:red")
             else:
                 ax.text(0.5, 0.5, "no crossings", transform=ax.transAxes, ha="center")
-            ax.set_xlabel(symbol(n))
-            ax.set_ylabel(symbol(_velocity(n)))
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
             ax.set_title(f"subsystem {sub}", fontsize=9)
         for c in range(len(coords), ncols):
             axes[r, c].axis("off")
@@ -218,7 +290,8 @@ def poincare_map(points, names: Sequence[str] | None = None, title: str | None =
 # ---- figures 4 and 7: power spectra --------------------------------------------------------
 def power_spectra(spectra: Mapping[str, object], title: str | None = None, fmax: float | None = None):
     """Power spectra (``{state: Spectrum}``, each with ``freq``, ``power``, optional ``peaks``),
-    one panel per coordinate with subsystems I and II overlaid (Figs. 4, 7)."""
+    one panel per coordinate with subsystems I and II overlaid (Figs. 4, 7); the first three peaks
+    of subsystem I as dotted lines, their frequencies in the legend."""
     names = list(spectra)
     groups = coordinates(names) if all(not n.startswith("d") for n in names) else {"": names}
     first = next(iter(groups.values()))
@@ -243,12 +316,11 @@ def power_spectra(spectra: Mapping[str, object], title: str | None = None, fmax:
                         color=SUBSYSTEM_COLOURS.get(sub, "k"), label=f"{symbol(coords[c], False)}")
             peaks = getattr(s, "peaks", None)
             if peaks is not None and sub in ("I", ""):
-                pk = [pp[0] if np.ndim(pp) else pp for pp in list(peaks)[:3]]
-                for fp in pk:
-                    if np.isfinite(fp) and 0 < fp <= fmax:
-                        ax.axvline(fp, color="0.6", lw=0.6, ls=":")
-                        ax.annotate(f"{fp:.4f}", (fp, 1.0), xycoords=("data", "axes fraction"), fontsize=6,
-                                    rotation=90, ha="right", va="top", color="0.3")
+                pk = [fp for fp in (pp[0] if np.ndim(pp) else pp for pp in list(peaks)[:3])
+                      if np.isfinite(fp) and 0 < fp <= fmax]
+                for fp in pk:  # the frequencies in the legend: labels at the lines would overprint
+                    ax.axvline(fp, color="0.6", lw=0.6, ls=":",
+                               label="peaks: " + ", ".join(f"{v:.4f}" for v in pk) if fp == pk[0] else None)
         ax.set_xlabel(r"frequency $f$ [1/$\tau$]")
         ax.set_ylabel(r"PSD [$\tau$] (state$^2$ per unit $f$)")
         ax.set_xlim(0, fmax)
@@ -317,21 +389,27 @@ def bifurcation_diagram(result, title: str | None = None, show_exponents: bool =
 def _regime_scatter(ax, points, param: str) -> None:
     """Section points of each sweep point coloured by its regime label (marker by branch; a
     point whose run was flagged by the stiffness monitor is circled in red)."""
-    marks = {"fresh": ".", "up": ".", "down": "+"}
+    marks = {"fresh": "o", "up": "o", "down": "+"}
     seen: set = set()
+    branches, flagged = set(), False
     for p in points:
         y = np.asarray(p.get("points", []), float).ravel()
         if not y.size:
             continue
         reg = str(p.get("regime", "?"))
         x = np.full(y.size, p["values"][param])
-        ax.plot(x, y, marks.get(p.get("branch"), "."), ms=1.5, color=REGIME_COLOURS.get(reg, "k"),
+        ax.plot(x, y, marks.get(p.get("branch"), "o"), ms=3, mew=0.8, color=REGIME_COLOURS.get(reg, "k"),
                 rasterized=True, label=None if reg in seen else reg)
         seen.add(reg)
+        branches.add(p.get("branch"))
         if p.get("flagged"):
-            ax.plot(x[:1], y[:1], "o", mfc="none", ms=6, color="tab:red")
+            flagged = True
+            ax.plot(x[:1], y[:1], "o", mfc="none", ms=8, color="tab:red")
+    notes = ["circles: up, +: down"] if {"up", "down"} <= branches else []
+    notes += ["red ring: step flagged"] if flagged else []
     if seen:
-        ax.legend(markerscale=6, fontsize=7, loc="best", title="regime (red ring: step flagged)", title_fontsize=7)
+        ax.legend(markerscale=1.5, fontsize=7, loc="best", title_fontsize=7,
+                  title="regime" + (f" ({'; '.join(notes)})" if notes else ""))
 
 
 def regime_map(result, title: str | None = None):
@@ -494,19 +572,22 @@ def equilibrium_stability(continuation, param: str = "V0", title: str | None = N
 def lyapunov_running(results: Mapping[str, object], title: str | None = None, n_show: int = 6,
                      offset: float = 0.0):
     """Running Lyapunov estimates against time, one panel per result (``{label: LyapunovResult}``
-    with ``times``, ``running`` (times x exponents) and ``exponents``)."""
+    with ``times``, ``running`` (times x exponents), ``exponents`` and ``stderr``), each titled
+    with what the signs resolved at 4 standard errors say (:func:`stickslip.regimes.resolved_sign`,
+    :func:`~stickslip.regimes.exponent_verdict`), not with a stored regime."""
     fig, axes = _new(1, len(results), w=5.2, h=3.8)
     for ax, (label, r) in zip(axes.flat, results.items()):
         t = np.asarray(r.times, float) + offset
         run = np.asarray(r.running, float).reshape(len(t), -1)
         ex = np.asarray(r.exponents, float)
+        se = np.asarray(getattr(r, "stderr", np.full(ex.size, np.nan)), float).ravel()
         for i in range(min(n_show, run.shape[1])):
-            ax.plot(t, run[:, i], lw=1, label=f"$\\lambda_{{{i + 1}}}$ = {ex[i]:+.2e}")
+            ax.plot(t, run[:, i], lw=1, label=f"$\\lambda_{{{i + 1}}}$ = {ex[i]:+.2e} ± {se[i]:.1e}")
         ax.axhline(0, color="0.4", lw=0.6)
         ax.set_xlabel(r"$\tau$ [-]")
         ax.set_ylabel(r"running estimate [1/$\tau$]")
-        reg = getattr(r, "regime", "")
-        ax.set_title(f"{label}" + (f" — {reg}" if reg else ""), fontsize=10)
+        verdict = exponent_verdict(resolved_sign(ex, se))  # the toolkit's one rule (regimes.py)
+        ax.set_title(f"{label}: " + (verdict or "signs not resolved (4 standard errors)"), fontsize=10)
         lim = max(5 * np.nanmax(np.abs(ex[: min(n_show, ex.size)])), 1e-4) if ex.size else 1
         ax.set_ylim(-lim, lim)
         ax.legend(fontsize=7, loc="lower right")
@@ -543,8 +624,10 @@ def time_series(traj, states: Sequence[str], title: str | None = None):
     """Time series of some states (e.g. the synchronisation error)."""
     fig, axes = _new(len(states), 1, w=8, h=2.2, sharex=True)
     for ax, n in zip(axes[:, 0], states):
-        ax.plot(traj.t, traj[n], lw=0.6)
-        ax.set_ylabel(symbol(n))
+        y, ylabel = _readable(traj[n], symbol(n, False))
+        ax.plot(traj.t, y, lw=0.6)
+        ax.set_ylabel(ylabel)
+        ax.ticklabel_format(style="plain", useOffset=False)
     axes[-1, 0].set_xlabel(r"$\tau$ [-]")
     fig.suptitle(title or "Time series")
     return fig
@@ -554,24 +637,32 @@ def time_series(traj, states: Sequence[str], title: str | None = None):
 def convergence(studies: Mapping[str, Mapping], title: str | None = None):
     """Largest exponent (with 1-sigma bars) and stick fraction of subsystem I against the
     regularisation width eps, per case (``{label: convergence_study result}``); eps = 0 (the
-    event-driven dry-friction flow) is drawn at the left edge of the log axis, marked "0"."""
+    event-driven dry-friction flow) is drawn at the left edge of the log axis, at a tick labelled
+    "0" 1.5 decades below the smallest eps (never at a tick of a finite eps), past a dashed break."""
     fig, axes = _new(1, 2, w=4.2, h=3.2)
     ax_l, ax_s = axes[0]
     markers = {"rk4": "s", "cvodes": "o", "event-driven": "*"}
+    every = [r for study in studies.values() for r in study["rows"] if "regime" in r]
+    finite = [r["eps"] for r in every if r["eps"] > 0]
+    lo, hi = (min(finite), max(finite)) if finite else (1e-6, 1e-4)
+    zero_at = lo / 10 ** 1.5  # off the decades: never at a tick of a finite eps
     for c, (label, study) in enumerate(studies.items()):
         rows = [r for r in study["rows"] if "regime" in r]
-        finite = [r["eps"] for r in rows if r["eps"] > 0]
-        zero_at = (min(finite) if finite else 1e-6) / 10
         for r in rows:
             e = r["eps"] or zero_at
             m = markers.get(r["integrator"], "x")
             ax_l.errorbar([e], [r["largest_exponent"]], yerr=[r["stderr"] or 0.0], fmt=m, color=f"C{c}", ms=5,
                           label=label if r is rows[0] else None)
             ax_s.plot([e], [r["stick_fraction"][0]], m, color=f"C{c}", ms=5)
+    decades = 10.0 ** np.arange(np.floor(np.log10(lo)), np.ceil(np.log10(hi)) + 1)
     for ax, lab in ((ax_l, r"largest exponent $\lambda_1$ [1/$\tau$]"), (ax_s, f"stick fraction, subsystem I\n(|v_rel| < {STICK_TOL_EPS:g} eps; "
                                                                    f"{STICK_TOL_DRY:.0e} at eps = 0)")):
         ax.set_xscale("log")
-        ax.set_xlabel(r"$\varepsilon$ (leftmost point: $\varepsilon$ = 0, event-driven)")
+        ax.set_xticks([zero_at, *decades], ["0", *(f"$10^{{{int(np.log10(d))}}}$" for d in decades)])
+        ax.minorticks_off()
+        ax.axvline(np.sqrt(zero_at * decades[0]), color="0.5", lw=0.6, ls=(0, (2, 2)))  # the axis break
+        ax.set_xlim(zero_at / 3, decades[-1] * 3)
+        ax.set_xlabel(r"$\varepsilon$ [-] (0: event-driven dry friction)")
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
     ax_l.axhline(0, color="0.5", lw=0.6)

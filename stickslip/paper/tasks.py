@@ -5,6 +5,7 @@ any Executor can run it.
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import json
@@ -190,11 +191,12 @@ def _draw_case(index: int, V0: float, k: float, traj, sec, spectra, at_rest: boo
     fig_phase, fig_sec, fig_psd = FIGURE_NUMBERS.get(index, (0, 0, 0))
     label = f"$V_0$ = {V0:g}, $k$ = {k:g}"
     plane, value, direction = st.section
-    names = {"phase": f"fig{fig_phase}_phase_V0-{V0:g}.png", "poincare": f"fig{fig_sec}_poincare_V0-{V0:g}.png",
-             "spectra": f"fig{fig_psd}_spectra_V0-{V0:g}.png"}
+    names = {"phase": st.figure_name(f"fig{fig_phase}_phase_V0-{V0:g}"),
+             "poincare": st.figure_name(f"fig{fig_sec}_poincare_V0-{V0:g}"),
+             "spectra": st.figure_name(f"fig{fig_psd}_spectra_V0-{V0:g}")}
     plots.save(plots.phase_portraits(traj, title=f"Phase trajectories, {label}", reference=ref), out / names["phase"])
     if ref is not None:
-        names["autoscale"] = f"fig{fig_phase}b_autoscaled_V0-{V0:g}.png"
+        names["autoscale"] = st.figure_name(f"fig{fig_phase}b_autoscaled_V0-{V0:g}")
         plots.save(plots.autoscale_comparison(traj, ref, "X_I2", title=f"{label}: the same run drawn twice"),
                    out / names["autoscale"])
     sec_label = f"{plots.symbol(plane, False)} = {value:g}, {'decreasing' if direction < 0 else 'increasing'}"
@@ -203,6 +205,8 @@ def _draw_case(index: int, V0: float, k: float, traj, sec, spectra, at_rest: boo
     plots.save(plots.poincare_map(sec.points[:0] if at_rest else sec.points, sec.names,
                                   title=f"Poincaré map, {label}", section_label=sec_label,
                                   rest_state=traj.x[-1]), out / names["poincare"])
+    if at_rest:  # the summary reports no peaks at rest (round-off): the figure marks none either
+        spectra = {n: dataclasses.replace(sp, peaks=[]) for n, sp in spectra.items()}
     plots.save(plots.power_spectra(spectra, title=f"Power spectra, {label} ({plots._span(traj.t)})"),
                out / names["spectra"])
     return names
@@ -345,8 +349,14 @@ def task_chart(s: dict, out: str) -> dict:
     a, b, c, d = st.chart
     chart = sync_chart(system, p, "V0", (a, b), "k", (c, d), grid=tuple(st.chart_grid))
     out_d = to_jsonable(chart.to_dict())
-    plots.save(sync_chart_figure(out_d), Path(out) / "fig_sync_chart.png")
-    return {**out_d, "figure": "fig_sync_chart.png"}
+    return {**out_d, "figure": draw_chart(out_d, st, Path(out))}
+
+
+def draw_chart(chart: dict, st: Settings, out: Path) -> str:
+    """The chart's figure (``SyncChart.to_dict()``) in ``out``; returns its file name."""
+    name = st.figure_name("fig_sync_chart")
+    plots.save(sync_chart_figure(chart), out / name)
+    return name
 
 
 def task_attractors(V0: float, k: float, s: dict, symmetry: str | None) -> dict:
