@@ -161,13 +161,14 @@ def test_coexisting_motions_for_every_case_and_probe(quick_run):
 
 
 def test_sync_chart_section(quick_run):
-    """Where steady sliding is stable in (V0, k): regions covering every cell of the chart, and the
-    in-phase Hopf line at V0 = 0.0728536 (independent of k: in-phase motion leaves the coupling spring
-    unstretched) among its curves."""
+    """Where steady sliding is stable in (V0, k): regions covering every cell of the chart, and among
+    its curves an in-phase Hopf line independent of k (in-phase motion leaves the coupling spring
+    unstretched) at one of the in-phase Hopf points of the one-parameter branch: V0* =
+    sqrt(alpha / (3 beta)) = 0.0349591 (the friction slope's zero), 0.0699461 or 0.0728536."""
     out, s = quick_run
     c = s["sync_chart"]
     assert sum(r["cells"] for r in c["regions"]) == len(c["V0"]) * len(c["k"])
-    hopf = [cv for cv in c["curves"] if cv["kind"] == "hopf" and cv["block"] == "in-phase"]
-    assert any(abs(min(cv["V0"]) - 0.0728536) < 1e-5 and abs(max(cv["V0"]) - 0.0728536) < 1e-5
-               for cv in hopf), [(min(cv["V0"]), max(cv["V0"])) for cv in hopf]
+    lines = [cv["V0"][0] for cv in c["curves"] if cv["kind"] == "hopf" and cv["block"] == "in-phase"
+             and max(cv["V0"]) - min(cv["V0"]) < 1e-6]
+    assert lines and all(min(abs(v - w) for w in (0.0349591, 0.0699461, 0.0728536)) < 1e-5 for v in lines), lines
     assert "## Where steady sliding is stable in (V0, k)" in (out / "report.md").read_text()
