@@ -430,6 +430,18 @@ def die_with_parent() -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
+@contextmanager
+def sigint_held() -> Iterator[None]:
+    """Hold Ctrl-C (SIGINT blocked, not lost) in this thread while the block runs: processes forked
+    in it start with SIGINT blocked until :func:`pool_worker` ignores it, so a Ctrl-C that lands
+    while a pool starts never kills a half-started worker; the parent gets it on leaving."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def pool_worker() -> None:
     """The initializer of the toolkit's process pools (one worker per core): the worker dies with
     its parent (:func:`die_with_parent`), ignores Ctrl-C (the parent stops the pool), its BLAS runs on one thread, and NumPy stops advising

@@ -8,7 +8,7 @@ import sys
 import time
 from collections.abc import Callable
 
-from ..support import check_integer, pool_worker
+from ..support import check_integer, pool_worker, sigint_held
 
 
 class Scheduler:
@@ -21,6 +21,9 @@ class Scheduler:
         self.workers = check_integer("workers", workers, low=1) if workers is not None else min(2, os.cpu_count() or 1)
         self.own = executor is None
         self.executor = executor or cf.ProcessPoolExecutor(max_workers=self.workers, initializer=pool_worker)
+        if self.own:
+            with sigint_held():  # the workers are forked now, with Ctrl-C held until they ignore it
+                self.executor.submit(int)
         self.queue: list = []
         self.running: dict = {}
         self.results: dict = {}

@@ -51,3 +51,24 @@ def test_ctrl_c_during_a_sweep_on_a_pool_keeps_the_points(tmp_path):
     assert p.returncode == 130, err
     assert "Traceback" not in err and err.strip().count("\n") == 0, err
     assert f"interrupted: finished sweep points are kept in {out}" in err
+
+
+def test_ctrl_c_while_a_pool_starts_reaches_the_parent_and_spares_the_workers():
+    """A Ctrl-C that lands while the pool's workers are forked (the race that made a sweep end with
+    rc 0, its points failed by a killed worker) is held: the workers start with it blocked and ignore
+    it; the parent gets KeyboardInterrupt on leaving the held block."""
+    import concurrent.futures as cf
+
+    from stickslip.support import pool_worker, sigint_held
+
+    pool = cf.ProcessPoolExecutor(max_workers=2, initializer=pool_worker)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with sigint_held():
+                pool.submit(int)  # the workers are forked here
+                os.kill(os.getpid(), signal.SIGINT)
+                for child in __import__("multiprocessing").active_children():
+                    os.kill(child.pid, signal.SIGINT)  # what a terminal's Ctrl-C sends them too
+        assert pool.submit(os.getpid).result(timeout=60) != os.getpid()  # the workers survived it
+    finally:
+        pool.shutdown(cancel_futures=True)
