@@ -37,11 +37,18 @@ def test_ctrl_c_in_any_command_is_one_line_and_exit_130(monkeypatch, capsys, arg
     assert err.count("\n") == 1 and kept in err and "Traceback" not in err, err
 
 
+def _terminal_sigint() -> None:
+    """SIGINT as a terminal's foreground job has it (a background job of a non-interactive shell,
+    e.g. a CI runner's, inherits it ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_during_a_sweep_on_a_pool_keeps_the_points(tmp_path):
     out = tmp_path / "sweep"
     p = subprocess.Popen([sys.executable, "-m", "stickslip.cli", "sweep", "--n", "4", "--t-transient", "1000",
                           "--t-end", "2000", "--workers", "2", "--quiet", "-o", str(out)],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         preexec_fn=_terminal_sigint)
     deadline = time.time() + 60
     while not out.exists() and time.time() < deadline:
         time.sleep(0.2)
@@ -62,6 +69,7 @@ def test_ctrl_c_while_a_pool_starts_reaches_the_parent_and_spares_the_workers():
     from stickslip.support import pool_worker, sigint_held
 
     pool = cf.ProcessPoolExecutor(max_workers=2, initializer=pool_worker)
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a foreground interpreter
     try:
         with pytest.raises(KeyboardInterrupt):
             with sigint_held():
@@ -71,4 +79,5 @@ def test_ctrl_c_while_a_pool_starts_reaches_the_parent_and_spares_the_workers():
                     os.kill(child.pid, signal.SIGINT)  # what a terminal's Ctrl-C sends them too
         assert pool.submit(os.getpid).result(timeout=60) != os.getpid()  # the workers survived it
     finally:
+        signal.signal(signal.SIGINT, old)
         pool.shutdown(cancel_futures=True)
