@@ -18,6 +18,7 @@ from scipy.optimize import linear_sum_assignment
 from .basins import Attractor, AttractorSet, attractors
 from . import __version__
 from .errors import FileFormatError, OutputError, StickSlipError
+from .motion import feature_distance
 from .support import check_number, dumps, make_folder, to_jsonable, write_text
 from .params import Parameters
 from .system import System
@@ -85,8 +86,7 @@ def distance(a: Attractor, b: Attractor) -> float:
         return d
     if a.mean is None or b.mean is None:
         return np.inf
-    width = np.maximum(np.maximum(a.spread, b.spread), 1e-12)
-    return float(np.max(np.abs(a.mean - b.mean) / width))
+    return feature_distance(a.mean, a.spread, b.mean, b.spread)
 
 
 def match(prev: list, new: list, prev_ids: list, next_id: int, threshold: float = MATCH) -> tuple[list, int]:

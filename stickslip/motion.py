@@ -772,9 +772,15 @@ def _feature_groups(ms: list[Member]) -> list[list[Member]]:
     return out
 
 
+def feature_distance(mean_a, spread_a, mean_b, spread_b) -> float:
+    """How far apart two windows' features are: the largest difference of a state's time averages
+    over the larger of its two standard deviations."""
+    width = np.maximum(np.maximum(spread_a, spread_b), 1e-12)
+    return float(np.max(np.abs(np.asarray(mean_a) - np.asarray(mean_b)) / width))
+
+
 def _same_features(a: Member, b: Member) -> bool:
-    width = np.maximum(np.maximum(a.spread, b.spread), 1e-12)
-    return bool(np.all(np.abs(a.mean - b.mean) <= FEATURE_MATCH * width))
+    return feature_distance(a.mean, a.spread, b.mean, b.spread) <= FEATURE_MATCH
 
 
 def _features(ctx: Evidence, m: Member, tr) -> None:

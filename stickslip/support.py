@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import fcntl
 import html
+import concurrent.futures as cf
 import importlib
 import json
 import math
@@ -440,6 +441,15 @@ def sigint_held() -> Iterator[None]:
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def process_pool(workers: int) -> cf.ProcessPoolExecutor:
+    """The toolkit's process pool: ``workers`` processes initialised by :func:`pool_worker`, forked
+    at once with Ctrl-C held (:func:`sigint_held`), so none is ever killed half-started."""
+    pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=pool_worker)
+    with sigint_held():
+        pool.submit(int)  # the workers are forked here
+    return pool
 
 
 def pool_worker() -> None:

@@ -1,4 +1,4 @@
-"""Shared fixtures: the packaged System, the SymPy-side spec of the paper model."""
+"""Shared fixtures: the packaged System, the SymPy-side spec of the paper model, the Lorenz system."""
 from __future__ import annotations
 
 import numpy as np
@@ -11,6 +11,18 @@ from stickslip.system import System
 @pytest.fixture(scope="session")
 def system() -> System:
     return System.load()
+
+
+@pytest.fixture(scope="session")
+def lorenz() -> System:
+    """The Lorenz system x' = sigma (y - x), y' = x (r - z) - y, z' = x y - b z (sigma 10, r 28, b 8/3)."""
+    import sympy as sp
+
+    from derivation.codegen import build_system
+
+    x, y, z, s, r, b = sp.symbols("x y z sigma r b")
+    return build_system([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z], {s: 10.0, r: 28.0, b: 8 / 3},
+                        "Lorenz")
 
 
 @pytest.fixture(scope="session")

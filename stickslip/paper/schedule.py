@@ -8,7 +8,7 @@ import sys
 import time
 from collections.abc import Callable
 
-from ..support import check_integer, pool_worker, sigint_held
+from ..support import check_integer, process_pool
 
 
 class Scheduler:
@@ -20,10 +20,7 @@ class Scheduler:
     def __init__(self, executor: cf.Executor | None = None, workers: int | None = None) -> None:
         self.workers = check_integer("workers", workers, low=1) if workers is not None else min(2, os.cpu_count() or 1)
         self.own = executor is None
-        self.executor = executor or cf.ProcessPoolExecutor(max_workers=self.workers, initializer=pool_worker)
-        if self.own:
-            with sigint_held():  # the workers are forked now, with Ctrl-C held until they ignore it
-                self.executor.submit(int)
+        self.executor = executor or process_pool(self.workers)
         self.queue: list = []
         self.running: dict = {}
         self.results: dict = {}

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
-from ..support import check_integer, pool_worker, progress, sigint_held
+from ..support import check_integer, process_pool, progress
 from ..system import System
 from .point import compute_batch, failed
 from .spec import SweepSpec, grid, validate
@@ -62,9 +62,7 @@ def make_executor(workers: int | None = None, scheduler: str | None = None):
             client.close()
         return ex, close
     n = (os.cpu_count() or 1) if workers is None else check_integer("workers", workers, low=1)
-    pool = cf.ProcessPoolExecutor(max_workers=n, initializer=pool_worker)
-    with sigint_held():  # the workers are forked now (the first task), with Ctrl-C held until they ignore it
-        pool.submit(int)
+    pool = process_pool(n)
 
     def close_pool(interrupted: bool = False) -> None:
         """Shut the pool down; when interrupted (Ctrl-C, an error), also end its workers: a running

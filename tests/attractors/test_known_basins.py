@@ -84,13 +84,6 @@ def test_divergence_is_its_own_class():
     assert not unb.is_attractor and unb.interval[0] <= 1 / 3 <= unb.interval[1]
 
 
-@pytest.fixture(scope="module")
-def lorenz():
-    x, y, z, s, r, b = sp.symbols("x y z sigma r b")
-    return build_system([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z], {s: 10.0, r: 28.0, b: 8 / 3},
-                        "Lorenz")
-
-
 def test_lorenz_r28_one_chaotic_attractor(lorenz):
     """r = 28: one chaotic attractor, fraction 1; lambda1 = 0.9056 (Sprott 2003, Table A.1)."""
     res = attractors(lorenz, {"r": 28.0}, starts={"x": (-20, 20), "y": (-20, 20), "z": (0, 40)}, n=32,

@@ -14,13 +14,6 @@ from stickslip.motion import regime
 
 
 @pytest.fixture(scope="module")
-def lorenz():
-    x, y, z, s, r, b = sp.symbols("x y z sigma r b")
-    return build_system([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z], {s: 10.0, r: 28.0, b: 8 / 3},
-                        "Lorenz")
-
-
-@pytest.fixture(scope="module")
 def stuart_landau():
     """Two uncoupled Stuart-Landau oscillators z' = (1 + i w - |z|^2) z: unit circles, frequencies w1, w2."""
     x1, y1, x2, y2, w1, w2 = sp.symbols("x1 y1 x2 y2 w1 w2")

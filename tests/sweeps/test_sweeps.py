@@ -187,17 +187,6 @@ def test_a_regime_map_with_plots(tmp_path):
         SweepSpec(values=(0.002, 0.05), **FAST), tmp_path / "bif", workers=1, quiet=True)), tmp_path / "bif.png"))
 
 
-@pytest.fixture(scope="module")
-def lorenz():
-    import sympy as sp
-
-    from derivation.codegen import build_system
-
-    x, y, z, s, r, b = sp.symbols("x y z sigma r b")
-    return build_system([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z], {s: 10.0, r: 28.0, b: 8 / 3},
-                        "Lorenz")
-
-
 def test_a_point_is_labelled_by_regime_from_its_final_state(lorenz):
     """A Lorenz sweep over r with known answers: r = 28 is chaotic with lambda1 = 0.9056 (Sprott,
     Chaos and Time-Series Analysis, 2003, Table A.1), r = 0.5 rests on the origin (stable for r < 1:
