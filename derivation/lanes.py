@@ -3,9 +3,10 @@
 CasADi generates scalar code (``map`` loops over calls), which compilers do not vectorise
 across a batch; this emitter prints the SymPy right-hand side once (common subexpressions
 shared) inside a ``#pragma omp simd`` loop over the lanes, so that with ``-fopenmp-simd`` every
-operation, ``tanh`` included (glibc's libmvec), runs on a vector register of W trajectories.
-The same printed body with W = 1 is the scalar run: ~30 % faster than looping over CasADi's
-``rk4_step`` (no argument-pointer checks, the whole step inlined), equal to it to round-off.
+operation, ``tanh`` included (``ss_tanh``: one expm1 from glibc's libmvec), runs on a vector
+register of W trajectories.  The same printed body with W = 1 is the single run, its tanh
+arguments gathered into one vector call (:func:`body_lines`): it equals its lane of the batch bit
+for bit (measured on AVX2), and CasADi's ``rk4_step`` to round-off.
 """
 from __future__ import annotations
 
@@ -40,6 +41,46 @@ class _LanePrinter(C99CodePrinter):
             return f"(({self._print(expr.args[0])}) > 0 ? 1.0 : 0.0)"
         return super()._print_Function(expr)
 
+    def _print_tanh(self, expr):
+        return f"ss_tanh({self._print(expr.args[0])})"
+
+
+def body_lines(printer: _LanePrinter, exprs: list[sp.Expr], targets: list[str], indent: str = "    ",
+               hoist: bool = False) -> list[str]:
+    """C statements ``target = expr;`` with common subexpressions as local constants.
+
+    With ``hoist`` (one trajectory), every tanh whose argument holds no tanh is computed in one
+    SIMD loop over an array of its arguments, zero-padded to whole vectors of the lanes kernel
+    (``SS_TANH_PAD``: 8 with AVX-512, else 4), so that a single trajectory calls the vector
+    function the lanes kernel calls, once per evaluation instead of once per tanh."""
+    inner = sorted({t for e in exprs for t in e.atoms(sp.tanh) if not t.args[0].has(sp.tanh)},
+                   key=sp.default_sort_key) if hoist else []
+    if not inner:
+        temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("w"), optimizations=None)
+        return ([f"{indent}const casadi_real {printer._print(t)} = {printer._print(e)};" for t, e in temps]
+                + [f"{indent}{t} = {printer._print(e)};" for t, e in zip(targets, reduced)])
+    slots = [sp.Symbol(f"ss_tv{j}") for j in range(len(inner))]
+    printer._names.update({s: f"tv[{j}]" for j, s in enumerate(slots)})
+    swap = dict(zip(inner, slots))
+    temps, reduced = sp.cse([t.args[0] for t in inner] + [e.xreplace(swap) for e in exprs],
+                            symbols=sp.numbered_symbols("w"), optimizations=None)
+    late = set(slots)
+    before, after = [], []
+    for t, e in temps:
+        (after if e.free_symbols & late else before).append(
+            f"{indent}const casadi_real {printer._print(t)} = {printer._print(e)};")
+        if e.free_symbols & late:
+            late.add(t)
+    args = ", ".join(printer._print(e) for e in reduced[:len(inner)])
+    return (before
+            + [f"{indent}casadi_real ta[SS_TANH_PAD({len(inner)})] = {{{args}}}, tv[SS_TANH_PAD({len(inner)})];",
+               f"{indent}int j;",
+               "#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)",
+               "#pragma omp simd",
+               "#endif",
+               f"{indent}for (j = 0; j < SS_TANH_PAD({len(inner)}); ++j) tv[j] = ss_tanh(ta[j]);"]
+            + after + [f"{indent}{t} = {printer._print(e)};" for t, e in zip(targets, reduced[len(inner):])])
+
 
 def lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
                  prefix: str = "stickslip_") -> str:
@@ -47,12 +88,12 @@ def lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[s
     stored x[state][lane]): RK4 around the SymPy right-hand side printed once."""
     names = {s: f"y[{i}][b]" for i, s in enumerate(states)}
     names.update({q: f"p[{j}][b]" for j, q in enumerate(parameters)})
-    temps, reduced = sp.cse(rhs, symbols=sp.numbered_symbols("w"), optimizations=None)
-    printer = _LanePrinter(names)
-    body = [f"    const casadi_real {printer._print(t)} = {printer._print(e)};" for t, e in temps]
-    body += [f"    dy[{i}][b] = {printer._print(e)};" for i, e in enumerate(reduced)]
-    kernels = "".join(_KERNEL % {"w": w, "nx": len(states), "body": "\n".join(body)} for w in (1, LANES))
-    return _HEADER + kernels + _EXPORTS % {"w": LANES, "prefix": prefix}
+    targets = [f"dy[{i}][b]" for i in range(len(states))]
+    kernels = ""
+    for w, simd in ((1, ""), (LANES, _SIMD_PRAGMA)):
+        body = body_lines(_LanePrinter(dict(names)), list(rhs), targets, hoist=w == 1)
+        kernels += _KERNEL % {"w": w, "nx": len(states), "body": "\n".join(body), "simd": simd}
+    return _HEADER % {"prefix": prefix} + kernels + _EXPORTS % {"w": LANES, "prefix": prefix}
 
 
 def tangent_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
@@ -68,14 +109,9 @@ def tangent_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list
     entries = [(i, k) for i in range(n) for k in range(n) if J[i, k] != 0]
     names = {s: f"y[{i}]" for i, s in enumerate(states)}
     names.update({q: f"p[{j}]" for j, q in enumerate(parameters)})
-    temps, reduced = sp.cse(list(rhs) + [J[i, k] for i, k in entries],
-                            symbols=sp.numbered_symbols("w"), optimizations=None)
-    printer = _LanePrinter(names)
-    body = [f"  const casadi_real {printer._print(t)} = {printer._print(e)};" for t, e in temps]
-    body += [f"  dy[{i}] = {printer._print(e)};" for i, e in enumerate(reduced[:n])]
-    jac = {ik: printer._print(e) for ik, e in zip(entries, reduced[n:])}
-    for i, e in enumerate(reduced[n:]):
-        body.append(f"  const casadi_real j{entries[i][0]}_{entries[i][1]} = {jac[entries[i]]};")
+    body = [f"  casadi_real j{i}_{k};" for i, k in entries]
+    body += body_lines(_LanePrinter(names), list(rhs) + [J[i, k] for i, k in entries],
+                       [f"dy[{i}]" for i in range(n)] + [f"j{i}_{k}" for i, k in entries], "  ", hoist=True)
     for i in range(n):
         row = [f"j{i}_{k} * Q[{k}][c]" for (r, k) in entries if r == i]
         body.append(f"  for (c = 0; c < nc; ++c) dQ[{i}][c] = {' + '.join(row) if row else '0'};")
@@ -178,8 +214,9 @@ CASADI_SYMBOL_EXPORT long long %(prefix)stangent_run_qr(casadi_real* x, casadi_r
   while (s < nsteps) {
     casadi_real lo = INFINITY, hi = -INFINITY;
     k = nsteps - s < *mk ? nsteps - s : *mk;
-    for (j = 1; j <= k; ++j)
-      if (!ss_tangent_step(x, Q, p, h, (int) ncol)) return s + j;
+    for (j = 1; j <= k; ++j)  /* the whole spectrum with a constant column count (unrolled loops) */
+      if (!(ncol == %(nx)d ? ss_tangent_step(x, Q, p, h, %(nx)d) : ss_tangent_step(x, Q, p, h, (int) ncol)))
+        return s + j;
     s += k;
     if (perm) {
       for (i = 0; i < %(nx)d; ++i) {
@@ -206,20 +243,37 @@ _HEADER = r"""
 /* ---- RK4 kernels printed from SymPy (emitted by derivation/lanes.py) ------------------------
  * W trajectories advance in lock-step, stored x[state][lane]; W = 1 is the scalar run. */
 #if defined(SS_SIMD) && defined(__GNUC__) && defined(__x86_64__)
-__attribute__((__simd__("notinbranch"))) extern double tanh(double);
+__attribute__((__simd__("notinbranch"))) extern double expm1(double);
+#endif
+/* tanh(a) = -t / (t + 2) with t = expm1(-2 min(|a|, 20)), sign of a: within 4 ulp of tanh (4.5e-16
+ * relative, where tanh is near +-1; libmvec's own vector tanh: 2 ulp), exactly +-1 for |a| >= 20
+ * (tanh rounds to 1 in double from 19.07), NaN for NaN.  Inside a SIMD loop that is one call of
+ * libmvec's vector expm1, about half the cost of its vector tanh on AVX2.  The clamp keeps expm1 off its scalar path
+ * (|a| > ~354); its bound is a variable so that GCC cannot fold expm1(-40) and move the clamp
+ * after the call. */
+casadi_real %(prefix)stanh_bound = 20;
+static inline casadi_real ss_tanh(casadi_real a) {
+  const casadi_real m = fabs(a) > %(prefix)stanh_bound ? %(prefix)stanh_bound : fabs(a);
+  const casadi_real t = expm1(-2 * m);
+  return copysign(-t / (t + 2), a);
+}
+/* the one-trajectory loops pad their array of tanh arguments to whole vectors of the lanes kernel */
+#if defined(__AVX512F__)
+#define SS_TANH_PAD(n) (((n) + 7) / 8 * 8)
+#else
+#define SS_TANH_PAD(n) (((n) + 3) / 4 * 4)
 #endif
 static inline casadi_real ss_pow2(casadi_real a) { return a * a; }
 static inline casadi_real ss_pow3(casadi_real a) { return a * a * a; }
 static inline casadi_real ss_pow4(casadi_real a) { return (a * a) * (a * a); }
 """
 
+_SIMD_PRAGMA = "#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)\n#pragma omp simd\n#endif\n"
+
 _KERNEL = r"""
 static void ss_rhs_%(w)d(casadi_real (*y)[%(w)d], const casadi_real (*p)[%(w)d], casadi_real (*dy)[%(w)d]) {
   int b;
-#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
-#pragma omp simd
-#endif
-  for (b = 0; b < %(w)d; ++b) {
+%(simd)s  for (b = 0; b < %(w)d; ++b) {
 %(body)s
   }
 }

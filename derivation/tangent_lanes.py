@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .lanes import LANES, _LanePrinter
+from .lanes import LANES, _LanePrinter, body_lines
 
 
 def tangent_lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
@@ -38,9 +38,9 @@ def tangent_lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters
     names = {s: f"y[{i}][b]" for i, s in enumerate(states)}
     names.update({q: f"p[{j}][b]" for j, q in enumerate(parameters)})
     printer = _LanePrinter(names)
-    body = _cse_lines(printer, list(rhs) + [J[ik] for ik in varying],
-                      [f"dy[{i}][b]" for i in range(n)] + [f"jv[{e}][b]" for e in range(len(varying))])
-    jc = _cse_lines(printer, [J[ik] for ik in const], [f"jc[{e}][b]" for e in range(len(const))])
+    body = "\n".join(body_lines(printer, list(rhs) + [J[ik] for ik in varying],
+                                [f"dy[{i}][b]" for i in range(n)] + [f"jv[{e}][b]" for e in range(len(varying))]))
+    jc = "\n".join(body_lines(printer, [J[ik] for ik in const], [f"jc[{e}][b]" for e in range(len(const))]))
     factor = {ik: printer._print(J[ik]) for ik in numeric}
     factor.update({ik: f"jc[{e}][b]" for e, ik in enumerate(const)})
     factor.update({ik: f"jv[{e}][b]" for e, ik in enumerate(varying)})
@@ -49,14 +49,6 @@ def tangent_lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters
                                    one=_jq_rows(n, entries, factor, ("c",), out))
                      for mode, out in enumerate(_STAGE_OUT))
     return _SOURCE % dict(sizes, prefix=prefix, body=body, jc=jc, stages=stages)
-
-
-def _cse_lines(printer: _LanePrinter, exprs: list[sp.Expr], targets: list[str]) -> str:
-    """C statements ``target = expr;`` with common subexpressions as local constants."""
-    temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("w"), optimizations=None)
-    lines = [f"    const casadi_real {printer._print(t)} = {printer._print(e)};" for t, e in temps]
-    lines += [f"    {t} = {printer._print(e)};" for t, e in zip(targets, reduced)]
-    return "\n".join(lines)
 
 
 #: what stage mode 0 (the first), 1 (the middle two) and 2 (the last) of RK4 do with v, an entry

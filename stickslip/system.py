@@ -297,7 +297,8 @@ class System:
             arrays["out"] = (out, (_records("run_steps", nsteps, first, every), n), np.float64)
         _check_arrays("run_steps", arrays)
         if self._lib is not None:
-            return int(self._lib.stickslip_run(_ptr(x), _ptr(p), ctypes.c_double(h),
+            lib = self._lanes() or self._lib  # the natively compiled loop where there is one
+            return int(lib.stickslip_run(_ptr(x), _ptr(p), ctypes.c_double(h),
                                                ctypes.c_longlong(nsteps), ctypes.c_longlong(first),
                                                ctypes.c_longlong(every),
                                                _ptr(out) if out is not None else None))
@@ -330,7 +331,7 @@ class System:
                     _, loaded = loaded_library(self.source, LANES_FALLBACK_FLAGS) or (None, False)
                 if loaded:
                     self._check_sizes(loaded)
-                    for name in ("run_lanes", "tangent_run", "tangent_run_qr", "tangent_run_qr_lanes"):
+                    for name in ("run", "run_lanes", "tangent_run", "tangent_run_qr", "tangent_run_qr_lanes"):
                         getattr(loaded, f"stickslip_{name}").restype = ctypes.c_longlong
                 self._lanes_lib = loaded
         return self._lanes_lib or None

@@ -15,20 +15,21 @@ from stickslip.runs import simulate
 
 STEPS = 100_000
 
-#: libmvec's unmasked tanh variants (SSE, AVX2, AVX-512 ABI) computed lane by lane with glibc's
-#: scalar tanh; hidden, so a library linked with this file calls these instead of libmvec.
+#: libmvec's unmasked expm1 variants (SSE, AVX2, AVX-512 ABI; the kernels' tanh is printed as
+#: ``ss_tanh``, one expm1) computed lane by lane with glibc's scalar expm1; hidden, so a library
+#: linked with this file calls these instead of libmvec.
 SCALAR_TANH_SHIM = r"""
 #include <math.h>
 #include <immintrin.h>
 #define SHIM(name, type, n, load, store) \
   __attribute__((visibility("hidden"))) type name(type x) { \
-    double a[n]; store(a, x); for (int i = 0; i < n; ++i) a[i] = tanh(a[i]); return load(a); }
-SHIM(_ZGVbN2v_tanh, __m128d, 2, _mm_loadu_pd, _mm_storeu_pd)
+    double a[n]; store(a, x); for (int i = 0; i < n; ++i) a[i] = expm1(a[i]); return load(a); }
+SHIM(_ZGVbN2v_expm1, __m128d, 2, _mm_loadu_pd, _mm_storeu_pd)
 #ifdef __AVX2__
-SHIM(_ZGVdN4v_tanh, __m256d, 4, _mm256_loadu_pd, _mm256_storeu_pd)
+SHIM(_ZGVdN4v_expm1, __m256d, 4, _mm256_loadu_pd, _mm256_storeu_pd)
 #endif
 #ifdef __AVX512F__
-SHIM(_ZGVeN8v_tanh, __m512d, 8, _mm512_loadu_pd, _mm512_storeu_pd)
+SHIM(_ZGVeN8v_expm1, __m512d, 8, _mm512_loadu_pd, _mm512_storeu_pd)
 #endif
 """
 
@@ -102,8 +103,8 @@ def test_the_cache_key_depends_on_flags_and_on_the_cpu_only_with_march_native(tm
 
 def test_the_new_flags_change_no_bit_when_the_same_tanh_is_called(system, native, tmp_path, monkeypatch):
     """The flags alone: the lanes library built without them and with them, both with libmvec's
-    tanh replaced by glibc's scalar tanh (the old build calls that one on AVX2, where its loop was
-    not vectorised), runs 10^5 chaotic steps in 8 lanes bit for bit alike."""
+    expm1 replaced by glibc's scalar expm1 (the old build calls that one on AVX2, where its loop
+    was not vectorised), runs 10^5 chaotic steps in 8 lanes bit for bit alike."""
     shim = tmp_path / "scalar_tanh.c"
     shim.write_text(SCALAR_TANH_SHIM)
     monkeypatch.setenv("STICKSLIP_CACHE", str(tmp_path / "cache"))
@@ -117,9 +118,9 @@ def test_the_new_flags_change_no_bit_when_the_same_tanh_is_called(system, native
 def test_the_new_flags_against_the_old_ones_and_the_scalar_run(system, native):
     """With libmvec's tanh (the library in use) against the build without the flags and against the
     scalar library's runs, over 10^5 chaotic steps: whether any bit changed is printed; the
-    differences stay at the 1e-15 level (tanh's last bits grown by the chaos; measured on an AVX2
-    EPYC, max |x| = 0.117: 8.8e-16 against the old build, up to 1.2e-15 against the scalar runs,
-    whose difference from the old build is 8.8e-16 as well)."""
+    differences stay at the 1e-15 level (expm1's last bits grown by the chaos).  The single run
+    is the same library's one-lane loop, which calls the same vector expm1 on its four tanh
+    arguments: it equals its lane of the batch bit for bit (measured on an AVX2 EPYC)."""
     old = run_library(compiler.build_library(system.source, old_flags(compiler.LANES_FLAGS)), system)
     scale = np.abs(old).max()
     print(f"new flags vs old, {STEPS:,} steps: bit-identical: {'yes' if np.array_equal(old, native) else 'no'}; "
@@ -131,6 +132,9 @@ def test_the_new_flags_against_the_old_ones_and_the_scalar_run(system, native):
         single = simulate(system, Parameters.paper(V0=0.002, k=0.1), t_end=STEPS * 1e-3, x0=x0, record_every=1,
                           quiet=True)
         assert single.x.shape == native[b].shape
-        print(f"lane {b} vs the scalar run: max |dx| = {np.abs(single.x - native[b]).max():.2e}, "
-              f"old flags {np.abs(single.x - old[b]).max():.2e}")
+        same = np.array_equal(single.x, native[b])
+        print(f"lane {b} vs the single run: bit-identical: {'yes' if same else 'no'}, max |dx| = "
+              f"{np.abs(single.x - native[b]).max():.2e}, old flags {np.abs(single.x - old[b]).max():.2e}")
         assert np.abs(single.x - native[b]).max() <= 2e-14 * np.abs(single.x).max()
+        if compiler.vector_width() == 256:  # measured there; AVX-512 calls the 8-wide expm1 in both
+            assert same

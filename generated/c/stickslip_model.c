@@ -11465,7 +11465,25 @@ CASADI_SYMBOL_EXPORT int stickslip_nonsmooth_friction_work_bytes(casadi_int *sz_
 /* ---- RK4 kernels printed from SymPy (emitted by derivation/lanes.py) ------------------------
  * W trajectories advance in lock-step, stored x[state][lane]; W = 1 is the scalar run. */
 #if defined(SS_SIMD) && defined(__GNUC__) && defined(__x86_64__)
-__attribute__((__simd__("notinbranch"))) extern double tanh(double);
+__attribute__((__simd__("notinbranch"))) extern double expm1(double);
+#endif
+/* tanh(a) = -t / (t + 2) with t = expm1(-2 min(|a|, 20)), sign of a: within 4 ulp of tanh (4.5e-16
+ * relative, where tanh is near +-1; libmvec's own vector tanh: 2 ulp), exactly +-1 for |a| >= 20
+ * (tanh rounds to 1 in double from 19.07), NaN for NaN.  Inside a SIMD loop that is one call of
+ * libmvec's vector expm1, about half the cost of its vector tanh on AVX2.  The clamp keeps expm1 off its scalar path
+ * (|a| > ~354); its bound is a variable so that GCC cannot fold expm1(-40) and move the clamp
+ * after the call. */
+casadi_real stickslip_tanh_bound = 20;
+static inline casadi_real ss_tanh(casadi_real a) {
+  const casadi_real m = fabs(a) > stickslip_tanh_bound ? stickslip_tanh_bound : fabs(a);
+  const casadi_real t = expm1(-2 * m);
+  return copysign(-t / (t + 2), a);
+}
+/* the one-trajectory loops pad their array of tanh arguments to whole vectors of the lanes kernel */
+#if defined(__AVX512F__)
+#define SS_TANH_PAD(n) (((n) + 7) / 8 * 8)
+#else
+#define SS_TANH_PAD(n) (((n) + 3) / 4 * 4)
 #endif
 static inline casadi_real ss_pow2(casadi_real a) { return a * a; }
 static inline casadi_real ss_pow3(casadi_real a) { return a * a * a; }
@@ -11473,16 +11491,19 @@ static inline casadi_real ss_pow4(casadi_real a) { return (a * a) * (a * a); }
 
 static void ss_rhs_1(casadi_real (*y)[1], const casadi_real (*p)[1], casadi_real (*dy)[1]) {
   int b;
+  for (b = 0; b < 1; ++b) {
+    const casadi_real w0 = (1.0/(p[30][b]));
+    const casadi_real w1 = p[31][b] - y[11][b];
+    const casadi_real w2 = p[32][b] - y[15][b];
+    const casadi_real w3 = -y[1][b]*p[9][b] + p[10][b]*y[2][b] + p[26][b];
+    const casadi_real w4 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
+    const casadi_real w5 = y[2][b] - y[6][b];
+    casadi_real ta[SS_TANH_PAD(4)] = {w0*w1, w0*w2, w0*w3, w0*w4}, tv[SS_TANH_PAD(4)];
+    int j;
 #if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
 #pragma omp simd
 #endif
-  for (b = 0; b < 1; ++b) {
-    const casadi_real w0 = y[2][b] - y[6][b];
-    const casadi_real w1 = -y[1][b]*p[9][b] + p[10][b]*y[2][b] + p[26][b];
-    const casadi_real w2 = (1.0/(p[30][b]));
-    const casadi_real w3 = p[31][b] - y[11][b];
-    const casadi_real w4 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
-    const casadi_real w5 = p[32][b] - y[15][b];
+    for (j = 0; j < SS_TANH_PAD(4); ++j) tv[j] = ss_tanh(ta[j]);
     dy[0][b] = y[8][b];
     dy[1][b] = y[9][b];
     dy[2][b] = y[10][b];
@@ -11493,12 +11514,12 @@ static void ss_rhs_1(casadi_real (*y)[1], const casadi_real (*p)[1], casadi_real
     dy[7][b] = y[15][b];
     dy[8][b] = -y[0][b]*p[0][b] + y[3][b]*p[2][b] - p[1][b]*y[2][b];
     dy[9][b] = -y[1][b]*p[3][b] + p[4][b]*y[2][b] - p[26][b];
-    dy[10][b] = -y[0][b]*p[5][b] + y[3][b]*p[8][b] + y[1][b]*p[6][b] - p[7][b]*y[2][b] - p[11][b]*w0;
-    dy[11][b] = y[0][b] - y[3][b] + y[2][b] + w1*(-p[28][b]*w3 + p[29][b]*ss_pow3(w3) + p[27][b]*tanh(w2*w3))*ss_pow3(tanh(w1*w2))*((w1) > 0 ? 1.0 : 0.0);
+    dy[10][b] = -y[0][b]*p[5][b] + y[3][b]*p[8][b] + y[1][b]*p[6][b] - p[7][b]*y[2][b] - p[11][b]*w5;
+    dy[11][b] = y[0][b] - y[3][b] + y[2][b] + ss_pow3(tv[2])*w3*(-p[28][b]*w1 + p[29][b]*ss_pow3(w1) + p[27][b]*tv[0])*((w3) > 0 ? 1.0 : 0.0);
     dy[12][b] = -y[4][b]*p[12][b] + y[7][b]*p[14][b] - p[13][b]*y[6][b];
     dy[13][b] = -y[5][b]*p[15][b] + p[16][b]*y[6][b] - p[26][b];
-    dy[14][b] = -y[4][b]*p[17][b] + y[7][b]*p[20][b] + y[5][b]*p[18][b] - p[19][b]*y[6][b] + p[25][b]*w0;
-    dy[15][b] = y[4][b]*p[21][b] - y[7][b]*p[21][b] + p[22][b]*y[6][b] + w4*(-p[28][b]*w5 + p[29][b]*ss_pow3(w5) + p[27][b]*tanh(w2*w5))*ss_pow3(tanh(w2*w4))*((w4) > 0 ? 1.0 : 0.0);
+    dy[14][b] = -y[4][b]*p[17][b] + y[7][b]*p[20][b] + y[5][b]*p[18][b] - p[19][b]*y[6][b] + p[25][b]*w5;
+    dy[15][b] = y[4][b]*p[21][b] - y[7][b]*p[21][b] + p[22][b]*y[6][b] + ss_pow3(tv[3])*w4*(-p[28][b]*w2 + p[29][b]*ss_pow3(w2) + p[27][b]*tv[1])*((w4) > 0 ? 1.0 : 0.0);
   }
 }
 
@@ -11568,11 +11589,11 @@ static void ss_rhs_8(casadi_real (*y)[8], const casadi_real (*p)[8], casadi_real
     dy[8][b] = -y[0][b]*p[0][b] + y[3][b]*p[2][b] - p[1][b]*y[2][b];
     dy[9][b] = -y[1][b]*p[3][b] + p[4][b]*y[2][b] - p[26][b];
     dy[10][b] = -y[0][b]*p[5][b] + y[3][b]*p[8][b] + y[1][b]*p[6][b] - p[7][b]*y[2][b] - p[11][b]*w0;
-    dy[11][b] = y[0][b] - y[3][b] + y[2][b] + w1*(-p[28][b]*w3 + p[29][b]*ss_pow3(w3) + p[27][b]*tanh(w2*w3))*ss_pow3(tanh(w1*w2))*((w1) > 0 ? 1.0 : 0.0);
+    dy[11][b] = y[0][b] - y[3][b] + y[2][b] + w1*(-p[28][b]*w3 + p[29][b]*ss_pow3(w3) + p[27][b]*ss_tanh(w2*w3))*ss_pow3(ss_tanh(w1*w2))*((w1) > 0 ? 1.0 : 0.0);
     dy[12][b] = -y[4][b]*p[12][b] + y[7][b]*p[14][b] - p[13][b]*y[6][b];
     dy[13][b] = -y[5][b]*p[15][b] + p[16][b]*y[6][b] - p[26][b];
     dy[14][b] = -y[4][b]*p[17][b] + y[7][b]*p[20][b] + y[5][b]*p[18][b] - p[19][b]*y[6][b] + p[25][b]*w0;
-    dy[15][b] = y[4][b]*p[21][b] - y[7][b]*p[21][b] + p[22][b]*y[6][b] + w4*(-p[28][b]*w5 + p[29][b]*ss_pow3(w5) + p[27][b]*tanh(w2*w5))*ss_pow3(tanh(w2*w4))*((w4) > 0 ? 1.0 : 0.0);
+    dy[15][b] = y[4][b]*p[21][b] - y[7][b]*p[21][b] + p[22][b]*y[6][b] + w4*(-p[28][b]*w5 + p[29][b]*ss_pow3(w5) + p[27][b]*ss_tanh(w2*w5))*ss_pow3(ss_tanh(w2*w4))*((w4) > 0 ? 1.0 : 0.0);
   }
 }
 
@@ -11637,33 +11658,73 @@ CASADI_SYMBOL_EXPORT long long stickslip_run_lanes(casadi_real* x, const casadi_
 static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_real (*Q)[16],
                            casadi_real* dy, casadi_real (*dQ)[16], int nc) {
   int c;
-  const casadi_real w0 = y[2] - y[6];
-  const casadi_real w1 = -y[1]*p[9] + p[10]*y[2] + p[26];
-  const casadi_real w2 = (1.0/(p[30]));
-  const casadi_real w3 = w1*w2;
-  const casadi_real w4 = tanh(w3);
-  const casadi_real w5 = ss_pow3(w4);
-  const casadi_real w6 = p[31] - y[11];
-  const casadi_real w7 = tanh(w2*w6);
-  const casadi_real w8 = ((w1) > 0 ? 1.0 : 0.0);
-  const casadi_real w9 = w8*(-p[28]*w6 + p[29]*ss_pow3(w6) + p[27]*w7);
-  const casadi_real w10 = w5*w9;
-  const casadi_real w11 = -y[5]*p[23] + p[24]*y[6] + p[26];
-  const casadi_real w12 = w11*w2;
-  const casadi_real w13 = tanh(w12);
-  const casadi_real w14 = ss_pow3(w13);
-  const casadi_real w15 = p[32] - y[15];
-  const casadi_real w16 = tanh(w15*w2);
-  const casadi_real w17 = ((w11) > 0 ? 1.0 : 0.0);
-  const casadi_real w18 = w17*(-p[28]*w15 + p[29]*ss_pow3(w15) + p[27]*w16);
-  const casadi_real w19 = w14*w18;
-  const casadi_real w20 = ss_pow2(w4);
-  const casadi_real w21 = 3*w20*w3*w9*(1 - w20);
-  const casadi_real w22 = -p[28];
-  const casadi_real w23 = 3*p[29];
-  const casadi_real w24 = p[27]*w2;
-  const casadi_real w25 = ss_pow2(w13);
-  const casadi_real w26 = 3*w12*w18*w25*(1 - w25);
+  casadi_real j0_8;
+  casadi_real j1_9;
+  casadi_real j2_10;
+  casadi_real j3_11;
+  casadi_real j4_12;
+  casadi_real j5_13;
+  casadi_real j6_14;
+  casadi_real j7_15;
+  casadi_real j8_0;
+  casadi_real j8_2;
+  casadi_real j8_3;
+  casadi_real j9_1;
+  casadi_real j9_2;
+  casadi_real j10_0;
+  casadi_real j10_1;
+  casadi_real j10_2;
+  casadi_real j10_3;
+  casadi_real j10_6;
+  casadi_real j11_0;
+  casadi_real j11_1;
+  casadi_real j11_2;
+  casadi_real j11_3;
+  casadi_real j11_11;
+  casadi_real j12_4;
+  casadi_real j12_6;
+  casadi_real j12_7;
+  casadi_real j13_5;
+  casadi_real j13_6;
+  casadi_real j14_2;
+  casadi_real j14_4;
+  casadi_real j14_5;
+  casadi_real j14_6;
+  casadi_real j14_7;
+  casadi_real j15_4;
+  casadi_real j15_5;
+  casadi_real j15_6;
+  casadi_real j15_7;
+  casadi_real j15_15;
+  const casadi_real w0 = (1.0/(p[30]));
+  const casadi_real w1 = p[31] - y[11];
+  const casadi_real w2 = p[32] - y[15];
+  const casadi_real w3 = -y[1]*p[9] + p[10]*y[2] + p[26];
+  const casadi_real w4 = w0*w3;
+  const casadi_real w5 = -y[5]*p[23] + p[24]*y[6] + p[26];
+  const casadi_real w6 = w0*w5;
+  const casadi_real w7 = y[2] - y[6];
+  const casadi_real w9 = ((w3) > 0 ? 1.0 : 0.0);
+  const casadi_real w13 = ((w5) > 0 ? 1.0 : 0.0);
+  const casadi_real w18 = -p[28];
+  const casadi_real w19 = 3*p[29];
+  const casadi_real w20 = p[27]*w0;
+  casadi_real ta[SS_TANH_PAD(4)] = {w0*w1, w0*w2, w4, w6}, tv[SS_TANH_PAD(4)];
+  int j;
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#pragma omp simd
+#endif
+  for (j = 0; j < SS_TANH_PAD(4); ++j) tv[j] = ss_tanh(ta[j]);
+  const casadi_real w8 = ss_pow3(tv[2]);
+  const casadi_real w10 = w9*(-p[28]*w1 + p[29]*ss_pow3(w1) + p[27]*tv[0]);
+  const casadi_real w11 = w10*w8;
+  const casadi_real w12 = ss_pow3(tv[3]);
+  const casadi_real w14 = w13*(-p[28]*w2 + p[29]*ss_pow3(w2) + p[27]*tv[1]);
+  const casadi_real w15 = w12*w14;
+  const casadi_real w16 = ss_pow2(tv[2]);
+  const casadi_real w17 = 3*w10*w16*w4*(1 - w16);
+  const casadi_real w21 = ss_pow2(tv[3]);
+  const casadi_real w22 = 3*w14*w21*w6*(1 - w21);
   dy[0] = y[8];
   dy[1] = y[9];
   dy[2] = y[10];
@@ -11674,50 +11735,50 @@ static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_re
   dy[7] = y[15];
   dy[8] = -y[0]*p[0] + y[3]*p[2] - p[1]*y[2];
   dy[9] = -y[1]*p[3] + p[4]*y[2] - p[26];
-  dy[10] = -y[0]*p[5] + y[3]*p[8] + y[1]*p[6] - p[7]*y[2] - p[11]*w0;
-  dy[11] = y[0] - y[3] + y[2] + w1*w10;
+  dy[10] = -y[0]*p[5] + y[3]*p[8] + y[1]*p[6] - p[7]*y[2] - p[11]*w7;
+  dy[11] = y[0] - y[3] + y[2] + w11*w3;
   dy[12] = -y[4]*p[12] + y[7]*p[14] - p[13]*y[6];
   dy[13] = -y[5]*p[15] + p[16]*y[6] - p[26];
-  dy[14] = -y[4]*p[17] + y[7]*p[20] + y[5]*p[18] - p[19]*y[6] + p[25]*w0;
-  dy[15] = y[4]*p[21] - y[7]*p[21] + p[22]*y[6] + w11*w19;
-  const casadi_real j0_8 = 1;
-  const casadi_real j1_9 = 1;
-  const casadi_real j2_10 = 1;
-  const casadi_real j3_11 = 1;
-  const casadi_real j4_12 = 1;
-  const casadi_real j5_13 = 1;
-  const casadi_real j6_14 = 1;
-  const casadi_real j7_15 = 1;
-  const casadi_real j8_0 = -p[0];
-  const casadi_real j8_2 = -p[1];
-  const casadi_real j8_3 = p[2];
-  const casadi_real j9_1 = -p[3];
-  const casadi_real j9_2 = p[4];
-  const casadi_real j10_0 = -p[5];
-  const casadi_real j10_1 = p[6];
-  const casadi_real j10_2 = -p[7] - p[11];
-  const casadi_real j10_3 = p[8];
-  const casadi_real j10_6 = p[11];
-  const casadi_real j11_0 = 1;
-  const casadi_real j11_1 = -p[9]*w10 - p[9]*w21;
-  const casadi_real j11_2 = p[10]*w10 + p[10]*w21 + 1;
-  const casadi_real j11_3 = -1;
-  const casadi_real j11_11 = w1*w5*w8*(-w22 - w23*ss_pow2(w6) - w24*(1 - ss_pow2(w7)));
-  const casadi_real j12_4 = -p[12];
-  const casadi_real j12_6 = -p[13];
-  const casadi_real j12_7 = p[14];
-  const casadi_real j13_5 = -p[15];
-  const casadi_real j13_6 = p[16];
-  const casadi_real j14_2 = p[25];
-  const casadi_real j14_4 = -p[17];
-  const casadi_real j14_5 = p[18];
-  const casadi_real j14_6 = -p[19] - p[25];
-  const casadi_real j14_7 = p[20];
-  const casadi_real j15_4 = p[21];
-  const casadi_real j15_5 = -p[23]*w19 - p[23]*w26;
-  const casadi_real j15_6 = p[22] + p[24]*w19 + p[24]*w26;
-  const casadi_real j15_7 = -p[21];
-  const casadi_real j15_15 = w11*w14*w17*(-ss_pow2(w15)*w23 - w22 - w24*(1 - ss_pow2(w16)));
+  dy[14] = -y[4]*p[17] + y[7]*p[20] + y[5]*p[18] - p[19]*y[6] + p[25]*w7;
+  dy[15] = y[4]*p[21] - y[7]*p[21] + p[22]*y[6] + w15*w5;
+  j0_8 = 1;
+  j1_9 = 1;
+  j2_10 = 1;
+  j3_11 = 1;
+  j4_12 = 1;
+  j5_13 = 1;
+  j6_14 = 1;
+  j7_15 = 1;
+  j8_0 = -p[0];
+  j8_2 = -p[1];
+  j8_3 = p[2];
+  j9_1 = -p[3];
+  j9_2 = p[4];
+  j10_0 = -p[5];
+  j10_1 = p[6];
+  j10_2 = -p[7] - p[11];
+  j10_3 = p[8];
+  j10_6 = p[11];
+  j11_0 = 1;
+  j11_1 = -p[9]*w11 - p[9]*w17;
+  j11_2 = p[10]*w11 + p[10]*w17 + 1;
+  j11_3 = -1;
+  j11_11 = w3*w8*w9*(-ss_pow2(w1)*w19 - w18 - w20*(1 - ss_pow2(tv[0])));
+  j12_4 = -p[12];
+  j12_6 = -p[13];
+  j12_7 = p[14];
+  j13_5 = -p[15];
+  j13_6 = p[16];
+  j14_2 = p[25];
+  j14_4 = -p[17];
+  j14_5 = p[18];
+  j14_6 = -p[19] - p[25];
+  j14_7 = p[20];
+  j15_4 = p[21];
+  j15_5 = -p[23]*w15 - p[23]*w22;
+  j15_6 = p[22] + p[24]*w15 + p[24]*w22;
+  j15_7 = -p[21];
+  j15_15 = w12*w13*w5*(-w18 - w19*ss_pow2(w2) - w20*(1 - ss_pow2(tv[1])));
   for (c = 0; c < nc; ++c) dQ[0][c] = j0_8 * Q[8][c];
   for (c = 0; c < nc; ++c) dQ[1][c] = j1_9 * Q[9][c];
   for (c = 0; c < nc; ++c) dQ[2][c] = j2_10 * Q[10][c];
@@ -11825,8 +11886,9 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run_qr(casadi_real* x, casadi_r
   while (s < nsteps) {
     casadi_real lo = INFINITY, hi = -INFINITY;
     k = nsteps - s < *mk ? nsteps - s : *mk;
-    for (j = 1; j <= k; ++j)
-      if (!ss_tangent_step(x, Q, p, h, (int) ncol)) return s + j;
+    for (j = 1; j <= k; ++j)  /* the whole spectrum with a constant column count (unrolled loops) */
+      if (!(ncol == 16 ? ss_tangent_step(x, Q, p, h, 16) : ss_tangent_step(x, Q, p, h, (int) ncol)))
+        return s + j;
     s += k;
     if (perm) {
       for (i = 0; i < 16; ++i) {
@@ -11895,19 +11957,19 @@ static void ss_tangent_f_lanes(const casadi_real (*restrict y)[8], const casadi_
     const casadi_real w1 = -y[1][b]*p[9][b] + p[10][b]*y[2][b] + p[26][b];
     const casadi_real w2 = (1.0/(p[30][b]));
     const casadi_real w3 = w1*w2;
-    const casadi_real w4 = tanh(w3);
+    const casadi_real w4 = ss_tanh(w3);
     const casadi_real w5 = ss_pow3(w4);
     const casadi_real w6 = p[31][b] - y[11][b];
-    const casadi_real w7 = tanh(w2*w6);
+    const casadi_real w7 = ss_tanh(w2*w6);
     const casadi_real w8 = ((w1) > 0 ? 1.0 : 0.0);
     const casadi_real w9 = w8*(-p[28][b]*w6 + p[29][b]*ss_pow3(w6) + p[27][b]*w7);
     const casadi_real w10 = w5*w9;
     const casadi_real w11 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
     const casadi_real w12 = w11*w2;
-    const casadi_real w13 = tanh(w12);
+    const casadi_real w13 = ss_tanh(w12);
     const casadi_real w14 = ss_pow3(w13);
     const casadi_real w15 = p[32][b] - y[15][b];
-    const casadi_real w16 = tanh(w15*w2);
+    const casadi_real w16 = ss_tanh(w15*w2);
     const casadi_real w17 = ((w11) > 0 ? 1.0 : 0.0);
     const casadi_real w18 = w17*(-p[28][b]*w15 + p[29][b]*ss_pow3(w15) + p[27][b]*w16);
     const casadi_real w19 = w14*w18;

@@ -393,11 +393,35 @@ def _variants(s: dict, st: dict) -> list[str]:
     return L
 
 
+#: decided labels per task of each kind that decides some (the attractor tasks: one per start)
+_LABELS_PER_TASK = {"decided": lambda st: 1, "variant": lambda st: 1, "attractors": lambda st: st["atlas_n"]}
+
+
+def _costs(s: dict, st: dict) -> list[str]:
+    """CPU seconds per kind of task (measured in the worker that ran it) and per decided label."""
+    if "task_cpu" not in s:
+        return []
+    kinds: dict = {}
+    for tag, cpu in s["task_cpu"].items():
+        kinds.setdefault(tag.strip("()").split(",")[0].strip("' "), []).append(cpu)
+    total = sum(map(sum, kinds.values())) + s["main_cpu_seconds"]
+    L = ["## What each task cost", "",
+         f"CPU seconds, measured in the worker that ran each task; {total:,.0f} s in all, "
+         f"{s['main_cpu_seconds']:,.0f} s of it in the main process (continuation, k check, figures), "
+         f"{s['seconds']:,.0f} s wall.", "",
+         "| task | count | CPU s | largest | decided labels | CPU s per decided label |", "|---|---:|---:|---:|---:|---:|"]
+    for kind, cpus in sorted(kinds.items(), key=lambda kv: -sum(kv[1])):
+        n = _LABELS_PER_TASK[kind](st) * len(cpus) if kind in _LABELS_PER_TASK else None
+        per = f"{sum(cpus) / n:,.1f}" if n else "—"
+        L.append(f"| {kind} | {len(cpus)} | {sum(cpus):,.1f} | {max(cpus):,.1f} | {n or '—'} | {per} |")
+    return L + [""]
+
+
 def report_markdown(s: dict) -> str:
     """The whole report (Markdown) from a summary as written to ``summary.json``."""
     st = s["settings"]
     sections = (_header, _verdicts, _decided, _coexisting, _chart, _cases, _equilibria, _objects, _lyapunov, _coupling, _probes, _convergence,
-                _claims, _errata, _variants)
+                _claims, _errata, _variants, _costs)
     return "\n".join(line for section in sections for line in section(s, st)) + "\n"
 
 

@@ -224,7 +224,7 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, workers: int 
 
 def _reproduce_into(out: Path, st: Settings, workers: int | None, executor, quiet: bool | None) -> dict:
     """The body of :func:`reproduce`, into the locked folder ``out``."""
-    t_start = time.perf_counter()
+    t_start, c_start = time.perf_counter(), time.process_time()
     system = System.load()
     with Scheduler(executor, workers) as sched:
         _queue_first(sched, st, out)
@@ -250,6 +250,8 @@ def _reproduce_into(out: Path, st: Settings, workers: int | None, executor, quie
     summary = build_summary(system, st, results, main)
     summary["seconds"] = time.perf_counter() - t_start
     summary["timeline"] = sched.timeline
+    summary["task_cpu"] = sched.cpu
+    summary["main_cpu_seconds"] = time.process_time() - c_start  # this process: the main stage, figures
     summary = to_jsonable(summary)
     write_text(out / "summary.json", dumps(summary, indent=1))
     write_text(out / "report.md", report_markdown(summary))

@@ -11,6 +11,12 @@ from collections.abc import Callable
 from ..support import check_integer, process_pool
 
 
+def _timed(fn: Callable, *args):
+    """``fn(*args)`` in the worker, with the CPU seconds it took there (all of the worker's threads)."""
+    c0 = time.process_time()
+    return fn(*args), time.process_time() - c0
+
+
 class Scheduler:
     """Tasks ``(priority, expected cost, tag, fn, args)``; at most ``workers + 1`` in flight.
 
@@ -25,6 +31,7 @@ class Scheduler:
         self.running: dict = {}
         self.results: dict = {}
         self.timeline: dict = {}
+        self.cpu: dict = {}  # CPU seconds by task tag (str), measured in the worker that ran it
         self._order = 0
         self._t0 = time.perf_counter()
 
@@ -42,7 +49,7 @@ class Scheduler:
     def _fill(self) -> None:
         while self.queue and len(self.running) < self.workers + 1:
             _, _, _, tag, fn, args = heapq.heappop(self.queue)
-            self.running[self.executor.submit(fn, *args)] = tag
+            self.running[self.executor.submit(_timed, fn, *args)] = tag
 
     def start(self) -> None:
         """Submit the first tasks (the caller may then work in the meantime)."""
@@ -61,7 +68,7 @@ class Scheduler:
             done, _ = cf.wait(list(self.running), return_when=cf.FIRST_COMPLETED)
             for f in done:
                 tag = self.running.pop(f)
-                self.results[tag] = f.result()
+                self.results[tag], self.cpu[str(tag)] = f.result()
                 self.mark(str(tag))
                 if bar is not None:
                     bar.update(1)
