@@ -320,7 +320,8 @@ def _inputs_hash(build: dict) -> str:
 
 def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | None = None,
           extra_parameters: tuple = (), defaults: Mapping[str, float] | None = None,
-          names: Mapping[str, str] | None = None) -> tuple[DimensionlessSystem, OdeSpec]:
+          names: Mapping[str, str] | None = None,
+          groups: Mapping[str, object] | None = None) -> tuple[DimensionlessSystem, OdeSpec]:
     """Build the model (``build_model``), derive it (eqs. 1, 34) and make its OdeSpec.
 
     Parameters
@@ -333,7 +334,8 @@ def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | N
         ``extra_forces(model) -> {coordinate: generalised force}`` added to eq. (3)'s Q, e.g.
         viscous damping ``-c_j dx_j2/dt`` on ``x_j2``; its physical symbols go in
         ``extra_parameters``.  The dimensionless groups they create are found as
-        ``p_<equation state>_<term state>`` (``p_X_I2_dX_I2``).
+        ``p_<equation state>_<term monomial>`` (``p_X_I2_dX_I2``, ``p_phi_I_phi_I_pow3``) unless
+        ``groups`` declares them.
     extra_parameters : tuple of sympy.Symbol
         The physical parameters of ``extra_forces`` (inputs of ``from_physical``).
     defaults : mapping str -> float, optional
@@ -341,19 +343,28 @@ def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | N
     names : mapping str -> str, optional
         Readable names for found coefficients, ``{"p_X_I2_dX_I2": "zeta_I"}``
         (:func:`derivation.nondim.rename_coefficients`).
+    groups : mapping str -> sympy.Expr or str, optional
+        Declared dimensionless groups in physical parameters, ``{"kappa": "k_c/k_s"}``: found
+        groups that are rational multiples of one (alone or times a named group such as k_I) are
+        written with it (:func:`derivation.nondim.declare_groups`); give its value in ``defaults``.
 
     Returns
     -------
     (DimensionlessSystem, OdeSpec)
         Defaults otherwise: section 4's values, k = 0.1 (ours), V0 = 0.002.
+
+    Raises
+    ------
+    stickslip.errors.ModelError
+        Listing at once every coefficient with no default (and its definition).
     """
     from .lagrange import lagrange_equations
     from .model import build_model
-    from .nondim import nondimensionalise
+    from .nondim import declare_groups, nondimensionalise
 
     system = nondimensionalise(lagrange_equations(
         build_model(n, extra_forces=extra_forces, extra_parameters=tuple(extra_parameters))))
-    system = rename_coefficients(system, names or {})
+    system = rename_coefficients(declare_groups(system, groups or {}), names or {})
     return system, paper_spec(system, laws, defaults=_coefficient_defaults(system, defaults))
 
 
@@ -363,7 +374,7 @@ def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, fl
     from .paper import section4_value
 
     given = dict(defaults or {})
-    values = {}
+    values, missing = {}, []
     for name in list(system.coefficients) + list(system.belt_speeds):
         if name in given:
             values[name] = given.pop(name)
@@ -375,29 +386,38 @@ def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, fl
             try:
                 values[name] = section4_value(name)
             except KeyError:
-                raise ModelError(f"coefficient {name} has no default: pass defaults={{{name!r}: ...}}") from None
+                missing.append(name)
+    if missing:
+        what = "; ".join(f"{m} = {system.coefficients[m].definition}" for m in missing)
+        raise ModelError(f"{len(missing)} coefficient(s) have no default: {what}. Pass defaults={{"
+                         + ", ".join(f"{m!r}: ..." for m in missing) + "} (or declare the groups they share: "
+                         "groups={'kappa': <expression in physical parameters>})")
     values.update(given)
     return values
 
 
 def _build_record(n: int, laws: Laws | None, extra_forces: ExtraForces | None, extra_parameters: tuple,
-                  defaults: Mapping | None, names: Mapping | None, system: DimensionlessSystem) -> dict:
-    """``manifest["build"]``: the options as data; ``rebuildable`` when the command line can
-    rebuild them (no Python-defined laws or forces)."""
+                  defaults: Mapping | None, names: Mapping | None, system: DimensionlessSystem,
+                  groups: Mapping | None = None) -> dict:
+    """``manifest["build"]``: the options as data (``groups`` only when declared); ``rebuildable``
+    when the command line can rebuild them (no Python-defined laws, forces or groups)."""
     v, c = sp.Symbol("v", real=True), sp.Symbol("n", real=True)
     law = None if laws is None else {"friction": str(laws.friction(v)), "contact": str(laws.contact(c)),
                                      "parameters": {p.name: float(x) for p, x in laws.parameters.items()}}
     forces = None if extra_forces is None else {str(q): str(f) for q, f in extra_forces(system.model).items()}
-    return {"generator": "derivation.codegen.derive", "n": n, "laws": law, "extra_forces": forces,
-            "extra_parameters": [str(p) for p in extra_parameters],
-            "defaults": None if defaults is None else {k: float(x) for k, x in defaults.items()},
-            "names": None if names is None else dict(names),
-            "rebuildable": laws is None and extra_forces is None and not extra_parameters}
+    record = {"generator": "derivation.codegen.derive", "n": n, "laws": law, "extra_forces": forces,
+              "extra_parameters": [str(p) for p in extra_parameters],
+              "defaults": None if defaults is None else {k: float(x) for k, x in defaults.items()},
+              "names": None if names is None else dict(names),
+              "rebuildable": laws is None and extra_forces is None and not extra_parameters and not groups}
+    if groups:
+        record["groups"] = {k: str(v) for k, v in groups.items()}
+    return record
 
 
 def derive(out: str | Path, n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | None = None,
            extra_parameters: tuple = (), defaults: Mapping[str, float] | None = None,
-           names: Mapping[str, str] | None = None) -> Path:
+           names: Mapping[str, str] | None = None, groups: Mapping[str, object] | None = None) -> Path:
     """Derive the model (see :func:`build`, same options) and write it to the folder ``out``.
 
     ``derive(out)`` is the packaged paper model.  ``out`` may be new, empty or a generated
@@ -406,11 +426,11 @@ def derive(out: str | Path, n: int = 2, *, laws: Laws | None = None, extra_force
     """
     check_target(Path(out))  # fail before the derivation's work
     system, spec = build(n, laws=laws, extra_forces=extra_forces, extra_parameters=extra_parameters,
-                         defaults=defaults, names=names)
+                         defaults=defaults, names=names, groups=groups)
     definitions = {c.name: str(c.definition) for c in system.coefficients.values()}
     definitions.update({c.name: str(c.definition) for c in system.belt_speeds.values()})
     fun, phys, targets = physical_function(system, spec)
-    record = _build_record(n, laws, extra_forces, tuple(extra_parameters), defaults, names, system)
+    record = _build_record(n, laws, extra_forces, tuple(extra_parameters), defaults, names, system, groups)
     dry, dry_info = nonsmooth_functions(system, laws or stribeck_tanh(), spec.parameters, CASADI_MODULES)
     return write(spec, Path(out), _inputs_hash(record), definitions, {"from_physical": fun, **dry},
                  {"physical_parameters": phys, "from_physical_outputs": targets, "nonsmooth": dry_info},

@@ -6,10 +6,12 @@ equation is divided by the coefficient of its highest derivative, expanded and c
 state; each collected group is then named by its place in eq. (34) (e.g. the X_I2 term of the
 phi_I equation is ``-c_I4 X_I2``).  Groups that simplify to a number get no name; equal
 groups share one name (f_g, d_II1).  Groups eq. (34) has no name for (extra forces) are named
-``p_<equation state>_<term state>``.
+``p_<equation state>_<term monomial>`` (``p_X_I2_dX_I2``, ``p_phi_I_phi_I_pow2_phi_II``), unless a
+declared group covers them (:func:`declare_groups`).
 """
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
@@ -134,9 +136,10 @@ class _Namer:
                     and c.definition.free_symbols == definition.free_symbols
                     and sp.cancel(c.definition - definition) == 0):
                 return c.symbol
-        name = wanted
+        name, k = wanted, 1
         while name in self.coefficients:
-            name += "'"
+            k += 1
+            name = f"{wanted}_{k}"
         sym = sp.Symbol(name, real=True)
         self.coefficients[name] = Coefficient(name, sym, definition)
         return sym
@@ -216,7 +219,13 @@ def _name_term(model, namer, j, role, mono, coeff, states, names) -> sp.Expr:
     if mono == 1 and (role, "const") in PAPER_GROUPS:
         spec = PAPER_GROUPS[(role, "const")]
         return spec[2] * namer.name("f_g", spec[2] * coeff)
-    return namer.name(f"p_{names[4 * j + role]}_{mono}", coeff)
+    return namer.name(f"p_{names[4 * j + role]}_{monomial_name(mono)}", coeff)
+
+
+def monomial_name(mono: sp.Expr) -> str:
+    """An identifier for a state monomial: ``dX_I2``, ``phi_I_pow2_phi_II`` (phi_I**2*phi_II),
+    ``tanh_dX_I2``; ``1`` for the constant."""
+    return re.sub(r"\W+", "_", str(mono).replace("**", "_pow")).strip("_")
 
 
 def _coupling_form(expr: sp.Expr, namer: _Namer) -> sp.Expr:
@@ -318,5 +327,93 @@ def rename_coefficients(system: DimensionlessSystem, names: Mapping[str, str]) -
         coefficients[new] = Coefficient(new, sym, c.definition)
     return replace(system, coefficients=coefficients,
                    accelerations=[a.xreplace(subs) for a in system.accelerations],
+                   normal_forces=[n.xreplace(subs) for n in system.normal_forces],
+                   scaled=[e.xreplace(subs) for e in system.scaled])
+
+
+def _group_definition(model: MechanicalModel, name, expression) -> sp.Expr:
+    """A declared group's definition in the model's physical parameters (matched by name)."""
+    known = {p.name: p for p in model.parameters}
+    if not (isinstance(name, str) and name.isidentifier()):
+        raise ModelError(f"groups: name {name!r} is invalid; allowed: a Python identifier such as 'kappa'")
+    try:
+        expr = sp.sympify(expression, locals=known)
+    except (sp.SympifyError, TypeError, SyntaxError) as e:
+        raise ModelError(f"groups: {name} = {expression!r} is not an expression ({e})") from None
+    if not isinstance(expr, sp.Expr):
+        raise ModelError(f"groups: {name} = {expression!r} is not an expression; allowed: physical parameters such as 'k_c/k_s'")
+    unknown = sorted(s.name for s in expr.free_symbols if s.name not in known)
+    if unknown or expr.is_number:
+        raise ModelError(f"groups: {name} = {expr} uses unknown symbol(s) {unknown} (or none); allowed: the physical "
+                         f"parameters {sorted(known)}")
+    return expr.xreplace({s: known[s.name] for s in expr.free_symbols})
+
+
+def _express(c: Coefficient, declared: list[Coefficient], named: list[Coefficient]) -> sp.Expr | None:
+    """A found group as r * g or r * g * k (r a number, g declared, k an already named group), or None."""
+    for g in declared:
+        ratio = sp.cancel(c.definition / g.definition)
+        if ratio.is_number:
+            return ratio * g.symbol
+        for k in named:
+            r = sp.cancel(ratio / k.definition)
+            if r.is_number:
+                return r * g.symbol * k.symbol
+    return None
+
+
+def declare_groups(system: DimensionlessSystem, groups: Mapping[str, object]) -> DimensionlessSystem:
+    """The same system with declared dimensionless groups in place of the ``p_*`` groups they cover.
+
+    Each found ``p_*`` group that is a rational multiple of a declared group ``g``, or of ``g``
+    times a named group (a coupling ``k_j``, ``c_j3``, ...), is replaced by it: a cubic coupling
+    spring ``k_c (phi_I - phi_II)**3`` declared as ``{"kappa": "k_c/k_s"}`` gives
+    ``-kappa k_I (phi_I - phi_II)**3`` in the phi_I equation of eq. (34) (the binomial multiples
+    1, -3, 3, -1 of its eight found groups collected back into the power) and one parameter.
+
+    Parameters
+    ----------
+    groups : mapping str -> sympy.Expr or str
+        Name -> definition in physical parameters (eq. 8's names and ``extra_parameters``).
+
+    Raises
+    ------
+    stickslip.errors.ModelError
+        A name that is no identifier or already used, an unknown symbol, or a group that covers
+        no found group (the message lists the found ones with their definitions).
+    """
+    if not groups:
+        return system
+    if not isinstance(groups, Mapping):
+        raise ModelError(f"groups must map names to expressions, e.g. {{'kappa': 'k_c/k_s'}}; got {type(groups).__name__}")
+    taken = set(system.coefficients) | set(system.belt_speeds) | set(system.state_names)
+    declared = []
+    for name, expression in groups.items():
+        if name in taken:
+            raise ModelError(f"groups: name {name!r} is already a coefficient or state; allowed: a new name")
+        declared.append(Coefficient(name, sp.Symbol(name, real=True),
+                                    _group_definition(system.model, name, expression)))
+    found = [c for n, c in system.coefficients.items() if n.startswith("p_")]
+    named = [c for n, c in system.coefficients.items() if not n.startswith("p_")]
+    subs = {c.symbol: e for c in found if (e := _express(c, declared, named)) is not None}
+    unused = [g.name for g in declared if not any(e.has(g.symbol) for e in subs.values())]
+    if unused:
+        raise ModelError(f"groups {unused} cover none of the found groups "
+                         f"{ {c.name: str(c.definition) for c in found} }; allowed: a group each of them is a "
+                         f"rational multiple of (alone or times a named group such as k_I)")
+    coefficients = {n: c for n, c in system.coefficients.items() if c.symbol not in subs}
+    coefficients.update({g.name: g for g in declared})
+
+    def collect(expr: sp.Expr) -> sp.Expr:
+        """Only the terms holding a replaced group change; each declared group's part is factored."""
+        args = sp.Add.make_args(expr)
+        hit = sp.expand(sp.Add(*(a for a in args if a.has(*subs))).xreplace(subs))
+        for g in declared:
+            part = hit.coeff(g.symbol)
+            hit = sp.expand(hit - g.symbol * part) + g.symbol * sp.factor(part)
+        return sp.Add(*(a for a in args if not a.has(*subs))) + hit
+
+    return replace(system, coefficients=coefficients,
+                   accelerations=[collect(a) if a.has(*subs) else a for a in system.accelerations],
                    normal_forces=[n.xreplace(subs) for n in system.normal_forces],
                    scaled=[e.xreplace(subs) for e in system.scaled])
