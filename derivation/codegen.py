@@ -86,17 +86,40 @@ def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
     if unknown:
         raise ModelError(f"no default value for parameter(s) {unknown}")
     labels = [s.label for s in system.model.subsystems]
-    per = len(system.states) // len(labels)
-    groups = None
-    if len(labels) == 2:
-        names = system.state_names
-        groups = [[names[i], names[i + per // 2]] for i in range(per // 2)]
-        groups += [[names[len(names) // 2 + i], names[len(names) // 2 + i + per // 2]]
-                   for i in range(per // 2)]
-    return OdeSpec(system.states, system.velocities + acc, params,
+    rhs = system.velocities + acc
+    return OdeSpec(system.states, rhs, params,
                    {p.name: float(vals[p.name]) for p in params}, len(system.positions),
                    f"{len(labels)} coupled 4-DOF stick-slip systems (paper eq. 34, laws eqs. 35-38)",
-                   groups, tuple(p.name for p in laws.positive))
+                   synchronous_groups(system, rhs), tuple(p.name for p in laws.positive))
+
+
+def synchronous_groups(system: DimensionlessSystem, rhs: list[sp.Expr]) -> list[list[str]] | None:
+    """The synchronisation groups of n >= 2 subsystems: one per state role, its members one per
+    subsystem (``[X_I1, X_II1, X_III1]``, ...), so the synchronous manifold is x_I = x_II = ...
+
+    Checked symbolically: with every subsystem's states set to subsystem I's and subsystem j's
+    coefficients to I's (identical subsystems, :func:`derivation.nondim.to_first_subsystem`),
+    dx_j/dtau equals dx_I/dtau, i.e. the manifold is invariant (the couplings k_j (phi_m - phi_j)
+    of eq. (34) vanish on it, whatever the chain's k).  None for n = 1 or when the check fails
+    (extra forces that are not the same on every subsystem)."""
+    from .nondim import to_first_subsystem
+
+    n = len(system.model.subsystems)
+    if n < 2:
+        return None
+    per = len(system.positions) // n
+    npos = len(system.positions)
+    index = [[part + j * per + i for j in range(n)] for part in (0, npos) for i in range(per)]
+    on_manifold = {}
+    for j in range(1, n):
+        on_manifold.update({s: t for s, t in to_first_subsystem(system, j).items() if s in system.states})
+    for j in range(1, n):
+        same = {**to_first_subsystem(system, j), **on_manifold}
+        for g in index:
+            if sp.expand(rhs[g[j]].xreplace(same) - rhs[g[0]].xreplace(on_manifold)) != 0:
+                return None
+    names = system.state_names
+    return [[names[i] for i in g] for g in index]
 
 
 _PAPER_NAME = re.compile(r"[a-e]_[IVX]+\d|k_[IVX]+(_[IVX]+)?")

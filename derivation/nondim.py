@@ -417,3 +417,37 @@ def declare_groups(system: DimensionlessSystem, groups: Mapping[str, object]) ->
                    accelerations=[collect(a) if a.has(*subs) else a for a in system.accelerations],
                    normal_forces=[n.xreplace(subs) for n in system.normal_forces],
                    scaled=[e.xreplace(subs) for e in system.scaled])
+
+
+def to_first_subsystem(system: DimensionlessSystem, j: int) -> dict[sp.Symbol, sp.Symbol]:
+    """Subsystem j's states and coefficients -> subsystem I's, for identical subsystems.
+
+    A coefficient maps to the one of subsystem I whose definition (eqs. 10-29) is its own with
+    subsystem j's physical parameters replaced by I's (``m_II1`` -> ``m_I1``; extra parameters
+    by their label, ``c_II`` -> ``c_I``), or to the number it then is (``d_II1`` -> 1, eq. 34's
+    unit coefficients of subsystem I); coefficients with no such partner (a coupling to a
+    neighbour subsystem I lacks) are kept.  Used to check the synchronous manifold symbolically.
+    """
+    labels = [s.label for s in system.model.subsystems]
+    source, target = labels[j], labels[0]
+    physical = {p.name: p for p in system.model.parameters}
+    pattern = re.compile(rf"(?<=_){source}(?=[\d_]|$)")
+    phys = {p: physical[new] for name, p in physical.items()
+            if (new := pattern.sub(target, name)) != name and new in physical}
+    out = {}
+    for k in range(len(system.positions) // len(labels)):
+        for part in (system.positions, system.velocities):
+            out[part[4 * j + k]] = part[k]
+    coefficients = list(system.coefficients.values()) + list(system.belt_speeds.values())
+    for c in coefficients:
+        if not c.definition.has(*phys):
+            continue
+        wanted = c.definition.xreplace(phys)
+        if sp.cancel(wanted).is_number:  # d_II1 = 1 when II's springs and masses are I's
+            out[c.symbol] = sp.cancel(wanted)
+            continue
+        partner = next((o for o in coefficients if o.definition.free_symbols == wanted.free_symbols
+                        and (o.definition == wanted or sp.cancel(o.definition - wanted) == 0)), None)
+        if partner is not None:
+            out[c.symbol] = partner.symbol
+    return out

@@ -26,7 +26,8 @@ from .errors import ParameterError, SimulationError, StateError
 from .regimes import DEFAULT_TOL, classify
 from .runs import CHUNK_STEPS
 from .support import SavedResult, check_integer, check_number, progress
-from .symmetry import check_groups, is_equivariant, swap_permutation, symmetry_bases
+from .symmetry import (check_groups, group_order, is_equivariant, orbit_average, orbit_deviation, swap_permutation,
+                       symmetry_bases)
 from .system import System
 
 MAX_RECORDS = 2000
@@ -164,9 +165,11 @@ def qr_block(Q: np.ndarray, cols: slice) -> np.ndarray:
         return np.log(np.abs(d))
 
 
-def _advance_python(system, p, x, Q, h, nsteps, m, mk, split, ncol, perm, logs) -> int:
+def _advance_python(system, p, x, Q, h, nsteps, m, mk, split, ncol, perm, logs, order: int = 2) -> int:
     """What the compiled ``tangent_run_qr`` does (see :meth:`System.tangent_qr_steps`), for
-    systems without a compiler: tangent steps in chunks of ``mk[0]``, QR re-orthonormalisation."""
+    systems without a compiler or for more than two subsystems (``order`` > 2: the projection is
+    the average over the orbit of the cyclic shift ``perm``): tangent steps in chunks of ``mk[0]``,
+    QR re-orthonormalisation."""
     done = 0
     while done < nsteps:
         k = min(int(mk[0]), nsteps - done)
@@ -175,9 +178,9 @@ def _advance_python(system, p, x, Q, h, nsteps, m, mk, split, ncol, perm, logs) 
             return done + status
         done += k
         if perm is not None:
-            x[:] = 0.5 * (x + x[perm])
-            Q[:, :split] = 0.5 * (Q[:, :split] - Q[perm, :split])
-            Q[:, split:ncol] = 0.5 * (Q[:, split:ncol] + Q[perm, split:ncol])
+            x[:] = orbit_average(x, perm, order)
+            Q[:, :split] = orbit_deviation(Q[:, :split], perm, order)
+            Q[:, split:ncol] = orbit_average(Q[:, split:ncol], perm, order)
         inc = np.concatenate([qr_block(Q, cs) for cs in (slice(0, split), slice(split, ncol)) if cs.stop > cs.start])
         if not np.all(np.isfinite(inc)):
             return -done
@@ -227,10 +230,12 @@ def _tangent_failure(status: int, tau: float, h: float, member: str = "") -> Sim
                            f"try a smaller renorm_every")
 
 
-def _benettin(system, p, x, Q, h, nsteps, m, split, ncol, perm=None, blocks=10, t0=0.0, quiet=None):
+def _benettin(system, p, x, Q, h, nsteps, m, split, ncol, perm=None, blocks=10, t0=0.0, quiet=None, order=2):
     """Advance x, Q (C-ordered) for nsteps, re-orthonormalising the columns [0, split) and
     [split, ncol) separately at most every m steps (after projecting on the synchronisation
-    manifold when ``perm`` is given), in the compiled loop when there is one.
+    manifold when ``perm`` is given: the average over the orbit of the permutation of ``order``
+    subsystems), in the compiled loop when there is one (it projects with a swap: two subsystems;
+    more run the Python loop, whose tangent steps are compiled too).
 
     The re-orthonormalisation interval shrinks (halves, down to one step) while the spread of
     log|R_ii| of one re-orthonormalisation exceeds SPREAD_MAX, so strongly contracted directions
@@ -242,9 +247,10 @@ def _benettin(system, p, x, Q, h, nsteps, m, split, ncol, perm=None, blocks=10, 
     perm = None if perm is None else np.ascontiguousarray(perm, dtype=np.int64)
 
     def advance(done: int, k: int) -> None:
-        status = system.tangent_qr_steps(x, Q, p, h, k, m, mk, split, ncol, perm, (SPREAD_MAX, SPREAD_MIN), logs)
+        status = None if perm is not None and order > 2 else \
+            system.tangent_qr_steps(x, Q, p, h, k, m, mk, split, ncol, perm, (SPREAD_MAX, SPREAD_MIN), logs)
         if status is None:
-            status = _advance_python(system, p, x, Q, h, k, m, mk, split, ncol, perm, logs)
+            status = _advance_python(system, p, x, Q, h, k, m, mk, split, ncol, perm, logs, order)
         if status:
             raise _tangent_failure(status, t0 + (done + abs(status)) * h, h)
 
@@ -338,15 +344,17 @@ class TransverseResult(LyapunovResult):
 def transverse_exponents(system, params, groups=None, *, t_transient: float = 1000.0, t_end: float = 11000.0,
                          h: float = 1e-3, x0=None, renorm_every: float = 0.1, blocks: int = 10,
                          tol: float = DEFAULT_TOL, n: int | None = None, quiet: bool | None = None) -> TransverseResult:
-    """Lyapunov exponents transverse to the synchronisation manifold x_I = x_II.
+    """Lyapunov exponents transverse to the synchronisation manifold x_I = x_II (= x_III ...).
 
     As jitcode's ``jitcode_transversal_lyap`` (groups of equivalent states): the motion is kept
-    exactly on the manifold (x0 and, after every block, x are projected onto it, x <- (x + Px)/2)
-    and the tangent vectors are restricted to the transverse subspace P v = -v (re-projected
-    every block).  The in-manifold subspace is carried along in the remaining columns, giving
-    the tangential exponents (``.tangential``) of the synchronised orbit from the same run.
-    Needs identical subsystems: f(Px) = P f(x), else ParameterError.  ``n``: how many
-    transverse exponents (default all)."""
+    exactly on the manifold (x0 and, after every block, x are projected onto it, x <- (x + Px)/2,
+    for n subsystems the average over the orbit of the cyclic shift P) and the tangent vectors
+    are restricted to the transverse subspace (P v = -v for two; the members' deviations from
+    their mean for n, :func:`stickslip.symmetry.orbit_deviation`), re-projected every block.  The
+    in-manifold subspace is carried along in the remaining columns, giving the tangential
+    exponents (``.tangential``) of the synchronised orbit from the same run.  Needs identical
+    subsystems (:func:`stickslip.symmetry.is_equivariant`), else ParameterError.  ``n``: how many
+    transverse exponents (default all: (subsystems - 1) per group)."""
     groups = system.groups if groups is None else groups
     names = system.state_names
     pairs = check_groups(names, groups)
@@ -358,19 +366,20 @@ def transverse_exponents(system, params, groups=None, *, t_transient: float = 10
                              "the synchronisation manifold is not invariant: set the I and II "
                              "parameters equal (e.g. V0=..., k=...)")
     n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every, blocks)
-    perm = swap_permutation(names, groups)
+    perm, order = swap_permutation(names, groups), group_order(names, groups)
     Bs, Ba = symmetry_bases(names, groups)
     na, ns = Ba.shape[1], Bs.shape[1]
     if n is None:
         n = na
     if not (isinstance(n, (int, np.integer)) and 1 <= n <= na):
         raise ParameterError(f"n={n!r} transverse exponents requested; allowed: 1 <= n <= {na}")
-    x[:] = 0.5 * (x + x[perm])
+    x[:] = orbit_average(x, perm, order)
     _transient(system, x, p, h, n_tr)
-    x[:] = 0.5 * (x + x[perm])
+    x[:] = orbit_average(x, perm, order)
     Q = np.zeros((len(names), len(names)))
     Q[:, :na], Q[:, na:] = Ba, Bs
-    parts = _benettin(system, p, x, Q, h, nsteps, m, na, na + ns, perm=perm, blocks=blocks, t0=n_tr * h, quiet=quiet)
+    parts = _benettin(system, p, x, Q, h, nsteps, m, na, na + ns, perm=perm, blocks=blocks, t0=n_tr * h, quiet=quiet,
+                      order=order)
     return _transverse_result(parts, nsteps * h, na, na + ns, n, tol, _meta(system, h, n_tr, nsteps, m, x),
                               _at_rest(system, x, p))
 
@@ -434,6 +443,9 @@ def _members(system, params_list, n, transverse, groups, x0, Q0=None) -> tuple[l
     if any(ks):
         if not check_groups(names, groups):
             raise StateError("transverse exponents need at least one group")
+        if group_order(names, groups) != 2:
+            raise StateError(f"batched transverse exponents need two subsystems (the compiled lanes project with "
+                             f"the I/II swap); got groups of {group_order(names, groups)}: use transverse_exponents")
         perm = np.ascontiguousarray(swap_permutation(names, groups), dtype=np.int64)
         Bs, Ba = symmetry_bases(names, groups)
     ns = _per_member("n", n, size, 1, system.n_states)

@@ -1,10 +1,13 @@
-"""Symmetry of identical subsystems: synchronisation groups, the I/II swap, in-phase and
-transverse bases, equivariance, and the paper model's normal forces.
+"""Symmetry of identical subsystems: synchronisation groups, the I/II swap (or the cyclic shift of
+n subsystems), in-phase and transverse bases, equivariance, and the paper model's normal forces.
 
-``system.groups`` lists pairs of equivalent states (X_I1 ~ X_II1, ...).  The swap P exchanges the
-members of each pair; the in-phase subspace (P v = v) and the transverse one (P v = -v) split the
-Jacobian on the synchronisation manifold x_I = x_II.  Normal forces n_j = f_g - (e_j1 Y_j1 -
-e_j2 phi_j) (eqs. 32-33; contact while n_j > 0).
+``system.groups`` lists groups of equivalent states, one member per subsystem (X_I1 ~ X_II1 ~ ...).
+The synchronous manifold is x_I = x_II = ... (all members of every group equal).  The
+permutation P of :func:`swap_permutation` has it as its fixed points: for two subsystems the swap,
+for n the cyclic shift of the members; the projection on the manifold is the average over P's
+orbit (:func:`orbit_average`).  The in-phase subspace (P v = v) and the transverse one (its
+orthogonal complement; P v = -v for two) split the Jacobian on the manifold.  Normal forces
+n_j = f_g - (e_j1 Y_j1 - e_j2 phi_j) (eqs. 32-33; contact while n_j > 0).
 """
 from __future__ import annotations
 
@@ -15,17 +18,20 @@ import numpy as np
 
 from .errors import StateError
 
-def check_groups(names: Sequence[str], groups) -> list[tuple[int, int]]:
-    """Index pairs of the synchronisation groups; every group must be a pair of known states."""
+
+def check_groups(names: Sequence[str], groups) -> list[tuple[int, ...]]:
+    """Index tuples of the synchronisation groups; every group must hold the same number (>= 2)
+    of known states, each state in one group only."""
     if groups is None:
         raise StateError("no synchronisation groups: this system has none (system.groups is None); "
                          "pass groups=[[state_I, state_II], ...]")
     names = list(names)
-    pairs, seen = [], set()
+    out, seen = [], set()
     for g in groups:
         g = list(g)
-        if len(g) != 2:
-            raise StateError(f"synchronisation group {g!r} is invalid; allowed: pairs [state_I, state_II]")
+        if len(g) < 2 or (out and len(g) != len(out[0])):
+            raise StateError(f"synchronisation group {g!r} is invalid; allowed: one state per subsystem, "
+                             f"the same number (>= 2) in every group ([state_I, state_II, ...])")
         idx = []
         for s in g:
             if s not in names:
@@ -35,29 +41,62 @@ def check_groups(names: Sequence[str], groups) -> list[tuple[int, int]]:
                 raise StateError(f"state {s!r} appears in two synchronisation groups")
             seen.add(i)
             idx.append(i)
-        pairs.append((idx[0], idx[1]))
-    return pairs
+        out.append(tuple(idx))
+    return out
+
+
+def group_order(names: Sequence[str], groups) -> int:
+    """The number of subsystems in the groups (the order of :func:`swap_permutation`'s P)."""
+    checked = check_groups(names, groups)
+    return len(checked[0]) if checked else 1
 
 
 def swap_permutation(names: Sequence[str], groups) -> np.ndarray:
-    """perm with (P x)[i] = x[perm[i]]: exchanges the two members of every group."""
+    """perm with (P x)[i] = x[perm[i]] whose fixed points are the synchronous manifold: the
+    exchange of the two members of every group, or for more the cyclic shift (I <- II <- ... <- I)."""
     perm = np.arange(len(names))
-    for i, j in check_groups(names, groups):
-        perm[i], perm[j] = j, i
+    for g in check_groups(names, groups):
+        for k, i in enumerate(g):
+            perm[i] = g[(k + 1) % len(g)]
     return perm
 
 
+def orbit_average(v: np.ndarray, perm: np.ndarray, order: int) -> np.ndarray:
+    """(v + P v + ... + P^(order-1) v) / order along axis 0: the projection on the synchronous
+    manifold (for two subsystems (v + P v) / 2)."""
+    total, shifted = v.copy(), v
+    for _ in range(order - 1):
+        shifted = shifted[perm]
+        total = total + shifted
+    return total / order
+
+
+def orbit_deviation(v: np.ndarray, perm: np.ndarray, order: int) -> np.ndarray:
+    """v minus its orbit average, written ((order-1) v - P v - ... ) / order (for two subsystems
+    (v - P v) / 2): the projection on the transverse subspace."""
+    total, shifted = (order - 1) * v, v
+    for _ in range(order - 1):
+        shifted = shifted[perm]
+        total = total - shifted
+    return total / order
+
+
 def symmetry_bases(names: Sequence[str], groups) -> tuple[np.ndarray, np.ndarray]:
-    """Orthonormal bases (B_s, B_a) of the in-phase subspace (P v = v; also every ungrouped state)
-    and of the transverse subspace (P v = -v); together they span the whole state space."""
+    """Orthonormal bases (B_s, B_a) of the in-phase subspace (all members of each group equal;
+    also every ungrouped state) and of the transverse subspace (the members' deviations: per group
+    of r members the r - 1 Helmert contrasts (1, .., 1, -k, 0, ..) / sqrt(k (k + 1)); for two
+    subsystems (1, -1) / sqrt 2, P v = -v); together they span the whole state space."""
     n = len(names)
-    pairs = check_groups(names, groups)
-    grouped = {i for pr in pairs for i in pr}
-    r = 1 / np.sqrt(2.0)
+    groups = check_groups(names, groups)
+    grouped = {i for g in groups for i in g}
     bs, ba = [], []
-    for i, j in pairs:
-        v = np.zeros(n); v[i] = v[j] = r; bs.append(v)
-        w = np.zeros(n); w[i], w[j] = r, -r; ba.append(w)
+    for g in groups:
+        v = np.zeros(n); v[list(g)] = 1 / np.sqrt(float(len(g))); bs.append(v)
+        for k in range(1, len(g)):
+            w = np.zeros(n)
+            w[list(g[:k])] = 1 / np.sqrt(float(k * (k + 1)))
+            w[g[k]] = -k / np.sqrt(float(k * (k + 1)))
+            ba.append(w)
     for i in range(n):
         if i not in grouped:
             v = np.zeros(n); v[i] = 1.0; bs.append(v)
@@ -65,14 +104,30 @@ def symmetry_bases(names: Sequence[str], groups) -> tuple[np.ndarray, np.ndarray
 
 
 def is_equivariant(system, p, groups=None, tol: float = 1e-9, samples: int = 4) -> bool:
-    """Whether f(P x) = P f(x) (identical subsystems) at a few deterministic random states."""
+    """Whether the subsystems are identical at ``p``, at a few deterministic random states.
+
+    Two subsystems: f(P x) = P f(x) for the swap P.  More (a chain, whose ends have one
+    neighbour: no permutation of all of them commutes with f): the synchronous manifold is
+    invariant, f(x) = Π f(x) for x = Π x (Π the orbit average), and so is its transverse
+    subspace under the Jacobian there, B_s^T J B_a = 0 (what the in-phase / transverse split and
+    the transverse exponents need)."""
     groups = system.groups if groups is None else groups
     perm = swap_permutation(system.state_names, groups)
+    order = group_order(system.state_names, groups)
     rng = np.random.default_rng(12345)
+    if order > 2:
+        Bs, Ba = symmetry_bases(system.state_names, groups)
     for _ in range(samples):
         x = rng.normal(scale=0.01, size=system.n_states)
-        f, fp = system.rhs(x, p), system.rhs(x[perm], p)
-        if np.max(np.abs(fp - f[perm])) > tol * (1 + np.max(np.abs(f))):
+        if order == 2:
+            f, fp = system.rhs(x, p), system.rhs(x[perm], p)
+            if np.max(np.abs(fp - f[perm])) > tol * (1 + np.max(np.abs(f))):
+                return False
+            continue
+        x = orbit_average(x, perm, order)
+        f, J = system.rhs(x, p), system.jacobian(x, p)
+        scale = 1 + np.max(np.abs(f)) + np.max(np.abs(J))
+        if max(np.max(np.abs(orbit_deviation(f, perm, order))), np.max(np.abs(Bs.T @ J @ Ba))) > tol * scale:
             return False
     return True
 
@@ -113,10 +168,12 @@ def normal_forces(state_names: Sequence[str], x: np.ndarray, params: dict[str, f
 
 
 def sync_error(names: Sequence[str], groups, x: np.ndarray) -> np.ndarray:
-    """|x_I - x_II| (Euclidean over all groups) per sample of x (samples, states)."""
-    pairs = check_groups(names, groups)
-    a, b = [i for i, _ in pairs], [j for _, j in pairs]
-    return np.sqrt(np.sum((x[:, a] - x[:, b]) ** 2, axis=1))
+    """Distance from synchrony per sample of x (samples, states): sqrt of the sum over groups and
+    members j >= II of (x_j - x_I)^2 (for two subsystems |x_I - x_II|, Euclidean over all groups)."""
+    groups = check_groups(names, groups)
+    first = [g[0] for g in groups for _ in g[1:]]
+    others = [i for g in groups for i in g[1:]]
+    return np.sqrt(np.sum((x[:, others] - x[:, first]) ** 2, axis=1))
 
 
 def partner_positions(names: Sequence[str], groups, n_positions: int) -> list[int]:

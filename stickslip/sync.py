@@ -8,7 +8,7 @@ import numpy as np
 
 from .errors import ParameterError, StateError
 from .system import System
-from .symmetry import check_groups, normal_forces, subsystem_labels
+from .symmetry import check_groups, normal_forces, subsystem_labels, sync_error
 from .trajectory import Trajectory
 
 # ---- synchronisation measures ----------------------------------------------------------------
@@ -18,8 +18,10 @@ from .trajectory import Trajectory
 class SyncMeasures:
     """Synchronisation of the grouped states over a trajectory.
 
-    ``error``: ``|x_I - x_II|`` (Euclidean over all groups) at every sample; ``rms``/``max`` of it;
-    ``correlation``: Pearson r per group (keyed ``"A~B"``; NaN for a constant series);
+    ``error``: ``|x_I - x_II|`` (Euclidean over all groups; with more subsystems over every member's
+    difference from subsystem I's, :func:`stickslip.symmetry.sync_error`) at every sample; ``rms``/``max``
+    of it; ``correlation``: Pearson r of each member with the group's first (keyed ``"A~B"``; NaN for a
+    constant series);
     ``phase_difference``: unwrapped Hilbert phase of ``phase_pair[0]`` minus that of
     ``phase_pair[1]`` (after removing the means); ``phase_locking``: ``|<exp(i dphi)>|`` in [0, 1]."""
 
@@ -53,15 +55,15 @@ def synchronisation(trajectory: Trajectory, groups=None, phase_pair: Sequence[st
     ``dX_I2`` when present, else the first group."""
     names = list(trajectory.names)
     groups = _default_groups(names) if groups is None else groups
-    pairs = check_groups(names, groups)
+    checked = check_groups(names, groups)
+    pairs = [(g[0], j) for g in checked for j in g[1:]]
     if not pairs:
         raise StateError("synchronisation needs at least one group")
     sel = slice(None) if t_from is None else trajectory.t >= t_from
     t, x = trajectory.t[sel], trajectory.x[sel]
     if len(t) < 2:
         raise StateError(f"synchronisation needs at least 2 samples; got {len(t)} (t_from={t_from})")
-    a = np.array([i for i, _ in pairs]); b = np.array([j for _, j in pairs])
-    err = np.sqrt(np.sum((x[:, a] - x[:, b]) ** 2, axis=1))
+    err = sync_error(names, groups, x)
     corr = {}
     for i, j in pairs:
         u, v = x[:, i] - x[:, i].mean(), x[:, j] - x[:, j].mean()
@@ -84,7 +86,7 @@ def synchronisation(trajectory: Trajectory, groups=None, phase_pair: Sequence[st
     dphi = pa - pb
     lock = float(np.abs(np.mean(np.exp(1j * dphi))))
     return SyncMeasures(t, err, float(np.sqrt(np.mean(err ** 2))), float(err.max()), corr,
-                        (names[i], names[j]), dphi, lock, [[names[i], names[j]] for i, j in pairs])
+                        (names[i], names[j]), dphi, lock, [[names[i] for i in g] for g in checked])
 
 
 # ---- stick-slip statistics -------------------------------------------------------------------
