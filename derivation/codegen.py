@@ -489,10 +489,12 @@ def build_system(states, rhs, parameters, description: str = "user model", group
         The parameters (none also a state) with their finite default values.
     description : str
         Shown in the System's repr and manifest.
-    groups : sequence of (name, name) pairs, optional
-        States of two identical subsystems that the swap exchanges (e.g. ``[("x1", "x2"), ("y1",
-        "y2")]``); the right-hand side must commute with the swap (checked symbolically).  Enables
-        the synchronisation tools (sync error, in-/anti-phase splits, transverse exponents).
+    groups : sequence of sequences of names, optional
+        Equivalent states of identical subsystems, one per subsystem: pairs the swap exchanges (e.g.
+        ``[("x1", "x2"), ("y1", "y2")]``; the right-hand side must commute with the swap), or
+        n-tuples (``[("x1", "x2", "x3"), ...]``; the synchronous manifold and its transverse subspace
+        must be invariant), checked symbolically.  Enables the synchronisation tools (sync error,
+        in-/anti-phase splits, transverse exponents).
 
     Returns
     -------
@@ -520,24 +522,62 @@ def build_system(states, rhs, parameters, description: str = "user model", group
 
 
 def _swap_groups(states, rhs, groups) -> list[list[str]] | None:
-    """``groups`` as lists of state names, checked: known, disjoint pairs, and f(P x) = P f(x) for
-    the swap P they define (identical subsystems)."""
+    """``groups`` as lists of state names, checked: known, disjoint, the same size (one state per
+    subsystem), and for pairs f(P x) = P f(x) for the swap P they define (identical subsystems);
+    for more members the synchronous manifold (all members equal) is invariant and so is its
+    transverse subspace under the Jacobian there (what transverse exponents need: a chain's ends
+    have one neighbour, so no permutation of all subsystems commutes with f)."""
     if groups is None:
         return None
     names = [s.name for s in states]
-    pairs = [[str(a), str(b)] for a, b in groups]
-    flat = [n for g in pairs for n in g]
-    if not pairs or any(n not in names for n in flat) or len(set(flat)) != len(flat):
-        raise ModelError(f"groups must be disjoint pairs of state names from {names}; got {groups!r}")
+    lists = [[str(a) for a in g] for g in groups]
+    flat = [n for g in lists for n in g]
+    if (not lists or any(len(g) < 2 or len(g) != len(lists[0]) for g in lists) or any(n not in names for n in flat)
+            or len(set(flat)) != len(flat)):
+        raise ModelError(f"groups must be disjoint lists of state names from {names}, one per subsystem and the "
+                         f"same number (>= 2) in each; got {groups!r}")
+    index = [[names.index(n) for n in g] for g in lists]
+    if len(lists[0]) == 2:
+        _check_swap(states, rhs, index, lists)
+    else:
+        _check_manifold(states, rhs, index, lists)
+    return lists
+
+
+def _check_swap(states, rhs, index, pairs) -> None:
+    """f(P x) = P f(x) symbolically for the swap P of the pairs ``index``."""
+    names = [s.name for s in states]
     perm = list(range(len(states)))
-    for a, b in pairs:
-        perm[names.index(a)], perm[names.index(b)] = names.index(b), names.index(a)
+    for a, b in index:
+        perm[a], perm[b] = b, a
     swap = {states[i]: states[perm[i]] for i in range(len(states))}
     for i, f in enumerate(rhs):
         if sp.expand(f.subs(swap, simultaneous=True) - rhs[perm[i]]) != 0:
             raise ModelError(f"groups {pairs}: the right-hand side does not commute with the swap (d{names[i]}/dt "
                              f"swapped is not d{names[perm[i]]}/dt); the subsystems are not identical")
-    return pairs
+
+
+def _check_manifold(states, rhs, index, lists) -> None:
+    """On x_member = x_first (every group): f_member = f_first, and the Jacobian maps each Helmert
+    contrast (1, .., 1, -k, 0, ..) of a group's members to a vector whose members sum to zero."""
+    on = {states[i]: states[g[0]] for g in index for i in g[1:]}
+    f = [e.xreplace(on) for e in rhs]
+    for g, names in zip(index, lists):
+        for i, name in zip(g[1:], names[1:]):
+            if sp.expand(f[i] - f[g[0]]) != 0:
+                raise ModelError(f"groups {lists}: d{name}/dt is not d{names[0]}/dt on the synchronous manifold "
+                                 f"(all members equal); the subsystems are not identical")
+    J = sp.Matrix(rhs).jacobian(states).xreplace(on)
+    for g in index:
+        for k in range(1, len(g)):
+            w = sp.zeros(len(states), 1)
+            for i in g[:k]:
+                w[i] = 1
+            w[g[k]] = -k
+            Jw = J * w
+            if any(sp.expand(sum(Jw[i] for i in h)) != 0 for h in index):
+                raise ModelError(f"groups {lists}: the Jacobian on the synchronous manifold does not keep its "
+                                 f"transverse subspace (the couplings are not symmetric)")
 
 
 def diff_folders(a: Path, b: Path) -> list[str]:

@@ -96,6 +96,6 @@ def test_bad_chosen_names_are_refused(names, match):
 
 
 def test_a_renamed_coefficient_without_a_default_is_named():
-    with pytest.raises(ModelError, match="coefficient zeta has no default"):
+    with pytest.raises(ModelError, match=r"have no default: zeta = .*defaults=\{.zeta.: \.\.\.\}"):
         build(1, extra_forces=_damping, extra_parameters=(sp.Symbol("c_I", positive=True),),
               names={"p_X_I2_dX_I2": "zeta"})
