@@ -26,7 +26,7 @@ from .motion import Evidence, Member, decide_starts, object_kind, object_name, s
 from .regimes import DEFAULT_TOL
 from .runs import simulate
 from .support import check_integer, check_number, to_jsonable
-from .symmetry import is_equivariant, swap_permutation, sync_error
+from .symmetry import group_order, is_equivariant, orbit_average, orbit_deviation, swap_permutation, sync_error
 from .system import System
 
 #: the synchronisation error |x_I - x_II| of a synchronous attractor, as a fraction of 1 + max|x|
@@ -157,7 +157,8 @@ def sample_starts(system: System, starts=None, *, around="zero", size: float = 1
         The state perturbed (``"zero"``: the paper's start).
     symmetry : None, "symmetric" or "antisymmetric"
         Perturbations kept on the synchronisation manifold (d + P d) / 2 or off it (d - P d) / 2
-        (P swaps the identical subsystems); None: generic.
+        (P swaps the identical subsystems; for more, the orbit average and the deviation from it,
+        :func:`stickslip.symmetry.orbit_average`); None: generic.
     n, seed
         Number of starts drawn, and the generator's seed.
     """
@@ -183,8 +184,8 @@ def sample_starts(system: System, starts=None, *, around="zero", size: float = 1
         if symmetry not in ("symmetric", "antisymmetric") or not system.groups:
             raise StickSlipError(f"symmetry must be None, 'symmetric' or 'antisymmetric' (and the model needs "
                                  f"symmetry groups); got {symmetry!r}")
-        perm = swap_permutation(system.state_names, system.groups)
-        d = 0.5 * (d + d[:, perm]) if symmetry == "symmetric" else 0.5 * (d - d[:, perm])
+        perm, order = swap_permutation(system.state_names, system.groups), group_order(system.state_names, system.groups)
+        d = (orbit_average if symmetry == "symmetric" else orbit_deviation)(d.T, perm, order).T
     what = "the zero state" if isinstance(around, str) else "the given state"
     return center + d, f"{n} {symmetry or 'generic'} perturbations in [-{size:g}, {size:g}] around {what}"
 

@@ -40,7 +40,7 @@ from .regimes import (DEFAULT_TOL, MAX_PERIOD, PERIODIC_TOL, RATE_MATCH, Label, 
 from .runs import simulate
 from .stiffness import StepSizeWarning
 from .support import check_integer, check_number, to_jsonable
-from .symmetry import is_equivariant, swap_permutation, sync_error
+from .symmetry import group_order, is_equivariant, orbit_average, swap_permutation, sync_error
 from .system import System
 from .trajectory import Trajectory
 
@@ -202,12 +202,13 @@ def _starts(system: System, p: np.ndarray, x0, members: int, perturbation: float
     x = system.check_state(x0, "x0").copy()
     sync = _synchronous(system, p, [x])
     perm = swap_permutation(system.state_names, system.groups) if sync else None
+    order = group_order(system.state_names, system.groups) if sync else 1
     rng = np.random.default_rng(seed)
     out = [x]
     for _ in range(members - 1):
         d = rng.standard_normal(x.size)
         if sync:
-            d = 0.5 * (d + d[perm])
+            d = orbit_average(d, perm, order)
         out.append(x + perturbation * d / np.max(np.abs(d)))
     return out
 

@@ -29,7 +29,7 @@ from scipy.linalg import lu_factor, lu_solve
 
 from ..errors import ConvergenceError, ParameterError, SimulationError, StateError
 from ..support import SavedResult, check_integer, check_number, html_pre
-from ..symmetry import is_equivariant, swap_permutation, symmetry_bases
+from ..symmetry import group_order, is_equivariant, swap_permutation, symmetry_bases
 
 
 #: Largest shooting tolerance accepted (relative max-norm residual): a looser one returns seeds.
@@ -132,10 +132,11 @@ def _pairs(mu) -> list[list[float]] | None:
 
 
 def symmetric_split(system, p: np.ndarray, x: np.ndarray, groups=None) -> tuple | None:
-    """(perm, B_s, B_a) when the system has groups, is equivariant at p and x is synchronous
-    (x_I = x_II to 1e-9 relative), else None."""
+    """(perm, B_s, B_a) when the system has groups of two subsystems, is equivariant at p and x is
+    synchronous (x_I = x_II to 1e-9 relative), else None (more subsystems: the orbit solvers
+    symmetrise with the swap, so they run without the split)."""
     groups = system.groups if groups is None else groups
-    if not groups:
+    if not groups or group_order(system.state_names, groups) != 2:
         return None
     perm = swap_permutation(system.state_names, groups)
     if np.max(np.abs(x - x[perm])) > 1e-9 * (1 + np.max(np.abs(x))) or not is_equivariant(system, p, groups):

@@ -57,7 +57,7 @@ def test_groups_must_describe_identical_subsystems():
     f[2] = f[2].subs(w, w2)
     with pytest.raises(ModelError, match="not identical"):
         build_system(states, f, {c: 0.1, w: 1.0, w2: 1.1}, "detuned", groups=[("x1", "x2"), ("y1", "y2")])
-    with pytest.raises(ModelError, match="disjoint pairs"):
+    with pytest.raises(ModelError, match="disjoint lists"):
         build_system(states, f, {c: 0.1, w: 1.0, w2: 1.1}, "bad", groups=[("x1", "zz")])
 
 
