@@ -434,19 +434,19 @@ def _per_member(name: str, value, size: int, low: int, high: int) -> list[int]:
     return [check_integer(f"{name}[{i}]", v, low=low, high=high) for i, v in enumerate(values)]
 
 
-def _members(system, params_list, n, transverse, groups, x0, Q0=None) -> tuple[list[_Member], np.ndarray | None]:
-    """The checked members of a batch and the swap permutation (None without transverse members);
-    ``Q0``: None or one (n_states, k + n) array of tangent columns per member."""
+def _members(system, params_list, n, transverse, groups, x0, Q0=None) -> tuple[list[_Member], np.ndarray | None, int]:
+    """The checked members of a batch, the swap permutation (None without transverse members) and
+    its order (the number of subsystems); ``Q0``: None or one (n_states, k + n) array of tangent
+    columns per member."""
     size, names = len(params_list), system.state_names
     ks = _per_member("transverse", transverse, size, 0, system.n_states)
     perm = Bs = Ba = None
+    order = 2
     if any(ks):
         if not check_groups(names, groups):
             raise StateError("transverse exponents need at least one group")
-        if group_order(names, groups) != 2:
-            raise StateError(f"batched transverse exponents need two subsystems (the compiled lanes project with "
-                             f"the I/II swap); got groups of {group_order(names, groups)}: use transverse_exponents")
         perm = np.ascontiguousarray(swap_permutation(names, groups), dtype=np.int64)
+        order = group_order(names, groups)
         Bs, Ba = symmetry_bases(names, groups)
     ns = _per_member("n", n, size, 1, system.n_states)
     many = np.ndim(x0) == 2 or (isinstance(x0, (list, tuple)) and len(x0) > 0
@@ -467,7 +467,7 @@ def _members(system, params_list, n, transverse, groups, x0, Q0=None) -> tuple[l
             if not is_equivariant(system, p, groups):
                 raise ParameterError(f"member {i}: the subsystems are not identical at these parameters "
                                      f"(f(Px) != P f(x)); transverse exponents need equal I and II parameters")
-            x[:] = 0.5 * (x + x[perm])
+            x[:] = orbit_average(x, perm, order)
             q = np.hstack([Ba[:, :k], Bs[:, :nn]])
         else:
             q = np.eye(system.n_states)[:, :nn]
@@ -478,10 +478,10 @@ def _members(system, params_list, n, transverse, groups, x0, Q0=None) -> tuple[l
                                  f"(transverse then in-manifold columns, as a result's Q_final)")
             q = given.copy()
         members.append(_Member(p, x, q, nn, k))
-    return members, perm
+    return members, perm, order
 
 
-def _transients(system, members: list[_Member], h: float, n_tr: int, perm) -> None:
+def _transients(system, members: list[_Member], h: float, n_tr: int, perm, order: int = 2) -> None:
     """The state alone to step n_tr (in lanes when the system has them), then transverse
     members projected on the manifold again."""
     if n_tr and system.batched:
@@ -506,7 +506,7 @@ def _transients(system, members: list[_Member], h: float, n_tr: int, perm) -> No
             _transient(system, mem.x, mem.p, h, n_tr)
     for mem in members:
         if mem.k:
-            mem.x[:] = 0.5 * (mem.x + mem.x[perm])
+            mem.x[:] = orbit_average(mem.x, perm, order)
 
 
 def _lanes_block(system, members: list[_Member], idx: list[int], h: float, nsteps: int, m: int, blocks: int,
@@ -539,24 +539,26 @@ def _lanes_block(system, members: list[_Member], idx: list[int], h: float, nstep
                 Q[:members[i].Q0.shape[1], :, b].T.copy()) for b, i in enumerate(idx)}
 
 
-def _scalar_member(system, mem: _Member, h: float, nsteps: int, m: int, blocks: int, t0: float, perm) -> tuple:
+def _scalar_member(system, mem: _Member, h: float, nsteps: int, m: int, blocks: int, t0: float, perm,
+                   order: int = 2) -> tuple:
     """One member through :func:`_benettin` (the compiled scalar loop, or Python on CasADi's VM)."""
     N, ncol = system.n_states, mem.Q0.shape[1]
     Q = np.zeros((N, N))
     Q[:, :ncol] = mem.Q0
     x = mem.x.copy()
     parts = _benettin(system, mem.p, x, Q, h, nsteps, m, mem.split, ncol, perm=perm if mem.k else None,
-                      blocks=blocks, t0=t0, quiet=True)
+                      blocks=blocks, t0=t0, quiet=True, order=order)
     return parts, x, Q[:, :ncol].copy()
 
 
 def _run_members(system, members: list[_Member], h: float, nsteps: int, m: int, blocks: int, t0: float, perm,
-                 quiet) -> dict[int, tuple]:
+                 quiet, order: int = 2) -> dict[int, tuple]:
     """Every member's :func:`_benettin` parts and final state: blocks of ``system.lanes`` members
-    in the lanes loop on all cores, or member by member without it.  A block of one member runs
-    the scalar compiled loop instead (a padded block costs ~1.7x that for one member)."""
-    if not system.batched:
-        return {i: _scalar_member(system, mem, h, nsteps, m, blocks, t0, perm) for i, mem in enumerate(members)}
+    in the lanes loop on all cores, or member by member without it (or with transverse members of
+    more than two subsystems, ``order`` > 2: the lanes project with a swap).  A block of one member
+    runs the scalar compiled loop instead (a padded block costs ~1.7x that for one member)."""
+    if not system.batched or (perm is not None and order > 2):
+        return {i: _scalar_member(system, mem, h, nsteps, m, blocks, t0, perm, order) for i, mem in enumerate(members)}
     W = system.lanes
     chunks = [list(range(i, min(i + W, len(members)))) for i in range(0, len(members), W)]
 
@@ -639,9 +641,9 @@ def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | S
         return []
     n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every, blocks)
     groups = system.groups if groups is None else groups
-    members, perm = _members(system, params_list, n, transverse, groups, x0, Q0)
-    _transients(system, members, h, n_tr, perm)
-    done = _run_members(system, members, h, nsteps, m, blocks, n_tr * h, perm, quiet)
+    members, perm, order = _members(system, params_list, n, transverse, groups, x0, Q0)
+    _transients(system, members, h, n_tr, perm, order)
+    done = _run_members(system, members, h, nsteps, m, blocks, n_tr * h, perm, quiet, order)
     out = []
     for i, mem in enumerate(members):
         parts, x, q = done[i]

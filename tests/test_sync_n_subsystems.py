@@ -8,7 +8,7 @@ import sympy as sp
 
 from derivation.codegen import build_system
 from stickslip.errors import ModelError, StateError
-from stickslip.lyapunov import transverse_exponents
+from stickslip.lyapunov import largest_exponents_batch, transverse_exponents
 from stickslip.symmetry import (check_groups, group_order, is_equivariant, orbit_average, orbit_deviation,
                                 swap_permutation, symmetry_bases, sync_error)
 
@@ -103,3 +103,14 @@ def test_three_member_groups():
     assert sync_error(names, groups, x[None, :])[0] == pytest.approx(np.sqrt(1.0 + 25.0))
     with pytest.raises(StateError, match="the same number"):
         check_groups(names, [["a1", "a2", "a3"], ["c", "a1"]][::-1] + [["a2"]])
+
+
+def test_batched_transverse_exponents_of_three_subsystems_match_the_single_run(chain):
+    """Members of more than two subsystems run the same loop one by one: bit-identical exponents."""
+    p = chain.check_parameters(None)
+    kw = dict(t_transient=1.0, t_end=200.0, h=0.05, renorm_every=1.0, quiet=True)
+    one = transverse_exponents(chain, p, n=2, **kw)
+    batch = largest_exponents_batch(chain, [p, p], n=2, transverse=2, **kw)
+    for res in batch:
+        assert np.array_equal(res.exponents, one.exponents)
+        assert np.array_equal(res.tangential.exponents, one.tangential.exponents)
