@@ -525,8 +525,9 @@ def _swap_groups(states, rhs, groups) -> list[list[str]] | None:
     """``groups`` as lists of state names, checked: known, disjoint, the same size (one state per
     subsystem), and for pairs f(P x) = P f(x) for the swap P they define (identical subsystems);
     for more members the synchronous manifold (all members equal) is invariant and so is its
-    transverse subspace under the Jacobian there (what transverse exponents need: a chain's ends
-    have one neighbour, so no permutation of all subsystems commutes with f)."""
+    transverse subspace under the Jacobian there (J block-diagonal in the in-phase / transverse
+    split, as the swap makes it for two; a chain's ends have one neighbour, so no permutation of
+    all subsystems commutes with f)."""
     if groups is None:
         return None
     names = [s.name for s in states]

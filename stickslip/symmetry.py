@@ -109,8 +109,9 @@ def is_equivariant(system, p, groups=None, tol: float = 1e-9, samples: int = 4) 
     Two subsystems: f(P x) = P f(x) for the swap P.  More (a chain, whose ends have one
     neighbour: no permutation of all of them commutes with f): the synchronous manifold is
     invariant, f(x) = Π f(x) for x = Π x (Π the orbit average), and so is its transverse
-    subspace under the Jacobian there, B_s^T J B_a = 0 (what the in-phase / transverse split and
-    the transverse exponents need)."""
+    subspace under the Jacobian there, B_s^T J B_a = 0: J block-diagonal in (B_s, B_a), as the
+    swap's equivariance makes it for two (symmetric couplings; invariance alone would already
+    define transverse exponents, this keeps the check as strict as "identical subsystems")."""
     groups = system.groups if groups is None else groups
     perm = swap_permutation(system.state_names, groups)
     order = group_order(system.state_names, groups)
