@@ -63,12 +63,17 @@ def swap_permutation(names: Sequence[str], groups) -> np.ndarray:
 
 def orbit_average(v: np.ndarray, perm: np.ndarray, order: int) -> np.ndarray:
     """(v + P v + ... + P^(order-1) v) / order along axis 0: the projection on the synchronous
-    manifold (for two subsystems (v + P v) / 2)."""
+    manifold (for two subsystems (v + P v) / 2).  Every member gets the value of its group's
+    first (lowest-index) member, so the members are exactly equal (sums in another order round
+    differently)."""
     total, shifted = v.copy(), v
+    first, cur = np.arange(len(perm)), np.arange(len(perm))
     for _ in range(order - 1):
         shifted = shifted[perm]
         total = total + shifted
-    return total / order
+        cur = perm[cur]
+        first = np.minimum(first, cur)
+    return (total / order)[first]
 
 
 def orbit_deviation(v: np.ndarray, perm: np.ndarray, order: int) -> np.ndarray:

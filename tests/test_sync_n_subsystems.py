@@ -96,6 +96,8 @@ def test_three_member_groups():
     assert perm.tolist() == [1, 2, 0, 3] and group_order(names, groups) == 3
     x = np.array([1.0, 2.0, 6.0, 5.0])
     np.testing.assert_allclose(orbit_average(x, perm, 3), [3.0, 3.0, 3.0, 5.0])
+    r = orbit_average(np.random.default_rng(2).normal(size=(4, 50)), perm, 3)
+    assert np.array_equal(r[0], r[1]) and np.array_equal(r[0], r[2])  # exactly synchronous
     np.testing.assert_allclose(orbit_deviation(x, perm, 3), [-2.0, -1.0, 3.0, 0.0])
     Bs, Ba = symmetry_bases(names, groups)
     np.testing.assert_allclose(np.hstack([Bs, Ba]).T @ np.hstack([Bs, Ba]), np.eye(4), atol=1e-15)
