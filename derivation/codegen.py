@@ -86,17 +86,40 @@ def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
     if unknown:
         raise ModelError(f"no default value for parameter(s) {unknown}")
     labels = [s.label for s in system.model.subsystems]
-    per = len(system.states) // len(labels)
-    groups = None
-    if len(labels) == 2:
-        names = system.state_names
-        groups = [[names[i], names[i + per // 2]] for i in range(per // 2)]
-        groups += [[names[len(names) // 2 + i], names[len(names) // 2 + i + per // 2]]
-                   for i in range(per // 2)]
-    return OdeSpec(system.states, system.velocities + acc, params,
+    rhs = system.velocities + acc
+    return OdeSpec(system.states, rhs, params,
                    {p.name: float(vals[p.name]) for p in params}, len(system.positions),
                    f"{len(labels)} coupled 4-DOF stick-slip systems (paper eq. 34, laws eqs. 35-38)",
-                   groups, tuple(p.name for p in laws.positive))
+                   synchronous_groups(system, rhs), tuple(p.name for p in laws.positive))
+
+
+def synchronous_groups(system: DimensionlessSystem, rhs: list[sp.Expr]) -> list[list[str]] | None:
+    """The synchronisation groups of n >= 2 subsystems: one per state role, its members one per
+    subsystem (``[X_I1, X_II1, X_III1]``, ...), so the synchronous manifold is x_I = x_II = ...
+
+    Checked symbolically: with every subsystem's states set to subsystem I's and subsystem j's
+    coefficients to I's (identical subsystems, :func:`derivation.nondim.to_first_subsystem`),
+    dx_j/dtau equals dx_I/dtau, i.e. the manifold is invariant (the couplings k_j (phi_m - phi_j)
+    of eq. (34) vanish on it, whatever the chain's k).  None for n = 1 or when the check fails
+    (extra forces that are not the same on every subsystem)."""
+    from .nondim import to_first_subsystem
+
+    n = len(system.model.subsystems)
+    if n < 2:
+        return None
+    per = len(system.positions) // n
+    npos = len(system.positions)
+    index = [[part + j * per + i for j in range(n)] for part in (0, npos) for i in range(per)]
+    on_manifold = {}
+    for j in range(1, n):
+        on_manifold.update({s: t for s, t in to_first_subsystem(system, j).items() if s in system.states})
+    for j in range(1, n):
+        same = {**to_first_subsystem(system, j), **on_manifold}
+        for g in index:
+            if sp.expand(rhs[g[j]].xreplace(same) - rhs[g[0]].xreplace(on_manifold)) != 0:
+                return None
+    names = system.state_names
+    return [[names[i] for i in g] for g in index]
 
 
 _PAPER_NAME = re.compile(r"[a-e]_[IVX]+\d|k_[IVX]+(_[IVX]+)?")
@@ -320,7 +343,8 @@ def _inputs_hash(build: dict) -> str:
 
 def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | None = None,
           extra_parameters: tuple = (), defaults: Mapping[str, float] | None = None,
-          names: Mapping[str, str] | None = None) -> tuple[DimensionlessSystem, OdeSpec]:
+          names: Mapping[str, str] | None = None,
+          groups: Mapping[str, object] | None = None) -> tuple[DimensionlessSystem, OdeSpec]:
     """Build the model (``build_model``), derive it (eqs. 1, 34) and make its OdeSpec.
 
     Parameters
@@ -333,7 +357,8 @@ def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | N
         ``extra_forces(model) -> {coordinate: generalised force}`` added to eq. (3)'s Q, e.g.
         viscous damping ``-c_j dx_j2/dt`` on ``x_j2``; its physical symbols go in
         ``extra_parameters``.  The dimensionless groups they create are found as
-        ``p_<equation state>_<term state>`` (``p_X_I2_dX_I2``).
+        ``p_<equation state>_<term monomial>`` (``p_X_I2_dX_I2``, ``p_phi_I_phi_I_pow3``) unless
+        ``groups`` declares them.
     extra_parameters : tuple of sympy.Symbol
         The physical parameters of ``extra_forces`` (inputs of ``from_physical``).
     defaults : mapping str -> float, optional
@@ -341,19 +366,28 @@ def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | N
     names : mapping str -> str, optional
         Readable names for found coefficients, ``{"p_X_I2_dX_I2": "zeta_I"}``
         (:func:`derivation.nondim.rename_coefficients`).
+    groups : mapping str -> sympy.Expr or str, optional
+        Declared dimensionless groups in physical parameters, ``{"kappa": "k_c/k_s"}``: found
+        groups that are rational multiples of one (alone or times a named group such as k_I) are
+        written with it (:func:`derivation.nondim.declare_groups`); give its value in ``defaults``.
 
     Returns
     -------
     (DimensionlessSystem, OdeSpec)
         Defaults otherwise: section 4's values, k = 0.1 (ours), V0 = 0.002.
+
+    Raises
+    ------
+    stickslip.errors.ModelError
+        Listing at once every coefficient with no default (and its definition).
     """
     from .lagrange import lagrange_equations
     from .model import build_model
-    from .nondim import nondimensionalise
+    from .nondim import declare_groups, nondimensionalise
 
     system = nondimensionalise(lagrange_equations(
         build_model(n, extra_forces=extra_forces, extra_parameters=tuple(extra_parameters))))
-    system = rename_coefficients(system, names or {})
+    system = rename_coefficients(declare_groups(system, groups or {}), names or {})
     return system, paper_spec(system, laws, defaults=_coefficient_defaults(system, defaults))
 
 
@@ -363,7 +397,7 @@ def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, fl
     from .paper import section4_value
 
     given = dict(defaults or {})
-    values = {}
+    values, missing = {}, []
     for name in list(system.coefficients) + list(system.belt_speeds):
         if name in given:
             values[name] = given.pop(name)
@@ -375,29 +409,38 @@ def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, fl
             try:
                 values[name] = section4_value(name)
             except KeyError:
-                raise ModelError(f"coefficient {name} has no default: pass defaults={{{name!r}: ...}}") from None
+                missing.append(name)
+    if missing:
+        what = "; ".join(f"{m} = {system.coefficients[m].definition}" for m in missing)
+        raise ModelError(f"{len(missing)} coefficient(s) have no default: {what}. Pass defaults={{"
+                         + ", ".join(f"{m!r}: ..." for m in missing) + "} (or declare the groups they share: "
+                         "groups={'kappa': <expression in physical parameters>})")
     values.update(given)
     return values
 
 
 def _build_record(n: int, laws: Laws | None, extra_forces: ExtraForces | None, extra_parameters: tuple,
-                  defaults: Mapping | None, names: Mapping | None, system: DimensionlessSystem) -> dict:
-    """``manifest["build"]``: the options as data; ``rebuildable`` when the command line can
-    rebuild them (no Python-defined laws or forces)."""
+                  defaults: Mapping | None, names: Mapping | None, system: DimensionlessSystem,
+                  groups: Mapping | None = None) -> dict:
+    """``manifest["build"]``: the options as data (``groups`` only when declared); ``rebuildable``
+    when the command line can rebuild them (no Python-defined laws, forces or groups)."""
     v, c = sp.Symbol("v", real=True), sp.Symbol("n", real=True)
     law = None if laws is None else {"friction": str(laws.friction(v)), "contact": str(laws.contact(c)),
                                      "parameters": {p.name: float(x) for p, x in laws.parameters.items()}}
     forces = None if extra_forces is None else {str(q): str(f) for q, f in extra_forces(system.model).items()}
-    return {"generator": "derivation.codegen.derive", "n": n, "laws": law, "extra_forces": forces,
-            "extra_parameters": [str(p) for p in extra_parameters],
-            "defaults": None if defaults is None else {k: float(x) for k, x in defaults.items()},
-            "names": None if names is None else dict(names),
-            "rebuildable": laws is None and extra_forces is None and not extra_parameters}
+    record = {"generator": "derivation.codegen.derive", "n": n, "laws": law, "extra_forces": forces,
+              "extra_parameters": [str(p) for p in extra_parameters],
+              "defaults": None if defaults is None else {k: float(x) for k, x in defaults.items()},
+              "names": None if names is None else dict(names),
+              "rebuildable": laws is None and extra_forces is None and not extra_parameters and not groups}
+    if groups:
+        record["groups"] = {k: str(v) for k, v in groups.items()}
+    return record
 
 
 def derive(out: str | Path, n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | None = None,
            extra_parameters: tuple = (), defaults: Mapping[str, float] | None = None,
-           names: Mapping[str, str] | None = None) -> Path:
+           names: Mapping[str, str] | None = None, groups: Mapping[str, object] | None = None) -> Path:
     """Derive the model (see :func:`build`, same options) and write it to the folder ``out``.
 
     ``derive(out)`` is the packaged paper model.  ``out`` may be new, empty or a generated
@@ -406,11 +449,11 @@ def derive(out: str | Path, n: int = 2, *, laws: Laws | None = None, extra_force
     """
     check_target(Path(out))  # fail before the derivation's work
     system, spec = build(n, laws=laws, extra_forces=extra_forces, extra_parameters=extra_parameters,
-                         defaults=defaults, names=names)
+                         defaults=defaults, names=names, groups=groups)
     definitions = {c.name: str(c.definition) for c in system.coefficients.values()}
     definitions.update({c.name: str(c.definition) for c in system.belt_speeds.values()})
     fun, phys, targets = physical_function(system, spec)
-    record = _build_record(n, laws, extra_forces, tuple(extra_parameters), defaults, names, system)
+    record = _build_record(n, laws, extra_forces, tuple(extra_parameters), defaults, names, system, groups)
     dry, dry_info = nonsmooth_functions(system, laws or stribeck_tanh(), spec.parameters, CASADI_MODULES)
     return write(spec, Path(out), _inputs_hash(record), definitions, {"from_physical": fun, **dry},
                  {"physical_parameters": phys, "from_physical_outputs": targets, "nonsmooth": dry_info},
@@ -446,10 +489,12 @@ def build_system(states, rhs, parameters, description: str = "user model", group
         The parameters (none also a state) with their finite default values.
     description : str
         Shown in the System's repr and manifest.
-    groups : sequence of (name, name) pairs, optional
-        States of two identical subsystems that the swap exchanges (e.g. ``[("x1", "x2"), ("y1",
-        "y2")]``); the right-hand side must commute with the swap (checked symbolically).  Enables
-        the synchronisation tools (sync error, in-/anti-phase splits, transverse exponents).
+    groups : sequence of sequences of names, optional
+        Equivalent states of identical subsystems, one per subsystem: pairs the swap exchanges (e.g.
+        ``[("x1", "x2"), ("y1", "y2")]``; the right-hand side must commute with the swap), or
+        n-tuples (``[("x1", "x2", "x3"), ...]``; the synchronous manifold and its transverse subspace
+        must be invariant), checked symbolically.  Enables the synchronisation tools (sync error,
+        in-/anti-phase splits, transverse exponents).
 
     Returns
     -------
@@ -477,24 +522,63 @@ def build_system(states, rhs, parameters, description: str = "user model", group
 
 
 def _swap_groups(states, rhs, groups) -> list[list[str]] | None:
-    """``groups`` as lists of state names, checked: known, disjoint pairs, and f(P x) = P f(x) for
-    the swap P they define (identical subsystems)."""
+    """``groups`` as lists of state names, checked: known, disjoint, the same size (one state per
+    subsystem), and for pairs f(P x) = P f(x) for the swap P they define (identical subsystems);
+    for more members the synchronous manifold (all members equal) is invariant and so is its
+    transverse subspace under the Jacobian there (J block-diagonal in the in-phase / transverse
+    split, as the swap makes it for two; a chain's ends have one neighbour, so no permutation of
+    all subsystems commutes with f)."""
     if groups is None:
         return None
     names = [s.name for s in states]
-    pairs = [[str(a), str(b)] for a, b in groups]
-    flat = [n for g in pairs for n in g]
-    if not pairs or any(n not in names for n in flat) or len(set(flat)) != len(flat):
-        raise ModelError(f"groups must be disjoint pairs of state names from {names}; got {groups!r}")
+    lists = [[str(a) for a in g] for g in groups]
+    flat = [n for g in lists for n in g]
+    if (not lists or any(len(g) < 2 or len(g) != len(lists[0]) for g in lists) or any(n not in names for n in flat)
+            or len(set(flat)) != len(flat)):
+        raise ModelError(f"groups must be disjoint lists of state names from {names}, one per subsystem and the "
+                         f"same number (>= 2) in each; got {groups!r}")
+    index = [[names.index(n) for n in g] for g in lists]
+    if len(lists[0]) == 2:
+        _check_swap(states, rhs, index, lists)
+    else:
+        _check_manifold(states, rhs, index, lists)
+    return lists
+
+
+def _check_swap(states, rhs, index, pairs) -> None:
+    """f(P x) = P f(x) symbolically for the swap P of the pairs ``index``."""
+    names = [s.name for s in states]
     perm = list(range(len(states)))
-    for a, b in pairs:
-        perm[names.index(a)], perm[names.index(b)] = names.index(b), names.index(a)
+    for a, b in index:
+        perm[a], perm[b] = b, a
     swap = {states[i]: states[perm[i]] for i in range(len(states))}
     for i, f in enumerate(rhs):
         if sp.expand(f.subs(swap, simultaneous=True) - rhs[perm[i]]) != 0:
             raise ModelError(f"groups {pairs}: the right-hand side does not commute with the swap (d{names[i]}/dt "
                              f"swapped is not d{names[perm[i]]}/dt); the subsystems are not identical")
-    return pairs
+
+
+def _check_manifold(states, rhs, index, lists) -> None:
+    """On x_member = x_first (every group): f_member = f_first, and the Jacobian maps each Helmert
+    contrast (1, .., 1, -k, 0, ..) of a group's members to a vector whose members sum to zero."""
+    on = {states[i]: states[g[0]] for g in index for i in g[1:]}
+    f = [e.xreplace(on) for e in rhs]
+    for g, names in zip(index, lists):
+        for i, name in zip(g[1:], names[1:]):
+            if sp.expand(f[i] - f[g[0]]) != 0:
+                raise ModelError(f"groups {lists}: d{name}/dt is not d{names[0]}/dt on the synchronous manifold "
+                                 f"(all members equal); the subsystems are not identical")
+    J = sp.Matrix(rhs).jacobian(states).xreplace(on)
+    for g in index:
+        for k in range(1, len(g)):
+            w = sp.zeros(len(states), 1)
+            for i in g[:k]:
+                w[i] = 1
+            w[g[k]] = -k
+            Jw = J * w
+            if any(sp.expand(sum(Jw[i] for i in h)) != 0 for h in index):
+                raise ModelError(f"groups {lists}: the Jacobian on the synchronous manifold does not keep its "
+                                 f"transverse subspace (the couplings are not symmetric)")
 
 
 def diff_folders(a: Path, b: Path) -> list[str]:
