@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.2.0"
-
 #: public name -> module that defines it
 _API = {
     "System": "system", "Parameters": "params", "PhysicalParameters": "params", "Trajectory": "trajectory",
@@ -47,7 +45,21 @@ _API = {
 __all__ = sorted(_API) + ["__version__"]
 
 
+def _version() -> str:
+    """The installed distribution's version (``pyproject.toml``'s, through importlib.metadata);
+    ``"unknown"`` when ``stickslip`` is imported from a source tree that was never installed."""
+    from importlib import metadata  # here, not at the top: it costs ~30 ms, the package import ~2 ms
+
+    try:
+        return metadata.version("stickslip")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
 def __getattr__(name: str):
+    if name == "__version__":
+        globals()[name] = _version()
+        return globals()[name]
     if name not in _API:
         raise AttributeError(f"module 'stickslip' has no attribute {name!r}")
     module = importlib.import_module(f".{_API[name] or name}", __name__)

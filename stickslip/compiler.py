@@ -9,7 +9,6 @@ warning and built again.
 from __future__ import annotations
 
 import ctypes
-import fcntl
 import hashlib
 import json
 import os
@@ -18,13 +17,11 @@ import stat
 import subprocess
 import tempfile
 import warnings
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
-from .errors import CompileError
+from .errors import CompileError, OutputError
 from .paths import cache_dir
-from .support import mkdir_private, set_aside
+from .support import exclusive_lock, mkdir_private, set_aside
 
 FLAGS = ("-O3", "-fPIC", "-shared")
 #: In the time loops' flags where libmvec is used: GCC may then assume math functions leave errno
@@ -213,27 +210,16 @@ def build_library(source: Path, flags: tuple[str, ...] = FLAGS) -> Path:
     lib = folder / f"{source.stem}{'-lanes' if '-fopenmp-simd' in flags else ''}.so"
     stamp = lib.with_name(lib.name + ".sha256")
     try:
-        with _entry_lock(root / f"{key}.lock"):  # no other process between its stamp and library
+        with exclusive_lock(root / f"{key}.lock", mode=0o600):  # no other process between its stamp and library
             problem = _problem(lib, stamp, key)
             if problem not in (None, "absent"):
                 set_aside(folder, f"the cached library {lib.name} may not be loaded: {problem}", stacklevel=5)
                 private_folder(folder)
             if problem is not None:
                 _build(cc, source, flags, lib, stamp, key)
-    except OSError as exc:  # the cache vanished or filled up meanwhile
+    except (OSError, OutputError) as exc:  # the cache vanished or filled up meanwhile
         raise CompileError(f"compiling {source.name} into {folder} failed: {exc}") from None
     return lib
-
-
-@contextmanager
-def _entry_lock(path: Path) -> Iterator[None]:
-    """Wait for, then hold, an exclusive lock (``lockf``, per process) on the file ``path`` (0600)."""
-    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
-    try:
-        fcntl.lockf(fd, fcntl.LOCK_EX)
-        yield
-    finally:
-        os.close(fd)
 
 
 def load_library(source: Path, flags: tuple[str, ...] = FLAGS) -> tuple[Path, ctypes.CDLL]:

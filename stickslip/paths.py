@@ -8,6 +8,8 @@ import os
 from importlib import resources
 from pathlib import Path
 
+from platformdirs import user_cache_path
+
 
 def packaged_folder() -> Path:
     """The paper model's generated folder: package data ``stickslip.generated`` when installed,
@@ -19,8 +21,10 @@ def packaged_folder() -> Path:
 
 
 def cache_dir() -> Path:
-    """$STICKSLIP_CACHE, else $XDG_CACHE_HOME/stickslip, else ~/.cache/stickslip."""
+    """The compile and trust cache: ``$STICKSLIP_CACHE``, else the user's cache folder for
+    ``stickslip`` as platformdirs names it (Linux: ``$XDG_CACHE_HOME/stickslip``, else
+    ``~/.cache/stickslip``; macOS: ``~/Library/Caches/stickslip``; Windows:
+    ``%LOCALAPPDATA%\\stickslip\\Cache``).  Not created here."""
     if os.environ.get("STICKSLIP_CACHE"):
         return Path(os.environ["STICKSLIP_CACHE"])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "stickslip"
+    return user_cache_path("stickslip", appauthor=False)

@@ -9,7 +9,6 @@ and :func:`check_integer` are the one way a public function validates a scalar a
 from __future__ import annotations
 
 import dataclasses
-import fcntl
 import html
 import concurrent.futures as cf
 import importlib
@@ -30,6 +29,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
+from filelock import FileLock, Timeout
 from threadpoolctl import threadpool_limits
 
 from .errors import FileFormatError, OutputError, ParameterError
@@ -64,22 +64,38 @@ def atomic_path(path: str | Path, mode: int | None = None) -> Iterator[Path]:
 
 
 @contextmanager
-def exclusive_lock(path: str | Path, busy: str) -> Iterator[None]:
-    """Hold an exclusive OS lock on the file ``path`` (created), or raise OutputError ``busy`` at
-    once.  A POSIX record lock (``lockf``): it dies with the process holding it and is not
-    inherited by forked workers."""
+def exclusive_lock(path: str | Path, busy: str | None = None, *, mode: int = -1) -> Iterator[None]:
+    """Hold an exclusive OS lock on the file ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The lock file, created with permissions ``mode`` (-1: 0666 less the umask) if absent.
+    busy : str, optional
+        Raise OutputError ``busy`` at once when another process holds the lock; None: wait for it.
+    mode : int
+        Permission bits of a new lock file.
+
+    Notes
+    -----
+    A :class:`filelock.FileLock` (``flock`` on POSIX, ``msvcrt`` on Windows): the OS frees it when
+    the holding process dies, and filelock closes it in forked children, so a worker that outlives
+    its parent does not keep it.  OutputError naming ``path`` when its folder does not exist
+    (filelock would create it) or the file cannot be written.
+    """
+    if not Path(path).parent.is_dir():
+        raise OutputError(f"cannot write {path}: folder {Path(path).parent} does not exist")
+    lock = FileLock(path, timeout=-1 if busy is None else 0, mode=mode)
     try:
-        fh = open(path, "a")
+        lock.acquire()
+    except Timeout:
+        raise OutputError(busy) from None
     except OSError as exc:
         raise OutputError(f"cannot write {path}: {exc.strerror}") from None
     try:
-        try:
-            fcntl.lockf(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            raise OutputError(busy) from None
         yield
     finally:
-        fh.close()
+        lock.release()
 
 
 def make_folder(path: str | Path, *, private: bool = False) -> Path:

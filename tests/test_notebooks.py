@@ -1,6 +1,7 @@
 """The notebooks run top to bottom (small sizes: STICKSLIP_SMALL=1) and are committed without outputs."""
 from __future__ import annotations
 
+import ast
 from pathlib import Path
 
 import pytest
@@ -36,3 +37,18 @@ def test_notebook_runs(path, monkeypatch, tmp_path):
     assert not [o for o in outputs if o.get("output_type") == "error"]
     images = [o for o in outputs if "image/png" in o.get("data", {})]
     assert images or path.stem.startswith("01"), "the notebook shows no figure"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebooks_use_only_public_names(path):
+    """A notebook is an example for users: it imports no underscore name (private helpers change
+    without notice)."""
+    book = nbformat.read(path, as_version=4)
+    private = []
+    for cell in book.cells:
+        if cell.cell_type == "code":
+            for node in ast.walk(ast.parse(cell.source)):
+                if isinstance(node, (ast.Import, ast.ImportFrom)):
+                    names = [a.name for a in node.names] + [getattr(node, "module", None) or ""]
+                    private += [n for n in names if any(part.startswith("_") for part in n.split("."))]
+    assert private == [], f"{path.name} imports private names {private}"
