@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
+from scipy.optimize import brentq, linear_sum_assignment
 
 from .errors import ParameterError, StateError
 from .params import Parameters
@@ -381,7 +381,7 @@ class _Arclength:
 def _past_fold(system, params, param, last2, lo, hi, n, groups):
     """Continue by pseudo-arclength from the last two natural-parameter points (where Newton
     failed: a fold) until the branch leaves [lo, hi] or n more points.  Returns the new points
-    [(value, FixedPoint)], the folds found (refined by bisection on d lambda / ds), stop reason."""
+    [(value, FixedPoint)], the folds found (roots of d lambda / ds, :func:`_fold`), stop reason."""
     nq = system.n_positions or system.n_states
     arc = _Arclength(system, params, param)
     (va, fa), (vb, fb) = last2
@@ -407,26 +407,37 @@ def _past_fold(system, params, param, last2, lo, hi, n, groups):
     return pts, folds, f"{n} pseudo-arclength points reached at {param} = {y[-1]:.6g}"
 
 
+class _CorrectorFailed(Exception):
+    """The pseudo-arclength corrector found no point (ends a fold search)."""
+
+
 def _fold(system, arc: _Arclength, y, t, ds, param, groups, tol: float = 1e-10) -> dict:
-    """The fold between y and the point ds further along t: bisection on the sign of d lambda / ds."""
-    lo, hi, yf = 0.0, 1.0, y
-    while (hi - lo) * ds > tol:
-        mid = 0.5 * (lo + hi)
-        ym = arc.correct(y, t, mid * ds)
-        if ym is None:
-            break
-        yf = ym
-        if arc.tangent(ym, t)[-1] * t[-1] > 0:
-            lo = mid
-        else:
-            hi = mid
+    """The fold between y and the point ds further along t: the root in u of d lambda / ds at
+    ``arc.correct(y, t, u ds)``, by :func:`scipy.optimize.brentq` to ``tol`` in arclength (on
+    x' = mu - x^2: 5 corrections where bisection took 33, the fold's mu exact to round-off either
+    way; DESIGN.md, issue 22).  Not converged when the corrector fails: the last point found."""
+    seen = {}
+
+    def slope(u: float) -> float:
+        yu = arc.correct(y, t, u * ds)
+        if yu is None:
+            raise _CorrectorFailed
+        seen[u] = yu
+        return float(arc.tangent(yu, t)[-1] * t[-1])
+
+    try:
+        u, info = brentq(slope, 0.0, 1.0, xtol=tol / abs(ds), rtol=4 * np.finfo(float).eps,
+                         full_output=True, disp=False)
+        yf, converged = seen[u], info.converged  # brentq returns a point it evaluated
+    except (_CorrectorFailed, ValueError):  # ValueError: no sign change (the step's ends disagree)
+        yf, converged = (list(seen.values())[-1] if seen else y), False
     fp = _analyse(system, _full_state(system, yf[:-1]), arc.p(yf[-1]), 0.0, groups)
     key = None if fp.in_phase_eigenvalues is None else (
         "in-phase" if np.min(np.abs(fp.in_phase_eigenvalues)) < np.min(np.abs(fp.anti_phase_eigenvalues))
         else "anti-phase")
     return {"type": "fold", param: float(yf[-1]), "frequency": 0.0, "omega": 0.0, "subspace": key,
             "interval": [float(yf[-1]), float(yf[-1])], "crossing": 1, "frequencies": [0.0],
-            "converged": bool((hi - lo) * ds <= tol), "method": "pseudo-arclength"}
+            "converged": bool(converged), "method": "pseudo-arclength"}
 
 
 def _arclength_changes(points, param) -> list[dict]:
