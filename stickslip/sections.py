@@ -1,9 +1,9 @@
 """Poincaré sections: crossings of a hyperplane c . x = value, located to the integrator's order.
 
 Between two bracketing samples the motion is the cubic Hermite interpolant built from the
-samples and the right-hand side f there (error O(dt^4), like RK4 itself); the crossing is the
-root of the resulting cubic in the interval (safeguarded Newton), and the section point is the
-interpolant evaluated there.
+samples and the right-hand side f there (error O(dt^4), like RK4 itself; SciPy's
+CubicHermiteSpline); the crossing is the first root of the resulting cubic in the interval
+(``solve``), and the section point is the interpolant evaluated there.
 """
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.interpolate import CubicHermiteSpline
 
 from .errors import ParameterError, StateError
 from .runs import simulate
@@ -146,41 +147,19 @@ def _rhs_many(system, X: np.ndarray, p: np.ndarray) -> np.ndarray:
     return np.asarray(f(X.T, np.repeat(p[:, None], len(X), axis=1))).T.reshape(X.shape)
 
 
-def _hermite(y0, y1, f0, f1, dt, s):
-    s = s[..., None] if np.ndim(y0) > np.ndim(s) else s
-    s2, s3 = s * s, s * s * s
-    return ((2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * dt * f0
-            + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * dt * f1)
-
-
-def _cubic_roots(g0, g1, d0, d1, dt):
-    """Root s in [0, 1] of the Hermite cubic of g with g(0)=g0, g(1)=g1, g'=d*dt (vectorised):
-    Newton from the secant guess, kept inside a shrinking bracket (bisection fallback)."""
-    lo, hi = np.zeros_like(g0), np.ones_like(g0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(g1 != g0, g0 / (g0 - g1), 0.5)
-    s = np.clip(np.nan_to_num(s, nan=0.5), 0, 1)
-    a, b = d0 * dt, d1 * dt
-    # g(s) = c3 s^3 + c2 s^2 + c1 s + c0
-    c0, c1 = g0, a
-    c2 = -3 * g0 - 2 * a + 3 * g1 - b
-    c3 = 2 * g0 + a - 2 * g1 + b
-    sign0 = np.sign(g0)
-    for _ in range(60):
-        gs = ((c3 * s + c2) * s + c1) * s + c0
-        same = np.sign(gs) == sign0
-        lo = np.where(same, s, lo)
-        hi = np.where(same, hi, s)
-        ds = (3 * c3 * s + 2 * c2) * s + c1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            sn = s - gs / ds
-        bad = ~np.isfinite(sn) | (sn <= lo) | (sn >= hi)
-        sn = np.where(bad, 0.5 * (lo + hi), sn)
-        if np.all(np.abs(sn - s) <= 1e-15):
-            s = sn
-            break
-        s = sn
-    return s
+def _hermite_crossings(system, p, t, x, c, value, k) -> tuple[np.ndarray, np.ndarray]:
+    """Crossing times (K,) and points (K, n) of ``c . x = value`` in the intervals [t[k], t[k + 1]]
+    (each bracketing a sign change): the cubic Hermite interpolant of the samples and the
+    right-hand side f there (:class:`scipy.interpolate.CubicHermiteSpline`, on the bracketing
+    samples only), its first root at or after each t[k] (``solve``), evaluated there.  The same
+    times to the last bit as the safeguarded Newton this replaced (DESIGN.md, issue 22)."""
+    if len(k) == 0:
+        return np.zeros(0), np.zeros((0, x.shape[1]))
+    idx = np.unique(np.r_[k, k + 1])
+    f = _rhs_many(system, x[idx], p)
+    roots = np.sort(CubicHermiteSpline(t[idx], x[idx] @ c - value, f @ c).solve(0.0, extrapolate=False))
+    tc = roots[np.minimum(np.searchsorted(roots, t[k]), len(roots) - 1)]
+    return tc, CubicHermiteSpline(t[idx], x[idx], f)(tc)
 
 
 def _refine(system, p, y0, sigma, c, value, h, iterations: int = 4):
@@ -256,17 +235,13 @@ def poincare_section(source, plane, value: float = 0.0, direction: int = +1, sys
     k = np.flatnonzero(hit)
     if t_from is not None:
         k = k[t[k + 1] >= t_from]
-    y0, y1 = x[k], x[k + 1]
-    f0, f1 = _rhs_many(system, y0, p), _rhs_many(system, y1, p)
-    dt = (t[k + 1] - t[k])
-    s = _cubic_roots(a[k], b[k], f0 @ c, f1 @ c, dt)
-    pts = _hermite(y0, y1, f0, f1, dt[:, None], s[:, None]) if len(k) else np.zeros((0, x.shape[1]))
-    tc = t[k] + s * dt
+    tc, pts = _hermite_crossings(system, p, t, x, c, value, k)
     if refine and len(k):
+        y0, sig = x[k], tc - t[k]
         if traj.meta.get("method") == "cvodes":  # located by the integrator that made the run
-            sig, pts = locate_crossings(system, p, y0, s * dt, c, value, traj.meta["rtol"], traj.meta["atol"])
+            sig, pts = locate_crossings(system, p, y0, sig, c, value, traj.meta["rtol"], traj.meta["atol"])
         else:
-            sig, pts = _refine(system, p, y0, s * dt, c, value, float(traj.meta.get("h") or np.median(dt) / 10))
+            sig, pts = _refine(system, p, y0, sig, c, value, float(traj.meta.get("h") or np.median(t[k + 1] - t[k]) / 10))
         tc = t[k] + sig
     if t_from is not None:
         keep = tc >= t_from

@@ -188,3 +188,23 @@ def test_stick_slip_statistics(system):
     assert stick_slip_statistics(tr)["subsystems"]["I"] == a  # parameters from the metadata
     with pytest.raises(ParameterError, match="tol"):
         stick_slip_statistics(tr, p, tol=-1.0)
+
+
+def test_a_crossing_in_every_interval_gets_its_own_root(oscillator, osc_traj):
+    """Samples 2.3 tau apart (W dt = 3 rad): each interval brackets a crossing of x = 0, so
+    neighbouring intervals share their samples.  Each gets the root inside it (not its
+    neighbour's), and after refinement (RK4 from the left sample) every time is the closed form's
+    W t - ph = pi/2 + pi n to 1e-9."""
+    every = 230
+    coarse = Trajectory(osc_traj.t[::every], osc_traj.x[::every], osc_traj.names, dict(osc_traj.meta))
+    g = coarse["x"]
+    n_brackets = int(np.count_nonzero(np.sign(g[:-1]) != np.sign(g[1:])))
+    assert n_brackets >= 0.9 * (len(g) - 1)  # nearly every interval holds one
+    for refine in (False, True):
+        sec = poincare_section(coarse, "x", 0.0, direction=0, system=oscillator, refine=refine)
+        assert len(sec) == n_brackets
+        i = np.searchsorted(coarse.t, sec.t) - 1
+        assert np.all((coarse.t[i] <= sec.t) & (sec.t <= coarse.t[i + 1])) and len(np.unique(i)) == len(i)
+    ph = np.arctan2(X0[1] / W, X0[0])
+    phase = (W * sec.t - ph - np.pi / 2) / np.pi
+    assert np.abs(phase - np.round(phase)).max() * np.pi / W < 1e-9
