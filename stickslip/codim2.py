@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .equilibria import FixedPoint, fixed_points
+from .equilibria import FixedPoint, arclength_root, fixed_points
 from .errors import ConvergenceError, ParameterError
 from .orbits import first_lyapunov_coefficient, parameter_mask
 from .params import Parameters
@@ -342,30 +342,39 @@ class _Curve:
         return {"kappa": self.prob.kappa(y), "l1": self.l1(y), "counts": self.counts(y)}
 
     def events(self, y, t, c, ds, before: dict, after: dict) -> list[dict]:
-        """Codim-2 points between y and the next point (ds along t), each located by bisection."""
+        """Codim-2 points between y and the next point (ds along t): BT and Bautin as roots of the
+        continuous kappa and l1 (:func:`~stickslip.equilibria.arclength_root`), count changes by
+        bisection."""
         out = []
         if self.prob.kind == "hopf":
             for key, kind in (("kappa", "bogdanov_takens"), ("l1", "bautin")):
                 if before[key] * after[key] < 0:
-                    out.append(self.locate(y, t, c, ds, kind, lambda z, k=key, s=before[key] > 0: (self.observe_one(z, k) > 0) == s, None))
+                    yc, ok = arclength_root(lambda s: self.corrected(y + s * t, t, c),
+                                            lambda z, k=key: self.observe_one(z, k), ds, 1e-12 * max(ds, 1.0))
+                    out.append(self.special(y if yc is None else yc, kind, None, ok))
         for blk, n0 in before["counts"].items():
             if after["counts"][blk] != n0:
-                out.append(self.locate(y, t, c, ds, None, lambda z, b=blk, n=n0: self.counts(z)[b] == n, blk))
+                out.append(self.locate(y, t, c, ds, lambda z, b=blk, n=n0: self.counts(z)[b] == n, blk))
         return out
+
+    def corrected(self, y0, t, c):
+        """The corrected point from the predictor y0, or None where the corrector fails."""
+        got = _correct(self.prob, y0, t, self.W, c, self.opts)
+        return None if got is None else got[0]
 
     def observe_one(self, y, key):
         return self.prob.kappa(y) if key == "kappa" else self.l1(y, gated=False)
 
-    def locate(self, y, t, c, ds, kind, same, blk) -> dict:
-        """Bisection along the arclength on the indicator ``same`` (True on y's side)."""
+    def locate(self, y, t, c, ds, same, blk) -> dict:
+        """Bisection along the arclength on the count indicator ``same`` (True on y's side)."""
         lo, hi, ym = 0.0, ds, y
         yh = None
         for _ in range(40):
             mid = 0.5 * (lo + hi)
-            got = _correct(self.prob, y + mid * t, t, self.W, c, self.opts)
+            got = self.corrected(y + mid * t, t, c)
             if got is None:
                 break
-            ym = got[0]
+            ym = got
             if same(ym):
                 lo = mid
             else:
@@ -373,15 +382,16 @@ class _Curve:
             if hi - lo <= 1e-12 * max(ds, 1.0):
                 break
         yc = yh if yh is not None else ym
-        if kind is None:
-            kind = self.count_kind(yc, blk)
+        return self.special(yc, self.count_kind(yc, blk), blk, hi - lo <= 1e-9 * max(ds, 1.0))
+
+    def special(self, yc, kind, blk, converged) -> dict:
+        """The record of a codim-2 point at yc."""
         a, b = self.prob.names
         va, vb = self.prob.value(yc)
         kap = self.prob.kappa(yc)
         return {"type": kind, a: float(va), b: float(vb),
                 "omega": math.sqrt(kap) if kap > 0 else 0.0, "kappa": kap,
-                "l1": self.l1(yc), "other_block": blk,
-                "converged": bool(hi - lo <= 1e-9 * max(ds, 1.0))}
+                "l1": self.l1(yc), "other_block": blk, "converged": bool(converged)}
 
     def count_kind(self, y, blk) -> str:
         """The type of a count change in block ``blk``: from the other eigenvalue nearest the axis."""

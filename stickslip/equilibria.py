@@ -407,30 +407,57 @@ def _past_fold(system, params, param, last2, lo, hi, n, groups):
     return pts, folds, f"{n} pseudo-arclength points reached at {param} = {y[-1]:.6g}"
 
 
-class _CorrectorFailed(Exception):
-    """The pseudo-arclength corrector found no point (ends a fold search)."""
+class _Undefined(Exception):
+    """A test function along a step could not be evaluated (ends :func:`arclength_root`)."""
+
+
+def arclength_root(point, value, length: float, xtol: float) -> tuple[np.ndarray | None, bool]:
+    """Where a continuous test function changes sign along one continuation step, by
+    :func:`scipy.optimize.brentq` (the search of :func:`continuation`'s folds and of the codim-2
+    points of :mod:`stickslip.codim2`).
+
+    Parameters
+    ----------
+    point : callable
+        ``s -> y(s)``, the corrected point at arclength ``s`` along the step, or None where the
+        corrector fails.
+    value : callable
+        ``y -> float``, the test function, of opposite signs at s = 0 and s = ``length``.
+    length : float
+        The step's arclength.
+    xtol : float
+        Absolute tolerance in arclength.
+
+    Returns
+    -------
+    (y, converged)
+        The point at the root (one that brentq evaluated) and True; or, when the corrector fails,
+        the test function is not finite or has no sign change, the last point found (None if
+        none) and False.
+    """
+    seen = {}
+
+    def f(s: float) -> float:
+        y = point(s)
+        v = math.nan if y is None else float(value(y))
+        if not math.isfinite(v):
+            raise _Undefined
+        seen[s] = y
+        return v
+
+    try:
+        s, info = brentq(f, 0.0, length, xtol=xtol, rtol=4 * np.finfo(float).eps, full_output=True, disp=False)
+    except (_Undefined, ValueError):  # ValueError: the ends have the same sign
+        return (list(seen.values())[-1] if seen else None), False
+    return seen[s], bool(info.converged)
 
 
 def _fold(system, arc: _Arclength, y, t, ds, param, groups, tol: float = 1e-10) -> dict:
-    """The fold between y and the point ds further along t: the root in u of d lambda / ds at
-    ``arc.correct(y, t, u ds)``, by :func:`scipy.optimize.brentq` to ``tol`` in arclength (on
-    x' = mu - x^2: 5 corrections where bisection took 33, the fold's mu exact to round-off either
-    way; DESIGN.md, issue 22).  Not converged when the corrector fails: the last point found."""
-    seen = {}
-
-    def slope(u: float) -> float:
-        yu = arc.correct(y, t, u * ds)
-        if yu is None:
-            raise _CorrectorFailed
-        seen[u] = yu
-        return float(arc.tangent(yu, t)[-1] * t[-1])
-
-    try:
-        u, info = brentq(slope, 0.0, 1.0, xtol=tol / abs(ds), rtol=4 * np.finfo(float).eps,
-                         full_output=True, disp=False)
-        yf, converged = seen[u], info.converged  # brentq returns a point it evaluated
-    except (_CorrectorFailed, ValueError):  # ValueError: no sign change (the step's ends disagree)
-        yf, converged = (list(seen.values())[-1] if seen else y), False
+    """The fold between y and the point ds further along t: the root of d lambda / ds
+    (:func:`arclength_root`, to ``tol`` in arclength; on x' = mu - x^2: 5 corrections where
+    bisection took 33, the fold's mu exact to round-off either way; DESIGN.md, issue 22)."""
+    yf, converged = arclength_root(lambda s: arc.correct(y, t, s), lambda z: arc.tangent(z, t)[-1] * t[-1], ds, tol)
+    yf = y if yf is None else yf
     fp = _analyse(system, _full_state(system, yf[:-1]), arc.p(yf[-1]), 0.0, groups)
     key = None if fp.in_phase_eigenvalues is None else (
         "in-phase" if np.min(np.abs(fp.in_phase_eigenvalues)) < np.min(np.abs(fp.anti_phase_eigenvalues))

@@ -241,7 +241,8 @@ def poincare_section(source, plane, value: float = 0.0, direction: int = +1, sys
         if traj.meta.get("method") == "cvodes":  # located by the integrator that made the run
             sig, pts = locate_crossings(system, p, y0, sig, c, value, traj.meta["rtol"], traj.meta["atol"])
         else:
-            sig, pts = _refine(system, p, y0, sig, c, value, float(traj.meta.get("h") or np.median(t[k + 1] - t[k]) / 10))
+            h = float(traj.meta.get("h") or np.median(t[k + 1] - t[k]) / 10)
+            sig, pts = _refine(system, p, y0, sig, c, value, h)
         tc = t[k] + sig
     if t_from is not None:
         keep = tc >= t_from

@@ -305,3 +305,29 @@ def test_fold_of_cycles_born_at_the_bautin_point_sampled():
         br = cycles_from_hopf(s, P, "b1", -v2**2, bounds=(-v2**2 - 0.2, -v2**2 + 0.2), n_segments=1)
         folds = [q for q in br.bifurcations if q["type"] == "fold"]
         assert len(folds) == 1 and abs(folds[0]["b1"] - (-v2**2 - (v2 - 0.5) ** 2 / 4)) < 1e-6
+
+
+def test_the_bautin_point_takes_few_corrections(monkeypatch):
+    """The Bautin normal form above (closed form (b1, b2) = (-1/4, 1/2)): l1 is continuous along the
+    Hopf curve, so brentq finds its root in at most 8 corrector runs (bisection to the same 1e-12
+    took 36) and to 1e-10 of the closed form."""
+    from stickslip import codim2
+
+    x, y, b1, b2 = sp.symbols("x y b1 b2")
+    r2, mu, c = x**2 + y**2, b1 + b2**2, b2 - sp.Rational(1, 2)
+    s = build_system([x, y], [mu * x - y + c * x * r2 - x * r2**2, x + mu * y + c * y * r2 - y * r2**2],
+                     {b1: -1.0, b2: 0.0})
+    P = Parameters.defaults(s)
+    hopf = continuation(s, P, "b1", -1.0, 1.0, n=21, guess=[0.0, 0.0]).bifurcations[0]
+    calls, corrected = [0], codim2._Curve.corrected
+
+    def counting(self, *a):
+        calls[0] += 1
+        return corrected(self, *a)
+
+    monkeypatch.setattr(codim2._Curve, "corrected", counting)
+    r = continue_hopf(s, P, hopf, ("b1", "b2"), options=CurveOptions(bounds={"b1": (-3, 1), "b2": (-1.5, 1.5)}))
+    gh = [q for q in r.special if q["type"] == "bautin"]
+    assert len(gh) == 1 and gh[0]["converged"]
+    assert abs(gh[0]["b2"] - 0.5) < 1e-10 and abs(gh[0]["b1"] + 0.25) < 1e-10
+    assert 0 < calls[0] <= 8
