@@ -72,7 +72,8 @@ def exclusive_lock(path: str | Path, busy: str | None = None, *, mode: int = -1)
     path : str or Path
         The lock file, created with permissions ``mode`` (-1: 0666 less the umask) if absent.
     busy : str, optional
-        Raise OutputError ``busy`` at once when another process holds the lock; None: wait for it.
+        Raise OutputError ``busy`` at once when the lock is held (by another process, thread or
+        lock of this thread); None: wait for it.
     mode : int
         Permission bits of a new lock file.
 
