@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
+from scipy.optimize import brentq, linear_sum_assignment
 
 from .errors import ParameterError, StateError
 from .params import Parameters
@@ -381,7 +381,7 @@ class _Arclength:
 def _past_fold(system, params, param, last2, lo, hi, n, groups):
     """Continue by pseudo-arclength from the last two natural-parameter points (where Newton
     failed: a fold) until the branch leaves [lo, hi] or n more points.  Returns the new points
-    [(value, FixedPoint)], the folds found (refined by bisection on d lambda / ds), stop reason."""
+    [(value, FixedPoint)], the folds found (roots of d lambda / ds, :func:`_fold`), stop reason."""
     nq = system.n_positions or system.n_states
     arc = _Arclength(system, params, param)
     (va, fa), (vb, fb) = last2
@@ -407,26 +407,64 @@ def _past_fold(system, params, param, last2, lo, hi, n, groups):
     return pts, folds, f"{n} pseudo-arclength points reached at {param} = {y[-1]:.6g}"
 
 
+class _Undefined(Exception):
+    """A test function along a step could not be evaluated (ends :func:`arclength_root`)."""
+
+
+def arclength_root(point, value, length: float, xtol: float) -> tuple[np.ndarray | None, bool]:
+    """Where a continuous test function changes sign along one continuation step, by
+    :func:`scipy.optimize.brentq` (the search of :func:`continuation`'s folds and of the codim-2
+    points of :mod:`stickslip.codim2`).
+
+    Parameters
+    ----------
+    point : callable
+        ``s -> y(s)``, the corrected point at arclength ``s`` along the step, or None where the
+        corrector fails.
+    value : callable
+        ``y -> float``, the test function, of opposite signs at s = 0 and s = ``length``.
+    length : float
+        The step's arclength.
+    xtol : float
+        Absolute tolerance in arclength.
+
+    Returns
+    -------
+    (y, converged)
+        The point at the root (one that brentq evaluated) and True; or, when the corrector fails,
+        the test function is not finite or has no sign change, the last point found (None if
+        none) and False.
+    """
+    seen = {}
+
+    def f(s: float) -> float:
+        y = point(s)
+        v = math.nan if y is None else float(value(y))
+        if not math.isfinite(v):
+            raise _Undefined
+        seen[s] = y
+        return v
+
+    try:
+        s, info = brentq(f, 0.0, length, xtol=xtol, rtol=4 * np.finfo(float).eps, full_output=True, disp=False)
+    except (_Undefined, ValueError):  # ValueError: the ends have the same sign
+        return (list(seen.values())[-1] if seen else None), False
+    return seen[s], bool(info.converged)
+
+
 def _fold(system, arc: _Arclength, y, t, ds, param, groups, tol: float = 1e-10) -> dict:
-    """The fold between y and the point ds further along t: bisection on the sign of d lambda / ds."""
-    lo, hi, yf = 0.0, 1.0, y
-    while (hi - lo) * ds > tol:
-        mid = 0.5 * (lo + hi)
-        ym = arc.correct(y, t, mid * ds)
-        if ym is None:
-            break
-        yf = ym
-        if arc.tangent(ym, t)[-1] * t[-1] > 0:
-            lo = mid
-        else:
-            hi = mid
+    """The fold between y and the point ds further along t: the root of d lambda / ds
+    (:func:`arclength_root`, to ``tol`` in arclength; on x' = mu - x^2: 5 corrections where
+    bisection took 33, the fold's mu exact to round-off either way; DESIGN.md, issue 22)."""
+    yf, converged = arclength_root(lambda s: arc.correct(y, t, s), lambda z: arc.tangent(z, t)[-1] * t[-1], ds, tol)
+    yf = y if yf is None else yf
     fp = _analyse(system, _full_state(system, yf[:-1]), arc.p(yf[-1]), 0.0, groups)
     key = None if fp.in_phase_eigenvalues is None else (
         "in-phase" if np.min(np.abs(fp.in_phase_eigenvalues)) < np.min(np.abs(fp.anti_phase_eigenvalues))
         else "anti-phase")
     return {"type": "fold", param: float(yf[-1]), "frequency": 0.0, "omega": 0.0, "subspace": key,
             "interval": [float(yf[-1]), float(yf[-1])], "crossing": 1, "frequencies": [0.0],
-            "converged": bool((hi - lo) * ds <= tol), "method": "pseudo-arclength"}
+            "converged": bool(converged), "method": "pseudo-arclength"}
 
 
 def _arclength_changes(points, param) -> list[dict]:
