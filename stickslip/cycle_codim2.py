@@ -1,0 +1,355 @@
+"""Two-parameter continuation of cycle bifurcations: fold, period doubling, Neimark-Sacker, transverse loss.
+
+A codim-1 bifurcation of a periodic orbit located on a :class:`~stickslip.orbits.CycleBranch` is
+followed as a curve in two parameters (a, b).  Each point of the curve is found by re-locating
+the bifurcation on the cycle branch at one fixed parameter (Kuznetsov, *Elements of Applied
+Bifurcation Theory*, 3rd ed., sec. 10.3: the test-function approach, here with the test
+functions of :mod:`stickslip.orbits.branches`):
+
+* predictor: the secant through the last two points in the (a, b) plane, each parameter in units
+  of its range (``bounds``; log for ``log`` parameters), a step ``ds`` that grows by 1.5 after an
+  easy corrector and halves on a failure (the first step moves b alone);
+* corrector: the parameter that moves less along the secant is fixed at its predicted value (b,
+  unless the curve turns towards the b direction); the cycle of the previous point, with the other
+  parameter at its predicted value, is put back on the cycle branch in the hyperplane orthogonal
+  to that branch's tangent (multiple shooting, :mod:`stickslip.orbits.shooting`), and the test
+  function is solved = 0 along the branch's arclength s by Brent's method (bracketed by secant
+  steps from s = 0).  Away from a fold of the branch s is the free parameter up to a scale.
+
+Test functions: a fold of cycles, the free parameter's component of the branch tangent (it
+vanishes where the non-trivial multiplier is +1); a period doubling, ``|mu| - 1`` of the real
+negative multiplier nearest -1; a Neimark-Sacker point, ``|mu| - 1`` of the complex multiplier
+nearest the unit circle; the transverse loss of a synchronous cycle, the same of the anti-phase
+block's multiplier (+1: a symmetry-breaking branch point, -1, or a pair).  The curve ends at the
+box, after ``max_points``, when the corrector fails with the smallest step (``stopped`` says
+where), or when the critical multiplier is no longer of its kind (a complex pair meeting the real
+axis: a 1:1 or 1:2 resonance, a codim-2 point) or the cycle is gone (the end of the branch).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .codim2 import CurveOptions, _check_names
+from .errors import ParameterError
+from .orbits import CycleBranch, PeriodicOrbit, parameter_mask
+from .orbits.branches import _blocks, _Continuer, _crossing
+from .orbits.shooting import symmetric_split
+from .params import Parameters
+from .support import check_integer, html_pre
+
+#: CycleBranch bifurcation type -> which multiplier crosses (as in orbits.branches: 0 at +1, 1 at -1, 2 a pair)
+_CROSSING = {"branch_point": 0, "period_doubling": 1, "neimark_sacker": 2}
+#: the test function's root along the arclength, to this times (1 + |free parameter|)
+XTOL = 1e-10
+#: secant steps allowed to bracket the root before the corrector gives up
+MAX_BRACKET = 12
+
+
+@dataclass
+class CycleCurve:
+    """A curve of cycle bifurcations in two parameters.
+
+    ``kind``: "fold", "period_doubling", "neimark_sacker" or "branch_point"; ``subspace``: the
+    block of the critical multiplier ("in_phase", "anti_phase" or None; ``transverse`` when
+    "anti_phase"); ``values`` (N, 2): the two parameters; ``period`` (N,) (tau); ``multiplier``
+    (N,) complex: the critical multiplier (for a fold, the non-trivial one nearest +1, which sits
+    at 1 only to the square root of the residual, a double multiplier); ``test`` (N,): the test
+    function at each point (0 to the root's tolerance); ``fixed`` (N,): which parameter the
+    corrector held (0 or 1); ``stopped``: why each end stopped; ``seconds``: wall time;
+    ``orbits``: the critical cycle at each point."""
+
+    kind: str
+    subspace: str | None
+    names: tuple[str, str]
+    values: np.ndarray
+    period: np.ndarray
+    multiplier: np.ndarray
+    test: np.ndarray
+    fixed: np.ndarray
+    stopped: list[str]
+    seconds: float
+    orbits: list[PeriodicOrbit] = field(default_factory=list, repr=False)
+
+    @property
+    def transverse(self) -> bool:
+        return self.subspace == "anti_phase"
+
+    def __repr__(self) -> str:
+        a, b = self.names
+        block = {"in_phase": "in-phase", "anti_phase": "anti-phase (transverse)"}.get(self.subspace, "whole system")
+        lines = [f"CycleCurve: {self.kind} of cycles in ({a}, {b}), {block}, {len(self.values)} points, "
+                 f"{a} {self.values[:, 0].min():.6g} .. {self.values[:, 0].max():.6g}, {b} "
+                 f"{self.values[:, 1].min():.6g} .. {self.values[:, 1].max():.6g}, period "
+                 f"{self.period.min():.6g} .. {self.period.max():.6g}, {self.seconds:.1f} s"]
+        for i in sorted({0, len(self.values) - 1}):
+            mu = self.multiplier[i]
+            lines.append(f"  {a} = {self.values[i, 0]:.8g}, {b} = {self.values[i, 1]:.8g}, period "
+                         f"{self.period[i]:.6g}, multiplier {mu.real:.5f}{mu.imag:+.5f}j")
+        lines += [f"  end: {s}" for s in self.stopped]
+        return "\n".join(lines)
+
+    def _repr_html_(self) -> str:
+        return html_pre(repr(self))
+
+    def to_dict(self) -> dict:
+        """JSON-ready: both parameters, periods, multipliers as [re, im], the stop reasons."""
+        a, b = self.names
+        return {"kind": self.kind, "subspace": self.subspace, "transverse": self.transverse,
+                "names": list(self.names), a: self.values[:, 0].tolist(), b: self.values[:, 1].tolist(),
+                "period": self.period.tolist(), "multiplier": [[float(m.real), float(m.imag)] for m in self.multiplier],
+                "test": self.test.tolist(), "fixed": [self.names[int(i)] for i in self.fixed],
+                "stopped": self.stopped, "seconds": self.seconds}
+
+
+@dataclass
+class _Point:
+    """One solved point: the shooting unknowns z = (X, T, free), which parameter was free, both values."""
+
+    z: np.ndarray
+    free: int
+    ab: np.ndarray
+    orbit: PeriodicOrbit
+    test: float
+    DG: np.ndarray | None  # the shooting Jacobian in (X, T, free) at z (None: not computed)
+
+
+class _Lost(Exception):
+    """The cycle or its critical multiplier was lost while evaluating the test function (message: why)."""
+
+
+class _Problem:
+    """The two parameters, the test function and one corrector at a time."""
+
+    def __init__(self, system, params: Parameters, names, kind: str, key, orbit: PeriodicOrbit, opts: CurveOptions,
+                 groups) -> None:
+        self.system, self.params, self.names, self.kind, self.key = system, params, names, kind, key
+        self.opts, self.groups = opts, groups
+        self.m, self.h, self.n = len(orbit.segments), orbit.h, system.n_states
+        self.log = tuple(n in opts.log for n in names)
+        self.scale = []
+        for i, name in enumerate(names):
+            value = parameter_mask(params, name)[1]
+            if name in opts.bounds:
+                lo, hi = opts.bounds[name]
+                self.scale.append(math.log(hi / lo) if self.log[i] else hi - lo)
+            else:
+                self.scale.append(1.0 if self.log[i] else max(abs(value), 1e-3))
+
+    # -- coordinates of the (a, b) plane: each parameter in units of its range, log ones in log --
+    def to_u(self, ab) -> np.ndarray:
+        return np.array([(math.log(v) if lg else v) / s for v, lg, s in zip(ab, self.log, self.scale)])
+
+    def from_u(self, u) -> np.ndarray:
+        return np.array([math.exp(w * s) if lg else w * s for w, lg, s in zip(u, self.log, self.scale)])
+
+    def inside(self, ab) -> bool:
+        return all(self.opts.bounds[n][0] <= v <= self.opts.bounds[n][1]
+                   for n, v in zip(self.names, ab) if n in self.opts.bounds)
+
+    def where(self, ab) -> str:
+        return ", ".join(f"{n} = {v:.8g}" for n, v in zip(self.names, ab))
+
+    # -- the branch at one fixed parameter --
+    def continuer(self, fixed: int, ab, z) -> _Continuer:
+        """The cycle branch in the free parameter with names[fixed] = ab[fixed] (the other at ab too)."""
+        at = self.params.replace(**{self.names[0]: float(ab[0]), self.names[1]: float(ab[1])})
+        X, T = z[:-2].reshape(self.m, self.n), float(z[-2])
+        split = symmetric_split(self.system, at.vector(), X[0], self.groups)
+        return _Continuer(self.system, at, self.names[1 - fixed], self.m, self.h, self.opts.tol, T, split,
+                          self.groups)
+
+    def test(self, c: _Continuer, DG, orbit: PeriodicOrbit, t_ref) -> float:
+        """The test function: the tangent's parameter component (fold) or |mu| - 1 of the crossing."""
+        if self.kind == "fold":
+            return float(c.tangent(DG, t_ref)[-1])
+        if self.key not in _blocks(orbit):
+            return math.nan
+        return abs(_crossing(orbit, self.key, _CROSSING[self.kind])) - 1
+
+    def multiplier(self, orbit: PeriodicOrbit) -> complex:
+        """The critical multiplier (fold: the non-trivial one of its block nearest +1)."""
+        if self.kind != "fold":
+            return _crossing(orbit, self.key, _CROSSING[self.kind])
+        mu = _blocks(orbit)["in_phase" if orbit.synchronous else None]
+        mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
+        return complex(mu[int(np.argmin(np.abs(mu - 1)))])
+
+    def solve(self, prev: _Point, ab, fixed: int) -> _Point:
+        """The bifurcation at names[fixed] = ab[fixed], from the previous point's cycle with the free
+        parameter at ab[free]: projection onto the branch, then Brent's method along it (_Lost: why not)."""
+        free = 1 - fixed
+        z_prev = prev.z.copy()
+        z_prev[-1] = prev.ab[free]
+        DG = prev.DG
+        if prev.DG is None or prev.free != free:  # the Jacobian in the other parameter: one more tangent run
+            cp = self.continuer(fixed, prev.ab, z_prev)
+            steps = max(1, math.ceil(z_prev[-2] / (self.m * self.h)))
+            DG = cp.evaluate(z_prev, steps, cp.ref(z_prev), None)[1]
+        c = self.continuer(fixed, ab, z_prev)
+        t = np.linalg.svd(DG)[2][-1]
+        t /= math.sqrt(t @ (c.w * t))
+        z0 = z_prev.copy()
+        z0[-1] = ab[free]
+        sol = c.correct(z0, t, 0.0, c.ref(z0), None, maxiter=self.opts.max_iter)
+        if sol is None:
+            raise _Lost(f"no cycle converged near {self.where(ab)}")
+        zp, DGp, orbit = sol[:3]
+        tp = c.tangent(DGp, t)
+        ref = c.ref(zp)
+        got = {0.0: (zp, DGp, orbit)}
+
+        def g(s: float) -> float:
+            if s not in got:
+                sol = c.correct(zp, tp, s, ref, DGp, maxiter=self.opts.max_iter)
+                if sol is None:
+                    raise _Lost(f"the cycle was lost along the branch at {self.names[free]} "
+                                f"~ {zp[-1] + s * tp[-1]:.8g}, {self.where(ab)}")
+                got[s] = sol[:3]
+            value = self.test(c, got[s][1], got[s][2], tp)
+            if not math.isfinite(value):
+                raise _Lost(f"the {self.kind} multiplier is no longer there at {self.where(ab)}")
+            return value
+
+        lo, hi = _bracket(g, max(1e-3 * self.scale[free], 1e-9))
+        s = brentq(g, lo, hi, xtol=XTOL * (1 + abs(zp[-1])), maxiter=60)
+        g(s)
+        z, DGs, orbit = got[s]
+        ab_new = np.array(ab, float)
+        ab_new[free] = z[-1]
+        return _Point(z, free, ab_new, orbit, g(s), DGs)
+
+
+def _bracket(g, d: float) -> tuple[float, float]:
+    """An interval of s around 0 where g changes sign, by secant steps from (0, d) (overshooting by
+    1.2, each at most 8 times the previous): _Lost when none is found in MAX_BRACKET steps."""
+    s0, g0, s1 = 0.0, g(0.0), d
+    if g0 == 0:
+        return -d, d
+    g1 = g(s1)
+    for _ in range(MAX_BRACKET):
+        if g0 * g1 <= 0:
+            return min(s0, s1), max(s0, s1)
+        step = -1.2 * g1 * (s1 - s0) / (g1 - g0) if g1 != g0 else 8 * (s1 - s0)
+        step = math.copysign(min(abs(step), 8 * abs(s1 - s0)), step)
+        s0, g0, s1 = s1, g1, s1 + step
+        g1 = g(s1)
+    raise _Lost(f"the test function has no root near the prediction (last value {g1:.3g})")
+
+
+def _walk(prob: _Problem, start: _Point, direction: float) -> tuple[list[_Point], str]:
+    """One side of the curve: secant predictor in the scaled (a, b) plane, corrector at fixed parameter."""
+    opts = prob.opts
+    pts, ds, why = [start], opts.ds, ""
+    d = np.array([0.0, direction])
+    while len(pts) <= opts.max_points:
+        u = prob.to_u(pts[-1].ab)
+        if len(pts) > 1:
+            d = u - prob.to_u(pts[-2].ab)
+            d /= np.linalg.norm(d)
+        fixed = int(np.argmax(np.abs(d)))
+        pred = u + ds * d
+        try:
+            p = prob.solve(pts[-1], prob.from_u(pred), fixed)
+        except _Lost as exc:
+            p, why = None, str(exc)
+        if p is not None and np.linalg.norm(prob.to_u(p.ab) - pred) > ds:
+            p, why = None, f"the corrector moved farther than the step from {prob.where(prob.from_u(pred))}"
+        if p is None:
+            ds /= 2
+            if ds < opts.ds_min:
+                return pts, f"stopped at {prob.where(pts[-1].ab)} (step below ds_min): {why}"
+            continue
+        pts.append(p)
+        if not prob.inside(p.ab):
+            return pts, f"left the box at {prob.where(p.ab)}"
+        ds = min(1.5 * ds, opts.ds_max)
+    return pts, f"max_points={opts.max_points} reached at {prob.where(pts[-1].ab)}"
+
+
+def _start(system, params: Parameters, branch_point, names, kind):
+    """(record type, block key, orbit, params at the orbit) of ``branch_point = (branch, index)``."""
+    if not (isinstance(branch_point, tuple) and len(branch_point) == 2 and isinstance(branch_point[0], CycleBranch)):
+        raise ParameterError(f"branch_point={branch_point!r} is invalid; allowed: (CycleBranch, index of one of "
+                             f"its bifurcations)")
+    branch, index = branch_point
+    index = check_integer("index", index, low=0, high=len(branch.bifurcations) - 1)
+    rec, orbit = branch.bifurcations[index], branch.special[index]
+    if rec["type"] not in ("fold", *_CROSSING):
+        raise ParameterError(f"bifurcation {index} is a {rec['type']!r}; allowed: fold, {', '.join(_CROSSING)}")
+    if kind is not None and kind != rec["type"]:
+        raise ParameterError(f"kind={kind!r} but bifurcation {index} of the branch is a {rec['type']!r}")
+    if branch.param not in names:
+        raise ParameterError(f"the branch is in {branch.param!r}, not one of names={list(names)}")
+    at = params.replace(**{n: float(np.asarray(orbit.params)[parameter_mask(params, n)[0]][0]) for n in names})
+    differ = [n for n, u, v in zip(system.parameter_names, at.vector(), orbit.params) if not math.isclose(u, v)]
+    if differ:
+        raise ParameterError(f"params differ from the branch's at {differ}: give the parameters it was computed at")
+    return rec["type"], rec["subspace"], orbit, at
+
+
+def continue_cycle_bifurcation(system, params, branch_point: tuple[CycleBranch, int],
+                               names: tuple[str, str] = ("V0", "k"), *, kind: str | None = None,
+                               options: CurveOptions | None = None, groups=None) -> CycleCurve:
+    """Continue a fold, period doubling, Neimark-Sacker point or transverse-stability loss of a
+    cycle branch in two parameters.
+
+    Parameters
+    ----------
+    system : System
+    params : Parameters or dict
+        The parameters of the branch (the two continued ones are read off its cycle).
+    branch_point : (CycleBranch, int)
+        A branch of :func:`~stickslip.orbits.continue_orbit` or
+        :func:`~stickslip.orbits.cycles_from_hopf` and the index of one of its ``bifurcations``
+        ("fold", "period_doubling", "neimark_sacker" or the anti-phase "branch_point"; its
+        ``subspace`` says the block).
+    names : (str, str)
+        The two parameters or group names (the branch's parameter is one of them); the first step
+        moves the second, both ways when ``options.both_sides``.
+    kind : str, optional
+        The bifurcation type expected at that index (a ParameterError when it is another).
+    options : CurveOptions
+        ``ds``, ``ds_min``, ``ds_max`` (steps in the (a, b) plane, each parameter in units of its
+        ``bounds`` range, or of its value when unbounded), ``max_points`` per side, ``tol`` (the
+        shooting residual, relative to 1 + max|x|), ``max_iter`` (Newton iterations of one
+        corrector), ``bounds`` (the box), ``log`` (parameters stepped in log), ``both_sides``;
+        ``theta`` is not used.
+    groups : list or False, optional
+        Synchronisation groups (default ``system.groups``).
+
+    Returns
+    -------
+    CycleCurve
+        The points (both parameters, period, critical multiplier), and why each end stopped.
+    """
+    t0 = time.perf_counter()
+    params = Parameters.of(system, params)
+    names = _check_names(params, names)
+    opts = (options or CurveOptions()).checked(names)
+    typ, key, orbit, at = _start(system, params, branch_point, names, kind)
+    groups = system.groups if groups is None else (groups or None)
+    prob = _Problem(system, at, names, typ, key, orbit, opts, groups)
+    ab = np.array([parameter_mask(at, n)[1] for n in names])
+    free = names.index(branch_point[0].param)
+    seed = _Point(np.concatenate([orbit.segments.ravel(), [orbit.period, ab[free]]]), free, ab, orbit, math.nan, None)
+    try:
+        first = prob.solve(seed, ab, 1 - free)
+    except _Lost as exc:
+        raise ParameterError(f"the {typ} point could not be re-located at {prob.where(ab)}: {exc}") from None
+    fwd, why_f = _walk(prob, first, 1.0)
+    pts, stopped = fwd, [why_f]
+    if opts.both_sides:
+        back, why_b = _walk(prob, first, -1.0)
+        pts, stopped = back[::-1] + fwd[1:], [why_b, why_f]
+    return CycleCurve(typ, key, names, np.array([p.ab for p in pts]), np.array([p.z[-2] for p in pts]),
+                      np.array([prob.multiplier(p.orbit) for p in pts]), np.array([p.test for p in pts]),
+                      np.array([1 - p.free for p in pts]),
+                      stopped, time.perf_counter() - t0, [p.orbit for p in pts])
+
+
+__all__ = ["CycleCurve", "continue_cycle_bifurcation"]
