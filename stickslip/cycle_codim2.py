@@ -257,7 +257,7 @@ def _walk(prob: _Problem, start: _Point, direction: float) -> tuple[list[_Point]
             p = prob.solve(pts[-1], prob.from_u(pred), fixed)
         except _Lost as exc:
             p, why = None, str(exc)
-        if p is not None and np.linalg.norm(prob.to_u(p.ab) - pred) > ds:
+        if p is not None and len(pts) > 1 and np.linalg.norm(prob.to_u(p.ab) - pred) > ds:  # > 60 deg off the secant
             p, why = None, f"the corrector moved farther than the step from {prob.where(prob.from_u(pred))}"
         if p is None:
             ds /= 2

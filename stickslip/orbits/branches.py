@@ -153,8 +153,9 @@ class _Continuer:
         DG0 is None) ending with one tangent run at the solution for its multipliers and
         Jacobian.  Returns (z, DG, orbit, shooting, profile (states along the orbit)) or None."""
         steps = max(1, math.ceil(z0[-2] / (self.m * self.h)))
-        z, prof = self._chord(z0 + ds * t, z0, t, ds, ref, DG0, steps, maxiter) if DG0 is not None else (None, None)
-        sol = self._newton(z0 + ds * t if z is None else z, z0, t, ds, ref, steps, maxiter)
+        pred = self._symmetrise(z0 + ds * t)  # else a predictor already converged keeps t's asymmetric round-off
+        z, prof = self._chord(pred, z0, t, ds, ref, DG0, steps, maxiter) if DG0 is not None else (None, None)
+        sol = self._newton(pred if z is None else z, z0, t, ds, ref, steps, maxiter)
         if sol is None:
             return None
         if sol[2].iterations or prof is None:  # Newton moved the point: a new profile

@@ -1,0 +1,105 @@
+"""Two-parameter continuation of cycle bifurcations (stickslip.cycle_codim2) against closed forms
+of small systems built with build_system."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from derivation.codegen import build_system
+from stickslip.codim2 import CurveOptions
+from stickslip.cycle_codim2 import continue_cycle_bifurcation
+from stickslip.errors import ParameterError
+from stickslip.orbits import continue_orbit, cycles_from_hopf, periodic_orbit
+from stickslip.params import Parameters
+from stickslip.support import dumps
+
+GROUPS = [["x1", "x2"], ["y1", "y2"]]
+
+
+@pytest.fixture(scope="module")
+def bautin():
+    """r' = r (b1 + b2 r^2 - r^4), theta' = 1 in x, y, and its cycle branch in b1 at b2 = 2 (from
+    the subcritical Hopf point b1 = 0 through the fold of cycles at b1 = -1)."""
+    x, y, b1, b2 = sp.symbols("x y b1 b2")
+    r2 = x**2 + y**2
+    g = b1 + b2 * r2 - r2**2
+    s = build_system([x, y], [g * x - y, g * y + x], {b1: 0.0, b2: 2.0})
+    P = Parameters.defaults(s)
+    br = cycles_from_hopf(s, P, "b1", 0.0, bounds=(-1.5, 0.5), h=1e-2, ds=0.01, ds_max=0.1, max_points=100)
+    return s, P, br
+
+
+def _stuart_landau_pair(K: float):
+    """z_j' = (1 + i w) z_j - (1 + i c) |z_j|^2 z_j + K (1 + i a) (z_other - z_j), j = 1, 2, in x, y."""
+    x1, y1, x2, y2, w, c, k, a = sp.symbols("x1 y1 x2 y2 omega c K a", real=True)
+
+    def osc(x, y, xo, yo):
+        z, zo = x + sp.I * y, xo + sp.I * yo
+        f = sp.expand((1 + sp.I * w) * z - (1 + sp.I * c) * (x**2 + y**2) * z + k * (1 + sp.I * a) * (zo - z))
+        return [sp.re(f), sp.im(f)]
+
+    return build_system([x1, y1, x2, y2], osc(x1, y1, x2, y2) + osc(x2, y2, x1, y1),
+                        {w: 1.0, c: -1.2, k: K, a: 0.5})
+
+
+def test_bautin_fold_of_cycles_is_b1_equals_minus_b2_squared_over_4(bautin):
+    """Closed form: the cycles are r^2 = (b2 +- sqrt(b2^2 + 4 b1)) / 2, so they fold where
+    b2^2 + 4 b1 = 0, at r^2 = b2 / 2 (b2 > 0), period 2 pi; the fold of the branch at b2 = 2 is
+    continued in (b1, b2) both ways to the box."""
+    s, P, br = bautin
+    i = [q["type"] for q in br.bifurcations].index("fold")
+    c = continue_cycle_bifurcation(s, P, (br, i), ("b1", "b2"), kind="fold",
+                                   options=CurveOptions(bounds={"b1": (-3, 0), "b2": (0.5, 3)}, ds=0.05, ds_max=0.2))
+    b1, b2 = c.values.T
+    assert c.kind == "fold" and c.subspace is None and len(b1) >= 8
+    assert b2.min() < 0.5 and b2.max() > 3 and all(w.startswith("left the box") for w in c.stopped)
+    assert np.max(np.abs(b1 + b2**2 / 4)) < 1e-7
+    assert np.max(np.abs(c.period - 2 * math.pi)) < 1e-6
+    r2 = np.array([o.x0 @ o.x0 for o in c.orbits])
+    assert np.max(np.abs(r2 - b2 / 2)) < 1e-3  # a double root: r^2 to the square root of the location error
+    assert np.max(np.abs(c.multiplier - 1)) < 1e-3 and np.max(np.abs(c.test)) < 1e-8
+    d = json.loads(dumps(c.to_dict()))
+    assert d["kind"] == "fold" and len(d["b1"]) == len(b1) and len(d["multiplier"]) == len(b1)
+    assert "fold of cycles in (b1, b2)" in repr(c) and "end: left the box" in repr(c)
+
+
+def test_transverse_loss_of_coupled_stuart_landau_is_1_plus_ac_plus_K_1_plus_a2():
+    """Closed form: on the in-phase cycle |z| = 1, z = exp(i (w - c) t), the difference u = z1 - z2
+    in the co-rotating frame, u = (p + i q) exp(i (w - c) t), obeys (p, q)' = A (p, q) with
+    A = [[-2 - 2K, 2 K a], [-2 c - 2 K a, -2 K]] (constant), trace -2 - 4K < 0 and det
+    4 K (1 + a c + K (1 + a^2)): a real eigenvalue crosses 0, an anti-phase multiplier crosses +1,
+    on 1 + a c + K (1 + a^2) = 0 (the Benjamin-Feir-Newell line 1 + a c = 0 as K -> 0), with
+    period 2 pi / (w - c).  The crossing located by continue_orbit in a at c = -1.2 (a = 1 for
+    K = 0.1) is continued in (a, c)."""
+    K = 0.1
+    s = _stuart_landau_pair(K)
+    P = Parameters.defaults(s)
+    o = periodic_orbit(s, P, [1.0, 0.0, 1.0, 0.0], 2 * math.pi / 2.2, groups=GROUPS, h=1e-2)
+    br = continue_orbit(s, P, o, "a", stop=1.5, ds=0.05, groups=GROUPS)
+    i = [q["transverse"] for q in br.bifurcations].index(True)
+    c = continue_cycle_bifurcation(s, P, (br, i), ("a", "c"), groups=GROUPS,
+                                   options=CurveOptions(bounds={"a": (0.5, 2.5), "c": (-3, -0.6)}, ds=0.05, ds_max=0.2))
+    a, cc = c.values.T
+    assert c.kind == "branch_point" and c.transverse and len(a) >= 8
+    assert a.min() < 0.5 and a.max() > 2.5
+    assert np.max(np.abs(1 + a * cc + K * (1 + a**2))) < 1e-7
+    assert np.max(np.abs(c.period - 2 * math.pi / (1 - cc))) < 1e-6  # RK4, h = 1e-2: O(h^4)
+    assert np.max(np.abs(c.multiplier - 1)) < 1e-8
+    assert np.max(np.abs(cc + 1 / a)) > 0.1  # the K -> 0 line is not this curve
+
+
+def test_bad_input(bautin):
+    s, P, br = bautin
+    i = [q["type"] for q in br.bifurcations].index("fold")
+    with pytest.raises(ParameterError, match="branch_point="):
+        continue_cycle_bifurcation(s, P, br, ("b1", "b2"))
+    with pytest.raises(ParameterError, match="index=7"):
+        continue_cycle_bifurcation(s, P, (br, 7), ("b1", "b2"))
+    with pytest.raises(ParameterError, match="kind='neimark_sacker'"):
+        continue_cycle_bifurcation(s, P, (br, i), ("b1", "b2"), kind="neimark_sacker")
+    with pytest.raises(ParameterError, match="names="):
+        continue_cycle_bifurcation(s, P, (br, i), ("b1", "b1"))
