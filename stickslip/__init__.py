@@ -37,7 +37,7 @@ _API = {
     "first_lyapunov_coefficient": "orbits", "bifurcation_branches": "orbits",
     "continue_hopf": "codim2", "continue_fold": "codim2", "CurveOptions": "codim2", "Codim2Curve": "codim2",
     "sync_chart": "chart", "SyncChart": "chart", "transverse_chart": "cycle_chart",
-    "TransverseChart": "cycle_chart",
+    "TransverseChart": "cycle_chart", "continue_cycle_bifurcation": "cycle_codim2", "CycleCurve": "cycle_codim2",
     "attractors": "basins", "AttractorSet": "basins", "Attractor": "basins",
     "sync_basin_stability": "basins", "BasinStability": "basins",
     "continue_attractors": "attractor_continuation", "AttractorContinuation": "attractor_continuation",

@@ -46,6 +46,8 @@ from .support import check_integer, html_pre
 _CROSSING = {"branch_point": 0, "period_doubling": 1, "neimark_sacker": 2}
 #: the test function's root along the arclength, to this times (1 + |free parameter|)
 XTOL = 1e-10
+#: largest |test function| accepted at a root (else it jumped there)
+MAX_TEST = 1e-6
 #: secant steps allowed to bracket the root before the corrector gives up
 MAX_BRACKET = 12
 
@@ -116,6 +118,7 @@ class _Point:
     orbit: PeriodicOrbit
     test: float
     DG: np.ndarray | None  # the shooting Jacobian in (X, T, free) at z (None: not computed)
+    multiplier: complex = complex("nan")  # the critical one (NaN: not yet known)
 
 
 class _Lost(Exception):
@@ -163,18 +166,20 @@ class _Problem:
         return _Continuer(self.system, at, self.names[1 - fixed], self.m, self.h, self.opts.tol, T, split,
                           self.groups)
 
-    def test(self, c: _Continuer, DG, orbit: PeriodicOrbit, t_ref) -> float:
-        """The test function: the tangent's parameter component (fold) or |mu| - 1 of the crossing."""
+    def test(self, c: _Continuer, DG, orbit: PeriodicOrbit, t_ref, near: complex) -> float:
+        """The test function: the tangent's parameter component (fold) or |mu| - 1 of the crossing
+        multiplier nearest ``near`` (the previous point's)."""
         if self.kind == "fold":
             return float(c.tangent(DG, t_ref)[-1])
-        if self.key not in _blocks(orbit):
-            return math.nan
-        return abs(_crossing(orbit, self.key, _CROSSING[self.kind])) - 1
+        return abs(self.multiplier(orbit, near)) - 1
 
-    def multiplier(self, orbit: PeriodicOrbit) -> complex:
-        """The critical multiplier (fold: the non-trivial one of its block nearest +1)."""
+    def multiplier(self, orbit: PeriodicOrbit, near: complex | None = None) -> complex:
+        """The critical multiplier, the one nearest ``near`` (default: nearest the unit circle) of
+        its kind (fold: the non-trivial one of its block nearest +1); NaN when there is none."""
         if self.kind != "fold":
-            return _crossing(orbit, self.key, _CROSSING[self.kind])
+            if self.key not in _blocks(orbit):
+                return complex("nan")
+            return _crossing(orbit, self.key, _CROSSING[self.kind], near)
         mu = _blocks(orbit)["in_phase" if orbit.synchronous else None]
         mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
         return complex(mu[int(np.argmin(np.abs(mu - 1)))])
@@ -202,6 +207,7 @@ class _Problem:
         tp = c.tangent(DGp, t)
         ref = c.ref(zp)
         got = {0.0: (zp, DGp, orbit)}
+        near = prev.multiplier if math.isfinite(abs(prev.multiplier)) else self.multiplier(prev.orbit)
 
         def g(s: float) -> float:
             if s not in got:
@@ -210,18 +216,20 @@ class _Problem:
                     raise _Lost(f"the cycle was lost along the branch at {self.names[free]} "
                                 f"~ {zp[-1] + s * tp[-1]:.8g}, {self.where(ab)}")
                 got[s] = sol[:3]
-            value = self.test(c, got[s][1], got[s][2], tp)
+            value = self.test(c, got[s][1], got[s][2], tp, near)
             if not math.isfinite(value):
                 raise _Lost(f"the {self.kind} multiplier is no longer there at {self.where(ab)}")
             return value
 
         lo, hi = _bracket(g, max(1e-3 * self.scale[free], 1e-9))
         s = brentq(g, lo, hi, xtol=XTOL * (1 + abs(zp[-1])), maxiter=60)
-        g(s)
+        if abs(g(s)) > MAX_TEST:
+            raise _Lost(f"the test function jumps ({g(s):.3g} at its sign change) near {self.where(ab)}: "
+                        f"the critical multiplier was not followed continuously")
         z, DGs, orbit = got[s]
         ab_new = np.array(ab, float)
         ab_new[free] = z[-1]
-        return _Point(z, free, ab_new, orbit, g(s), DGs)
+        return _Point(z, free, ab_new, orbit, g(s), DGs, self.multiplier(orbit, near))
 
 
 def _bracket(g, d: float) -> tuple[float, float]:
@@ -347,7 +355,7 @@ def continue_cycle_bifurcation(system, params, branch_point: tuple[CycleBranch, 
         back, why_b = _walk(prob, first, -1.0)
         pts, stopped = back[::-1] + fwd[1:], [why_b, why_f]
     return CycleCurve(typ, key, names, np.array([p.ab for p in pts]), np.array([p.z[-2] for p in pts]),
-                      np.array([prob.multiplier(p.orbit) for p in pts]), np.array([p.test for p in pts]),
+                      np.array([p.multiplier for p in pts]), np.array([p.test for p in pts]),
                       np.array([1 - p.free for p in pts]),
                       stopped, time.perf_counter() - t0, [p.orbit for p in pts])
 

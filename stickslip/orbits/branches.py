@@ -291,12 +291,18 @@ def _test_value(key, kind: int, sign: float):
     return value
 
 
-def _crossing(orbit: PeriodicOrbit, key, kind: int) -> complex:
+def _crossing(orbit: PeriodicOrbit, key, kind: int, near: complex | None = None) -> complex:
+    """The multiplier of ``key``'s block of kind 0 (real > 0), 1 (real < 0) or 2 (complex, upper
+    half plane when ``near`` is given) nearest the unit circle, or nearest ``near`` (following one
+    multiplier from a previous orbit); NaN when there is none of that kind."""
     mu = _blocks(orbit)[key]
     if key != "anti_phase":
         mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
     real = np.abs(mu.imag) <= 1e-10 * np.abs(mu)
     mu = mu[real & (mu.real > 0)] if kind == 0 else mu[real & (mu.real < 0)] if kind == 1 else mu[~real]
+    if near is not None:
+        mu = mu[mu.imag > 0] if kind == 2 else mu
+        return complex(mu[np.argmin(np.abs(mu - near))]) if mu.size else complex("nan")
     return complex(mu[np.argmin(np.abs(np.abs(mu) - 1))]) if mu.size else complex("nan")
 
 
