@@ -103,3 +103,38 @@ def test_bad_input(bautin):
         continue_cycle_bifurcation(s, P, (br, i), ("b1", "b2"), kind="neimark_sacker")
     with pytest.raises(ParameterError, match="names="):
         continue_cycle_bifurcation(s, P, (br, i), ("b1", "b1"))
+
+
+@pytest.mark.slow
+def test_paper_neimark_sacker_curves(system):
+    """The paper model: the synchronous cycles born at V0 = 0.0728536 (k = 0.025) have a transverse
+    (anti-phase) Neimark-Sacker point; its curve in (V0, k) is checked at three of its points by
+    plain shooting at k (1 -+ 1e-4) (an independent solve: the anti-phase pair must be inside on one
+    side and outside on the other) and at h / 2 (|mu| = 1 to 1e-5).  The in-phase NS point is on a line
+    V0 = const, because the in-phase block does not contain k (the coupling spring is not stretched
+    in phase)."""
+    p = Parameters.paper(V0=0.0728536, k=0.025)
+    br = cycles_from_hopf(system, p, "V0", 0.0728536, bounds=(0.06, 0.08), n_segments=4)
+    kinds = [(b["type"], b["subspace"]) for b in br.bifurcations]
+    i = kinds.index(("neimark_sacker", "anti_phase"))
+    opts = CurveOptions(bounds={"V0": (0.0728, 0.08), "k": (0.018, 0.032)}, log=("k",), ds=0.05, ds_max=0.15,
+                        tol=1e-9)
+    c = continue_cycle_bifurcation(system, p, (br, i), ("V0", "k"), options=opts)
+    assert c.transverse and c.kind == "neimark_sacker" and len(c.values) >= 6
+    assert c.values[:, 1].min() < 0.018 and c.values[:, 0].max() > 0.08  # through the box's bottom and right side
+    assert all(w.startswith("left the box") for w in c.stopped)
+    for j in (1, len(c.values) // 2, len(c.values) - 2):
+        v, k = c.values[j]
+        o = c.orbits[j]
+        outside = []
+        for f in (1 - 1e-4, 1 + 1e-4):
+            q = periodic_orbit(system, p.replace(V0=v, k=k * f), o.segments, o.period, n_segments=4, h=o.h, tol=1e-9)
+            outside.append(int(np.sum(np.abs(q.anti_phase_multipliers) > 1)))
+        assert sorted(outside) == [0, 2], (v, k, outside)
+        half = periodic_orbit(system, p.replace(V0=v, k=k), o.segments, o.period, n_segments=4, h=o.h / 2, tol=1e-9)
+        assert abs(np.max(np.abs(half.anti_phase_multipliers)) - 1) < 1e-5
+    j = kinds.index(("neimark_sacker", "in_phase"))
+    line = continue_cycle_bifurcation(system, p, (br, j), ("V0", "k"),
+                                      options=CurveOptions(bounds={"V0": (0.07, 0.08), "k": (0.02, 0.03)}, tol=1e-9))
+    assert line.subspace == "in_phase" and len(line.values) >= 3
+    assert np.ptp(line.values[:, 0]) < 1e-12 and np.ptp(line.values[:, 1]) > 0.01
