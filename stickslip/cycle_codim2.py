@@ -9,8 +9,8 @@ functions of :mod:`stickslip.orbits.branches`):
 * predictor: the secant through the last two points in the (a, b) plane, each parameter in units
   of its range (``bounds``; log for ``log`` parameters), a step ``ds`` that grows by 1.5 after an
   easy corrector and halves on a failure (the first step moves b alone);
-* corrector: the parameter that moves less along the secant is fixed at its predicted value (b,
-  unless the curve turns towards the b direction); the cycle of the previous point, with the other
+* corrector: the parameter that moves more along the secant is held at its predicted value (b,
+  unless the curve turns towards the a direction); the cycle of the previous point, with the other
   parameter at its predicted value, is put back on the cycle branch in the hyperplane orthogonal
   to that branch's tangent (multiple shooting, :mod:`stickslip.orbits.shooting`), and the test
   function is solved = 0 along the branch's arclength s by Brent's method (bracketed by secant
@@ -222,7 +222,7 @@ class _Problem:
             return value
 
         lo, hi = _bracket(g, max(1e-3 * self.scale[free], 1e-9))
-        s = brentq(g, lo, hi, xtol=XTOL * (1 + abs(zp[-1])), maxiter=60)
+        s = brentq(g, lo, hi, xtol=XTOL * (1 + abs(zp[-1])), maxiter=60) if lo < hi else lo
         if abs(g(s)) > MAX_TEST:
             raise _Lost(f"the test function jumps ({g(s):.3g} at its sign change) near {self.where(ab)}: "
                         f"the critical multiplier was not followed continuously")
@@ -234,10 +234,11 @@ class _Problem:
 
 def _bracket(g, d: float) -> tuple[float, float]:
     """An interval of s around 0 where g changes sign, by secant steps from (0, d) (overshooting by
-    1.2, each at most 8 times the previous): _Lost when none is found in MAX_BRACKET steps."""
+    1.2, each at most 8 times the previous); (0, 0) when g(0) = 0; _Lost when none is found in
+    MAX_BRACKET steps."""
     s0, g0, s1 = 0.0, g(0.0), d
     if g0 == 0:
-        return -d, d
+        return 0.0, 0.0
     g1 = g(s1)
     for _ in range(MAX_BRACKET):
         if g0 * g1 <= 0:
