@@ -227,6 +227,8 @@ class _Problem:
             raise _Lost(f"the test function jumps ({g(s):.3g} at its sign change) near {self.where(ab)}: "
                         f"the critical multiplier was not followed continuously")
         z, DGs, orbit = got[s]
+        if self.log[free] and not z[-1] > 0:
+            raise _Lost(f"the root is at {self.names[free]} = {z[-1]:.6g}, outside its log axis (> 0)")
         ab_new = np.array(ab, float)
         ab_new[free] = z[-1]
         return _Point(z, free, ab_new, orbit, g(s), DGs, self.multiplier(orbit, near))
