@@ -93,22 +93,37 @@ def test_transverse_loss_of_coupled_stuart_landau_is_1_plus_ac_plus_K_1_plus_a2(
 
 
 
-def _cycle_times_focus(twist: bool):
+def _cycle_times_focus(u_part: str):
     """The unit circle r' = r (1 - r^2), theta' = omega (x, y) times u = (z, w) with u = 0 invariant.
-    twist: u' = R(theta/2) diag(L, -1) R(-theta/2) u + (omega/2) J u - |u|^2 u, i.e. v = R(-theta/2) u
+    "twist": u' = R(theta/2) diag(L, -1) R(-theta/2) u + (omega/2) J u - |u|^2 u, i.e. v = R(-theta/2) u
     obeys v' = diag(L, -1) v - |v|^2 v, and R(pi) = -I: multipliers -exp(2 pi L / omega) and
-    -exp(-2 pi / omega) (the half-twist period doubling, Kuznetsov 3rd ed. sec. 7.3).  No twist:
+    -exp(-2 pi / omega) (the half-twist period doubling, Kuznetsov 3rd ed. sec. 7.3).  "focus":
     u' = [[L, -beta], [beta, L]] u - |u|^2 u (beta = 0.35): a pair exp((L +- i beta) 2 pi / omega).
-    L = lam - omega + 1, so either crosses the circle on lam = omega - 1, period 2 pi / omega."""
+    "resonant": u' = [[L, -1], [1.5 - omega, L]] u - |u|^2 u: the pair exp((L +- i sqrt(1.5 - omega)) T)
+    meets the real axis at +1 at omega = 1.5 (1:1 resonance) and splits into two real ones beyond.
+    L = lam - omega + 1, so each crosses the circle on lam = omega - 1, period 2 pi / omega."""
     x, y, z, w, lam, om = sp.symbols("x y z w lam omega")
     r2, u2 = x**2 + y**2, z**2 + w**2
     L = lam - om + 1
-    if twist:
+    if u_part == "twist":
         a, b = (L - 1) / 2, (L + 1) / 2
         fu = [a * z + b * (x * z + y * w) - om * w / 2 - u2 * z, a * w + b * (y * z - x * w) + om * z / 2 - u2 * w]
-    else:
+    elif u_part == "focus":
         fu = [L * z - 0.35 * w - u2 * z, 0.35 * z + L * w - u2 * w]
+    else:
+        fu = [L * z - w - u2 * z, (1.5 - om) * z + L * w - u2 * w]
     return build_system([x, y, z, w], [x - om * y - x * r2, om * x + y - y * r2, *fu], {lam: -0.3, om: 1.0})
+
+
+def _curve(u_part: str, kind: str):
+    s = _cycle_times_focus(u_part)
+    P = Parameters.defaults(s)
+    o = periodic_orbit(s, P, [1.0, 0.0, 0.0, 0.0], 2 * math.pi, h=1e-2)
+    br = continue_orbit(s, P, o, "lam", stop=0.3, ds=0.05)
+    i = [q["type"] for q in br.bifurcations].index(kind)
+    return continue_cycle_bifurcation(s, P, (br, i), ("lam", "omega"), kind=kind,
+                                      options=CurveOptions(bounds={"lam": (-1, 1), "omega": (0.8, 1.8)}, ds=0.05,
+                                                           ds_max=0.2))
 
 
 @pytest.mark.parametrize("twist, kind", [(True, "period_doubling"), (False, "neimark_sacker")])
@@ -117,14 +132,7 @@ def test_period_doubling_and_neimark_sacker_curves_are_lam_equals_omega_minus_1(
     circle at -1 (twist) or as a pair of angle 0.35 T (no twist, no resonance for omega in
     [0.8, 1.8]) on lam = omega - 1, where the period is 2 pi / omega; located on the branch in lam
     at omega = 1, continued in (lam, omega)."""
-    s = _cycle_times_focus(twist)
-    P = Parameters.defaults(s)
-    o = periodic_orbit(s, P, [1.0, 0.0, 0.0, 0.0], 2 * math.pi, h=1e-2)
-    br = continue_orbit(s, P, o, "lam", stop=0.3, ds=0.05)
-    i = [q["type"] for q in br.bifurcations].index(kind)
-    c = continue_cycle_bifurcation(s, P, (br, i), ("lam", "omega"), kind=kind,
-                                   options=CurveOptions(bounds={"lam": (-1, 1), "omega": (0.8, 1.8)}, ds=0.05,
-                                                        ds_max=0.2))
+    c = _curve("twist" if twist else "focus", kind)
     lam, om = c.values.T
     assert c.kind == kind and om.min() < 0.8 and om.max() > 1.8 and len(lam) >= 8
     assert np.max(np.abs(lam - om + 1)) < 1e-8
@@ -134,6 +142,17 @@ def test_period_doubling_and_neimark_sacker_curves_are_lam_equals_omega_minus_1(
         assert np.max(np.abs(c.multiplier + 1)) < 1e-8
     else:
         assert np.max(np.abs(np.angle(c.multiplier) - 0.35 * c.period)) < 1e-6
+
+
+def test_a_neimark_sacker_curve_stops_where_its_pair_turns_real():
+    """The "resonant" factor (see _cycle_times_focus): the NS curve lam = omega - 1 ends at the 1:1
+    resonance omega = 1.5, where the critical pair meets the real axis; the continuation says so."""
+    c = _curve("resonant", "neimark_sacker")
+    lam, om = c.values.T
+    assert np.max(np.abs(lam - om + 1)) < 1e-8 and om.min() < 0.8
+    assert 1.5 - 1e-3 < om.max() <= 1.5
+    assert "no longer there" in c.stopped[-1] and "omega = 1.5" in c.stopped[-1]
+    assert abs(np.angle(c.multiplier[np.argmax(om)])) < 0.2  # the pair near +1
 
 def test_bad_input(bautin):
     s, P, br = bautin
