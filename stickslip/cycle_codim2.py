@@ -18,12 +18,14 @@ functions of :mod:`stickslip.orbits.branches`):
 
 Test functions: a fold of cycles, the free parameter's component of the branch tangent (it
 vanishes where the non-trivial multiplier is +1); a period doubling, ``|mu| - 1`` of the real
-negative multiplier nearest -1; a Neimark-Sacker point, ``|mu| - 1`` of the complex multiplier
-nearest the unit circle; the transverse loss of a synchronous cycle, the same of the anti-phase
-block's multiplier (+1: a symmetry-breaking branch point, -1, or a pair).  The curve ends at the
-box, after ``max_points``, when the corrector fails with the smallest step (``stopped`` says
-where), or when the critical multiplier is no longer of its kind (a complex pair meeting the real
-axis: a 1:1 or 1:2 resonance, a codim-2 point) or the cycle is gone (the end of the branch).
+negative multiplier; a Neimark-Sacker point, ``|mu| - 1`` of the complex multiplier; the transverse
+loss of a synchronous cycle, the same of the anti-phase block's multiplier (+1: a symmetry-breaking
+branch point, -1, or a pair) -- each time the multiplier of that kind nearest the previous point's
+critical one (the first: nearest the unit circle).  The curve ends at the box, back at its start
+(a closed curve), after ``max_points``, when the corrector fails with the smallest step
+(``stopped`` says where and why), or when the critical multiplier is no longer of its kind (a
+complex pair meeting the real axis: a 1:1 or 1:2 resonance, a codim-2 point) or the cycle is gone
+(the end of the branch).
 """
 from __future__ import annotations
 
@@ -278,6 +280,8 @@ def _walk(prob: _Problem, start: _Point, direction: float) -> tuple[list[_Point]
         pts.append(p)
         if not prob.inside(p.ab):
             return pts, f"left the box at {prob.where(p.ab)}"
+        if len(pts) > 5 and np.linalg.norm(prob.to_u(p.ab) - prob.to_u(start.ab)) < 0.5 * ds:
+            return pts, f"closed curve (back at the start, {prob.where(start.ab)})"
         ds = min(1.5 * ds, opts.ds_max)
     return pts, f"max_points={opts.max_points} reached at {prob.where(pts[-1].ab)}"
 
@@ -354,7 +358,7 @@ def continue_cycle_bifurcation(system, params, branch_point: tuple[CycleBranch, 
         raise ParameterError(f"the {typ} point could not be re-located at {prob.where(ab)}: {exc}") from None
     fwd, why_f = _walk(prob, first, 1.0)
     pts, stopped = fwd, [why_f]
-    if opts.both_sides:
+    if opts.both_sides and not why_f.startswith("closed"):
         back, why_b = _walk(prob, first, -1.0)
         pts, stopped = back[::-1] + fwd[1:], [why_b, why_f]
     return CycleCurve(typ, key, names, np.array([p.ab for p in pts]), np.array([p.z[-2] for p in pts]),

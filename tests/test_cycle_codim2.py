@@ -101,7 +101,8 @@ def _cycle_times_focus(u_part: str):
     u' = [[L, -beta], [beta, L]] u - |u|^2 u (beta = 0.35): a pair exp((L +- i beta) 2 pi / omega).
     "resonant": u' = [[L, -1], [1.5 - omega, L]] u - |u|^2 u: the pair exp((L +- i sqrt(1.5 - omega)) T)
     meets the real axis at +1 at omega = 1.5 (1:1 resonance) and splits into two real ones beyond.
-    L = lam - omega + 1, so each crosses the circle on lam = omega - 1, period 2 pi / omega."""
+    L = lam - omega + 1, so each crosses the circle on lam = omega - 1, period 2 pi / omega; "disc": the
+    focus with L = 1/4 - lam^2 - (omega - 1)^2, an NS curve that is the circle of radius 1/2 about (0, 1)."""
     x, y, z, w, lam, om = sp.symbols("x y z w lam omega")
     r2, u2 = x**2 + y**2, z**2 + w**2
     L = lam - om + 1
@@ -110,19 +111,22 @@ def _cycle_times_focus(u_part: str):
         fu = [a * z + b * (x * z + y * w) - om * w / 2 - u2 * z, a * w + b * (y * z - x * w) + om * z / 2 - u2 * w]
     elif u_part == "focus":
         fu = [L * z - 0.35 * w - u2 * z, 0.35 * z + L * w - u2 * w]
+    elif u_part == "disc":
+        L = sp.Rational(1, 4) - lam**2 - (om - 1) ** 2
+        fu = [L * z - 0.35 * w - u2 * z, 0.35 * z + L * w - u2 * w]
     else:
         fu = [L * z - w - u2 * z, (1.5 - om) * z + L * w - u2 * w]
     return build_system([x, y, z, w], [x - om * y - x * r2, om * x + y - y * r2, *fu], {lam: -0.3, om: 1.0})
 
 
-def _curve(u_part: str, kind: str):
+def _curve(u_part: str, kind: str, omega=(0.8, 1.8), stop: float = 0.3):
     s = _cycle_times_focus(u_part)
     P = Parameters.defaults(s)
     o = periodic_orbit(s, P, [1.0, 0.0, 0.0, 0.0], 2 * math.pi, h=1e-2)
-    br = continue_orbit(s, P, o, "lam", stop=0.3, ds=0.05)
+    br = continue_orbit(s, P, o, "lam", stop=stop, ds=0.05)
     i = [q["type"] for q in br.bifurcations].index(kind)
     return continue_cycle_bifurcation(s, P, (br, i), ("lam", "omega"), kind=kind,
-                                      options=CurveOptions(bounds={"lam": (-1, 1), "omega": (0.8, 1.8)}, ds=0.05,
+                                      options=CurveOptions(bounds={"lam": (-1, 1), "omega": omega}, ds=0.05,
                                                            ds_max=0.2))
 
 
@@ -153,6 +157,16 @@ def test_a_neimark_sacker_curve_stops_where_its_pair_turns_real():
     assert 1.5 - 1e-3 < om.max() <= 1.5
     assert "no longer there" in c.stopped[-1] and "omega = 1.5" in c.stopped[-1]
     assert abs(np.angle(c.multiplier[np.argmax(om)])) < 0.2  # the pair near +1
+
+
+def test_a_closed_neimark_sacker_curve_is_closed():
+    """The "disc" factor: the NS curve lam^2 + (omega - 1)^2 = 1/4 (closed form) is followed once
+    round, from lam = 0.5 at omega = 1, and found closed."""
+    c = _curve("disc", "neimark_sacker", omega=(0.4, 1.6), stop=0.7)
+    lam, om = c.values.T
+    assert c.stopped and c.stopped[0].startswith("closed curve") and len(c.stopped) == 1
+    assert np.max(np.abs(lam**2 + (om - 1) ** 2 - 0.25)) < 1e-8
+    assert lam.min() < -0.49 and om.min() < 0.51 and om.max() > 1.49  # all the way round
 
 def test_bad_input(bautin):
     s, P, br = bautin
