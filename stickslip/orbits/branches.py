@@ -153,8 +153,9 @@ class _Continuer:
         DG0 is None) ending with one tangent run at the solution for its multipliers and
         Jacobian.  Returns (z, DG, orbit, shooting, profile (states along the orbit)) or None."""
         steps = max(1, math.ceil(z0[-2] / (self.m * self.h)))
-        z, prof = self._chord(z0 + ds * t, z0, t, ds, ref, DG0, steps, maxiter) if DG0 is not None else (None, None)
-        sol = self._newton(z0 + ds * t if z is None else z, z0, t, ds, ref, steps, maxiter)
+        pred = self._symmetrise(z0 + ds * t)  # else a predictor already converged keeps t's asymmetric round-off
+        z, prof = self._chord(pred, z0, t, ds, ref, DG0, steps, maxiter) if DG0 is not None else (None, None)
+        sol = self._newton(pred if z is None else z, z0, t, ds, ref, steps, maxiter)
         if sol is None:
             return None
         if sol[2].iterations or prof is None:  # Newton moved the point: a new profile
@@ -290,12 +291,18 @@ def _test_value(key, kind: int, sign: float):
     return value
 
 
-def _crossing(orbit: PeriodicOrbit, key, kind: int) -> complex:
+def _crossing(orbit: PeriodicOrbit, key, kind: int, near: complex | None = None) -> complex:
+    """The multiplier of ``key``'s block of kind 0 (real > 0), 1 (real < 0) or 2 (complex, upper
+    half plane when ``near`` is given) nearest the unit circle, or nearest ``near`` (following one
+    multiplier from a previous orbit); NaN when there is none of that kind."""
     mu = _blocks(orbit)[key]
     if key != "anti_phase":
         mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
     real = np.abs(mu.imag) <= 1e-10 * np.abs(mu)
     mu = mu[real & (mu.real > 0)] if kind == 0 else mu[real & (mu.real < 0)] if kind == 1 else mu[~real]
+    if near is not None:
+        mu = mu[mu.imag > 0] if kind == 2 else mu
+        return complex(mu[np.argmin(np.abs(mu - near))]) if mu.size else complex("nan")
     return complex(mu[np.argmin(np.abs(np.abs(mu) - 1))]) if mu.size else complex("nan")
 
 
