@@ -387,13 +387,17 @@ def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | N
 
     system = nondimensionalise(lagrange_equations(
         build_model(n, extra_forces=extra_forces, extra_parameters=tuple(extra_parameters))))
-    system = rename_coefficients(declare_groups(system, groups or {}), names or {})
-    return system, paper_spec(system, laws, defaults=_coefficient_defaults(system, defaults))
+    reserved = tuple(q.name for q in (laws or stribeck_tanh()).parameters)
+    system = rename_coefficients(declare_groups(system, groups or {}, reserved), names or {})
+    declared = {(names or {}).get(g, g) for g in (groups or {})}
+    return system, paper_spec(system, laws, defaults=_coefficient_defaults(system, defaults, declared))
 
 
-def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, float] | None) -> dict:
-    """Given defaults first, then section 4's value, k = 0.1, V0 = 0.002; the rest of ``defaults``
-    (friction-law parameters) is passed on."""
+def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, float] | None,
+                          declared: set[str] = frozenset()) -> dict:
+    """Given defaults first, then section 4's value, k = 0.1, V0 = 0.002 (never for a
+    ``declared`` group: its value must be given); the rest of ``defaults`` (friction-law
+    parameters) is passed on."""
     from .paper import section4_value
 
     given = dict(defaults or {})
@@ -401,6 +405,8 @@ def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, fl
     for name in list(system.coefficients) + list(system.belt_speeds):
         if name in given:
             values[name] = given.pop(name)
+        elif name in declared:
+            missing.append(name)
         elif name.startswith("k_"):
             values[name] = DEFAULT_COUPLING
         elif name.startswith("V_"):
@@ -560,7 +566,8 @@ def _check_swap(states, rhs, index, pairs) -> None:
 
 def _check_manifold(states, rhs, index, lists) -> None:
     """On x_member = x_first (every group): f_member = f_first, and the Jacobian maps each Helmert
-    contrast (1, .., 1, -k, 0, ..) of a group's members to a vector whose members sum to zero."""
+    contrast (1, .., 1, -k, 0, ..) of a group's members to a vector whose members sum to zero and
+    which is zero in the ungrouped states (B_s^T J B_a = 0, as ``symmetry.is_equivariant`` checks)."""
     on = {states[i]: states[g[0]] for g in index for i in g[1:]}
     f = [e.xreplace(on) for e in rhs]
     for g, names in zip(index, lists):
@@ -569,6 +576,7 @@ def _check_manifold(states, rhs, index, lists) -> None:
                 raise ModelError(f"groups {lists}: d{name}/dt is not d{names[0]}/dt on the synchronous manifold "
                                  f"(all members equal); the subsystems are not identical")
     J = sp.Matrix(rhs).jacobian(states).xreplace(on)
+    alone = [i for i in range(len(states)) if not any(i in g for g in index)]  # ungrouped states
     for g in index:
         for k in range(1, len(g)):
             w = sp.zeros(len(states), 1)
@@ -576,7 +584,8 @@ def _check_manifold(states, rhs, index, lists) -> None:
                 w[i] = 1
             w[g[k]] = -k
             Jw = J * w
-            if any(sp.expand(sum(Jw[i] for i in h)) != 0 for h in index):
+            if (any(sp.expand(sum(Jw[i] for i in h)) != 0 for h in index)
+                    or any(sp.expand(Jw[i]) != 0 for i in alone)):
                 raise ModelError(f"groups {lists}: the Jacobian on the synchronous manifold does not keep its "
                                  f"transverse subspace (the couplings are not symmetric)")
 

@@ -6,7 +6,8 @@ shared) inside a ``#pragma omp simd`` loop over the lanes, so that with ``-fopen
 operation, ``tanh`` included (``ss_tanh``: one expm1 from glibc's libmvec), runs on a vector
 register of W trajectories.  The same printed body with W = 1 is the single run, its tanh
 arguments gathered into one vector call (:func:`body_lines`): it equals its lane of the batch bit
-for bit (measured on AVX2), and CasADi's ``rk4_step`` to round-off.
+for bit (measured on AVX2; not for a tanh nested in another's argument, which the single run
+evaluates with the scalar expm1), and CasADi's ``rk4_step`` to round-off.
 """
 from __future__ import annotations
 

@@ -334,8 +334,8 @@ def rename_coefficients(system: DimensionlessSystem, names: Mapping[str, str]) -
 def _group_definition(model: MechanicalModel, name, expression) -> sp.Expr:
     """A declared group's definition in the model's physical parameters (matched by name)."""
     known = {p.name: p for p in model.parameters}
-    if not (isinstance(name, str) and name.isidentifier()):
-        raise ModelError(f"groups: name {name!r} is invalid; allowed: a Python identifier such as 'kappa'")
+    if not (isinstance(name, str) and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name)):
+        raise ModelError(f"groups: name {name!r} is invalid; allowed: an ASCII identifier such as 'kappa'")
     try:
         expr = sp.sympify(expression, locals=known)
     except (sp.SympifyError, TypeError, SyntaxError) as e:
@@ -362,7 +362,8 @@ def _express(c: Coefficient, declared: list[Coefficient], named: list[Coefficien
     return None
 
 
-def declare_groups(system: DimensionlessSystem, groups: Mapping[str, object]) -> DimensionlessSystem:
+def declare_groups(system: DimensionlessSystem, groups: Mapping[str, object],
+                   reserved: tuple[str, ...] = ()) -> DimensionlessSystem:
     """The same system with declared dimensionless groups in place of the ``p_*`` groups they cover.
 
     Each found ``p_*`` group that is a rational multiple of a declared group ``g``, or of ``g``
@@ -375,6 +376,8 @@ def declare_groups(system: DimensionlessSystem, groups: Mapping[str, object]) ->
     ----------
     groups : mapping str -> sympy.Expr or str
         Name -> definition in physical parameters (eq. 8's names and ``extra_parameters``).
+    reserved : tuple of str
+        Other names the model uses (the friction and contact laws' parameters).
 
     Raises
     ------
@@ -386,11 +389,13 @@ def declare_groups(system: DimensionlessSystem, groups: Mapping[str, object]) ->
         return system
     if not isinstance(groups, Mapping):
         raise ModelError(f"groups must map names to expressions, e.g. {{'kappa': 'k_c/k_s'}}; got {type(groups).__name__}")
-    taken = set(system.coefficients) | set(system.belt_speeds) | set(system.state_names)
+    taken = (set(system.coefficients) | set(system.belt_speeds) | set(system.state_names) | set(reserved)
+             | {q.name for q in system.model.parameters})
     declared = []
     for name, expression in groups.items():
         if name in taken:
-            raise ModelError(f"groups: name {name!r} is already a coefficient or state; allowed: a new name")
+            raise ModelError(f"groups: name {name!r} is already a coefficient, state, law or physical parameter; "
+                             "allowed: a new name")
         declared.append(Coefficient(name, sp.Symbol(name, real=True),
                                     _group_definition(system.model, name, expression)))
     found = [c for n, c in system.coefficients.items() if n.startswith("p_")]

@@ -26,7 +26,8 @@ from .support import exclusive_lock, mkdir_private, set_aside
 FLAGS = ("-O3", "-fPIC", "-shared")
 #: In the time loops' flags where libmvec is used: GCC may then assume math functions leave errno
 #: alone and that floating-point operations do not trap (none is unmasked here), so it if-converts
-#: the loops and calls the vector tanh; without them the 8-lane loop stays scalar on AVX2 (2x slower).
+#: the loops and calls the vector expm1 of the kernels' tanh; without them the 8-lane loop stays
+#: scalar on AVX2 (2x slower).
 #: Neither changes finite arithmetic (unlike -ffast-math).
 IF_CONVERT_FLAGS = ("-fno-math-errno", "-fno-trapping-math")
 #: Without AVX2 (or off x86-64): the lanes loop at plain -O3, no libmvec.
@@ -63,8 +64,8 @@ def vector_width(cpuinfo: str | None = None) -> int:
 def lanes_flags(width: int | None = None) -> tuple[str, ...]:
     """Flags of the native library of the time loops (lanes and tangent loops): ``-march=native``
     with ``-mprefer-vector-width`` set to the CPU's :func:`vector_width` (GCC prefers 256-bit
-    vectors on AVX-512 CPUs unless told; 512-bit measured ~1.9x faster per trajectory), tanh from
-    glibc's libmvec, :data:`IF_CONVERT_FLAGS` (without them the 8-lane loop is not vectorised on
+    vectors on AVX-512 CPUs unless told; 512-bit measured ~1.9x faster per trajectory), expm1 (the
+    kernels' tanh) from glibc's libmvec, :data:`IF_CONVERT_FLAGS` (without them the 8-lane loop is not vectorised on
     AVX2), and ``-DSS_KERNELS_ONLY`` (the printed loops without the CasADi functions, which the
     scalar library carries); :data:`LANES_FALLBACK_FLAGS` without AVX2.  The flags are part of
     the cache key."""

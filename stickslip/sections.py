@@ -157,9 +157,24 @@ def _hermite_crossings(system, p, t, x, c, value, k) -> tuple[np.ndarray, np.nda
         return np.zeros(0), np.zeros((0, x.shape[1]))
     idx = np.unique(np.r_[k, k + 1])
     f = _rhs_many(system, x[idx], p)
-    roots = np.sort(CubicHermiteSpline(t[idx], x[idx] @ c - value, f @ c).solve(0.0, extrapolate=False))
-    tc = roots[np.minimum(np.searchsorted(roots, t[k]), len(roots) - 1)]
+    g, dg = x[idx] @ c - value, f @ c
+    roots = np.sort(CubicHermiteSpline(t[idx], g, dg).solve(0.0, extrapolate=False))
+    tc = roots[np.minimum(np.searchsorted(roots, t[k]), len(roots) - 1)] if len(roots) else np.full(len(k), np.nan)
+    for j in np.flatnonzero(~((tc >= t[k]) & (tc <= t[k + 1]))):  # a root solve() rounded out of its bracket
+        tc[j] = _root_in(t, idx, g, dg, int(k[j]))
     return tc, CubicHermiteSpline(t[idx], x[idx], f)(tc)
+
+
+def _root_in(t: np.ndarray, idx: np.ndarray, g: np.ndarray, dg: np.ndarray, k: int) -> float:
+    """The crossing in [t[k], t[k + 1]] from that interval's own cubic (g, dg at the samples
+    ``idx``): a sample exactly on the plane, else the cubic's root inside the bracket, else the
+    secant's (a root that rounding put just outside)."""
+    a, b = np.searchsorted(idx, [k, k + 1])
+    if g[b] == 0 or g[a] == 0:
+        return float(t[k + 1] if g[b] == 0 else t[k])
+    r = CubicHermiteSpline(t[[k, k + 1]], g[[a, b]], dg[[a, b]]).solve(0.0, extrapolate=False)
+    r = r[(r >= t[k]) & (r <= t[k + 1])]
+    return float(r[0]) if len(r) else float(t[k] - g[a] * (t[k + 1] - t[k]) / (g[b] - g[a]))
 
 
 def _refine(system, p, y0, sigma, c, value, h, iterations: int = 4):

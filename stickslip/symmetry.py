@@ -65,7 +65,7 @@ def orbit_average(v: np.ndarray, perm: np.ndarray, order: int) -> np.ndarray:
     """(v + P v + ... + P^(order-1) v) / order along axis 0: the projection on the synchronous
     manifold (for two subsystems (v + P v) / 2).  Every member gets the value of its group's
     first (lowest-index) member, so the members are exactly equal (sums in another order round
-    differently)."""
+    differently); states in no group are returned unchanged."""
     total, shifted = v.copy(), v
     first, cur = np.arange(len(perm)), np.arange(len(perm))
     for _ in range(order - 1):
@@ -73,7 +73,10 @@ def orbit_average(v: np.ndarray, perm: np.ndarray, order: int) -> np.ndarray:
         total = total + shifted
         cur = perm[cur]
         first = np.minimum(first, cur)
-    return (total / order)[first]
+    out = (total / order)[first]
+    alone = perm == np.arange(len(perm))  # ungrouped states: kept exactly (3 v / 3 may round)
+    out[alone] = v[alone]
+    return out
 
 
 def orbit_deviation(v: np.ndarray, perm: np.ndarray, order: int) -> np.ndarray:

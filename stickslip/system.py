@@ -42,6 +42,14 @@ def _check_arrays(where: str, arrays: dict) -> None:
                             f"C-contiguous {np.dtype(dt).name} array of shape {shape}")
 
 
+def _check_swap(perm: np.ndarray | None, n: int) -> None:
+    """The compiled loops project with (x + P x) / 2: ``perm`` must be a swap (P P = 1), not the
+    cycle of three or more subsystems (whose projection the Python loop does)."""
+    if perm is not None and not (np.all((perm >= 0) & (perm < n)) and np.array_equal(perm[perm], np.arange(n))):
+        raise ValueError("perm must be a swap of two subsystems (perm[perm] = identity) for the compiled "
+                         "loops; more subsystems are projected by the Python loop (lyapunov._benettin)")
+
+
 def _records(where: str, nsteps: int, first: int, every: int) -> int:
     """How many states a time loop records (steps first, first + every, ... <= nsteps)."""
     if nsteps < 0 or first < 0 or every < 1:
@@ -402,6 +410,7 @@ class System:
         if not (0 <= split <= ncol <= n) or any(a.shape != shape or a.dtype != dt or not a.flags.c_contiguous
                                                 for a, shape, dt in arrays):
             raise TypeError("tangent_qr_steps needs C-contiguous arrays of the documented shapes and dtypes")
+        _check_swap(perm, n)
         return int(self._lanes().stickslip_tangent_run_qr(
             _ptr(x), _ptr(Q), _ptr(p), ctypes.c_double(h), ctypes.c_longlong(nsteps), ctypes.c_longlong(m),
             mk.ctypes.data_as(_LLP), ctypes.c_longlong(ncol), ctypes.c_longlong(split),
@@ -434,6 +443,7 @@ class System:
                 (perm is not None and np.any((perm < 0) | (perm >= n))):
             raise ValueError(f"tangent_qr_lanes: ncol={ncol} (allowed 1..{n}), split={split.tolist()} "
                              f"(allowed 0..ncol), mk={mk.tolist()} (allowed >= 1) or perm out of range")
+        _check_swap(perm, n)
         ll = ctypes.c_longlong
         return int(self._lanes().stickslip_tangent_run_qr_lanes(
             _ptr(x), _ptr(Q), _ptr(p), ctypes.c_double(h), ll(nsteps), ll(m), mk.ctypes.data_as(_LLP), ll(ncol),

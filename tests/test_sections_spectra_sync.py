@@ -208,3 +208,20 @@ def test_a_crossing_in_every_interval_gets_its_own_root(oscillator, osc_traj):
     ph = np.arctan2(X0[1] / W, X0[0])
     phase = (W * sec.t - ph - np.pi / 2) / np.pi
     assert np.abs(phase - np.round(phase)).max() * np.pi / W < 1e-9
+
+
+def test_a_crossing_on_the_last_sample_of_its_interval_is_kept(monkeypatch):
+    """A sample exactly on the plane ends its interval's bracket; CubicHermiteSpline.solve can
+    round that root just past the interval and drop it (found in review: t, g, g' below).  The
+    crossing is then that sample's time, also when another crossing comes before it."""
+    from stickslip import sections
+
+    t = np.array([0.09217417578777365, 0.17399863249544834])
+    g, dg = np.array([-0.7455003883280519, 0.0]), np.array([3.4499829341458006, 0.43465794703751176])
+    monkeypatch.setattr(sections, "_rhs_many", lambda system, X, p: dg[np.searchsorted(g, X[:, 0])][:, None])
+    tc, pts = sections._hermite_crossings(None, None, t, g[:, None], np.array([1.0]), 0.0, np.array([0]))
+    assert tc[0] == t[1] and abs(pts[0, 0]) < 1e-15
+    T, G, D = np.r_[t[0] - 2, t[0] - 1, t], np.r_[-1.0, 1.0, g], np.r_[2.0, 2.0, dg]
+    monkeypatch.setattr(sections, "_rhs_many", lambda system, X, p: D[[list(G).index(v) for v in X[:, 0]]][:, None])
+    tc, _ = sections._hermite_crossings(None, None, T, G[:, None], np.array([1.0]), 0.0, np.array([0, 2]))
+    assert T[0] < tc[0] < T[1] and tc[1] == t[1]

@@ -8,6 +8,7 @@ import sympy as sp
 
 from derivation.codegen import build_system
 from stickslip.errors import ModelError, StateError
+from stickslip.params import Parameters
 from stickslip.lyapunov import largest_exponents_batch, transverse_exponents
 from stickslip.symmetry import (check_groups, group_order, is_equivariant, orbit_average, orbit_deviation,
                                 swap_permutation, symmetry_bases, sync_error)
@@ -116,3 +117,25 @@ def test_batched_transverse_exponents_of_three_subsystems_match_the_single_run(c
     for res in batch:
         assert np.array_equal(res.exponents, one.exponents)
         assert np.array_equal(res.tangential.exponents, one.tangential.exponents)
+
+
+def test_groups_whose_transverse_directions_leak_into_an_ungrouped_state_are_refused_and_ungrouped_states_kept():
+    """Found in review: x_i' = -x_i + z, z' = x1 - x2 - z keeps x1 = x2 = x3 invariant, but the
+    transverse direction x1 - x2 drives the ungrouped z (B_s^T J B_a != 0): derive accepted it
+    while ``is_equivariant`` refused it at run time.  And the projection leaves z's bits alone."""
+    x1, x2, x3, z, a = sp.symbols("x1 x2 x3 z a")
+    with pytest.raises(ModelError, match="does not keep its transverse subspace"):
+        build_system([x1, x2, x3, z], [-x1 + z, -x2 + z, -x3 + z, x1 - x2 - a * z], {a: 1.0},
+                     groups=[["x1", "x2", "x3"]])
+    v = orbit_average(np.array([0.1, 0.2, 0.3, 0.7]), np.array([1, 2, 0, 3]), 3)
+    assert v[3] == 0.7 and v[0] == v[1] == v[2]
+
+
+def test_the_compiled_benettin_loops_refuse_a_permutation_that_is_not_a_swap(system):
+    """They project with (x + P x) / 2, right only for a swap; the cycle of three subsystems would
+    have been accepted silently (found in review)."""
+    n = system.n_states
+    x, Q, p = np.zeros(n), np.eye(n), system.check_parameters(Parameters.paper(V0=0.05, k=0.1))
+    cycle = np.roll(np.arange(n), 1).astype(np.int64)
+    with pytest.raises(ValueError, match="perm must be a swap"):
+        system.tangent_qr_steps(x, Q, p, 1e-3, 10, 10, np.array([10], np.int64), 0, n, cycle, (24.0, 8.0), np.zeros(n))

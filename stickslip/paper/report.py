@@ -406,7 +406,9 @@ def _costs(s: dict, st: dict) -> list[str]:
         kinds.setdefault(tag.strip("()").split(",")[0].strip("' "), []).append(cpu)
     total = sum(map(sum, kinds.values())) + s["main_cpu_seconds"]
     L = ["## What each task cost", "",
-         f"CPU seconds, measured in the worker that ran each task; {total:,.0f} s in all, "
+         "CPU seconds of the worker process that ran each task (the default process pool runs one task "
+         "per worker at a time; a threaded or Dask executor counts the tasks it runs at once together); "
+         f"{total:,.0f} s in all, "
          f"{s['main_cpu_seconds']:,.0f} s of it in the main process (continuation, k check, figures), "
          f"{s['seconds']:,.0f} s wall.", "",
          "| task | count | CPU s | largest | decided labels | CPU s per decided label |", "|---|---:|---:|---:|---:|---:|"]

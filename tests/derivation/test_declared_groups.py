@@ -79,10 +79,21 @@ def test_all_missing_defaults_in_one_error_with_identifier_names():
     ({"2k": "k_c/k_s"}, "'2k' is invalid"),
     ({"a_I1": "k_c/k_s"}, "'a_I1' is already"),
     ({"kappa": "k_c/k_s", "lam": "m_I1/m_I2"}, r"groups \['lam'\] cover none"),
+    ({"k_c": "k_c/k_s"}, "'k_c' is already"),  # a physical parameter's name
+    ({"\u03ba": "k_c/k_s"}, "is invalid; allowed: an ASCII identifier"),
 ])
 def test_bad_declared_groups_are_refused(found, groups, match):
     with pytest.raises(ModelError, match=match):
         declare_groups(found, groups)
+
+
+def test_a_group_named_like_a_law_parameter_is_refused_and_a_declared_group_gets_no_guessed_default():
+    """Found in review: ``alpha`` (the Stribeck law's) merged with the law's symbol, and a group
+    named ``k_*`` silently took the coupling's default 0.1."""
+    with pytest.raises(ModelError, match="'alpha' is already"):
+        build(extra_forces=_cubic, extra_parameters=(K_C,), groups={"alpha": "k_c/k_s"})
+    with pytest.raises(ModelError, match=r"have no default: k_cubic"):
+        build(extra_forces=_cubic, extra_parameters=(K_C,), groups={"k_cubic": "k_c/k_s"})
 
 
 def test_synchronisation_groups_for_three_and_none_for_unequal_subsystems():
