@@ -52,8 +52,9 @@ def _perturbed_label(pr: dict) -> Label:
 
 def scan_entry(results: dict, i: int, k: float, st: Settings, equilibria_k: dict) -> dict:
     """For one k: transverse exponents of the zero-start (synchronous) orbit, its regime in the
-    full phase space (on the manifold the spectrum is the union of the in-manifold and the
-    transverse exponents), and the regime of a slightly asymmetric start."""
+    full phase space (its decided label, the same at every k within the manifold, with this k's
+    synchronisation; on the manifold the spectrum is the union of the in-manifold and the
+    transverse exponents), and the regime of a slightly asymmetric start (decided)."""
     tr, pr = results[("transverse", i, k)], results[("perturbed", i, k)]
     dp = results.get(("decided", st.cases[i], k, st.perturbation))
     if dp is not None:  # the decided label of the perturbed start, where there is one
@@ -67,7 +68,9 @@ def scan_entry(results: dict, i: int, k: float, st: Settings, equilibria_k: dict
         zero = regime_of(union(tr, main) if main is not None else tr, amp, mx)
     eq = equilibria_k.get((i, k))
     c = results[("case", i)]
-    label = decide(c["evidence"], main if main is not None else results[("lyapunov", i)])
+    dz = results.get(("decided", st.cases[i], st.k, 0.0))  # the zero start's motion, decided (any k: in-manifold)
+    label = (Label(dz["regime"], dz["label"], dz["attractor"], dz["basis"], dz["flagged"]) if dz is not None
+             else decide(c["evidence"], main if main is not None else results[("lyapunov", i)]))
     sync_state, basis = sync_stability(tr, 0.0 if label.attractor == "fixed point" else amp, eq)
     return {"k": k, "zero_start_regime_full_space": full_space_label(label, sync_state, _perturbed_label(pr)),
             "zero_start_exponent_regime_full_space": zero,

@@ -64,6 +64,8 @@ def test_summary_has_one_entry_per_case_with_the_keys(quick_run):
         assert c["verdict"] == verdict(claimed_regime(c["claim"]), c["regime"])
         assert c["regime"] in c["evidence"] and c["claimed_regime"] in c["evidence"]
         assert {e["k"] for e in c["coupling_scan"]} == set(s["coupling"]["k_values"])
+        for e in c["coupling_scan"]:  # the Coupling table reads the decided zero-start label at every k
+            assert row["label"].split(" (")[0] in e["zero_start_regime_full_space"], (e, row["label"])
     assert s["cases"][0]["claimed_regime"] == "chaotic" and s["cases"][1]["claimed_regime"] == "periodic"
     assert {c["claim"] for c in s["claims"]} == {"chaos", "periodicity", "quasi-periodicity", "hyperchaos",
                                                 "fixed points", "synchronisation"}
