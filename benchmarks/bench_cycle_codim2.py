@@ -11,22 +11,13 @@ V0 = const) over k in [0.02, 0.1].  Ratios are curve / baseline, and per point.
 from __future__ import annotations
 
 import argparse
-import time
 
+from bench_codim2 import _best  # run from benchmarks/: the same best-of-N timer
 from stickslip.codim2 import CurveOptions
 from stickslip.cycle_codim2 import continue_cycle_bifurcation
 from stickslip.orbits import cycles_from_hopf
 from stickslip.params import Parameters
 from stickslip.system import System
-
-
-def _best(f, repeat: int) -> tuple[float, float, object]:
-    best, cpu, out = float("inf"), float("inf"), None
-    for _ in range(repeat):
-        t0, c0 = time.perf_counter(), time.process_time()
-        out = f()
-        best, cpu = min(best, time.perf_counter() - t0), min(cpu, time.process_time() - c0)
-    return best, cpu, out
 
 
 def main() -> None:
