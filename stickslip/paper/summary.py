@@ -69,7 +69,7 @@ def scan_entry(results: dict, i: int, k: float, st: Settings, equilibria_k: dict
     eq = equilibria_k.get((i, k))
     c = results[("case", i)]
     dz = results.get(("decided", st.cases[i], st.k, 0.0))  # the zero start's motion, decided (any k: in-manifold)
-    label = (Label(dz["regime"], dz["label"], dz["attractor"], dz["basis"], dz["flagged"]) if dz is not None
+    label = (decided_label(dz) if dz is not None
              else decide(c["evidence"], main if main is not None else results[("lyapunov", i)]))
     sync_state, basis = sync_stability(tr, 0.0 if label.attractor == "fixed point" else amp, eq)
     return {"k": k, "zero_start_regime_full_space": full_space_label(label, sync_state, _perturbed_label(pr)),
