@@ -177,6 +177,67 @@ def _root_in(t: np.ndarray, idx: np.ndarray, g: np.ndarray, dg: np.ndarray, k: i
     return float(r[0]) if len(r) else float(t[k] - g[a] * (t[k + 1] - t[k]) / (g[b] - g[a]))
 
 
+def _run_steps(system, p: np.ndarray, y0: np.ndarray, M: int, h: float) -> np.ndarray:
+    """(K, M + 1, n): each row of y0 and its next M RK4 steps of length h, the kernel that made the
+    run (lanes blocks of ``system.lanes`` rows, else the scalar loop: the same bits, issue 21)."""
+    K, n = y0.shape
+    out = np.empty((K, M + 1, n))
+    status = np.zeros(system.lanes if system.batched else 1, dtype=np.int64)
+    if not system.batched:
+        for i in range(K):
+            system.run_steps(y0[i].copy(), p, h, M, 0, 1, out[i])
+        return out
+    W = system.lanes
+    P = np.ascontiguousarray(np.repeat(p[:, None], W, axis=1))
+    for i in range(0, K, W):
+        rows = list(range(i, min(i + W, K)))
+        X = np.ascontiguousarray(y0[rows + [rows[-1]] * (W - len(rows))].T)
+        system.run_lanes(X, P, h, M, 0, 1, out[i:i + len(rows)], 0, status)
+    return out
+
+
+def _last_step(system, p, X, s, c, value, h, iterations: int = 6):
+    """Newton on s in [0, h] for c . RK4_s(X) = value (one mapped CasADi call per step and f)."""
+    K = len(X)
+    step, f = system.function("rk4_step").map(K), system.function("rhs").map(K)
+    P, X0 = np.repeat(p[:, None], K, axis=1), X.T.copy()
+    for _ in range(iterations):
+        Y = np.asarray(step(X0, P, s[None, :]))
+        d = c @ np.asarray(f(Y, P))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ds = np.where(d != 0, (c @ Y - value) / d, 0.0)
+        s = np.clip(s - ds, 0.0, h)
+        if np.all(np.abs(ds) <= 1e-15 * (1 + s)):
+            break
+    return s, np.asarray(step(X0, P, s[None, :])).T.reshape(X.shape)
+
+
+def _refine_steps(system, p, y0, sigma, c, value, h, M: int, direction: int, chunk: int = 256):
+    """The crossings after the samples y0 as the run itself made them: its own M RK4 steps of
+    length h from each (:func:`_run_steps`, ``chunk`` rows at a time), the first step over the
+    plane in ``direction``, and Newton on the length of that last step (:func:`_last_step`); rows
+    whose steps show no crossing (a run not made by this kernel) get :func:`_refine`'s sub-steps."""
+    sigma, pts, X, j = sigma.copy(), np.zeros_like(y0), np.zeros_like(y0), np.full(len(y0), -1)
+    s0 = np.zeros(len(y0))
+    for i in range(0, len(y0), chunk):
+        run = _run_steps(system, p, y0[i:i + chunk], M, h)
+        g = run @ c - value
+        a, b = g[:, :-1], g[:, 1:]
+        up, down = (a < 0) & (b >= 0), (a > 0) & (b <= 0)
+        hit = up if direction == 1 else down if direction == -1 else up | down
+        rows = np.flatnonzero(hit.any(axis=1))
+        jr = np.argmax(hit[rows], axis=1)
+        ga, gb = a[rows, jr], b[rows, jr]
+        X[i + rows], j[i + rows], s0[i + rows] = run[rows, jr], jr, h * ga / (ga - gb)
+    found = j >= 0
+    if found.any():
+        s, pts[found] = _last_step(system, p, X[found], s0[found], c, value, h)
+        sigma[found] = j[found] * h + s
+    if not found.all():
+        sigma[~found], pts[~found] = _refine(system, p, y0[~found], sigma[~found], c, value, h)
+    return sigma, pts
+
+
 def _refine(system, p, y0, sigma, c, value, h, iterations: int = 4):
     """Newton on sigma in c . Phi_sigma(y0) = value, Phi by M equal RK4 sub-steps <= h
     (one mapped CasADi call per sub-step for all crossings at once)."""
@@ -220,10 +281,10 @@ def poincare_section(source, plane, value: float = 0.0, direction: int = +1, sys
     vector.  ``direction``: +1 (c.x increasing through ``value``), -1 (decreasing) or 0 (both).
     ``t_from``: ignore crossings before this time.
 
-    ``refine`` (default): after the Hermite estimate, polish each crossing by re-integrating
-    from its left sample with RK4 sub-steps no longer than the run's step h -- or, for a
-    ``method="cvodes"`` run, with CVODES at the run's tolerances, to 1e-12 tau -- and Newton
-    iterations on the crossing time, so the points carry the integrator's own accuracy.  Linear
+    ``refine`` (default): after the Hermite estimate, polish each crossing so that the points carry
+    the integrator's own accuracy: for an RK4 run, its own steps from the left sample (the same bits)
+    and Newton on the length of the last one; for a ``method="cvodes"`` run, CVODES at the run's
+    tolerances, to 1e-12 tau; otherwise RK4 sub-steps no longer than h and Newton on the time.  Linear
     event functions work the same way: stick/slip transitions of contact j are the crossings of
     ``dX_j2 = V_j0`` (``plane="dX_I2", value=V0``)
     (``refine=False``: the Hermite estimate alone, error O(dt^4) in the sample spacing dt)."""
@@ -256,8 +317,11 @@ def poincare_section(source, plane, value: float = 0.0, direction: int = +1, sys
         if traj.meta.get("method") == "cvodes":  # located by the integrator that made the run
             sig, pts = locate_crossings(system, p, y0, sig, c, value, traj.meta["rtol"], traj.meta["atol"])
         else:
-            h = float(traj.meta.get("h") or np.median(t[k + 1] - t[k]) / 10)
-            sig, pts = _refine(system, p, y0, sig, c, value, h)
+            h, every = traj.meta.get("h"), traj.meta.get("record_every")
+            if traj.meta.get("method") == "rk4" and h and every and np.allclose(t[k + 1] - t[k], every * h):
+                sig, pts = _refine_steps(system, p, y0, sig, c, value, float(h), int(every), direction)
+            else:
+                sig, pts = _refine(system, p, y0, sig, c, value, float(h or np.median(t[k + 1] - t[k]) / 10))
         tc = t[k] + sig
     if t_from is not None:
         keep = tc >= t_from

@@ -225,3 +225,19 @@ def test_a_crossing_on_the_last_sample_of_its_interval_is_kept(monkeypatch):
     monkeypatch.setattr(sections, "_rhs_many", lambda system, X, p: D[[list(G).index(v) for v in X[:, 0]]][:, None])
     tc, _ = sections._hermite_crossings(None, None, T, G[:, None], np.array([1.0]), 0.0, np.array([0, 2]))
     assert T[0] < tc[0] < T[1] and tc[1] == t[1]
+
+
+@pytest.mark.filterwarnings("ignore::stickslip.stiffness.StepSizeWarning")
+def test_refined_crossings_are_the_runs_own_steps(system):
+    """A chaotic run of the paper model (V0 = 0.002, X_II1 = 1e-3), tau 3,500 to 4,000 recorded every
+    200 steps: its refined crossing times are those of the same run recorded at every step (Hermite
+    on samples h apart, error O(h^4)) to 1e-9, and its points lie on the plane.  Independent of the
+    refinement: the dense record is the kernel's own states.  (Re-integrating from each sample on
+    another step grid, as before, was 1.5e-6 off here: the chaos amplifies the other grid's error.)"""
+    p = Parameters.paper(V0=0.002, k=0.1)
+    kw = dict(t_transient=3500.0, t_end=4000.0, x0={"X_II1": 1e-3}, quiet=True)
+    sec = poincare_section(simulate(system, p, record_every=200, **kw), "dX_I1", 0.0, system=system)
+    ref = poincare_section(simulate(system, p, record_every=1, **kw), "dX_I1", 0.0, system=system, refine=False)
+    assert len(sec) == len(ref) > 10
+    assert np.max(np.abs(sec.t - ref.t)) < 1e-9
+    assert np.max(np.abs(sec["dX_I1"])) < 1e-12
