@@ -37,6 +37,8 @@ OBJECTS = ("fixed point", "periodic", "quasi-periodic", "chaotic", "hyperchaotic
 SAMPLE_SPAN = 200.0
 #: starts decided together (one evidence loop; memory ~6.4 MB per start and window)
 CHUNK = 64
+#: at most this many starts of one chaotic set (feature group) run exponents, for all of it: one SIMD block
+EXPONENT_MEMBERS = 8
 
 
 @dataclass
@@ -248,12 +250,14 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
 
 def _decide(system: System, params, starts: list, known: list, **options) -> tuple[Evidence, list[Member], str]:
     """Each start decided by its own evidence (:func:`stickslip.motion.decide_starts`: escaping runs
-    on, chaos must last to the budget), in chunks of :data:`CHUNK` (bounded memory); stable orbits
-    found in one chunk (or passed in ``known``) are reused by the next."""
+    on, chaos must last to the budget, the exponents of a chaotic set from :data:`EXPONENT_MEMBERS`
+    of its starts), in chunks of :data:`CHUNK` (bounded memory); stable orbits found in one chunk
+    (or passed in ``known``) are reused by the next."""
     ms, stops = [], []
     for k in range(0, len(starts), CHUNK):
         ctx, part, stopped = decide_starts(system, params, starts[k:k + CHUNK], pooled=False, settle_escape=False,
-                                           chaos_to_budget=True, known=known, **options)
+                                           chaos_to_budget=True, known=known,
+                                           exponent_members=EXPONENT_MEMBERS, **options)
         for m in part:
             m.index += k
         ms, known = ms + part, ctx.known

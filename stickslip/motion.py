@@ -137,6 +137,7 @@ class Evidence:
     budget: float = DEFAULT_BUDGET  # tau per member
     settle_escape: bool = True  # escaping an equilibrium at its eigenvalue's rate decides (else: run on)
     chaos_to_budget: bool = False  # chaos settles only at the budget (exponents stop once resolved)
+    exponent_members: int | None = None  # independent starts: at most this many of a feature group run exponents
 
 
 @dataclass
@@ -448,12 +449,18 @@ def _torus(ctx: Evidence, m: Member) -> bool:
         and (sec.get("spread") or 0.0) > PERIODIC_TOL
 
 
-def _exponent_group(ctx: Evidence, group: list[Member]) -> None:
-    """Decide the members only exponents can decide, from the ensemble's exponents: chaos settles
-    once resolved and sustained over ``chaos_span``; a torus on resolved zeros with its lines."""
-    ens = ensemble_exponents(group)
+def _exponent_group(ctx: Evidence, group: list[Member], runners: list[Member]) -> None:
+    """Decide the members only exponents can decide, from the ensemble exponents of the group's
+    ``runners``: chaos settles once resolved and sustained over ``chaos_span``; a torus on resolved
+    zeros with its lines.  A member that ran none shares its group's (one chaotic set) and the
+    date its chaos was first resolved."""
+    ens = ensemble_exponents(runners)
     if ens is None:
         return
+    dates = [m.chaotic_since for m in runners if m.chaotic_since is not None]
+    for m in group:
+        if m not in runners and m.chaotic_since is None and dates:
+            m.chaotic_since = min(dates)
     verdict = exponent_verdict(resolved_sign(ens["values"], ens["stderr"], ctx.tol, ctx.confidence))
     what = (f"{_exponent_text(ens)} (ensemble of {ens['members']}, {ens['span']:.6g} tau each; block errors "
             f"{', '.join(f'{b:.1e}' for b in ens['block_stderr'])}); resolved beyond {ctx.confidence:g} standard "
@@ -598,8 +605,8 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
                   t_transient: float = 0.0, window: float = 2000.0, h: float = 1e-3, record_every: int = 10,
                   section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE, box: float = 1e3,
                   chaos_span: float | None = None, n_exponents: int = 3,
-                  settle_escape: bool = True, known: list | None = None,
-                  chaos_to_budget: bool = False) -> tuple[Evidence, list[Member], str]:
+                  settle_escape: bool = True, known: list | None = None, chaos_to_budget: bool = False,
+                  exponent_members: int | None = None) -> tuple[Evidence, list[Member], str]:
     """Run every start, in lanes batches, window after window until its motion is decided or the
     budget is spent (the rules of :func:`regime`, whose options these are).
 
@@ -609,7 +616,9 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     start escaping an equilibrium on until it reaches what it escapes to.  ``known``: stable orbits
     found at the same parameters before (``Evidence.known`` of an earlier call).
     ``chaos_to_budget``: chaos is an attractor only when it lasts to the budget (its exponents stop
-    once resolved; the windows go on, watching for an object).  Returns the evidence context, the
+    once resolved; the windows go on, watching for an object).  ``exponent_members`` (independent
+    starts): at most this many starts of one feature group (one chaotic set) run exponents, for all
+    of it; default all.  Returns the evidence context, the
     members (one per start, in order) and why the loop stopped.
     """
     p = system.check_parameters(params)
@@ -624,7 +633,8 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
                    check_number("tol", tol, low=0, low_open=True), check_number("confidence", confidence, low=1),
                    check_number("box", box, low=0, low_open=True), chaos_span,
                    min(check_integer("n_exponents", n_exponents, low=2), system.n_states), pooled, list(known or []),
-                   budget, settle_escape, chaos_to_budget)
+                   budget, settle_escape, chaos_to_budget,
+                   None if exponent_members is None else check_integer("exponent_members", exponent_members, low=2))
     ms = [Member(i, x.copy()) for i, x in enumerate(xs)]
     if t_transient > 0:
         _advance(ctx, ms, t_transient)
@@ -744,23 +754,34 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
                 m.aperiodic = _judge(ctx, m, trajs[m.index])
                 if m.aperiodic and not (ctx.chaos_to_budget and m.chaos is not None):
                     needing.append(m)
-        if needing:
-            tr = trajs[needing[0].index]
-            _run_exponents(ctx, needing, starts, float(tr.t[-1] - tr.t[0]))
         for m in active:
             if m.index in trajs:
-                tr = trajs[m.index]
-                _features(ctx, m, tr)
-                if m in needing:  # the tangent run's own state, so that its columns stay its tangents
-                    m.x = m.x_tangent.copy()
-                else:
-                    m.Q = None
-        for group in ([needing] if ctx.pooled else _feature_groups(needing)) if needing else []:
-            _exponent_group(ctx, group)
+                _features(ctx, m, trajs[m.index])
+        groups = ([needing] if ctx.pooled else _feature_groups(needing)) if needing else []
+        runners = [m for g in groups for m in _runners(ctx, g)]
+        if runners:
+            tr = trajs[runners[0].index]
+            _run_exponents(ctx, runners, starts, float(tr.t[-1] - tr.t[0]))
+        for m in active:
+            if m in runners:  # the tangent run's own state, so that its columns stay its tangents
+                m.x = m.x_tangent.copy()
+            else:
+                m.Q = None
+        for group in groups:
+            _exponent_group(ctx, group, [m for m in group if m in runners])
         for m in needing:
             m.window = None
         _resume_chaos(ms)
         w *= 2
+
+
+def _runners(ctx: Evidence, group: list[Member]) -> list[Member]:
+    """The members of a feature group whose exponents are run: all of them, or (independent starts,
+    ``ctx.exponent_members``) that many, those already running first (their columns are aligned)."""
+    k = ctx.exponent_members
+    if ctx.pooled or k is None or len(group) <= k:
+        return group
+    return sorted(group, key=lambda m: (m.Q is None, m.index))[:k]
 
 
 def _feature_groups(ms: list[Member]) -> list[list[Member]]:

@@ -85,11 +85,13 @@ def test_divergence_is_its_own_class():
 
 
 def test_lorenz_r28_one_chaotic_attractor(lorenz):
-    """r = 28: one chaotic attractor, fraction 1; lambda1 = 0.9056 (Sprott 2003, Table A.1)."""
+    """r = 28: one chaotic attractor, fraction 1; lambda1 = 0.9056 (Sprott 2003, Table A.1), from
+    the exponents of 8 of its 32 starts (EXPONENT_MEMBERS: one SIMD block runs them for the set)."""
     res = attractors(lorenz, {"r": 28.0}, starts={"x": (-20, 20), "y": (-20, 20), "z": (0, 40)}, n=32,
                      budget=1000.0, window=50.0, h=0.005, section=("z", 27.0, -1, "x"), tol=0.01)
     assert [a.kind for a in res.attractors] == ["chaotic"] and res.attractors[0].fraction == 1.0, res
     assert res.attractors[0].exponents[0] == pytest.approx(0.9056, abs=0.03)
+    assert "ensemble of 8," in res.attractors[0].basis, res.attractors[0].basis
 
 
 def test_lorenz_r23_two_fixed_points_after_transient_chaos(lorenz):
