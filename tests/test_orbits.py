@@ -344,3 +344,16 @@ def test_bisect_keeps_the_bracket_and_costs_at_most_about_twice_bisection(g):
     assert c.calls <= 2 * 24 + 1
     if math.isnan(g(0.5)):
         assert c.calls == 24  # no test function: plain bisection
+
+
+def test_a_crossing_on_a_nearly_vertical_branch_is_located_on_the_unit_circle(system):
+    """The in-phase cycle branch from the Hopf point V0 = 0.0728536 (k = 0.1) is nearly vertical in V0
+    where its Neimark-Sacker point lies: the 1e-7 parameter bracket is met while the orbit is still
+    far along the arclength (the located multiplier had abs(mu) - 1 = 3.7e-4).  It is now located
+    with abs(mu) - 1 <= 1e-6, at the V0 the two-parameter curve found by Brent's method on abs(mu) - 1
+    along the arclength (0.072856747, issue 24; checked there at h/2 by plain shooting)."""
+    br = cycles_from_hopf(system, Parameters.paper(V0=0.0728536, k=0.1), "V0", 0.0728536, bounds=(0.0725, 0.0735))
+    ns = [b for b in br.bifurcations if b["type"] == "neimark_sacker"]
+    assert len(ns) == 1 and ns[0]["subspace"] == "in_phase" and ns[0]["converged"]
+    assert abs(abs(complex(*ns[0]["multiplier"])) - 1) <= 1e-6
+    assert ns[0]["V0"] == pytest.approx(0.072856747, abs=2e-9)

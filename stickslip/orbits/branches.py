@@ -244,6 +244,10 @@ def _changes(sa: dict, sb: dict) -> list[tuple]:
     return [(key, k) for key in sa if key in sb for k in range(3) if sa[key][k] != sb[key][k]]
 
 
+#: a located multiplier crossing has abs(mu) - 1 within this (besides its parameter tolerance)
+VALUE_TOL = 1e-6
+
+
 def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[float, float], value,
             ends: tuple[float, float]):
     """Locate the change between the point ``za`` and the one ``ds`` further along ``ta`` (whose
@@ -252,15 +256,18 @@ def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[
     ends; NaN where undefined), places the next point by the Illinois variant of regula falsi
     inside the bracket that ``same`` keeps; a plain bisection step instead where the two
     disagree, and after any step that did not halve the bracket (so at most about twice as many
-    corrections as bisection).  Stops when the bracket is within tol = (tol_param (relative),
-    tol_s) in the parameter or in arclength; returns the last solution and whether it got there."""
+    corrections as bisection).  Stops when the bracket is within tol_s in arclength, or within
+    tol_param (relative) in the parameter with the last test value within :data:`VALUE_TOL` of 0
+    (on a branch nearly vertical in the parameter, that bracket is met while the orbit is still far
+    from the bifurcation); returns the last solution and whether it got there."""
     tol_param, tol_s = tol
-    lo, hi, last = 0.0, 1.0, None
+    lo, hi, last, f_last = 0.0, 1.0, None, math.inf  # no test value yet: the parameter alone does not stop it
     lam_lo, lam_hi = float(za[-1]), float(lam_b)
     f_lo, f_hi, kept, widths = ends[0], ends[1], 0, [1.0]  # bracket widths after each step
 
     def done():
-        return (abs(lam_hi - lam_lo) <= tol_param * (1 + abs(lam_lo))) or (hi - lo) * abs(ds) <= tol_s
+        near = abs(lam_hi - lam_lo) <= tol_param * (1 + abs(lam_lo)) and not abs(f_last) > VALUE_TOL
+        return near or (hi - lo) * abs(ds) <= tol_s
 
     while not done():
         mid = 0.5 * (lo + hi)
@@ -271,6 +278,7 @@ def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[
         if sol is None:
             break
         last, f_mid = sol, value(*sol[:3])
+        f_last = f_mid
         if same(*sol[:3]):
             lo, lam_lo, f_lo = mid, float(sol[0][-1]), f_mid
             kept = kept - 1 if kept < 0 else -1

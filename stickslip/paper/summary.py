@@ -152,7 +152,7 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
         "settings": st.to_dict(), "parameters": main["parameters"],
         "coupling": {"k": st.k, "note": "The paper gives no value for the coupling k (eq. 39); "
                      f"{st.k:g} is ours", "zero_start_check": main["k_check"], "k_values": list(st.k_values)},
-        "cases": cases, "probes": [probe_entry(results, V0, st.k) for V0 in st.probes],
+        "cases": cases, "probes": [probe_entry(results, V0, st.k, st.perturbation) for V0 in st.probes],
         "decided": [decided_entry(results[key]) for key in sorted(k for k in results if k[0] == "decided")],
         "coexisting": [results[key] for key in sorted(k for k in results if k[0] == "attractors")],
         "sync_chart": results.get(("chart",)),
@@ -184,17 +184,24 @@ def invariant_objects(task: dict, summary: dict) -> dict:
                          for b in diagram["branches"]]}
 
 
-def probe_entry(results: dict, V0: float, k: float) -> dict:
-    """A probe's task result with the regime a verdict reads and, when its synchronous motion is
-    transversally unstable, what the perturbed start does."""
+def probe_entry(results: dict, V0: float, k: float, perturbation: float) -> dict:
+    """A probe's task result with its decided labels (zero start and the start perturbed by
+    ``perturbation``; the paper-protocol window's own label kept as ``window_label``) and its
+    full-space label: the decided one, or from the perturbed start when synchronisation is unstable."""
     p = results[("probe", V0)]
     dec = results.get(("decided", V0, k, 0.0))
-    out = dict(p, measured=measured(decided_label(dec) if dec else _perturbed_label(p)),
-               decided_label=dec["label"] if dec else None)
+    dp = results.get(("decided", V0, k, perturbation))
+    label = decided_label(dec) if dec else _perturbed_label(p)
+    out = dict(p, measured=measured(label), label=label.text, flagged=label.flagged, basis=label.basis,
+               window_label=p["label"], window_basis=p["basis"], decided_label=dec["label"] if dec else None)
     pert = results.get(("probe perturbed", V0))
-    if pert is not None:
-        out["perturbed_label"] = pert["label"]
-        out["regime_full_space"] = full_space_label(_perturbed_label(p), p["synchronisation"], _perturbed_label(pert))
+    pert_label = decided_label(dp) if dp else _perturbed_label(pert) if pert is not None else None
+    if pert_label is not None:
+        out["perturbed_label"] = pert_label.text
+    if dec and dec.get("full_space"):
+        out["regime_full_space"] = dec["full_space"]
+    elif pert_label is not None:
+        out["regime_full_space"] = full_space_label(label, p["synchronisation"], pert_label)
     return out
 
 

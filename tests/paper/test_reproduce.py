@@ -66,6 +66,11 @@ def test_summary_has_one_entry_per_case_with_the_keys(quick_run):
         assert {e["k"] for e in c["coupling_scan"]} == set(s["coupling"]["k_values"])
         for e in c["coupling_scan"]:  # the Coupling table reads the decided zero-start label at every k
             assert row["label"].split(" (")[0] in e["zero_start_regime_full_space"], (e, row["label"])
+    for p in s["probes"]:  # the probe table's label and full-space columns read the decided labels too
+        zero = next(d for d in s["decided"] if d["V0"] == p["V0"] and d["start"] == "zero")
+        pert = next(d for d in s["decided"] if d["V0"] == p["V0"] and d["k"] == s["coupling"]["k"] and d["start"] != "zero")
+        assert p["label"] == zero["label"] and p["perturbed_label"] == pert["label"], (p["label"], zero["label"])
+        assert p["regime_full_space"] == zero["full_space"] or zero["full_space"] is None
     assert s["cases"][0]["claimed_regime"] == "chaotic" and s["cases"][1]["claimed_regime"] == "periodic"
     assert {c["claim"] for c in s["claims"]} == {"chaos", "periodicity", "quasi-periodicity", "hyperchaos",
                                                 "fixed points", "synchronisation"}
