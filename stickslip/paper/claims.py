@@ -77,19 +77,22 @@ def claim_comparison(summary: dict) -> list[dict]:
         return [name for name, r in runs if r in regimes]
 
     out = []
+    along = summary.get("along_V0")
     for claim, regimes in (("chaos", ("chaotic", "hyperchaotic")), ("periodicity", ("periodic",)),
                            ("quasi-periodicity", ("quasi-periodic",)), ("hyperchaos", ("hyperchaotic",))):
-        found = where(*regimes)
-        out.append({"claim": claim, "found": bool(found), "where": found,
-                    "statement": ("found at " + "; ".join(found)) if found else
-                    f"not found in any run made here ({len(runs)} runs)"})
+        found, (atlas, text) = where(*regimes), along_V0(along, regimes)
+        out.append({"claim": claim, "found": bool(found) or bool(atlas), "where": found, "along_V0": atlas,
+                    "statement": (("found at " + "; ".join(found)) if found else
+                                  f"not found in any run made here ({len(runs)} runs)") + text})
     eq_rest = [f"V0 = {c['V0']:g}" for c in cases if c["regime"] == "fixed point"]
     stable_ranges = _stable_ranges(summary)
-    out.append({"claim": "fixed points", "found": bool(eq_rest) or bool(stable_ranges), "where": eq_rest,
+    atlas, text = along_V0(along, ("fixed point",))
+    out.append({"claim": "fixed points", "found": bool(eq_rest) or bool(stable_ranges) or bool(atlas),
+                "where": eq_rest, "along_V0": atlas,
                 "statement": "one equilibrium at every V0 on the branch; "
                 + ("in-phase stable for V0 in " + ", ".join(f"[{a:g}, {b:g}]" for a, b in stable_ranges)
                    if stable_ranges else "never in-phase stable")
-                + (f"; the paper-protocol run comes to rest at {', '.join(eq_rest)}" if eq_rest else "")})
+                + (f"; the paper-protocol run comes to rest at {', '.join(eq_rest)}" if eq_rest else "") + text})
     sync_parts = []
     for c in cases:
         scan = c["coupling_scan"]
@@ -106,6 +109,28 @@ def claim_comparison(summary: dict) -> list[dict]:
                           f"{rms} at k = {[e['k'] for e in scan]}")
     out.append({"claim": "synchronisation", "found": True, "where": [], "statement": "; ".join(sync_parts)})
     return out
+
+
+#: how a torus is searched for (the rules of stickslip.motion), said where none is found
+TORUS_SEARCH = ("a torus needs two exponents resolved zero, two incommensurate spectral lines and no section "
+                "recurrence within 64 crossings")
+
+
+def along_V0(along: dict | None, kinds: tuple) -> tuple[list[dict], str]:
+    """Where along V0 (the attractor continuation of ``reproduce``) attractors of ``kinds`` were
+    found: [{V0, label, fraction, interval}], and a clause saying so, with the search made."""
+    if not along:
+        return [], ""
+    hits = [{"V0": r["V0"], "label": a["label"], "fraction": a["fraction"], "interval": a["interval"]}
+            for r in along["rows"] for a in r["attractors"] if a["kind"] in kinds]
+    vals = along["values"]
+    search = (f"along V0 ({len(vals)} values in [{min(vals):g}, {max(vals):g}], k = {along['k']:g}, {along['n']} "
+              f"generic starts within {along['size']:g} of the zero state each, within {along['budget']:,.0f} tau)")
+    if not hits:
+        torus = f"; {TORUS_SEARCH}" if "quasi-periodic" in kinds else ""
+        return [], f"; {search}: at none of the values{torus}"
+    cells = [f"V0 = {h['V0']:g} ({h['label']}, {h['fraction']:.0%} of the starts)" for h in hits]
+    return hits, f"; {search}: " + ", ".join(cells)
 
 
 def _stable_ranges(summary: dict) -> list[list[float]]:

@@ -129,6 +129,28 @@ def _coexisting(s: dict, st: dict) -> list[str]:
     return L + [""]
 
 
+def _along(s: dict, st: dict) -> list[str]:
+    """The attractors along V0 (:func:`stickslip.continue_attractors`): per value each class with
+    its matched id, fraction and interval, synchronous or not; births and deaths; the figure."""
+    a = s.get("along_V0")
+    if not a:
+        return []
+    L = ["## Which motions exist along V0", "",
+         f"At k = {a['k']:g}, {len(a['values'])} values of V0 from {min(a['values']):g} to {max(a['values']):g}: "
+         f"{a['n']} generic starts within ±{a['size']:g} of the zero state per value, each decided by its own "
+         f"evidence within {a['budget']:,.0f} tau; the attractors of one value seed the next and are matched "
+         f"between values by their objects (#id). {a['cpu']:,.0f} s CPU.", "",
+         f"![attractors along V0]({a['figure']})", "",
+         "| V0 | #id: attractor, fraction [95 %], synchronous | CPU s |", "|---|---|---|"]
+    for r in a["rows"]:
+        cells = [f"#{x['id']}: {_cell(x['label'] if x['kind'] != 'undecided' else 'undecided at the budget')}, "
+                 f"{x['fraction']:.0%} [{x['interval'][0]:.0%}, {x['interval'][1]:.0%}]"
+                 f"{', synchronous' if x['synchronous'] else ''}" for x in r["attractors"]]
+        L.append(f"| {r['V0']:g} | {'; '.join(cells)} | {r['cpu']:.0f} |")
+    events = [f"#{i} born at V0 = {v:g}" for i, v in a["births"]] + [f"#{i} gone at V0 = {v:g}" for i, v in a["deaths"]]
+    return L + ["", "Births and deaths: " + ("; ".join(events) if events else "none") + ".", ""]
+
+
 def _chart(s: dict, st: dict) -> list[str]:
     """Where steady sliding is stable in (V0, k): the regions of :func:`stickslip.sync_chart`."""
     c = s.get("sync_chart")
@@ -394,7 +416,8 @@ def _variants(s: dict, st: dict) -> list[str]:
 
 
 #: decided labels per task of each kind that decides some (the attractor tasks: one per start)
-_LABELS_PER_TASK = {"decided": lambda st: 1, "variant": lambda st: 1, "attractors": lambda st: st["atlas_n"]}
+_LABELS_PER_TASK = {"decided": lambda st: 1, "variant": lambda st: 1, "attractors": lambda st: st["atlas_n"],
+                    "along": lambda st: st["along"][2] * st["along_n"]}
 
 
 def _costs(s: dict, st: dict) -> list[str]:
@@ -422,7 +445,7 @@ def _costs(s: dict, st: dict) -> list[str]:
 def report_markdown(s: dict) -> str:
     """The whole report (Markdown) from a summary as written to ``summary.json``."""
     st = s["settings"]
-    sections = (_header, _verdicts, _decided, _coexisting, _chart, _cases, _equilibria, _objects, _lyapunov, _coupling, _probes, _convergence,
+    sections = (_header, _verdicts, _decided, _coexisting, _along, _chart, _cases, _equilibria, _objects, _lyapunov, _coupling, _probes, _convergence,
                 _claims, _errata, _variants, _costs)
     return "\n".join(line for section in sections for line in section(s, st)) + "\n"
 

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import plots
+from ..attractor_plots import fractions_plot
 from ..equilibria import continuation, fixed_points
 from ..params import Parameters
 from ..runs import simulate
@@ -31,7 +32,7 @@ from .schedule import Scheduler
 from .settings import FULL, K_CHECK_SPAN, QUICK, Settings
 from .summary import build_summary, equilibrium_entry, transverse_table
 from .objects import draw_diagram, join_orbits, task_convergence, task_orbits
-from .tasks import task_attractors, task_case, task_chart, task_decide, task_exponents, task_regime, task_transients, task_variant, task_verify
+from .tasks import task_along, task_attractors, task_case, task_chart, task_decide, task_exponents, task_regime, task_transients, task_variant, task_verify
 
 
 def _starts(st: Settings) -> list[tuple[tuple, tuple]]:
@@ -65,6 +66,7 @@ def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
         for sym in ("symmetric", None):
             sched.push(1, st.atlas_n * st.atlas_budget / 20, ("attractors", V0, sym or "generic"), task_attractors,
                        V0, st.k, sd, sym)
+    sched.push(1, st.along[2] * st.along_n * st.atlas_budget / 20, ("along",), task_along, sd)
     sched.push(2, 1500.0, ("verify",), task_verify)
     sched.push(2, 4000.0, ("chart",), task_chart, sd, str(out))
     sched.push(2, 15000.0, ("orbits",), task_orbits, sd)  # costs: ~tau of RK4 work (orbits: ~3.5 s measured)
@@ -166,6 +168,9 @@ def _figure_plan(main: dict, st: Settings, out: Path) -> list[tuple[list[tuple],
     def diagram(r: dict) -> None:
         draw_diagram(r[("orbits",)], [r[t] for t in _run_tags(st)], st.k, out)
 
+    def along(r: dict) -> None:
+        plots.save(fractions_plot(r[("along",)]), out / st.figure_name("fig_attractors_V0"))
+
     def convergence(r: dict) -> None:
         studies = {f"$V_0$ = {V0:g}": r[("convergence", V0)] for V0 in st.cases}
         title = f"Regularised (eps > 0) against dry friction (eps = 0), k = {st.k:g}"
@@ -173,7 +178,8 @@ def _figure_plan(main: dict, st: Settings, out: Path) -> list[tuple[list[tuple],
 
     return [([("lyapunov", i) for i in cases], lyapunov),
             ([("case", i) for i in cases] + [("transverse", i, k) for i in cases for k in st.k_values], transverse),
-            ([("orbits",), *_run_tags(st)], diagram), ([("convergence", V0) for V0 in st.cases], convergence)]
+            ([("orbits",), *_run_tags(st)], diagram), ([("convergence", V0) for V0 in st.cases], convergence),
+            ([("along",)], along)]
 
 
 def _draw_ready(plan: list, results: dict) -> None:

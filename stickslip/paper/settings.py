@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from ..support import check_choice
 
 #: the file formats of reproduce's figures (Matplotlib's writers; pdf and svg are vector)
@@ -19,7 +21,9 @@ class Settings:
     the probes).  The labels the verdicts read come from :func:`stickslip.regime` (an ensemble of
     ``decide_members`` starts run until decided, within ``decide_budget`` tau each).  Which motions
     coexist: :func:`stickslip.attractors` from ``atlas_n`` starts within ``atlas_size`` of the zero
-    state (symmetric and generic), within ``atlas_budget`` tau each.  Figures are written as
+    state (symmetric and generic), within ``atlas_budget`` tau each; along V0 at ``k``, the attractor
+    continuation (:func:`stickslip.continue_attractors`) over ``along`` = (first, last, count)
+    values, from ``along_n`` generic starts within ``atlas_size`` of the zero state.  Figures are written as
     ``figure_format`` (one of :data:`FIGURE_FORMATS`)."""
 
     cases: tuple[float, ...] = (0.002, 0.05)
@@ -41,6 +45,8 @@ class Settings:
     atlas_n: int = 16
     atlas_budget: float = 2e4
     atlas_size: float = 1e-3
+    along: tuple[float, float, int] = (0.002, 0.08, 14)  # V0 values of the attractor continuation (linspace)
+    along_n: int = 8
     chart: tuple[float, float, float, float] = (0.001, 0.08, 0.01, 10.0)  # V0 range, k range
     chart_grid: tuple[int, int] = (41, 31)
     quick: bool = False
@@ -52,6 +58,11 @@ class Settings:
     def to_dict(self) -> dict:
         return asdict(self)
 
+    def along_values(self) -> list[float]:
+        """The V0 values of the attractor continuation along V0."""
+        a, b, n = self.along
+        return [round(float(v), 12) for v in np.linspace(a, b, int(n))]
+
     def figure_name(self, stem: str) -> str:
         """The file name of a figure: ``stem`` with the settings' ``figure_format`` as suffix."""
         return f"{stem}.{self.figure_format}"
@@ -60,7 +71,7 @@ class Settings:
 FULL = Settings()
 QUICK = Settings(t_transient=1000.0, t_end=1500.0, lyapunov_span=800.0, lyapunov_span_scan=200.0,
                  probes=(0.075,), continuation=(0.001, 0.08, 40), decide_budget=4e3, decide_members=4, atlas_n=8,
-                 atlas_budget=2e3, chart_grid=(13, 9), quick=True)
+                 atlas_budget=2e3, along=(0.002, 0.08, 4), along_n=4, chart_grid=(13, 9), quick=True)
 
 
 #: the paper's figure numbers (phase, Poincare map, spectra) of each case (section 5)

@@ -155,6 +155,7 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
         "cases": cases, "probes": [probe_entry(results, V0, st.k, st.perturbation) for V0 in st.probes],
         "decided": [decided_entry(results[key]) for key in sorted(k for k in results if k[0] == "decided")],
         "coexisting": [results[key] for key in sorted(k for k in results if k[0] == "attractors")],
+        "along_V0": along_entry(results[("along",)], st),
         "sync_chart": results.get(("chart",)),
         "bifurcations": main["continuation"].bifurcations, "continuation_stopped": main["continuation"].stopped,
         "verify": results[("verify",)],
@@ -167,6 +168,21 @@ def build_summary(system, st: Settings, results: dict, main: dict) -> dict:
     summary["errata_variants"] = erratum_study(results, st, main.get("variants", {}), cases)
     summary["claims"] = claim_comparison(summary)
     return summary
+
+
+def along_entry(cont, st: Settings) -> dict:
+    """The attractor continuation along V0 (an :class:`~stickslip.AttractorContinuation`): per value
+    its classes (matched id, kind, label, fraction with interval, synchronous), births and deaths,
+    the starts, budget and CPU."""
+    rows = [{"V0": v, "n": s.n, "cpu": s.cpu, "stopped": s.stopped,
+             "attractors": [{"id": i, "kind": a.kind, "label": a.label, "fraction": a.fraction,
+                             "interval": list(a.interval), "count": a.count, "synchronous": a.synchronous,
+                             "transverse": a.transverse, "period": a.period, "after_chaos": a.after_chaos}
+                            for a, i in zip(s.attractors, ids)]}
+            for v, s, ids in zip(cont.values, cont.sets, cont.ids)]
+    return {"k": st.k, "n": st.along_n, "size": st.atlas_size, "budget": st.atlas_budget, "values": cont.values,
+            "rows": rows, "births": cont.births, "deaths": cont.deaths, "cpu": cont.cpu,
+            "figure": st.figure_name("fig_attractors_V0")}
 
 
 def invariant_objects(task: dict, summary: dict) -> dict:

@@ -23,6 +23,7 @@ from .. import plots
 from ..equilibria import fixed_points
 from ..evidence import Motion, gather, label_motion
 from ..lyapunov import lyapunov_spectrum, transverse_exponents
+from ..attractor_continuation import AttractorContinuation, continue_attractors
 from ..basins import attractors
 from ..chart import sync_chart
 from ..chart_plots import sync_chart_figure
@@ -369,6 +370,16 @@ def task_attractors(V0: float, k: float, s: dict, symmetry: str | None) -> dict:
     res = attractors(system, p, n=st.atlas_n, size=st.atlas_size, symmetry=symmetry, budget=st.atlas_budget,
                      h=st.h, section=_section(st))
     return {"V0": V0, "k": k, "symmetry": symmetry or "generic", **res.to_dict(), "seconds": time.perf_counter() - t0}
+
+
+def task_along(s: dict) -> AttractorContinuation:
+    """The attractors along V0 at the settings' k (:func:`stickslip.continue_attractors` over
+    ``along_values``, generic starts around the zero state, each value's attractors seeding the
+    next), at the paper's step."""
+    st = Settings(**s)
+    system, p = _model(st.along_values()[0], st.k)
+    return continue_attractors(system, p, "V0", st.along_values(), n=st.along_n, size=st.atlas_size,
+                               budget=st.atlas_budget, h=st.h, section=_section(st))
 
 
 @_quiet_steps

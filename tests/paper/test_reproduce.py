@@ -14,7 +14,7 @@ FIGURES = ["fig2_phase_V0-0.002.png", "fig3_poincare_V0-0.002.png", "fig4_spectr
            "fig5_phase_V0-0.05.png", "fig5b_autoscaled_V0-0.05.png", "fig6_poincare_V0-0.05.png",
            "fig7_spectra_V0-0.05.png",
            "fig_equilibria.png", "fig_lyapunov.png", "fig_transverse_vs_k.png", "fig_bifurcation_complete.png",
-           "fig_convergence.png", "fig_sync_chart.png"]
+           "fig_convergence.png", "fig_sync_chart.png", "fig_attractors_V0.png"]
 
 
 @pytest.fixture(scope="module")
@@ -116,6 +116,29 @@ def test_every_label_names_its_evidence_span_and_step(quick_run):
     decided = {(d["V0"], d["k"], d["start"] != "zero") for d in s["decided"]}
     assert {(V0, k, True) for V0 in st["cases"] for k in st["k_values"]} <= decided  # every coupling row
     assert "Could an erratum explain the paper?" in text and v["conclusion"] in text
+
+
+def test_claims_are_answered_along_V0(quick_run):
+    """The attractor continuation along V0 (issue 23): one set per value with fractions that add up to
+    1 and the starts counted, each claim saying where along V0 its kind was found (or at none of the
+    values, with the torus search made), and consistent with the rows: a claim lists exactly the
+    values whose rows hold an attractor of its kind."""
+    out, s = quick_run
+    a, st = s["along_V0"], s["settings"]
+    assert [r["V0"] for r in a["rows"]] == a["values"] and len(a["values"]) == st["along"][2]
+    for r in a["rows"]:
+        assert sum(x["count"] for x in r["attractors"]) == st["along_n"] == r["n"]
+        assert sum(x["fraction"] for x in r["attractors"]) == pytest.approx(1.0)
+    kinds = {"chaos": ("chaotic", "hyperchaotic"), "periodicity": ("periodic",), "quasi-periodicity":
+             ("quasi-periodic",), "hyperchaos": ("hyperchaotic",), "fixed points": ("fixed point",)}
+    text = (out / "report.md").read_text()
+    assert "## Which motions exist along V0" in text
+    for c in s["claims"]:
+        if c["claim"] in kinds:
+            rows = [r["V0"] for r in a["rows"] for x in r["attractors"] if x["kind"] in kinds[c["claim"]]]
+            assert [h["V0"] for h in c["along_V0"]] == rows, c
+            assert ("at none of the values" in c["statement"]) == (not rows)
+            assert f"- **{c['claim']}** — {c['statement']}." in text
 
 
 def test_claims_and_verdicts():
