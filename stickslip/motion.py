@@ -393,11 +393,11 @@ def _judge(ctx: Evidence, m: Member, traj) -> bool:
     return False
 
 
-def _run_exponents(ctx: Evidence, needing: list[Member], starts: dict, span: float) -> None:
+def _run_exponents(ctx: Evidence, needing: list[Member], starts: dict, began: dict, span: float) -> None:
     """The window's exponents of the members only they can decide (in lanes, from the window's
     start states, each tangent run going on from the last window's), accumulated over windows after
-    the first (which aligns the columns); a member's chaos is dated from the first window whose own
-    estimate resolves lambda1 > 0."""
+    the first (which aligns the columns); a member's chaos is dated from the start (``began``, tau)
+    of the first window whose own estimate resolves lambda1 > 0."""
     res = largest_exponents_batch(ctx.system, [ctx.p] * len(needing), n=ctx.n_exponents,
                                   transverse=1 if ctx.synchronous else 0, x0=[starts[m.index] for m in needing],
                                   t_transient=0.0, t_end=span, h=ctx.h, tol=ctx.tol, Q0=[m.Q for m in needing],
@@ -408,7 +408,7 @@ def _run_exponents(ctx: Evidence, needing: list[Member], starts: dict, span: flo
         inner = r.tangential if ctx.synchronous else r
         if m.chaotic_since is None and resolved_sign(inner.exponents[:1], inner.stderr[:1], ctx.tol,
                                                      ctx.confidence)[0] == "+":
-            m.chaotic_since = m.t
+            m.chaotic_since = began[m.index]
         if not aligned:
             continue
         m.accumulate("exponents", inner.exponents, inner.stderr, span)
@@ -449,18 +449,14 @@ def _torus(ctx: Evidence, m: Member) -> bool:
         and (sec.get("spread") or 0.0) > PERIODIC_TOL
 
 
-def _exponent_group(ctx: Evidence, group: list[Member], runners: list[Member]) -> None:
+def _exponent_group(ctx: Evidence, group: list[Member], runners: list[Member], began: dict) -> None:
     """Decide the members only exponents can decide, from the ensemble exponents of the group's
     ``runners``: chaos settles once resolved and sustained over ``chaos_span``; a torus on resolved
-    zeros with its lines.  A member that ran none shares its group's (one chaotic set) and the
-    date its chaos was first resolved."""
+    zeros with its lines.  A member that ran none shares its group's verdict (one chaotic set); its
+    chaos is dated from the start of the first window (``began``, tau) whose verdict was chaos."""
     ens = ensemble_exponents(runners)
     if ens is None:
         return
-    dates = [m.chaotic_since for m in runners if m.chaotic_since is not None]
-    for m in group:
-        if m not in runners and m.chaotic_since is None and dates:
-            m.chaotic_since = min(dates)
     verdict = exponent_verdict(resolved_sign(ens["values"], ens["stderr"], ctx.tol, ctx.confidence))
     what = (f"{_exponent_text(ens)} (ensemble of {ens['members']}, {ens['span']:.6g} tau each; block errors "
             f"{', '.join(f'{b:.1e}' for b in ens['block_stderr'])}); resolved beyond {ctx.confidence:g} standard "
@@ -471,6 +467,8 @@ def _exponent_group(ctx: Evidence, group: list[Member], runners: list[Member]) -
             m.label = Label("undecided", f"undecided (the step left RK4's stability region: {_exponent_text(ens)})",
                             "undecided", what)
         elif verdict in ("chaotic", "hyperchaotic"):
+            if m not in runners and m.chaotic_since is None:
+                m.chaotic_since = began[m.index]
             label = Label(verdict, verdict, verdict, what + "; section points do not recur")
             m.chaos = label
             if ctx.chaos_to_budget:
@@ -746,7 +744,7 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
         remaining = budget - max(m.t for m in active)
         if remaining <= 1e-9 * budget:
             return f"budget of {budget:.6g} tau spent ({len(active)} of {len(ms)} members not settled)"
-        starts = {m.index: m.x.copy() for m in active}
+        starts, began = {m.index: m.x.copy() for m in active}, {m.index: m.t for m in active}
         trajs = _run_window(ctx, active, min(w, remaining), record_every)
         needing = []
         for m in active:
@@ -761,14 +759,14 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
         runners = [m for g in groups for m in _runners(ctx, g)]
         if runners:
             tr = trajs[runners[0].index]
-            _run_exponents(ctx, runners, starts, float(tr.t[-1] - tr.t[0]))
+            _run_exponents(ctx, runners, starts, began, float(tr.t[-1] - tr.t[0]))
         for m in active:
             if m in runners:  # the tangent run's own state, so that its columns stay its tangents
                 m.x = m.x_tangent.copy()
             else:
                 m.Q = None
         for group in groups:
-            _exponent_group(ctx, group, [m for m in group if m in runners])
+            _exponent_group(ctx, group, [m for m in group if m in runners], began)
         for m in needing:
             m.window = None
         _resume_chaos(ms)

@@ -178,10 +178,12 @@ def _root_in(t: np.ndarray, idx: np.ndarray, g: np.ndarray, dg: np.ndarray, k: i
 
 
 def _run_steps(system, p: np.ndarray, y0: np.ndarray, M: int, h: float) -> np.ndarray:
-    """(K, M + 1, n): each row of y0 and its next M RK4 steps of length h, the kernel that made the
-    run (lanes blocks of ``system.lanes`` rows, else the scalar loop: the same bits, issue 21)."""
+    """(K, M + 1, n): each row of y0 and its next M RK4 steps of length h, in lanes blocks of
+    ``system.lanes`` rows (else the scalar loop); NaN past a step that turned non-finite (a lanes
+    block stops there: its other rows too).  The same bits as the run where single runs and lanes
+    agree bit for bit (AVX2, ``tests/test_lanes_flags.py``), else to round-off."""
     K, n = y0.shape
-    out = np.empty((K, M + 1, n))
+    out = np.full((K, M + 1, n), np.nan)
     status = np.zeros(system.lanes if system.batched else 1, dtype=np.int64)
     if not system.batched:
         for i in range(K):
@@ -212,13 +214,15 @@ def _last_step(system, p, X, s, c, value, h, iterations: int = 6):
     return s, np.asarray(step(X0, P, s[None, :])).T.reshape(X.shape)
 
 
-def _refine_steps(system, p, y0, sigma, c, value, h, M: int, direction: int, chunk: int = 256):
+def _refine_steps(system, p, y0, sigma, c, value, h, M: int, direction: int, max_bytes: int = 2**26):
     """The crossings after the samples y0 as the run itself made them: its own M RK4 steps of
-    length h from each (:func:`_run_steps`, ``chunk`` rows at a time), the first step over the
-    plane in ``direction``, and Newton on the length of that last step (:func:`_last_step`); rows
-    whose steps show no crossing (a run not made by this kernel) get :func:`_refine`'s sub-steps."""
+    length h from each (:func:`_run_steps`, at most ``max_bytes`` of steps at a time), the first
+    step over the plane in ``direction``, and Newton on the length of that last step
+    (:func:`_last_step`); rows whose steps show no crossing (a run not made by this kernel, or
+    steps that turned non-finite) get :func:`_refine`'s sub-steps."""
     sigma, pts, X, j = sigma.copy(), np.zeros_like(y0), np.zeros_like(y0), np.full(len(y0), -1)
     s0 = np.zeros(len(y0))
+    chunk = max(1, max_bytes // ((M + 1) * y0.shape[1] * 8))
     for i in range(0, len(y0), chunk):
         run = _run_steps(system, p, y0[i:i + chunk], M, h)
         g = run @ c - value
@@ -318,7 +322,8 @@ def poincare_section(source, plane, value: float = 0.0, direction: int = +1, sys
             sig, pts = locate_crossings(system, p, y0, sig, c, value, traj.meta["rtol"], traj.meta["atol"])
         else:
             h, every = traj.meta.get("h"), traj.meta.get("record_every")
-            if traj.meta.get("method") == "rk4" and h and every and np.allclose(t[k + 1] - t[k], every * h):
+            own_steps = h and every and np.allclose(t[k + 1] - t[k], every * h, rtol=1e-6, atol=0)
+            if traj.meta.get("method") == "rk4" and own_steps:
                 sig, pts = _refine_steps(system, p, y0, sig, c, value, float(h), int(every), direction)
             else:
                 sig, pts = _refine(system, p, y0, sig, c, value, float(h or np.median(t[k + 1] - t[k]) / 10))

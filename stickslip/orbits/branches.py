@@ -246,6 +246,8 @@ def _changes(sa: dict, sb: dict) -> list[tuple]:
 
 #: a located multiplier crossing has abs(mu) - 1 within this (besides its parameter tolerance)
 VALUE_TOL = 1e-6
+#: at most this many corrections locate one bifurcation (bisection alone: 1e-16 of the step in 53)
+MAX_CORRECTIONS = 100
 
 
 def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[float, float], value,
@@ -269,11 +271,13 @@ def _bisect(c: _Continuer, za, ta, DGa, ds, ref, same, lam_b: float, tol: tuple[
         near = abs(lam_hi - lam_lo) <= tol_param * (1 + abs(lam_lo)) and not abs(f_last) > VALUE_TOL
         return near or (hi - lo) * abs(ds) <= tol_s
 
-    while not done():
+    while not done() and len(widths) <= MAX_CORRECTIONS:
         mid = 0.5 * (lo + hi)
         if f_lo > 0 > f_hi and (len(widths) < 2 or widths[-1] <= 0.5 * widths[-2]):  # consistent, last step halved
             t = lo + (hi - lo) * f_lo / (f_lo - f_hi)
             mid = min(max(t, lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo)) if math.isfinite(t) else mid
+        if not lo < mid < hi:  # the bracket is at round-off in the arclength
+            break
         sol = c.correct(za, ta, mid * ds, ref, DGa)
         if sol is None:
             break

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from derivation.paper import CASES
 
-from ..regimes import n_significant
+from ..regimes import MAX_PERIOD, n_significant
 
 REGIME_WORDS = ("hyperchaotic", "quasi-periodic", "fixed point", "chaotic", "periodic", "transient", "escaping",
                 "unbounded / drifting", "unbounded", "multistable", "undecided")
@@ -83,7 +83,7 @@ def claim_comparison(summary: dict) -> list[dict]:
         found, (atlas, text) = where(*regimes), along_V0(along, regimes)
         out.append({"claim": claim, "found": bool(found) or bool(atlas), "where": found, "along_V0": atlas,
                     "statement": (("found at " + "; ".join(found)) if found else
-                                  f"not found in any run made here ({len(runs)} runs)") + text})
+                                  f"not found in the {len(runs)} single-start runs") + text})
     eq_rest = [f"V0 = {c['V0']:g}" for c in cases if c["regime"] == "fixed point"]
     stable_ranges = _stable_ranges(summary)
     atlas, text = along_V0(along, ("fixed point",))
@@ -113,7 +113,7 @@ def claim_comparison(summary: dict) -> list[dict]:
 
 #: how a torus is searched for (the rules of stickslip.motion), said where none is found
 TORUS_SEARCH = ("a torus needs two exponents resolved zero, two incommensurate spectral lines and no section "
-                "recurrence within 64 crossings")
+                f"recurrence within {MAX_PERIOD} crossings")
 
 
 def along_V0(along: dict | None, kinds: tuple) -> tuple[list[dict], str]:

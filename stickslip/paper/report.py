@@ -114,7 +114,8 @@ def _coexisting(s: dict, st: dict) -> list[str]:
     L = ["## Which motions coexist", "",
          f"From {st['atlas_n']} starts uniform within ±{st['atlas_size']:g} of the zero state in every state "
          "(symmetric: kept on the synchronisation manifold; generic: not), each decided by its own evidence "
-         f"within {st['atlas_budget']:,.0f} tau, grouped by the object it ends on. Fractions with Wilson 95 % "
+         f"within {st['atlas_budget']:,.0f} tau (a chaotic set's exponents from up to 8 of its starts), grouped by "
+         "the object it ends on. Fractions with Wilson 95 % "
          "intervals; 'unbounded' and 'undecided at the budget' are classes of their own, never attractors.", "",
          "| V0 | k | starts | attractor | fraction [95 %] | synchronous | after chaos | CPU s |",
          "|---|---|---|---|---|---|---|---|"]
@@ -138,7 +139,7 @@ def _along(s: dict, st: dict) -> list[str]:
     L = ["## Which motions exist along V0", "",
          f"At k = {a['k']:g}, {len(a['values'])} values of V0 from {min(a['values']):g} to {max(a['values']):g}: "
          f"{a['n']} generic starts within ±{a['size']:g} of the zero state per value, each decided by its own "
-         f"evidence within {a['budget']:,.0f} tau; the attractors of one value seed the next and are matched "
+         f"evidence within {a['budget']:,.0f} tau (a chaotic set's exponents from up to 8 of its starts); the attractors of one value seed the next and are matched "
          f"between values by their objects (#id). {a['cpu']:,.0f} s CPU.", "",
          f"![attractors along V0]({a['figure']})", "",
          "| V0 | #id: attractor, fraction [95 %], synchronous | CPU s |", "|---|---|---|"]
@@ -292,7 +293,9 @@ def _probes(s: dict, st: dict) -> list[str]:
     L: list[str] = []
     if s["probes"]:
         L += ["## Probe belt speeds", "",
-              f"Zero start, k = {s['coupling']['k']:g}; exponents over {st['lyapunov_span_scan']:,.0f} time units.", "",
+              f"Zero start, k = {s['coupling']['k']:g}. Label and full space: decided (`stickslip.regime`, as in "
+              f"the Decided motions table); exponents, span and step: the paper-protocol window (exponents over "
+              f"{st['lyapunov_span_scan']:,.0f} time units).", "",
               "| V0 | label | computed periodic orbit | largest in-manifold exponent | largest transverse exponent | "
               "full space | span, h, max h·abs(λ) | step |", "|---|---|---|---|---|---|---|---|"]
         for p in s["probes"]:
