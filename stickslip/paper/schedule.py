@@ -74,4 +74,6 @@ class Scheduler:
                     bar.update(1)
                 on_result(tag, self.results[tag])
             self._fill()
+            if bar is not None:  # tasks a result unlocked beyond the first count (e.g. a probe's perturbed start)
+                bar.total = max(bar.total, len(self.results) + len(self.running) + len(self.queue))
         return self.results
