@@ -167,6 +167,8 @@ class RegimeResult:
     synchronous: bool
     orbit: object = None
     meta: dict = field(default_factory=dict)
+    synchronisation: str | None = None  # a synchronous motion's: "stable" | "unstable" | "undecided"
+    synchronisation_basis: str = ""  # what decided it (eigenvalues, multipliers or transverse exponents)
 
     @property
     def regime(self) -> str:
@@ -177,6 +179,7 @@ class RegimeResult:
                             "span": self.span, "budget": self.budget, "stopped": self.stopped, "cpu_seconds": self.cpu,
                             "members": self.members, "groups": self.groups, "exponents": self.exponents,
                             "transverse": self.transverse, "meta": self.meta,
+                            "synchronisation": self.synchronisation, "synchronisation_basis": self.synchronisation_basis,
                             "orbit": None if self.orbit is None else self.orbit.to_dict()})
 
     def __repr__(self) -> str:
@@ -822,7 +825,8 @@ def _result(ctx: Evidence, ms: list[Member], budget: float, stopped: str, cpu: f
         label = Label(label.regime, label.text, label.attractor, label.basis + f"; RUN FLAGGED: max h abs(lambda) = "
                       f"{worst['max_h_lambda']:.3g} > {worst['bound']}", True)
     main = [m for m in groups[0] if m.sums.get("exponents")] or [m for m in ms if m.sums.get("exponents")]
-    full = None
+    full = state = None
+    basis = ""
     if ctx.synchronous:
         state, basis = transverse_state(ctx, label, groups[0])
         full = f"{full_space_label(label, state)} ({basis})"
@@ -832,4 +836,4 @@ def _result(ctx: Evidence, ms: list[Member], budget: float, stopped: str, cpu: f
          "regime": g[0].label.regime if g[0].label else "undecided", "settled": all(m.settled for m in g),
          "period": g[0].period} for g in groups],
         ensemble_exponents(main), ensemble_exponents(main, "transverse"), max(m.t for m in ms), budget, stopped,
-        cpu, ctx.synchronous, orbit, meta)
+        cpu, ctx.synchronous, orbit, meta, state, basis)

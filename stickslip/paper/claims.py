@@ -100,11 +100,10 @@ def claim_comparison(summary: dict) -> list[dict]:
               for state in ("stable", "unstable", "undecided")}
         desc = "; ".join(f"{state} for k in {ks}" for state, ks in by.items() if ks)
         rms = ", ".join(f"{e['perturbed_sync_rms']:.1e}" for e in scan)
-        basis = "equilibrium's eigenvalues" if scan[0]["synchronisation_basis"].startswith("equilibrium") \
-            else "transverse Lyapunov exponents"
+        basis = "; ".join(f"k = {e['k']:g}: {e['synchronisation_basis']}" for e in scan)
         sync_parts.append(f"V0 = {c['V0']:g}: the zero start stays exactly synchronous (error "
                           f"{c['synchronisation_error']['rms']:.1e}, by symmetry); the synchronous motion is "
-                          f"transversally {desc} (from the {basis}); a perturbation of "
+                          f"transversally {desc} ({basis}); a perturbation of "
                           f"{summary['settings']['perturbation']:g} grows to a synchronisation error (rms) of "
                           f"{rms} at k = {[e['k'] for e in scan]}")
     out.append({"claim": "synchronisation", "found": True, "where": [], "statement": "; ".join(sync_parts)})

@@ -266,7 +266,9 @@ def _coupling(s: dict, st: dict) -> list[str]:
     L: list[str] = ["## Coupling", "", f"![Transverse exponents against k]({s['figures']['transverse_vs_k']})", "",
                     f"Perturbed start: zero state with {st['perturb_state']} = {st['perturbation']:g} (one subsystem "
                     f"only). Its label at every k is the decided one (*Decided motions*); span, h and stiffness are "
-                    f"the paper protocol's run.", ""]
+                    f"the paper protocol's run. The synchronisation column is the decided zero start's at that k "
+                    f"(eigenvalues, anti-phase multipliers or transverse exponents run until resolved); the "
+                    f"transverse exponent beside it is the paper protocol's window.", ""]
     for c in s["cases"]:
         L += [f"### V0 = {c['V0']:g}", "",
               "| k | zero start (full space) | largest transverse exponent | synchronisation | perturbed start | "

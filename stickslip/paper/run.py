@@ -47,9 +47,10 @@ def _starts(st: Settings) -> list[tuple[tuple, tuple]]:
 
 def decided_starts(st: Settings) -> list[tuple[float, float, float]]:
     """(V0, k, perturbation) of the starts whose label :func:`stickslip.regime` decides: each case and
-    probe from zero and perturbed at k = st.k, and each case perturbed at the other k of the scan."""
+    probe from zero and perturbed at k = st.k, and each case from zero (its synchronisation at that
+    k) and perturbed at the other k of the scan."""
     out = [(V0, st.k, d) for V0 in (*st.cases, *st.probes) for d in (0.0, st.perturbation)]
-    return out + [(V0, k, st.perturbation) for V0 in st.cases for k in st.k_values if k != st.k]
+    return out + [(V0, k, d) for V0 in st.cases for k in st.k_values if k != st.k for d in (0.0, st.perturbation)]
 
 
 def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:

@@ -40,10 +40,21 @@ def decided_entry(d: dict) -> dict:
     ex = d.get("exponents") or {}
     return {"V0": d["V0"], "k": d["k"], "start": "zero" if not d["perturbation"] else
             f"{d['perturb_state']} = {d['perturbation']:g}", "regime": measured(decided_label(d)), "label": d["label"],
-            "full_space": d.get("full_space"), "basis": d["basis"], "span": d["span"], "budget": d["budget"],
+            "full_space": d.get("full_space"), "synchronisation": d.get("synchronisation"), "basis": d["basis"],
+            "span": d["span"], "budget": d["budget"],
             "members": len(d["members"]), "stopped": d["stopped"], "flagged": d["flagged"],
             "exponents": ex.get("values"), "stderr": ex.get("stderr"), "cpu_seconds": d["cpu_seconds"],
             "seconds": d["seconds"]}
+
+
+def synchronisation_of(dec: dict | None, tr, amp: float, eq: dict | None) -> tuple[str, str]:
+    """("stable" | "unstable" | "undecided", basis) of a zero start's synchronisation at one k: the
+    decided ensemble's (``dec``, :func:`stickslip.regime`: eigenvalues, multipliers or transverse
+    exponents run until resolved) where there is one, else the paper-protocol window's exponents
+    ``tr`` (or the equilibrium's eigenvalues at rest, :func:`~stickslip.regimes.sync_stability`)."""
+    if dec is not None and dec.get("synchronisation"):
+        return dec["synchronisation"], f"{dec['synchronisation_basis']}; decided over {dec['span']:,.0f} tau"
+    return sync_stability(tr, amp, eq)
 
 
 def _perturbed_label(pr: dict) -> Label:
@@ -71,7 +82,8 @@ def scan_entry(results: dict, i: int, k: float, st: Settings, equilibria_k: dict
     dz = results.get(("decided", st.cases[i], st.k, 0.0))  # the zero start's motion, decided (any k: in-manifold)
     label = (decided_label(dz) if dz is not None
              else decide(c["evidence"], main if main is not None else results[("lyapunov", i)]))
-    sync_state, basis = sync_stability(tr, 0.0 if label.attractor == "fixed point" else amp, eq)
+    sync_state, basis = synchronisation_of(results.get(("decided", st.cases[i], k, 0.0)), tr,
+                                           0.0 if label.attractor == "fixed point" else amp, eq)
     return {"k": k, "zero_start_regime_full_space": full_space_label(label, sync_state, _perturbed_label(pr)),
             "zero_start_exponent_regime_full_space": zero,
             "zero_start_regime_in_manifold": regime_of(main, amp, mx) if main else None,
@@ -99,7 +111,7 @@ def case_entry(results: dict, i: int, V0: float, st: Settings, equilibria_k: dic
     dec = results.get(("decided", V0, st.k, 0.0))
     label = decided_label(dec) if dec else window
     # at (or converging to) the equilibrium its transverse eigenvalues decide synchronisation exactly
-    sync_state, basis = sync_stability(tr, 0.0 if label.attractor == "fixed point" else amp, eq)
+    sync_state, basis = synchronisation_of(dec, tr, 0.0 if label.attractor == "fixed point" else amp, eq)
     # the zero start stays exactly on the synchronisation manifold: the label of the motion reads
     # the in-manifold exponents; the full-space one says whether the synchronous motion is stable
     pr = results[("perturbed", i, st.k)] if ("perturbed", i, st.k) in results else None

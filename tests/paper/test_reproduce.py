@@ -66,6 +66,10 @@ def test_summary_has_one_entry_per_case_with_the_keys(quick_run):
         assert {e["k"] for e in c["coupling_scan"]} == set(s["coupling"]["k_values"])
         for e in c["coupling_scan"]:  # the Coupling table reads the decided zero-start label at every k
             assert row["label"].split(" (")[0] in e["zero_start_regime_full_space"], (e, row["label"])
+            # and its synchronisation at that k from a decided zero start at that k
+            dk = next(d for d in s["decided"] if d["V0"] == c["V0"] and d["k"] == e["k"] and d["start"] == "zero")
+            assert "decided over" in e["synchronisation_basis"] and dk["full_space"], (e, dk)
+            assert e["synchronisation"] == dk["synchronisation"] in ("stable", "unstable", "undecided")
     for p in s["probes"]:  # the probe table's label and full-space columns read the decided labels too
         zero = next(d for d in s["decided"] if d["V0"] == p["V0"] and d["start"] == "zero")
         pert = next(d for d in s["decided"] if d["V0"] == p["V0"] and d["k"] == s["coupling"]["k"] and d["start"] != "zero")
