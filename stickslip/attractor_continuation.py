@@ -86,7 +86,7 @@ def distance(a: Attractor, b: Attractor) -> float:
         return d
     if a.mean is None or b.mean is None:
         return np.inf
-    return feature_distance(a.mean, a.spread, b.mean, b.spread)
+    return feature_distance(a.mean, a.spread, b.mean, b.spread, a.mean_se, b.mean_se)
 
 
 def match(prev: list, new: list, prev_ids: list, next_id: int, threshold: float = MATCH) -> tuple[list, int]:

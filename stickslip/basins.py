@@ -51,8 +51,9 @@ class Attractor:
     (seeds first) that end on it; ``synchronous``: True/False (None without symmetry groups) with
     ``sync_error`` (``|x_I - x_II|`` on it); ``transverse``: the stability of its synchronisation when
     the attractor lies in the manifold ("stable", "unstable" or None, with ``transverse_basis``);
-    ``period`` (tau), ``place`` (the equilibrium or the orbit's time average), ``mean``/``spread``
-    (time average and standard deviation of the last window: a chaotic set's features),
+    ``period`` (tau), ``place`` (the equilibrium or the orbit's time average), ``mean``/``spread``/``mean_se``
+    (time average, standard deviation and the average's block standard error over the last window:
+    a chaotic set's features),
     ``exponents`` (of a chaotic set or torus: mean of the members' own, 1/tau), ``point`` (a state
     on it: seeds the next parameter value), ``after_chaos``: how many of its sampled starts reached
     it after a chaotic phase (lambda1 > 0 resolved over a window: a chaotic transient)."""
@@ -71,6 +72,7 @@ class Attractor:
     place: np.ndarray | None = None
     mean: np.ndarray | None = None
     spread: np.ndarray | None = None
+    mean_se: np.ndarray | None = None
     exponents: np.ndarray | None = None
     point: np.ndarray | None = None
     basis: str = ""
@@ -85,7 +87,7 @@ class Attractor:
 
     @classmethod
     def from_dict(cls, d: dict) -> "Attractor":
-        arrays = ("place", "mean", "spread", "exponents", "point")
+        arrays = ("place", "mean", "spread", "mean_se", "exponents", "point")
         return cls(**{k: (None if d.get(k) is None else np.asarray(d[k], float)) if k in arrays else
                       tuple(d[k]) if k == "interval" else d[k] for k in cls.__dataclass_fields__ if k in d})
 
@@ -294,7 +296,7 @@ def _attractor(ctx: Evidence, g: list[Member], count: int, n: int, n_seeds: int)
     est = [e[0] for e in est if e is not None]  # an object's are its transient's: not shown
     a = Attractor(kind, _name(kind, g, ctx.system.state_names), count, count / n if n else 0.0,
                   wilson_interval(count, n), [x.index for x in g], period=m.period, place=m.place, mean=m.mean,
-                  spread=m.spread, exponents=np.mean(est, axis=0) if est else None, point=m.x.copy(),
+                  spread=m.spread, mean_se=m.mean_se, exponents=np.mean(est, axis=0) if est else None, point=m.x.copy(),
                   basis=m.label.basis if m.label is not None else "",
                   after_chaos=sum(1 for x in g if x.chaotic_since is not None and x.index >= n_seeds))
     if ctx.system.groups and a.is_attractor:

@@ -60,8 +60,10 @@ NEAR_RECURRENCE = 1e-3
 #: at most this many ensemble members (eight SIMD blocks of the lanes kernel)
 MAX_MEMBERS = 64
 #: two chaotic sets (or tori) are one when every state's time average agrees within this fraction of
-#: its standard deviation (the window averages of one ergodic set differ by far less)
+#: its standard deviation, or within CONFIDENCE standard errors of the two averages (block means)
 FEATURE_MATCH = 0.25
+#: blocks of a window whose means give its time averages' standard errors
+FEATURE_BLOCKS = 16
 #: a member whose end state lies within this fraction of the scale of a stable orbit already found,
 #: with a matching section return time, is on that orbit (no second shooting)
 ON_KNOWN_ORBIT = 1e-6
@@ -85,6 +87,7 @@ class Member:
     evidence: dict | None = None
     mean: np.ndarray | None = None  # the last window's time average of every state
     spread: np.ndarray | None = None  # and its standard deviation (a chaotic set's features)
+    mean_se: np.ndarray | None = None  # and the standard error of that average (FEATURE_BLOCKS block means)
     sync: float | None = None  # the largest synchronisation error |x_I - x_II| over the last window's last quarter
     place: np.ndarray | None = None  # the equilibrium a member settled on, or its orbit's time average
     period: float | None = None  # of the periodic orbit it settled on (tau)
@@ -456,22 +459,24 @@ def _exponent_group(ctx: Evidence, group: list[Member], runners: list[Member], b
     """Decide the members only exponents can decide, from the ensemble exponents of the group's
     ``runners``: chaos settles once resolved and sustained over ``chaos_span``; a torus on resolved
     zeros with its lines.  A member that ran none shares its group's verdict (one chaotic set); its
-    chaos is dated from the start of the first window (``began``, tau) whose verdict was chaos."""
+    chaos is dated from the start (``began``, tau) of the first window in which its group's verdict
+    was chaos or a runner of its group had resolved lambda1 > 0 (as a runner is dated by its own)."""
     ens = ensemble_exponents(runners)
     if ens is None:
         return
+    chaos_seen = any(r.chaotic_since is not None for r in runners)
     verdict = exponent_verdict(resolved_sign(ens["values"], ens["stderr"], ctx.tol, ctx.confidence))
     what = (f"{_exponent_text(ens)} (ensemble of {ens['members']}, {ens['span']:.6g} tau each; block errors "
             f"{', '.join(f'{b:.1e}' for b in ens['block_stderr'])}); resolved beyond {ctx.confidence:g} standard "
             f"errors or inside ±{ctx.tol:g}")
     flagged = any(not ((m.evidence or {}).get("stiffness") or {}).get("inside", True) for m in group)
     for m in group:
+        if m not in runners and m.chaotic_since is None and (chaos_seen or verdict in ("chaotic", "hyperchaotic")):
+            m.chaotic_since = began[m.index]
         if verdict in ("chaotic", "hyperchaotic") and flagged:  # exponents of a step outside RK4's region
             m.label = Label("undecided", f"undecided (the step left RK4's stability region: {_exponent_text(ens)})",
                             "undecided", what)
         elif verdict in ("chaotic", "hyperchaotic"):
-            if m not in runners and m.chaotic_since is None:
-                m.chaotic_since = began[m.index]
             label = Label(verdict, verdict, verdict, what + "; section points do not recur")
             m.chaos = label
             if ctx.chaos_to_budget:
@@ -795,21 +800,36 @@ def _feature_groups(ms: list[Member]) -> list[list[Member]]:
     return out
 
 
-def feature_distance(mean_a, spread_a, mean_b, spread_b) -> float:
+def feature_distance(mean_a, spread_a, mean_b, spread_b, se_a=None, se_b=None) -> float:
     """How far apart two windows' features are: the largest difference of a state's time averages
-    over the larger of its two standard deviations."""
-    width = np.maximum(np.maximum(spread_a, spread_b), 1e-12)
-    return float(np.max(np.abs(np.asarray(mean_a) - np.asarray(mean_b)) / width))
+    over the larger of its two standard deviations, or (with the averages' standard errors
+    ``se_a``, ``se_b``) over CONFIDENCE / FEATURE_MATCH times their combined error where that is
+    larger: at most FEATURE_MATCH when every difference is within the larger of FEATURE_MATCH
+    spreads and CONFIDENCE standard errors (a slowly mixing set's averages differ by that much)."""
+    width = np.maximum(spread_a, spread_b)
+    if se_a is not None and se_b is not None:
+        width = np.maximum(width, CONFIDENCE / FEATURE_MATCH * np.hypot(se_a, se_b))
+    return float(np.max(np.abs(np.asarray(mean_a) - np.asarray(mean_b)) / np.maximum(width, 1e-12)))
 
 
 def _same_features(a: Member, b: Member) -> bool:
-    return feature_distance(a.mean, a.spread, b.mean, b.spread) <= FEATURE_MATCH
+    return feature_distance(a.mean, a.spread, b.mean, b.spread, a.mean_se, b.mean_se) <= FEATURE_MATCH
+
+
+def _block_se(x: np.ndarray) -> np.ndarray:
+    """Standard error of each column's mean from FEATURE_BLOCKS block means (zeros when too short)."""
+    n = len(x) // FEATURE_BLOCKS * FEATURE_BLOCKS
+    if n < 2 * FEATURE_BLOCKS:
+        return np.zeros(x.shape[1])
+    blocks = x[:n].reshape(FEATURE_BLOCKS, -1, x.shape[1]).mean(axis=1)
+    return blocks.std(axis=0, ddof=1) / np.sqrt(FEATURE_BLOCKS)
 
 
 def _features(ctx: Evidence, m: Member, tr) -> None:
     """The member's end state and its last window's features: time average, standard deviation and
     synchronisation error."""
     m.x, m.t, m.mean, m.spread = tr.x[-1].copy(), float(tr.t[-1]), tr.x.mean(axis=0), tr.x.std(axis=0)
+    m.mean_se = _block_se(tr.x)
     if ctx.system.groups:
         tail = tr.x[-max(1, len(tr.t) // 4):]
         m.sync = float(np.max(sync_error(ctx.system.state_names, ctx.system.groups, tail)))

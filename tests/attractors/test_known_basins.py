@@ -123,3 +123,29 @@ def test_wilson_interval_matches_the_closed_form():
 def test_bad_input_is_refused_before_any_work(duffing, kw, word):
     with pytest.raises(StickSlipError, match=word):
         attractors(duffing, None, **{"h": 0.01, "section": ("v", 0.0, -1, "x"), **kw})
+
+
+def test_one_slowly_mixing_set_is_one_class_by_the_standard_errors_of_its_averages():
+    """Windows of one Ornstein-Uhlenbeck process (correlation time 200 samples, 20,000 samples: the
+    time averages' standard error is ~0.14 standard deviations, sqrt(2 tau / N)) differ by more than a
+    quarter of a standard deviation in 8 of 20 pairs here: by spreads alone they would be two chaotic
+    sets.  Within CONFIDENCE standard errors of their block means every pair is one set, while the
+    same process shifted by one standard deviation is never merged with it."""
+    from scipy.signal import lfilter
+
+    from stickslip.motion import FEATURE_MATCH, _block_se, feature_distance
+
+    rng = np.random.default_rng(1)
+    a = math.exp(-1 / 200)
+
+    def ou(shift=0.0):
+        return lfilter([math.sqrt(1 - a * a)], [1, -a], rng.normal(size=(20000, 3)), axis=0) + shift
+
+    def dist(x, y, se=True):
+        return feature_distance(x.mean(0), x.std(0), y.mean(0), y.std(0),
+                                *((_block_se(x), _block_se(y)) if se else (None, None)))
+
+    pairs = [(ou(), ou(), ou(1.0)) for _ in range(20)]
+    assert sum(dist(x, y, se=False) > FEATURE_MATCH for x, y, _ in pairs) >= 4  # spreads alone split them
+    assert all(dist(x, y) <= FEATURE_MATCH for x, y, _ in pairs)
+    assert all(dist(x, z) > FEATURE_MATCH for x, _, z in pairs)
