@@ -38,7 +38,7 @@ from .orbits import orbit_from_run
 from .regimes import (DEFAULT_TOL, MAX_PERIOD, PERIODIC_TOL, RATE_MATCH, Label, evidence_label, exponent_verdict, fit_rate,
                       full_space_label, resolved_sign)
 from .runs import simulate
-from .stiffness import StepSizeWarning
+from .stiffness import RK4_REAL_BOUND, StepSizeWarning
 from .support import check_integer, check_number, to_jsonable
 from .symmetry import group_order, is_equivariant, orbit_average, swap_permutation, sync_error
 from .system import System
@@ -67,6 +67,26 @@ FEATURE_BLOCKS = 16
 #: a member whose end state lies within this fraction of the scale of a stable orbit already found,
 #: with a matching section return time, is on that orbit (no second shooting)
 ON_KNOWN_ORBIT = 1e-6
+
+
+class StepTooLarge(Exception):
+    """A window left RK4's stability region (``max_h_lambda`` at ``tau``) and ``h / divisor`` fits it:
+    :func:`regime` runs again at that step."""
+
+    def __init__(self, divisor: int, max_h_lambda: float, tau: float) -> None:
+        super().__init__(f"max h|lambda| = {max_h_lambda:.3g} > {RK4_REAL_BOUND} by tau = {tau:.6g}")
+        self.divisor, self.max_h_lambda, self.tau = divisor, max_h_lambda, tau
+
+
+def _check_step(ctx: "Evidence", trajs: dict) -> None:
+    """Raise :class:`StepTooLarge` when a window left RK4's stability region and a step divisor of at
+    most ``ctx.refine_limit`` brings it back inside (with 5 % to spare)."""
+    worst = max((((tr.meta.get("stiffness") or {}).get("max_h_lambda") or 0.0), float(tr.t[-1]))
+                for tr in trajs.values()) if trajs else (0.0, 0.0)
+    if worst[0] > RK4_REAL_BOUND:
+        divisor = int(np.ceil(1.05 * worst[0] / RK4_REAL_BOUND))
+        if divisor <= ctx.refine_limit:
+            raise StepTooLarge(divisor, *worst)
 
 
 @dataclass
@@ -141,6 +161,7 @@ class Evidence:
     settle_escape: bool = True  # escaping an equilibrium at its eigenvalue's rate decides (else: run on)
     chaos_to_budget: bool = False  # chaos settles only at the budget (exponents stop once resolved)
     exponent_members: int | None = None  # independent starts: at most this many of a feature group run exponents
+    refine_limit: int = 1  # a window outside RK4's stability region stops the loop if h / n (n <= this) fits
 
 
 @dataclass
@@ -612,7 +633,7 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
                   section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE, box: float = 1e3,
                   chaos_span: float | None = None, n_exponents: int = 3,
                   settle_escape: bool = True, known: list | None = None, chaos_to_budget: bool = False,
-                  exponent_members: int | None = None) -> tuple[Evidence, list[Member], str]:
+                  exponent_members: int | None = None, refine_limit: int = 1) -> tuple[Evidence, list[Member], str]:
     """Run every start, in lanes batches, window after window until its motion is decided or the
     budget is spent (the rules of :func:`regime`, whose options these are).
 
@@ -624,7 +645,8 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     ``chaos_to_budget``: chaos is an attractor only when it lasts to the budget (its exponents stop
     once resolved; the windows go on, watching for an object).  ``exponent_members`` (independent
     starts): at most this many starts of one feature group (one chaotic set) run exponents, for all
-    of it; default all.  Returns the evidence context, the
+    of it; default all.  ``refine_limit`` > 1: a window outside RK4's stability region raises
+    :class:`StepTooLarge` when h / n with n <= refine_limit would fit it.  Returns the evidence context, the
     members (one per start, in order) and why the loop stopped.
     """
     p = system.check_parameters(params)
@@ -640,7 +662,8 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
                    check_number("box", box, low=0, low_open=True), chaos_span,
                    min(check_integer("n_exponents", n_exponents, low=2), system.n_states), pooled, list(known or []),
                    budget, settle_escape, chaos_to_budget,
-                   None if exponent_members is None else check_integer("exponent_members", exponent_members, low=2))
+                   None if exponent_members is None else check_integer("exponent_members", exponent_members, low=2),
+                   check_integer("refine_limit", refine_limit, low=1))
     ms = [Member(i, x.copy()) for i, x in enumerate(xs)]
     if t_transient > 0:
         _advance(ctx, ms, t_transient)
@@ -659,7 +682,7 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
            perturbation: float = 1e-8, t_transient: float = 0.0, window: float = 2000.0, h: float = 1e-3,
            record_every: int = 10, section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE,
            box: float = 1e3, chaos_span: float | None = None, n_exponents: int = 3, seed: int = 0,
-           quiet: bool | None = True) -> RegimeResult:
+           max_refine: int = 4, quiet: bool | None = True) -> RegimeResult:
     """What the motion from ``x0`` is, decided by an ensemble run until its evidence is resolved.
 
     Parameters
@@ -691,23 +714,44 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     n_exponents : int
         Exponents per member (at most the state dimension; in-manifold ones for a synchronous motion,
         plus one transverse).
+    max_refine : int
+        A window outside RK4's stability region (max h|lambda| > 2.785, the stiffness monitor) starts
+        the ensemble again at h / n when n <= max_refine (in all) brings it inside; else the run goes
+        on at h and its label is flagged.  1: never.
 
     Returns
     -------
     RegimeResult
-        The label, each member's label and span, the groups, the ensemble exponents, why it stopped.
+        The label, each member's label and span, the groups, the ensemble exponents, why it stopped;
+        ``meta["step"]`` says how the step was refined, if it was.
     """
     t_cpu = time.process_time()
     members = check_integer("members", members, low=1, high=MAX_MEMBERS)
     perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
     starts = _starts(system, system.check_parameters(params), x0, members, perturbation,
                      check_integer("seed", seed, low=0))
-    ctx, ms, stopped = decide_starts(system, params, starts, pooled=True, budget=budget, t_transient=t_transient,
-                                     window=window, h=h, record_every=record_every, section=section, tol=tol,
-                                     confidence=confidence, box=box, chaos_span=chaos_span, n_exponents=n_exponents)
-    return _result(ctx, ms, ctx.budget, stopped, time.process_time() - t_cpu,
-                   {"x0": starts[0], "perturbation": perturbation, "seed": seed, "h": ctx.h, "t_transient": t_transient,
-                    "parameters": dict(zip(system.parameter_names, map(float, ctx.p)))})
+    h0, divisor, refined = system.check_step(h), 1, []
+    limit = check_integer("max_refine", max_refine, low=1)
+    while True:
+        try:
+            ctx, ms, stopped = decide_starts(system, params, starts, pooled=True, budget=budget,
+                                             t_transient=t_transient, window=window, h=h0 / divisor,
+                                             record_every=record_every, section=section, tol=tol,
+                                             confidence=confidence, box=box, chaos_span=chaos_span,
+                                             n_exponents=n_exponents, refine_limit=limit // divisor)
+            break
+        except StepTooLarge as exc:  # the evidence at this step would be the integrator's: a smaller one
+            refined.append(f"at h = {h0 / divisor:g}: {exc}")
+            divisor *= exc.divisor
+    res = _result(ctx, ms, ctx.budget, stopped, time.process_time() - t_cpu,
+                  {"x0": starts[0], "perturbation": perturbation, "seed": seed, "h": ctx.h, "t_transient": t_transient,
+                   "parameters": dict(zip(system.parameter_names, map(float, ctx.p))),
+                   "step": {"h0": h0, "h": ctx.h, "refined": refined} if refined else None})
+    if refined:
+        res.label = Label(res.label.regime, res.label.text, res.label.attractor, res.label.basis +
+                          f"; at h = {ctx.h:g} (the step h = {h0:g} left RK4's stability region: "
+                          f"{'; '.join(refined)})", res.label.flagged)
+    return res
 
 
 def _advance(ctx: Evidence, ms: list[Member], span: float) -> None:
@@ -754,6 +798,7 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
             return f"budget of {budget:.6g} tau spent ({len(active)} of {len(ms)} members not settled)"
         starts, began = {m.index: m.x.copy() for m in active}, {m.index: m.t for m in active}
         trajs = _run_window(ctx, active, min(w, remaining), record_every)
+        _check_step(ctx, trajs)
         needing = []
         for m in active:
             if m.index in trajs:

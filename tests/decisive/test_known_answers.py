@@ -103,3 +103,20 @@ def test_batch_and_single_paths_agree_within_their_errors(lorenz):
     assert a.regime == b.regime == "chaotic"
     da, db = a.exponents, b.exponents
     assert abs(da["values"][0] - db["values"][0]) <= 4 * math.hypot(da["stderr"][0], db["stderr"][0])
+
+
+def test_a_step_outside_rk4s_stability_region_is_refined_not_labelled():
+    """x'' + 0.1 x' + x = 0 beside z' = -K sin z with K = 4000: at h = 1e-3, h K = 4 is outside RK4's
+    real stability interval (2.785), and the RK4 map keeps z bouncing (a bounded numerical motion,
+    flagged: not decided).  regime() starts again at h / 2 (h K = 2: inside), where the motion is the
+    closed form's: at rest at the origin, converging at Re lambda = -0.05; max_refine=1 keeps h and
+    flags the label."""
+    x, v, z, K = sp.symbols("x v z K")
+    s = build_system([x, v, z], [v, -0.1 * v - x, -K * sp.sin(z)], {K: 4000.0}, "stiff_sine")
+    kw = dict(x0=[1.0, 0.0, 0.5], budget=400.0, window=50.0, members=4, section=("v", 0.0, -1, "x"))
+    kept = regime(s, None, max_refine=1, **kw)
+    assert kept.label.flagged and kept.regime != "fixed point" and kept.meta["step"] is None
+    r = regime(s, None, **kw)
+    assert r.regime == "fixed point" and not r.label.flagged, r.label
+    assert r.meta["step"]["h"] == 5e-4 and "left RK4's stability region" in r.label.basis
+    assert "-5.0" in r.label.text  # converging at -5.0e-02 per tau, the closed form's rate
