@@ -80,10 +80,13 @@ class StepTooLarge(Exception):
 
 def _check_step(ctx: "Evidence", trajs: dict) -> None:
     """Raise :class:`StepTooLarge` when a window left RK4's stability region and a step divisor of at
-    most ``ctx.refine_limit`` brings it back inside (with 5 % to spare)."""
+    most ``ctx.refine_limit`` brings it back inside (with 5 % to spare) -- unless |lambda| has grown
+    by more than half over what a coarser step saw (``ctx.stiffness_seen``): then the smaller step
+    resolves stiffer states (stick phases), no step within reach fits, and the run goes on flagged."""
     worst = max((((tr.meta.get("stiffness") or {}).get("max_h_lambda") or 0.0), float(tr.t[-1]))
                 for tr in trajs.values()) if trajs else (0.0, 0.0)
-    if worst[0] > RK4_REAL_BOUND:
+    growing = ctx.stiffness_seen > 0 and worst[0] / ctx.h > 1.5 * ctx.stiffness_seen
+    if worst[0] > RK4_REAL_BOUND and not growing:
         divisor = int(np.ceil(1.05 * worst[0] / RK4_REAL_BOUND))
         if divisor <= ctx.refine_limit:
             raise StepTooLarge(divisor, *worst)
@@ -162,6 +165,7 @@ class Evidence:
     chaos_to_budget: bool = False  # chaos settles only at the budget (exponents stop once resolved)
     exponent_members: int | None = None  # independent starts: at most this many of a feature group run exponents
     refine_limit: int = 1  # a window outside RK4's stability region stops the loop if h / n (n <= this) fits
+    stiffness_seen: float = 0.0  # the largest |lambda| seen at a coarser step (1/tau; 0: none)
 
 
 @dataclass
@@ -633,7 +637,8 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
                   section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE, box: float = 1e3,
                   chaos_span: float | None = None, n_exponents: int = 3,
                   settle_escape: bool = True, known: list | None = None, chaos_to_budget: bool = False,
-                  exponent_members: int | None = None, refine_limit: int = 1) -> tuple[Evidence, list[Member], str]:
+                  exponent_members: int | None = None, refine_limit: int = 1,
+                  stiffness_seen: float = 0.0) -> tuple[Evidence, list[Member], str]:
     """Run every start, in lanes batches, window after window until its motion is decided or the
     budget is spent (the rules of :func:`regime`, whose options these are).
 
@@ -646,7 +651,8 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     once resolved; the windows go on, watching for an object).  ``exponent_members`` (independent
     starts): at most this many starts of one feature group (one chaotic set) run exponents, for all
     of it; default all.  ``refine_limit`` > 1: a window outside RK4's stability region raises
-    :class:`StepTooLarge` when h / n with n <= refine_limit would fit it.  Returns the evidence context, the
+    :class:`StepTooLarge` when h / n with n <= refine_limit would fit it (``stiffness_seen``: the
+    largest |lambda| a coarser step saw, 1/tau).  Returns the evidence context, the
     members (one per start, in order) and why the loop stopped.
     """
     p = system.check_parameters(params)
@@ -663,7 +669,7 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
                    min(check_integer("n_exponents", n_exponents, low=2), system.n_states), pooled, list(known or []),
                    budget, settle_escape, chaos_to_budget,
                    None if exponent_members is None else check_integer("exponent_members", exponent_members, low=2),
-                   check_integer("refine_limit", refine_limit, low=1))
+                   check_integer("refine_limit", refine_limit, low=1), float(stiffness_seen))
     ms = [Member(i, x.copy()) for i, x in enumerate(xs)]
     if t_transient > 0:
         _advance(ctx, ms, t_transient)
@@ -730,7 +736,7 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
     starts = _starts(system, system.check_parameters(params), x0, members, perturbation,
                      check_integer("seed", seed, low=0))
-    h0, divisor, refined = system.check_step(h), 1, []
+    h0, divisor, refined, seen = system.check_step(h), 1, [], 0.0
     limit = check_integer("max_refine", max_refine, low=1)
     while True:
         try:
@@ -738,10 +744,12 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
                                              t_transient=t_transient, window=window, h=h0 / divisor,
                                              record_every=record_every, section=section, tol=tol,
                                              confidence=confidence, box=box, chaos_span=chaos_span,
-                                             n_exponents=n_exponents, refine_limit=limit // divisor)
+                                             n_exponents=n_exponents, refine_limit=limit // divisor,
+                                             stiffness_seen=seen)
             break
         except StepTooLarge as exc:  # the evidence at this step would be the integrator's: a smaller one
             refined.append(f"at h = {h0 / divisor:g}: {exc}")
+            seen = max(seen, exc.max_h_lambda * divisor / h0)
             divisor *= exc.divisor
     res = _result(ctx, ms, ctx.budget, stopped, time.process_time() - t_cpu,
                   {"x0": starts[0], "perturbation": perturbation, "seed": seed, "h": ctx.h, "t_transient": t_transient,
@@ -750,7 +758,9 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     if refined:
         res.label = Label(res.label.regime, res.label.text, res.label.attractor, res.label.basis +
                           f"; at h = {ctx.h:g} (the step h = {h0:g} left RK4's stability region: "
-                          f"{'; '.join(refined)})", res.label.flagged)
+                          f"{'; '.join(refined)})" + ("; still outside at this step: the smaller step reaches stiffer "
+                          "states (stick phases), so no RK4 step within the refinement limit decides"
+                          if res.label.flagged else ""), res.label.flagged)
     return res
 
 
