@@ -32,14 +32,19 @@ def fractions_plot(cont, ax=None):
         a = cont.entry(i)
         colour = EXIT_COLOURS.get(a.kind) or f"C{i % 10}"  # as in attractor_values_plot
         ax.bar(vals, f[:, i], width, bottom=bottom, color=colour, edgecolor="white", linewidth=0.3,
-               hatch="//" if a.synchronous else None, label=f"#{i} {_short(a)}")
+               hatch="//" if a.synchronous else None,
+               label=f"#{i} {_short(a)}" if f[:, i].max() > 0 else None)  # seeds only (never counted): no entry
         bottom += f[:, i]
     ax.set_xlabel(_param_symbol(cont.name))
     ax.set_ylabel("basin fraction")
     ax.set_ylim(0, 1)
     ax.set_title(f"Attractors along {cont.name} ({cont.sets[0].n} starts per value; hatched: synchronous)",
                  fontsize="medium")
-    ax.legend(fontsize="x-small", loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+    shown = int(np.count_nonzero(f.max(axis=0) > 0))
+    ncol = 1 + shown // 16
+    ax.legend(fontsize="x-small", loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False, ncol=ncol)
+    if ncol > 1:  # room for the extra legend columns beside the axes
+        fig.set_size_inches(fig.get_size_inches()[0] + 1.8 * (ncol - 1), fig.get_size_inches()[1])
     return fig
 
 
