@@ -314,6 +314,7 @@ def reproduce_figures(system, near_rest, cycling, tmp_path_factory) -> dict:
         r.update({("lyapunov", i): _lyapunov([0.01, 0.0, -0.01, -0.2], [1e-4] * 4) for i in cases})
         r.update({("transverse", i, k): _lyapunov([0.01 - k, -0.1], [1e-4] * 2) for i in cases for k in st.k_values})
         r.update({("convergence", V0): _study(0.01 * i) for i, V0 in enumerate(st.cases)})
+        r[("along",)] = _continuation_of_attractors()
         main = {"equilibria_k": {(i, k): {"max_real_part_transverse": -k} for i in cases for k in st.k_values}}
         for _, draw in run._figure_plan(main, st, out):
             draw(r)
@@ -327,7 +328,7 @@ def test_reproduce_draws_every_figure_here(reproduce_figures):
     assert {"fig2_phase_V0-0.002.png", "fig3_poincare_V0-0.002.png", "fig4_spectra_V0-0.002.png",
             "fig5_phase_V0-0.05.png", "fig5b_autoscaled_V0-0.05.png", "fig6_poincare_V0-0.05.png",
             "fig7_spectra_V0-0.05.png", "fig_equilibria.png", "fig_lyapunov.png", "fig_transverse_vs_k.png",
-            "fig_bifurcation_complete.png", "fig_convergence.png", "fig_sync_chart.png"} == names
+            "fig_bifurcation_complete.png", "fig_convergence.png", "fig_sync_chart.png", "fig_attractors_V0.png"} == names
 
 
 def test_reproduce_figures_have_no_overlapping_or_clipped_text(reproduce_figures):
