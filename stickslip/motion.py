@@ -736,21 +736,11 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
     starts = _starts(system, system.check_parameters(params), x0, members, perturbation,
                      check_integer("seed", seed, low=0))
-    h0, divisor, refined, seen = system.check_step(h), 1, [], 0.0
-    limit = check_integer("max_refine", max_refine, low=1)
-    while True:
-        try:
-            ctx, ms, stopped = decide_starts(system, params, starts, pooled=True, budget=budget,
-                                             t_transient=t_transient, window=window, h=h0 / divisor,
-                                             record_every=record_every, section=section, tol=tol,
-                                             confidence=confidence, box=box, chaos_span=chaos_span,
-                                             n_exponents=n_exponents, refine_limit=limit // divisor,
-                                             stiffness_seen=seen)
-            break
-        except StepTooLarge as exc:  # the evidence at this step would be the integrator's: a smaller one
-            refined.append(f"at h = {h0 / divisor:g}: {exc}")
-            seen = max(seen, exc.max_h_lambda * divisor / h0)
-            divisor *= exc.divisor
+    h0 = system.check_step(h)
+    ctx, ms, stopped, refined = _decide_refining(
+        system, params, starts, h0, check_integer("max_refine", max_refine, low=1), pooled=True, budget=budget,
+        t_transient=t_transient, window=window, record_every=record_every, section=section, tol=tol,
+        confidence=confidence, box=box, chaos_span=chaos_span, n_exponents=n_exponents)
     res = _result(ctx, ms, ctx.budget, stopped, time.process_time() - t_cpu,
                   {"x0": starts[0], "perturbation": perturbation, "seed": seed, "h": ctx.h, "t_transient": t_transient,
                    "parameters": dict(zip(system.parameter_names, map(float, ctx.p))),
@@ -762,6 +752,21 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
                           "states (stick phases), so no RK4 step within the refinement limit decides"
                           if res.label.flagged else ""), res.label.flagged)
     return res
+
+
+def _decide_refining(system: System, params, starts, h0: float, limit: int, **options) -> tuple:
+    """:func:`decide_starts` at h0, started again at h0 / n (n <= ``limit`` in all) each time a window
+    leaves RK4's stability region and that step would fit it (:class:`StepTooLarge`); returns its
+    result and what was refined, in words."""
+    divisor, refined, seen = 1, [], 0.0
+    while True:
+        try:
+            return (*decide_starts(system, params, starts, h=h0 / divisor, refine_limit=limit // divisor,
+                                   stiffness_seen=seen, **options), refined)
+        except StepTooLarge as exc:  # the evidence at this step would be the integrator's: a smaller one
+            refined.append(f"at h = {h0 / divisor:g}: {exc}")
+            seen = max(seen, exc.max_h_lambda * divisor / h0)
+            divisor *= exc.divisor
 
 
 def _advance(ctx: Evidence, ms: list[Member], span: float) -> None:
