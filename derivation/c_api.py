@@ -77,11 +77,13 @@ long long %(prefix)stangent_run_qr(casadi_real* x, casadi_real* Q, const casadi_
  * p[NP][W], logs[ncol][W]; per lane b: mk[b], split[b], project[b] (project when perm is not NULL),
  * and used[c * W + b] (columns that count for the interval and for failure).  status[W]: 0, the
  * first non-finite step, or minus the step at which a used column degenerated.  Returns the number
- * of failed lanes (all stop at the first failure). */
+ * of failed lanes (all stop at the first failure).  With out non-NULL, the states of lanes b < nout
+ * after steps first, first + every, ... go to out[b * stride + k * NX + i] (as run_lanes records). */
 long long %(prefix)stangent_run_qr_lanes(casadi_real* x, casadi_real* Q, const casadi_real* p, casadi_real h,
     long long nsteps, long long m, long long* mk, long long ncol, const long long* split, const long long* used,
     const long long* perm, const long long* project, casadi_real spread_max, casadi_real spread_min,
-    casadi_real* logs, long long* status);
+    casadi_real* logs, long long* status, long long first, long long every, casadi_real* out, long long stride,
+    long long nout);
 """
 
 _INFO = """

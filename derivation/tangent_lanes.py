@@ -222,21 +222,25 @@ static void ss_project_lanes(casadi_real (*x)[%(w)d], casadi_real (*Q)[%(nx)d][%
  * mk[b] halved (down to 1) while the spread of those log|R_cc| exceeds spread_max, doubled back
  * towards m below spread_min.  Stops at the first failure: status[b] = the first non-finite
  * step of lane b, or minus the step at which its used tangent vectors degenerated (else 0).
+ * With out non-NULL, the states of lanes b < nout after steps first, first + every, ... (after their
+ * projection) go to out[b * stride + k * NX + i], k = 0, 1, ..., as ss_run_%(w)d records them.
  * Returns the number of failed lanes. */
 CASADI_SYMBOL_EXPORT long long %(prefix)stangent_run_qr_lanes(casadi_real* xflat, casadi_real* Qflat,
     const casadi_real* pflat, casadi_real h, long long nsteps, long long m, long long* mk, long long ncol,
     const long long* split, const long long* used, const long long* perm, const long long* project,
-    casadi_real spread_max, casadi_real spread_min, casadi_real* logsflat, long long* status) {
+    casadi_real spread_max, casadi_real spread_min, casadi_real* logsflat, long long* status, long long first,
+    long long every, casadi_real* out, long long stride, long long nout) {
   casadi_real (*x)[%(w)d] = (casadi_real (*)[%(w)d]) xflat;
   casadi_real (*Q)[%(nx)d][%(w)d] = (casadi_real (*)[%(nx)d][%(w)d]) Qflat;
   const casadi_real (*p)[%(w)d] = (const casadi_real (*)[%(w)d]) pflat;
   casadi_real (*logs)[%(w)d] = (casadi_real (*)[%(w)d]) logsflat;
   casadi_real inc[%(nx)d][%(w)d];
-  long long next[%(w)d], s = 0, failed = 0;
+  long long next[%(w)d], s = 0, failed = 0, k = 0;
   casadi_real jc[%(nc)d][%(w)d];
   int due[%(w)d], bad[%(w)d], b, c, any;
   ss_tangent_jc_lanes(p, jc);
   for (b = 0; b < %(w)d; ++b) { status[b] = 0; bad[b] = 0; next[b] = mk[b] < nsteps ? mk[b] : nsteps; }
+  if (first == 0 && out) { ss_record_%(w)d(x, out, 0, stride, nout); k = 1; }
   while (s < nsteps) {
     ++s;
     if (ss_tangent_step_lanes(x, Q, p, jc, h, (int) ncol, bad)) {
@@ -245,24 +249,26 @@ CASADI_SYMBOL_EXPORT long long %(prefix)stangent_run_qr_lanes(casadi_real* xflat
     }
     any = 0;
     for (b = 0; b < %(w)d; ++b) { due[b] = s == next[b]; any |= due[b]; }
-    if (!any) continue;
-    if (perm) ss_project_lanes(x, Q, (int) ncol, perm, split, project, due);
-    ss_gram_schmidt_lanes(Q, (int) ncol, split, used, due, inc, bad);
-    for (b = 0; b < %(w)d; ++b) {
-      casadi_real lo = INFINITY, hi = -INFINITY;
-      if (!due[b]) continue;
-      if (bad[b]) { status[b] = -s; ++failed; continue; }
-      for (c = 0; c < ncol; ++c) {
-        if (!used[c * %(w)d + b]) continue;
-        logs[c][b] += inc[c][b];
-        lo = inc[c][b] < lo ? inc[c][b] : lo;
-        hi = inc[c][b] > hi ? inc[c][b] : hi;
+    if (any) {
+      if (perm) ss_project_lanes(x, Q, (int) ncol, perm, split, project, due);
+      ss_gram_schmidt_lanes(Q, (int) ncol, split, used, due, inc, bad);
+      for (b = 0; b < %(w)d; ++b) {
+        casadi_real lo = INFINITY, hi = -INFINITY;
+        if (!due[b]) continue;
+        if (bad[b]) { status[b] = -s; ++failed; continue; }
+        for (c = 0; c < ncol; ++c) {
+          if (!used[c * %(w)d + b]) continue;
+          logs[c][b] += inc[c][b];
+          lo = inc[c][b] < lo ? inc[c][b] : lo;
+          hi = inc[c][b] > hi ? inc[c][b] : hi;
+        }
+        if (hi - lo > spread_max && mk[b] > 1) mk[b] /= 2;
+        else if (hi - lo < spread_min && mk[b] < m) mk[b] = 2 * mk[b] < m ? 2 * mk[b] : m;
+        next[b] = s + mk[b] < nsteps ? s + mk[b] : nsteps;
       }
-      if (hi - lo > spread_max && mk[b] > 1) mk[b] /= 2;
-      else if (hi - lo < spread_min && mk[b] < m) mk[b] = 2 * mk[b] < m ? 2 * mk[b] : m;
-      next[b] = s + mk[b] < nsteps ? s + mk[b] : nsteps;
+      if (failed) return failed;
     }
-    if (failed) return failed;
+    if (out && s >= first && (s - first) %% every == 0) { ss_record_%(w)d(x, out, k, stride, nout); ++k; }
   }
   return 0;
 }

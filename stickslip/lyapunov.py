@@ -23,12 +23,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ParameterError, SimulationError, StateError
+from .grid import plan
 from .regimes import DEFAULT_TOL, classify
 from .runs import CHUNK_STEPS
+from .stiffness import step_adequacy
 from .support import SavedResult, check_integer, check_number, progress
 from .symmetry import (check_groups, group_order, is_equivariant, orbit_average, orbit_deviation, swap_permutation,
                        symmetry_bases)
 from .system import System
+from .trajectory import Trajectory, run_metadata
 
 MAX_RECORDS = 2000
 SPREAD_MAX = 24.0  # e^24 ~ 3e10: the spread of |R_ii| in one chunk that still leaves ~6 digits
@@ -510,10 +513,11 @@ def _transients(system, members: list[_Member], h: float, n_tr: int, perm, order
 
 
 def _lanes_block(system, members: list[_Member], idx: list[int], h: float, nsteps: int, m: int, blocks: int,
-                 t0: float, perm, bar) -> dict[int, tuple]:
+                 t0: float, perm, bar, every: int | None = None) -> dict[int, tuple]:
     """Members ``idx`` (at most ``system.lanes``; padded with copies of the last) through the
     compiled lanes loop (:meth:`System.tangent_qr_lanes`).  Returns per member the
-    :func:`_benettin` parts and the final state."""
+    :func:`_benettin` parts, the final state, the final columns and (``every`` steps given) the
+    record of its states at steps 0, every, 2 every, ... (records, n_states)."""
     W, N = system.lanes, system.n_states
     lanes = [members[i] for i in idx + [idx[-1]] * (W - len(idx))]
     ncol = max(mem.Q0.shape[1] for mem in lanes)
@@ -526,17 +530,20 @@ def _lanes_block(system, members: list[_Member], idx: list[int], h: float, nstep
     split = np.array([mem.split for mem in lanes], dtype=np.int64)
     project = np.array([mem.k > 0 for mem in lanes], dtype=np.int64)
     mk, logs, status = np.full(W, m, dtype=np.int64), np.zeros((ncol, W)), np.zeros(W, dtype=np.int64)
+    out = np.empty((len(idx), nsteps // every + 1, N)) if every else None
 
     def advance(done: int, k: int) -> None:
+        record = None if out is None else \
+            (every - done % every, every, out, done // every + 1) if done else (0, every, out, 0)
         if system.tangent_qr_lanes(X, Q, P, h, k, m, mk, split, used, perm if project.any() else None, project,
-                                   (SPREAD_MAX, SPREAD_MIN), logs, status):
+                                   (SPREAD_MAX, SPREAD_MIN), logs, status, record):
             b = int(np.flatnonzero(status)[0])
             raise _tangent_failure(int(status[b]), t0 + (done + abs(int(status[b]))) * h, h,
                                    f" of batch member {idx[min(b, len(idx) - 1)]}")
 
     rec_t, rec_v, sums, widths = _benettin_loop(advance, logs, h, nsteps, m, blocks, t0, bar)
     return {i: ((logs[:, b].copy(), rec_t, rec_v[:, :, b], sums[:, :, b], widths), X[:, b].copy(),
-                Q[:members[i].Q0.shape[1], :, b].T.copy()) for b, i in enumerate(idx)}
+                Q[:members[i].Q0.shape[1], :, b].T.copy(), None if out is None else out[b]) for b, i in enumerate(idx)}
 
 
 def _scalar_member(system, mem: _Member, h: float, nsteps: int, m: int, blocks: int, t0: float, perm,
@@ -548,27 +555,32 @@ def _scalar_member(system, mem: _Member, h: float, nsteps: int, m: int, blocks: 
     x = mem.x.copy()
     parts = _benettin(system, mem.p, x, Q, h, nsteps, m, mem.split, ncol, perm=perm if mem.k else None,
                       blocks=blocks, t0=t0, quiet=True, order=order)
-    return parts, x, Q[:, :ncol].copy()
+    return parts, x, Q[:, :ncol].copy(), None
 
 
 def _run_members(system, members: list[_Member], h: float, nsteps: int, m: int, blocks: int, t0: float, perm,
-                 quiet, order: int = 2) -> dict[int, tuple]:
-    """Every member's :func:`_benettin` parts and final state: blocks of ``system.lanes`` members
-    in the lanes loop on all cores, or member by member without it (or with transverse members of
-    more than two subsystems, ``order`` > 2: the lanes project with a swap).  A block of one member
-    runs the scalar compiled loop instead (a padded block costs ~1.7x that for one member)."""
-    if not system.batched or (perm is not None and order > 2):
+                 quiet, order: int = 2, every: int | None = None) -> dict[int, tuple]:
+    """Every member's :func:`_benettin` parts, final state and columns and (``every`` given) state
+    record: blocks of ``system.lanes`` members in the lanes loop on all cores, or member by member
+    without it (or with transverse members of more than two subsystems, ``order`` > 2: the lanes
+    project with a swap).  A block of one member runs the scalar compiled loop instead (a padded
+    block costs ~1.7x that for one member), unless it records (only the lanes loop does)."""
+    lanes = system.batched and not (perm is not None and order > 2)
+    if every and not lanes:
+        raise ParameterError(f"record_every={every!r} needs the compiled lanes kernel (system.batched) and at most "
+                             f"two subsystems; allowed here: record_every=None")
+    if not lanes:
         return {i: _scalar_member(system, mem, h, nsteps, m, blocks, t0, perm, order) for i, mem in enumerate(members)}
     W = system.lanes
     chunks = [list(range(i, min(i + W, len(members)))) for i in range(0, len(members), W)]
 
     def run(c: list[int]) -> dict[int, tuple]:
-        if len(c) == 1:
+        if len(c) == 1 and not every:
             part = {c[0]: _scalar_member(system, members[c[0]], h, nsteps, m, blocks, t0, perm)}
             if bar is not None:
                 bar.update(nsteps)  # the scalar loop runs without a bar of its own
             return part
-        return _lanes_block(system, members, c, h, nsteps, m, blocks, t0, perm, bar)
+        return _lanes_block(system, members, c, h, nsteps, m, blocks, t0, perm, bar, every)
 
     bar = progress(nsteps * len(chunks), quiet, min_total=1_000_000)
     done: dict[int, tuple] = {}
@@ -591,7 +603,8 @@ def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | S
                             transverse: int | Sequence[int] = 0, groups: Sequence | None = None,
                             t_transient: float = 1000.0, t_end: float = 11000.0, h: float = 1e-3, x0=None,
                             renorm_every: float = 0.1, blocks: int = 10, tol: float = DEFAULT_TOL,
-                            Q0: Sequence | None = None, quiet: bool | None = None) -> list[LyapunovResult | TransverseResult]:
+                            Q0: Sequence | None = None, quiet: bool | None = None,
+                            record_every: int | None = None) -> list[LyapunovResult | TransverseResult]:
     """The largest Lyapunov exponents of many parameter sets at once: ``system.lanes`` members per
     SIMD block of the compiled Benettin loop, blocks on all cores.
 
@@ -624,6 +637,10 @@ def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | S
         Per member its tangent columns at t_transient (n_states, k + n), e.g. an earlier result's
         ``Q_final`` with its ``x_final`` as x0: the Benettin run goes on where it stopped (no
         re-alignment transient).  Default: unit vectors (or the manifold's bases).
+    record_every : int, optional
+        Also record each member's state every that many steps over [t_transient, t_end] as
+        ``result.trajectory`` (a :class:`~stickslip.trajectory.Trajectory` with the stiffness
+        monitor, as :func:`~stickslip.runs.simulate` records: one run gives both).  Needs the lanes kernel.
 
     Returns
     -------
@@ -640,15 +657,30 @@ def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | S
     if not params_list:
         return []
     n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every, blocks)
+    if record_every is not None:  # the grid every run records on (the last sample the end state)
+        plan(t_end, h, t_transient, record_every, system.n_states * len(params_list))
+    every = record_every
     groups = system.groups if groups is None else groups
     members, perm, order = _members(system, params_list, n, transverse, groups, x0, Q0)
     _transients(system, members, h, n_tr, perm, order)
-    done = _run_members(system, members, h, nsteps, m, blocks, n_tr * h, perm, quiet, order)
+    done = _run_members(system, members, h, nsteps, m, blocks, n_tr * h, perm, quiet, order, every)
     out = []
     for i, mem in enumerate(members):
-        parts, x, q = done[i]
+        parts, x, q, rec = done[i]
         meta, rest = _meta(system, h, n_tr, nsteps, m, x), _at_rest(system, x, mem.p)
         out.append(_transverse_result(parts, nsteps * h, mem.k, mem.k + mem.n, mem.k, tol, meta, rest) if mem.k
                    else finish_spectrum(*parts, nsteps * h, slice(0, mem.n), tol, "full", meta, rest))
         out[-1].Q_final = q
+        if every:
+            out[-1].trajectory = _recorded(system, mem, rec, h, n_tr, nsteps, every)
     return out
+
+
+def _recorded(system, mem: _Member, rec: np.ndarray, h: float, n_tr: int, nsteps: int, every: int) -> Trajectory:
+    """A member's state record of the Benettin run (from step n_tr) as a Trajectory with the
+    metadata and stiffness monitor of :func:`stickslip.runs.simulate`."""
+    t = (n_tr + every * np.arange(len(rec))) * h
+    meta = run_metadata(system, mem.p, mem.x, h=h, t_end=(n_tr + nsteps) * h, t_transient=n_tr * h,
+                        record_every=every, method="rk4")
+    meta["stiffness"] = step_adequacy(system, mem.p, rec, h, t=t)
+    return Trajectory(t, rec, list(system.state_names), meta)

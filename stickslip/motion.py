@@ -424,27 +424,45 @@ def _judge(ctx: Evidence, m: Member, traj) -> bool:
     return False
 
 
-def _run_exponents(ctx: Evidence, needing: list[Member], starts: dict, began: dict, span: float) -> None:
-    """The window's exponents of the members only they can decide (in lanes, from the window's
-    start states, each tangent run going on from the last window's), accumulated over windows after
-    the first (which aligns the columns); a member's chaos is dated from the start (``began``, tau)
-    of the first window whose own estimate resolves lambda1 > 0."""
-    res = largest_exponents_batch(ctx.system, [ctx.p] * len(needing), n=ctx.n_exponents,
-                                  transverse=1 if ctx.synchronous else 0, x0=[starts[m.index] for m in needing],
-                                  t_transient=0.0, t_end=span, h=ctx.h, tol=ctx.tol, Q0=[m.Q for m in needing],
-                                  quiet=True)
-    for m, r in zip(needing, res):
-        aligned = m.Q is not None  # the first window only aligns the tangent columns (its O(1/span) bias dropped)
-        m.Q, m.x_tangent = r.Q_final, r.x_final  # the Benettin run goes on from here next window
-        inner = r.tangential if ctx.synchronous else r
-        if m.chaotic_since is None and resolved_sign(inner.exponents[:1], inner.stderr[:1], ctx.tol,
-                                                     ctx.confidence)[0] == "+":
-            m.chaotic_since = began[m.index]
-        if not aligned:
-            continue
-        m.accumulate("exponents", inner.exponents, inner.stderr, span)
+def _tangent_runs(ctx: Evidence, ms: list[Member], starts: dict, span: float, every: int | None = None) -> list:
+    """The window's tangent runs of members ``ms`` in lanes, from the window's start states, each
+    going on from the last window's columns (``every``: recording the state too)."""
+    return largest_exponents_batch(ctx.system, [ctx.p] * len(ms), n=ctx.n_exponents,
+                                   transverse=1 if ctx.synchronous else 0, x0=[starts[m.index] for m in ms],
+                                   t_transient=0.0, t_end=span, h=ctx.h, tol=ctx.tol, Q0=[m.Q for m in ms],
+                                   quiet=True, record_every=every)
+
+
+def _take_exponents(ctx: Evidence, m: Member, r, began: float) -> None:
+    """A window's tangent run ``r`` of member ``m``: its exponents accumulated over windows after
+    the first (which aligns the columns); its chaos dated from the start (``began``, tau) of the
+    first window whose own estimate resolves lambda1 > 0."""
+    aligned = m.Q is not None  # the first window only aligns the tangent columns (its O(1/span) bias dropped)
+    m.Q, m.x_tangent = r.Q_final, r.x_final  # the Benettin run goes on from here next window
+    inner = r.tangential if ctx.synchronous else r
+    if m.chaotic_since is None and resolved_sign(inner.exponents[:1], inner.stderr[:1], ctx.tol,
+                                                 ctx.confidence)[0] == "+":
+        m.chaotic_since = began
+    if aligned:
+        m.accumulate("exponents", inner.exponents, inner.stderr, span=float(r.t_end - r.t_transient))
         if ctx.synchronous:
-            m.accumulate("transverse", r.exponents, r.stderr, span)
+            m.accumulate("transverse", r.exponents, r.stderr, float(r.t_end - r.t_transient))
+
+
+def _run_recorded(ctx: Evidence, ms: list[Member], starts: dict, span: float, record_every: int) -> tuple[dict, dict]:
+    """The window of the members that ran exponents in the last one (they will again, unless it
+    shows an object) as tangent runs that also record the state: one run gives the judge its
+    window and the exponents their span.  Returns their windows and runs by member index; none
+    without the lanes kernel or when a tangent run fails (the plain run then settles it)."""
+    if not ms or not ctx.system.batched:
+        return {}, {}
+    steps, every = _record_every(ctx.h, span, record_every)
+    try:
+        runs = _tangent_runs(ctx, ms, starts, steps * ctx.h, every)
+    except SimulationError:
+        return {}, {}
+    trajs = {m.index: r.trajectory.shifted(m.t, t_transient=m.t, t_end=m.t + steps * ctx.h) for m, r in zip(ms, runs)}
+    return trajs, {m.index: r for m, r in zip(ms, runs)}
 
 
 def ensemble_exponents(members: list[Member], key: str = "exponents") -> dict | None:
@@ -812,7 +830,9 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
         if remaining <= 1e-9 * budget:
             return f"budget of {budget:.6g} tau spent ({len(active)} of {len(ms)} members not settled)"
         starts, began = {m.index: m.x.copy() for m in active}, {m.index: m.t for m in active}
-        trajs = _run_window(ctx, active, min(w, remaining), record_every)
+        trajs, ran = _run_recorded(ctx, [m for m in active if m.Q is not None], starts, min(w, remaining),
+                                   record_every)
+        trajs.update(_run_window(ctx, [m for m in active if m.index not in ran], min(w, remaining), record_every))
         _check_step(ctx, trajs)
         needing = []
         for m in active:
@@ -824,12 +844,14 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
             if m.index in trajs:
                 _features(ctx, m, trajs[m.index])
         groups = ([needing] if ctx.pooled else _feature_groups(needing)) if needing else []
-        runners = [m for g in groups for m in _runners(ctx, g)]
-        if runners:
-            tr = trajs[runners[0].index]
-            _run_exponents(ctx, runners, starts, began, float(tr.t[-1] - tr.t[0]))
+        runners = [m for g in groups for m in _runners(ctx, g, ran)]
+        fresh = [m for m in runners if m.index not in ran]
+        if fresh:
+            tr = trajs[fresh[0].index]
+            ran.update(zip([m.index for m in fresh], _tangent_runs(ctx, fresh, starts, float(tr.t[-1] - tr.t[0]))))
         for m in active:
             if m in runners:  # the tangent run's own state, so that its columns stay its tangents
+                _take_exponents(ctx, m, ran[m.index], began[m.index])
                 m.x = m.x_tangent.copy()
             else:
                 m.Q = None
@@ -841,13 +863,16 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
         w *= 2
 
 
-def _runners(ctx: Evidence, group: list[Member]) -> list[Member]:
+def _runners(ctx: Evidence, group: list[Member], ran: dict) -> list[Member]:
     """The members of a feature group whose exponents are run: all of them, or (independent starts,
-    ``ctx.exponent_members``) that many, those already running first (their columns are aligned)."""
+    ``ctx.exponent_members``) those whose tangent run this window is done (``ran``, by index) and
+    others up to that many, those already running first (their columns are aligned)."""
     k = ctx.exponent_members
     if ctx.pooled or k is None or len(group) <= k:
         return group
-    return sorted(group, key=lambda m: (m.Q is None, m.index))[:k]
+    done = [m for m in group if m.index in ran]
+    rest = sorted((m for m in group if m.index not in ran), key=lambda m: (m.Q is None, m.index))
+    return done + rest[:max(0, k - len(done))]
 
 
 def _feature_groups(ms: list[Member]) -> list[list[Member]]:

@@ -58,6 +58,14 @@ def _records(where: str, nsteps: int, first: int, every: int) -> int:
     return (nsteps - first) // every + 1 if first <= nsteps else 0
 
 
+def _check_record(where: str, out: np.ndarray, offset: int, nrec: int, n: int, W: int) -> None:
+    """A record array (members, records, n states) of a lanes loop that can take ``nrec`` records from ``offset``."""
+    if out.ndim != 3 or not (1 <= out.shape[0] <= W) or not (0 <= offset <= out.shape[1] - nrec):
+        raise ValueError(f"{where}: out of shape {out.shape} cannot take {nrec} records from offset "
+                         f"{offset}; allowed: (1..{W} members, >= offset + {nrec} records, {n} states)")
+    _check_arrays(where, {"out": (out, (out.shape[0], out.shape[1], n), np.float64)})
+
+
 class System:
     """A generated model: ``rhs``, ``jacobian``, RK4 steps and loops, equilibrium functions.
 
@@ -360,10 +368,7 @@ class System:
         arrays = {"x": (x, (n, W), np.float64), "p": (p, (self.n_parameters, W), np.float64),
                   "status": (status, (W,), np.int64)}
         if out is not None:
-            if out.ndim != 3 or not (1 <= out.shape[0] <= W) or not (0 <= offset <= out.shape[1] - nrec):
-                raise ValueError(f"run_lanes: out of shape {out.shape} cannot take {nrec} records from offset "
-                                 f"{offset}; allowed: (1..{W} members, >= offset + {nrec} records, {n} states)")
-            arrays["out"] = (out, (out.shape[0], out.shape[1], n), np.float64)
+            _check_record("run_lanes", out, offset, nrec, n, W)
         _check_arrays("run_lanes", arrays)
         ptr = _ptr(out[:, offset:]) if out is not None else None
         return int(lib.stickslip_run_lanes(_ptr(x), _ptr(p), ctypes.c_double(h), ctypes.c_longlong(nsteps),
@@ -420,7 +425,7 @@ class System:
     def tangent_qr_lanes(self, x: np.ndarray, Q: np.ndarray, p: np.ndarray, h: float, nsteps: int, m: int,
                          mk: np.ndarray, split: np.ndarray, used: np.ndarray, perm: np.ndarray | None,
                          project: np.ndarray, spread: tuple[float, float], logs: np.ndarray,
-                         status: np.ndarray) -> int:
+                         status: np.ndarray, record: tuple | None = None) -> int:
         """:meth:`tangent_qr_steps` for ``self.lanes`` trajectories at once (``tangent_run_qr_lanes``
         of the generated C): x (n_states, W) and p (n_parameters, W) float64; Q (ncol, n_states, W)
         float64, column c of lane b is ``Q[c, :, b]``; per lane (int64, shape (W,)): the interval
@@ -428,7 +433,8 @@ class System:
         ``used`` (ncol, W) int64: the columns whose log|R_cc| are summed into ``logs`` (ncol, W)
         and decide the lane's interval and failure.  ``status`` (W,) int64 gets 0, the first
         non-finite step or minus the step of degenerate tangent vectors per lane; the loop stops
-        at the first failure and returns the number of failed lanes."""
+        at the first failure and returns the number of failed lanes.  ``record`` = (first, every,
+        out, offset) records the states as :meth:`run_lanes` does (after the projection)."""
         n, W = self.n_states, self.lanes
         ncol = Q.shape[0] if Q.ndim == 3 else -1
         arrays = {"x": (x, (n, W), np.float64), "Q": (Q, (ncol, n, W), np.float64),
@@ -444,12 +450,17 @@ class System:
             raise ValueError(f"tangent_qr_lanes: ncol={ncol} (allowed 1..{n}), split={split.tolist()} "
                              f"(allowed 0..ncol), mk={mk.tolist()} (allowed >= 1) or perm out of range")
         _check_swap(perm, n)
+        first, every, out, offset = record if record is not None else (0, 1, None, 0)
+        if out is not None:
+            _check_record("tangent_qr_lanes", out, offset, _records("tangent_qr_lanes", nsteps, first, every), n, W)
         ll = ctypes.c_longlong
         return int(self._lanes().stickslip_tangent_run_qr_lanes(
             _ptr(x), _ptr(Q), _ptr(p), ctypes.c_double(h), ll(nsteps), ll(m), mk.ctypes.data_as(_LLP), ll(ncol),
             split.ctypes.data_as(_LLP), used.ctypes.data_as(_LLP),
             perm.ctypes.data_as(_LLP) if perm is not None else None, project.ctypes.data_as(_LLP),
-            ctypes.c_double(spread[0]), ctypes.c_double(spread[1]), _ptr(logs), status.ctypes.data_as(_LLP)))
+            ctypes.c_double(spread[0]), ctypes.c_double(spread[1]), _ptr(logs), status.ctypes.data_as(_LLP),
+            ll(first), ll(every), _ptr(out[:, offset:]) if out is not None else None,
+            ll(out[0].size if out is not None else 0), ll(len(out) if out is not None else 0)))
 
     def __repr__(self) -> str:
         mode = "compiled C" if self.compiled else "CasADi VM"

@@ -9,6 +9,7 @@ import pytest
 from stickslip.errors import ParameterError, SimulationError, StateError
 from stickslip.lyapunov import (SPREAD_MAX, SPREAD_MIN, largest_exponents_batch, lyapunov_spectrum,
                                 transverse_exponents)
+from stickslip.runs import simulate
 from stickslip.symmetry import swap_permutation, symmetry_bases
 from stickslip.system import System
 
@@ -174,3 +175,35 @@ def test_bad_input_names_the_value(system):
                                     1, 1, np.ones(W, np.int64), np.zeros(W, np.int64), np.ones((3, W), np.int64),
                                     None, np.zeros(W, np.int64), (SPREAD_MAX, SPREAD_MIN), np.zeros((3, W)),
                                     np.zeros(W, np.int64))
+
+
+def test_a_recording_tangent_run_records_what_the_plain_run_does(system):
+    """Independent check: the plain lanes run (``simulate``, the RK4 kernel without tangents) from
+    the same starts.  The Benettin loop's own record (``record_every``) of a chaotic window
+    (V0 = 0.002, 100 tau) and of a transverse member (projected on the manifold at every
+    re-orthonormalisation) matches it sample by sample to round-off, on the same time grid, with
+    block edges that do not fall on record steps (123.4 tau, every 8 steps); its end is
+    ``x_final``, its stiffness monitor the plain run's; the grid is checked as simulate checks it."""
+    vm = System(system.folder, compile=False)
+    with pytest.raises(ParameterError, match="record_every=10 needs the compiled lanes kernel"):
+        largest_exponents_batch(vm, [{"V0": 0.002}], t_transient=0.0, t_end=1.0, record_every=10, quiet=True)
+    if not system.batched:
+        pytest.skip("no compiler: no lanes kernel")
+    rng = np.random.default_rng(3)
+    x0 = np.array([1e-3 * rng.standard_normal(system.n_states) for _ in range(3)])
+    kw = dict(t_transient=0.0, t_end=123.4, h=1e-3, quiet=True)
+    res = largest_exponents_batch(system, [{"V0": 0.002}] * 3, n=3, x0=list(x0), record_every=8, **kw)
+    runs = simulate(system, [{"V0": 0.002}] * 3, x0=x0, record_every=8, **kw)
+    for r, tr in zip(res, runs):
+        assert r.trajectory.x.shape == tr.x.shape == (15426, system.n_states)
+        np.testing.assert_array_equal(r.trajectory.t, tr.t)
+        assert np.abs(r.trajectory.x - tr.x).max() <= 1e-12
+        np.testing.assert_array_equal(r.trajectory.x[-1], r.x_final)
+        assert r.trajectory.meta["stiffness"]["max_h_lambda"] == pytest.approx(tr.meta["stiffness"]["max_h_lambda"],
+                                                                                rel=1e-9)
+    sync = largest_exponents_batch(system, [{"V0": 0.002}], n=2, transverse=1, t_transient=0.0, t_end=100.0,
+                                   quiet=True, record_every=10)[0]
+    plain = simulate(system, {"V0": 0.002}, t_end=100.0, record_every=10, quiet=True)
+    assert np.abs(sync.trajectory.x - plain.x).max() <= 1e-12
+    with pytest.raises(ParameterError, match="record_every=7 does not divide"):
+        largest_exponents_batch(system, [{"V0": 0.002}], t_transient=0.0, t_end=1.0, record_every=7, quiet=True)

@@ -12326,21 +12326,25 @@ static void ss_project_lanes(casadi_real (*x)[8], casadi_real (*Q)[16][8], int n
  * mk[b] halved (down to 1) while the spread of those log|R_cc| exceeds spread_max, doubled back
  * towards m below spread_min.  Stops at the first failure: status[b] = the first non-finite
  * step of lane b, or minus the step at which its used tangent vectors degenerated (else 0).
+ * With out non-NULL, the states of lanes b < nout after steps first, first + every, ... (after their
+ * projection) go to out[b * stride + k * NX + i], k = 0, 1, ..., as ss_run_8 records them.
  * Returns the number of failed lanes. */
 CASADI_SYMBOL_EXPORT long long stickslip_tangent_run_qr_lanes(casadi_real* xflat, casadi_real* Qflat,
     const casadi_real* pflat, casadi_real h, long long nsteps, long long m, long long* mk, long long ncol,
     const long long* split, const long long* used, const long long* perm, const long long* project,
-    casadi_real spread_max, casadi_real spread_min, casadi_real* logsflat, long long* status) {
+    casadi_real spread_max, casadi_real spread_min, casadi_real* logsflat, long long* status, long long first,
+    long long every, casadi_real* out, long long stride, long long nout) {
   casadi_real (*x)[8] = (casadi_real (*)[8]) xflat;
   casadi_real (*Q)[16][8] = (casadi_real (*)[16][8]) Qflat;
   const casadi_real (*p)[8] = (const casadi_real (*)[8]) pflat;
   casadi_real (*logs)[8] = (casadi_real (*)[8]) logsflat;
   casadi_real inc[16][8];
-  long long next[8], s = 0, failed = 0;
+  long long next[8], s = 0, failed = 0, k = 0;
   casadi_real jc[22][8];
   int due[8], bad[8], b, c, any;
   ss_tangent_jc_lanes(p, jc);
   for (b = 0; b < 8; ++b) { status[b] = 0; bad[b] = 0; next[b] = mk[b] < nsteps ? mk[b] : nsteps; }
+  if (first == 0 && out) { ss_record_8(x, out, 0, stride, nout); k = 1; }
   while (s < nsteps) {
     ++s;
     if (ss_tangent_step_lanes(x, Q, p, jc, h, (int) ncol, bad)) {
@@ -12349,24 +12353,26 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run_qr_lanes(casadi_real* xflat
     }
     any = 0;
     for (b = 0; b < 8; ++b) { due[b] = s == next[b]; any |= due[b]; }
-    if (!any) continue;
-    if (perm) ss_project_lanes(x, Q, (int) ncol, perm, split, project, due);
-    ss_gram_schmidt_lanes(Q, (int) ncol, split, used, due, inc, bad);
-    for (b = 0; b < 8; ++b) {
-      casadi_real lo = INFINITY, hi = -INFINITY;
-      if (!due[b]) continue;
-      if (bad[b]) { status[b] = -s; ++failed; continue; }
-      for (c = 0; c < ncol; ++c) {
-        if (!used[c * 8 + b]) continue;
-        logs[c][b] += inc[c][b];
-        lo = inc[c][b] < lo ? inc[c][b] : lo;
-        hi = inc[c][b] > hi ? inc[c][b] : hi;
+    if (any) {
+      if (perm) ss_project_lanes(x, Q, (int) ncol, perm, split, project, due);
+      ss_gram_schmidt_lanes(Q, (int) ncol, split, used, due, inc, bad);
+      for (b = 0; b < 8; ++b) {
+        casadi_real lo = INFINITY, hi = -INFINITY;
+        if (!due[b]) continue;
+        if (bad[b]) { status[b] = -s; ++failed; continue; }
+        for (c = 0; c < ncol; ++c) {
+          if (!used[c * 8 + b]) continue;
+          logs[c][b] += inc[c][b];
+          lo = inc[c][b] < lo ? inc[c][b] : lo;
+          hi = inc[c][b] > hi ? inc[c][b] : hi;
+        }
+        if (hi - lo > spread_max && mk[b] > 1) mk[b] /= 2;
+        else if (hi - lo < spread_min && mk[b] < m) mk[b] = 2 * mk[b] < m ? 2 * mk[b] : m;
+        next[b] = s + mk[b] < nsteps ? s + mk[b] : nsteps;
       }
-      if (hi - lo > spread_max && mk[b] > 1) mk[b] /= 2;
-      else if (hi - lo < spread_min && mk[b] < m) mk[b] = 2 * mk[b] < m ? 2 * mk[b] : m;
-      next[b] = s + mk[b] < nsteps ? s + mk[b] : nsteps;
+      if (failed) return failed;
     }
-    if (failed) return failed;
+    if (out && s >= first && (s - first) % every == 0) { ss_record_8(x, out, k, stride, nout); ++k; }
   }
   return 0;
 }
