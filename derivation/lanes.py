@@ -63,8 +63,10 @@ def body_lines(printer: _LanePrinter, exprs: list[sp.Expr], targets: list[str], 
     n = len(args)
     return (before
             + [f"{indent}casadi_real ta[SS_TANH_PAD({n})] = {{{', '.join(args)}}}, tv[SS_TANH_PAD({n})];",
-               f"{indent}int j;", _SIMD_PRAGMA.rstrip("\n"),
-               f"{indent}for (j = 0; j < SS_TANH_PAD({n}); ++j) tv[j] = ss_tanh(ta[j]);"]
+               f"{indent}int j;",
+               f"{indent}if (ss_saturated(ta, {n})) for (j = 0; j < {n}; ++j) tv[j] = copysign(1.0, ta[j]);",
+               f"{indent}else {{", _SIMD_PRAGMA.rstrip("\n"),
+               f"{indent}for (j = 0; j < SS_TANH_PAD({n}); ++j) tv[j] = ss_tanh(ta[j]);", f"{indent}}}"]
             + after)
 
 
@@ -82,7 +84,9 @@ def lane_loops(printer: _LanePrinter, exprs: list[sp.Expr], targets: list[str], 
     n = len(args)
     return (f"  int b, j;\n  casadi_real ta[{n}][{w}], tv[{n}][{w}];\n"
             + loop % "\n".join(first + [f"    ta[{j}][b] = {a};" for j, a in enumerate(args)])
-            + f"  for (j = 0; j < {n}; ++j) {{\n" + _SIMD_PRAGMA
+            + f"  for (j = 0; j < {n}; ++j) {{\n"
+            + f"    if (ss_saturated(ta[j], {w})) {{ for (b = 0; b < {w}; ++b) tv[j][b] = copysign(1.0, ta[j][b]); "
+            "continue; }\n" + _SIMD_PRAGMA
             + f"    for (b = 0; b < {w}; ++b) tv[j][b] = ss_tanh(ta[j][b]);\n  }}\n"
             + loop % "\n".join(second))
 
@@ -294,6 +298,14 @@ static inline casadi_real ss_tanh(casadi_real a) {
   const casadi_real m = fabs(a) > %(prefix)stanh_bound ? %(prefix)stanh_bound : fabs(a);
   const casadi_real t = expm1(-2 * m);
   return copysign(-t / (t + 2), a);
+}
+/* Whether every one of a[0..n) has |a| >= the clamp: then each ss_tanh is exactly +-1 = copysign(1, a)
+ * and the vector call is skipped (the same bits; NaN is never saturated).  The contact laws' arguments
+ * are, nearly always, and the friction laws' while every lane slips. */
+static inline int ss_saturated(const casadi_real* a, int n) {
+  int j, all = 1;
+  for (j = 0; j < n; ++j) all &= fabs(a[j]) >= %(prefix)stanh_bound;
+  return all;
 }
 /* the one-trajectory loops pad their array of tanh arguments to whole vectors of the lanes kernel */
 #if defined(__AVX512F__)

@@ -138,3 +138,25 @@ def test_the_new_flags_against_the_old_ones_and_the_scalar_run(system, native):
         assert np.abs(single.x - native[b]).max() <= 2e-14 * np.abs(single.x).max()
         if compiler.vector_width() == 256:  # measured there; AVX-512 calls the 8-wide expm1 in both
             assert same
+
+
+def test_skipping_saturated_tanh_calls_changes_no_bit(system, native):
+    """Independent check of the skip (``ss_saturated``: every argument at or beyond the clamp, then
+    copysign(1, a) instead of the vector call): the same library with the clamp moved to 1e300, so
+    that nothing is skipped and every tanh is computed (expm1 of the unclamped argument, exactly -1
+    there), runs the 10^5 chaotic steps in 8 lanes and the single run bit for bit alike.  The
+    contact laws' arguments are beyond the clamp nearly always, so the skip is taken."""
+    lib = compiler.build_library(system.source, compiler.LANES_FLAGS)
+    bound = ctypes.c_double.in_dll(ctypes.CDLL(str(lib)), "stickslip_tanh_bound")
+    assert bound.value == 20.0
+    run = lambda: simulate(system, Parameters.paper(V0=0.002, k=0.1), t_end=STEPS * 1e-3, record_every=1, quiet=True)
+    try:
+        bound.value = 0.5  # the single run reads this library's clamp too: a wrong one changes it
+        clamped = run()
+        bound.value = 1e300
+        computed, single = run_library(lib, system), run()
+    finally:
+        bound.value = 20.0
+    assert np.array_equal(computed, native)
+    skipped = run()
+    assert np.array_equal(single.x, skipped.x) and not np.array_equal(clamped.x, skipped.x)

@@ -11479,6 +11479,14 @@ static inline casadi_real ss_tanh(casadi_real a) {
   const casadi_real t = expm1(-2 * m);
   return copysign(-t / (t + 2), a);
 }
+/* Whether every one of a[0..n) has |a| >= the clamp: then each ss_tanh is exactly +-1 = copysign(1, a)
+ * and the vector call is skipped (the same bits; NaN is never saturated).  The contact laws' arguments
+ * are, nearly always, and the friction laws' while every lane slips. */
+static inline int ss_saturated(const casadi_real* a, int n) {
+  int j, all = 1;
+  for (j = 0; j < n; ++j) all &= fabs(a[j]) >= stickslip_tanh_bound;
+  return all;
+}
 /* the one-trajectory loops pad their array of tanh arguments to whole vectors of the lanes kernel */
 #if defined(__AVX512F__)
 #define SS_TANH_PAD(n) (((n) + 7) / 8 * 8)
@@ -11499,10 +11507,13 @@ static void ss_rhs_1(casadi_real (*y)[1], const casadi_real (*p)[1], casadi_real
     const casadi_real w4 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
     casadi_real ta[SS_TANH_PAD(4)] = {w0*w1, w0*w2, w0*w3, w0*w4}, tv[SS_TANH_PAD(4)];
     int j;
+    if (ss_saturated(ta, 4)) for (j = 0; j < 4; ++j) tv[j] = copysign(1.0, ta[j]);
+    else {
 #if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
 #pragma omp simd
 #endif
     for (j = 0; j < SS_TANH_PAD(4); ++j) tv[j] = ss_tanh(ta[j]);
+    }
     const casadi_real w5 = y[2][b] - y[6][b];
     dy[0][b] = y[8][b];
     dy[1][b] = y[9][b];
@@ -11584,6 +11595,7 @@ static void ss_rhs_8(casadi_real (*y)[8], const casadi_real (*p)[8], casadi_real
     ta[3][b] = w0*w4;
   }
   for (j = 0; j < 4; ++j) {
+    if (ss_saturated(ta[j], 8)) { for (b = 0; b < 8; ++b) tv[j][b] = copysign(1.0, ta[j][b]); continue; }
 #if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
 #pragma omp simd
 #endif
@@ -11725,10 +11737,13 @@ static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_re
   const casadi_real w6 = w0*w5;
   casadi_real ta[SS_TANH_PAD(4)] = {w0*w1, w0*w2, w4, w6}, tv[SS_TANH_PAD(4)];
   int j;
+  if (ss_saturated(ta, 4)) for (j = 0; j < 4; ++j) tv[j] = copysign(1.0, ta[j]);
+  else {
 #if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
 #pragma omp simd
 #endif
   for (j = 0; j < SS_TANH_PAD(4); ++j) tv[j] = ss_tanh(ta[j]);
+  }
   const casadi_real w7 = y[2] - y[6];
   const casadi_real w8 = ss_pow3(tv[2]);
   const casadi_real w9 = ((w3) > 0 ? 1.0 : 0.0);
