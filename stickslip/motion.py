@@ -39,7 +39,8 @@ from .regimes import (DEFAULT_TOL, MAX_PERIOD, PERIODIC_TOL, RATE_MATCH, Label, 
                       full_space_label, resolved_sign)
 from .runs import simulate
 from .stiffness import RK4_REAL_BOUND, StepSizeWarning
-from .support import check_integer, check_number, to_jsonable
+from .stiff import DEFAULT_ATOL, DEFAULT_RTOL
+from .support import check_choice, check_integer, check_number, to_jsonable
 from .symmetry import group_order, is_equivariant, orbit_average, swap_permutation, sync_error
 from .system import System
 from .trajectory import Trajectory
@@ -166,6 +167,7 @@ class Evidence:
     exponent_members: int | None = None  # independent starts: at most this many of a feature group run exponents
     refine_limit: int = 1  # a window outside RK4's stability region stops the loop if h / n (n <= this) fits
     stiffness_seen: float = 0.0  # the largest |lambda| seen at a coarser step (1/tau; 0: none)
+    method: str = "rk4"  # the windows' integrator: the lanes' RK4, or "cvodes" (objects only, no exponents)
 
 
 @dataclass
@@ -264,6 +266,8 @@ def _run_window(ctx: Evidence, active: list[Member], span: float, record_every: 
 
 def _run_batch(ctx: Evidence, active: list[Member], span: float, record_every: int) -> dict:
     steps, every = _record_every(ctx.h, span, record_every)
+    if ctx.method == "cvodes":
+        return _run_cvodes(ctx, active, steps, every)
     while active:
         try:
             with warnings.catch_warnings():
@@ -284,6 +288,24 @@ def _run_batch(ctx: Evidence, active: list[Member], span: float, record_every: i
             continue
         return {m.index: tr.shifted(m.t, t_transient=m.t, t_end=m.t + steps * ctx.h) for m, tr in zip(active, runs)}
     return {}
+
+
+def _run_cvodes(ctx: Evidence, active: list[Member], steps: int, every: int) -> dict:
+    """Each member's window by CVODES (adaptive BDF, the toolkit's default tolerances) on the RK4
+    grid; a member whose run turns non-finite is "unbounded", one CVODES cannot carry on is settled
+    "undecided" with CVODES's reason."""
+    out = {}
+    for m in active:
+        try:
+            tr = simulate(ctx.system, ctx.p, x0=m.x, t_end=steps * ctx.h, h=ctx.h, record_every=every, method="cvodes")
+        except SimulationError as exc:
+            unbounded = "non-finite" in str(exc)
+            _settle(m, Label("unbounded" if unbounded else "undecided", f"{'unbounded' if unbounded else 'undecided'} "
+                             f"(CVODES: {exc})", "none" if unbounded else "undecided", f"the CVODES run from tau = "
+                             f"{m.t:.6g}: {exc}"), m.t)
+            continue
+        out[m.index] = tr.shifted(m.t, t_transient=m.t, t_end=m.t + steps * ctx.h)
+    return out
 
 
 def _settle(m: Member, label: Label, tau: float) -> None:
@@ -454,11 +476,13 @@ def _run_recorded(ctx: Evidence, ms: list[Member], starts: dict, span: float, re
     shows an object) as tangent runs that also record the state: one run gives the judge its
     window and the exponents their span.  Returns their windows and runs by member index; none
     without the lanes kernel or when a tangent run fails (the plain run then settles it)."""
-    if not ms or not ctx.system.batched:
+    if not ms or not ctx.system.batched or ctx.method != "rk4":
         return {}, {}
     steps, every = _record_every(ctx.h, span, record_every)
     try:
-        runs = _tangent_runs(ctx, ms, starts, steps * ctx.h, every)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", StepSizeWarning)  # as the plain run: in the metadata, flagged in the label
+            runs = _tangent_runs(ctx, ms, starts, steps * ctx.h, every)
     except SimulationError:
         return {}, {}
     trajs = {m.index: r.trajectory.shifted(m.t, t_transient=m.t, t_end=m.t + steps * ctx.h) for m, r in zip(ms, runs)}
@@ -656,7 +680,7 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
                   chaos_span: float | None = None, n_exponents: int = 3,
                   settle_escape: bool = True, known: list | None = None, chaos_to_budget: bool = False,
                   exponent_members: int | None = None, refine_limit: int = 1,
-                  stiffness_seen: float = 0.0) -> tuple[Evidence, list[Member], str]:
+                  stiffness_seen: float = 0.0, method: str = "rk4") -> tuple[Evidence, list[Member], str]:
     """Run every start, in lanes batches, window after window until its motion is decided or the
     budget is spent (the rules of :func:`regime`, whose options these are).
 
@@ -670,7 +694,8 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     starts): at most this many starts of one feature group (one chaotic set) run exponents, for all
     of it; default all.  ``refine_limit`` > 1: a window outside RK4's stability region raises
     :class:`StepTooLarge` when h / n with n <= refine_limit would fit it (``stiffness_seen``: the
-    largest |lambda| a coarser step saw, 1/tau).  Returns the evidence context, the
+    largest |lambda| a coarser step saw, 1/tau).  ``method="cvodes"``: the windows by CVODES, member
+    by member, judged by the objects alone (no exponents).  Returns the evidence context, the
     members (one per start, in order) and why the loop stopped.
     """
     p = system.check_parameters(params)
@@ -687,7 +712,8 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
                    min(check_integer("n_exponents", n_exponents, low=2), system.n_states), pooled, list(known or []),
                    budget, settle_escape, chaos_to_budget,
                    None if exponent_members is None else check_integer("exponent_members", exponent_members, low=2),
-                   check_integer("refine_limit", refine_limit, low=1), float(stiffness_seen))
+                   check_integer("refine_limit", refine_limit, low=1), float(stiffness_seen),
+                   check_choice("method", method, ("rk4", "cvodes")))
     ms = [Member(i, x.copy()) for i, x in enumerate(xs)]
     if t_transient > 0:
         _advance(ctx, ms, t_transient)
@@ -706,7 +732,7 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
            perturbation: float = 1e-8, t_transient: float = 0.0, window: float = 2000.0, h: float = 1e-3,
            record_every: int = 10, section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE,
            box: float = 1e3, chaos_span: float | None = None, n_exponents: int = 3, seed: int = 0,
-           max_refine: int = 4, quiet: bool | None = True) -> RegimeResult:
+           max_refine: int = 4, cvodes_check: bool = True, quiet: bool | None = True) -> RegimeResult:
     """What the motion from ``x0`` is, decided by an ensemble run until its evidence is resolved.
 
     Parameters
@@ -742,6 +768,10 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
         A window outside RK4's stability region (max h|lambda| > 2.785, the stiffness monitor) starts
         the ensemble again at h / n when n <= max_refine (in all) brings it inside; else the run goes
         on at h and its label is flagged.  1: never.
+    cvodes_check : bool
+        A label still flagged is checked by CVODES (adaptive BDF) from the start itself, window by
+        window by the same rules but exponents: an object it settles on (rest, escape, an orbit,
+        growth) is the label, unflagged; else the label stays flagged and says so (``meta["cvodes"]``).
 
     Returns
     -------
@@ -755,10 +785,11 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     starts = _starts(system, system.check_parameters(params), x0, members, perturbation,
                      check_integer("seed", seed, low=0))
     h0 = system.check_step(h)
-    ctx, ms, stopped, refined = _decide_refining(
-        system, params, starts, h0, check_integer("max_refine", max_refine, low=1), pooled=True, budget=budget,
-        t_transient=t_transient, window=window, record_every=record_every, section=section, tol=tol,
-        confidence=confidence, box=box, chaos_span=chaos_span, n_exponents=n_exponents)
+    options = dict(pooled=True, budget=budget, t_transient=t_transient, window=window, record_every=record_every,
+                   section=section, tol=tol, confidence=confidence, box=box, chaos_span=chaos_span,
+                   n_exponents=n_exponents)
+    ctx, ms, stopped, refined = _decide_refining(system, params, starts, h0,
+                                                 check_integer("max_refine", max_refine, low=1), **options)
     res = _result(ctx, ms, ctx.budget, stopped, time.process_time() - t_cpu,
                   {"x0": starts[0], "perturbation": perturbation, "seed": seed, "h": ctx.h, "t_transient": t_transient,
                    "parameters": dict(zip(system.parameter_names, map(float, ctx.p))),
@@ -769,7 +800,37 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
                           f"{'; '.join(refined)})" + ("; still outside at this step: the smaller step reaches stiffer "
                           "states (stick phases), so no RK4 step within the refinement limit decides"
                           if res.label.flagged else ""), res.label.flagged)
+    if res.label.flagged and cvodes_check:
+        _check_by_cvodes(system, params, starts[0], res, dict(options, h=h0))
+    res.cpu = time.process_time() - t_cpu
     return res
+
+
+def _check_by_cvodes(system: System, params, start: np.ndarray, res: RegimeResult, options: dict) -> None:
+    """A flagged result checked by CVODES from ``start`` (:func:`decide_starts` with ``method="cvodes"``):
+    an object it settles on becomes ``res``'s label, unflagged, with the full-space state of a
+    synchronous motion; else the label stays flagged and says what CVODES saw.  ``meta["cvodes"]``
+    records the check: its label, span, why it stopped, tolerances and CPU seconds."""
+    t_cpu = time.process_time()
+    ctx, ms, stopped = decide_starts(system, params, [start], method="cvodes", **options)
+    m = ms[0]
+    decided = m.settled and m.label is not None and m.label.regime != "undecided"
+    res.meta["cvodes"] = {"label": None if m.label is None else m.label.to_dict(), "decided": decided, "span": m.t,
+                          "stopped": stopped, "rtol": DEFAULT_RTOL, "atol": DEFAULT_ATOL,
+                          "cpu": time.process_time() - t_cpu}
+    how = f"CVODES (BDF, rtol {DEFAULT_RTOL:g}, atol {DEFAULT_ATOL:g}) from the start"
+    if not decided:
+        res.label = Label(res.label.regime, res.label.text, res.label.attractor, res.label.basis +
+                          f"; {how} shows no object up to tau = {m.t:.6g} ({stopped}; exponents are RK4's only)", True)
+        return
+    res.label = Label(m.label.regime, f"{m.label.text}, by CVODES", m.label.attractor,
+                      f"{how}, judged window by window to tau = {m.t:.6g}: {m.label.basis}; the RK4 ensemble's "
+                      f"windows left RK4's stability region ({res.label})")
+    res.orbit = m.orbit if m.orbit is not None else res.orbit
+    if ctx.synchronous:
+        state, basis = transverse_state(ctx, res.label, ms)
+        res.full_space, res.synchronisation, res.synchronisation_basis = \
+            f"{full_space_label(res.label, state)} ({basis})", state, basis
 
 
 def _decide_refining(system: System, params, starts, h0: float, limit: int, **options) -> tuple:
@@ -843,7 +904,7 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
         for m in active:
             if m.index in trajs:
                 _features(ctx, m, trajs[m.index])
-        groups = ([needing] if ctx.pooled else _feature_groups(needing)) if needing else []
+        groups = ([needing] if ctx.pooled else _feature_groups(needing)) if needing and ctx.method == "rk4" else []
         runners = [m for g in groups for m in _runners(ctx, g, ran)]
         fresh = [m for m in runners if m.index not in ran]
         if fresh:

@@ -319,7 +319,8 @@ def poincare_section(source, plane, value: float = 0.0, direction: int = +1, sys
     if refine and len(k):
         y0, sig = x[k], tc - t[k]
         if traj.meta.get("method") == "cvodes":  # located by the integrator that made the run
-            sig, pts = locate_crossings(system, p, y0, sig, c, value, traj.meta["rtol"], traj.meta["atol"])
+            sig, pts = locate_crossings(system, p, y0, sig, c, value, traj.meta["rtol"], traj.meta["atol"],
+                                        upper=t[k + 1] - t[k], guess=pts)
         else:
             h, every = traj.meta.get("h"), traj.meta.get("record_every")
             own_steps = h and every and np.allclose(t[k + 1] - t[k], every * h, rtol=1e-6, atol=0)

@@ -93,21 +93,30 @@ def scaled_flow(system: System, rtol: float, atol: float) -> ca.Function:
 
 
 def locate_crossings(system: System, p: np.ndarray, y0: np.ndarray, sigma: np.ndarray, c: np.ndarray,
-                     value: float, rtol: float, atol: float, tol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+                     value: float, rtol: float, atol: float, tol: float = 1e-12, *, upper: np.ndarray,
+                     guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Crossing times and states of ``c . x = value`` located by CVODES itself: Newton on the span
-    sigma (tau) from each left sample ``y0[i]`` (first guess ``sigma[i]``), dg/dsigma = c . f(x),
-    until the correction is below ``tol`` tau.  Returns (sigma, states)."""
+    sigma (tau) from each left sample ``y0[i]`` (first guess ``sigma[i]``, with the state ``guess[i]``),
+    dg/dsigma = c . f(x), until the correction is below ``tol`` tau.  A crossing whose iterate
+    leaves its sample interval [0, ``upper[i]``] or which CVODES cannot reach keeps its first guess
+    (the interpolated one).  Returns (sigma, states)."""
     F, f = scaled_flow(system, rtol, atol), system.function("rhs")
-    sig, pts = np.array(sigma, float), np.empty_like(np.asarray(y0, float))
+    sig, pts = np.array(sigma, float), np.array(guess, float)
     for i, x0 in enumerate(np.asarray(y0, float)):
-        for _ in range(30):
-            x = np.asarray(F(x0=x0, p=np.concatenate([p, [sig[i]]]))["xf"]).ravel()
-            d = float(c @ np.asarray(f(x, p)).ravel())
-            step = (float(c @ x) - value) / d if d else 0.0
-            sig[i] -= step
-            if abs(step) <= tol:
-                break
-        pts[i] = np.asarray(F(x0=x0, p=np.concatenate([p, [sig[i]]]))["xf"]).ravel()
+        s = sig[i]
+        try:
+            for _ in range(30):
+                x = np.asarray(F(x0=x0, p=np.concatenate([p, [s]]))["xf"]).ravel()
+                d = float(c @ np.asarray(f(x, p)).ravel())
+                step = (float(c @ x) - value) / d if d else 0.0
+                s -= step
+                if not 0.0 <= s <= upper[i]:
+                    raise ValueError("Newton left the sample interval")
+                if abs(step) <= tol:
+                    break
+            pts[i], sig[i] = np.asarray(F(x0=x0, p=np.concatenate([p, [s]]))["xf"]).ravel(), s
+        except (RuntimeError, ValueError):  # CVODES failed or Newton wandered off: the interpolated crossing
+            continue
     return sig, pts
 
 

@@ -8,7 +8,7 @@ import pytest
 from stickslip.errors import ParameterError
 from stickslip.params import Parameters
 from stickslip.runs import simulate
-from stickslip.stiff import NumericCall, simulate_cvodes
+from stickslip.stiff import NumericCall, locate_crossings, simulate_cvodes
 
 
 def test_cvodes_matches_rk4_on_a_smooth_case_to_its_tolerance(system):
@@ -100,3 +100,23 @@ def test_numeric_call_matches_the_casadi_call():
     assert not np.array_equal(again, t) and np.array_equal(t, np.tanh(v))
     with pytest.raises(ValueError, match="one dense column vector"):
         NumericCall(ca.Function("m", [ca.SX.sym("M", 2, 2)], [ca.SX(1)]))
+
+
+def test_crossings_located_by_cvodes_and_the_fallback_when_it_cannot(system, paper_params):
+    """locate_crossings against the section's own condition: from the sample before a downward
+    crossing of dX_I2 = 0 of a CVODES run, Newton on the span lands on c . x = 0 to 1e-9.  When an
+    iterate leaves the sample interval (here an interval shorter than the crossing's span), the
+    crossing keeps its interpolated guess, unchanged, instead of a CVODES traceback."""
+    run = simulate_cvodes(system, paper_params, t_end=20.0, h=1e-3, record_every=10)
+    c = np.zeros(system.n_states)
+    c[system.index("dX_I2")] = 1.0
+    g = run.x @ c
+    k = int(np.flatnonzero((g[:-1] > 0) & (g[1:] <= 0))[0])
+    dt = float(run.t[k + 1] - run.t[k])
+    guess_sig = np.array([dt * g[k] / (g[k] - g[k + 1])])
+    kw = dict(rtol=run.meta["rtol"], atol=run.meta["atol"], guess=run.x[k:k + 1])
+    p = system.check_parameters(paper_params)
+    sig, pts = locate_crossings(system, p, run.x[k:k + 1], guess_sig, c, 0.0, upper=np.array([dt]), **kw)
+    assert 0 < sig[0] <= dt and abs(pts[0] @ c) <= 1e-9
+    sig, pts = locate_crossings(system, p, run.x[k:k + 1], guess_sig, c, 0.0, upper=guess_sig / 10, **kw)
+    assert sig[0] == guess_sig[0] and np.array_equal(pts, run.x[k:k + 1])

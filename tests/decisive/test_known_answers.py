@@ -110,12 +110,18 @@ def test_a_step_outside_rk4s_stability_region_is_refined_not_labelled():
     real stability interval (2.785), and the RK4 map keeps z bouncing (a bounded numerical motion,
     flagged: not decided).  regime() starts again at h / 2 (h K = 2: inside), where the motion is the
     closed form's: at rest at the origin, converging at Re lambda = -0.05; max_refine=1 keeps h and
-    flags the label."""
+    flags the label, unless CVODES (adaptive BDF: its own steps) checks it from the start: then the
+    closed form's rest is the label, by CVODES, unflagged."""
     x, v, z, K = sp.symbols("x v z K")
     s = build_system([x, v, z], [v, -0.1 * v - x, -K * sp.sin(z)], {K: 4000.0}, "stiff_sine")
     kw = dict(x0=[1.0, 0.0, 0.5], budget=400.0, window=50.0, members=4, section=("v", 0.0, -1, "x"))
-    kept = regime(s, None, max_refine=1, **kw)
+    kept = regime(s, None, max_refine=1, cvodes_check=False, **kw)
     assert kept.label.flagged and kept.regime != "fixed point" and kept.meta["step"] is None
+    assert "cvodes" not in kept.meta
+    checked = regime(s, None, max_refine=1, **kw)
+    assert checked.regime == "fixed point" and not checked.label.flagged, checked.label
+    assert checked.label.text.endswith("by CVODES") and "-5.0" in checked.label.text
+    assert checked.meta["cvodes"]["decided"] and "left RK4's stability region" in checked.label.basis
     r = regime(s, None, **kw)
     assert r.regime == "fixed point" and not r.label.flagged, r.label
     assert r.meta["step"]["h"] == 5e-4 and "left RK4's stability region" in r.label.basis
