@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .lanes import LANES, _LanePrinter, body_lines
+from .lanes import LANES, _LanePrinter, body_lines, lane_loops
 
 
 def tangent_lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
@@ -38,8 +38,8 @@ def tangent_lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters
     names = {s: f"y[{i}][b]" for i, s in enumerate(states)}
     names.update({q: f"p[{j}][b]" for j, q in enumerate(parameters)})
     printer = _LanePrinter(names)
-    body = "\n".join(body_lines(printer, list(rhs) + [J[ik] for ik in varying],
-                                [f"dy[{i}][b]" for i in range(n)] + [f"jv[{e}][b]" for e in range(len(varying))]))
+    body = lane_loops(printer, list(rhs) + [J[ik] for ik in varying],
+                      [f"dy[{i}][b]" for i in range(n)] + [f"jv[{e}][b]" for e in range(len(varying))], LANES)
     jc = "\n".join(body_lines(printer, [J[ik] for ik in const], [f"jc[{e}][b]" for e in range(len(const))]))
     factor = {ik: printer._print(J[ik]) for ik in numeric}
     factor.update({ik: f"jc[{e}][b]" for e, ik in enumerate(const)})
@@ -115,16 +115,10 @@ static void ss_tangent_jc_lanes(const casadi_real (*restrict p)[%(w)d], casadi_r
   }
 }
 
-/* dy = f(y) and jv = the state-dependent entries of J(y), per lane (one loop: splitting out the tanh
- * calls as ss_rhs_8 does measured 10 %% slower here, 1.33 vs 1.21 s for 8 members over 500 tau) */
+/* dy = f(y) and jv = the state-dependent entries of J(y), per lane, in ss_rhs_8's three loops */
 static void ss_tangent_f_lanes(const casadi_real (*restrict y)[%(w)d], const casadi_real (*restrict p)[%(w)d],
     casadi_real (*restrict dy)[%(w)d], casadi_real (*restrict jv)[%(w)d]) {
-  int b;
-  SS_LANE_LOOP
-  for (b = 0; b < %(w)d; ++b) {
-%(body)s
-  }
-}
+%(body)s}
 %(stages)s
 /* One RK4 step of x and the first ncol columns of Q in place, in the order of ss_tangent_step
  * (K1 + 2 K2 + 2 K3 + K4 summed left to right).  bad[b]: lane b's state is not finite; returns

@@ -11982,40 +11982,61 @@ static void ss_tangent_jc_lanes(const casadi_real (*restrict p)[8], casadi_real 
   }
 }
 
-/* dy = f(y) and jv = the state-dependent entries of J(y), per lane (one loop: splitting out the tanh
- * calls as ss_rhs_8 does measured 10 % slower here, 1.33 vs 1.21 s for 8 members over 500 tau) */
+/* dy = f(y) and jv = the state-dependent entries of J(y), per lane, in ss_rhs_8's three loops */
 static void ss_tangent_f_lanes(const casadi_real (*restrict y)[8], const casadi_real (*restrict p)[8],
     casadi_real (*restrict dy)[8], casadi_real (*restrict jv)[8]) {
-  int b;
-  SS_LANE_LOOP
+  int b, j;
+  casadi_real ta[4][8], tv[4][8];
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#pragma omp simd
+#endif
   for (b = 0; b < 8; ++b) {
-    const casadi_real w0 = y[2][b] - y[6][b];
-    const casadi_real w1 = -y[1][b]*p[9][b] + p[10][b]*y[2][b] + p[26][b];
-    const casadi_real w2 = (1.0/(p[30][b]));
-    const casadi_real w3 = w1*w2;
-    const casadi_real w4 = ss_tanh(w3);
-    const casadi_real w5 = ss_pow3(w4);
-    const casadi_real w6 = p[31][b] - y[11][b];
-    const casadi_real w7 = ss_tanh(w2*w6);
-    const casadi_real w8 = ((w1) > 0 ? 1.0 : 0.0);
-    const casadi_real w9 = w8*(-p[28][b]*w6 + p[29][b]*ss_pow3(w6) + p[27][b]*w7);
-    const casadi_real w10 = w5*w9;
-    const casadi_real w11 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
-    const casadi_real w12 = w11*w2;
-    const casadi_real w13 = ss_tanh(w12);
-    const casadi_real w14 = ss_pow3(w13);
-    const casadi_real w15 = p[32][b] - y[15][b];
-    const casadi_real w16 = ss_tanh(w15*w2);
-    const casadi_real w17 = ((w11) > 0 ? 1.0 : 0.0);
-    const casadi_real w18 = w17*(-p[28][b]*w15 + p[29][b]*ss_pow3(w15) + p[27][b]*w16);
-    const casadi_real w19 = w14*w18;
-    const casadi_real w20 = ss_pow2(w4);
-    const casadi_real w21 = 3*w20*w3*w9*(1 - w20);
-    const casadi_real w22 = -p[28][b];
-    const casadi_real w23 = 3*p[29][b];
-    const casadi_real w24 = p[27][b]*w2;
-    const casadi_real w25 = ss_pow2(w13);
-    const casadi_real w26 = 3*w12*w18*w25*(1 - w25);
+    const casadi_real w0 = (1.0/(p[30][b]));
+    const casadi_real w1 = p[31][b] - y[11][b];
+    const casadi_real w2 = p[32][b] - y[15][b];
+    const casadi_real w3 = -y[1][b]*p[9][b] + p[10][b]*y[2][b] + p[26][b];
+    const casadi_real w4 = w0*w3;
+    const casadi_real w5 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
+    const casadi_real w6 = w0*w5;
+    ta[0][b] = w0*w1;
+    ta[1][b] = w0*w2;
+    ta[2][b] = w4;
+    ta[3][b] = w6;
+  }
+  for (j = 0; j < 4; ++j) {
+    if (ss_saturated(ta[j], 8)) { for (b = 0; b < 8; ++b) tv[j][b] = copysign(1.0, ta[j][b]); continue; }
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#pragma omp simd
+#endif
+    for (b = 0; b < 8; ++b) tv[j][b] = ss_tanh(ta[j][b]);
+  }
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#pragma omp simd
+#endif
+  for (b = 0; b < 8; ++b) {
+    const casadi_real w0 = (1.0/(p[30][b]));
+    const casadi_real w1 = p[31][b] - y[11][b];
+    const casadi_real w2 = p[32][b] - y[15][b];
+    const casadi_real w3 = -y[1][b]*p[9][b] + p[10][b]*y[2][b] + p[26][b];
+    const casadi_real w4 = w0*w3;
+    const casadi_real w5 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
+    const casadi_real w6 = w0*w5;
+    const casadi_real w7 = y[2][b] - y[6][b];
+    const casadi_real w8 = ss_pow3(tv[2][b]);
+    const casadi_real w9 = ((w3) > 0 ? 1.0 : 0.0);
+    const casadi_real w10 = w9*(-p[28][b]*w1 + p[29][b]*ss_pow3(w1) + p[27][b]*tv[0][b]);
+    const casadi_real w11 = w10*w8;
+    const casadi_real w12 = ss_pow3(tv[3][b]);
+    const casadi_real w13 = ((w5) > 0 ? 1.0 : 0.0);
+    const casadi_real w14 = w13*(-p[28][b]*w2 + p[29][b]*ss_pow3(w2) + p[27][b]*tv[1][b]);
+    const casadi_real w15 = w12*w14;
+    const casadi_real w16 = ss_pow2(tv[2][b]);
+    const casadi_real w17 = 3*w10*w16*w4*(1 - w16);
+    const casadi_real w18 = -p[28][b];
+    const casadi_real w19 = 3*p[29][b];
+    const casadi_real w20 = p[27][b]*w0;
+    const casadi_real w21 = ss_pow2(tv[3][b]);
+    const casadi_real w22 = 3*w14*w21*w6*(1 - w21);
     dy[0][b] = y[8][b];
     dy[1][b] = y[9][b];
     dy[2][b] = y[10][b];
@@ -12026,18 +12047,18 @@ static void ss_tangent_f_lanes(const casadi_real (*restrict y)[8], const casadi_
     dy[7][b] = y[15][b];
     dy[8][b] = -y[0][b]*p[0][b] + y[3][b]*p[2][b] - p[1][b]*y[2][b];
     dy[9][b] = -y[1][b]*p[3][b] + p[4][b]*y[2][b] - p[26][b];
-    dy[10][b] = -y[0][b]*p[5][b] + y[3][b]*p[8][b] + y[1][b]*p[6][b] - p[7][b]*y[2][b] - p[11][b]*w0;
-    dy[11][b] = y[0][b] - y[3][b] + y[2][b] + w1*w10;
+    dy[10][b] = -y[0][b]*p[5][b] + y[3][b]*p[8][b] + y[1][b]*p[6][b] - p[7][b]*y[2][b] - p[11][b]*w7;
+    dy[11][b] = y[0][b] - y[3][b] + y[2][b] + w11*w3;
     dy[12][b] = -y[4][b]*p[12][b] + y[7][b]*p[14][b] - p[13][b]*y[6][b];
     dy[13][b] = -y[5][b]*p[15][b] + p[16][b]*y[6][b] - p[26][b];
-    dy[14][b] = -y[4][b]*p[17][b] + y[7][b]*p[20][b] + y[5][b]*p[18][b] - p[19][b]*y[6][b] + p[25][b]*w0;
-    dy[15][b] = y[4][b]*p[21][b] - y[7][b]*p[21][b] + p[22][b]*y[6][b] + w11*w19;
-    jv[0][b] = -p[9][b]*w10 - p[9][b]*w21;
-    jv[1][b] = p[10][b]*w10 + p[10][b]*w21 + 1;
-    jv[2][b] = w1*w5*w8*(-w22 - w23*ss_pow2(w6) - w24*(1 - ss_pow2(w7)));
-    jv[3][b] = -p[23][b]*w19 - p[23][b]*w26;
-    jv[4][b] = p[22][b] + p[24][b]*w19 + p[24][b]*w26;
-    jv[5][b] = w11*w14*w17*(-ss_pow2(w15)*w23 - w22 - w24*(1 - ss_pow2(w16)));
+    dy[14][b] = -y[4][b]*p[17][b] + y[7][b]*p[20][b] + y[5][b]*p[18][b] - p[19][b]*y[6][b] + p[25][b]*w7;
+    dy[15][b] = y[4][b]*p[21][b] - y[7][b]*p[21][b] + p[22][b]*y[6][b] + w15*w5;
+    jv[0][b] = -p[9][b]*w11 - p[9][b]*w17;
+    jv[1][b] = p[10][b]*w11 + p[10][b]*w17 + 1;
+    jv[2][b] = w3*w8*w9*(-ss_pow2(w1)*w19 - w18 - w20*(1 - ss_pow2(tv[0][b])));
+    jv[3][b] = -p[23][b]*w15 - p[23][b]*w22;
+    jv[4][b] = p[22][b] + p[24][b]*w15 + p[24][b]*w22;
+    jv[5][b] = w12*w13*w5*(-w18 - w19*ss_pow2(w2) - w20*(1 - ss_pow2(tv[1][b])));
   }
 }
 
