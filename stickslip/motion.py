@@ -118,6 +118,7 @@ class Member:
     lines: dict | None = None  # the spectral line structure of its last window (evidence.torus_lines)
     window: Trajectory | None = None  # that window, kept until its exponents are judged
     recurrence: tuple | None = None  # (crossings, return time) of the last window's recurring section
+    growth: float | None = None  # the factor its amplitude grew by in the last window, if it grew without bound
     Q: np.ndarray | None = None  # tangent columns where its exponent run stopped
     x_tangent: np.ndarray | None = None  # and the state there
     sums: dict = field(default_factory=dict)  # exponent accumulators: span, weighted sums, squared errors
@@ -300,9 +301,9 @@ def _run_cvodes(ctx: Evidence, active: list[Member], steps: int, every: int) -> 
             tr = simulate(ctx.system, ctx.p, x0=m.x, t_end=steps * ctx.h, h=ctx.h, record_every=every, method="cvodes")
         except SimulationError as exc:
             unbounded = "non-finite" in str(exc)
+            what = f"CVODES in the window from tau = {m.t:.6g} (its times count from there): {exc}"
             _settle(m, Label("unbounded" if unbounded else "undecided", f"{'unbounded' if unbounded else 'undecided'} "
-                             f"(CVODES: {exc})", "none" if unbounded else "undecided", f"the CVODES run from tau = "
-                             f"{m.t:.6g}: {exc}"), m.t)
+                             f"({what})", "none" if unbounded else "undecided", what), m.t)
             continue
         out[m.index] = tr.shifted(m.t, t_transient=m.t, t_end=m.t + steps * ctx.h)
     return out
@@ -311,6 +312,18 @@ def _run_cvodes(ctx: Evidence, active: list[Member], steps: int, every: int) -> 
 def _settle(m: Member, label: Label, tau: float) -> None:
     m.label, m.settled, m.settled_at = label, True, float(tau)
     m.windows.append([m.t, float(tau), label.text])
+
+
+def _grows(m: Member, label: Label, env: dict, end: float) -> bool:
+    """Settle ``m`` "unbounded" when its amplitude grew without bound (``regimes.is_growth``) in this
+    window and in the one before (each next window twice as long); remember this window's growth."""
+    factor = env.get("end", 0.0) / env["start"] if label.regime == "unbounded / drifting" and env.get("start") else None
+    if factor is not None and m.growth is not None:
+        _settle(m, Label("unbounded", f"unbounded (the amplitude grew x{m.growth:.3g}, then x{factor:.3g} in the next "
+                         f"window, to {env['end']:.3g} by tau = {end:.6g})", "none", label.basis), end)
+        return True
+    m.growth = factor
+    return False
 
 
 def _matches(fit: dict, eq: dict) -> bool:
@@ -431,6 +444,8 @@ def _judge(ctx: Evidence, m: Member, traj) -> bool:
         m.lines, m.window = None, traj  # the lines are read only if the exponents say torus
         return True
     m.label = label
+    if _grows(m, label, ev.get("envelope") or {}, end):
+        return False
     if label.regime == "fixed point" and label.attractor == "fixed point":
         _settle(m, label, end)
     elif label.regime == "transient" and label.attractor == "fixed point" and _matches(dist, eq):

@@ -69,7 +69,8 @@ def test_golden_ratio_oscillators_are_quasi_periodic(stuart_landau):
 
 
 def test_growing_oscillation_is_unbounded():
-    """x' = 0.01 x - y, y' = x + 0.01 y: r(t) = r0 e^(0.01 t) leaves the box |x_i| <= 1e3 at t = ln(1e3)/0.01 ~ 691."""
+    """x' = 0.01 x - y, y' = x + 0.01 y: r(t) = r0 e^(0.01 t) leaves the box |x_i| <= 1e3 at t = ln(1e3)/0.01 ~ 691
+    (the growth is an escape from the origin at its eigenvalue's rate, which rule 1 reads first)."""
     x, y, a = sp.symbols("x y a")
     sysm = build_system([x, y], [a * x - y, x + a * y], {a: 0.01}, "growing oscillation")
     res = regime(sysm, {"a": 0.01}, x0=[1.0, 0.0], budget=5000.0, window=200.0, h=0.01, section=("y", 0.0, +1, "x"),
@@ -77,6 +78,19 @@ def test_growing_oscillation_is_unbounded():
     assert res.regime == "unbounded", res
     for m in res.members:
         assert 691 * 0.9 < m["settled_at"] <= 691 * 2 + 200  # left the box in the window holding t ~ 691
+
+
+def test_resonant_linear_growth_is_unbounded():
+    """x'' + x = cos t (the forcing as the rotation c' = -s, s' = c from c = 1, s = 0): x = t sin(t) / 2,
+    an amplitude growing linearly (x3 over [200, 600]: never an e-fold a window) that stays inside the
+    box |x_i| <= 1e3 up to t = 2000.  Two windows of growth by >= 1.5x decide "unbounded" at tau = 600."""
+    x, v, c, s_, w = sp.symbols("x v c s w")
+    sysm = build_system([x, v, c, s_], [v, -x + c, -w * s_, w * c], {w: 1.0}, "resonance")
+    res = regime(sysm, None, x0=[0.0, 0.0, 1.0, 0.0], budget=1500.0, window=200.0, h=0.01,
+                 section=("v", 0.0, -1, "x"), members=4)
+    assert res.regime == "unbounded", res
+    for m in res.members:
+        assert m["settled_at"] == pytest.approx(600.0) and "then x" in m["label"], m["label"]
 
 
 def test_rossler_hyperchaos_has_two_positive_exponents():
