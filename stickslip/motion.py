@@ -68,6 +68,8 @@ FEATURE_BLOCKS = 16
 #: a member whose end state lies within this fraction of the scale of a stable orbit already found,
 #: with a matching section return time, is on that orbit (no second shooting)
 ON_KNOWN_ORBIT = 1e-6
+#: the longest CVODES run of a window (tau): where CVODES fails, the window is judged up to there
+CVODES_PIECE = 2000.0
 
 
 class StepTooLarge(Exception):
@@ -119,6 +121,7 @@ class Member:
     window: Trajectory | None = None  # that window, kept until its exponents are judged
     recurrence: tuple | None = None  # (crossings, return time) of the last window's recurring section
     growth: float | None = None  # the factor its amplitude grew by in the last window, if it grew without bound
+    failure: str | None = None  # why CVODES could not carry it on (method "cvodes")
     Q: np.ndarray | None = None  # tangent columns where its exponent run stopped
     x_tangent: np.ndarray | None = None  # and the state there
     sums: dict = field(default_factory=dict)  # exponent accumulators: span, weighted sums, squared errors
@@ -293,20 +296,36 @@ def _run_batch(ctx: Evidence, active: list[Member], span: float, record_every: i
 
 def _run_cvodes(ctx: Evidence, active: list[Member], steps: int, every: int) -> dict:
     """Each member's window by CVODES (adaptive BDF, the toolkit's default tolerances) on the RK4
-    grid; a member whose run turns non-finite is "unbounded", one CVODES cannot carry on is settled
-    "undecided" with CVODES's reason."""
+    grid, in pieces of at most :data:`CVODES_PIECE` tau: where CVODES cannot go on, the window ends
+    there (judged as far as it got) and ``m.failure`` says why."""
     out = {}
+    piece = max(every, int(CVODES_PIECE / ctx.h) // every * every)
     for m in active:
-        try:
-            tr = simulate(ctx.system, ctx.p, x0=m.x, t_end=steps * ctx.h, h=ctx.h, record_every=every, method="cvodes")
-        except SimulationError as exc:
-            unbounded = "non-finite" in str(exc)
-            what = f"CVODES in the window from tau = {m.t:.6g} (its times count from there): {exc}"
-            _settle(m, Label("unbounded" if unbounded else "undecided", f"{'unbounded' if unbounded else 'undecided'} "
-                             f"({what})", "none" if unbounded else "undecided", what), m.t)
-            continue
-        out[m.index] = tr.shifted(m.t, t_transient=m.t, t_end=m.t + steps * ctx.h)
+        xs, x, done = [], m.x, 0
+        while done < steps:
+            n = min(piece, steps - done)
+            try:
+                tr = simulate(ctx.system, ctx.p, x0=x, t_end=n * ctx.h, h=ctx.h, record_every=every, method="cvodes")
+            except SimulationError as exc:
+                m.failure = f"CVODES could not go on from tau = {m.t + done * ctx.h:.6g} ({exc}; its times from there)"
+                break
+            xs.append(tr.x if not xs else tr.x[1:])
+            x, done = tr.x[-1], done + n
+        if done:
+            x = np.concatenate(xs)
+            out[m.index] = Trajectory(m.t + every * ctx.h * np.arange(len(x)), x, list(ctx.system.state_names),
+                                      dict(tr.meta, t_transient=m.t, t_end=m.t + done * ctx.h))
     return out
+
+
+def _close_failures(ms: list[Member]) -> None:
+    """Members CVODES could not carry on and no rule settled: "unbounded" when its run turned
+    non-finite, else "undecided" with CVODES's reason."""
+    for m in ms:
+        if m.failure and not m.settled:
+            bad = "non-finite" in m.failure
+            _settle(m, Label("unbounded" if bad else "undecided", f"{'unbounded' if bad else 'undecided'} "
+                             f"({m.failure})", "none" if bad else "undecided", m.failure), m.t)
 
 
 def _settle(m: Member, label: Label, tau: float) -> None:
@@ -919,6 +938,7 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
         for m in active:
             if m.index in trajs:
                 _features(ctx, m, trajs[m.index])
+        _close_failures(active)
         groups = ([needing] if ctx.pooled else _feature_groups(needing)) if needing and ctx.method == "rk4" else []
         runners = [m for g in groups for m in _runners(ctx, g, ran)]
         fresh = [m for m in runners if m.index not in ran]

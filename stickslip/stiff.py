@@ -31,6 +31,9 @@ from .trajectory import Trajectory, run_metadata
 
 CHUNK_SAMPLES = 20_000  # output samples per CVODES call
 MAX_STEPS = 10**8  # CVODES steps allowed between two output samples (cost is bounded by tau)
+#: CVODES's smallest step (tau): a run that needs smaller ones (a blow-up, a state turning non-finite)
+#: fails at once instead of taking MAX_STEPS steps at round-off size
+MIN_STEP = 1e-12
 DEFAULT_RTOL, DEFAULT_ATOL = 1e-8, 1e-10
 
 
@@ -75,7 +78,8 @@ def cvodes_integrator(system: System, grid, rtol: float, atol: float, name: str 
     """CasADi CVODES integrator of x' = f(x, p) from tau = 0 with outputs at ``grid`` (> 0)."""
     rhs = sx_function(system, "rhs")
     x, p = ca.SX.sym("x", system.n_states), ca.SX.sym("p", system.n_parameters)
-    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": MAX_STEPS, "linear_multistep_method": "bdf",
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": MAX_STEPS, "min_step_size": MIN_STEP,
+            "linear_multistep_method": "bdf",
             "nonlinear_solver_iteration": "newton", "newton_scheme": "direct", "disable_internal_warnings": True}
     return ca.integrator(name, "cvodes", {"x": x, "p": p, "ode": rhs(x, p)}, 0.0, list(map(float, grid)), opts)
 
@@ -86,7 +90,8 @@ def scaled_flow(system: System, rtol: float, atol: float) -> ca.Function:
     ``F(x0=x, p=vertcat(p, sigma))["xf"]``."""
     rhs = sx_function(system, "rhs")
     x, p, sigma = ca.SX.sym("x", system.n_states), ca.SX.sym("p", system.n_parameters), ca.SX.sym("sigma")
-    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": MAX_STEPS, "linear_multistep_method": "bdf",
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": MAX_STEPS, "min_step_size": MIN_STEP,
+            "linear_multistep_method": "bdf",
             "nonlinear_solver_iteration": "newton", "newton_scheme": "direct", "disable_internal_warnings": True}
     return ca.integrator("cvodes_scaled", "cvodes", {"x": x, "p": ca.vertcat(p, sigma), "ode": sigma * rhs(x, p)},
                          0.0, [1.0], opts)
@@ -125,7 +130,8 @@ def _advance(F: ca.Function, x: np.ndarray, p: np.ndarray, t0: float) -> np.ndar
     try:
         out = np.asarray(F(x0=x, p=p)["xf"])
     except RuntimeError as exc:
-        raise SimulationError(f"CVODES failed in the span starting at tau = {t0:.6g}: "
+        raise SimulationError(f"CVODES failed in the span starting at tau = {t0:.6g} (a step below {MIN_STEP:g} "
+                              f"tau, or no convergence: a blow-up or a singular state): "
                               f"{str(exc).strip().splitlines()[-1]}") from None
     if not np.all(np.isfinite(out)):
         raise SimulationError(f"the CVODES run diverged after tau = {t0:.6g} (non-finite states)")

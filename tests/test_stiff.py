@@ -4,8 +4,11 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+import sympy as sp
 
-from stickslip.errors import ParameterError
+from derivation.codegen import build_system
+from stickslip.errors import ParameterError, SimulationError
+from stickslip.motion import decide_starts
 from stickslip.params import Parameters
 from stickslip.runs import simulate
 from stickslip.stiff import NumericCall, locate_crossings, simulate_cvodes
@@ -120,3 +123,18 @@ def test_crossings_located_by_cvodes_and_the_fallback_when_it_cannot(system, pap
     assert 0 < sig[0] <= dt and abs(pts[0] @ c) <= 1e-9
     sig, pts = locate_crossings(system, p, run.x[k:k + 1], guess_sig, c, 0.0, upper=guess_sig / 10, **kw)
     assert sig[0] == guess_sig[0] and np.array_equal(pts, run.x[k:k + 1])
+
+
+def test_a_blow_up_ends_the_cvodes_run_with_its_reason():
+    """x' = x^2 from 1e-3 blows up at tau = 1000 (closed form x = 1 / (1000 - tau)).  CVODES's steps
+    shrink towards it; below MIN_STEP the run fails with a SimulationError naming the span (it once
+    took 10^8 round-off-sized steps per sample, hours), and the CVODES evidence loop labels the start
+    "undecided" with that reason, judged on the windows before the blow-up."""
+    x, y, a = sp.symbols("x y a")
+    blow = build_system([x, y], [a * x ** 2, -y], {a: 1.0}, "blow-up")
+    with pytest.raises(SimulationError, match=r"CVODES failed in the span starting at tau = \d+ \(a step below"):
+        simulate(blow, None, x0=[1e-3, 1.0], t_end=2000.0, h=1e-3, record_every=40, method="cvodes")
+    _, (m,), _ = decide_starts(blow, None, [[1e-3, 1.0]], pooled=True, budget=5000.0, window=500.0, method="cvodes",
+                               section=("y", 0.5, -1, "x"))
+    assert m.label.regime == "undecided" and "CVODES could not go on from tau = 500" in m.label.text
+    assert m.settled_at == 500.0
