@@ -63,10 +63,8 @@ def body_lines(printer: _LanePrinter, exprs: list[sp.Expr], targets: list[str], 
     n = len(args)
     return (before
             + [f"{indent}casadi_real ta[SS_TANH_PAD({n})] = {{{', '.join(args)}}}, tv[SS_TANH_PAD({n})];",
-               f"{indent}int j;",
-               f"{indent}if (ss_saturated(ta, {n})) for (j = 0; j < {n}; ++j) tv[j] = copysign(1.0, ta[j]);",
-               f"{indent}else {{", _SIMD_PRAGMA.rstrip("\n"),
-               f"{indent}for (j = 0; j < SS_TANH_PAD({n}); ++j) tv[j] = ss_tanh(ta[j]);", f"{indent}}}"]
+               f"{indent}int j;", _SIMD_PRAGMA.rstrip("\n"),
+               f"{indent}for (j = 0; j < SS_TANH_PAD({n}); ++j) tv[j] = ss_tanh(ta[j]);"]
             + after)
 
 
@@ -300,8 +298,9 @@ static inline casadi_real ss_tanh(casadi_real a) {
   return copysign(-t / (t + 2), a);
 }
 /* Whether every one of a[0..n) has |a| >= the clamp: then each ss_tanh is exactly +-1 = copysign(1, a)
- * and the vector call is skipped (the same bits; NaN is never saturated).  The contact laws' arguments
- * are, nearly always, and the friction laws' while every lane slips. */
+ * and the lanes kernels skip the vector call (the same bits; NaN is never saturated).  The contact
+ * laws' arguments are, nearly always, and the friction laws' while every lane slips.  The
+ * one-trajectory loops do not test (their four arguments rarely all are: the branch cost more). */
 static inline int ss_saturated(const casadi_real* a, int n) {
   int j, all = 1;
   for (j = 0; j < n; ++j) all &= fabs(a[j]) >= %(prefix)stanh_bound;

@@ -11480,8 +11480,9 @@ static inline casadi_real ss_tanh(casadi_real a) {
   return copysign(-t / (t + 2), a);
 }
 /* Whether every one of a[0..n) has |a| >= the clamp: then each ss_tanh is exactly +-1 = copysign(1, a)
- * and the vector call is skipped (the same bits; NaN is never saturated).  The contact laws' arguments
- * are, nearly always, and the friction laws' while every lane slips. */
+ * and the lanes kernels skip the vector call (the same bits; NaN is never saturated).  The contact
+ * laws' arguments are, nearly always, and the friction laws' while every lane slips.  The
+ * one-trajectory loops do not test (their four arguments rarely all are: the branch cost more). */
 static inline int ss_saturated(const casadi_real* a, int n) {
   int j, all = 1;
   for (j = 0; j < n; ++j) all &= fabs(a[j]) >= stickslip_tanh_bound;
@@ -11507,13 +11508,10 @@ static void ss_rhs_1(casadi_real (*y)[1], const casadi_real (*p)[1], casadi_real
     const casadi_real w4 = -y[5][b]*p[23][b] + p[24][b]*y[6][b] + p[26][b];
     casadi_real ta[SS_TANH_PAD(4)] = {w0*w1, w0*w2, w0*w3, w0*w4}, tv[SS_TANH_PAD(4)];
     int j;
-    if (ss_saturated(ta, 4)) for (j = 0; j < 4; ++j) tv[j] = copysign(1.0, ta[j]);
-    else {
 #if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
 #pragma omp simd
 #endif
     for (j = 0; j < SS_TANH_PAD(4); ++j) tv[j] = ss_tanh(ta[j]);
-    }
     const casadi_real w5 = y[2][b] - y[6][b];
     dy[0][b] = y[8][b];
     dy[1][b] = y[9][b];
@@ -11737,13 +11735,10 @@ static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_re
   const casadi_real w6 = w0*w5;
   casadi_real ta[SS_TANH_PAD(4)] = {w0*w1, w0*w2, w4, w6}, tv[SS_TANH_PAD(4)];
   int j;
-  if (ss_saturated(ta, 4)) for (j = 0; j < 4; ++j) tv[j] = copysign(1.0, ta[j]);
-  else {
 #if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
 #pragma omp simd
 #endif
   for (j = 0; j < SS_TANH_PAD(4); ++j) tv[j] = ss_tanh(ta[j]);
-  }
   const casadi_real w7 = y[2] - y[6];
   const casadi_real w8 = ss_pow3(tv[2]);
   const casadi_real w9 = ((w3) > 0 ? 1.0 : 0.0);
