@@ -2,7 +2,7 @@
 
 Run by hand:  python benchmarks/bench_attractors.py [--V0 0.05] [--n 16] [--budget 20000] [--symmetry generic]
 Runs :func:`stickslip.attractors` from ``--n`` starts within 1e-3 of the zero state, then, as the
-baseline in the same run, one plain lanes batch of the same ``--n`` starts over the span each start
+baseline in the same run, one plain lanes batch of the same ``--n`` starts (recorded every 100 steps) over the span each start
 actually used (its own span in the result); prints CPU seconds of both, the ratio (target: <= 1.2x),
 what the evidence stopped on, and the extrapolation to the 40 x 64 atlas along V0.  Also the CPU model,
 the lanes' vector width and flags, since the ratio depends on them.
@@ -39,7 +39,7 @@ def main() -> None:
     span = float(np.mean(res.spans))
     xs, _ = sample_starts(system, n=args.n, size=1e-3, symmetry=sym)
     c1 = time.process_time()
-    simulate(system, [p] * args.n, x0=xs, t_end=round(span / 1e-3) * 1e-3, record_every=10, quiet=True)
+    simulate(system, [p] * args.n, x0=xs, t_end=round(span / 0.1) * 0.1, record_every=100, quiet=True)
     base = time.process_time() - c1
     model = next((ln.split(":", 1)[1].strip() for ln in _cpuinfo().splitlines() if ln.startswith("model name")), "?")
     print(f"CPU {model}; lanes vector width {vector_width()} bits; lanes flags {' '.join(LANES_FLAGS)}")

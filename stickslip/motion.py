@@ -120,7 +120,7 @@ class Member:
     lines: dict | None = None  # the spectral line structure of its last window (evidence.torus_lines)
     window: Trajectory | None = None  # that window, kept until its exponents are judged
     recurrence: tuple | None = None  # (crossings, return time) of the last window's recurring section
-    growth: float | None = None  # the factor its amplitude grew by in the last window, if it grew without bound
+    growth: list = field(default_factory=list)  # the factors its amplitude grew by in its last windows, in a row
     failure: str | None = None  # why CVODES could not carry it on (method "cvodes")
     Q: np.ndarray | None = None  # tangent columns where its exponent run stopped
     x_tangent: np.ndarray | None = None  # and the state there
@@ -333,16 +333,25 @@ def _settle(m: Member, label: Label, tau: float) -> None:
     m.windows.append([m.t, float(tau), label.text])
 
 
-def _grows(m: Member, label: Label, env: dict, end: float) -> bool:
-    """Settle ``m`` "unbounded" when its amplitude grew without bound (``regimes.is_growth``) in this
-    window and in the one before (each next window twice as long); remember this window's growth."""
-    factor = env.get("end", 0.0) / env["start"] if label.regime == "unbounded / drifting" and env.get("start") else None
-    if factor is not None and m.growth is not None:
-        _settle(m, Label("unbounded", f"unbounded (the amplitude grew x{m.growth:.3g}, then x{factor:.3g} in the next "
-                         f"window, to {env['end']:.3g} by tau = {end:.6g})", "none", label.basis), end)
-        return True
-    m.growth = factor
-    return False
+def _grows(m: Member, label: Label, env: dict, end: float) -> None:
+    """Remember the factor ``m``'s amplitude grew by in this window when it grew without bound
+    (``regimes.is_growth``: the label "unbounded / drifting"), or forget the run of such windows."""
+    if label.regime == "unbounded / drifting" and env.get("start"):
+        m.growth.append((env["end"] / env["start"], env["end"], end))
+    else:
+        m.growth = []
+
+
+def _close_growth(ms: list[Member]) -> int:
+    """Members still growing at the budget, in their last two windows or more (an escape to an
+    attractor levels off before): "unbounded"; returns how many."""
+    closing = [m for m in ms if not m.settled and len(m.growth) >= 2]
+    for m in closing:
+        factors = ", ".join(f"x{f:.3g}" for f, _, _ in m.growth)
+        _settle(m, Label("unbounded", f"unbounded (the amplitude grew in each of its last {len(m.growth)} windows, "
+                         f"{factors}, to {m.growth[-1][1]:.3g} by tau = {m.growth[-1][2]:.6g}, the budget)", "none",
+                         m.label.basis if m.label else ""), m.t)
+    return len(closing)
 
 
 def _matches(fit: dict, eq: dict) -> bool:
@@ -463,8 +472,7 @@ def _judge(ctx: Evidence, m: Member, traj) -> bool:
         m.lines, m.window = None, traj  # the lines are read only if the exponents say torus
         return True
     m.label = label
-    if _grows(m, label, ev.get("envelope") or {}, end):
-        return False
+    _grows(m, label, ev.get("envelope") or {}, end)
     if label.regime == "fixed point" and label.attractor == "fixed point":
         _settle(m, label, end)
     elif label.regime == "transient" and label.attractor == "fixed point" and _matches(dist, eq):
@@ -755,6 +763,9 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     closed = _close_chaos(ms) if ctx.chaos_to_budget else 0
     if closed:
         stopped += f"; {closed} of them chaotic through the budget"
+    grown = _close_growth(ms)
+    if grown:
+        stopped += f"; {grown} of them growing through the budget"
     for m in ms:
         if object_kind(m) == "fixed point":
             eq = (m.evidence or {}).get("equilibrium")  # already solved by gather; not again
