@@ -302,7 +302,7 @@ static inline casadi_real ss_tanh(casadi_real a) {
  * laws' arguments are, nearly always, and the friction laws' while every lane slips.  The
  * one-trajectory loops do not test (their four arguments rarely all are: the branch cost more). */
 static inline int ss_saturated(const casadi_real* a, int n) {
-  int j, all = 1;
+  int j, all = %(prefix)stanh_bound >= 19.1;  /* a smaller clamp would not give exactly +-1 */
   for (j = 0; j < n; ++j) all &= fabs(a[j]) >= %(prefix)stanh_bound;
   return all;
 }

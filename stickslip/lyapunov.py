@@ -658,7 +658,7 @@ def largest_exponents_batch(system: System, params_list: Sequence, *, n: int | S
         return []
     n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every, blocks)
     if record_every is not None:  # the grid every run records on (the last sample the end state)
-        plan(t_end, h, t_transient, record_every, system.n_states * len(params_list))
+        plan((n_tr + nsteps) * h, h, n_tr * h, record_every, system.n_states * len(params_list))
     every = record_every
     groups = system.groups if groups is None else groups
     members, perm, order = _members(system, params_list, n, transverse, groups, x0, Q0)

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ConvergenceError, SimulationError
+from .errors import ConvergenceError, ParameterError, SimulationError
 from .evidence import check_section, gather, torus_lines
 from .lyapunov import largest_exponents_batch
 from .orbits import orbit_from_run
@@ -43,7 +43,7 @@ from .stiff import DEFAULT_ATOL, DEFAULT_RTOL
 from .support import check_choice, check_integer, check_number, to_jsonable
 from .symmetry import group_order, is_equivariant, orbit_average, swap_permutation, sync_error
 from .system import System
-from .trajectory import Trajectory
+from .trajectory import Trajectory, run_metadata
 
 #: the default evidence budget per start (tau)
 DEFAULT_BUDGET = 1e5
@@ -120,8 +120,8 @@ class Member:
     lines: dict | None = None  # the spectral line structure of its last window (evidence.torus_lines)
     window: Trajectory | None = None  # that window, kept until its exponents are judged
     recurrence: tuple | None = None  # (crossings, return time) of the last window's recurring section
-    growth: list = field(default_factory=list)  # the factors its amplitude grew by in its last windows, in a row
     failure: str | None = None  # why CVODES could not carry it on (method "cvodes")
+    failed_nonfinite: bool = False  # and whether its run had turned non-finite
     Q: np.ndarray | None = None  # tangent columns where its exponent run stopped
     x_tangent: np.ndarray | None = None  # and the state there
     sums: dict = field(default_factory=dict)  # exponent accumulators: span, weighted sums, squared errors
@@ -296,34 +296,58 @@ def _run_batch(ctx: Evidence, active: list[Member], span: float, record_every: i
 
 def _run_cvodes(ctx: Evidence, active: list[Member], steps: int, every: int) -> dict:
     """Each member's window by CVODES (adaptive BDF, the toolkit's default tolerances) on the RK4
-    grid, in pieces of at most :data:`CVODES_PIECE` tau: where CVODES cannot go on, the window ends
-    there (judged as far as it got) and ``m.failure`` says why."""
+    grid, in pieces of at most :data:`CVODES_PIECE` tau (a synchronous member projected on the
+    manifold after each, as the lanes project it); a piece CVODES cannot finish is tried again in
+    tenths, and where even one of those fails the window ends (judged as far as it got) and
+    ``m.failure`` says why."""
     out = {}
     piece = max(every, int(CVODES_PIECE / ctx.h) // every * every)
     for m in active:
-        xs, x, done = [], m.x, 0
-        while done < steps:
-            n = min(piece, steps - done)
-            try:
-                tr = simulate(ctx.system, ctx.p, x0=x, t_end=n * ctx.h, h=ctx.h, record_every=every, method="cvodes")
-            except SimulationError as exc:
-                m.failure = f"CVODES could not go on from tau = {m.t + done * ctx.h:.6g} ({exc}; its times from there)"
-                break
-            xs.append(tr.x if not xs else tr.x[1:])
-            x, done = tr.x[-1], done + n
+        xs, x, done, m.failure = [], m.x, 0, None
+        while done < steps and m.failure is None:
+            x, n = _cvodes_piece(ctx, m, x, min(piece, steps - done), every, done, xs)
+            done += n
         if done:
-            x = np.concatenate(xs)
-            out[m.index] = Trajectory(m.t + every * ctx.h * np.arange(len(x)), x, list(ctx.system.state_names),
-                                      dict(tr.meta, t_transient=m.t, t_end=m.t + done * ctx.h))
+            rec = np.concatenate(xs)
+            out[m.index] = Trajectory(m.t + every * ctx.h * np.arange(len(rec)), rec, list(ctx.system.state_names),
+                                      run_metadata(ctx.system, ctx.p, m.x, h=ctx.h, t_end=m.t + done * ctx.h,
+                                                   t_transient=m.t, record_every=every, method="cvodes",
+                                                   rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL))
     return out
 
 
+def _cvodes_piece(ctx: Evidence, m: Member, x: np.ndarray, n: int, every: int, done: int, xs: list) -> tuple:
+    """``n`` steps' worth of CVODES from ``x`` (recorded into ``xs``), in tenths if it fails whole;
+    returns the state reached and the steps done (fewer when it failed: ``m.failure``)."""
+    sync = ctx.synchronous and bool(ctx.system.groups)
+    perm = swap_permutation(ctx.system.state_names, ctx.system.groups) if sync else None
+    order = group_order(ctx.system.state_names, ctx.system.groups) if sync else 1
+    tenth = max(every, n // 10 // every * every)
+    covered, size = 0, n
+    while covered < n:
+        part = min(size, n - covered)
+        try:
+            tr = simulate(ctx.system, ctx.p, x0=x, t_end=part * ctx.h, h=ctx.h, record_every=every, method="cvodes")
+        except SimulationError as exc:
+            if size == n and n > tenth:  # the whole piece failed: again in tenths, to get as far as CVODES can
+                size = tenth
+                continue
+            m.failure = f"CVODES could not go on from tau = {m.t + (done + covered) * ctx.h:.6g} ({exc}; its times " \
+                        f"from there)"
+            m.failed_nonfinite = bool(getattr(exc, "non_finite", False))
+            break
+        xs.append(tr.x if not xs else tr.x[1:])
+        x = tr.x[-1] if perm is None else orbit_average(tr.x[-1], perm, order)
+        covered += part
+    return x, covered
+
+
 def _close_failures(ms: list[Member]) -> None:
-    """Members CVODES could not carry on and no rule settled: "unbounded" when its run turned
+    """A member CVODES could not carry on and no rule settled: "unbounded" when its run turned
     non-finite, else "undecided" with CVODES's reason."""
     for m in ms:
         if m.failure and not m.settled:
-            bad = "non-finite" in m.failure
+            bad = m.failed_nonfinite
             _settle(m, Label("unbounded" if bad else "undecided", f"{'unbounded' if bad else 'undecided'} "
                              f"({m.failure})", "none" if bad else "undecided", m.failure), m.t)
 
@@ -331,27 +355,6 @@ def _close_failures(ms: list[Member]) -> None:
 def _settle(m: Member, label: Label, tau: float) -> None:
     m.label, m.settled, m.settled_at = label, True, float(tau)
     m.windows.append([m.t, float(tau), label.text])
-
-
-def _grows(m: Member, label: Label, env: dict, end: float) -> None:
-    """Remember the factor ``m``'s amplitude grew by in this window when it grew without bound
-    (``regimes.is_growth``: the label "unbounded / drifting"), or forget the run of such windows."""
-    if label.regime == "unbounded / drifting" and env.get("start"):
-        m.growth.append((env["end"] / env["start"], env["end"], end))
-    else:
-        m.growth = []
-
-
-def _close_growth(ms: list[Member]) -> int:
-    """Members still growing at the budget, in their last two windows or more (an escape to an
-    attractor levels off before): "unbounded"; returns how many."""
-    closing = [m for m in ms if not m.settled and len(m.growth) >= 2]
-    for m in closing:
-        factors = ", ".join(f"x{f:.3g}" for f, _, _ in m.growth)
-        _settle(m, Label("unbounded", f"unbounded (the amplitude grew in each of its last {len(m.growth)} windows, "
-                         f"{factors}, to {m.growth[-1][1]:.3g} by tau = {m.growth[-1][2]:.6g}, the budget)", "none",
-                         m.label.basis if m.label else ""), m.t)
-    return len(closing)
 
 
 def _matches(fit: dict, eq: dict) -> bool:
@@ -472,7 +475,6 @@ def _judge(ctx: Evidence, m: Member, traj) -> bool:
         m.lines, m.window = None, traj  # the lines are read only if the exponents say torus
         return True
     m.label = label
-    _grows(m, label, ev.get("envelope") or {}, end)
     if label.regime == "fixed point" and label.attractor == "fixed point":
         _settle(m, label, end)
     elif label.regime == "transient" and label.attractor == "fixed point" and _matches(dist, eq):
@@ -517,8 +519,10 @@ def _run_recorded(ctx: Evidence, ms: list[Member], starts: dict, span: float, re
     """The window of the members that ran exponents in the last one (they will again, unless it
     shows an object) as tangent runs that also record the state: one run gives the judge its
     window and the exponents their span.  Returns their windows and runs by member index; none
-    without the lanes kernel or when a tangent run fails (the plain run then settles it)."""
-    if not ms or not ctx.system.batched or ctx.method != "rk4":
+    without the lanes kernel (or its projection: more than two synchronous subsystems) or when a
+    tangent run fails (the plain run goes instead, and settles a member that turned non-finite)."""
+    if not ms or not ctx.system.batched or ctx.method != "rk4" or \
+            (ctx.synchronous and group_order(ctx.system.state_names, ctx.system.groups) > 2):
         return {}, {}
     steps, every = _record_every(ctx.h, span, record_every)
     try:
@@ -763,9 +767,6 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     closed = _close_chaos(ms) if ctx.chaos_to_budget else 0
     if closed:
         stopped += f"; {closed} of them chaotic through the budget"
-    grown = _close_growth(ms)
-    if grown:
-        stopped += f"; {grown} of them growing through the budget"
     for m in ms:
         if object_kind(m) == "fixed point":
             eq = (m.evidence or {}).get("equilibrium")  # already solved by gather; not again
@@ -826,6 +827,8 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     """
     t_cpu = time.process_time()
     members = check_integer("members", members, low=1, high=MAX_MEMBERS)
+    if not isinstance(cvodes_check, bool):
+        raise ParameterError(f"cvodes_check={cvodes_check!r} is invalid; allowed: True or False")
     perturbation = check_number("perturbation", perturbation, low=0, high=1e-2)
     starts = _starts(system, system.check_parameters(params), x0, members, perturbation,
                      check_integer("seed", seed, low=0))
@@ -840,15 +843,20 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
                    "parameters": dict(zip(system.parameter_names, map(float, ctx.p))),
                    "step": {"h0": h0, "h": ctx.h, "refined": refined} if refined else None})
     if refined:
-        res.label = Label(res.label.regime, res.label.text, res.label.attractor, res.label.basis +
-                          f"; at h = {ctx.h:g} (the step h = {h0:g} left RK4's stability region: "
-                          f"{'; '.join(refined)})" + ("; still outside at this step: the smaller step reaches stiffer "
-                          "states (stick phases), so no RK4 step within the refinement limit decides"
-                          if res.label.flagged else ""), res.label.flagged)
+        res.label = _refined_label(res.label, refined, h0, ctx.h)
     if res.label.flagged and cvodes_check:
         _check_by_cvodes(system, params, starts[0], res, dict(options, h=h0))
     res.cpu = time.process_time() - t_cpu
     return res
+
+
+def _refined_label(label: Label, refined: list, h0: float, h: float) -> Label:
+    """``label`` of a run at the refined step ``h`` saying how h0 was refined (and, still flagged, why no
+    RK4 step within the limit decides)."""
+    return Label(label.regime, label.text, label.attractor, label.basis +
+                 f"; at h = {h:g} (the step h = {h0:g} left RK4's stability region: {'; '.join(refined)})" +
+                 ("; still outside at this step: the smaller step reaches stiffer states (stick phases), so no RK4 "
+                  "step within the refinement limit decides" if label.flagged else ""), label.flagged)
 
 
 def _check_by_cvodes(system: System, params, start: np.ndarray, res: RegimeResult, options: dict) -> None:
@@ -861,7 +869,7 @@ def _check_by_cvodes(system: System, params, start: np.ndarray, res: RegimeResul
     m = ms[0]
     decided = m.settled and m.label is not None and m.label.regime != "undecided"
     res.meta["cvodes"] = {"label": None if m.label is None else m.label.to_dict(), "decided": decided, "span": m.t,
-                          "stopped": stopped, "rtol": DEFAULT_RTOL, "atol": DEFAULT_ATOL,
+                          "stopped": stopped, "rtol": DEFAULT_RTOL, "atol": DEFAULT_ATOL, "member": m.to_dict(),
                           "cpu": time.process_time() - t_cpu}
     how = f"CVODES (BDF, rtol {DEFAULT_RTOL:g}, atol {DEFAULT_ATOL:g}) from the start"
     if not decided:
@@ -870,8 +878,10 @@ def _check_by_cvodes(system: System, params, start: np.ndarray, res: RegimeResul
         return
     res.label = Label(m.label.regime, f"{m.label.text}, by CVODES", m.label.attractor,
                       f"{how}, judged window by window to tau = {m.t:.6g}: {m.label.basis}; the RK4 ensemble's "
-                      f"windows left RK4's stability region ({res.label})")
-    res.orbit = m.orbit if m.orbit is not None else res.orbit
+                      f"windows left RK4's stability region ({res.label}; members and groups are that ensemble's, its "
+                      f"exponents in meta['rk4'])")
+    res.meta["rk4"] = {"exponents": res.exponents, "transverse": res.transverse}
+    res.orbit, res.exponents, res.transverse = m.orbit, None, None
     if ctx.synchronous:
         state, basis = transverse_state(ctx, res.label, ms)
         res.full_space, res.synchronisation, res.synchronisation_basis = \
@@ -901,6 +911,7 @@ def _advance(ctx: Evidence, ms: list[Member], span: float) -> None:
     for m in ms:
         if m.index in trajs:
             m.x, m.t = trajs[m.index].x[-1].copy(), float(trajs[m.index].t[-1])
+    _close_failures(ms)
 
 
 def _close_chaos(ms: list[Member]) -> int:

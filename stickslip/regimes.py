@@ -234,10 +234,6 @@ UNSETTLED = ("transient", "escaping", "undecided")
 FIT_R2 = 0.9
 #: ... and it spans at least this many e-folds over the window
 MIN_EFOLDS = 1.0
-#: an envelope grows without bound (slower than exponentially, e.g. linearly) when its block maxima
-#: grow by at least this factor over a window, rising from block to block in GROWTH_MONOTONE of them
-GROWTH_FACTOR = 1.5
-GROWTH_MONOTONE = 0.9
 #: a fitted rate matches an eigenvalue's real part within this relative difference
 RATE_MATCH = 0.3
 #: section points recur (periodic orbit) when abs(P_(n+m) - P_n) / (their range) is below this
@@ -275,16 +271,14 @@ def exponential_trend(t, y, blocks: int = 20) -> dict:
     """Fit log(block maxima of y) = a + rate t (the envelope of an oscillating decay or growth).
 
     Returns ``rate`` (per unit tau), ``r2`` of the fit, ``efolds`` = |rate| x span, ``start`` and
-    ``end`` (first and last block maxima), ``rising``: the fraction of block-to-block steps that
-    rise; rate NaN when fewer than 4 positive blocks."""
+    ``end`` (first and last block maxima); rate NaN when fewer than 4 positive blocks."""
     t, y = np.asarray(t, float), np.abs(np.asarray(y, float))
     nb = max(1, min(blocks, len(t) // 2))
     tb = np.array([b.mean() for b in np.array_split(t, nb)]) if len(t) else np.zeros(0)
     yb = np.array([b.max() for b in np.array_split(y, nb)]) if len(y) else np.zeros(0)
     ok = yb > 0
     out = {"rate": float("nan"), "r2": 0.0, "efolds": 0.0, "start": float(yb[0]) if yb.size else 0.0,
-           "end": float(yb[-1]) if yb.size else 0.0,
-           "rising": float(np.mean(np.diff(yb) > 0)) if yb.size > 1 else 0.0}
+           "end": float(yb[-1]) if yb.size else 0.0}
     if ok.sum() < 4:
         return out
     ly = np.log(yb[ok])
@@ -306,14 +300,6 @@ def fit_rate(fit: dict | None) -> float:
 def _is_trend(fit: dict | None, sign: int) -> bool:
     r = fit_rate(fit)
     return bool(np.isfinite(r) and np.sign(r) == sign and fit["r2"] >= FIT_R2 and fit["efolds"] >= MIN_EFOLDS)
-
-
-def is_growth(fit: dict | None) -> bool:
-    """An envelope (:func:`exponential_trend`) growing without bound over its window: exponentially
-    (:func:`_is_trend`), or by :data:`GROWTH_FACTOR` with its block maxima rising in
-    :data:`GROWTH_MONOTONE` of the steps (linear, secular growth)."""
-    return bool(fit) and (_is_trend(fit, +1) or (fit["start"] > 0 and fit["end"] >= GROWTH_FACTOR * fit["start"]
-                                                and (fit.get("rising") or 0.0) >= GROWTH_MONOTONE))
 
 
 def section_convergence(times, points) -> dict:
@@ -555,12 +541,10 @@ def evidence_label(ev: dict, orbit=None) -> Label | None:
         if label is not None:
             return label
     env = ev.get("envelope")
-    if is_growth(env):
-        return Label("unbounded / drifting", f"unbounded / drifting (amplitude grows at {env['rate']:+.2e} per tau, "
-                     f"x{env['end'] / env['start']:.3g} over the window)", "none",
-                     f"oscillation envelope grows from {env['start']:.2e} to {env['end']:.2e} "
-                     f"({env['efolds']:.1f} e-folds, fit r2 {env['r2']:.3f}; block maxima rising in "
-                     f"{100 * env.get('rising', 0.0):.0f} % of steps), no equilibrium eigenvalue matches")
+    if _is_trend(env, +1):
+        return Label("unbounded / drifting", f"unbounded / drifting (amplitude grows at {env['rate']:+.2e} per tau)",
+                     "none", f"oscillation envelope grows from {env['start']:.2e} to {env['end']:.2e} "
+                     f"({env['efolds']:.1f} e-folds, fit r2 {env['r2']:.3f}), no equilibrium eigenvalue matches")
     label = _section_label(ev)
     if label is not None:
         return label

@@ -108,19 +108,19 @@ def locate_crossings(system: System, p: np.ndarray, y0: np.ndarray, sigma: np.nd
     F, f = scaled_flow(system, rtol, atol), system.function("rhs")
     sig, pts = np.array(sigma, float), np.array(guess, float)
     for i, x0 in enumerate(np.asarray(y0, float)):
-        s = sig[i]
+        s, inside = sig[i], True
         try:
             for _ in range(30):
                 x = np.asarray(F(x0=x0, p=np.concatenate([p, [s]]))["xf"]).ravel()
                 d = float(c @ np.asarray(f(x, p)).ravel())
                 step = (float(c @ x) - value) / d if d else 0.0
                 s -= step
-                if not 0.0 <= s <= upper[i]:
-                    raise ValueError("Newton left the sample interval")
-                if abs(step) <= tol:
+                inside = 0.0 <= s <= upper[i]
+                if not inside or abs(step) <= tol:
                     break
-            pts[i], sig[i] = np.asarray(F(x0=x0, p=np.concatenate([p, [s]]))["xf"]).ravel(), s
-        except (RuntimeError, ValueError):  # CVODES failed or Newton wandered off: the interpolated crossing
+            if inside:
+                pts[i], sig[i] = np.asarray(F(x0=x0, p=np.concatenate([p, [s]]))["xf"]).ravel(), s
+        except RuntimeError:  # CVODES failed: the interpolated crossing
             continue
     return sig, pts
 
@@ -134,7 +134,9 @@ def _advance(F: ca.Function, x: np.ndarray, p: np.ndarray, t0: float) -> np.ndar
                               f"tau, or no convergence: a blow-up or a singular state): "
                               f"{str(exc).strip().splitlines()[-1]}") from None
     if not np.all(np.isfinite(out)):
-        raise SimulationError(f"the CVODES run diverged after tau = {t0:.6g} (non-finite states)")
+        err = SimulationError(f"the CVODES run diverged after tau = {t0:.6g} (non-finite states)")
+        err.non_finite = True
+        raise err
     return out
 
 

@@ -12,7 +12,6 @@ from stickslip.cli import main
 from stickslip.equilibria import continuation, fixed_points
 from stickslip.errors import ParameterError, StateError
 from stickslip.params import Parameters
-from stickslip.system import System
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ from derivation.codegen import build_system
 from stickslip.cli import main
 from stickslip.equilibria import fixed_points
 from stickslip.errors import ParameterError, StateError
-from stickslip.lyapunov import kaplan_yorke, lyapunov_spectrum, transverse_exponents
+from stickslip.lyapunov import lyapunov_spectrum, transverse_exponents
 from stickslip.regimes import classify, sync_stability
 from stickslip.system import System
 
@@ -146,7 +146,6 @@ def test_conserved_quantities_are_discounted_in_the_classification():
     """An undamped pendulum's libration: two zero exponents, one of them the energy's."""
     import sympy as sp
 
-    from stickslip.system import System
 
     th, om, w = sp.symbols("theta omega w")
     pend = build_system([th, om], [om, -w**2 * sp.sin(th)], {w: 1.0})

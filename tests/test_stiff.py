@@ -129,12 +129,13 @@ def test_a_blow_up_ends_the_cvodes_run_with_its_reason():
     """x' = x^2 from 1e-3 blows up at tau = 1000 (closed form x = 1 / (1000 - tau)).  CVODES's steps
     shrink towards it; below MIN_STEP the run fails with a SimulationError naming the span (it once
     took 10^8 round-off-sized steps per sample, hours), and the CVODES evidence loop labels the start
-    "undecided" with that reason, judged on the windows before the blow-up."""
+    "undecided" with that reason, judged as far as CVODES got: the failed window [500, 1500] again in
+    tenths, to tau = 900, where the state is the closed form's 1 / (1000 - 900)."""
     x, y, a = sp.symbols("x y a")
     blow = build_system([x, y], [a * x ** 2, -y], {a: 1.0}, "blow-up")
     with pytest.raises(SimulationError, match=r"CVODES failed in the span starting at tau = \d+ \(a step below"):
         simulate(blow, None, x0=[1e-3, 1.0], t_end=2000.0, h=1e-3, record_every=40, method="cvodes")
     _, (m,), _ = decide_starts(blow, None, [[1e-3, 1.0]], pooled=True, budget=5000.0, window=500.0, method="cvodes",
                                section=("y", 0.5, -1, "x"))
-    assert m.label.regime == "undecided" and "CVODES could not go on from tau = 500" in m.label.text
-    assert m.settled_at == 500.0
+    assert m.label.regime == "undecided" and "CVODES could not go on from tau = 900" in m.label.text
+    assert m.settled_at == 900.0 and m.x[0] == pytest.approx(1 / (1000 - 900), rel=1e-3)

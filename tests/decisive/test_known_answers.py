@@ -80,23 +80,6 @@ def test_growing_oscillation_is_unbounded():
         assert 691 * 0.9 < m["settled_at"] <= 691 * 2 + 200  # left the box in the window holding t ~ 691
 
 
-def test_resonant_linear_growth_is_unbounded():
-    """x'' + x = cos t (the forcing as the rotation c' = -s, s' = c from c = 1, s = 0): x = t sin(t) / 2,
-    an amplitude growing linearly (x3 over [200, 600]: never an e-fold a window) that stays inside the
-    box |x_i| <= 1e3 up to t = 2000.  Growth by >= 1.5x in every window up to the budget (1,400) is
-    "unbounded"; a budget that ends after the first window (200) leaves it undecided."""
-    x, v, c, s_, w = sp.symbols("x v c s w")
-    sysm = build_system([x, v, c, s_], [v, -x + c, -w * s_, w * c], {w: 1.0}, "resonance")
-    res = regime(sysm, None, x0=[0.0, 0.0, 1.0, 0.0], budget=1400.0, window=200.0, h=0.01,
-                 section=("v", 0.0, -1, "x"), members=4)
-    assert res.regime == "unbounded", res
-    for m in res.members:
-        assert m["settled_at"] == pytest.approx(1400.0) and "in each of its last 3 windows" in m["label"], m["label"]
-    short = regime(sysm, None, x0=[0.0, 0.0, 1.0, 0.0], budget=200.0, window=200.0, h=0.01,
-                   section=("v", 0.0, -1, "x"), members=4)
-    assert short.regime != "unbounded", short
-
-
 def test_rossler_hyperchaos_has_two_positive_exponents():
     """Roessler's hyperchaos (1979): x' = -y - z, y' = x + 0.25 y + w, z' = 3 + x z, w' = -0.5 z + 0.05 w,
     lambda = 0.112, 0.019, 0, -25.188 (Wolf, Swift, Swinney, Vastano, Physica D 16 (1985) 285, Table 1)."""
