@@ -873,8 +873,11 @@ def _check_by_cvodes(system: System, params, start: np.ndarray, res: RegimeResul
                           "cpu": time.process_time() - t_cpu}
     how = f"CVODES (BDF, rtol {DEFAULT_RTOL:g}, atol {DEFAULT_ATOL:g}) from the start"
     if not decided:
+        env = (m.evidence or {}).get("envelope") or {}
+        seen = f", its amplitude {env['start']:.3g} -> {env['end']:.3g} over its last window" if env.get("end") else ""
         res.label = Label(res.label.regime, res.label.text, res.label.attractor, res.label.basis +
-                          f"; {how} shows no object up to tau = {m.t:.6g} ({stopped}; exponents are RK4's only)", True)
+                          f"; {how} shows no object up to tau = {m.t:.6g}{seen} ({stopped}; exponents are RK4's "
+                          f"only)", True)
         return
     res.label = Label(m.label.regime, f"{m.label.text}, by CVODES", m.label.attractor,
                       f"{how}, judged window by window to tau = {m.t:.6g}: {m.label.basis}; the RK4 ensemble's "
