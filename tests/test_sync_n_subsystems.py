@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 from derivation.codegen import build_system
-from stickslip.errors import ModelError, StateError
+from stickslip.errors import ModelError, ParameterError, StateError
 from stickslip.params import Parameters
 from stickslip.lyapunov import largest_exponents_batch, transverse_exponents
 from stickslip.symmetry import (check_groups, group_order, is_equivariant, orbit_average, orbit_deviation,
@@ -117,6 +117,8 @@ def test_batched_transverse_exponents_of_three_subsystems_match_the_single_run(c
     for res in batch:
         assert np.array_equal(res.exponents, one.exponents)
         assert np.array_equal(res.tangential.exponents, one.tangential.exponents)
+    with pytest.raises(ParameterError, match="record_every=10 needs the compiled lanes kernel .* at most two"):
+        largest_exponents_batch(chain, [p, p], n=2, transverse=2, record_every=10, **kw)
 
 
 def test_groups_whose_transverse_directions_leak_into_an_ungrouped_state_are_refused_and_ungrouped_states_kept():
