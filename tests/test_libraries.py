@@ -20,10 +20,12 @@ from stickslip.support import exclusive_lock
 
 ROOT = Path(__file__).resolve().parent.parent
 
-# holds the lock, forks a worker that lives on 10 s, says "locked" and sleeps
+# holds the lock, forks a worker that says "worker" (so its after-fork handlers, which close the
+# lock in it, have run: on a loaded machine the child may not run at all before the test goes on)
+# and lives on 10 s, says "locked" and sleeps
 HOLDER = ("import os, sys, time; from stickslip.support import exclusive_lock\n"
           "with exclusive_lock(sys.argv[1], 'busy'):\n"
-          "    if os.fork() == 0:\n        time.sleep(10); os._exit(0)\n"
+          "    if os.fork() == 0:\n        print('worker', flush=True); time.sleep(10); os._exit(0)\n"
           "    print('locked', flush=True); time.sleep(30)\n")
 
 
@@ -49,7 +51,7 @@ def test_a_lock_held_elsewhere_is_refused_and_dies_with_its_holder(tmp_path):
     path = tmp_path / ".lock"
     holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(path)], stdout=subprocess.PIPE, text=True)
     try:
-        assert holder.stdout.readline().strip() == "locked"
+        assert sorted(holder.stdout.readline().strip() for _ in range(2)) == ["locked", "worker"]
         t0 = time.perf_counter()
         with pytest.raises(OutputError, match="^busy here$"):
             with exclusive_lock(path, "busy here"):
