@@ -817,7 +817,7 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     cvodes_check : bool
         A label still flagged is checked by CVODES (adaptive BDF) from the start itself, window by
         window by the same rules but exponents: an object it settles on (rest, escape, an orbit,
-        growth) is the label, unflagged; else the label stays flagged and says so (``meta["cvodes"]``).
+        leaving the box) is the label, unflagged; else the label stays flagged and says so (``meta["cvodes"]``).
 
     Returns
     -------
