@@ -29,6 +29,8 @@ import numpy as np
 import sympy as sp
 
 from stickslip.errors import ModelError
+from stickslip.manifest import DEFAULT_BOX
+from stickslip.support import check_number
 from stickslip.trust import is_trusted, private_cache, record
 
 from .build import validate_ode
@@ -47,6 +49,12 @@ PREFIX = "stickslip_"
 CASADI_MODULES = [{"tanh": ca.tanh, "Indicator": lambda n: ca.if_else(n > 0, 1, 0),
                    "sqrt": ca.sqrt, "exp": ca.exp, "sin": ca.sin, "cos": ca.cos,
                    "Abs": ca.fabs, "sign": ca.sign, "log": ca.log}, "math"]
+#: the paper model's box (dimensionless states and velocities): every bounded motion found at k = 0.1
+#: stays within |x_i| < 1.5 (RK4 at h = 5e-4 to 1e5 tau, V0 = 0.002 ... 0.08, zero and perturbed
+#: starts; the largest, 1.49, on the transient at V0 = 0.002), while a perturbed start's runaway at
+#: V0 = 0.02 grows linearly past it under CVODES (the range of Y_I1: 10 over tau in [3e4, 4e4], then
+#: ~18 more every 1e4 tau, 117 over [9e4, 1e5])
+PAPER_BOX = 10.0
 NUMPY_MODULES = [{"Indicator": lambda n: np.where(np.asarray(n) > 0, 1.0, 0.0)}, "numpy"]
 
 
@@ -62,6 +70,7 @@ class OdeSpec:
     description: str = ""
     groups: list[list[str]] | None = None  # equivalent states of identical subsystems
     positive: tuple[str, ...] = ()  # parameters that must be > 0
+    box: float = DEFAULT_BOX  # a state component beyond +-box is "unbounded" (the model's stated scale)
 
 
 def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
@@ -90,7 +99,7 @@ def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
     return OdeSpec(system.states, rhs, params,
                    {p.name: float(vals[p.name]) for p in params}, len(system.positions),
                    f"{len(labels)} coupled 4-DOF stick-slip systems (paper eq. 34, laws eqs. 35-38)",
-                   synchronous_groups(system, rhs), tuple(p.name for p in laws.positive))
+                   synchronous_groups(system, rhs), tuple(p.name for p in laws.positive), PAPER_BOX)
 
 
 def synchronous_groups(system: DimensionlessSystem, rhs: list[sp.Expr]) -> list[list[str]] | None:
@@ -270,6 +279,7 @@ def _manifest(spec: OdeSpec, funcs: dict[str, ca.Function], src: str, inputs_has
         "definitions": definitions or {},
         "groups": spec.groups,
         "positive": list(spec.positive),
+        "box": spec.box,
         "functions": {name: _signature(f) for name, f in funcs.items()},
         "c": {"source": f"c/{C_NAME}.c", "header": f"c/{C_NAME}.h", "prefix": PREFIX,
               "loops": [f"{PREFIX}run", f"{PREFIX}run_lanes", f"{PREFIX}tangent_run", f"{PREFIX}tangent_run_qr",
@@ -482,7 +492,8 @@ def default_out() -> Path:
     return packaged_folder()
 
 
-def build_system(states, rhs, parameters, description: str = "user model", groups=None):
+def build_system(states, rhs, parameters, description: str = "user model", groups=None,
+                 box: float = DEFAULT_BOX):
     """Build a System from any ODE x' = rhs(x, p) given in SymPy, via the same code generator.
 
     Parameters
@@ -501,6 +512,9 @@ def build_system(states, rhs, parameters, description: str = "user model", group
         n-tuples (``[("x1", "x2", "x3"), ...]``; the synchronous manifold and its transverse subspace
         must be invariant), checked symbolically.  Enables the synchronisation tools (sync error,
         in-/anti-phase splits, transverse exponents).
+    box : float
+        The model's scale: a state component beyond ±box is "unbounded" (the default ``box`` of
+        :func:`stickslip.regime` and :func:`stickslip.attractors`); finite, > 0.
 
     Returns
     -------
@@ -517,8 +531,8 @@ def build_system(states, rhs, parameters, description: str = "user model", group
     states, rhs, values = validate_ode(states, rhs, parameters)
     params = list(values)
     spec = OdeSpec(states, rhs, params, {p.name: v for p, v in values.items()}, description=str(description),
-                   groups=_swap_groups(states, rhs, groups))
-    model = repr((spec.states, spec.rhs, params, spec.defaults, spec.description, spec.groups))
+                   groups=_swap_groups(states, rhs, groups), box=check_number("box", box, low=0, low_open=True, error=ModelError))
+    model = repr((spec.states, spec.rhs, params, spec.defaults, spec.description, spec.groups, spec.box))
     key = hashlib.sha256((model + generator_hash()).encode()).hexdigest()[:24]
     folder = private_cache("models") / key
     if not (folder / MANIFEST).is_file() or not is_trusted(folder):

@@ -212,7 +212,7 @@ def _box(system: System, box: dict, center: np.ndarray, n: int, rng) -> tuple[np
 
 def attractors(system: System, params=None, *, starts=None, around="zero", size: float = 1e-3,
                symmetry: str | None = None, n: int = 64, seeds=None, budget: float = 2e4, window: float = 1000.0,
-               h: float = 1e-3, record_every: int = 10, section=None, tol: float = DEFAULT_TOL, box: float = 1e3,
+               h: float = 1e-3, record_every: int = 10, section=None, tol: float = DEFAULT_TOL, box: float | None = None,
                chaos_span: float | None = None, n_exponents: int = 3, seed: int = 0) -> AttractorSet:
     """Which motions coexist at ``params``, and the fraction of starts that ends on each.
 
@@ -362,7 +362,7 @@ class BasinStability:
 
 def sync_basin_stability(system: System, params=None, *, size=1e-3, n: int = 64, around="zero",
                          budget: float = 2e4, window: float = 1000.0, h: float = 1e-3, record_every: int = 10,
-                         section=None, tol: float = DEFAULT_TOL, box: float = 1e3, chaos_span: float | None = None,
+                         section=None, tol: float = DEFAULT_TOL, box: float | None = None, chaos_span: float | None = None,
                          n_exponents: int = 3, seed: int = 0) -> BasinStability:
     """The fraction of generic perturbations of max size ``size`` (a number or a sequence: the
     curve) from points on the synchronous attractor that return to it (Menck et al. 2013).

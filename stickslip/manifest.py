@@ -25,6 +25,8 @@ DEFAULTS_SYMBOL = f"{PREFIX}parameter_defaults"
 #: Functions every generated folder has.
 REQUIRED_FUNCTIONS = ("rhs", "jacobian", "rk4_step", "tangent_step", "equilibrium_residual",
                       "equilibrium_jacobian")
+#: a state component beyond +-box is "unbounded", unless the model states its own scale ("box")
+DEFAULT_BOX = 1e3
 MAX_NAMES = 100_000
 MAX_TEXT = 100_000
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,199}\Z")
@@ -88,6 +90,11 @@ def _defaults(m: dict) -> None:
     for name, x in d.items():
         if not (isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)):
             _fail(f"defaults.{name}", x, "a finite number")
+
+
+def _box(v) -> None:
+    if not (isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v) and v > 0):
+        _fail("box", v, "a finite number > 0 (a state component beyond it is unbounded)")
 
 
 def _files(m: dict) -> None:
@@ -164,6 +171,7 @@ def validate(m) -> dict:
         _fail("n_positions", m["n_positions"], f"0 or half the {n} states (positions, then velocities)")
     _defaults(m)
     _subset("positive", m.setdefault("positive", []), m["parameters"])
+    _box(m.setdefault("box", DEFAULT_BOX))
     functions = _mapping("functions", m.get("functions"))
     _names("functions", list(functions))
     missing = [f for f in REQUIRED_FUNCTIONS if f not in functions]

@@ -6,7 +6,8 @@ exactly synchronous start, symmetric ones that keep the synchronisation manifold
 lanes kernel.  After each window (the first ``window`` tau, then doubling) every unsettled member is
 judged, in this order (the rules are :mod:`stickslip.regimes`'s, the numbers :mod:`stickslip.evidence`'s):
 
-1. unbounded -- the state turned non-finite or left the box ``max abs(x_i) <= box``;
+1. unbounded -- the state turned non-finite or left the box ``max abs(x_i) <= box`` (the model's
+   stated scale, ``System.box``: 10 for the paper's), with its peaks per window as the growth evidence;
 2. equilibria -- at rest on a stable equilibrium, or converging to / escaping from one at a fitted
    rate that matches its eigenvalue's real part (``RATE_MATCH``);
 3. periodic orbits -- the section points recur (periods up to ``MAX_PERIOD`` crossings) or their
@@ -125,6 +126,7 @@ class Member:
     Q: np.ndarray | None = None  # tangent columns where its exponent run stopped
     x_tangent: np.ndarray | None = None  # and the state there
     sums: dict = field(default_factory=dict)  # exponent accumulators: span, weighted sums, squared errors
+    peaks: list = field(default_factory=list)  # max abs(x_i) of each judged window (the growth evidence)
 
     def accumulate(self, key: str, values: np.ndarray, stderr: np.ndarray, span: float) -> None:
         s = self.sums.setdefault(key, {"span": 0.0, "sum": np.zeros(len(values)), "var": np.zeros(len(values))})
@@ -453,10 +455,13 @@ def _judge(ctx: Evidence, m: Member, traj) -> bool:
     exponents can decide."""
     end = float(traj.t[-1])
     x = traj.x
-    if not np.all(np.isfinite(x)) or float(np.max(np.abs(x))) > ctx.box:
-        worst = float(np.max(np.abs(x[np.isfinite(x)]))) if np.any(np.isfinite(x)) else np.inf
+    worst = float(np.max(np.abs(x[np.isfinite(x)]))) if np.any(np.isfinite(x)) else np.inf
+    m.peaks.append(worst)
+    if not np.all(np.isfinite(x)) or worst > ctx.box:
+        grew = " -> ".join(f"{v:.3g}" for v in m.peaks[-5:])
         _settle(m, Label("unbounded", f"unbounded (the state left the box max abs(x_i) <= {ctx.box:g} by tau = {end:.6g})",
-                         "none", f"max abs(x_i) = {worst:.3g} over tau in [{traj.t[0]:.6g}, {end:.6g}]"), end)
+                         "none", f"max abs(x_i) = {worst:.3g} over tau in [{traj.t[0]:.6g}, {end:.6g}]; per window "
+                         f"{grew}"), end)
         return False
     tail = traj.x[-max(4, len(traj.t) // 4):]
     if float(np.max(np.ptp(tail, axis=0))) < 1e-6 * (1.0 + float(np.max(np.abs(tail)))):
@@ -722,7 +727,7 @@ def transverse_state(ctx: Evidence, label: Label, members: list[Member]) -> tupl
 
 def decide_starts(system: System, params, starts, *, pooled: bool = False, budget: float = DEFAULT_BUDGET,
                   t_transient: float = 0.0, window: float = 2000.0, h: float = 1e-3, record_every: int = 10,
-                  section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE, box: float = 1e3,
+                  section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE, box: float | None = None,
                   chaos_span: float | None = None, n_exponents: int = 3,
                   settle_escape: bool = True, known: list | None = None, chaos_to_budget: bool = False,
                   exponent_members: int | None = None, refine_limit: int = 1,
@@ -754,7 +759,7 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     sync = _synchronous(system, p, xs)
     ctx = Evidence(system, p, h, check_section(system, section), sync,
                    check_number("tol", tol, low=0, low_open=True), check_number("confidence", confidence, low=1),
-                   check_number("box", box, low=0, low_open=True), chaos_span,
+                   check_number("box", system.box if box is None else box, low=0, low_open=True), chaos_span,
                    min(check_integer("n_exponents", n_exponents, low=2), system.n_states), pooled, list(known or []),
                    budget, settle_escape, chaos_to_budget,
                    None if exponent_members is None else check_integer("exponent_members", exponent_members, low=2),
@@ -777,7 +782,7 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
 def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDGET, members: int = 8,
            perturbation: float = 1e-8, t_transient: float = 0.0, window: float = 2000.0, h: float = 1e-3,
            record_every: int = 10, section=None, tol: float = DEFAULT_TOL, confidence: float = CONFIDENCE,
-           box: float = 1e3, chaos_span: float | None = None, n_exponents: int = 3, seed: int = 0,
+           box: float | None = None, chaos_span: float | None = None, n_exponents: int = 3, seed: int = 0,
            max_refine: int = 4, cvodes_check: bool = True, quiet: bool | None = True) -> RegimeResult:
     """What the motion from ``x0`` is, decided by an ensemble run until its evidence is resolved.
 
@@ -803,8 +808,9 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     tol, confidence
         Exponents are zero when inside ±tol (1/tau) at ``confidence`` standard errors, positive or
         negative beyond both.
-    box : float
-        A state component beyond ±box is "unbounded".
+    box : float, optional
+        A state component beyond ±box is "unbounded" (default: the model's stated scale,
+        ``system.box``: 10 for the paper's).
     chaos_span : float, optional
         Chaos is settled only when sustained this long (tau; default budget / 10).
     n_exponents : int

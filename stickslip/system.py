@@ -91,6 +91,10 @@ class System:
         Number of positions (half the states), 0 for a model with no position/velocity split.
     groups : list of list of str or None
         Equivalent states of identical subsystems (the I/II pairs), or None.
+    box : float
+        The model's stated scale: a state component beyond ±box is "unbounded" (the default of
+        :func:`stickslip.regime`'s and :func:`stickslip.attractors`' ``box``; 10 for the paper's,
+        whose bounded motions stay within 1.5).
     lanes : int
         Trajectories per SIMD batch of the generated lanes loop.
     source : pathlib.Path
@@ -138,6 +142,7 @@ class System:
         self.n_states = len(self.state_names)
         self.n_parameters = len(self.parameter_names)
         self.groups = m.get("groups")
+        self.box = float(m["box"])
         self.generated_hash = m["source_hash"]
         self.source = (self.folder / m["c"]["source"]).resolve()
         if not self.source.is_relative_to(self.folder.resolve()):

@@ -80,6 +80,38 @@ def test_growing_oscillation_is_unbounded():
         assert 691 * 0.9 < m["settled_at"] <= 691 * 2 + 200  # left the box in the window holding t ~ 691
 
 
+def test_a_models_stated_box_decides_where_growth_is_unbounded():
+    """The same growing oscillation built with ``box=20``: r0 e^(0.01 t) = 20 at t = ln(20)/0.01 ~ 300, so
+    every member leaves the model's own box by the window holding t ~ 300 (the default box), and the
+    label gives the peaks per window that grew there; an explicit ``box=`` still overrides it."""
+    x, y, a = sp.symbols("x y a")
+    sysm = build_system([x, y], [a * x - y, x + a * y], {a: 0.01}, "growing oscillation, box 20", box=20.0)
+    assert sysm.box == 20.0
+    res = regime(sysm, {"a": 0.01}, x0=[1.0, 0.0], budget=5000.0, window=100.0, h=0.01, section=("y", 0.0, +1, "x"),
+                 members=4)
+    assert res.regime == "unbounded" and "max abs(x_i) <= 20 by" in res.label.text, res
+    peaks = [float(v) for v in res.label.basis.split("per window ")[1].split(";")[0].split(" -> ")]
+    assert peaks == sorted(peaks) and peaks[-1] > 20 > peaks[-2], peaks  # grew window by window, past the box
+    for m in res.members:
+        assert 300 * 0.9 < m["settled_at"] <= 300 * 2 + 100
+    wide = regime(sysm, {"a": 0.01}, x0=[1.0, 0.0], budget=5000.0, window=100.0, h=0.01,
+                  section=("y", 0.0, +1, "x"), members=4, box=1e3)
+    assert all(691 * 0.9 < m["settled_at"] for m in wide.members)
+
+
+def test_the_paper_models_box_is_stated_in_its_manifest(system):
+    """The paper model states its scale (derivation.codegen.PAPER_BOX = 10): its manifest carries it and
+    the labeller's default box is it; a bad box is refused by name before any generation."""
+    from derivation.codegen import PAPER_BOX
+    from stickslip.errors import ModelError
+
+    assert system.box == PAPER_BOX == system.manifest["box"] == 10.0
+    x, a = sp.symbols("x a")
+    for bad in (0.0, -1.0, float("nan"), "10"):
+        with pytest.raises(ModelError, match=f"box={bad!r} is invalid"):
+            build_system([x], [-a * x], {a: 1.0}, "bad box", box=bad)
+
+
 def test_rossler_hyperchaos_has_two_positive_exponents():
     """Roessler's hyperchaos (1979): x' = -y - z, y' = x + 0.25 y + w, z' = 3 + x z, w' = -0.5 z + 0.05 w,
     lambda = 0.112, 0.019, 0, -25.188 (Wolf, Swift, Swinney, Vastano, Physica D 16 (1985) 285, Table 1)."""
