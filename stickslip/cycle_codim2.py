@@ -52,6 +52,23 @@ XTOL = 1e-10
 MAX_TEST = 1e-6
 #: secant steps allowed to bracket the root before the corrector gives up
 MAX_BRACKET = 12
+#: the strong resonances inside a Neimark-Sacker curve: the critical pair's angle there (Kuznetsov,
+#: 3rd ed., sec. 9.5.4); 1:1 and 1:2 are where the pair meets the real axis and the curve ends
+RESONANCES = {"1:3 resonance": 2 * math.pi / 3, "1:4 resonance": math.pi / 2}
+#: where the curve ends because its pair turned real: the angle it had last, within this of 0 or pi
+RESONANT_END = math.pi / 6
+#: the multiplier on the unit circle along each kind of curve
+_ON_CIRCLE = {"fold": "+1", "branch_point": "+1", "period_doubling": "-1", "neimark_sacker": "pair"}
+#: a codim-2 point where a second multiplier crosses: its name by the two crossing multipliers
+_MEETING = {frozenset({"+1", "-1"}): "fold-flip", frozenset({"+1", "pair"}): "fold-Neimark-Sacker",
+            frozenset({"-1", "pair"}): "flip-Neimark-Sacker", frozenset({"pair"}): "double Neimark-Sacker",
+            frozenset({"-1"}): "double flip", frozenset({"+1"}): "double +1 (two folds or branch points)"}
+#: a multiplier counts as outside the unit circle beyond this log-modulus (the curve's own sits at 0)
+OUTSIDE = 1e-7
+#: a codim-2 point is refined on the curve until its test (an angle, a log-modulus) is this small
+REFINE_TOL = 1e-9
+#: regula falsi steps allowed for that
+REFINE_ITER = 12
 
 
 @dataclass
@@ -65,7 +82,8 @@ class CycleCurve:
     at 1 only to the square root of the residual, a double multiplier); ``test`` (N,): the test
     function at each point (0 to the root's tolerance); ``fixed`` (N,): which parameter the
     corrector held (0 or 1); ``stopped``: why each end stopped; ``seconds``: wall time;
-    ``orbits``: the critical cycle at each point."""
+    ``orbits``: the critical cycle at each point; ``special``: the codim-2 points located between
+    two of its points and refined on the curve (:func:`_special_points`)."""
 
     kind: str
     subspace: str | None
@@ -78,6 +96,7 @@ class CycleCurve:
     stopped: list[str]
     seconds: float
     orbits: list[PeriodicOrbit] = field(default_factory=list, repr=False)
+    special: list[dict] = field(default_factory=list)
 
     @property
     def transverse(self) -> bool:
@@ -94,6 +113,7 @@ class CycleCurve:
             mu = self.multiplier[i]
             lines.append(f"  {a} = {self.values[i, 0]:.8g}, {b} = {self.values[i, 1]:.8g}, period "
                          f"{self.period[i]:.6g}, multiplier {mu.real:.5f}{mu.imag:+.5f}j")
+        lines += [f"  {p['type']} at {a} = {p[a]:.8g}, {b} = {p[b]:.8g} ({p['how']})" for p in self.special]
         lines += [f"  end: {s}" for s in self.stopped]
         return "\n".join(lines)
 
@@ -107,7 +127,7 @@ class CycleCurve:
                 "names": list(self.names), a: self.values[:, 0].tolist(), b: self.values[:, 1].tolist(),
                 "period": self.period.tolist(), "multiplier": [[float(m.real), float(m.imag)] for m in self.multiplier],
                 "test": self.test.tolist(), "fixed": [self.names[int(i)] for i in self.fixed],
-                "stopped": self.stopped, "seconds": self.seconds}
+                "special": self.special, "stopped": self.stopped, "seconds": self.seconds}
 
 
 @dataclass
@@ -286,6 +306,117 @@ def _walk(prob: _Problem, start: _Point, direction: float) -> tuple[list[_Point]
     return pts, f"max_points={opts.max_points} reached at {prob.where(pts[-1].ab)}"
 
 
+def _special_points(prob: "_Problem", pts: list[_Point], stopped: list[str]) -> list[dict]:
+    """The codim-2 points of a cycle-bifurcation curve, each refined between two of its points.
+
+    On a Neimark-Sacker curve: the strong resonances 1:3 and 1:4, where the critical pair's angle
+    passes 2 pi / 3 or pi / 2 (mu^3 = 1, mu^4 = 1), and 1:1 or 1:2 where the curve ends because the
+    pair turned real near angle 0 or pi (a period-doubling curve ending so: 1:2).  On every curve:
+    a second multiplier crossing the unit circle (the count outside it changes, in any block),
+    named by the two crossing multipliers (:data:`_MEETING`: fold-flip, fold-Neimark-Sacker, ...;
+    in the anti-phase block a transverse one).  Each is a dict: ``type``, both parameters,
+    ``between`` (the two point indices), ``block``, ``multiplier`` [re, im] and ``how``."""
+    out = []
+    theta = np.array([abs(np.angle(p.multiplier)) for p in pts])
+    if prob.kind == "neimark_sacker":
+        for name, at in RESONANCES.items():
+            for i in np.flatnonzero((theta[:-1] - at) * (theta[1:] - at) < 0):
+                p, how = _refine(prob, pts, int(i), lambda q, at=at: abs(np.angle(q.multiplier)) - at)
+                out.append(_special(name, prob.names, p, int(i), prob.key, p.multiplier,
+                                    f"the critical pair's angle passes {at:.4f}{how}"))
+    ends = {0: stopped[0]} if len(stopped) == 2 else {}
+    ends[len(pts) - 1] = stopped[-1]
+    for i, why in ends.items():
+        if "no longer there" in why and prob.kind in ("neimark_sacker", "period_doubling"):
+            near = "1:1 resonance" if theta[i] < RESONANT_END else \
+                "1:2 resonance" if theta[i] > math.pi - RESONANT_END else None
+            if near:
+                out.append(_special(near, prob.names, pts[i], i, prob.key, pts[i].multiplier,
+                                    f"the curve ends where its critical multiplier leaves its kind, last seen at "
+                                    f"angle {theta[i]:.3f}"))
+    for i in range(len(pts) - 1):
+        out += _crossings(prob, pts, i)
+    return out
+
+
+def _others(prob: "_Problem", p: _Point) -> dict:
+    """Per block, the multipliers of ``p``'s cycle but the trivial one and the curve's critical one
+    (and its conjugate)."""
+    out, c = {}, p.multiplier
+    for block, mu in _blocks(p.orbit).items():
+        if block != "anti_phase":
+            mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
+        if block == prob.key or (prob.key is None and block == "in_phase"):
+            for m in ({c, c.conjugate()} if abs(c.imag) > 0 else {c}):
+                if mu.size and math.isfinite(abs(m)):
+                    mu = np.delete(mu, int(np.argmin(np.abs(mu - m))))
+        out[block] = mu
+    return out
+
+
+def _crossings(prob: "_Problem", pts: list[_Point], i: int) -> list[dict]:
+    """Second multipliers crossing the unit circle between points i and i + 1."""
+    out = []
+    a, b = _others(prob, pts[i]), _others(prob, pts[i + 1])
+    for block in a.keys() & b.keys():
+        na, nb = (int(np.sum(np.log(np.abs(m)) > OUTSIDE)) for m in (a[block], b[block]))
+        if na == nb:
+            continue
+        mu = a[block] if na > nb else b[block]
+        cross = complex(mu[np.argmin(np.abs(np.log(np.abs(mu)) - OUTSIDE))])  # outside and nearest the circle
+
+        def f(q: _Point, block=block) -> float:
+            m = _others(prob, q).get(block)
+            return math.log(abs(m[np.argmin(np.abs(m - cross))])) if m is not None and m.size else math.nan
+
+        p, how = _refine(prob, pts, i, f)
+        m = _others(prob, p)[block]
+        mu_p = complex(m[np.argmin(np.abs(m - cross))])
+        what = "pair" if abs(cross.imag) > 1e-8 * abs(cross) else "+1" if cross.real > 0 else "-1"
+        side = {"anti_phase": " (anti-phase: transverse)", "in_phase": " (in-phase)"}.get(block, "")
+        out.append(_special(_MEETING[frozenset({_ON_CIRCLE[prob.kind], what})], prob.names, p, i, block, mu_p,
+                            f"a second multiplier{side} crosses the unit circle "
+                            f"{'as a pair' if what == 'pair' else 'at ' + what}{how}"))
+    return out
+
+
+def _refine(prob: "_Problem", pts: list[_Point], i: int, f) -> tuple[_Point, str]:
+    """The point of the curve between pts[i] and pts[i + 1] where ``f`` (of a point) is 0, by the
+    Illinois variant of regula falsi, each trial solved on the curve at the parameter that moves
+    more between the two; with what is known of its place (a failed solve: the nearer end point)."""
+    lo, hi = (pts[i], f(pts[i])), (pts[i + 1], f(pts[i + 1]))
+    if not (math.isfinite(lo[1]) and math.isfinite(hi[1])) or lo[1] * hi[1] > 0:
+        near = lo if abs(lo[1]) <= abs(hi[1]) else hi
+        return near[0], " (to one step of the curve)"
+    fixed = int(np.argmax(np.abs(prob.to_u(hi[0].ab) - prob.to_u(lo[0].ab))))
+    side = 0
+    for _ in range(REFINE_ITER):
+        w = lo[1] / (lo[1] - hi[1])
+        try:
+            ua, ub = prob.to_u(lo[0].ab), prob.to_u(hi[0].ab)
+            p = prob.solve(lo[0], prob.from_u(ua + w * (ub - ua)), fixed)
+        except _Lost:
+            break
+        fp = f(p)
+        if not math.isfinite(fp):
+            break
+        if abs(fp) <= REFINE_TOL:
+            return p, ""
+        if fp * lo[1] > 0:
+            lo, hi = (p, fp), (hi[0], hi[1] / 2 if side == -1 else hi[1])
+            side = -1
+        else:
+            lo, hi = (lo[0], lo[1] / 2 if side == 1 else lo[1]), (p, fp)
+            side = 1
+    near = lo if abs(lo[1]) <= abs(hi[1]) else hi
+    return near[0], f" (refined to |test| = {abs(near[1]):.1e})"
+
+
+def _special(name: str, names, p: _Point, i: int, block, mu: complex, how: str) -> dict:
+    return {"type": name, names[0]: float(p.ab[0]), names[1]: float(p.ab[1]), "between": [int(i), int(i) + 1],
+            "block": block, "multiplier": [float(mu.real), float(mu.imag)], "how": how}
+
+
 def _start(system, params: Parameters, branch_point, names, kind):
     """(record type, block key, orbit, params at the orbit) of ``branch_point = (branch, index)``."""
     if not (isinstance(branch_point, tuple) and len(branch_point) == 2 and isinstance(branch_point[0], CycleBranch)):
@@ -361,10 +492,11 @@ def continue_cycle_bifurcation(system, params, branch_point: tuple[CycleBranch, 
     if opts.both_sides and not why_f.startswith("closed"):
         back, why_b = _walk(prob, first, -1.0)
         pts, stopped = back[::-1] + fwd[1:], [why_b, why_f]
+    special = _special_points(prob, pts, stopped)
     return CycleCurve(typ, key, names, np.array([p.ab for p in pts]), np.array([p.z[-2] for p in pts]),
                       np.array([p.multiplier for p in pts]), np.array([p.test for p in pts]),
                       np.array([1 - p.free for p in pts]),
-                      stopped, time.perf_counter() - t0, [p.orbit for p in pts])
+                      stopped, time.perf_counter() - t0, [p.orbit for p in pts], special)
 
 
 __all__ = ["CycleCurve", "continue_cycle_bifurcation"]

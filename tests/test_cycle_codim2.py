@@ -159,6 +159,47 @@ def test_a_neimark_sacker_curve_stops_where_its_pair_turns_real():
     assert abs(np.angle(c.multiplier[np.argmax(om)])) < 0.2  # the pair near +1
 
 
+def test_strong_resonances_on_neimark_sacker_curves_are_located():
+    """Closed form (see _cycle_times_focus): on the NS curve lam = omega - 1 the critical pair is
+    exp(+-i theta) with theta = 0.35 T = 0.7 pi / omega ("focus"): 1:3 (theta = 2 pi / 3) at omega = 1.05,
+    1:4 (theta = pi / 2) at omega = 1.4.  "resonant": theta = sqrt(1.5 - omega) 2 pi / omega, so mu^3 = 1
+    at omega = (-9 + sqrt 135) / 2 and (theta = 4 pi / 3) (-9 + sqrt 297) / 8, mu^4 = 1 at -8 + sqrt 88 and
+    (theta = 3 pi / 2) (-16 + sqrt 1120) / 18, and the curve ends at the 1:1 resonance omega = 1.5.  Each is
+    refined on the curve (regula falsi on the angle) to 1e-6 of the closed form."""
+    c = _curve("focus", "neimark_sacker")
+    assert sorted(p["type"] for p in c.special) == ["1:3 resonance", "1:4 resonance"], c.special
+    assert sorted(p["omega"] for p in c.special) == pytest.approx([1.05, 1.4], abs=1e-6)
+    for p in c.special:
+        assert abs(p["lam"] - p["omega"] + 1) < 1e-6 and p["type"] in repr(c)
+    r = _curve("resonant", "neimark_sacker")
+    want = {"1:3 resonance": [(-9 + 135**0.5) / 2, (-9 + 297**0.5) / 8],
+            "1:4 resonance": [-8 + 88**0.5, (-16 + 1120**0.5) / 18], "1:1 resonance": [1.5]}
+    for kind, omegas in want.items():
+        found = sorted(p["omega"] for p in r.special if p["type"] == kind)
+        assert found == pytest.approx(sorted(omegas), abs=1e-6 if kind != "1:1 resonance" else 1e-3), (kind, found)
+    assert json.loads(dumps(r.to_dict()))["special"][0]["type"] in want
+
+
+def test_a_second_multiplier_crossing_a_curve_is_a_codim2_point():
+    """The "focus" cycle times q' = (omega - 1.3) q - q^3: q's multiplier exp((omega - 1.3) 2 pi / omega)
+    crosses +1 at omega = 1.3, so the NS curve lam = omega - 1 meets a +1 crossing there (a
+    fold-Neimark-Sacker point, lam = 0.3); no other multiplier crosses."""
+    x, y, z, w, q, lam, om = sp.symbols("x y z w q lam omega")
+    r2, u2, L = x**2 + y**2, z**2 + w**2, lam - om + 1
+    s = build_system([x, y, z, w, q], [x - om * y - x * r2, om * x + y - y * r2, L * z - 0.35 * w - u2 * z,
+                                       0.35 * z + L * w - u2 * w, (om - 1.3) * q - q**3], {lam: -0.3, om: 1.0})
+    P = Parameters.defaults(s)
+    br = continue_orbit(s, P, periodic_orbit(s, P, [1.0, 0, 0, 0, 0], 2 * math.pi, h=1e-2), "lam", stop=0.3, ds=0.05)
+    i = [b["type"] for b in br.bifurcations].index("neimark_sacker")
+    c = continue_cycle_bifurcation(s, P, (br, i), ("lam", "omega"), kind="neimark_sacker",
+                                   options=CurveOptions(bounds={"lam": (-1, 1), "omega": (0.8, 1.8)}, ds=0.05,
+                                                        ds_max=0.2))
+    meets = [p for p in c.special if "resonance" not in p["type"]]
+    assert [p["type"] for p in meets] == ["fold-Neimark-Sacker"], c.special
+    assert meets[0]["omega"] == pytest.approx(1.3, abs=1e-7) and meets[0]["lam"] == pytest.approx(0.3, abs=1e-7)
+    assert meets[0]["multiplier"][1] == 0 and meets[0]["multiplier"][0] > 0
+
+
 def test_a_closed_neimark_sacker_curve_is_closed():
     """The "disc" factor: the NS curve lam^2 + (omega - 1)^2 = 1/4 (closed form) is followed once
     round, from lam = 0.5 at omega = 1, and found closed."""
