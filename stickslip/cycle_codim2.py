@@ -26,6 +26,15 @@ critical one (the first: nearest the unit circle).  The curve ends at the box, b
 (``stopped`` says where and why), or when the critical multiplier is no longer of its kind (a
 complex pair meeting the real axis: a 1:1 or 1:2 resonance, a codim-2 point) or the cycle is gone
 (the end of the branch).
+
+Codim-2 points on the way are located between two points of the curve and refined on it
+(``CycleCurve.special``): the strong resonances 1:3 and 1:4 of a Neimark-Sacker curve (the
+critical pair's angle at 2 pi / 3, pi / 2), 1:1 and 1:2 where a curve ends so, and every point
+where a second multiplier crosses the unit circle (fold-flip, fold-Neimark-Sacker,
+flip-Neimark-Sacker, double Neimark-Sacker, in the block where it crosses).  For more than two
+subsystems the synchronous cycle's transverse multipliers come one set per mode of the chain or
+ring; a transverse curve follows one mode (``CycleCurve.mode``, its pattern across the
+subsystems), so two modes crossing +1 near each other are never confused.
 """
 from __future__ import annotations
 
@@ -43,6 +52,7 @@ from .orbits.branches import _blocks, _Continuer, _crossing
 from .orbits.shooting import symmetric_split
 from .params import Parameters
 from .support import check_integer, html_pre
+from .symmetry import group_order, mode_pattern, symmetry_bases
 
 #: CycleBranch bifurcation type -> which multiplier crosses (as in orbits.branches: 0 at +1, 1 at -1, 2 a pair)
 _CROSSING = {"branch_point": 0, "period_doubling": 1, "neimark_sacker": 2}
@@ -65,6 +75,8 @@ _MEETING = {frozenset({"+1", "-1"}): "fold-flip", frozenset({"+1", "pair"}): "fo
             frozenset({"-1"}): "double flip", frozenset({"+1"}): "double +1 (two folds or branch points)"}
 #: a multiplier counts as outside the unit circle beyond this log-modulus (the curve's own sits at 0)
 OUTSIDE = 1e-7
+#: a transverse multiplier belongs to the followed mode when its pattern overlaps the mode's this much
+MODE_MATCH = 0.9
 #: a codim-2 point is refined on the curve until its test (an angle, a log-modulus) is this small
 REFINE_TOL = 1e-9
 #: regula falsi steps allowed for that
@@ -83,7 +95,9 @@ class CycleCurve:
     function at each point (0 to the root's tolerance); ``fixed`` (N,): which parameter the
     corrector held (0 or 1); ``stopped``: why each end stopped; ``seconds``: wall time;
     ``orbits``: the critical cycle at each point; ``special``: the codim-2 points located between
-    two of its points and refined on the curve (:func:`_special_points`)."""
+    two of its points and refined on the curve (:func:`_special_points`); ``mode``: for more than
+    two subsystems, the transverse mode followed, as its pattern across the subsystems (the
+    critical multiplier is taken among those of that mode only: one mode at a time)."""
 
     kind: str
     subspace: str | None
@@ -97,6 +111,7 @@ class CycleCurve:
     seconds: float
     orbits: list[PeriodicOrbit] = field(default_factory=list, repr=False)
     special: list[dict] = field(default_factory=list)
+    mode: np.ndarray | None = None
 
     @property
     def transverse(self) -> bool:
@@ -105,6 +120,8 @@ class CycleCurve:
     def __repr__(self) -> str:
         a, b = self.names
         block = {"in_phase": "in-phase", "anti_phase": "anti-phase (transverse)"}.get(self.subspace, "whole system")
+        if self.mode is not None:
+            block += ", mode (" + ", ".join(f"{v:.3g}" for v in self.mode) + ")"
         lines = [f"CycleCurve: {self.kind} of cycles in ({a}, {b}), {block}, {len(self.values)} points, "
                  f"{a} {self.values[:, 0].min():.6g} .. {self.values[:, 0].max():.6g}, {b} "
                  f"{self.values[:, 1].min():.6g} .. {self.values[:, 1].max():.6g}, period "
@@ -127,7 +144,8 @@ class CycleCurve:
                 "names": list(self.names), a: self.values[:, 0].tolist(), b: self.values[:, 1].tolist(),
                 "period": self.period.tolist(), "multiplier": [[float(m.real), float(m.imag)] for m in self.multiplier],
                 "test": self.test.tolist(), "fixed": [self.names[int(i)] for i in self.fixed],
-                "special": self.special, "stopped": self.stopped, "seconds": self.seconds}
+                "special": self.special, "mode": None if self.mode is None else self.mode.tolist(),
+                "stopped": self.stopped, "seconds": self.seconds}
 
 
 @dataclass
@@ -155,6 +173,10 @@ class _Problem:
         self.system, self.params, self.names, self.kind, self.key = system, params, names, kind, key
         self.opts, self.groups = opts, groups
         self.m, self.h, self.n = len(orbit.segments), orbit.h, system.n_states
+        self.mode = None  # the transverse mode followed (more than two subsystems): its pattern
+        if key == "anti_phase" and group_order(system.state_names, groups) > 2:
+            mu, pats = self.modes(orbit)
+            self.mode = pats[int(np.argmin(np.abs(mu - self.multiplier(orbit))))]
         self.log = tuple(n in opts.log for n in names)
         self.scale = []
         for i, name in enumerate(names):
@@ -201,10 +223,22 @@ class _Problem:
         if self.kind != "fold":
             if self.key not in _blocks(orbit):
                 return complex("nan")
-            return _crossing(orbit, self.key, _CROSSING[self.kind], near)
+            among = None
+            if self.mode is not None:
+                mu, pats = self.modes(orbit)
+                among = mu[np.abs(pats @ self.mode) >= MODE_MATCH]
+            return _crossing(orbit, self.key, _CROSSING[self.kind], near, among)
         mu = _blocks(orbit)["in_phase" if orbit.synchronous else None]
         mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
         return complex(mu[int(np.argmin(np.abs(mu - 1)))])
+
+    def modes(self, orbit: PeriodicOrbit) -> tuple[np.ndarray, np.ndarray]:
+        """The transverse multipliers of a synchronous cycle and the pattern of each across the
+        subsystems (:func:`~stickslip.symmetry.mode_pattern` of its eigenvector, rows)."""
+        Ba = symmetry_bases(self.system.state_names, self.groups)[1]
+        mu, V = np.linalg.eig(Ba.T @ orbit.monodromy @ Ba)
+        return mu, np.array([mode_pattern(self.system.state_names, self.groups, Ba @ V[:, j])
+                             for j in range(len(mu))])
 
     def solve(self, prev: _Point, ab, fixed: int) -> _Point:
         """The bifurcation at names[fixed] = ab[fixed], from the previous point's cycle with the free
@@ -496,7 +530,7 @@ def continue_cycle_bifurcation(system, params, branch_point: tuple[CycleBranch, 
     return CycleCurve(typ, key, names, np.array([p.ab for p in pts]), np.array([p.z[-2] for p in pts]),
                       np.array([p.multiplier for p in pts]), np.array([p.test for p in pts]),
                       np.array([1 - p.free for p in pts]),
-                      stopped, time.perf_counter() - t0, [p.orbit for p in pts], special)
+                      stopped, time.perf_counter() - t0, [p.orbit for p in pts], special, prob.mode)
 
 
 __all__ = ["CycleCurve", "continue_cycle_bifurcation"]

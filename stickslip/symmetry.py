@@ -79,6 +79,31 @@ def orbit_average(v: np.ndarray, perm: np.ndarray, order: int) -> np.ndarray:
     return out
 
 
+def mode_pattern(names: Sequence[str], groups, v: np.ndarray) -> np.ndarray:
+    """The pattern across the subsystems of a transverse vector ``v`` (n_states,, real or complex):
+    the leading left singular vector of its (subsystem x group) matrix, made real (phase of its
+    largest entry removed), unit length, largest entry positive.  A mode of a chain or ring of
+    identical subsystems, v = phi (x) psi, gives phi: (1, -1) / sqrt 2 for two, (1, 0, -1) / sqrt 2 or
+    (1, -2, 1) / sqrt 6 for a chain of three."""
+    idx = np.array(check_groups(names, groups))  # (n_groups, members)
+    u = np.linalg.svd(np.asarray(v)[idx].T)[0][:, 0]
+    k = int(np.argmax(np.abs(u)))
+    u = (u * np.exp(-1j * np.angle(u[k]))).real
+    return u / np.linalg.norm(u)
+
+
+def synchronise(X: np.ndarray, perm: np.ndarray) -> np.ndarray:
+    """States ``X`` (..., n) projected on the synchronous manifold along the last axis: for a swap
+    (two subsystems) (X + X P) / 2, for the cyclic shift of more the orbit average (:func:`orbit_average`)."""
+    order, cur = 1, perm.copy()
+    while not np.array_equal(cur, np.arange(len(perm))):
+        cur, order = cur[perm], order + 1
+    if order <= 2:
+        return 0.5 * (X + X[..., perm])
+    flat = X.reshape(-1, X.shape[-1])
+    return np.stack([orbit_average(row, perm, order) for row in flat]).reshape(X.shape)
+
+
 def orbit_deviation(v: np.ndarray, perm: np.ndarray, order: int) -> np.ndarray:
     """v minus its orbit average, written ((order-1) v - P v - ... ) / order (for two subsystems
     (v - P v) / 2): the projection on the transverse subspace."""

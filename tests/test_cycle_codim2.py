@@ -93,6 +93,50 @@ def test_transverse_loss_of_coupled_stuart_landau_is_1_plus_ac_plus_K_1_plus_a2(
 
 
 
+def test_transverse_loss_of_a_chain_of_three_stuart_landau_is_each_laplacian_mode():
+    """Three of the oscillators above in a chain (z_1 - z_2 - z_3, each coupled to its neighbours):
+    the transverse perturbations split into the path Laplacian's modes, eigenvalues sigma = 1
+    ((1, 0, -1)) and 3 ((1, -2, 1)); mode sigma obeys the pair's A with 2K replaced by sigma K, det
+    sigma K (2 (1 + a c) + sigma K (1 + a^2)), so its multiplier crosses +1 on 1 + a c + sigma K (1 + a^2) / 2
+    = 0 (the pair: sigma = 2).  Both crossings are located on the branch in a at c = -1.2 and
+    continued in (a, c); the synchronous cycle's monodromy is split in the Helmert bases.  Each curve
+    follows one mode's multiplier (picked by its pattern across the subsystems): followed by value
+    alone, the sigma = 3 curve jumped onto the sigma = 1 curve near a = 1.02, where both sit near +1."""
+    K = 0.1
+    x, y = sp.symbols("x1:4", real=True), sp.symbols("y1:4", real=True)
+    w, c, k, a = sp.symbols("omega c K a", real=True)
+    nb = {0: [1], 1: [0, 2], 2: [1]}
+    rhs = []
+    for j in range(3):
+        z = x[j] + sp.I * y[j]
+        f = sp.expand((1 + sp.I * w) * z - (1 + sp.I * c) * (x[j]**2 + y[j]**2) * z
+                      + k * (1 + sp.I * a) * sum(x[m] + sp.I * y[m] - z for m in nb[j]))
+        rhs.append((sp.re(f), sp.im(f)))
+    groups = [("x1", "x2", "x3"), ("y1", "y2", "y3")]
+    s = build_system([*x, *y], [f[0] for f in rhs] + [f[1] for f in rhs], {w: 1.0, c: -1.2, k: K, a: 0.5},
+                     "chain of three Stuart-Landau oscillators", groups=groups)
+    P = Parameters.defaults(s)
+    o = periodic_orbit(s, P, [1.0, 1.0, 1.0, 0.0, 0.0, 0.0], 2 * math.pi / 2.2, h=1e-2)
+    assert o.synchronous and len(o.anti_phase_multipliers) == 4
+    br = continue_orbit(s, P, o, "a", stop=1.5, ds=0.05)
+    found = [q for q in br.bifurcations if q["transverse"]]
+    assert [q["type"] for q in found] == ["branch_point", "branch_point"], br.bifurcations
+    for q, sigma in zip(found, (1, 3)):  # 1 + a c + sigma K (1 + a^2) / 2 = 0 at c = -1.2
+        assert q["a"] == pytest.approx((1.2 - math.sqrt(1.44 - 4 * (sigma * K / 2) * (1 + sigma * K / 2)))
+                                       / (sigma * K), abs=1e-6)
+    for i, sigma in ((br.bifurcations.index(found[0]), 1), (br.bifurcations.index(found[1]), 3)):
+        cur = continue_cycle_bifurcation(s, P, (br, i), ("a", "c"),
+                                         options=CurveOptions(bounds={"a": (0.5, 2.5), "c": (-3, -0.6)}, ds=0.05,
+                                                              ds_max=0.2))
+        aa, cc = cur.values.T
+        assert cur.transverse and len(aa) >= 6
+        assert np.max(np.abs(1 + aa * cc + sigma * K * (1 + aa**2) / 2)) < 1e-7, sigma
+        assert np.max(np.abs(cur.multiplier - 1)) < 1e-8 and not cur.special
+        want = np.array([1, 0, -1]) / math.sqrt(2) if sigma == 1 else np.array([1, -2, 1]) / math.sqrt(6)
+        assert abs(cur.mode @ want) > 1 - 1e-6, cur.mode  # one Laplacian mode followed
+        assert "mode (" in repr(cur) and json.loads(dumps(cur.to_dict()))["mode"] == pytest.approx(cur.mode.tolist())
+
+
 def _cycle_times_focus(u_part: str):
     """The unit circle r' = r (1 - r^2), theta' = omega (x, y) times u = (z, w) with u = 0 invariant.
     "twist": u' = R(theta/2) diag(L, -1) R(-theta/2) u + (omega/2) J u - |u|^2 u, i.e. v = R(-theta/2) u

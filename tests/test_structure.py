@@ -15,9 +15,10 @@ RANK = {"errors": 0, "paths": 0, "support": 0, "compiler": 1, "manifest": 1, "tr
         "system": 1, "trajectory": 1, "grid": 2, "runs": 2, "stiff": 2, "stiffness": 2, "stepcheck": 2,
         "symmetry": 2, "sweeps": 4, "paper": 4, "cli": 5}
 ANALYSES = 3
-#: what derivation may use of the runtime: the leaves and the System it hands back
-DERIVATION_MAY_IMPORT = {"stickslip.errors", "stickslip.paths", "stickslip.support", "stickslip.system",
-                         "stickslip.trust"}
+#: what derivation may use of the runtime: the leaves, the manifest schema it writes to (and its
+#: defaults, such as the box) and the System it hands back
+DERIVATION_MAY_IMPORT = {"stickslip.errors", "stickslip.paths", "stickslip.support", "stickslip.manifest",
+                         "stickslip.system", "stickslip.trust"}
 #: only these stages may import the SymPy side
 MAY_IMPORT_DERIVATION = ("stickslip.paper", "stickslip.cli")
 

@@ -27,6 +27,7 @@ from ..equilibria import fixed_points
 from ..errors import ConvergenceError, ParameterError
 from ..params import Parameters
 from ..support import html_pre
+from ..symmetry import synchronise
 from .seeds import critical_pair, first_lyapunov_coefficient, hopf_cycle_seed
 from .shooting import PeriodicOrbit, Shooting, floquet, symmetric_split
 
@@ -165,7 +166,7 @@ class _Continuer:
     def _symmetrise(self, z):
         if self.perm is not None:
             Xs = z[:-2].reshape(self.m, self.n)
-            z[:-2] = (0.5 * (Xs + Xs[:, self.perm])).ravel()
+            z[:-2] = synchronise(Xs, self.perm).ravel()
         return z
 
     def _chord(self, z, z0, t, ds, ref, DG0, steps, maxiter):
@@ -303,11 +304,13 @@ def _test_value(key, kind: int, sign: float):
     return value
 
 
-def _crossing(orbit: PeriodicOrbit, key, kind: int, near: complex | None = None) -> complex:
+def _crossing(orbit: PeriodicOrbit, key, kind: int, near: complex | None = None,
+              among: np.ndarray | None = None) -> complex:
     """The multiplier of ``key``'s block of kind 0 (real > 0), 1 (real < 0) or 2 (complex, upper
     half plane when ``near`` is given) nearest the unit circle, or nearest ``near`` (following one
-    multiplier from a previous orbit); NaN when there is none of that kind."""
-    mu = _blocks(orbit)[key]
+    multiplier from a previous orbit); NaN when there is none of that kind.  ``among``: only
+    these candidates of the block (one transverse mode of more than two subsystems)."""
+    mu = _blocks(orbit)[key] if among is None else np.asarray(among)
     if key != "anti_phase":
         mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
     real = np.abs(mu.imag) <= 1e-10 * np.abs(mu)

@@ -29,7 +29,7 @@ from scipy.linalg import lu_factor, lu_solve
 
 from ..errors import ConvergenceError, ParameterError, SimulationError, StateError
 from ..support import SavedResult, check_integer, check_number, html_pre
-from ..symmetry import group_order, is_equivariant, swap_permutation, symmetry_bases
+from ..symmetry import group_order, is_equivariant, swap_permutation, symmetry_bases, synchronise
 
 
 #: Largest shooting tolerance accepted (relative max-norm residual): a looser one returns seeds.
@@ -132,11 +132,13 @@ def _pairs(mu) -> list[list[float]] | None:
 
 
 def symmetric_split(system, p: np.ndarray, x: np.ndarray, groups=None) -> tuple | None:
-    """(perm, B_s, B_a) when the system has groups of two subsystems, is equivariant at p and x is
-    synchronous (x_I = x_II to 1e-9 relative), else None (more subsystems: the orbit solvers
-    symmetrise with the swap, so they run without the split)."""
+    """(perm, B_s, B_a) when the system has groups of subsystems, is equivariant at p (for more
+    than two: the synchronous manifold and its transverse subspace invariant) and x is synchronous
+    (x = P x to 1e-9 relative; P the swap, or the cyclic shift of more), else None.  The solvers
+    keep their iterates synchronous with :func:`~stickslip.symmetry.synchronise` and split the
+    monodromy in the bases (B_s, B_a), in which it is block-diagonal."""
     groups = system.groups if groups is None else groups
-    if not groups or group_order(system.state_names, groups) != 2:
+    if not groups or group_order(system.state_names, groups) < 2:
         return None
     perm = swap_permutation(system.state_names, groups)
     if np.max(np.abs(x - x[perm])) > 1e-9 * (1 + np.max(np.abs(x))) or not is_equivariant(system, p, groups):
@@ -254,7 +256,7 @@ def _line_search(shoot: Shooting, X, T, dz, nr, perm):
     while lam > 1e-3:
         Xn = X + lam * dz[:-1].reshape(X.shape)
         if perm is not None:
-            Xn = 0.5 * (Xn + Xn[:, perm])
+            Xn = synchronise(Xn, perm)
         Tn = T + lam * dz[-1]
         rn = shoot.residual(Xn, Tn)
         if np.all(np.isfinite(rn)) and np.max(np.abs(rn)) < (1 - 1e-4 * lam) * nr:
@@ -375,7 +377,7 @@ def periodic_orbit(system, params, x0, period: float, *, n_segments: int = 1, h:
     perm = None
     if split is not None and np.max(np.abs(X - X[:, split[0]])) <= 1e-9 * _scale(X):
         perm = split[0]
-        X = 0.5 * (X + X[:, perm])
+        X = synchronise(X, perm)
     f_ref = system.rhs(X[0], p)
     if not np.any(f_ref):
         raise StateError("the seed x0 is an equilibrium (f(x0) = 0): no phase condition; seed a "
