@@ -105,7 +105,7 @@ def _regime(args: argparse.Namespace) -> int:
     system, params = model_from_args(args)
     res = regime(system, params, x0=parse_state(system, args.x0), budget=args.budget, members=args.members,
                  perturbation=args.perturbation, t_transient=args.t_transient, window=args.window, h=args.h,
-                 tol=args.tol, seed=args.seed)
+                 tol=args.tol, seed=args.seed, box=args.box)
     if args.json:
         emit_json({"parameters": params.to_dict(), **res.to_dict()})
         return 0
@@ -163,4 +163,6 @@ def register(sub) -> None:
     p.add_argument("--h", type=float, default=1e-3, help="RK4 step, tau")
     p.add_argument("--tol", type=float, default=1e-3, help="exponents inside ±tol at 4 standard errors are zero")
     p.add_argument("--seed", type=int, default=0, help="seed of the perturbations")
+    p.add_argument("--box", type=float, default=None,
+                   help="a state component beyond ±BOX is unbounded (default: the model's stated box, 10 for the paper's)")
     p.set_defaults(func=_regime)

@@ -23,7 +23,7 @@ def _sampler(args: argparse.Namespace, system) -> dict:
 
 
 def _evidence(args: argparse.Namespace) -> dict:
-    return dict(budget=args.budget, window=args.window, h=args.h, tol=args.tol)
+    return dict(budget=args.budget, window=args.window, h=args.h, tol=args.tol, box=args.box)
 
 
 def _attractors(args: argparse.Namespace) -> int:
@@ -95,6 +95,8 @@ def _add_evidence(p: argparse.ArgumentParser) -> None:
     p.add_argument("--window", type=float, default=1000.0, help="first window, tau (each next one doubles)")
     p.add_argument("--h", type=float, default=1e-3, help="RK4 step, tau")
     p.add_argument("--tol", type=float, default=1e-3, help="exponents inside ±tol at 4 standard errors are zero")
+    p.add_argument("--box", type=float, default=None,
+                   help="a state component beyond ±BOX is unbounded (default: the model's stated box, 10 for the paper's)")
 
 
 def register(sub) -> None:

@@ -36,6 +36,8 @@ def _strict(text: str):
     (["equilibria", "--box", "nan"], "--box=nan is invalid"),
     (["equilibria", "--box", "-1"], "--box=-1.0 is invalid"),
     (["equilibria", "--random", "-3"], "--random=-3 is invalid"),
+    (["regime", "--budget", "10", "--box", "0"], "box=0.0 is invalid"),
+    (["attractors", "--n", "2", "--budget", "10", "--box", "nan"], "box=nan is invalid"),
     (["simulate", "--t-end", "1", "--V0", "0.01", "--set", "V_I0=0.02"], "V_I0 is set twice"),
     (["simulate", "--t-end", "1", "--set", "V0=0.01", "--set", "V0=0.02"], "set twice"),
     (["simulate", "--t-end", "1.005", "--record-every", "10"], "does not divide"),
