@@ -246,7 +246,7 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
     return AttractorSet(classes, len(xs), len(extra), sampler, ctx.budget, max(m.t for m in ms), stopped,
                         time.process_time() - t_cpu,
                         {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "h": ctx.h,
-                         "seed": seed, "synchronous_starts": ctx.synchronous, "section": list(ctx.section)},
+                         "box": ctx.box, "seed": seed, "synchronous_starts": ctx.synchronous, "section": list(ctx.section)},
                         [m.t for m in ms[len(extra):]])
 
 
@@ -392,7 +392,8 @@ def sync_basin_stability(system: System, params=None, *, size=1e-3, n: int = 64,
     kw = dict(budget=budget, window=window, h=h, record_every=record_every, section=section, tol=tol, box=box,
               chaos_span=chaos_span, n_exponents=n_exponents)
     ctx, (ref,), _ = _decide(system, params, list(x_ref), [], **kw)
-    meta = {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "seed": seed, "h": ctx.h}
+    meta = {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "seed": seed, "h": ctx.h,
+            "box": ctx.box}
     if not ref.settled or _kind(ref) not in OBJECTS:
         return BasinStability(None, [], ctx.budget, time.process_time() - t_cpu,
                               {**meta, "reason": ref.label.text if ref.label else "no evidence"})

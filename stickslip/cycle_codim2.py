@@ -31,10 +31,11 @@ Codim-2 points on the way are located between two points of the curve and refine
 (``CycleCurve.special``): the strong resonances 1:3 and 1:4 of a Neimark-Sacker curve (the
 critical pair's angle at 2 pi / 3, pi / 2), 1:1 and 1:2 where a curve ends so, and every point
 where a second multiplier crosses the unit circle (fold-flip, fold-Neimark-Sacker,
-flip-Neimark-Sacker, double Neimark-Sacker, in the block where it crosses).  For more than two
-subsystems the synchronous cycle's transverse multipliers come one set per mode of the chain or
-ring; a transverse curve follows one mode (``CycleCurve.mode``, its pattern across the
-subsystems), so two modes crossing +1 near each other are never confused.
+flip-Neimark-Sacker, double Neimark-Sacker, branch point-Neimark-Sacker where a transverse +1
+crosses, in the block where it crosses).  For more than two subsystems the synchronous cycle's
+transverse multipliers come one set per mode of the chain; a transverse curve follows one mode
+(``CycleCurve.mode``, its pattern across the subsystems), so two modes crossing +1 near each other
+are never confused (a repeated multiplier, whose modes have no one pattern, is refused).
 """
 from __future__ import annotations
 
@@ -67,16 +68,19 @@ MAX_BRACKET = 12
 RESONANCES = {"1:3 resonance": 2 * math.pi / 3, "1:4 resonance": math.pi / 2}
 #: where the curve ends because its pair turned real: the angle it had last, within this of 0 or pi
 RESONANT_END = math.pi / 6
-#: the multiplier on the unit circle along each kind of curve
-_ON_CIRCLE = {"fold": "+1", "branch_point": "+1", "period_doubling": "-1", "neimark_sacker": "pair"}
-#: a codim-2 point where a second multiplier crosses: its name by the two crossing multipliers
-_MEETING = {frozenset({"+1", "-1"}): "fold-flip", frozenset({"+1", "pair"}): "fold-Neimark-Sacker",
-            frozenset({"-1", "pair"}): "flip-Neimark-Sacker", frozenset({"pair"}): "double Neimark-Sacker",
-            frozenset({"-1"}): "double flip", frozenset({"+1"}): "double +1 (two folds or branch points)"}
+#: the name of a curve's codim-1 bifurcation in the name of a codim-2 point on it
+_CURVE_NAME = {"fold": "fold", "branch_point": "branch point", "period_doubling": "flip",
+               "neimark_sacker": "Neimark-Sacker"}
+#: the order of the two names in a codim-2 point's ("fold-flip", "branch point-Neimark-Sacker", ...)
+_NAME_ORDER = ("fold", "branch point", "flip", "Neimark-Sacker")
+#: a multiplier is real when its imaginary part is at most this times its modulus (as orbits.branches)
+REAL = 1e-10
 #: a multiplier counts as outside the unit circle beyond this log-modulus (the curve's own sits at 0)
-OUTSIDE = 1e-7
+OUTSIDE = 1e-6
 #: a transverse multiplier belongs to the followed mode when its pattern overlaps the mode's this much
 MODE_MATCH = 0.9
+#: transverse multipliers this close (relative) are one repeated multiplier: its modes are not one pattern
+REPEATED = 1e-6
 #: a codim-2 point is refined on the curve until its test (an angle, a log-modulus) is this small
 REFINE_TOL = 1e-9
 #: regula falsi steps allowed for that
@@ -176,7 +180,12 @@ class _Problem:
         self.mode = None  # the transverse mode followed (more than two subsystems): its pattern
         if key == "anti_phase" and group_order(system.state_names, groups) > 2:
             mu, pats = self.modes(orbit)
-            self.mode = pats[int(np.argmin(np.abs(mu - self.multiplier(orbit))))]
+            j = int(np.argmin(np.abs(mu - self.multiplier(orbit))))
+            if np.sum(np.abs(mu - mu[j]) <= REPEATED * abs(mu[j])) > 1:
+                raise ParameterError(f"the transverse multiplier {mu[j]:.6g} is repeated (degenerate modes, as of a "
+                                     f"ring): its modes have no one pattern to follow; allowed: a chain of "
+                                     f"subsystems, whose transverse modes are distinct")
+            self.mode = pats[j]
         self.log = tuple(n in opts.log for n in names)
         self.scale = []
         for i, name in enumerate(names):
@@ -345,25 +354,26 @@ def _special_points(prob: "_Problem", pts: list[_Point], stopped: list[str]) -> 
 
     On a Neimark-Sacker curve: the strong resonances 1:3 and 1:4, where the critical pair's angle
     passes 2 pi / 3 or pi / 2 (mu^3 = 1, mu^4 = 1), and 1:1 or 1:2 where the curve ends because the
-    pair turned real near angle 0 or pi (a period-doubling curve ending so: 1:2).  On every curve:
-    a second multiplier crossing the unit circle (the count outside it changes, in any block),
-    named by the two crossing multipliers (:data:`_MEETING`: fold-flip, fold-Neimark-Sacker, ...;
-    in the anti-phase block a transverse one).  Each is a dict: ``type``, both parameters,
-    ``between`` (the two point indices), ``block``, ``multiplier`` [re, im] and ``how``."""
+    pair turned real near angle 0 or pi (a period-doubling curve: 1:2 when a second real negative
+    multiplier is near its -1, :func:`_resonant_end`).  On every curve: a second multiplier crossing
+    the unit circle (the count outside it changes, in any block), named by the two crossing
+    multipliers (:func:`_meeting`: fold-flip, fold-Neimark-Sacker, ...; in the anti-phase block a
+    transverse one, a +1 there a branch point).  Each is a dict: ``type``, both parameters, ``between`` (the two point indices), ``block``, ``multiplier`` [re, im] and ``how``."""
     out = []
     theta = np.array([abs(np.angle(p.multiplier)) for p in pts])
     if prob.kind == "neimark_sacker":
         for name, at in RESONANCES.items():
             for i in np.flatnonzero((theta[:-1] - at) * (theta[1:] - at) < 0):
                 p, how = _refine(prob, pts, int(i), lambda q, at=at: abs(np.angle(q.multiplier)) - at)
-                out.append(_special(name, prob.names, p, int(i), prob.key, p.multiplier,
-                                    f"the critical pair's angle passes {at:.4f}{how}"))
-    ends = {0: stopped[0]} if len(stopped) == 2 else {}
-    ends[len(pts) - 1] = stopped[-1]
+                if prob.inside(p.ab):
+                    out.append(_special(name, prob.names, p, int(i), prob.key, p.multiplier,
+                                        f"the critical pair's angle passes {at:.4f}{how}"))
+    ends: dict[int, str] = {}
+    for i, why in ([(0, stopped[0])] if len(stopped) == 2 else []) + [(len(pts) - 1, stopped[-1])]:
+        ends[i] = ends.get(i, "") + why  # a one-point curve: both ends at 0
     for i, why in ends.items():
         if "no longer there" in why and prob.kind in ("neimark_sacker", "period_doubling"):
-            near = "1:1 resonance" if theta[i] < RESONANT_END else \
-                "1:2 resonance" if theta[i] > math.pi - RESONANT_END else None
+            near = _resonant_end(prob, pts[i], theta[i])
             if near:
                 out.append(_special(near, prob.names, pts[i], i, prob.key, pts[i].multiplier,
                                     f"the curve ends where its critical multiplier leaves its kind, last seen at "
@@ -371,6 +381,18 @@ def _special_points(prob: "_Problem", pts: list[_Point], stopped: list[str]) -> 
     for i in range(len(pts) - 1):
         out += _crossings(prob, pts, i)
     return out
+
+
+def _resonant_end(prob: "_Problem", p: _Point, theta: float) -> str | None:
+    """The strong resonance where a curve ends as its multiplier leaves its kind: a Neimark-Sacker
+    pair that turned real near angle 0 (1:1) or pi (1:2); a multiplier -1 of a flip curve that met
+    a second real negative one there (1:2, when that one is within RESONANT_END of it); else None."""
+    if prob.kind == "neimark_sacker":
+        return "1:1 resonance" if theta < RESONANT_END else "1:2 resonance" if theta > math.pi - RESONANT_END else None
+    others = _others(prob, p)
+    mu = others.get(prob.key or "in_phase", others.get(None, np.empty(0)))
+    second = mu[(np.abs(mu.imag) <= REAL * np.abs(mu)) & (mu.real < 0)]
+    return "1:2 resonance" if second.size and np.min(np.abs(second - p.multiplier)) < RESONANT_END else None
 
 
 def _others(prob: "_Problem", p: _Point) -> dict:
@@ -381,37 +403,56 @@ def _others(prob: "_Problem", p: _Point) -> dict:
         if block != "anti_phase":
             mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
         if block == prob.key or (prob.key is None and block == "in_phase"):
-            for m in ({c, c.conjugate()} if abs(c.imag) > 0 else {c}):
+            for m in ([c, c.conjugate()] if abs(c.imag) > REAL * abs(c) else [c]):
                 if mu.size and math.isfinite(abs(m)):
                     mu = np.delete(mu, int(np.argmin(np.abs(mu - m))))
         out[block] = mu
     return out
 
 
+def _log_modulus(mu: np.ndarray) -> np.ndarray:
+    """log |mu| (a multiplier 0 of a non-smooth or degenerate cycle: -inf, without a warning)."""
+    with np.errstate(divide="ignore"):
+        return np.log(np.abs(mu))
+
+
 def _crossings(prob: "_Problem", pts: list[_Point], i: int) -> list[dict]:
-    """Second multipliers crossing the unit circle between points i and i + 1."""
+    """Second multipliers crossing the unit circle between points i and i + 1 (inside the box)."""
     out = []
     a, b = _others(prob, pts[i]), _others(prob, pts[i + 1])
-    for block in a.keys() & b.keys():
-        na, nb = (int(np.sum(np.log(np.abs(m)) > OUTSIDE)) for m in (a[block], b[block]))
-        if na == nb:
+    for block in [blk for blk in a if blk in b]:
+        la, lb = _log_modulus(a[block]), _log_modulus(b[block])
+        if int(np.sum(la > OUTSIDE)) == int(np.sum(lb > OUTSIDE)):
             continue
-        mu = a[block] if na > nb else b[block]
-        cross = complex(mu[np.argmin(np.abs(np.log(np.abs(mu)) - OUTSIDE))])  # outside and nearest the circle
+        mu, lm = (a[block], la) if np.sum(la > OUTSIDE) > np.sum(lb > OUTSIDE) else (b[block], lb)
+        cross = complex(mu[lm > OUTSIDE][np.argmin(lm[lm > OUTSIDE])])  # outside and nearest the circle
 
         def f(q: _Point, block=block) -> float:
             m = _others(prob, q).get(block)
-            return math.log(abs(m[np.argmin(np.abs(m - cross))])) if m is not None and m.size else math.nan
+            return float(_log_modulus(m[np.argmin(np.abs(m - cross))])) if m is not None and m.size else math.nan
 
         p, how = _refine(prob, pts, i, f)
+        if not prob.inside(p.ab):
+            continue
         m = _others(prob, p)[block]
         mu_p = complex(m[np.argmin(np.abs(m - cross))])
-        what = "pair" if abs(cross.imag) > 1e-8 * abs(cross) else "+1" if cross.real > 0 else "-1"
+        what = "pair" if abs(cross.imag) > REAL * abs(cross) else "+1" if cross.real > 0 else "-1"
         side = {"anti_phase": " (anti-phase: transverse)", "in_phase": " (in-phase)"}.get(block, "")
-        out.append(_special(_MEETING[frozenset({_ON_CIRCLE[prob.kind], what})], prob.names, p, i, block, mu_p,
+        out.append(_special(_meeting(prob.kind, what, block), prob.names, p, i, block, mu_p,
                             f"a second multiplier{side} crosses the unit circle "
                             f"{'as a pair' if what == 'pair' else 'at ' + what}{how}"))
     return out
+
+
+def _meeting(kind: str, what: str, block) -> str:
+    """The name of a codim-2 point where a curve of ``kind`` meets a multiplier ``what`` ("+1", "-1",
+    "pair") of ``block`` on the unit circle: fold-flip, fold-Neimark-Sacker, branch point-Neimark-Sacker
+    (a transverse +1), double Neimark-Sacker, ..."""
+    second = {"+1": "branch point" if block == "anti_phase" else "fold", "-1": "flip", "pair": "Neimark-Sacker"}[what]
+    first = _CURVE_NAME[kind]
+    if first == second:
+        return f"double {first}"
+    return "-".join(sorted((first, second), key=_NAME_ORDER.index))
 
 
 def _refine(prob: "_Problem", pts: list[_Point], i: int, f) -> tuple[_Point, str]:
@@ -512,7 +553,10 @@ def continue_cycle_bifurcation(system, params, branch_point: tuple[CycleBranch, 
     names = _check_names(params, names)
     opts = (options or CurveOptions()).checked(names)
     typ, key, orbit, at = _start(system, params, branch_point, names, kind)
-    groups = system.groups if groups is None else (groups or None)
+    given, groups = groups, system.groups if groups is None else (groups or None)
+    if key == "anti_phase" and not groups:
+        raise ParameterError(f"bifurcation {branch_point[1]} is transverse (anti-phase block) but groups={given!r} "
+                             f"leaves no synchronisation groups; allowed: groups=None (the system's) or a list")
     prob = _Problem(system, at, names, typ, key, orbit, opts, groups)
     ab = np.array([parameter_mask(at, n)[1] for n in names])
     free = names.index(branch_point[0].param)

@@ -458,7 +458,7 @@ def _judge(ctx: Evidence, m: Member, traj) -> bool:
     worst = float(np.max(np.abs(x[np.isfinite(x)]))) if np.any(np.isfinite(x)) else np.inf
     m.peaks.append(worst)
     if not np.all(np.isfinite(x)) or worst > ctx.box:
-        grew = " -> ".join(f"{v:.3g}" for v in m.peaks[-5:])
+        grew = " -> ".join(f"{v:.4g}" for v in m.peaks[-5:])
         _settle(m, Label("unbounded", f"unbounded (the state left the box max abs(x_i) <= {ctx.box:g} by tau = {end:.6g})",
                          "none", f"max abs(x_i) = {worst:.3g} over tau in [{traj.t[0]:.6g}, {end:.6g}]; per window "
                          f"{grew}"), end)
@@ -845,7 +845,8 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
     ctx, ms, stopped, refined = _decide_refining(system, params, starts, h0,
                                                  check_integer("max_refine", max_refine, low=1), **options)
     res = _result(ctx, ms, ctx.budget, stopped, time.process_time() - t_cpu,
-                  {"x0": starts[0], "perturbation": perturbation, "seed": seed, "h": ctx.h, "t_transient": t_transient,
+                  {"x0": starts[0], "perturbation": perturbation, "seed": seed, "h": ctx.h, "box": ctx.box,
+                   "t_transient": t_transient,
                    "parameters": dict(zip(system.parameter_names, map(float, ctx.p))),
                    "step": {"h0": h0, "h": ctx.h, "refined": refined} if refined else None})
     if refined:

@@ -82,9 +82,9 @@ def orbit_average(v: np.ndarray, perm: np.ndarray, order: int) -> np.ndarray:
 def mode_pattern(names: Sequence[str], groups, v: np.ndarray) -> np.ndarray:
     """The pattern across the subsystems of a transverse vector ``v`` (n_states,, real or complex):
     the leading left singular vector of its (subsystem x group) matrix, made real (phase of its
-    largest entry removed), unit length, largest entry positive.  A mode of a chain or ring of
-    identical subsystems, v = phi (x) psi, gives phi: (1, -1) / sqrt 2 for two, (1, 0, -1) / sqrt 2 or
-    (1, -2, 1) / sqrt 6 for a chain of three."""
+    largest entry removed), unit length, largest entry positive.  A mode of a chain of identical
+    subsystems, v = phi (x) psi, gives phi: (1, -1) / sqrt 2 for two, (1, 0, -1) / sqrt 2 or
+    (-1, 2, -1) / sqrt 6 for a chain of three."""
     idx = np.array(check_groups(names, groups))  # (n_groups, members)
     u = np.linalg.svd(np.asarray(v)[idx].T)[0][:, 0]
     k = int(np.argmax(np.abs(u)))

@@ -93,6 +93,25 @@ def test_transverse_loss_of_coupled_stuart_landau_is_1_plus_ac_plus_K_1_plus_a2(
 
 
 
+def _three_stuart_landau(nb: dict, K: float):
+    """Three of the oscillators of _stuart_landau_pair, z_j coupled to its neighbours ``nb[j]``; the
+    system, its defaults, the synchronous cycle and its branch in a (to 1.5) at c = -1.2."""
+    x, y = sp.symbols("x1:4", real=True), sp.symbols("y1:4", real=True)
+    w, c, k, a = sp.symbols("omega c K a", real=True)
+    rhs = []
+    for j in range(3):
+        z = x[j] + sp.I * y[j]
+        f = sp.expand((1 + sp.I * w) * z - (1 + sp.I * c) * (x[j]**2 + y[j]**2) * z
+                      + k * (1 + sp.I * a) * sum(x[m] + sp.I * y[m] - z for m in nb[j]))
+        rhs.append((sp.re(f), sp.im(f)))
+    groups = [("x1", "x2", "x3"), ("y1", "y2", "y3")]
+    s = build_system([*x, *y], [f[0] for f in rhs] + [f[1] for f in rhs], {w: 1.0, c: -1.2, k: K, a: 0.5},
+                     "three Stuart-Landau oscillators", groups=groups)
+    P = Parameters.defaults(s)
+    o = periodic_orbit(s, P, [1.0, 1.0, 1.0, 0.0, 0.0, 0.0], 2 * math.pi / 2.2, h=1e-2)
+    return s, P, o, continue_orbit(s, P, o, "a", stop=1.5, ds=0.05)
+
+
 def test_transverse_loss_of_a_chain_of_three_stuart_landau_is_each_laplacian_mode():
     """Three of the oscillators above in a chain (z_1 - z_2 - z_3, each coupled to its neighbours):
     the transverse perturbations split into the path Laplacian's modes, eigenvalues sigma = 1
@@ -103,22 +122,8 @@ def test_transverse_loss_of_a_chain_of_three_stuart_landau_is_each_laplacian_mod
     follows one mode's multiplier (picked by its pattern across the subsystems): followed by value
     alone, the sigma = 3 curve jumped onto the sigma = 1 curve near a = 1.02, where both sit near +1."""
     K = 0.1
-    x, y = sp.symbols("x1:4", real=True), sp.symbols("y1:4", real=True)
-    w, c, k, a = sp.symbols("omega c K a", real=True)
-    nb = {0: [1], 1: [0, 2], 2: [1]}
-    rhs = []
-    for j in range(3):
-        z = x[j] + sp.I * y[j]
-        f = sp.expand((1 + sp.I * w) * z - (1 + sp.I * c) * (x[j]**2 + y[j]**2) * z
-                      + k * (1 + sp.I * a) * sum(x[m] + sp.I * y[m] - z for m in nb[j]))
-        rhs.append((sp.re(f), sp.im(f)))
-    groups = [("x1", "x2", "x3"), ("y1", "y2", "y3")]
-    s = build_system([*x, *y], [f[0] for f in rhs] + [f[1] for f in rhs], {w: 1.0, c: -1.2, k: K, a: 0.5},
-                     "chain of three Stuart-Landau oscillators", groups=groups)
-    P = Parameters.defaults(s)
-    o = periodic_orbit(s, P, [1.0, 1.0, 1.0, 0.0, 0.0, 0.0], 2 * math.pi / 2.2, h=1e-2)
+    s, P, o, br = _three_stuart_landau({0: [1], 1: [0, 2], 2: [1]}, K)
     assert o.synchronous and len(o.anti_phase_multipliers) == 4
-    br = continue_orbit(s, P, o, "a", stop=1.5, ds=0.05)
     found = [q for q in br.bifurcations if q["transverse"]]
     assert [q["type"] for q in found] == ["branch_point", "branch_point"], br.bifurcations
     for q, sigma in zip(found, (1, 3)):  # 1 + a c + sigma K (1 + a^2) / 2 = 0 at c = -1.2
@@ -135,6 +140,19 @@ def test_transverse_loss_of_a_chain_of_three_stuart_landau_is_each_laplacian_mod
         want = np.array([1, 0, -1]) / math.sqrt(2) if sigma == 1 else np.array([1, -2, 1]) / math.sqrt(6)
         assert abs(cur.mode @ want) > 1 - 1e-6, cur.mode  # one Laplacian mode followed
         assert "mode (" in repr(cur) and json.loads(dumps(cur.to_dict()))["mode"] == pytest.approx(cur.mode.tolist())
+
+
+def test_a_repeated_transverse_multiplier_is_refused():
+    """Three oscillators in a ring (each coupled to both others): the Laplacian's eigenvalue 3 is
+    double, so the transverse multipliers come in equal pairs whose eigenvectors have no one
+    pattern; following one mode is refused by name (and groups=False for a transverse point too)."""
+    s, P, o, br = _three_stuart_landau({0: [1, 2], 1: [0, 2], 2: [0, 1]}, 0.1)
+    i = next(j for j, q in enumerate(br.bifurcations) if q["transverse"])
+    opts = CurveOptions(bounds={"a": (0.5, 2.5), "c": (-3, -0.6)})
+    with pytest.raises(ParameterError, match="is repeated .*allowed: a chain"):
+        continue_cycle_bifurcation(s, P, (br, i), ("a", "c"), options=opts)
+    with pytest.raises(ParameterError, match="groups=False"):
+        continue_cycle_bifurcation(s, P, (br, i), ("a", "c"), options=opts, groups=False)
 
 
 def _cycle_times_focus(u_part: str):
@@ -209,7 +227,8 @@ def test_strong_resonances_on_neimark_sacker_curves_are_located():
     1:4 (theta = pi / 2) at omega = 1.4.  "resonant": theta = sqrt(1.5 - omega) 2 pi / omega, so mu^3 = 1
     at omega = (-9 + sqrt 135) / 2 and (theta = 4 pi / 3) (-9 + sqrt 297) / 8, mu^4 = 1 at -8 + sqrt 88 and
     (theta = 3 pi / 2) (-16 + sqrt 1120) / 18, and the curve ends at the 1:1 resonance omega = 1.5.  Each is
-    refined on the curve (regula falsi on the angle) to 1e-6 of the closed form."""
+    refined on the curve (regula falsi on the angle) to 1e-6 of the closed form; the 1:1 end is where
+    the curve stops (not refined: the last point before the pair turns real), within 1e-3."""
     c = _curve("focus", "neimark_sacker")
     assert sorted(p["type"] for p in c.special) == ["1:3 resonance", "1:4 resonance"], c.special
     assert sorted(p["omega"] for p in c.special) == pytest.approx([1.05, 1.4], abs=1e-6)
@@ -224,16 +243,22 @@ def test_strong_resonances_on_neimark_sacker_curves_are_located():
     assert json.loads(dumps(r.to_dict()))["special"][0]["type"] in want
 
 
-def test_a_second_multiplier_crossing_a_curve_is_a_codim2_point():
+@pytest.mark.parametrize("weak", [False, True])
+def test_a_second_multiplier_crossing_a_curve_is_a_codim2_point(weak):
     """The "focus" cycle times q' = (omega - 1.3) q - q^3: q's multiplier exp((omega - 1.3) 2 pi / omega)
     crosses +1 at omega = 1.3, so the NS curve lam = omega - 1 meets a +1 crossing there (a
-    fold-Neimark-Sacker point, lam = 0.3); no other multiplier crosses."""
-    x, y, z, w, q, lam, om = sp.symbols("x y z w q lam omega")
+    fold-Neimark-Sacker point, lam = 0.3); no other multiplier crosses.  ``weak`` adds a decoupled
+    pair p' = (-0.01 +- 0.5 i) p, multipliers inside the circle but nearer it than q's outside one:
+    the crossing one is still q's (the nearest of those outside, not of all)."""
+    x, y, z, w, q, p1, p2, lam, om = sp.symbols("x y z w q p1 p2 lam omega")
     r2, u2, L = x**2 + y**2, z**2 + w**2, lam - om + 1
-    s = build_system([x, y, z, w, q], [x - om * y - x * r2, om * x + y - y * r2, L * z - 0.35 * w - u2 * z,
-                                       0.35 * z + L * w - u2 * w, (om - 1.3) * q - q**3], {lam: -0.3, om: 1.0})
+    states = [x, y, z, w, q] + ([p1, p2] if weak else [])
+    rhs = [x - om * y - x * r2, om * x + y - y * r2, L * z - 0.35 * w - u2 * z, 0.35 * z + L * w - u2 * w,
+           (om - 1.3) * q - q**3] + ([-0.01 * p1 - 0.5 * p2, 0.5 * p1 - 0.01 * p2] if weak else [])
+    s = build_system(states, rhs, {lam: -0.3, om: 1.0})
     P = Parameters.defaults(s)
-    br = continue_orbit(s, P, periodic_orbit(s, P, [1.0, 0, 0, 0, 0], 2 * math.pi, h=1e-2), "lam", stop=0.3, ds=0.05)
+    start = [1.0] + [0.0] * (len(states) - 1)
+    br = continue_orbit(s, P, periodic_orbit(s, P, start, 2 * math.pi, h=1e-2), "lam", stop=0.3, ds=0.05)
     i = [b["type"] for b in br.bifurcations].index("neimark_sacker")
     c = continue_cycle_bifurcation(s, P, (br, i), ("lam", "omega"), kind="neimark_sacker",
                                    options=CurveOptions(bounds={"lam": (-1, 1), "omega": (0.8, 1.8)}, ds=0.05,

@@ -88,7 +88,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor: cf.Executor | None = N
     the batched kernel, ``system.lanes`` members, or fewer to give every worker work).
     """
     folder = Path(out)
-    validate(spec)
+    spec = validate(spec)
     check_run_options(workers, scheduler, batch, limit)
     with folder_lock(folder):
         prepare_folder(folder, spec)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -43,6 +43,9 @@ class SweepSpec:
     can decide (in-manifold ones, plus the largest transverse one, for a synchronous run), zero
     when inside ``±tol`` (1/tau) at 4 standard errors.
     The default budget, 20,000 tau, is a fifth of the direct call's (10^5): a sweep has many points.
+    ``model_hash`` (sha256 of the model's ``manifest.json``) is set by :func:`validate` when the
+    sweep runs, so a model re-derived at the same ``model`` folder is another sweep, never resumed
+    with the old model's points.
     """
 
     param: str = "V0"
@@ -70,6 +73,7 @@ class SweepSpec:
     perturb: dict = field(default_factory=dict)
     model: str | None = None
     max_points: int = 2000
+    model_hash: str | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -172,10 +176,15 @@ def initial_state(system: System, spec: SweepSpec) -> np.ndarray:
     return system.check_state(x, "x0")
 
 
-def validate(spec: SweepSpec) -> None:
+def validate(spec: SweepSpec) -> SweepSpec:
     """Fail before any work (and before any folder is written) on a spec no point could run:
-    unknown parameter or state names, non-finite values, no recording."""
+    unknown parameter or state names, non-finite values, no recording, a ``model_hash`` that is not
+    the model's; returns the spec with the model's hash."""
     system = System.load(spec.model)
+    if spec.model_hash not in (None, system.manifest_hash):
+        raise ParameterError(f"model_hash={spec.model_hash!r} is not the hash of the model in {system.folder} "
+                             f"({system.manifest_hash!r}): it was re-derived since; allowed: that model's hash "
+                             f"(run the sweep into a new folder)")
     for p in (spec.point_list()[0], spec.point_list()[-1]):
         system.check_parameters(make_params(system, spec, p["values"]))
     initial_state(system, spec)
@@ -185,5 +194,6 @@ def validate(spec: SweepSpec) -> None:
     if spec.n_exponents > system.n_states:
         raise ParameterError(f"n_exponents={spec.n_exponents!r} is invalid for {system.n_states} states; allowed: "
                              f"2 to {system.n_states}")
+    return replace(spec, model_hash=system.manifest_hash)
 
 

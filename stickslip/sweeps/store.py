@@ -13,7 +13,7 @@ import warnings
 import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -107,7 +107,11 @@ def prepare_folder(folder: Path, spec: SweepSpec) -> None:
     """Create ``folder`` for ``spec``, or check that it holds the same sweep (to resume it)."""
     path = folder / "sweep.json"
     if path.exists():
-        if read_spec(folder).key() != spec.key():
+        held = read_spec(folder)
+        if held.model_hash != spec.model_hash and held.key() == replace(spec, model_hash=held.model_hash).key():
+            raise ParameterError(f"{folder} holds this sweep of another model (manifest hash {held.model_hash!r}, "
+                                 f"now {spec.model_hash!r}: re-derived since); run it into another output folder")
+        if held.key() != spec.key():
             raise ParameterError(f"{folder} holds another sweep (key {read_spec(folder).key()} != {spec.key()}); "
                                  "use the same arguments to resume it, or another output folder")
         return

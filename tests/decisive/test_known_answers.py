@@ -10,7 +10,7 @@ import pytest
 import sympy as sp
 
 from derivation.codegen import build_system
-from stickslip.motion import regime
+from stickslip.motion import decide_starts, regime
 
 
 @pytest.fixture(scope="module")
@@ -91,11 +91,13 @@ def test_a_models_stated_box_decides_where_growth_is_unbounded():
                  members=4)
     assert res.regime == "unbounded" and "max abs(x_i) <= 20 by" in res.label.text, res
     peaks = [float(v) for v in res.label.basis.split("per window ")[1].split(";")[0].split(" -> ")]
-    assert peaks == sorted(peaks) and peaks[-1] > 20 > peaks[-2], peaks  # grew window by window, past the box
+    assert peaks == sorted(peaks) and peaks[-1] > 20 >= peaks[-2], peaks  # grew window by window, past the box
+    assert res.meta["box"] == 20.0
     for m in res.members:
         assert 300 * 0.9 < m["settled_at"] <= 300 * 2 + 100
     wide = regime(sysm, {"a": 0.01}, x0=[1.0, 0.0], budget=5000.0, window=100.0, h=0.01,
                   section=("y", 0.0, +1, "x"), members=4, box=1e3)
+    assert wide.regime == "unbounded" and "max abs(x_i) <= 1000 by" in wide.label.text and wide.meta["box"] == 1e3
     assert all(691 * 0.9 < m["settled_at"] for m in wide.members)
 
 
@@ -106,6 +108,8 @@ def test_the_paper_models_box_is_stated_in_its_manifest(system):
     from stickslip.errors import ModelError
 
     assert system.box == PAPER_BOX == system.manifest["box"] == 10.0
+    ctx = decide_starts(system, {"V0": 0.02}, [np.zeros(system.n_states)], budget=1.0, window=1.0)[0]
+    assert ctx.box == 10.0  # the labeller's default is the model's box
     x, a = sp.symbols("x a")
     for bad in (0.0, -1.0, float("nan"), "10"):
         with pytest.raises(ModelError, match=f"box={bad!r} is invalid"):

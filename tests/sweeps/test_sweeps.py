@@ -287,3 +287,30 @@ def test_a_maxima_sweep_of_a_model_without_d_velocities_is_decided(lorenz):
                      model=str(lorenz.folder))
     (point,) = compute_batch(spec.to_dict(), spec.point_list())
     assert point["error"] is None and point["regime"] == "fixed point", point["error"] or point["label"]
+
+
+def test_a_sweep_of_a_re_derived_model_is_not_resumed_with_the_old_points(lorenz, tmp_path):
+    """The spec carries the model's manifest hash: the same arguments on a model folder re-derived
+    in place (another description, so another manifest) are refused by name, not resumed."""
+    import shutil
+
+    import sympy as sp
+
+    from derivation.codegen import build_system
+
+    model = tmp_path / "model"
+    shutil.copytree(lorenz.folder, model)
+    spec = SweepSpec(param="r", values=(0.5,), x0=(1.0, 1.0, 1.0), t_transient=5.0, t_end=10.0, h=0.005,
+                     state="x", method="maxima", budget=200.0, window=50.0, members=2, tol=0.01, model=str(model))
+    with cf.ThreadPoolExecutor(max_workers=1) as ex:
+        done = run_sweep(spec, tmp_path / "out", executor=ex, quiet=True)
+    assert done.complete and done.spec.model_hash and spec.model_hash is None
+    x, y, z, s, r, b = sp.symbols("x y z sigma r b")
+    other = build_system([x, y, z], [s * (y - x), x * (r - z) - y, x * y - b * z], {s: 10.0, r: 28.0, b: 8 / 3},
+                         "Lorenz, re-derived")
+    shutil.rmtree(model)
+    shutil.copytree(other.folder, model)
+    with pytest.raises(ParameterError, match="another model .*re-derived since"):
+        run_sweep(spec, tmp_path / "out", executor=cf.ThreadPoolExecutor(max_workers=1), quiet=True)
+    with pytest.raises(ParameterError, match="model_hash="):
+        run_sweep(done.spec, tmp_path / "out2", executor=cf.ThreadPoolExecutor(max_workers=1), quiet=True)
