@@ -74,8 +74,10 @@ class OdeSpec:
 
 
 def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
-               defaults: dict[str, float] | None = None) -> OdeSpec:
-    """First-order form of eq. (34) with the regularised laws of eqs. (35)-(38)."""
+               defaults: dict[str, float] | None = None, box: float = PAPER_BOX) -> OdeSpec:
+    """First-order form of eq. (34) with the regularised laws of eqs. (35)-(38); ``box``: the
+    model's scale (see :func:`build`)."""
+    box = check_number("box", box, low=0, low_open=True, error=ModelError)
     laws = laws or stribeck_tanh()
     acc = []
     for a in system.accelerations:
@@ -99,7 +101,7 @@ def paper_spec(system: DimensionlessSystem, laws: Laws | None = None,
     return OdeSpec(system.states, rhs, params,
                    {p.name: float(vals[p.name]) for p in params}, len(system.positions),
                    f"{len(labels)} coupled 4-DOF stick-slip systems (paper eq. 34, laws eqs. 35-38)",
-                   synchronous_groups(system, rhs), tuple(p.name for p in laws.positive), PAPER_BOX)
+                   synchronous_groups(system, rhs), tuple(p.name for p in laws.positive), box)
 
 
 def synchronous_groups(system: DimensionlessSystem, rhs: list[sp.Expr]) -> list[list[str]] | None:
@@ -353,8 +355,8 @@ def _inputs_hash(build: dict) -> str:
 
 def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | None = None,
           extra_parameters: tuple = (), defaults: Mapping[str, float] | None = None,
-          names: Mapping[str, str] | None = None,
-          groups: Mapping[str, object] | None = None) -> tuple[DimensionlessSystem, OdeSpec]:
+          names: Mapping[str, str] | None = None, groups: Mapping[str, object] | None = None,
+          box: float | None = None) -> tuple[DimensionlessSystem, OdeSpec]:
     """Build the model (``build_model``), derive it (eqs. 1, 34) and make its OdeSpec.
 
     Parameters
@@ -380,6 +382,10 @@ def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | N
         Declared dimensionless groups in physical parameters, ``{"kappa": "k_c/k_s"}``: found
         groups that are rational multiples of one (alone or times a named group such as k_I) are
         written with it (:func:`derivation.nondim.declare_groups`); give its value in ``defaults``.
+    box : float, optional
+        The model's scale (dimensionless): a state component beyond +-box is "unbounded" (default
+        :data:`PAPER_BOX`, 10, measured on the paper's parameters; state another for other laws,
+        forces or parameters whose bounded motions reach farther).
 
     Returns
     -------
@@ -400,7 +406,8 @@ def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | N
     reserved = tuple(q.name for q in (laws or stribeck_tanh()).parameters)
     system = rename_coefficients(declare_groups(system, groups or {}, reserved), names or {})
     declared = {(names or {}).get(g, g) for g in (groups or {})}
-    return system, paper_spec(system, laws, defaults=_coefficient_defaults(system, defaults, declared))
+    return system, paper_spec(system, laws, defaults=_coefficient_defaults(system, defaults, declared),
+                              box=PAPER_BOX if box is None else box)
 
 
 def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, float] | None,
@@ -437,8 +444,8 @@ def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, fl
 
 def _build_record(n: int, laws: Laws | None, extra_forces: ExtraForces | None, extra_parameters: tuple,
                   defaults: Mapping | None, names: Mapping | None, system: DimensionlessSystem,
-                  groups: Mapping | None = None) -> dict:
-    """``manifest["build"]``: the options as data (``groups`` only when declared); ``rebuildable``
+                  groups: Mapping | None = None, box: float | None = None) -> dict:
+    """``manifest["build"]``: the options as data (``groups`` and ``box`` only when given); ``rebuildable``
     when the command line can rebuild them (no Python-defined laws, forces or groups)."""
     v, c = sp.Symbol("v", real=True), sp.Symbol("n", real=True)
     law = None if laws is None else {"friction": str(laws.friction(v)), "contact": str(laws.contact(c)),
@@ -451,12 +458,15 @@ def _build_record(n: int, laws: Laws | None, extra_forces: ExtraForces | None, e
               "rebuildable": laws is None and extra_forces is None and not extra_parameters and not groups}
     if groups:
         record["groups"] = {k: str(v) for k, v in groups.items()}
+    if box is not None:
+        record["box"] = float(box)
     return record
 
 
 def derive(out: str | Path, n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | None = None,
            extra_parameters: tuple = (), defaults: Mapping[str, float] | None = None,
-           names: Mapping[str, str] | None = None, groups: Mapping[str, object] | None = None) -> Path:
+           names: Mapping[str, str] | None = None, groups: Mapping[str, object] | None = None,
+           box: float | None = None) -> Path:
     """Derive the model (see :func:`build`, same options) and write it to the folder ``out``.
 
     ``derive(out)`` is the packaged paper model.  ``out`` may be new, empty or a generated
@@ -465,11 +475,11 @@ def derive(out: str | Path, n: int = 2, *, laws: Laws | None = None, extra_force
     """
     check_target(Path(out))  # fail before the derivation's work
     system, spec = build(n, laws=laws, extra_forces=extra_forces, extra_parameters=extra_parameters,
-                         defaults=defaults, names=names, groups=groups)
+                         defaults=defaults, names=names, groups=groups, box=box)
     definitions = {c.name: str(c.definition) for c in system.coefficients.values()}
     definitions.update({c.name: str(c.definition) for c in system.belt_speeds.values()})
     fun, phys, targets = physical_function(system, spec)
-    record = _build_record(n, laws, extra_forces, tuple(extra_parameters), defaults, names, system, groups)
+    record = _build_record(n, laws, extra_forces, tuple(extra_parameters), defaults, names, system, groups, box)
     dry, dry_info = nonsmooth_functions(system, laws or stribeck_tanh(), spec.parameters, CASADI_MODULES)
     return write(spec, Path(out), _inputs_hash(record), definitions, {"from_physical": fun, **dry},
                  {"physical_parameters": phys, "from_physical_outputs": targets, "nonsmooth": dry_info},
@@ -642,14 +652,16 @@ def check(out: Path) -> list[str]:
     if options.get("rebuildable"):
         with tempfile.TemporaryDirectory() as tmp:
             fresh = Path(tmp) / "generated"
-            derive(fresh, options.get("n", 2), defaults=options.get("defaults"), names=options.get("names"))
+            derive(fresh, options.get("n", 2), defaults=options.get("defaults"), names=options.get("names"),
+                   box=options.get("box"))
             stale |= set(diff_folders(fresh, out))
     return sorted(stale)
 
 
 def _derive_command(out: str | None, options: dict) -> str:
-    n = options.get("n", 2)
-    return "stickslip derive" + (f" --n {n}" if n != 2 else "") + ("" if out is None else f" --out {out}")
+    n, box = options.get("n", 2), options.get("box")
+    return ("stickslip derive" + (f" --n {n}" if n != 2 else "") + ("" if box is None else f" --box {box:g}")
+            + ("" if out is None else f" --out {out}"))
 
 
 def _cli_check(target: Path, out: str | None) -> int:
@@ -671,13 +683,15 @@ def _cli_check(target: Path, out: str | None) -> int:
     return 0
 
 
-def cli(out: str | None = None, check: bool = False, n: int = 2) -> int:
-    """``stickslip derive [--check] [--out DIR] [--n N]``; 0 on success, 1 when stale."""
+def cli(out: str | None = None, check: bool = False, n: int = 2, box: float | None = None) -> int:
+    """``stickslip derive [--check] [--out DIR] [--n N] [--box B]``; 0 on success, 1 when stale."""
     target = Path(out) if out else default_out()
     if check:
         return _cli_check(target, out)
-    if n != 2 and out is None:
-        raise ModelError(f"n={n} differs from the packaged model (n=2): give --out DIR")
-    written = derive(target, n)
+    if (n != 2 or box is not None) and out is None:
+        raise ModelError(f"n={n}, box={box!r} differ from the packaged model (n=2, its box): give --out DIR")
+    if box is not None:
+        check_number("box", box, low=0, low_open=True, error=ModelError)
+    written = derive(target, n, box=box)
     print(f"wrote {written}")
     return 0

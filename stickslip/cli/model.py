@@ -13,7 +13,7 @@ def _verify(args: argparse.Namespace) -> int:
 def _derive(args: argparse.Namespace) -> int:
     from derivation.codegen import cli
 
-    return cli(out=args.out, check=args.check, n=args.n)
+    return cli(out=args.out, check=args.check, n=args.n, box=args.box)
 
 
 def _trust(args: argparse.Namespace) -> int:
@@ -46,6 +46,9 @@ def register(sub) -> None:
                    help="output folder (default: the project's generated/, or the installed package's)")
     p.add_argument("--n", type=int, default=2,
                    help="number of coupled subsystems (2 = the paper, 1 = its ref. [4]); other than 2 needs --out")
+    p.add_argument("--box", type=float, default=None, metavar="B",
+                   help="the model's scale: a state component beyond +-B is unbounded (default 10, measured on "
+                        "the paper's parameters); other than the default needs --out")
     p.add_argument("--check", action="store_true",
                    help="check DIR: every file against the hashes in its manifest, and (when built from the "
                         "command line) against a fresh derivation with the options it records; exit 1 naming "

@@ -1,6 +1,7 @@
 """Generated code: SymPy, CasADi VM and compiled C agree; staleness check; modified models."""
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -14,7 +15,7 @@ import sympy as sp
 from derivation import codegen
 from derivation.codegen import build_system
 from stickslip.compiler import compiled_library
-from stickslip.errors import ParameterError, StateError
+from stickslip.errors import ModelError, ParameterError, StateError
 from stickslip.params import Parameters
 from stickslip.paths import packaged_folder
 from stickslip.system import System
@@ -208,16 +209,21 @@ def test_manifest_records_format_build_and_every_file_hash():
 
 
 def test_derive_check_rebuilds_with_the_recorded_options(tmp_path, capsys):
+    """n = 1 with its own stated box (50): recorded, rebuilt with it by --check, loaded as System.box."""
     one = tmp_path / "one"
-    codegen.derive(one, 1)
-    assert codegen.cli(out=str(one), check=True) == 0  # n = 1 is not called stale
+    codegen.derive(one, 1, box=50.0)
+    assert codegen.cli(out=str(one), check=True) == 0  # n = 1, box 50 are not called stale
     assert "up to date" in capsys.readouterr().out
+    assert System(one, compile=False).box == 50.0 == json.loads((one / "manifest.json").read_text())["build"]["box"]
+    with pytest.raises(ModelError, match="box=-1.0 is invalid"):
+        codegen.cli(out=str(tmp_path / "bad"), box=-1.0)
+    assert not (tmp_path / "bad").exists()
     src = one / "c" / "stickslip_model.c"
     src.write_text(src.read_text().replace("return 8;", "return 9;"))
     assert codegen.check(one) == ["c/stickslip_model.c"]
     assert codegen.cli(out=str(one), check=True) == 1
     err = capsys.readouterr().err
-    assert "c/stickslip_model.c" in err and f"stickslip derive --n 1 --out {one}" in err
+    assert "c/stickslip_model.c" in err and f"stickslip derive --n 1 --box 50 --out {one}" in err
 
 
 def test_derive_check_of_a_python_built_model_checks_the_hashes(tmp_path, capsys):
