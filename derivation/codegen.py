@@ -401,13 +401,13 @@ def build(n: int = 2, *, laws: Laws | None = None, extra_forces: ExtraForces | N
     from .model import build_model
     from .nondim import declare_groups, nondimensionalise
 
+    box = PAPER_BOX if box is None else check_number("box", box, low=0, low_open=True, error=ModelError)
     system = nondimensionalise(lagrange_equations(
         build_model(n, extra_forces=extra_forces, extra_parameters=tuple(extra_parameters))))
     reserved = tuple(q.name for q in (laws or stribeck_tanh()).parameters)
     system = rename_coefficients(declare_groups(system, groups or {}, reserved), names or {})
     declared = {(names or {}).get(g, g) for g in (groups or {})}
-    return system, paper_spec(system, laws, defaults=_coefficient_defaults(system, defaults, declared),
-                              box=PAPER_BOX if box is None else box)
+    return system, paper_spec(system, laws, defaults=_coefficient_defaults(system, defaults, declared), box=box)
 
 
 def _coefficient_defaults(system: DimensionlessSystem, defaults: Mapping[str, float] | None,
@@ -660,7 +660,7 @@ def check(out: Path) -> list[str]:
 
 def _derive_command(out: str | None, options: dict) -> str:
     n, box = options.get("n", 2), options.get("box")
-    return ("stickslip derive" + (f" --n {n}" if n != 2 else "") + ("" if box is None else f" --box {box:g}")
+    return ("stickslip derive" + (f" --n {n}" if n != 2 else "") + ("" if box is None else f" --box {float(box)!r}")
             + ("" if out is None else f" --out {out}"))
 
 
@@ -686,12 +686,17 @@ def _cli_check(target: Path, out: str | None) -> int:
 def cli(out: str | None = None, check: bool = False, n: int = 2, box: float | None = None) -> int:
     """``stickslip derive [--check] [--out DIR] [--n N] [--box B]``; 0 on success, 1 when stale."""
     target = Path(out) if out else default_out()
-    if check:
-        return _cli_check(target, out)
-    if (n != 2 or box is not None) and out is None:
-        raise ModelError(f"n={n}, box={box!r} differ from the packaged model (n=2, its box): give --out DIR")
     if box is not None:
         check_number("box", box, low=0, low_open=True, error=ModelError)
+    if check:
+        if box is not None:
+            raise ModelError(f"box={box!r} with --check: the check rebuilds with the folder's recorded options; "
+                             f"allowed: --check without --box")
+        return _cli_check(target, out)
+    differ = [f"{name}={v!r}" for name, v, default in (("n", n, 2), ("box", box, None)) if v != default]
+    if differ and out is None:
+        raise ModelError(f"{', '.join(differ)} differ(s) from the packaged model (n=2, box {PAPER_BOX:g}): "
+                         f"give --out DIR")
     written = derive(target, n, box=box)
     print(f"wrote {written}")
     return 0

@@ -246,7 +246,8 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
     return AttractorSet(classes, len(xs), len(extra), sampler, ctx.budget, max(m.t for m in ms), stopped,
                         time.process_time() - t_cpu,
                         {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "h": ctx.h,
-                         "box": ctx.box, "seed": seed, "synchronous_starts": ctx.synchronous, "section": list(ctx.section)},
+                         "box": ctx.box, "seed": seed, "synchronous_starts": ctx.synchronous,
+                         "section": list(ctx.section)},
                         [m.t for m in ms[len(extra):]])
 
 

@@ -81,6 +81,9 @@ OUTSIDE = 1e-6
 MODE_MATCH = 0.9
 #: transverse multipliers this close (relative) are one repeated multiplier: its modes are not one pattern
 REPEATED = 1e-6
+#: a flip curve that ends as its -1 leaves its kind ends at 1:2 when a second real negative multiplier
+#: of its block (and mode) is within this distance of it
+SECOND_NEAR = 0.1
 #: a codim-2 point is refined on the curve until its test (an angle, a log-modulus) is this small
 REFINE_TOL = 1e-9
 #: regula falsi steps allowed for that
@@ -180,11 +183,15 @@ class _Problem:
         self.mode = None  # the transverse mode followed (more than two subsystems): its pattern
         if key == "anti_phase" and group_order(system.state_names, groups) > 2:
             mu, pats = self.modes(orbit)
-            j = int(np.argmin(np.abs(mu - self.multiplier(orbit))))
+            c = self.multiplier(orbit)
+            if not np.isfinite(c):
+                raise ParameterError(f"the {kind} point's transverse multiplier is not there on its cycle "
+                                     f"(no {kind} multiplier in the anti-phase block)")
+            j = int(np.argmin(np.abs(mu - c)))
             if np.sum(np.abs(mu - mu[j]) <= REPEATED * abs(mu[j])) > 1:
                 raise ParameterError(f"the transverse multiplier {mu[j]:.6g} is repeated (degenerate modes, as of a "
-                                     f"ring): its modes have no one pattern to follow; allowed: a chain of "
-                                     f"subsystems, whose transverse modes are distinct")
+                                     f"ring of three): its modes have no one pattern to follow; allowed: a simple "
+                                     f"(non-repeated) transverse multiplier, as every one of a chain is")
             self.mode = pats[j]
         self.log = tuple(n in opts.log for n in names)
         self.scale = []
@@ -358,7 +365,8 @@ def _special_points(prob: "_Problem", pts: list[_Point], stopped: list[str]) -> 
     multiplier is near its -1, :func:`_resonant_end`).  On every curve: a second multiplier crossing
     the unit circle (the count outside it changes, in any block), named by the two crossing
     multipliers (:func:`_meeting`: fold-flip, fold-Neimark-Sacker, ...; in the anti-phase block a
-    transverse one, a +1 there a branch point).  Each is a dict: ``type``, both parameters, ``between`` (the two point indices), ``block``, ``multiplier`` [re, im] and ``how``."""
+    transverse one, a +1 there a branch point), inside the box.  Each is a dict: ``type``, both
+    parameters, ``between`` (the two point indices), ``block``, ``multiplier`` [re, im] and ``how``."""
     out = []
     theta = np.array([abs(np.angle(p.multiplier)) for p in pts])
     if prob.kind == "neimark_sacker":
@@ -389,10 +397,15 @@ def _resonant_end(prob: "_Problem", p: _Point, theta: float) -> str | None:
     a second real negative one there (1:2, when that one is within RESONANT_END of it); else None."""
     if prob.kind == "neimark_sacker":
         return "1:1 resonance" if theta < RESONANT_END else "1:2 resonance" if theta > math.pi - RESONANT_END else None
-    others = _others(prob, p)
-    mu = others.get(prob.key or "in_phase", others.get(None, np.empty(0)))
+    if prob.mode is not None:  # the followed mode's multipliers only, the critical one left out
+        mu, pats = prob.modes(p.orbit)
+        mu = mu[np.abs(pats @ prob.mode) >= MODE_MATCH]
+        mu = np.delete(mu, int(np.argmin(np.abs(mu - p.multiplier)))) if mu.size else mu
+    else:
+        others = _others(prob, p)
+        mu = others.get(prob.key or "in_phase", others.get(None, np.empty(0)))
     second = mu[(np.abs(mu.imag) <= REAL * np.abs(mu)) & (mu.real < 0)]
-    return "1:2 resonance" if second.size and np.min(np.abs(second - p.multiplier)) < RESONANT_END else None
+    return "1:2 resonance" if second.size and np.min(np.abs(second - p.multiplier)) < SECOND_NEAR else None
 
 
 def _others(prob: "_Problem", p: _Point) -> dict:
@@ -420,7 +433,7 @@ def _crossings(prob: "_Problem", pts: list[_Point], i: int) -> list[dict]:
     """Second multipliers crossing the unit circle between points i and i + 1 (inside the box)."""
     out = []
     a, b = _others(prob, pts[i]), _others(prob, pts[i + 1])
-    for block in [blk for blk in a if blk in b]:
+    for block in [blk for blk in a if blk in b and np.all(np.isfinite(a[blk])) and np.all(np.isfinite(b[blk]))]:
         la, lb = _log_modulus(a[block]), _log_modulus(b[block])
         if int(np.sum(la > OUTSIDE)) == int(np.sum(lb > OUTSIDE)):
             continue
@@ -553,10 +566,11 @@ def continue_cycle_bifurcation(system, params, branch_point: tuple[CycleBranch, 
     names = _check_names(params, names)
     opts = (options or CurveOptions()).checked(names)
     typ, key, orbit, at = _start(system, params, branch_point, names, kind)
-    given, groups = groups, system.groups if groups is None else (groups or None)
-    if key == "anti_phase" and not groups:
-        raise ParameterError(f"bifurcation {branch_point[1]} is transverse (anti-phase block) but groups={given!r} "
-                             f"leaves no synchronisation groups; allowed: groups=None (the system's) or a list")
+    if groups is False and key is not None:
+        raise ParameterError(f"groups=False, but bifurcation {branch_point[1]} lies in the {key} block of a "
+                             f"synchronous cycle (the branch was split by the groups); allowed: groups=None (the "
+                             f"system's, {system.groups}) or the groups the branch was computed with")
+    groups = system.groups if groups is None else (groups or None)
     prob = _Problem(system, at, names, typ, key, orbit, opts, groups)
     ab = np.array([parameter_mask(at, n)[1] for n in names])
     free = names.index(branch_point[0].param)

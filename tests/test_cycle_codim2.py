@@ -115,7 +115,7 @@ def _three_stuart_landau(nb: dict, K: float):
 def test_transverse_loss_of_a_chain_of_three_stuart_landau_is_each_laplacian_mode():
     """Three of the oscillators above in a chain (z_1 - z_2 - z_3, each coupled to its neighbours):
     the transverse perturbations split into the path Laplacian's modes, eigenvalues sigma = 1
-    ((1, 0, -1)) and 3 ((1, -2, 1)); mode sigma obeys the pair's A with 2K replaced by sigma K, det
+    ((1, 0, -1)) and 3 ((-1, 2, -1)); mode sigma obeys the pair's A with 2K replaced by sigma K, det
     sigma K (2 (1 + a c) + sigma K (1 + a^2)), so its multiplier crosses +1 on 1 + a c + sigma K (1 + a^2) / 2
     = 0 (the pair: sigma = 2).  Both crossings are located on the branch in a at c = -1.2 and
     continued in (a, c); the synchronous cycle's monodromy is split in the Helmert bases.  Each curve
@@ -137,8 +137,10 @@ def test_transverse_loss_of_a_chain_of_three_stuart_landau_is_each_laplacian_mod
         assert cur.transverse and len(aa) >= 6
         assert np.max(np.abs(1 + aa * cc + sigma * K * (1 + aa**2) / 2)) < 1e-7, sigma
         assert np.max(np.abs(cur.multiplier - 1)) < 1e-8 and not cur.special
-        want = np.array([1, 0, -1]) / math.sqrt(2) if sigma == 1 else np.array([1, -2, 1]) / math.sqrt(6)
-        assert abs(cur.mode @ want) > 1 - 1e-6, cur.mode  # one Laplacian mode followed
+        if sigma == 1:  # (1, 0, -1) / sqrt 2: its two largest entries are equal, so its sign is either
+            assert abs(cur.mode @ np.array([1, 0, -1])) / math.sqrt(2) > 1 - 1e-6, cur.mode
+        else:  # largest entry positive: (-1, 2, -1) / sqrt 6
+            assert cur.mode @ np.array([-1, 2, -1]) / math.sqrt(6) > 1 - 1e-6, cur.mode
         assert "mode (" in repr(cur) and json.loads(dumps(cur.to_dict()))["mode"] == pytest.approx(cur.mode.tolist())
 
 
@@ -149,7 +151,7 @@ def test_a_repeated_transverse_multiplier_is_refused():
     s, P, o, br = _three_stuart_landau({0: [1, 2], 1: [0, 2], 2: [0, 1]}, 0.1)
     i = next(j for j, q in enumerate(br.bifurcations) if q["transverse"])
     opts = CurveOptions(bounds={"a": (0.5, 2.5), "c": (-3, -0.6)})
-    with pytest.raises(ParameterError, match="is repeated .*allowed: a chain"):
+    with pytest.raises(ParameterError, match="is repeated .*allowed: a simple"):
         continue_cycle_bifurcation(s, P, (br, i), ("a", "c"), options=opts)
     with pytest.raises(ParameterError, match="groups=False"):
         continue_cycle_bifurcation(s, P, (br, i), ("a", "c"), options=opts, groups=False)
@@ -277,6 +279,20 @@ def test_a_closed_neimark_sacker_curve_is_closed():
     assert c.stopped and c.stopped[0].startswith("closed curve") and len(c.stopped) == 1
     assert np.max(np.abs(lam**2 + (om - 1) ** 2 - 0.25)) < 1e-8
     assert lam.min() < -0.49 and om.min() < 0.51 and om.max() > 1.49  # all the way round
+
+def test_codim2_points_are_named_by_the_two_multipliers_on_the_circle():
+    """The names of :func:`_meeting`: the curve's own bifurcation and the second multiplier's, a +1
+    of the anti-phase block being a branch point (Kuznetsov 3rd ed. sec. 10.3's codim-2 cycle points)."""
+    from stickslip.cycle_codim2 import _meeting
+
+    assert _meeting("fold", "-1", "in_phase") == "fold-flip"
+    assert _meeting("neimark_sacker", "+1", None) == "fold-Neimark-Sacker"
+    assert _meeting("neimark_sacker", "+1", "anti_phase") == "branch point-Neimark-Sacker"
+    assert _meeting("branch_point", "+1", "in_phase") == "fold-branch point"
+    assert _meeting("neimark_sacker", "pair", "in_phase") == "double Neimark-Sacker"
+    assert _meeting("period_doubling", "pair", None) == "flip-Neimark-Sacker"
+    assert _meeting("branch_point", "+1", "anti_phase") == "double branch point"
+
 
 def test_bad_input(bautin):
     s, P, br = bautin

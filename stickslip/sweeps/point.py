@@ -10,6 +10,7 @@ import traceback
 
 import numpy as np
 
+from ..errors import ModelError
 from ..evidence import default_section
 from ..motion import RegimeResult, regime
 from ..regimes import amplitude, classify_points
@@ -118,6 +119,10 @@ def compute_batch(spec_dict: dict, points: list[dict], x0s: list | None = None) 
     ready, out = [], {}
     for k, pt in enumerate(points):
         try:
+            if spec.model_hash not in (None, system.manifest_hash):
+                raise ModelError(f"this worker's model in {system.folder} has manifest hash "
+                                 f"{system.manifest_hash!r}, not the sweep's {spec.model_hash!r}: re-derived since, "
+                                 f"or another copy")
             p = make_params(system, spec, pt["values"])
             x = initial_state(system, spec) if (x0s is None or x0s[k] is None) \
                 else system.check_state(np.asarray(x0s[k], float), "x0")

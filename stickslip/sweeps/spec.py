@@ -15,8 +15,12 @@ from ..regimes import DEFAULT_TOL
 from ..support import check_integer, check_number
 from ..system import System
 
-#: format 2 (issue 19): every point's label is decided by :func:`stickslip.motion.regime`
-SPEC_FORMAT = "stickslip-sweep-2"
+#: format 2 (issue 19): every point's label is decided by :func:`stickslip.motion.regime`; format 3:
+#: the spec records the model's manifest hash (``model_hash``)
+SPEC_FORMAT = "stickslip-sweep-3"
+#: what an older format lacks, for the error that refuses it
+OLD_FORMATS = {"stickslip-sweep-1": "whose point labels were not decided by regime()",
+               "stickslip-sweep-2": "that did not record the model's manifest hash"}
 MODES = ("fresh", "follow")
 KINDS = ("bifurcation", "map")
 METHODS = ("maxima", "section")
@@ -183,8 +187,8 @@ def validate(spec: SweepSpec) -> SweepSpec:
     system = System.load(spec.model)
     if spec.model_hash not in (None, system.manifest_hash):
         raise ParameterError(f"model_hash={spec.model_hash!r} is not the hash of the model in {system.folder} "
-                             f"({system.manifest_hash!r}): it was re-derived since; allowed: that model's hash "
-                             f"(run the sweep into a new folder)")
+                             f"({system.manifest_hash!r}): it was re-derived since; allowed: None or that hash "
+                             f"(dataclasses.replace(spec, model_hash=None) sweeps the re-derived model)")
     for p in (spec.point_list()[0], spec.point_list()[-1]):
         system.check_parameters(make_params(system, spec, p["values"]))
     initial_state(system, spec)

@@ -21,7 +21,7 @@ import numpy as np
 from .. import __version__
 from ..errors import FileFormatError, ParameterError
 from ..support import dumps, exclusive_lock, make_folder, optional_import, read_npz, write_npz, write_text
-from .spec import SPEC_FORMAT, SweepSpec
+from .spec import OLD_FORMATS, SPEC_FORMAT, SweepSpec
 
 #: format 3 (issue 19): the label, exponents and ``decision`` come from :func:`stickslip.motion.regime`
 POINT_FORMAT = "stickslip-sweep-point-3"
@@ -91,8 +91,9 @@ def read_spec(folder: Path) -> SweepSpec:
         raise FileFormatError(f"{path} is not a valid sweep spec: {exc}") from None
     old = d.get("format") if isinstance(d, dict) else None
     if isinstance(old, str) and old.startswith("stickslip-sweep-") and old != SPEC_FORMAT:
-        raise FileFormatError(f"{path} has format {old!r}, written by an older stickslip whose point labels were "
-                              f"not decided by regime(); expected {SPEC_FORMAT!r}: run the sweep into a new folder")
+        raise FileFormatError(f"{path} has format {old!r}, written by an older stickslip "
+                              f"{OLD_FORMATS.get(old, 'of another format')}; expected {SPEC_FORMAT!r}: run the sweep "
+                              f"into a new folder")
     try:
         spec = SweepSpec.from_dict(d)
     except (ValueError, TypeError, AttributeError) as exc:

@@ -217,13 +217,19 @@ def test_derive_check_rebuilds_with_the_recorded_options(tmp_path, capsys):
     assert System(one, compile=False).box == 50.0 == json.loads((one / "manifest.json").read_text())["build"]["box"]
     with pytest.raises(ModelError, match="box=-1.0 is invalid"):
         codegen.cli(out=str(tmp_path / "bad"), box=-1.0)
+    with pytest.raises(ModelError, match="box=-1.0 is invalid"):
+        codegen.build(1, box=-1.0)  # before the derivation's work
+    with pytest.raises(ModelError, match=r"^box=50.0 differ\(s\) from the packaged model"):
+        codegen.cli(box=50.0)
+    with pytest.raises(ModelError, match="box=50.0 with --check"):
+        codegen.cli(out=str(one), check=True, box=50.0)
     assert not (tmp_path / "bad").exists()
     src = one / "c" / "stickslip_model.c"
     src.write_text(src.read_text().replace("return 8;", "return 9;"))
     assert codegen.check(one) == ["c/stickslip_model.c"]
     assert codegen.cli(out=str(one), check=True) == 1
     err = capsys.readouterr().err
-    assert "c/stickslip_model.c" in err and f"stickslip derive --n 1 --box 50 --out {one}" in err
+    assert "c/stickslip_model.c" in err and f"stickslip derive --n 1 --box 50.0 --out {one}" in err
 
 
 def test_derive_check_of_a_python_built_model_checks_the_hashes(tmp_path, capsys):

@@ -80,6 +80,11 @@ def test_decision_options_are_checked_and_enter_the_key(tmp_path):
     (tmp_path / "s" / "sweep.json").write_text(json.dumps(d))
     with pytest.raises(FileFormatError, match="stickslip-sweep-1.*older stickslip.*regime"):
         load_sweep(tmp_path / "s")
+    d.update(format="stickslip-sweep-2")
+    del d["lyapunov"], d["model_hash"]
+    (tmp_path / "s" / "sweep.json").write_text(json.dumps(d))
+    with pytest.raises(FileFormatError, match="stickslip-sweep-2.*older stickslip.*manifest hash"):
+        load_sweep(tmp_path / "s")
 
 
 def test_interrupted_sweep_resumes_without_losing_or_repeating_points(tmp_path):
@@ -312,5 +317,7 @@ def test_a_sweep_of_a_re_derived_model_is_not_resumed_with_the_old_points(lorenz
     shutil.copytree(other.folder, model)
     with pytest.raises(ParameterError, match="another model .*re-derived since"):
         run_sweep(spec, tmp_path / "out", executor=cf.ThreadPoolExecutor(max_workers=1), quiet=True)
-    with pytest.raises(ParameterError, match="model_hash="):
+    with pytest.raises(ParameterError, match="model_hash=.*allowed: None or that hash"):
         run_sweep(done.spec, tmp_path / "out2", executor=cf.ThreadPoolExecutor(max_workers=1), quiet=True)
+    (point,) = compute_batch(done.spec.to_dict(), done.spec.point_list())  # a worker with the other copy
+    assert "not the sweep's" in point["error"], point["error"]
