@@ -111,9 +111,11 @@ def test_sweep_specs_with_unknown_keys_or_edited_by_hand_are_refused(tmp_path):
 
 
 def test_point_files_carry_the_spec_key(tmp_path):
+    """The key of the spec as it ran: with the model's manifest hash (``validate`` pins it)."""
     spec = SweepSpec(values=(0.05,), **FAST)
-    run_sweep(spec, tmp_path / "s", workers=1, quiet=True)
-    assert [p.name for p in (tmp_path / "s" / "points").glob("*.npz")] == [f"{spec.key()}-p00000.npz"]
+    ran = run_sweep(spec, tmp_path / "s", workers=1, quiet=True).spec
+    assert ran.model_hash is not None and ran.key() != spec.key()
+    assert [p.name for p in (tmp_path / "s" / "points").glob("*.npz")] == [f"{ran.key()}-p00000.npz"]
 
 
 def test_a_second_sweep_into_a_running_folder_is_refused(tmp_path):
