@@ -239,14 +239,16 @@ class _Problem:
         if self.kind != "fold":
             if self.key not in _blocks(orbit):
                 return complex("nan")
-            among = None
-            if self.mode is not None:
-                mu, pats = self.modes(orbit)
-                among = mu[np.abs(pats @ self.mode) >= MODE_MATCH]
+            among = None if self.mode is None else self.mode_multipliers(orbit)
             return _crossing(orbit, self.key, _CROSSING[self.kind], near, among)
         mu = _blocks(orbit)["in_phase" if orbit.synchronous else None]
         mu = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
         return complex(mu[int(np.argmin(np.abs(mu - 1)))])
+
+    def mode_multipliers(self, orbit: PeriodicOrbit) -> np.ndarray:
+        """The transverse multipliers of the followed mode (pattern overlap >= MODE_MATCH)."""
+        mu, pats = self.modes(orbit)
+        return mu[np.abs(pats @ self.mode) >= MODE_MATCH]
 
     def modes(self, orbit: PeriodicOrbit) -> tuple[np.ndarray, np.ndarray]:
         """The transverse multipliers of a synchronous cycle and the pattern of each across the
@@ -398,8 +400,7 @@ def _resonant_end(prob: "_Problem", p: _Point, theta: float) -> str | None:
     if prob.kind == "neimark_sacker":
         return "1:1 resonance" if theta < RESONANT_END else "1:2 resonance" if theta > math.pi - RESONANT_END else None
     if prob.mode is not None:  # the followed mode's multipliers only, the critical one left out
-        mu, pats = prob.modes(p.orbit)
-        mu = mu[np.abs(pats @ prob.mode) >= MODE_MATCH]
+        mu = prob.mode_multipliers(p.orbit)
         mu = np.delete(mu, int(np.argmin(np.abs(mu - p.multiplier)))) if mu.size else mu
     else:
         others = _others(prob, p)

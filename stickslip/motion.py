@@ -455,7 +455,10 @@ def _judge(ctx: Evidence, m: Member, traj) -> bool:
     exponents can decide."""
     end = float(traj.t[-1])
     x = traj.x
-    worst = float(np.max(np.abs(x[np.isfinite(x)]))) if np.any(np.isfinite(x)) else np.inf
+    worst = float(np.max(np.abs(x)))
+    if not np.isfinite(worst):  # the largest finite component (a mask only for a non-finite window)
+        finite = np.isfinite(x)
+        worst = float(np.max(np.abs(x[finite]))) if np.any(finite) else np.inf
     m.peaks.append(worst)
     if not np.all(np.isfinite(x)) or worst > ctx.box:
         grew = " -> ".join(f"{v:.4g}" for v in m.peaks[-5:])

@@ -11,7 +11,7 @@ from ..motion import DEFAULT_BUDGET, regime
 from ..regimes import STABLE, sync_stability
 from ..support import check_integer, check_number
 from ..symmetry import is_equivariant
-from .common import add_model_options, emit_json, model_from_args, parse_state
+from .common import add_box_option, add_model_options, emit_json, model_from_args, parse_state
 
 
 def _equilibria(args: argparse.Namespace) -> int:
@@ -163,6 +163,5 @@ def register(sub) -> None:
     p.add_argument("--h", type=float, default=1e-3, help="RK4 step, tau")
     p.add_argument("--tol", type=float, default=1e-3, help="exponents inside ±tol at 4 standard errors are zero")
     p.add_argument("--seed", type=int, default=0, help="seed of the perturbations")
-    p.add_argument("--box", type=float, default=None,
-                   help="a state component beyond ±BOX is unbounded (default: the model's stated box, 10 for the paper's)")
+    add_box_option(p)
     p.set_defaults(func=_regime)

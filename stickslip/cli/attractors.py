@@ -13,7 +13,7 @@ from ..errors import ParameterError
 from ..plots import save
 from ..support import check_integer
 from ..sweeps.atlas import attractor_atlas
-from .common import add_model_options, emit_json, figure_path, model_from_args, parse_state
+from .common import add_box_option, add_model_options, emit_json, figure_path, model_from_args, parse_state
 
 
 def _sampler(args: argparse.Namespace, system) -> dict:
@@ -95,8 +95,7 @@ def _add_evidence(p: argparse.ArgumentParser) -> None:
     p.add_argument("--window", type=float, default=1000.0, help="first window, tau (each next one doubles)")
     p.add_argument("--h", type=float, default=1e-3, help="RK4 step, tau")
     p.add_argument("--tol", type=float, default=1e-3, help="exponents inside ±tol at 4 standard errors are zero")
-    p.add_argument("--box", type=float, default=None,
-                   help="a state component beyond ±BOX is unbounded (default: the model's stated box, 10 for the paper's)")
+    add_box_option(p)
 
 
 def register(sub) -> None:

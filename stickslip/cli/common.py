@@ -25,6 +25,12 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
     add_progress_options(p)
 
 
+def add_box_option(p: argparse.ArgumentParser) -> None:
+    """``--box``: the labeller's box (default None: the model's stated ``System.box``)."""
+    p.add_argument("--box", type=float, default=None,
+                   help="a state component beyond ±BOX is unbounded (default: the model's stated box, 10 for the paper's)")
+
+
 def add_progress_options(p: argparse.ArgumentParser) -> None:
     """``--progress auto|bar|plain|none`` and ``--quiet`` (= none), read by :func:`stickslip.cli.main`."""
     p.add_argument("--progress", choices=PROGRESS_MODES, default="auto",
