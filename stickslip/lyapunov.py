@@ -14,6 +14,7 @@ time scale of a :class:`~stickslip.params.PhysicalParameters` set for 1/s.
 """
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -23,9 +24,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ParameterError, SimulationError, StateError
-from .grid import plan
+from .grid import check_tolerances, plan
 from .regimes import DEFAULT_TOL, classify
 from .runs import CHUNK_STEPS
+from .stiff import DEFAULT_ATOL, DEFAULT_RTOL, simulate_cvodes, tangent_advance, tangent_flow
 from .stiffness import step_adequacy
 from .support import SavedResult, check_integer, check_number, progress
 from .symmetry import (check_groups, group_order, is_equivariant, orbit_average, orbit_deviation, swap_permutation,
@@ -261,6 +263,81 @@ def _benettin(system, p, x, Q, h, nsteps, m, split, ncol, perm=None, blocks=10, 
     with bar if bar is not None else nullcontext():  # closed on errors too
         rec_t, rec_v, block_sums, widths = _benettin_loop(advance, logs, h, nsteps, m, blocks, t0, bar)
     return logs, rec_t, rec_v, block_sums, widths
+
+
+def _cvodes_benettin(system, p, x, Q, span: float, renorm: float, blocks: int, t0: float, rtol: float,
+                     atol: float, record_dt: float | None = None) -> tuple:
+    """CVODES's Benettin run of x and the tangent columns Q (n_states x k, orthonormal) over ``span``
+    (tau) from tau = t0: one CVODES run with forward sensitivities per interval of about ``renorm``
+    tau (a whole number of record steps ``record_dt``), then QR.  Returns finish_spectrum's parts,
+    the end state and columns and the states at every record step (or only the interval ends)."""
+    dt = record_dt or span / max(1, math.ceil(span / renorm - 1e-9))
+    N = max(1, int(round(span / dt)))
+    per = max(1, min(N, int(round(renorm / dt))))
+    logs, recs, state = np.zeros(Q.shape[1]), [], {"x": np.array(x, float), "Q": np.array(Q, float)}
+
+    def interval(c: int, tau: float) -> None:
+        X, QT = tangent_advance(tangent_flow(system, c, dt, Q.shape[1], rtol, atol), state["x"], p, state["Q"], tau)
+        q, r = np.linalg.qr(QT)
+        d = np.diag(r)
+        if not np.all(np.isfinite(np.log(np.abs(d)))):
+            raise _tangent_failure(-1, tau + c * dt, dt)
+        state["x"], state["Q"] = X[-1].copy(), q * np.where(d < 0, -1.0, 1.0)
+        logs[:] += np.log(np.abs(d))
+        recs.append(X)
+
+    def advance(done: int, k: int) -> None:
+        for j in range(k):
+            interval(per, t0 + (done + j) * per * dt)
+
+    rec_t, rec_v, block_sums, widths = _benettin_loop(advance, logs, per * dt, N // per, 1, blocks, t0, None)
+    if N % per:  # the last, shorter interval, in the last block
+        before = logs.copy()
+        interval(N % per, t0 + (N - N % per) * dt)
+        block_sums[-1] += logs - before
+        widths[-1] += N % per * dt
+        rec_t, rec_v = np.append(rec_t, t0 + N * dt), np.vstack([rec_v, logs / (N * dt)])
+    return (logs, rec_t, rec_v, block_sums, widths), state["x"], state["Q"], np.concatenate(recs), N * dt
+
+
+def cvodes_exponents(system: System, params, n: int = 3, *, t_transient: float = 0.0, t_end: float = 11000.0,
+                     x0=None, Q0=None, renorm_every: float = 2.0, blocks: int = 10, tol: float = DEFAULT_TOL,
+                     rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, h: float = 1e-3,
+                     record_every: int | None = None) -> LyapunovResult:
+    """The ``n`` largest Lyapunov exponents (1/tau) by CVODES (adaptive BDF) and its forward
+    sensitivities: the second integrator of :func:`lyapunov_spectrum`, for runs whose states
+    leave RK4's stability region (stick phases at small eps).
+
+    Times as :func:`lyapunov_spectrum` (the state alone by CVODES to ``t_transient``); the columns
+    ``Q0`` (n_states x n; default unit vectors) are carried by CVODES's error-controlled sensitivity
+    equations and re-orthonormalised every ``renorm_every`` tau (no RK4 step: nothing limits it but
+    double precision, (lambda_1 - lambda_n) renorm_every << 30).  ``record_every`` (steps of ``h``,
+    which only sets this grid) also returns ``result.trajectory``, the states on the RK4 grid."""
+    N = system.n_states
+    if not (isinstance(n, (int, np.integer)) and 1 <= n <= N):
+        raise ParameterError(f"n={n!r} exponents requested; allowed: 1 <= n <= {N} (the state dimension)")
+    rtol, atol = check_tolerances(rtol, atol)
+    p, h, x = _start(system, params, x0, h)
+    n_tr, nsteps, _ = _check_times(t_transient, t_end, h, renorm_every, blocks)
+    every = None if record_every is None else check_integer("record_every", record_every, low=1)
+    Q = np.eye(N)[:, :n] if Q0 is None else np.asarray(Q0, float)
+    if Q.shape != (N, n):
+        raise StateError(f"Q0 has shape {Q.shape}; expected ({N}, {n})")
+    if n_tr:
+        x = simulate_cvodes(system, p, t_end=n_tr * h, h=h, record_every=n_tr, x0=x, rtol=rtol, atol=atol).x[-1]
+    start = x.copy()
+    parts, x, Q, rec, span = _cvodes_benettin(system, p, x, np.linalg.qr(Q)[0], nsteps * h, renorm_every, blocks,
+                                              n_tr * h, rtol, atol, None if every is None else every * h)
+    meta = dict(h=h, t_transient=n_tr * h, t_end=n_tr * h + span, renorm_every=renorm_every, x_final=x.copy(),
+                names=list(system.state_names))
+    out = finish_spectrum(*parts, span, slice(0, n), tol, "full", meta, _at_rest(system, x, p))
+    out.Q_final = Q
+    if every is not None:
+        t = n_tr * h + every * h * np.arange(len(rec) + 1)
+        out.trajectory = Trajectory(t, np.vstack([start, rec]), list(system.state_names), run_metadata(
+            system, p, start, h=h, t_end=float(t[-1]), t_transient=n_tr * h, record_every=every, method="cvodes",
+            rtol=rtol, atol=atol))
+    return out
 
 
 def _at_rest(system, x, p) -> bool:

@@ -34,7 +34,7 @@ import numpy as np
 
 from .errors import ConvergenceError, ParameterError, SimulationError
 from .evidence import check_section, gather, torus_lines
-from .lyapunov import largest_exponents_batch
+from .lyapunov import cvodes_exponents, largest_exponents_batch
 from .orbits import orbit_from_run
 from .regimes import (DEFAULT_TOL, MAX_PERIOD, PERIODIC_TOL, RATE_MATCH, Label, evidence_label, exponent_verdict, fit_rate,
                       full_space_label, resolved_sign)
@@ -173,7 +173,7 @@ class Evidence:
     exponent_members: int | None = None  # independent starts: at most this many of a feature group run exponents
     refine_limit: int = 1  # a window outside RK4's stability region stops the loop if h / n (n <= this) fits
     stiffness_seen: float = 0.0  # the largest |lambda| seen at a coarser step (1/tau; 0: none)
-    method: str = "rk4"  # the windows' integrator: the lanes' RK4, or "cvodes" (objects only, no exponents)
+    method: str = "rk4"  # the windows' integrator: the lanes' RK4, or "cvodes" (its exponents off the manifold)
 
 
 @dataclass
@@ -501,10 +501,23 @@ def _judge(ctx: Evidence, m: Member, traj) -> bool:
 def _tangent_runs(ctx: Evidence, ms: list[Member], starts: dict, span: float, every: int | None = None) -> list:
     """The window's tangent runs of members ``ms`` in lanes, from the window's start states, each
     going on from the last window's columns (``every``: recording the state too)."""
+    if ctx.method == "cvodes":
+        return [_cvodes_tangent(ctx, m, starts[m.index], span, every) for m in ms]
     return largest_exponents_batch(ctx.system, [ctx.p] * len(ms), n=ctx.n_exponents,
                                    transverse=1 if ctx.synchronous else 0, x0=[starts[m.index] for m in ms],
                                    t_transient=0.0, t_end=span, h=ctx.h, tol=ctx.tol, Q0=[m.Q for m in ms],
                                    quiet=True, record_every=every)
+
+
+def _cvodes_tangent(ctx: Evidence, m: Member, x: np.ndarray, span: float, every: int | None):
+    """Member ``m``'s tangent run by CVODES (:func:`~stickslip.lyapunov.cvodes_exponents`) from ``x``
+    over ``span`` tau, going on from its last columns; None when CVODES cannot carry it (its plain
+    window then decides what it can)."""
+    try:
+        return cvodes_exponents(ctx.system, ctx.p, ctx.n_exponents, x0=x, Q0=m.Q, t_end=span, tol=ctx.tol, h=ctx.h,
+                                record_every=every)
+    except SimulationError:
+        return None
 
 
 def _take_exponents(ctx: Evidence, m: Member, r, began: float) -> None:
@@ -529,8 +542,8 @@ def _run_recorded(ctx: Evidence, ms: list[Member], starts: dict, span: float, re
     window and the exponents their span.  Returns their windows and runs by member index; none
     without the lanes kernel (or its projection: more than two synchronous subsystems) or when a
     tangent run fails (the plain run goes instead, and settles a member that turned non-finite)."""
-    if not ms or not ctx.system.batched or ctx.method != "rk4" or \
-            (ctx.synchronous and group_order(ctx.system.state_names, ctx.system.groups) > 2):
+    if not ms or (ctx.method == "rk4" and not ctx.system.batched) or (ctx.method == "cvodes" and ctx.synchronous) \
+            or (ctx.synchronous and group_order(ctx.system.state_names, ctx.system.groups) > 2):
         return {}, {}
     steps, every = _record_every(ctx.h, span, record_every)
     try:
@@ -538,6 +551,8 @@ def _run_recorded(ctx: Evidence, ms: list[Member], starts: dict, span: float, re
             warnings.simplefilter("ignore", StepSizeWarning)  # as the plain run: in the metadata, flagged in the label
             runs = _tangent_runs(ctx, ms, starts, steps * ctx.h, every)
     except SimulationError:
+        return {}, {}
+    if any(r is None for r in runs):  # a CVODES tangent run failed: the plain windows go instead
         return {}, {}
     trajs = {m.index: r.trajectory.shifted(m.t, t_transient=m.t, t_end=m.t + steps * ctx.h) for m, r in zip(ms, runs)}
     return trajs, {m.index: r for m, r in zip(ms, runs)}
@@ -825,8 +840,10 @@ def regime(system: System, params=None, *, x0=None, budget: float = DEFAULT_BUDG
         on at h and its label is flagged.  1: never.
     cvodes_check : bool
         A label still flagged is checked by CVODES (adaptive BDF) from the start itself, window by
-        window by the same rules but exponents: an object it settles on (rest, escape, an orbit,
-        leaving the box) is the label, unflagged; else the label stays flagged and says so (``meta["cvodes"]``).
+        window by the same rules, with exponents from CVODES's own sensitivities off the
+        synchronisation manifold (objects only on it): what it decides (rest, escape, an orbit,
+        leaving the box, chaos) is the label, unflagged; else the label stays flagged and says so
+        (``meta["cvodes"]``).
 
     Returns
     -------
@@ -886,15 +903,15 @@ def _check_by_cvodes(system: System, params, start: np.ndarray, res: RegimeResul
         env = (m.evidence or {}).get("envelope") or {}
         seen = f", its amplitude {env['start']:.3g} -> {env['end']:.3g} over its last window" if env.get("end") else ""
         res.label = Label(res.label.regime, res.label.text, res.label.attractor, res.label.basis +
-                          f"; {how} shows no object up to tau = {m.t:.6g}{seen} ({stopped}; exponents are RK4's "
-                          f"only)", True)
+                          f"; {how} decides nothing up to tau = {m.t:.6g}{seen} ({stopped}; "
+                          f"{'objects only on the synchronisation manifold' if ctx.synchronous else m.label.text if m.label else 'no exponents'})", True)
         return
     res.label = Label(m.label.regime, f"{m.label.text}, by CVODES", m.label.attractor,
                       f"{how}, judged window by window to tau = {m.t:.6g}: {m.label.basis}; the RK4 ensemble's "
                       f"windows left RK4's stability region ({res.label}; members and groups are that ensemble's, its "
                       f"exponents in meta['rk4'])")
     res.meta["rk4"] = {"exponents": res.exponents, "transverse": res.transverse}
-    res.orbit, res.exponents, res.transverse = m.orbit, None, None
+    res.orbit, res.exponents, res.transverse = m.orbit, ensemble_exponents([m]), None
     if ctx.synchronous:
         state, basis = transverse_state(ctx, res.label, ms)
         res.full_space, res.synchronisation, res.synchronisation_basis = \
@@ -974,12 +991,15 @@ def _evidence_loop(ctx: Evidence, ms: list[Member], window: float, budget: float
             if m.index in trajs:
                 _features(ctx, m, trajs[m.index])
         _close_failures(active)
-        groups = ([needing] if ctx.pooled else _feature_groups(needing)) if needing and ctx.method == "rk4" else []
+        exponents = ctx.method == "rk4" or not ctx.synchronous  # CVODES's: off the synchronisation manifold
+        groups = ([needing] if ctx.pooled else _feature_groups(needing)) if needing and exponents else []
         runners = [m for g in groups for m in _runners(ctx, g, ran)]
         fresh = [m for m in runners if m.index not in ran]
         if fresh:
             tr = trajs[fresh[0].index]
-            ran.update(zip([m.index for m in fresh], _tangent_runs(ctx, fresh, starts, float(tr.t[-1] - tr.t[0]))))
+            ran.update((m.index, r) for m, r in zip(fresh, _tangent_runs(ctx, fresh, starts,
+                                                                         float(tr.t[-1] - tr.t[0]))) if r is not None)
+            runners = [m for m in runners if m.index in ran]
         for m in active:
             if m in runners:  # the tangent run's own state, so that its columns stay its tangents
                 _take_exponents(ctx, m, ran[m.index], began[m.index])

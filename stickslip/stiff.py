@@ -18,6 +18,7 @@ differentiate) and :class:`NumericCall` (fast numeric calls through CasADi's buf
 """
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -79,9 +80,36 @@ def cvodes_integrator(system: System, grid, rtol: float, atol: float, name: str 
     rhs = sx_function(system, "rhs")
     x, p = ca.SX.sym("x", system.n_states), ca.SX.sym("p", system.n_parameters)
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": MAX_STEPS, "min_step_size": MIN_STEP,
-            "linear_multistep_method": "bdf",
+            "linear_multistep_method": "bdf", "fsens_err_con": True,
             "nonlinear_solver_iteration": "newton", "newton_scheme": "direct", "disable_internal_warnings": True}
     return ca.integrator(name, "cvodes", {"x": x, "p": p, "ode": rhs(x, p)}, 0.0, list(map(float, grid)), opts)
+
+
+@functools.lru_cache(maxsize=8)
+def tangent_flow(system: System, n_out: int, dt: float, k: int, rtol: float, atol: float) -> ca.Function:
+    """``G(x0, p, Q) -> (X, QT)`` by CVODES: the states at tau = dt, 2 dt, ..., n_out dt from ``x0``
+    (columns of X) and the k tangent columns ``Q`` carried to T = n_out dt, QT = dphi_T/dx0 Q,
+    by CVODES's forward sensitivities of the same run (error-controlled with the state)."""
+    F = cvodes_integrator(system, dt * np.arange(1, n_out + 1), rtol, atol, name="cvodes_tangent")
+    x0, p, Q = (ca.MX.sym("x0", system.n_states), ca.MX.sym("p", system.n_parameters),
+                ca.MX.sym("Q", system.n_states, k))
+    X = F(x0=x0, p=p)["xf"]
+    return ca.Function("tangent_flow", [x0, p, Q], [X, ca.jtimes(X[:, -1], x0, Q)])
+
+
+def tangent_advance(G: ca.Function, x: np.ndarray, p: np.ndarray, Q: np.ndarray, t0: float) -> tuple:
+    """(states (n_out, n_states), tangent columns) of :func:`tangent_flow`'s ``G`` from ``x``, ``Q`` at
+    tau = t0; SimulationError (``non_finite`` set when the run diverged) when CVODES fails."""
+    try:
+        X, QT = (np.asarray(v) for v in G(x, p, Q))
+    except RuntimeError as exc:
+        raise SimulationError(f"CVODES failed in the tangent span starting at tau = {t0:.6g} (a step below "
+                              f"{MIN_STEP:g} tau, or no convergence): {str(exc).strip().splitlines()[-1]}") from None
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(QT))):
+        err = SimulationError(f"the CVODES tangent run diverged after tau = {t0:.6g} (non-finite states or tangents)")
+        err.non_finite = True
+        raise err
+    return X.T, QT
 
 
 def scaled_flow(system: System, rtol: float, atol: float) -> ca.Function:
