@@ -89,19 +89,26 @@ def distance(a: Attractor, b: Attractor) -> float:
     return feature_distance(a.mean, a.spread, b.mean, b.spread, a.mean_se, b.mean_se)
 
 
-def match(prev: list, new: list, prev_ids: list, next_id: int, threshold: float = MATCH) -> tuple[list, int]:
+def match(prev: list, new: list, prev_ids: list, next_id: int, threshold: float = MATCH,
+          exits: dict | None = None) -> tuple[list, int]:
     """Global ids for the attractors ``new``: those of ``prev`` they match (optimal assignment of
-    :func:`distance` below ``threshold``), new ids for the rest."""
+    :func:`distance` below ``threshold``), new ids for the rest; an exit class ("unbounded",
+    "undecided") takes its kind's id in ``exits`` (kind -> id, filled in here), wherever it was last seen."""
+    exits = {} if exits is None else exits
     ids = [-1] * len(new)
     if prev and new:
         cost = np.array([[distance(a, b) for b in new] for a in prev])
         rows, cols = linear_sum_assignment(np.where(np.isfinite(cost), cost, 1e9))
         for r, c in zip(rows, cols):
-            if cost[r, c] <= threshold:
+            if cost[r, c] <= threshold and new[c].is_attractor:
                 ids[c] = prev_ids[r]
-    for c in range(len(new)):
-        if ids[c] < 0:
+    for c, a in enumerate(new):
+        if not a.is_attractor and a.kind in exits:
+            ids[c] = exits[a.kind]
+        elif ids[c] < 0:
             ids[c], next_id = next_id, next_id + 1
+            if not a.is_attractor:
+                exits[a.kind] = ids[c]
     return ids, next_id
 
 
@@ -129,7 +136,7 @@ def continue_attractors(system: System, params, name: str, values, *, folder: st
     values = check_values(system, base, name, values)
     threshold = check_number("threshold", threshold, low=0, low_open=True)
     store = _Store(folder, system, base, name, values, options) if folder is not None else None
-    sets, ids, births, deaths, next_id = [], [], [], [], 0
+    sets, ids, births, deaths, next_id, exits = [], [], [], [], 0, {}
     for i, v in enumerate(values):
         p = base.replace(**{name: v})
         seeds = [a.point for a in sets[-1].attractors if a.is_attractor and a.point is not None] if sets else None
@@ -141,7 +148,7 @@ def continue_attractors(system: System, params, name: str, values, *, folder: st
         if not quiet:
             print(f"{name} = {v:.6g}: {len(s.attractors)} classes, {s.cpu:.1f} s CPU", flush=True)
         new_ids, next_id = match(sets[-1].attractors if sets else [], s.attractors, ids[-1] if ids else [],
-                                 next_id, threshold)
+                                 next_id, threshold, exits)
         births += [(j, v) for j in new_ids if i > 0 and j not in ids[-1]]
         deaths += [(j, v) for j in (ids[-1] if ids else []) if j not in new_ids]
         sets.append(s)

@@ -11,7 +11,8 @@ import pytest
 import sympy as sp
 
 from derivation.codegen import build_system
-from stickslip.attractor_continuation import continue_attractors
+from stickslip.attractor_continuation import continue_attractors, match
+from stickslip.basins import Attractor
 from stickslip.errors import OutputError, StickSlipError
 
 OPTS = dict(n=24, budget=300.0, window=30.0, h=0.01, section=("y", 0.0, +1, "x"), tol=1e-3)
@@ -80,3 +81,16 @@ def test_folder_resumes_and_refuses_foreign_folders(saddle_node, tmp_path):
 def test_bad_parameter_or_values(saddle_node, name, values, word):
     with pytest.raises(StickSlipError, match=word):
         continue_attractors(saddle_node, None, name, values, **OPTS)
+
+
+def test_an_exit_class_keeps_its_id_across_values_without_it():
+    """"unbounded" at the first and third value, absent at the second: one id at both (an exit class
+    is one class per kind along the whole continuation), while the fixed point keeps its own."""
+    def a(kind, place=None):
+        return Attractor(kind, kind, 1, 0.5, (0.1, 0.9), [0], place=None if place is None else np.array(place))
+
+    exits: dict = {}
+    ids0, nxt = match([], [a("unbounded")], [], 0, exits=exits)
+    ids1, nxt = match([a("unbounded")], [a("fixed point", [1.0])], ids0, nxt, exits=exits)
+    ids2, nxt = match([a("fixed point", [1.0])], [a("fixed point", [1.01]), a("unbounded")], ids1, nxt, exits=exits)
+    assert ids2 == [ids1[0], ids0[0]] and ids1[0] != ids0[0] and nxt == 2
