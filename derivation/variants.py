@@ -12,6 +12,11 @@ generation -> a System), generated into the cache folder under a hash of its inp
 - ``printed_coefficients``: a_II2, c_II2 and c_I3 computed with the printed formulas of eqs. (13),
   (22) and (23) (each doubtful token read as printed: the first reading of its slot) from the same
   physical set; every other coefficient as in section 4.
+
+Beside them, :func:`derive_manifold` gives the dynamics of the pair on its synchronisation
+manifold as a model of its own: one subsystem (``derive(n=1)``), since the coupling spring is
+unstretched where x_I = x_II.  A synchronous start's eps -> 0 study runs on it, where no
+integrator can drift off the manifold.
 """
 from __future__ import annotations
 
@@ -25,7 +30,7 @@ import sympy as sp
 from stickslip.errors import ModelError
 
 from . import paper
-from .codegen import build, generator_hash, paper_spec, write
+from .codegen import build, derive, generator_hash, paper_spec, write
 from .lagrange import lagrange_equations
 from .laws import Indicator, Laws, stribeck_tanh
 from .model import MechanicalModel, build_model
@@ -112,6 +117,20 @@ def derive_variant(name: str, root: Path | None = None) -> Path:
         clear_cache_entry(folder)
         write(spec, folder, key, manifest_extra={"variant": {"name": name, "notes": json.loads(
             json.dumps(notes, default=float))}})
+    return folder
+
+
+def derive_manifold(root: Path | None = None) -> Path:
+    """The paper's model with one subsystem (``derive(n=1)``, cached like the variants under a hash
+    of the generator): the motion of the two identical subsystems on their synchronisation
+    manifold, bit for bit under RK4 (the I/II coupling torque vanishes there)."""
+    from stickslip.trust import is_trusted, private_cache
+
+    key = hashlib.sha256(("one subsystem" + generator_hash()).encode()).hexdigest()[:20]
+    folder = (root or private_cache("variants")) / f"one_subsystem-{key}"
+    if not (folder / "manifest.json").exists() or not is_trusted(folder):
+        clear_cache_entry(folder)
+        derive(folder, n=1)
     return folder
 
 

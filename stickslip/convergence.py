@@ -42,6 +42,8 @@ RK4_STABLE = 2.78  # RK4's stability interval on the negative real axis
 D0 = 1e-8  # companion distance of the two-trajectory method
 N_DRY = 4  # exponents of the saltation spectrum reported at eps = 0
 BLOCKS = 10  # block means behind a two-trajectory exponent's standard error
+#: the latest t_end (tau from 0) an undecided study extends its window to
+DEFAULT_STUDY_BUDGET = 11000.0
 
 
 def _intervals(span: float, dt: float, blocks: int = BLOCKS) -> tuple[int, int]:
@@ -249,33 +251,57 @@ def verdict(rows: Sequence[dict]) -> tuple[str, str]:
                          f"smaller eps do not settle it: {[(r['eps'], r['regime']) for r in small]}")
 
 
+def _study_rows(system, p, x0, kw: dict, eps_values, renorm_every, rtol, max_rk4_steps, mu_s, eq) -> list[dict]:
+    """One window's rows (``kw``: its times, step and record stride): every eps, then eps = 0, sorted."""
+    rows = []
+    for eps in eps_values:
+        rows += _regularised_rows(system, p, eps, x0, kw, kw["h"], renorm_every, rtol, max_rk4_steps, eq)
+    rows.append(_dry_row(system, p, x0, kw, renorm_every, rtol, mu_s, eq))
+    return sorted(rows, key=lambda r: (-r["eps"], r["integrator"] != "rk4", r.get("h", 0) * -1))
+
+
 def convergence_study(system: System, params, *, t_transient: float = 1000.0, t_end: float = 3000.0,
-                      h: float = 1e-3, x0=None, record_every: int = 100, eps_values=EPS_VALUES,
-                      renorm_every: float = 1.0, rtol: float = 1e-9, mu_s=None,
+                      budget: float | None = None, h: float = 1e-3, x0=None, record_every: int = 100,
+                      eps_values=EPS_VALUES, renorm_every: float = 1.0, rtol: float = 1e-9, mu_s=None,
                       max_rk4_steps: float = 2e7, quiet: bool | None = None) -> dict:
     """The eps -> 0 study of one case: a row per (eps, integrator) and a verdict (see the module).
 
     Times in tau from 0 (exponents, stick fractions and sync errors over [t_transient, t_end]);
-    ``rtol`` for CVODES and the event-driven modes (atol = rtol / 100); ``mu_s`` the static
-    coefficient at eps = 0 (default mu0); RK4 runs longer than ``max_rk4_steps`` are skipped.
-    ``quiet`` is accepted for the common signature.  Cost at the defaults: ~10-12 s per paper
-    case on one core, a third of it the eps = 0 row (run, saltation spectrum and
-    two-trajectory check; printed per row as ``seconds``)."""
+    an "undecided" verdict runs the whole study again over a window twice as long (t_end ->
+    2 t_end - t_transient) while t_end stays within ``budget`` (tau from 0; default the larger of
+    t_end and :data:`DEFAULT_STUDY_BUDGET`; ``budget = t_end``: one window), so "undecided" comes only once the budget is spent (``windows``: each window's
+    t_end and verdict; ``stopped``: why).  ``rtol`` for CVODES and the event-driven modes
+    (atol = rtol / 100); ``mu_s`` the static coefficient at eps = 0 (default mu0); RK4 runs longer
+    than ``max_rk4_steps`` are skipped.  ``quiet`` is accepted for the common signature.  Cost
+    of one window at the defaults: ~10-12 s per paper case on one core, a third of it the eps = 0
+    row (run, saltation spectrum and two-trajectory check; printed per row as ``seconds``).
+
+    A synchronous start off an integrator that does not keep the I/II symmetry exactly (CVODES,
+    the event-driven flow) drifts off the manifold after a few 10^3 tau when that is transversally
+    unstable: study the motion on the manifold with the one-subsystem model (``derive(n=1)``)."""
     p = Parameters.of(system, params)
     system.check_parameters(p)
     renorm_every = check_number("renorm_every", renorm_every, low=0, low_open=True)
+    t_end = check_number("t_end", t_end, low=t_transient, low_open=True)
+    budget = check_number("budget", max(t_end, DEFAULT_STUDY_BUDGET) if budget is None else budget, low=t_end)
     DryFriction(system, p, mu_s)  # a bad mu_s is an error now, not after the regularised rows
-    kw = dict(t_end=t_end, t_transient=t_transient, h=h, record_every=record_every)
     start = np.zeros(system.n_states) if x0 is None else system.check_state(x0, "x0")
     sync = bool(system.groups) and float(sync_error(system.state_names, system.groups, start[None, :])[0]) == 0.0
     # the paper's eps (every eps here saturates it: tanh(V0/eps) = 1); in-phase block for a synchronous start
     eq = nearest_equilibrium(system, p, start, synchronous=sync)
-    rows = []
-    for eps in eps_values:
-        rows += _regularised_rows(system, p, eps, x0, kw, h, renorm_every, rtol, max_rk4_steps, eq)
-    rows.append(_dry_row(system, p, x0, kw, renorm_every, rtol, mu_s, eq))
-    rows.sort(key=lambda r: (-r["eps"], r["integrator"] != "rk4", r.get("h", 0) * -1))
-    word, why = verdict(rows)
+    windows, seconds = [], 0.0
+    while True:
+        kw = dict(t_end=t_end, t_transient=t_transient, h=h, record_every=record_every)
+        rows = _study_rows(system, p, x0, kw, eps_values, renorm_every, rtol, max_rk4_steps, mu_s, eq)
+        word, why = verdict(rows)
+        seconds += sum(r.get("seconds", 0.0) for r in rows)
+        windows.append({"t_end": t_end, "verdict": word})
+        longer = 2 * t_end - t_transient
+        if word != "undecided" or longer > budget:
+            stopped = (f"decided over [{t_transient:g}, {t_end:g}]" if word != "undecided" else
+                       f"budget t_end <= {budget:g} spent (a window to {longer:g} would exceed it)")
+            break
+        t_end = longer
     return {"parameters": {k: float(v) for k, v in p.to_dict().items() if k in ("V_I0", "V_II0", "k_I", "k_II")},
-            "t_transient": t_transient, "t_end": t_end, "renorm_every": renorm_every, "rows": rows,
-            "verdict": word, "why": why, "seconds": round(sum(r.get("seconds", 0.0) for r in rows), 1)}
+            "t_transient": t_transient, "t_end": t_end, "budget": budget, "windows": windows, "stopped": stopped,
+            "renorm_every": renorm_every, "rows": rows, "verdict": word, "why": why, "seconds": round(seconds, 1)}

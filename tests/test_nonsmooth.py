@@ -205,8 +205,27 @@ def test_recorded_reference_only_where_the_records_fall_on_the_intervals():
     assert _recorded_reference(rec[:201], 3000, 100, 200.0, 3.0) is None
     system = ss.System.load()
     study = convergence_study(system, ss.Parameters.paper(V0=0.05, k=0.1), t_transient=10.0, t_end=30.0,
-                              eps_values=(1e-4,), renorm_every=3.0)
+                              budget=30.0, eps_values=(1e-4,), renorm_every=3.0)
     assert any(r["integrator"] == "rk4" and "largest_exponent" in r for r in study["rows"])
+
+
+def test_an_undecided_eps_study_doubles_its_window_until_the_budget():
+    """Over [10, 30] tau nothing is resolved; each next window ends at 2 t_end - t_transient, and the
+    study stops once decided or when the next window would pass the budget (and says which)."""
+    from stickslip.convergence import convergence_study
+
+    study = convergence_study(ss.System.load(), ss.Parameters.paper(V0=0.05, k=0.1), t_transient=10.0, t_end=30.0,
+                              budget=400.0, eps_values=(1e-4,), renorm_every=3.0)
+    ends = [w["t_end"] for w in study["windows"]]
+    assert ends[0] == 30.0 and all(b == 2 * a - 10.0 for a, b in zip(ends, ends[1:])) and ends[-1] <= 400.0
+    assert all(w["verdict"] == "undecided" for w in study["windows"][:-1])
+    assert study["t_end"] == ends[-1] and study["verdict"] == study["windows"][-1]["verdict"]
+    if study["verdict"] == "undecided":
+        assert 2 * ends[-1] - 10.0 > 400.0 and "budget" in study["stopped"]
+    else:
+        assert study["stopped"].startswith("decided")
+    with pytest.raises(ss.errors.ParameterError, match="budget"):
+        convergence_study(ss.System.load(), None, t_transient=10.0, t_end=30.0, budget=20.0)
 
 
 def test_verdict_rules():

@@ -3,14 +3,15 @@ from __future__ import annotations
 
 import argparse
 
-from ..convergence import convergence_study
+from ..convergence import DEFAULT_STUDY_BUDGET, convergence_study
 from ..sync import stick_text
 from .common import add_model_options, emit_json, model_from_args, parse_state
 
 
 def _convergence(args: argparse.Namespace) -> int:
     system, params = model_from_args(args)
-    out = convergence_study(system, params, t_transient=args.t_transient, t_end=args.t_end, h=args.h,
+    out = convergence_study(system, params, t_transient=args.t_transient, t_end=args.t_end,
+                            budget=args.budget, h=args.h,
                             x0=parse_state(system, args.x0), eps_values=tuple(args.eps),
                             renorm_every=args.renorm_every, rtol=args.rtol, mu_s=args.mu_s,
                             quiet=args.quiet or None)
@@ -34,7 +35,8 @@ def _convergence(args: argparse.Namespace) -> int:
             two = r["two_trajectory"]
             print(f"{'':8} saltation spectrum: {shown}; two-trajectory lambda_1 = "
                   f"{two['largest_exponent']:+.4f}±{two['stderr']:.4f}")
-    print(f"verdict: {out['verdict']} ({out['why']}); {out['seconds']:.0f} s")
+    print(f"verdict: {out['verdict']} ({out['why']}); over [{out['t_transient']:g}, {out['t_end']:g}] tau: "
+          f"{out['stopped']}; {out['seconds']:.0f} s")
     return 0
 
 
@@ -44,6 +46,9 @@ def register(sub) -> None:
     add_model_options(p)
     p.add_argument("--t-transient", type=float, default=1000.0, help="averaging starts here (tau)")
     p.add_argument("--t-end", type=float, default=3000.0, help="end of every run (tau from 0)")
+    p.add_argument("--budget", type=float, default=None,
+                   help=f"an undecided study doubles its window while t_end stays within this (tau from 0; "
+                        f"default {DEFAULT_STUDY_BUDGET:g})")
     p.add_argument("--h", type=float, default=1e-3, help="RK4 step (also run at h/2); output grid unit")
     p.add_argument("--x0", default=None, help="initial state, e.g. X_I1=0.01 (default zeros)")
     p.add_argument("--eps", type=float, nargs="+", default=[1e-4, 1e-5, 1e-6], help="regularisation widths")

@@ -55,11 +55,14 @@ def draw_diagram(task: dict, runs: list[dict], k: float, out: Path) -> None:
                out / task["figure"], dpi=PAPER_DPI)
 
 
-def task_convergence(V0: float, k: float, s: dict) -> dict:
-    """The eps -> 0 study of one case (:func:`stickslip.convergence.convergence_study`): eps =
-    1e-4, 1e-5, 1e-6 (CVODES; RK4 at h and h/2 where stable) against the event-driven eps = 0
-    flow, over the study's own window (quick runs: a shorter one)."""
+def task_convergence(V0: float, k: float, s: dict, folder: str) -> dict:
+    """The eps -> 0 study (:func:`stickslip.convergence.convergence_study`: eps = 1e-4, 1e-5, 1e-6
+    by CVODES, RK4 at h and h/2 where stable, against the event-driven eps = 0 flow) of the zero
+    start, which is synchronous: on the synchronisation manifold's own model (one subsystem,
+    ``folder``: :func:`derivation.variants.derive_manifold`; the coupling k does not act there), over
+    the study's windows up to its budget (quick runs: shorter ones)."""
     st = Settings(**s)
-    system = System.load()
-    span = {} if not st.quick else {"t_transient": 200.0, "t_end": 600.0}
-    return convergence_study(system, Parameters.defaults(system, V0=V0, k=k), quiet=True, **span)
+    system = System.load(folder)
+    span = {} if not st.quick else {"t_transient": 200.0, "t_end": 600.0, "budget": 1400.0}
+    out = convergence_study(system, Parameters.defaults(system, V0=V0), quiet=True, **span)
+    return {**out, "model": "the synchronisation manifold (one subsystem, derive(n=1))", "k": k}

@@ -355,11 +355,20 @@ def _convergence(s: dict, st: dict) -> list[str]:
                      f"{stick} | {sync} |")
         why = study["why"].replace("|", "\\|")  # the stick fraction's |v_rel|
         L.append(f"| {v} | | **verdict** | | **{study['verdict']}** | {why} | | |")
-    L += ["", "RK4 keeps the two identical subsystems bit-identical, so its runs stay on the synchronisation "
-          "manifold; CVODES and the event-driven runs are not bit-symmetric and, where synchronisation is "
-          "transversally unstable, leave it (their sync error grows). The exponents are averaged over the "
-          "study's window; where the rows leave the manifold the window may hold a chaotic transient.", ""]
-    return L
+    L += ["", "The zero start's motion is synchronous, so each study runs on the synchronisation manifold's "
+          "own model: one subsystem, derived by the same pipeline (`derive(n=1)`; the coupling spring is "
+          "unstretched where x_I = x_II, and RK4 gives the pair's synchronous motion bit for bit). There no "
+          "integrator can drift off the manifold, as CVODES and the event-driven flow, which are not "
+          "bit-symmetric, do in the pair where synchronisation is transversally unstable.", ""]
+    L += [f"- V0 = {v}: exponents over [{study['t_transient']:g}, {study['t_end']:g}] tau; {_windows(study)}."
+          for v, study in s["convergence"].items()]
+    return L + [""]
+
+
+def _windows(study: dict) -> str:
+    """The windows an eps study ran (each one's end and verdict) and why it stopped."""
+    ran = ", ".join(f"to {w['t_end']:g} ({w['verdict']})" for w in study.get("windows", []))
+    return f"windows {ran}; {study.get('stopped', '')}"
 
 
 def _claims(s: dict, st: dict) -> list[str]:

@@ -71,8 +71,6 @@ def _queue_first(sched: Scheduler, st: Settings, out: Path) -> None:
     sched.push(2, 1500.0, ("verify",), task_verify)
     sched.push(2, 4000.0, ("chart",), task_chart, sd, str(out))
     sched.push(2, 15000.0, ("orbits",), task_orbits, sd)  # costs: ~tau of RK4 work (orbits: ~3.5 s measured)
-    for V0 in st.cases:
-        sched.push(2, 20000.0, ("convergence", V0), task_convergence, V0, st.k, sd)
 
 
 def _queue_runs(sched: Scheduler, st: Settings, out: Path, states: dict) -> None:
@@ -88,9 +86,13 @@ def _queue_runs(sched: Scheduler, st: Settings, out: Path, states: dict) -> None
 
 
 def _queue_variants(sched: Scheduler, st: Settings) -> dict:
-    """Derive the erratum variants here (once; cached) and queue the paper protocol on each."""
-    from derivation.variants import VARIANTS, derive_variant  # SymPy: only for the variants
+    """Derive the erratum variants and the synchronisation manifold's model here (once; cached),
+    queue the paper protocol on each variant and the eps -> 0 study of each case on the manifold."""
+    from derivation.variants import VARIANTS, derive_manifold, derive_variant  # SymPy: only for these
 
+    manifold = str(derive_manifold())
+    for V0 in st.cases:
+        sched.push(2, 20000.0, ("convergence", V0), task_convergence, V0, st.k, st.to_dict(), manifold)
     folders = {name: str(derive_variant(name)) for name in VARIANTS}
     for name, folder in folders.items():
         for V0 in st.cases:
@@ -242,9 +244,9 @@ def _reproduce_into(out: Path, st: Settings, workers: int | None, executor, quie
         main = _main_stage(system, st, out)
         sched.mark("main: continuation, k check, equilibria")
         main["variants"] = _queue_variants(sched, st)
-        sched.mark("main: erratum variants derived")
+        sched.mark("main: erratum variants and the manifold model derived")
         if bar is not None:
-            bar.total += len(main["variants"]) * len(st.cases)
+            bar.total += (len(main["variants"]) + 1) * len(st.cases)  # and the eps studies
         plan = _figure_plan(main, st, out)
         try:
             results = sched.drain(lambda tag, r: _on_result(sched, st, out, plan, tag, r), bar)
