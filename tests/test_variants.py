@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from derivation.variants import VARIANTS, load_variant, printed_coefficient_values
+from derivation.variants import VARIANTS, derive_manifold, load_variant, printed_coefficient_values
 from stickslip.params import Parameters
 from stickslip.runs import simulate
 from stickslip.system import System
@@ -35,3 +35,16 @@ def test_each_variant_is_derived_and_runs(name):
     assert (diff < 1e-9) if name == "exact_indicator" else (diff > 1e-9)
     sync = np.max(np.abs(traj["X_I2"] - traj["X_II2"]))
     assert (sync == 0.0) == (name == "exact_indicator")
+
+
+def test_the_manifold_model_is_the_pairs_synchronous_motion():
+    """derive_manifold (one subsystem) against the packaged pair from the synchronous zero start at
+    V0 = 0.002, where the motion is chaotic: RK4 gives the same states bit for bit over 1,000 tau (the
+    coupling torque vanishes on the manifold), so an eps study on it studies the pair's motion."""
+    one = System.load(derive_manifold())
+    pair = System.load()
+    assert len(one.state_names) == 8 and not one.groups
+    a = simulate(one, Parameters.defaults(one, V0=0.002), t_end=1000.0, record_every=100, quiet=True)
+    b = simulate(pair, {"V0": 0.002, "k": 0.1}, t_end=1000.0, record_every=100, quiet=True)
+    np.testing.assert_array_equal(a.x, b.x[:, [pair.state_names.index(s) for s in one.state_names]])
+    assert np.ptp(a["X_I1"][-1000:]) > 0.01  # not at rest: a motion worth comparing
