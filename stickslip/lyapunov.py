@@ -29,7 +29,7 @@ from .regimes import DEFAULT_TOL, classify
 from .runs import CHUNK_STEPS
 from .stiff import DEFAULT_ATOL, DEFAULT_RTOL, simulate_cvodes, tangent_advance, tangent_flow
 from .stiffness import step_adequacy
-from .support import SavedResult, check_integer, check_number, progress
+from .support import SavedResult, check_choice, check_integer, check_number, progress
 from .symmetry import (check_groups, group_order, is_equivariant, orbit_average, orbit_deviation, swap_permutation,
                        symmetry_bases)
 from .system import System
@@ -303,7 +303,7 @@ def _cvodes_benettin(system, p, x, Q, span: float, renorm: float, blocks: int, t
 def cvodes_exponents(system: System, params, n: int = 3, *, t_transient: float = 0.0, t_end: float = 11000.0,
                      x0=None, Q0=None, renorm_every: float = 2.0, blocks: int = 10, tol: float = DEFAULT_TOL,
                      rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, h: float = 1e-3,
-                     record_every: int | None = None) -> LyapunovResult:
+                     record_every: int | None = None, conserved: int = 0) -> LyapunovResult:
     """The ``n`` largest Lyapunov exponents (1/tau) by CVODES (adaptive BDF) and its forward
     sensitivities: the second integrator of :func:`lyapunov_spectrum`, for runs whose states
     leave RK4's stability region (stick phases at small eps).
@@ -312,7 +312,8 @@ def cvodes_exponents(system: System, params, n: int = 3, *, t_transient: float =
     ``Q0`` (n_states x n; default unit vectors) are carried by CVODES's error-controlled sensitivity
     equations and re-orthonormalised every ``renorm_every`` tau (no RK4 step: nothing limits it but
     double precision, (lambda_1 - lambda_n) renorm_every << 30).  ``record_every`` (steps of ``h``,
-    which only sets this grid) also returns ``result.trajectory``, the states on the RK4 grid."""
+    which only sets this grid) also returns ``result.trajectory``, the states on the RK4 grid;
+    ``conserved`` as in :func:`stickslip.regimes.classify`."""
     N = system.n_states
     if not (isinstance(n, (int, np.integer)) and 1 <= n <= N):
         raise ParameterError(f"n={n!r} exponents requested; allowed: 1 <= n <= {N} (the state dimension)")
@@ -330,7 +331,7 @@ def cvodes_exponents(system: System, params, n: int = 3, *, t_transient: float =
                                               n_tr * h, rtol, atol, None if every is None else every * h)
     meta = dict(h=h, t_transient=n_tr * h, t_end=n_tr * h + span, renorm_every=renorm_every, x_final=x.copy(),
                 names=list(system.state_names))
-    out = finish_spectrum(*parts, span, slice(0, n), tol, "full", meta, _at_rest(system, x, p))
+    out = finish_spectrum(*parts, span, slice(0, n), tol, "full", meta, _at_rest(system, x, p), conserved)
     out.Q_final = Q
     if every is not None:
         t = n_tr * h + every * h * np.arange(len(rec) + 1)
@@ -374,16 +375,19 @@ def _start(system, params, x0, h):
 
 
 def lyapunov_spectrum(system, params, n: int | None = None, *, t_transient: float = 1000.0,
-                      t_end: float = 11000.0, h: float = 1e-3, x0=None, renorm_every: float = 0.1,
+                      t_end: float = 11000.0, h: float = 1e-3, x0=None, renorm_every: float | None = None,
                       blocks: int = 10, tol: float = DEFAULT_TOL, Q0=None, conserved: int = 0,
+                      method: str = "rk4", rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
                       quiet: bool | None = None) -> LyapunovResult:
     """The ``n`` largest Lyapunov exponents (default all) of x' = f(x, p) from ``x0`` (zeros);
     ``conserved`` as in :func:`stickslip.regimes.classify`; ``quiet`` turns the progress bar off.
 
     The state is integrated alone to ``t_transient``; state and n tangent vectors (``Q0``:
     n_states x n, default the first n unit vectors) from there to ``t_end``, with QR
-    re-orthonormalisation every ``renorm_every`` (keep (l_1 - l_n) * renorm_every well below
-    ~30 so the smallest exponents stay resolved in double precision)."""
+    re-orthonormalisation every ``renorm_every`` (default 0.1 tau; keep (l_1 - l_n) * renorm_every
+    well below ~30 so the smallest exponents stay resolved in double precision).
+    ``method="cvodes"``: the same by CVODES and its sensitivities (:func:`cvodes_exponents`, with
+    ``rtol``, ``atol``; default renorm_every 2 tau; ``h`` only sets the grid of the times)."""
     N = system.n_states
     if n is None:
         n = N
@@ -391,6 +395,11 @@ def lyapunov_spectrum(system, params, n: int | None = None, *, t_transient: floa
         raise ParameterError(f"n={n!r} exponents requested; allowed: 1 <= n <= {N} (the state dimension)")
     if not (isinstance(conserved, (int, np.integer)) and 0 <= conserved < n):
         raise ParameterError(f"conserved={conserved!r} is invalid; allowed: an integer 0 <= conserved < n={n}")
+    if check_choice("method", method, ("rk4", "cvodes")) == "cvodes":
+        return cvodes_exponents(system, params, n, t_transient=t_transient, t_end=t_end, x0=x0, Q0=Q0,
+                                renorm_every=2.0 if renorm_every is None else renorm_every, blocks=blocks, tol=tol,
+                                rtol=rtol, atol=atol, h=h, conserved=conserved)
+    renorm_every = 0.1 if renorm_every is None else renorm_every
     p, h, x = _start(system, params, x0, h)
     n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every, blocks)
     _transient(system, x, p, h, n_tr)

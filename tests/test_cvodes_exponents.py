@@ -3,11 +3,14 @@ spectrum, the RK4 Benettin run as a second integrator, the recorded states again
 run, the decision of a start by CVODES alone, bad input."""
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import sympy as sp
 
 from derivation.codegen import build_system
+from stickslip.cli import main
 from stickslip.errors import ParameterError, StateError
 from stickslip.lyapunov import cvodes_exponents, lyapunov_spectrum
 from stickslip.motion import decide_starts
@@ -82,3 +85,19 @@ def test_bad_input_is_named(lorenz, kw, match):
     args = dict(n=2, t_end=10.0, x0=[1.0, 1.0, 1.0]) | kw
     with pytest.raises((ParameterError, StateError), match=match):
         cvodes_exponents(lorenz, None, **args)
+
+
+def test_cli_lyapunov_by_cvodes_agrees_with_rk4(capsys):
+    """``stickslip lyapunov --method cvodes`` on the paper model (V0 = 0.002, k = 1, perturbed, 300 tau):
+    the three largest exponents within 4 combined block errors (and 0.01) of the RK4 run's; no
+    transverse exponents (RK4's only), said so."""
+    args = ["lyapunov", "--V0", "0.002", "--k", "1", "--n", "3", "--t-transient", "0", "--t-end", "300",
+            "--x0", "X_II1=1e-6", "--json"]
+    assert main(args + ["--method", "cvodes"]) == 0
+    cv = json.loads(capsys.readouterr().out)
+    assert main(args + ["--no-transverse"]) == 0
+    rk = json.loads(capsys.readouterr().out)
+    assert cv["method"] == "cvodes" and rk["method"] == "rk4" and cv["transverse_exponents"] is None
+    assert "RK4's only" in cv["note"]
+    gap = np.abs(np.array(cv["exponents"]) - rk["exponents"])
+    assert np.all(gap <= 4 * np.hypot(cv["stderr"], rk["stderr"]) + 0.01), (cv["exponents"], rk["exponents"])

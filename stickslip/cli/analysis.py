@@ -63,18 +63,23 @@ def _continuation(args: argparse.Namespace) -> int:
 def _lyapunov(args: argparse.Namespace) -> int:
     system, params = model_from_args(args)
     x0 = parse_state(system, args.x0)
-    kw = dict(t_transient=args.t_transient, t_end=args.t_end, h=args.h, x0=x0, renorm_every=args.renorm_every,
-              tol=args.tol, quiet=args.quiet or None)
+    kw = dict(t_transient=args.t_transient, t_end=args.t_end, h=args.h, x0=x0, tol=args.tol, quiet=args.quiet or None)
     transverse = bool(system.groups) and not args.no_transverse
     note = None
     if transverse and not is_equivariant(system, system.check_parameters(params)):
         transverse = False
         note = "subsystems not identical at these parameters: no synchronisation manifold, no transverse exponents"
-    full = lyapunov_spectrum(system, params, n=args.n, conserved=args.conserved, **kw)
+    elif transverse and args.method == "cvodes":
+        transverse = False
+        note = "transverse exponents are RK4's only (stickslip lyapunov without --method cvodes)"
+    full = lyapunov_spectrum(system, params, n=args.n, conserved=args.conserved, method=args.method,
+                             renorm_every=args.renorm_every, **kw)
+    kw["renorm_every"] = 0.1 if args.renorm_every is None else args.renorm_every
     out = {"parameters": params.to_dict(), "exponents": full.exponents, "stderr": full.stderr,
            "sum": full.sum, "kaplan_yorke": full.kaplan_yorke, "kaplan_yorke_stderr": full.kaplan_yorke_stderr,
            "regime": full.regime, "at_rest": full.at_rest,
            "t_transient": full.t_transient, "t_end": full.t_end, "h": full.h, "renorm_every": full.renorm_every,
+           "method": args.method,
            "transverse_exponents": None, "tangential_exponents": None, "synchronisation_stable": None,
            "note": note}
     if transverse:
@@ -86,7 +91,8 @@ def _lyapunov(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(out)
         return 0
-    print(f"Lyapunov exponents over tau in [{full.t_transient:g}, {full.t_end:g}] (h = {full.h:g}):")
+    how = "CVODES with its sensitivities" if args.method == "cvodes" else f"RK4, h = {full.h:g}"
+    print(f"Lyapunov exponents over tau in [{full.t_transient:g}, {full.t_end:g}] ({how}):")
     for lam, se in zip(full.exponents, full.stderr):
         print(f"  {lam: .6e} +- {se:.1e}")
     ky = (f"Kaplan-Yorke dimension {full.kaplan_yorke:.4f} ± {full.kaplan_yorke_stderr:.4f}"
@@ -144,7 +150,11 @@ def register(sub) -> None:
     p.add_argument("--t-transient", type=float, default=1000.0, help="transient, not averaged, tau")
     p.add_argument("--t-end", type=float, default=11000.0, help="end time of the run, tau")
     p.add_argument("--h", type=float, default=1e-3, help="RK4 step, tau")
-    p.add_argument("--renorm-every", type=float, default=0.1, help="longest time between QR steps")
+    p.add_argument("--renorm-every", type=float, default=None,
+                   help="longest time between QR steps, tau (default 0.1; 2 with --method cvodes)")
+    p.add_argument("--method", choices=("rk4", "cvodes"), default="rk4",
+                   help="rk4: the compiled Benettin loop; cvodes: adaptive BDF with its forward sensitivities "
+                        "(for stiff stick phases)")
     p.add_argument("--tol", type=float, default=1e-3, help="an exponent within tol of 0 counts as zero")
     p.add_argument("--x0", default=None, help="initial state: 16 numbers or NAME=VALUE pairs (default: zeros)")
     p.add_argument("--no-transverse", action="store_true", help="skip the transverse exponents")
