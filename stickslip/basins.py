@@ -243,12 +243,35 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
                                record_every=record_every, section=section, tol=tol, box=box, chaos_span=chaos_span,
                                n_exponents=n_exponents)
     classes = classify_members(ctx, ms, len(extra))
+    check = _check_flagged(system, params, ms, extra + list(xs), classes, dict(
+        budget=budget, window=window, h=h, record_every=record_every, section=section, tol=tol, box=box,
+        chaos_span=chaos_span, n_exponents=n_exponents))
     return AttractorSet(classes, len(xs), len(extra), sampler, ctx.budget, max(m.t for m in ms), stopped,
                         time.process_time() - t_cpu,
                         {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "h": ctx.h,
                          "box": ctx.box, "seed": seed, "synchronous_starts": ctx.synchronous,
-                         "section": list(ctx.section)},
+                         "section": list(ctx.section), "cvodes": check},
                         [m.t for m in ms[len(extra):]])
+
+
+def _check_flagged(system: System, params, ms: list[Member], starts: list, classes: list, options: dict) -> dict | None:
+    """The first start left undecided whose windows left RK4's stability region, decided again
+    from its start by CVODES (as :func:`stickslip.regime` checks a flagged label; exponents from
+    CVODES's sensitivities).  What CVODES finds is added to the undecided class's label and returned
+    (start, label, span, why it stopped, CPU s); the class stays undecided: one start is not a basin."""
+    m = next((m for m in ms if not m.settled and not ((m.evidence or {}).get("stiffness") or {}).get("inside", True)),
+             None)
+    if m is None:
+        return None
+    t_cpu = time.process_time()
+    _, (c,), stopped = decide_starts(system, params, [starts[m.index]], pooled=True, method="cvodes", **options)
+    found = c.label.text if c.settled and c.label is not None else "undecided"
+    out = {"start": m.index, "label": found, "settled": c.settled, "span": c.t, "stopped": stopped,
+           "cpu": time.process_time() - t_cpu}
+    for a in classes:
+        if a.kind == "undecided" and m.index in a.members:
+            a.label += f"; CVODES from start {m.index}: {found} (to tau = {c.t:.6g})"
+    return out
 
 
 def _decide(system: System, params, starts: list, known: list, **options) -> tuple[Evidence, list[Member], str]:
