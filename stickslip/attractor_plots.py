@@ -45,7 +45,7 @@ def _legend_entries(cont, f: np.ndarray) -> dict:
     entries = {}
     for kind, idx in by_kind.items():
         if kind == "periodic" and len(idx) <= 6:
-            entries.update({i: f"periodic T = {cont.entry(i).period:.4g}" for i in idx})
+            entries.update({i: _short(cont.entry(i)) for i in idx})
         else:
             entries[idx[0]] = kind if len(idx) == 1 else f"{kind} ({len(idx)} sets)"
     return entries

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.stats import binomtest
 
-from .errors import StickSlipError
+from .errors import ParameterError, StickSlipError
 from .motion import Evidence, Member, decide_starts, object_kind, object_name, same_object, transverse_state
 from .regimes import DEFAULT_TOL
 from .runs import simulate
@@ -213,7 +213,8 @@ def _box(system: System, box: dict, center: np.ndarray, n: int, rng) -> tuple[np
 def attractors(system: System, params=None, *, starts=None, around="zero", size: float = 1e-3,
                symmetry: str | None = None, n: int = 64, seeds=None, budget: float = 2e4, window: float = 1000.0,
                h: float = 1e-3, record_every: int = 10, section=None, tol: float = DEFAULT_TOL, box: float | None = None,
-               chaos_span: float | None = None, n_exponents: int = 3, seed: int = 0) -> AttractorSet:
+               chaos_span: float | None = None, n_exponents: int = 3, seed: int = 0,
+               cvodes_check: bool = True) -> AttractorSet:
     """Which motions coexist at ``params``, and the fraction of starts that ends on each.
 
     Parameters
@@ -229,6 +230,10 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
     budget, window, h, record_every, section, tol, box, chaos_span, n_exponents
         The evidence options of :func:`stickslip.regime` (tau, 1/tau); every start is decided by
         its own evidence, at most ``budget`` tau.
+    cvodes_check : bool
+        The first start left undecided with windows outside RK4's stability region is decided
+        again from its start by CVODES (~4 ms CPU per tau); its finding is added to the undecided
+        class's label and ``meta["cvodes"]``.
 
     Returns
     -------
@@ -237,15 +242,17 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
         and "undecided", and the cost.
     """
     t_cpu = time.process_time()
+    if not isinstance(cvodes_check, bool):
+        raise ParameterError(f"cvodes_check={cvodes_check!r} is invalid; allowed: True or False")
     xs, sampler = sample_starts(system, starts, around=around, size=size, symmetry=symmetry, n=n, seed=seed)
     extra = [] if seeds is None else [system.check_state(x, "seeds[i]") for x in np.atleast_2d(seeds)]
     ctx, ms, stopped = _decide(system, params, extra + list(xs), [], budget=budget, window=window, h=h,
                                record_every=record_every, section=section, tol=tol, box=box, chaos_span=chaos_span,
                                n_exponents=n_exponents)
     classes = classify_members(ctx, ms, len(extra))
-    check = _check_flagged(system, params, ms, extra + list(xs), classes, dict(
+    check = _check_flagged(system, params, ms[len(extra):], list(xs), len(extra), classes, dict(
         budget=budget, window=window, h=h, record_every=record_every, section=section, tol=tol, box=box,
-        chaos_span=chaos_span, n_exponents=n_exponents))
+        chaos_span=chaos_span, n_exponents=n_exponents)) if cvodes_check else None
     return AttractorSet(classes, len(xs), len(extra), sampler, ctx.budget, max(m.t for m in ms), stopped,
                         time.process_time() - t_cpu,
                         {"parameters": dict(zip(system.parameter_names, map(float, ctx.p))), "h": ctx.h,
@@ -254,23 +261,25 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
                         [m.t for m in ms[len(extra):]])
 
 
-def _check_flagged(system: System, params, ms: list[Member], starts: list, classes: list, options: dict) -> dict | None:
-    """The first start left undecided whose windows left RK4's stability region, decided again
-    from its start by CVODES (as :func:`stickslip.regime` checks a flagged label; exponents from
-    CVODES's sensitivities).  What CVODES finds is added to the undecided class's label and returned
-    (start, label, span, why it stopped, CPU s); the class stays undecided: one start is not a basin."""
-    m = next((m for m in ms if not m.settled and not ((m.evidence or {}).get("stiffness") or {}).get("inside", True)),
-             None)
-    if m is None:
+def _check_flagged(system: System, params, ms: list[Member], starts: list, n_seeds: int, classes: list,
+                   options: dict) -> dict | None:
+    """The first sampled start (``ms``, ``starts``: after the ``n_seeds`` seeds) left undecided whose
+    windows left RK4's stability region, decided again from its start by CVODES (as
+    :func:`stickslip.regime` checks a flagged label; exponents from CVODES's sensitivities).  What
+    CVODES finds is added to the undecided class's label and returned (the start's index among the
+    sampled ones, label, span, why it stopped, CPU s); the class stays undecided: one start is not a basin."""
+    i = next((i for i, m in enumerate(ms) if not m.settled and
+              not ((m.evidence or {}).get("stiffness") or {}).get("inside", True)), None)
+    if i is None:
         return None
     t_cpu = time.process_time()
-    _, (c,), stopped = decide_starts(system, params, [starts[m.index]], pooled=True, method="cvodes", **options)
+    _, (c,), stopped = decide_starts(system, params, [starts[i]], pooled=True, method="cvodes", **options)
     found = c.label.text if c.settled and c.label is not None else "undecided"
-    out = {"start": m.index, "label": found, "settled": c.settled, "span": c.t, "stopped": stopped,
+    out = {"start": i, "label": found, "settled": c.settled, "span": c.t, "stopped": stopped,
            "cpu": time.process_time() - t_cpu}
     for a in classes:
-        if a.kind == "undecided" and m.index in a.members:
-            a.label += f"; CVODES from start {m.index}: {found} (to tau = {c.t:.6g})"
+        if a.kind == "undecided" and ms[i].index in a.members:
+            a.label += f"; CVODES from sampled start {i}: {found} (to tau = {c.t:.6g})"
     return out
 
 

@@ -282,6 +282,7 @@ def convergence_study(system: System, params, *, t_transient: float = 1000.0, t_
     p = Parameters.of(system, params)
     system.check_parameters(p)
     renorm_every = check_number("renorm_every", renorm_every, low=0, low_open=True)
+    t_transient = check_number("t_transient", t_transient, low=0)
     t_end = check_number("t_end", t_end, low=t_transient, low_open=True)
     budget = check_number("budget", max(t_end, DEFAULT_STUDY_BUDGET) if budget is None else budget, low=t_end)
     DryFriction(system, p, mu_s)  # a bad mu_s is an error now, not after the regularised rows

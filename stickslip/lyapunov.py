@@ -38,6 +38,9 @@ from .trajectory import Trajectory, run_metadata
 MAX_RECORDS = 2000
 SPREAD_MAX = 24.0  # e^24 ~ 3e10: the spread of |R_ii| in one chunk that still leaves ~6 digits
 SPREAD_MIN = 8.0
+MIN_PIECE = 1e-3  # shortest CVODES tangent interval (tau) an interval is split down to
+#: a CVODES tangent column is resolved while it stays above this many times atol over an interval
+SENSITIVITY_DIGITS = 1e4
 
 
 @dataclass
@@ -268,36 +271,64 @@ def _benettin(system, p, x, Q, h, nsteps, m, split, ncol, perm=None, blocks=10, 
 def _cvodes_benettin(system, p, x, Q, span: float, renorm: float, blocks: int, t0: float, rtol: float,
                      atol: float, record_dt: float | None = None) -> tuple:
     """CVODES's Benettin run of x and the tangent columns Q (n_states x k, orthonormal) over ``span``
-    (tau) from tau = t0: one CVODES run with forward sensitivities per interval of about ``renorm``
-    tau (a whole number of record steps ``record_dt``), then QR.  Returns finish_spectrum's parts,
-    the end state and columns and the states at every record step (or only the interval ends)."""
-    dt = record_dt or span / max(1, math.ceil(span / renorm - 1e-9))
+    (tau) from tau = t0: one CVODES run with forward sensitivities per interval of at most ``renorm``
+    tau (a whole number of record steps ``record_dt``; at least ``blocks`` intervals), then QR; an
+    interval is done again in halves, down to :data:`MIN_PIECE` tau, while a column shrinks below
+    :data:`SENSITIVITY_DIGITS` times ``atol`` (its rate would be the tolerance's: CVODES controls
+    a sensitivity only to atol) or the log|R_ii| spread exceeds SPREAD_MAX.  Returns finish_spectrum's
+    parts, the end state and columns, the states at every record step (or only the interval ends),
+    the span and the interval used (tau)."""
+    dt = record_dt or span / max(blocks, math.ceil(span / renorm - 1e-9))
     N = max(1, int(round(span / dt)))
-    per = max(1, min(N, int(round(renorm / dt))))
+    per = 1 if record_dt is None else max(1, min(int(renorm / dt + 1e-9), N // blocks or 1))
     logs, recs, state = np.zeros(Q.shape[1]), [], {"x": np.array(x, float), "Q": np.array(Q, float)}
+    floor = math.log(SENSITIVITY_DIGITS * atol)  # a column shrunk below this is atol's, not the flow's
 
-    def interval(c: int, tau: float) -> None:
-        X, QT = tangent_advance(tangent_flow(system, c, dt, Q.shape[1], rtol, atol), state["x"], p, state["Q"], tau)
+    def piece(c: int, step: float, tau: float) -> np.ndarray:
+        X, QT = tangent_advance(tangent_flow(system, c, step, Q.shape[1], rtol, atol), state["x"], p, state["Q"], tau)
         q, r = np.linalg.qr(QT)
-        d = np.diag(r)
-        if not np.all(np.isfinite(np.log(np.abs(d)))):
-            raise _tangent_failure(-1, tau + c * dt, dt)
-        state["x"], state["Q"] = X[-1].copy(), q * np.where(d < 0, -1.0, 1.0)
-        logs[:] += np.log(np.abs(d))
-        recs.append(X)
+        with np.errstate(divide="ignore"):
+            lr = np.log(np.abs(np.diag(r)))
+        lost = not np.all(np.isfinite(lr)) or np.ptp(lr) > SPREAD_MAX or np.min(lr) < floor
+        if lost and c * step > MIN_PIECE:  # again, in halves
+            return np.vstack([piece(c // 2, step, tau), piece(c - c // 2, step, tau + c // 2 * step)]) if c > 1 \
+                else piece(2, step / 2, tau)[-1:]
+        if not np.all(np.isfinite(lr)):
+            raise _tangent_failure(-1, tau + c * step, step)
+        state["x"], state["Q"] = X[-1].copy(), q * np.where(np.diag(r) < 0, -1.0, 1.0)
+        logs[:] += lr
+        return X
 
     def advance(done: int, k: int) -> None:
         for j in range(k):
-            interval(per, t0 + (done + j) * per * dt)
+            recs.append(piece(per, dt, t0 + (done + j) * per * dt))
 
     rec_t, rec_v, block_sums, widths = _benettin_loop(advance, logs, per * dt, N // per, 1, blocks, t0, None)
     if N % per:  # the last, shorter interval, in the last block
         before = logs.copy()
-        interval(N % per, t0 + (N - N % per) * dt)
+        recs.append(piece(N % per, dt, t0 + (N - N % per) * dt))
         block_sums[-1] += logs - before
         widths[-1] += N % per * dt
         rec_t, rec_v = np.append(rec_t, t0 + N * dt), np.vstack([rec_v, logs / (N * dt)])
-    return (logs, rec_t, rec_v, block_sums, widths), state["x"], state["Q"], np.concatenate(recs), N * dt
+    return (logs, rec_t, rec_v, block_sums, widths), state["x"], state["Q"], np.concatenate(recs), N * dt, per * dt
+
+
+def _columns(Q0, N: int, n: int) -> np.ndarray:
+    """The starting tangent columns: unit vectors, or ``Q0`` (N x n, finite, of full rank) orthonormalised."""
+    if Q0 is None:
+        return np.eye(N)[:, :n]
+    try:
+        Q = np.asarray(Q0, float)
+    except (TypeError, ValueError):
+        raise StateError(f"Q0={Q0!r} is invalid; allowed: an array of numbers, shape ({N}, {n})") from None
+    if Q.shape != (N, n):
+        raise StateError(f"Q0 has shape {Q.shape}; expected ({N}, {n})")
+    if not np.all(np.isfinite(Q)):
+        raise StateError("Q0 has non-finite entries; allowed: finite tangent columns")
+    q, r = np.linalg.qr(Q)
+    if np.min(np.abs(np.diag(r))) <= 1e-12 * max(1.0, float(np.max(np.abs(Q)))):
+        raise StateError(f"Q0's {n} columns are not independent (rank < {n}); allowed: columns of full rank")
+    return q
 
 
 def cvodes_exponents(system: System, params, n: int = 3, *, t_transient: float = 0.0, t_end: float = 11000.0,
@@ -310,8 +341,9 @@ def cvodes_exponents(system: System, params, n: int = 3, *, t_transient: float =
 
     Times as :func:`lyapunov_spectrum` (the state alone by CVODES to ``t_transient``); the columns
     ``Q0`` (n_states x n; default unit vectors) are carried by CVODES's error-controlled sensitivity
-    equations and re-orthonormalised every ``renorm_every`` tau (no RK4 step: nothing limits it but
-    double precision, (lambda_1 - lambda_n) renorm_every << 30).  ``record_every`` (steps of ``h``,
+    equations and re-orthonormalised every ``renorm_every`` tau at most (at least ``blocks`` times; an
+    interval whose columns spread beyond double precision, as strongly contracted ones do, is done
+    again in halves).  ``record_every`` (steps of ``h``,
     which only sets this grid) also returns ``result.trajectory``, the states on the RK4 grid;
     ``conserved`` as in :func:`stickslip.regimes.classify`."""
     N = system.n_states
@@ -321,20 +353,20 @@ def cvodes_exponents(system: System, params, n: int = 3, *, t_transient: float =
     p, h, x = _start(system, params, x0, h)
     n_tr, nsteps, _ = _check_times(t_transient, t_end, h, renorm_every, blocks)
     every = None if record_every is None else check_integer("record_every", record_every, low=1)
-    Q = np.eye(N)[:, :n] if Q0 is None else np.asarray(Q0, float)
-    if Q.shape != (N, n):
-        raise StateError(f"Q0 has shape {Q.shape}; expected ({N}, {n})")
+    if every is not None:  # the RK4 grid: every a divisor of the recorded steps, the record within its limit
+        plan((n_tr + nsteps) * h, h, n_tr * h, every, N)
+    Q = _columns(Q0, N, n)
     if n_tr:
         x = simulate_cvodes(system, p, t_end=n_tr * h, h=h, record_every=n_tr, x0=x, rtol=rtol, atol=atol).x[-1]
     start = x.copy()
-    parts, x, Q, rec, span = _cvodes_benettin(system, p, x, np.linalg.qr(Q)[0], nsteps * h, renorm_every, blocks,
-                                              n_tr * h, rtol, atol, None if every is None else every * h)
-    meta = dict(h=h, t_transient=n_tr * h, t_end=n_tr * h + span, renorm_every=renorm_every, x_final=x.copy(),
+    parts, x, Q, rec, span, used = _cvodes_benettin(system, p, x, Q, nsteps * h, renorm_every, blocks, n_tr * h,
+                                                    rtol, atol, None if every is None else every * h)
+    meta = dict(h=h, t_transient=n_tr * h, t_end=n_tr * h + span, renorm_every=used, x_final=x.copy(),
                 names=list(system.state_names))
     out = finish_spectrum(*parts, span, slice(0, n), tol, "full", meta, _at_rest(system, x, p), conserved)
     out.Q_final = Q
     if every is not None:
-        t = n_tr * h + every * h * np.arange(len(rec) + 1)
+        t = n_tr * h + every * h * np.arange(len(rec) + 1)  # the grid of simulate(method="cvodes")
         out.trajectory = Trajectory(t, np.vstack([start, rec]), list(system.state_names), run_metadata(
             system, p, start, h=h, t_end=float(t[-1]), t_transient=n_tr * h, record_every=every, method="cvodes",
             rtol=rtol, atol=atol))

@@ -764,7 +764,8 @@ def decide_starts(system: System, params, starts, *, pooled: bool = False, budge
     of it; default all.  ``refine_limit`` > 1: a window outside RK4's stability region raises
     :class:`StepTooLarge` when h / n with n <= refine_limit would fit it (``stiffness_seen``: the
     largest |lambda| a coarser step saw, 1/tau).  ``method="cvodes"``: the windows by CVODES, member
-    by member, judged by the objects alone (no exponents).  Returns the evidence context, the
+    by member, with CVODES's own exponents off the synchronisation manifold (objects only on it).
+    Returns the evidence context, the
     members (one per start, in order) and why the loop stopped.
     """
     p = system.check_parameters(params)
@@ -888,8 +889,9 @@ def _refined_label(label: Label, refined: list, h0: float, h: float) -> Label:
 
 def _check_by_cvodes(system: System, params, start: np.ndarray, res: RegimeResult, options: dict) -> None:
     """A flagged result checked by CVODES from ``start`` (:func:`decide_starts` with ``method="cvodes"``):
-    an object it settles on becomes ``res``'s label, unflagged, with the full-space state of a
-    synchronous motion; else the label stays flagged and says what CVODES saw.  ``meta["cvodes"]``
+    what it decides (an object, leaving the box, chaos by its own exponents) becomes ``res``'s label,
+    unflagged, with the full-space state of a synchronous motion; else the label stays flagged and
+    says what CVODES saw.  ``meta["cvodes"]``
     records the check: its label, span, why it stopped, tolerances and CPU seconds."""
     t_cpu = time.process_time()
     ctx, ms, stopped = decide_starts(system, params, [start], method="cvodes", **options)
@@ -902,9 +904,10 @@ def _check_by_cvodes(system: System, params, start: np.ndarray, res: RegimeResul
     if not decided:
         env = (m.evidence or {}).get("envelope") or {}
         seen = f", its amplitude {env['start']:.3g} -> {env['end']:.3g} over its last window" if env.get("end") else ""
+        why = "objects only on the synchronisation manifold" if ctx.synchronous else \
+            f"its last verdict: {m.label.text if m.label else 'none'}"
         res.label = Label(res.label.regime, res.label.text, res.label.attractor, res.label.basis +
-                          f"; {how} decides nothing up to tau = {m.t:.6g}{seen} ({stopped}; "
-                          f"{'objects only on the synchronisation manifold' if ctx.synchronous else m.label.text if m.label else 'no exponents'})", True)
+                          f"; {how} decides nothing up to tau = {m.t:.6g}{seen} ({stopped}; {why})", True)
         return
     res.label = Label(m.label.regime, f"{m.label.text}, by CVODES", m.label.attractor,
                       f"{how}, judged window by window to tau = {m.t:.6g}: {m.label.basis}; the RK4 ensemble's "

@@ -85,7 +85,7 @@ def cvodes_integrator(system: System, grid, rtol: float, atol: float, name: str 
     return ca.integrator(name, "cvodes", {"x": x, "p": p, "ode": rhs(x, p)}, 0.0, list(map(float, grid)), opts)
 
 
-@functools.lru_cache(maxsize=8)
+@functools.lru_cache(maxsize=64)
 def tangent_flow(system: System, n_out: int, dt: float, k: int, rtol: float, atol: float) -> ca.Function:
     """``G(x0, p, Q) -> (X, QT)`` by CVODES: the states at tau = dt, 2 dt, ..., n_out dt from ``x0``
     (columns of X) and the k tangent columns ``Q`` carried to T = n_out dt, QT = dphi_T/dx0 Q,

@@ -368,7 +368,7 @@ def _convergence(s: dict, st: dict) -> list[str]:
 def _windows(study: dict) -> str:
     """The windows an eps study ran (each one's end and verdict) and why it stopped."""
     ran = ", ".join(f"to {w['t_end']:g} ({w['verdict']})" for w in study.get("windows", []))
-    return f"windows {ran}; {study.get('stopped', '')}"
+    return f"windows {ran}; {study['stopped']}" if ran else "one window"
 
 
 def _claims(s: dict, st: dict) -> list[str]:

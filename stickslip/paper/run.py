@@ -92,7 +92,7 @@ def _queue_variants(sched: Scheduler, st: Settings) -> dict:
 
     manifold = str(derive_manifold())
     for V0 in st.cases:
-        sched.push(2, 20000.0, ("convergence", V0), task_convergence, V0, st.k, st.to_dict(), manifold)
+        sched.push(2, 40000.0, ("convergence", V0), task_convergence, V0, st.k, st.to_dict(), manifold)
     folders = {name: str(derive_variant(name)) for name in VARIANTS}
     for name, folder in folders.items():
         for V0 in st.cases:

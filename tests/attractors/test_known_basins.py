@@ -164,6 +164,8 @@ def test_a_class_undecided_for_rk4s_step_is_checked_by_cvodes():
     assert a.kind == "undecided" and a.count == 2
     check = res.meta["cvodes"]
     assert check["start"] == 0 and check["settled"] and check["label"].startswith("fixed point (converging at -5.0")
-    assert "CVODES from start 0: fixed point" in a.label
+    assert "CVODES from sampled start 0: fixed point" in a.label
     calm = attractors(s, {"K": 100.0}, starts=starts, budget=400.0, window=50.0, section=("v", 0.0, -1, "x"))
     assert calm.meta["cvodes"] is None and calm.attractors[0].kind == "fixed point"
+    off = attractors(s, None, starts=starts, budget=400.0, window=50.0, section=("v", 0.0, -1, "x"), cvodes_check=False)
+    assert off.meta["cvodes"] is None and "CVODES" not in off.attractors[0].label
