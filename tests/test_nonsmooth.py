@@ -438,3 +438,12 @@ def test_a_slip_shorter_than_a_step_from_v_zero_is_not_a_zeno_stop(system):
     assert mode == ("slip-", "stick")
     _, _, _, events = integrate_modes(model, x, mode, 0.0, 1.0, Settings(rtol=1e-9, atol=1e-11))
     assert [e[2] for e in events] == ["slip- -> stick"] and 0.008 < events[0][0] < 0.01
+
+
+def test_cli_convergence_refuses_a_budget_before_its_window(capsys):
+    """``stickslip convergence --budget 10 --t-end 3000``: the budget is the latest window end, so one
+    below t_end is refused by name before any run."""
+    from stickslip.cli import main
+
+    assert main(["convergence", "--V0", "0.05", "--budget", "10", "--t-end", "3000"]) == 2
+    assert "budget=10" in capsys.readouterr().err
