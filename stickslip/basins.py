@@ -214,7 +214,7 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
                symmetry: str | None = None, n: int = 64, seeds=None, budget: float = 2e4, window: float = 1000.0,
                h: float = 1e-3, record_every: int = 10, section=None, tol: float = DEFAULT_TOL, box: float | None = None,
                chaos_span: float | None = None, n_exponents: int = 3, seed: int = 0,
-               cvodes_check: bool = True) -> AttractorSet:
+               cvodes_check: bool = False) -> AttractorSet:
     """Which motions coexist at ``params``, and the fraction of starts that ends on each.
 
     Parameters
@@ -231,9 +231,9 @@ def attractors(system: System, params=None, *, starts=None, around="zero", size:
         The evidence options of :func:`stickslip.regime` (tau, 1/tau); every start is decided by
         its own evidence, at most ``budget`` tau.
     cvodes_check : bool
-        The first start left undecided with windows outside RK4's stability region is decided
-        again from its start by CVODES (~4 ms CPU per tau); its finding is added to the undecided
-        class's label and ``meta["cvodes"]``.
+        Decide the first start left undecided with windows outside RK4's stability region again
+        from its start by CVODES, with its own exponents (~4 ms CPU per tau: at V0 = 0.002 it doubled
+        a 16-start set's cost); its finding is added to the undecided class's label and ``meta["cvodes"]``.
 
     Returns
     -------

@@ -35,7 +35,7 @@ def _attractors(args: argparse.Namespace) -> int:
         raise ParameterError(f"{', '.join(unused)} only apply along a parameter (--param, and --param2 for the "
                              f"second one); give them with it or leave them out")
     if args.param is None:
-        res = attractors(system, params, **_sampler(args, system), **_evidence(args))
+        res = attractors(system, params, cvodes_check=args.cvodes_check, **_sampler(args, system), **_evidence(args))
         if args.json:
             emit_json({"parameters": params.to_dict(), **res.to_dict()})
         else:
@@ -47,7 +47,7 @@ def _attractors(args: argparse.Namespace) -> int:
     if args.param2 is not None:
         return _atlas(args, system, params, values)
     cont = continue_attractors(system, params, args.param, values, folder=args.out, quiet=args.quiet or args.json,
-                               **_sampler(args, system), **_evidence(args))
+                               cvodes_check=args.cvodes_check, **_sampler(args, system), **_evidence(args))
     if args.plot:
         save(fractions_plot(cont), args.plot)
         save(attractor_values_plot(cont), args.plot.with_name(args.plot.stem + "_values" + args.plot.suffix))
@@ -62,7 +62,8 @@ def _atlas(args: argparse.Namespace, system, params, values) -> int:
     if not args.values2 or args.out is None:
         raise ParameterError("--param2 needs --values2 (one or more values) and -o/--out (the atlas folder)")
     rows = attractor_atlas(system, params, args.param, values, args.param2, args.values2, args.out,
-                           workers=args.workers, scheduler=args.scheduler, **_sampler(args, system), **_evidence(args))
+                           workers=args.workers, scheduler=args.scheduler, cvodes_check=args.cvodes_check,
+                           **_sampler(args, system), **_evidence(args))
     if args.plot:
         for v, cont in zip(args.values2, rows):
             save(fractions_plot(cont), args.plot.with_name(f"{args.plot.stem}_{args.param2}-{v:g}{args.plot.suffix}"))
@@ -105,6 +106,8 @@ def register(sub) -> None:
     p.add_argument("--size", type=float, default=1e-3, help="perturbations uniform in [-size, size] per state")
     p.add_argument("--symmetry", choices=("generic", "symmetric", "antisymmetric"), default="generic",
                    help="perturbations kept on the synchronisation manifold, off it, or generic")
+    p.add_argument("--cvodes-check", action="store_true",
+                   help="decide the first start that RK4's step leaves undecided again by CVODES (~4 ms CPU per tau)")
     p.add_argument("--param", default=None, help="continue along this parameter (e.g. V0)")
     p.add_argument("--from", dest="start", type=float, default=None, help="first value of --param")
     p.add_argument("--to", dest="stop", type=float, default=None, help="last value of --param")

@@ -155,17 +155,19 @@ def test_a_class_undecided_for_rk4s_step_is_checked_by_cvodes():
     """x'' + 0.1 x' + x = 0 beside z' = -4000 sin z at h = 1e-3 (h K = 4, outside RK4's stability
     interval): the RK4 windows stay undecided, flagged; CVODES from the first such start finds the
     closed form's rest (converging at Re lambda = -0.05), said in the class's label and ``meta``,
-    and the class stays undecided (one start is not a basin).  Without a flag, no check runs."""
+    and the class stays undecided (one start is not a basin).  Without a flag, or by default
+    (``cvodes_check=False``), no check runs."""
     x, v, z, K = sp.symbols("x v z K")
     s = build_system([x, v, z], [v, -0.1 * v - x, -K * sp.sin(z)], {K: 4000.0}, "stiff_sine")
     starts = np.array([[1.0, 0.0, 0.5], [0.5, 0.0, 0.3]])
-    res = attractors(s, None, starts=starts, budget=400.0, window=50.0, section=("v", 0.0, -1, "x"))
+    res = attractors(s, None, starts=starts, budget=400.0, window=50.0, section=("v", 0.0, -1, "x"), cvodes_check=True)
     (a,) = res.attractors
     assert a.kind == "undecided" and a.count == 2
     check = res.meta["cvodes"]
     assert check["start"] == 0 and check["settled"] and check["label"].startswith("fixed point (converging at -5.0")
     assert "CVODES from sampled start 0: fixed point" in a.label
-    calm = attractors(s, {"K": 100.0}, starts=starts, budget=400.0, window=50.0, section=("v", 0.0, -1, "x"))
+    calm = attractors(s, {"K": 100.0}, starts=starts, budget=400.0, window=50.0, section=("v", 0.0, -1, "x"),
+                      cvodes_check=True)
     assert calm.meta["cvodes"] is None and calm.attractors[0].kind == "fixed point"
-    off = attractors(s, None, starts=starts, budget=400.0, window=50.0, section=("v", 0.0, -1, "x"), cvodes_check=False)
+    off = attractors(s, None, starts=starts, budget=400.0, window=50.0, section=("v", 0.0, -1, "x"))
     assert off.meta["cvodes"] is None and "CVODES" not in off.attractors[0].label
