@@ -275,26 +275,35 @@ def _cvodes_benettin(system, p, x, Q, span: float, renorm: float, blocks: int, t
     tau (a whole number of record steps ``record_dt``; at least ``blocks`` intervals), then QR; an
     interval is done again in halves, down to :data:`MIN_PIECE` tau, while a column shrinks below
     :data:`SENSITIVITY_DIGITS` times ``atol`` (its rate would be the tolerance's: CVODES controls
-    a sensitivity only to atol) or the log|R_ii| spread exceeds SPREAD_MAX.  Returns finish_spectrum's
+    a sensitivity only to atol) or the log|R_ii| spread exceeds SPREAD_MAX; later intervals start at the
+    last length that held, and double while twice it would hold.  Returns finish_spectrum's
     parts, the end state and columns, the states at every record step (or only the interval ends),
     the span and the interval used (tau)."""
     dt = record_dt or span / max(blocks, math.ceil(span / renorm - 1e-9))
     N = max(1, int(round(span / dt)))
     per = 1 if record_dt is None else max(1, min(int(renorm / dt + 1e-9), N // blocks or 1))
-    logs, recs, state = np.zeros(Q.shape[1]), [], {"x": np.array(x, float), "Q": np.array(Q, float)}
+    logs, recs = np.zeros(Q.shape[1]), []
+    state = {"x": np.array(x, float), "Q": np.array(Q, float), "limit": per * dt}  # limit: the longest piece (tau)
     floor = math.log(SENSITIVITY_DIGITS * atol)  # a column shrunk below this is atol's, not the flow's
 
+    def split(c: int, step: float, tau: float) -> np.ndarray:
+        return np.vstack([piece(c // 2, step, tau), piece(c - c // 2, step, tau + c // 2 * step)]) if c > 1 \
+            else piece(2, step / 2, tau)[-1:]
+
     def piece(c: int, step: float, tau: float) -> np.ndarray:
+        if c * step > state["limit"] * (1 + 1e-9) and c * step > MIN_PIECE:  # longer than the last one that held
+            return split(c, step, tau)
         X, QT = tangent_advance(tangent_flow(system, c, step, Q.shape[1], rtol, atol), state["x"], p, state["Q"], tau)
         q, r = np.linalg.qr(QT)
         with np.errstate(divide="ignore"):
             lr = np.log(np.abs(np.diag(r)))
-        lost = not np.all(np.isfinite(lr)) or np.ptp(lr) > SPREAD_MAX or np.min(lr) < floor
-        if lost and c * step > MIN_PIECE:  # again, in halves
-            return np.vstack([piece(c // 2, step, tau), piece(c - c // 2, step, tau + c // 2 * step)]) if c > 1 \
-                else piece(2, step / 2, tau)[-1:]
+        if (not np.all(np.isfinite(lr)) or np.ptp(lr) > SPREAD_MAX or np.min(lr) < floor) and c * step > MIN_PIECE:
+            state["limit"] = c * step / 2  # again, in halves
+            return split(c, step, tau)
         if not np.all(np.isfinite(lr)):
             raise _tangent_failure(-1, tau + c * step, step)
+        if 2 * np.min(lr) > floor and 2 * np.ptp(lr) < SPREAD_MAX:  # twice as long would still hold
+            state["limit"] = min(per * dt, 2 * c * step)
         state["x"], state["Q"] = X[-1].copy(), q * np.where(np.diag(r) < 0, -1.0, 1.0)
         logs[:] += lr
         return X

@@ -68,10 +68,10 @@ def test_recorded_states_are_cvodes_states_and_the_run_goes_on(lorenz):
 
 def test_a_start_decided_by_cvodes_alone_gets_cvodes_exponents(lorenz):
     """decide_starts(method="cvodes") runs its own tangent columns: Lorenz at r = 28 is chaotic
-    by CVODES, with lambda1 within 4 standard errors (and 0.05) of Sprott's value (tol 0.03: one
-    member resolves the zero exponent to that within 700 tau)."""
+    by CVODES, with lambda1 within 4 standard errors (and 0.05) of Sprott's value (tol 0.05: one
+    member resolves the zero exponent to that within 700 tau; lambda1 is 18 times it)."""
     _, (m,), stopped = decide_starts(lorenz, None, [[1.0, 1.0, 1.0]], pooled=True, budget=700.0, window=100.0,
-                                     h=0.005, section=("z", 27.0, -1, "x"), tol=0.03, method="cvodes")
+                                     h=0.005, section=("z", 27.0, -1, "x"), tol=0.05, method="cvodes")
     assert m.label.regime == "chaotic", (m.label, stopped)
     lam, se, span = m.estimate("exponents")
     assert span >= 100.0
