@@ -105,18 +105,28 @@ def _spec(name: str):
 
 def derive_variant(name: str, root: Path | None = None) -> Path:
     """Generate a variant (once, cached under a hash of its inputs) and return its folder."""
-    from stickslip.trust import is_trusted, private_cache
-
     if name not in VARIANTS:
         raise ModelError(f"unknown variant {name!r}; allowed: {list(VARIANTS)}")
-    key = hashlib.sha256((name + generator_hash() + Path(__file__).read_text()).encode()).hexdigest()[:20]
-    folder = (root or private_cache("variants")) / f"{name}-{key}"
-    if not (folder / "manifest.json").exists() or not is_trusted(folder):
+
+    def make(folder: Path, key: str) -> None:
         _, spec, notes = _spec(name)
         spec.description = f"paper model, variant {name}"
-        clear_cache_entry(folder)
         write(spec, folder, key, manifest_extra={"variant": {"name": name, "notes": json.loads(
             json.dumps(notes, default=float))}})
+
+    return _cached(name, name + generator_hash() + Path(__file__).read_text(), make, root)
+
+
+def _cached(name: str, inputs: str, make, root: Path | None) -> Path:
+    """The cache folder ``name-<hash of inputs>`` (under ``root``, default the private cache's
+    "variants"), made by ``make(folder, key)`` unless it holds a trusted model already."""
+    from stickslip.trust import is_trusted, private_cache
+
+    key = hashlib.sha256(inputs.encode()).hexdigest()[:20]
+    folder = (root or private_cache("variants")) / f"{name}-{key}"
+    if not (folder / "manifest.json").exists() or not is_trusted(folder):
+        clear_cache_entry(folder)
+        make(folder, key)
     return folder
 
 
@@ -124,14 +134,7 @@ def derive_manifold(root: Path | None = None) -> Path:
     """The paper's model with one subsystem (``derive(n=1)``, cached like the variants under a hash
     of the generator): the motion of the two identical subsystems on their synchronisation
     manifold, bit for bit under RK4 (the I/II coupling torque vanishes there)."""
-    from stickslip.trust import is_trusted, private_cache
-
-    key = hashlib.sha256(("one subsystem" + generator_hash()).encode()).hexdigest()[:20]
-    folder = (root or private_cache("variants")) / f"one_subsystem-{key}"
-    if not (folder / "manifest.json").exists() or not is_trusted(folder):
-        clear_cache_entry(folder)
-        derive(folder, n=1)
-    return folder
+    return _cached("one_subsystem", "one subsystem" + generator_hash(), lambda folder, _key: derive(folder, n=1), root)
 
 
 def load_variant(name: str):

@@ -38,6 +38,7 @@ from .trajectory import Trajectory, run_metadata
 MAX_RECORDS = 2000
 SPREAD_MAX = 24.0  # e^24 ~ 3e10: the spread of |R_ii| in one chunk that still leaves ~6 digits
 SPREAD_MIN = 8.0
+RENORM_EVERY = 0.1  # the RK4 Benettin loop's longest re-orthonormalisation interval by default (tau)
 MIN_PIECE = 1e-3  # shortest CVODES tangent interval (tau) an interval is split down to
 #: a CVODES tangent column is resolved while it stays above this many times atol over an interval
 SENSITIVITY_DIGITS = 1e4
@@ -294,9 +295,7 @@ def _cvodes_benettin(system, p, x, Q, span: float, renorm: float, blocks: int, t
         if c * step > state["limit"] * (1 + 1e-9) and c * step > MIN_PIECE:  # longer than the last one that held
             return split(c, step, tau)
         X, QT = tangent_advance(tangent_flow(system, c, step, Q.shape[1], rtol, atol), state["x"], p, state["Q"], tau)
-        q, r = np.linalg.qr(QT)
-        with np.errstate(divide="ignore"):
-            lr = np.log(np.abs(np.diag(r)))
+        lr = qr_block(QT, slice(None))  # QT orthonormalised in place
         if (not np.all(np.isfinite(lr)) or np.ptp(lr) > SPREAD_MAX or np.min(lr) < floor) and c * step > MIN_PIECE:
             state["limit"] = c * step / 2  # again, in halves
             return split(c, step, tau)
@@ -304,7 +303,7 @@ def _cvodes_benettin(system, p, x, Q, span: float, renorm: float, blocks: int, t
             raise _tangent_failure(-1, tau + c * step, step)
         if 2 * np.min(lr) > floor and 2 * np.ptp(lr) < SPREAD_MAX:  # twice as long would still hold
             state["limit"] = min(per * dt, 2 * c * step)
-        state["x"], state["Q"] = X[-1].copy(), q * np.where(np.diag(r) < 0, -1.0, 1.0)
+        state["x"], state["Q"] = X[-1].copy(), QT
         logs[:] += lr
         return X
 
@@ -425,7 +424,7 @@ def lyapunov_spectrum(system, params, n: int | None = None, *, t_transient: floa
 
     The state is integrated alone to ``t_transient``; state and n tangent vectors (``Q0``:
     n_states x n, default the first n unit vectors) from there to ``t_end``, with QR
-    re-orthonormalisation every ``renorm_every`` (default 0.1 tau; keep (l_1 - l_n) * renorm_every
+    re-orthonormalisation every ``renorm_every`` (default :data:`RENORM_EVERY`; keep (l_1 - l_n) * renorm_every
     well below ~30 so the smallest exponents stay resolved in double precision).
     ``method="cvodes"``: the same by CVODES and its sensitivities (:func:`cvodes_exponents`, with
     ``rtol``, ``atol``; default renorm_every 2 tau; ``h`` only sets the grid of the times)."""
@@ -437,10 +436,10 @@ def lyapunov_spectrum(system, params, n: int | None = None, *, t_transient: floa
     if not (isinstance(conserved, (int, np.integer)) and 0 <= conserved < n):
         raise ParameterError(f"conserved={conserved!r} is invalid; allowed: an integer 0 <= conserved < n={n}")
     if check_choice("method", method, ("rk4", "cvodes")) == "cvodes":
-        return cvodes_exponents(system, params, n, t_transient=t_transient, t_end=t_end, x0=x0, Q0=Q0,
-                                renorm_every=2.0 if renorm_every is None else renorm_every, blocks=blocks, tol=tol,
-                                rtol=rtol, atol=atol, h=h, conserved=conserved)
-    renorm_every = 0.1 if renorm_every is None else renorm_every
+        given = {} if renorm_every is None else {"renorm_every": renorm_every}  # else cvodes_exponents' own
+        return cvodes_exponents(system, params, n, t_transient=t_transient, t_end=t_end, x0=x0, Q0=Q0, blocks=blocks,
+                                tol=tol, rtol=rtol, atol=atol, h=h, conserved=conserved, **given)
+    renorm_every = RENORM_EVERY if renorm_every is None else renorm_every
     p, h, x = _start(system, params, x0, h)
     n_tr, nsteps, m = _check_times(t_transient, t_end, h, renorm_every, blocks)
     _transient(system, x, p, h, n_tr)

@@ -100,15 +100,7 @@ def tangent_flow(system: System, n_out: int, dt: float, k: int, rtol: float, ato
 def tangent_advance(G: ca.Function, x: np.ndarray, p: np.ndarray, Q: np.ndarray, t0: float) -> tuple:
     """(states (n_out, n_states), tangent columns) of :func:`tangent_flow`'s ``G`` from ``x``, ``Q`` at
     tau = t0; SimulationError (``non_finite`` set when the run diverged) when CVODES fails."""
-    try:
-        X, QT = (np.asarray(v) for v in G(x, p, Q))
-    except RuntimeError as exc:
-        raise SimulationError(f"CVODES failed in the tangent span starting at tau = {t0:.6g} (a step below "
-                              f"{MIN_STEP:g} tau, or no convergence): {str(exc).strip().splitlines()[-1]}") from None
-    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(QT))):
-        err = SimulationError(f"the CVODES tangent run diverged after tau = {t0:.6g} (non-finite states or tangents)")
-        err.non_finite = True
-        raise err
+    X, QT = _guarded(lambda: G(x, p, Q), t0, " tangent")
     return X.T, QT
 
 
@@ -155,14 +147,20 @@ def locate_crossings(system: System, p: np.ndarray, y0: np.ndarray, sigma: np.nd
 
 def _advance(F: ca.Function, x: np.ndarray, p: np.ndarray, t0: float) -> np.ndarray:
     """States at F's grid (columns) from x at tau = t0; SimulationError when CVODES fails."""
+    return _guarded(lambda: [F(x0=x, p=p)["xf"]], t0, "")[0]
+
+
+def _guarded(call, t0: float, what: str) -> list[np.ndarray]:
+    """``call()``'s CasADi outputs as arrays, for a CVODES run starting at tau = t0; SimulationError
+    when CVODES fails, with ``non_finite`` set when the run diverged (``what``: e.g. " tangent")."""
     try:
-        out = np.asarray(F(x0=x, p=p)["xf"])
+        out = [np.asarray(v) for v in call()]
     except RuntimeError as exc:
-        raise SimulationError(f"CVODES failed in the span starting at tau = {t0:.6g} (a step below {MIN_STEP:g} "
-                              f"tau, or no convergence: a blow-up or a singular state): "
+        raise SimulationError(f"CVODES failed in the{what} span starting at tau = {t0:.6g} (a step below "
+                              f"{MIN_STEP:g} tau, or no convergence: a blow-up or a singular state): "
                               f"{str(exc).strip().splitlines()[-1]}") from None
-    if not np.all(np.isfinite(out)):
-        err = SimulationError(f"the CVODES run diverged after tau = {t0:.6g} (non-finite states)")
+    if not all(np.all(np.isfinite(v)) for v in out):
+        err = SimulationError(f"the CVODES{what} run diverged after tau = {t0:.6g} (non-finite states)")
         err.non_finite = True
         raise err
     return out

@@ -72,9 +72,9 @@ def _lyapunov(args: argparse.Namespace) -> int:
     elif transverse and args.method == "cvodes":
         transverse = False
         note = "transverse exponents are RK4's only (stickslip lyapunov without --method cvodes)"
-    full = lyapunov_spectrum(system, params, n=args.n, conserved=args.conserved, method=args.method,
-                             renorm_every=args.renorm_every, **kw)
-    kw["renorm_every"] = 0.1 if args.renorm_every is None else args.renorm_every
+    if args.renorm_every is not None:  # else each method's own default
+        kw["renorm_every"] = args.renorm_every
+    full = lyapunov_spectrum(system, params, n=args.n, conserved=args.conserved, method=args.method, **kw)
     out = {"parameters": params.to_dict(), "exponents": full.exponents, "stderr": full.stderr,
            "sum": full.sum, "kaplan_yorke": full.kaplan_yorke, "kaplan_yorke_stderr": full.kaplan_yorke_stderr,
            "regime": full.regime, "at_rest": full.at_rest,
