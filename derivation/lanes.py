@@ -136,53 +136,116 @@ def lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[s
     return _HEADER % {"prefix": prefix} + kernels + _EXPORTS % {"w": LANES, "prefix": prefix}
 
 
-def tangent_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
-                   prefix: str = "stickslip_") -> str:
-    """C text of ``<prefix>tangent_run``: RK4 of x' = f(x) with the tangent matrix
-    Q' = J(x) Q (variational equations), Q stored Q[state][column].  J is printed once per stage
-    from SymPy (only its non-zero entries, sharing common subexpressions with f); each row of
-    J Q is then a loop over the columns, which the compiler vectorises.  ``<prefix>tangent_run_qr``
-    is the whole Benettin loop: the same steps with Gram-Schmidt re-orthonormalisation
-    and the log-norm sums in C, so Python is called once per record, not once per renormalisation."""
+def jacobian_parts(states: list[sp.Symbol], rhs: list[sp.Expr]) -> tuple[sp.Matrix, list, list, list, list]:
+    """J = df/dx and its non-zero entries (i, k), split by what they depend on: numbers (printed
+    into J Q as literals), the parameters alone (evaluated once per call) and the states (printed
+    with f, sharing its common subexpressions)."""
     n = len(states)
     J = sp.Matrix(rhs).jacobian(states)
     entries = [(i, k) for i in range(n) for k in range(n) if J[i, k] != 0]
+    numeric = [ik for ik in entries if J[ik].is_number]
+    const = [ik for ik in entries if ik not in numeric and not J[ik].free_symbols & set(states)]
+    varying = [ik for ik in entries if ik not in numeric and ik not in const]
+    return J, entries, numeric, const, varying
+
+
+def tangent_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
+                   prefix: str = "stickslip_") -> str:
+    """C text of ``<prefix>tangent_run``: RK4 of x' = f(x) with the tangent matrix
+    Q' = J(x) Q (variational equations), Q stored Q[state][column].  J's entries (see
+    :func:`jacobian_parts`) go into J Q, a SIMD loop over the columns that computes every row and
+    adds each entry straight into the RK4 stage sums (no K arrays: the order of
+    ``Q + h/6 (K1 + 2 K2 + 2 K3 + K4)``, left to right).  ``<prefix>tangent_run_qr`` is the whole
+    Benettin loop: the same steps with Gram-Schmidt re-orthonormalisation and the log-norm sums in
+    C, so Python is called once per record, not once per renormalisation."""
+    n = len(states)
+    J, entries, numeric, const, varying = jacobian_parts(states, rhs)
     names = {s: f"y[{i}]" for i, s in enumerate(states)}
     names.update({q: f"p[{j}]" for j, q in enumerate(parameters)})
-    body = [f"  casadi_real j{i}_{k};" for i, k in entries]
-    body += body_lines(_LanePrinter(names), list(rhs) + [J[i, k] for i, k in entries],
-                       [f"dy[{i}]" for i in range(n)] + [f"j{i}_{k}" for i, k in entries], "  ", hoist=True)
-    for i in range(n):
-        row = [f"j{i}_{k} * Q[{k}][c]" for (r, k) in entries if r == i]
-        body.append(f"  for (c = 0; c < nc; ++c) dQ[{i}][c] = {' + '.join(row) if row else '0'};")
-    return _TANGENT % {"nx": n, "nxp": -(-n // 8) * 8, "prefix": prefix, "body": "\n".join(body)}
+    printer = _LanePrinter(names)
+    body = body_lines(printer, list(rhs) + [J[ik] for ik in varying],
+                      [f"dy[{i}]" for i in range(n)] + [f"jv[{e}]" for e in range(len(varying))], "  ", hoist=True)
+    jc = body_lines(printer, [J[ik] for ik in const], [f"jc[{e}]" for e in range(len(const))], "  ")
+    factor = {ik: printer._print(J[ik]) for ik in numeric}
+    factor.update({ik: f"jc[{e}]" for e, ik in enumerate(const)})
+    factor.update({ik: f"jv[{e}]" for e, ik in enumerate(varying)})
+    sizes = {"nx": n, "nc": max(1, len(const)), "nv": max(1, len(varying))}
+    stages = "".join(_TANGENT_STAGE % dict(sizes, mode=mode, rows=_jq_columns(n, entries, factor, out))
+                     for mode, out in enumerate(_TANGENT_STAGE_OUT))
+    return _TANGENT % dict(sizes, nxp=-(-n // 8) * 8, prefix=prefix, body="\n".join(body), jc="\n".join(jc),
+                           stages=stages)
 
+
+#: what stage mode 0 (the first), 1 (the middle two) and 2 (the last) of RK4 do with v, the entry
+#: (i, c) of J Zin: S accumulates K1 + 2 K2 + 2 K3, Z is the next stage's tangent matrix, and the
+#: last stage adds h/6 (S + K4) to Q.
+_TANGENT_STAGE_OUT = ("S[{i}][c] = v; Z[{i}][c] = Zin[{i}][c] + a * v;",  # Zin is Q
+                      "S[{i}][c] += 2 * v; Z[{i}][c] = Q[{i}][c] + a * v;",
+                      "Q[{i}][c] += a * (S[{i}][c] + v);")
+
+
+def _jq_columns(n: int, entries: list[tuple[int, int]], factor: dict, out: str) -> str:
+    """C lines computing v = (J Zin)[i][c] for every row i of column c (J's entry (i, k) is the C
+    text ``factor[i, k]``), each followed by the stage's use of it (``out``)."""
+    lines = []
+    for i in range(n):
+        terms = [f"Zin[{k}][c]" if factor[r, k] == "1" else f"{factor[r, k]} * Zin[{k}][c]"
+                 for r, k in entries if r == i]
+        lines.append(f"    {{ const casadi_real v = {' + '.join(terms) if terms else '0'}; " + out.format(i=i) + " }")
+    return "\n".join(lines)
+
+
+_TANGENT_STAGE = r"""
+/* RK4 stage %(mode)d of the first nc columns of the tangent matrix (see _TANGENT_STAGE_OUT in
+ * derivation/lanes.py): v = (J Zin)[i][c]; 0: S = v, Z = Zin + a v (Zin is Q); 1: S += 2 v,
+ * Z = Q + a v; 2: Q += a (S + v). */
+static inline void ss_tangent_stage%(mode)d(const casadi_real* restrict jc, const casadi_real* restrict jv,
+    casadi_real (*restrict Zin)[%(nx)d], int nc, casadi_real a, casadi_real (*restrict Q)[%(nx)d],
+    casadi_real (*restrict S)[%(nx)d], casadi_real (*restrict Z)[%(nx)d]) {
+  int c;
+  (void) Q; (void) Z; (void) jc; (void) jv;
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#pragma omp simd
+#endif
+  for (c = 0; c < nc; ++c) {
+%(rows)s
+  }
+}
+"""
 
 _TANGENT = r"""
-static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_real (*Q)[%(nx)d],
-                           casadi_real* dy, casadi_real (*dQ)[%(nx)d], int nc) {
-  int c;
-%(body)s
+/* jc = the entries of J that depend on the parameters alone */
+static void ss_tangent_jc(const casadi_real* p, casadi_real* jc) {
+%(jc)s
 }
 
+/* dy = f(y) and jv = the state-dependent entries of J(y) */
+static void ss_tangent_f(const casadi_real* y, const casadi_real* p, casadi_real* dy, casadi_real* jv) {
+%(body)s
+}
+%(stages)s
 /* One RK4 step of the state x[NX] and the first nc columns of the tangent matrix Q[NX][NX] (row =
  * state component, column = tangent vector; each column's arithmetic is the same whatever nc), both
- * in place.  Returns whether x stayed finite. */
-static int ss_tangent_step(casadi_real* x, casadi_real (*Q)[%(nx)d], const casadi_real* p, casadi_real h, int nc) {
-  casadi_real k1[%(nx)d], k2[%(nx)d], k3[%(nx)d], k4[%(nx)d], z[%(nx)d];
-  casadi_real K1[%(nx)d][%(nx)d], K2[%(nx)d][%(nx)d], K3[%(nx)d][%(nx)d], K4[%(nx)d][%(nx)d], Z[%(nx)d][%(nx)d];
+ * in place; jc from ss_tangent_jc.  Returns whether x stayed finite. */
+static inline int ss_tangent_step(casadi_real* x, casadi_real (*Q)[%(nx)d], const casadi_real* p,
+    const casadi_real* jc, casadi_real h, int nc) {
+  casadi_real k1[%(nx)d], k2[%(nx)d], k3[%(nx)d], k4[%(nx)d], z[%(nx)d], jv[%(nv)d];
+  casadi_real S[%(nx)d][%(nx)d], Z1[%(nx)d][%(nx)d], Z2[%(nx)d][%(nx)d];
   casadi_real sum = 0;
-  int i, c;
-  ss_tangent_rhs(x, p, Q, k1, K1, nc);
-  for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h / 2 * k1[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h / 2 * K1[i][c]; }
-  ss_tangent_rhs(z, p, Z, k2, K2, nc);
-  for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h / 2 * k2[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h / 2 * K2[i][c]; }
-  ss_tangent_rhs(z, p, Z, k3, K3, nc);
-  for (i = 0; i < %(nx)d; ++i) { z[i] = x[i] + h * k3[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h * K3[i][c]; }
-  ss_tangent_rhs(z, p, Z, k4, K4, nc);
+  int i;
+  ss_tangent_f(x, p, k1, jv);
+  ss_tangent_stage0(jc, jv, Q, nc, h / 2, NULL, S, Z1);
+  for (i = 0; i < %(nx)d; ++i) z[i] = x[i] + h / 2 * k1[i];
+  ss_tangent_f(z, p, k2, jv);
+  ss_tangent_stage1(jc, jv, Z1, nc, h / 2, Q, S, Z2);
+  for (i = 0; i < %(nx)d; ++i) z[i] = x[i] + h / 2 * k2[i];
+  ss_tangent_f(z, p, k3, jv);
+  ss_tangent_stage1(jc, jv, Z2, nc, h, Q, S, Z1);
+  for (i = 0; i < %(nx)d; ++i) z[i] = x[i] + h * k3[i];
+  ss_tangent_f(z, p, k4, jv);
+  ss_tangent_stage2(jc, jv, Z1, nc, h / 6, Q, S, Z2);
   for (i = 0; i < %(nx)d; ++i) {
     x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-    for (c = 0; c < nc; ++c) Q[i][c] += h / 6 * (K1[i][c] + 2 * K2[i][c] + 2 * K3[i][c] + K4[i][c]);
     sum += x[i];
   }
   return isfinite(sum);
@@ -193,9 +256,11 @@ static int ss_tangent_step(casadi_real* x, casadi_real (*Q)[%(nx)d], const casad
 CASADI_SYMBOL_EXPORT long long %(prefix)stangent_run(casadi_real* x, casadi_real* Qflat,
     const casadi_real* p, casadi_real h, long long nsteps) {
   casadi_real (*Q)[%(nx)d] = (casadi_real (*)[%(nx)d]) Qflat;
+  casadi_real jc[%(nc)d];
   long long s;
+  ss_tangent_jc(p, jc);
   for (s = 1; s <= nsteps; ++s)
-    if (!ss_tangent_step(x, Q, p, h, %(nx)d)) return s;
+    if (!ss_tangent_step(x, Q, p, jc, h, %(nx)d)) return s;
   return 0;
 }
 
@@ -209,8 +274,9 @@ static inline casadi_real ss_dot(const casadi_real* a, const casadi_real* b) {
   return ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
 }
 
-/* Orthonormalise the columns [c0, c1) of Q by classical Gram-Schmidt applied twice to each
- * column ("twice is enough": orthogonal to round-off however ill-conditioned, like Householder),
+/* Orthonormalise the columns [c0, c1) of Q by classical Gram-Schmidt, applied to a column a second
+ * time when the first pass left it at most 1/sqrt(2) of its norm (Kahan-Parlett's "twice is
+ * enough", as in ARPACK: orthogonal to round-off however ill-conditioned, like Householder),
  * on a transposed copy padded to %(nxp)d so that every dot product and update is a vector loop;
  * inc[c] = log of the norm column c had after removing the earlier ones (log|R_cc| of Q = Q' R,
  * R_cc > 0).  Returns 0, or 1 when a column had a zero or non-finite norm. */
@@ -220,12 +286,16 @@ static int ss_gram_schmidt(casadi_real (*Q)[%(nx)d], int c0, int c1, casadi_real
   for (c = c0; c < c1; ++c)
     for (i = 0; i < %(nxp)d; ++i) T[c][i] = i < %(nx)d ? Q[i][c] : 0;
   for (c = c0; c < c1; ++c) {
-    for (pass = 0; pass < 2; ++pass) {
+    casadi_real before = ss_dot(T[c], T[c]), after = before;
+    for (pass = 0; pass < 2 && c > c0; ++pass) {
       for (j = c0; j < c; ++j) d[j] = ss_dot(T[j], T[c]);
       for (j = c0; j < c; ++j)
         for (i = 0; i < %(nxp)d; ++i) T[c][i] -= d[j] * T[j][i];
+      after = ss_dot(T[c], T[c]);
+      if (after > before / 2) break;  /* kept more than 1/sqrt(2) of its norm: orthogonal to round-off */
+      before = after;
     }
-    norm = sqrt(ss_dot(T[c], T[c]));
+    norm = sqrt(after);
     if (!(norm > 0) || !isfinite(norm)) return 1;
     for (i = 0; i < %(nxp)d; ++i) T[c][i] /= norm;
     inc[c] = log(norm);
@@ -249,13 +319,15 @@ CASADI_SYMBOL_EXPORT long long %(prefix)stangent_run_qr(casadi_real* x, casadi_r
     long long split, const long long* perm, casadi_real spread_max, casadi_real spread_min, casadi_real* logs) {
   casadi_real (*Q)[%(nx)d] = (casadi_real (*)[%(nx)d]) Qflat;
   casadi_real inc[%(nx)d], y[%(nx)d], P[%(nx)d][%(nx)d];
+  casadi_real jc[%(nc)d];
   long long s = 0, k, j;
   int i, c;
+  ss_tangent_jc(p, jc);
   while (s < nsteps) {
     casadi_real lo = INFINITY, hi = -INFINITY;
     k = nsteps - s < *mk ? nsteps - s : *mk;
     for (j = 1; j <= k; ++j)  /* the whole spectrum with a constant column count (unrolled loops) */
-      if (!(ncol == %(nx)d ? ss_tangent_step(x, Q, p, h, %(nx)d) : ss_tangent_step(x, Q, p, h, (int) ncol)))
+      if (!(ncol == %(nx)d ? ss_tangent_step(x, Q, p, jc, h, %(nx)d) : ss_tangent_step(x, Q, p, jc, h, (int) ncol)))
         return s + j;
     s += k;
     if (perm) {

@@ -2,7 +2,8 @@
 
 ``<prefix>tangent_run_qr_lanes`` does per lane what ``<prefix>tangent_run_qr``
 (:func:`derivation.lanes.tangent_source`) does for one trajectory: RK4 of x' = f(x) and
-Q' = J(x) Q, Gram-Schmidt re-orthonormalisation (twice per column, in two column groups), the
+Q' = J(x) Q, Gram-Schmidt re-orthonormalisation (in two column groups, a column projected twice
+when the first pass left it at most 1/sqrt(2) of its norm), the
 optional projection on the synchronisation manifold, log|R_cc| sums and the adaptive interval.
 The state is stored x[state][lane], the tangent vectors Q[column][state][lane] (the first ``ncol``
 columns contiguous, ``ncol`` chosen at run time), so every operation, J's entries and the dot
@@ -16,25 +17,21 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .lanes import LANES, _LanePrinter, body_lines, lane_loops
+from .lanes import LANES, _LanePrinter, body_lines, jacobian_parts, lane_loops
 
 
 def tangent_lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
                          prefix: str = "stickslip_") -> str:
     """C text of ``<prefix>tangent_run_qr_lanes`` for LANES trajectories.
 
-    J = df/dx is split by what its non-zero entries depend on: numbers are printed into J Q as
-    literals, entries of the parameters alone (``jc``) are evaluated once per call, and the
-    state-dependent ones (``jv``, the friction terms) are printed with f (shared common
-    subexpressions) inside a SIMD loop over the lanes.  J Q is then computed two columns per SIMD
+    J = df/dx is split by what its non-zero entries depend on (:func:`derivation.lanes.jacobian_parts`):
+    numbers are printed into J Q as literals, entries of the parameters alone (``jc``) are evaluated
+    once per call, and the state-dependent ones (``jv``, the friction terms) are printed with f
+    (shared common subexpressions) inside a SIMD loop over the lanes.  J Q is then computed two columns per SIMD
     loop over the lanes (J's entries loaded once for both), each entry going straight into the
     RK4 stage sums (no K array)."""
     n = len(states)
-    J = sp.Matrix(rhs).jacobian(states)
-    entries = [(i, k) for i in range(n) for k in range(n) if J[i, k] != 0]
-    numeric = [ik for ik in entries if J[ik].is_number]
-    const = [ik for ik in entries if ik not in numeric and not J[ik].free_symbols & set(states)]
-    varying = [ik for ik in entries if ik not in numeric and ik not in const]
+    J, entries, numeric, const, varying = jacobian_parts(states, rhs)
     names = {s: f"y[{i}][b]" for i, s in enumerate(states)}
     names.update({q: f"p[{j}][b]" for j, q in enumerate(parameters)})
     printer = _LanePrinter(names)
@@ -77,7 +74,7 @@ _STAGE = r"""
  * (see _STAGE_OUT in derivation/tangent_lanes.py) %(mode)d = 0: S = v, Z = Zin + a v (Zin is Q, Q
  * unused); 1: S += 2 v, Z = Q + a v; 2: Q += a (S + v). */
 static void ss_tangent_stage%(mode)d_lanes(const casadi_real (*restrict jc)[%(w)d],
-    const casadi_real (*restrict jv)[%(w)d], const casadi_real (*Zin)[%(nx)d][%(w)d], int ncol, casadi_real a, casadi_real (*restrict Q)[%(nx)d][%(w)d],
+    const casadi_real (*restrict jv)[%(w)d], const casadi_real (*restrict Zin)[%(nx)d][%(w)d], int ncol, casadi_real a, casadi_real (*restrict Q)[%(nx)d][%(w)d],
     casadi_real (*restrict S)[%(nx)d][%(w)d], casadi_real (*restrict Z)[%(nx)d][%(w)d]) {
   int b, c;
   (void) Q; (void) Z; (void) jc; (void) jv;
@@ -161,23 +158,28 @@ static inline void ss_dot_lanes(casadi_real (*a)[%(w)d], casadi_real (*v)[%(w)d]
 }
 
 /* ss_gram_schmidt for the lanes with due[b]: the columns [0, split[b]) and [split[b], ncol)
- * orthonormalised separately (classical Gram-Schmidt twice per column), other lanes untouched;
+ * orthonormalised separately (classical Gram-Schmidt, a second pass for a lane's column that
+ * kept at most 1/sqrt(2) of its norm), other lanes untouched;
  * inc[c][b] = log|R_cc|.  bad[b]: a used column of lane b had a zero or non-finite norm. */
 static void ss_gram_schmidt_lanes(casadi_real (*Q)[%(nx)d][%(w)d], int ncol, const long long* split,
     const long long* used, const int* due, casadi_real (*inc)[%(w)d], int* bad) {
-  casadi_real d[%(nx)d][%(w)d], norm[%(w)d];
-  int act[%(w)d];
-  int i, j, c, b, pass;
+  casadi_real d[%(nx)d][%(w)d], norm[%(w)d], before[%(w)d];
+  int act[%(w)d], again[%(w)d];
+  int i, j, c, b, pass, any;
   for (c = 0; c < ncol; ++c) {
-    for (pass = 0; pass < 2; ++pass) {
+    ss_dot_lanes(Q[c], Q[c], norm);
+    for (b = 0, any = 0; b < %(w)d; ++b) { again[b] = due[b] && c > 0 && c != split[b]; any |= again[b]; }
+    for (pass = 0; pass < 2 && any; ++pass) {
       for (j = 0; j < c; ++j) ss_dot_lanes(Q[j], Q[c], d[j]);
       for (j = 0; j < c; ++j) {
-        for (b = 0; b < %(w)d; ++b) act[b] = due[b] && ((j < split[b]) == (c < split[b]));
+        for (b = 0; b < %(w)d; ++b) act[b] = again[b] && ((j < split[b]) == (c < split[b]));
         for (i = 0; i < %(nx)d; ++i)
           for (b = 0; b < %(w)d; ++b) Q[c][i][b] = act[b] ? Q[c][i][b] - d[j][b] * Q[j][i][b] : Q[c][i][b];
       }
+      for (b = 0; b < %(w)d; ++b) before[b] = norm[b];
+      ss_dot_lanes(Q[c], Q[c], norm);
+      for (b = 0, any = 0; b < %(w)d; ++b) { again[b] = again[b] && !(norm[b] > before[b] / 2); any |= again[b]; }
     }
-    ss_dot_lanes(Q[c], Q[c], norm);
     for (b = 0; b < %(w)d; ++b) {
       norm[b] = sqrt(norm[b]);
       act[b] = due[b] && norm[b] > 0 && isfinite(norm[b]);

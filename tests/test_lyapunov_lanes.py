@@ -207,3 +207,46 @@ def test_a_recording_tangent_run_records_what_the_plain_run_does(system):
     assert np.abs(sync.trajectory.x - plain.x).max() <= 1e-12
     with pytest.raises(ParameterError, match="record_every=7 does not divide"):
         largest_exponents_batch(system, [{"V0": 0.002}], t_transient=0.0, t_end=1.0, record_every=7, quiet=True)
+
+
+def _graded(rng, n: int, cond: float) -> np.ndarray:
+    """An n x n matrix U diag(1 .. 1/cond) V^T: its later columns nearly in the span of the earlier ones."""
+    u, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    v, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    return u @ np.diag(np.geomspace(1.0, 1.0 / cond, n)) @ v.T
+
+
+def test_gram_schmidt_of_nearly_dependent_columns_against_householder(system):
+    """The compiled re-orthonormalisation alone (one step of h = 0 leaves Q as it was), scalar and
+    in lanes, on columns of condition number 1e10 (a log|R_ii| spread of ~23, SPREAD_MAX's scale),
+    against NumPy's Householder QR: Q orthonormal to 1e-14 and Q R = A, as a second Gram-Schmidt
+    pass gives where a column lost most of its norm; one classical pass (NumPy, here) is off by
+    more than 1e-4.  log|R_ii| agree to round-off amplified by the conditioning (1e-5 at 1e10)."""
+    if not system.batched:
+        pytest.skip("no compiler: the Python loop uses NumPy's QR itself")
+    rng = np.random.default_rng(7)
+    N, W = system.n_states, system.lanes
+    A = np.stack([_graded(rng, N, 1e10) for _ in range(W)])
+    P = np.ascontiguousarray(np.repeat(system.check_parameters({"V0": 0.002})[:, None], W, axis=1))
+    one = A[0].copy()
+    for c in range(1, N):  # classical Gram-Schmidt, one pass
+        one[:, c] -= one[:, :c] @ (one[:, :c].T @ one[:, c])
+        one[:, c] /= np.linalg.norm(one[:, c])
+    assert np.abs(one.T @ one - np.eye(N)).max() > 1e-4
+    splits = np.array([16, 8, 0, 5, 16, 1, 15, 8][:W], dtype=np.int64)
+    mk, logs, status = np.ones(W, dtype=np.int64), np.zeros((N, W)), np.zeros(W, dtype=np.int64)
+    Ql = np.ascontiguousarray(A.transpose(2, 1, 0))  # Q[column][state][lane]
+    assert system.tangent_qr_lanes(np.zeros((N, W)), Ql, P, 0.0, 1, 1, mk, splits, np.ones((N, W), np.int64), None,
+                                   np.zeros(W, np.int64), (1e300, 0.0), logs, status) == 0
+    for b in range(W):
+        x, Qs, ls = np.zeros(N), A[b].copy(), np.zeros(N)
+        assert system.tangent_qr_steps(x, Qs, np.ascontiguousarray(P[:, b]), 0.0, 1, 1, np.ones(1, np.int64),
+                                       int(splits[b]), N, None, (1e300, 0.0), ls) == 0
+        groups = [g for g in (slice(0, splits[b]), slice(splits[b], N)) if g.stop > g.start]
+        ref = np.concatenate([np.log(np.abs(np.diag(np.linalg.qr(A[b][:, g])[1]))) for g in groups])
+        for Q, lg in ((Qs, ls), (Ql[:, :, b].T, logs[:, b])):
+            for g in groups:
+                R = Q[:, g].T @ A[b][:, g]
+                assert np.abs(Q[:, g].T @ Q[:, g] - np.eye(g.stop - g.start)).max() <= 1e-14
+                assert np.abs(np.tril(R, -1)).max() <= 1e-14 and np.abs(Q[:, g] @ np.triu(R) - A[b][:, g]).max() <= 1e-14
+            np.testing.assert_allclose(lg, ref, rtol=0, atol=1e-5)

@@ -11685,47 +11685,34 @@ CASADI_SYMBOL_EXPORT long long stickslip_run_lanes(casadi_real* x, const casadi_
   return ss_run_8(x, p, h, nsteps, first, every, out, stride, nout, status);
 }
 
-static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_real (*Q)[16],
-                           casadi_real* dy, casadi_real (*dQ)[16], int nc) {
-  int c;
-  casadi_real j0_8;
-  casadi_real j1_9;
-  casadi_real j2_10;
-  casadi_real j3_11;
-  casadi_real j4_12;
-  casadi_real j5_13;
-  casadi_real j6_14;
-  casadi_real j7_15;
-  casadi_real j8_0;
-  casadi_real j8_2;
-  casadi_real j8_3;
-  casadi_real j9_1;
-  casadi_real j9_2;
-  casadi_real j10_0;
-  casadi_real j10_1;
-  casadi_real j10_2;
-  casadi_real j10_3;
-  casadi_real j10_6;
-  casadi_real j11_0;
-  casadi_real j11_1;
-  casadi_real j11_2;
-  casadi_real j11_3;
-  casadi_real j11_11;
-  casadi_real j12_4;
-  casadi_real j12_6;
-  casadi_real j12_7;
-  casadi_real j13_5;
-  casadi_real j13_6;
-  casadi_real j14_2;
-  casadi_real j14_4;
-  casadi_real j14_5;
-  casadi_real j14_6;
-  casadi_real j14_7;
-  casadi_real j15_4;
-  casadi_real j15_5;
-  casadi_real j15_6;
-  casadi_real j15_7;
-  casadi_real j15_15;
+/* jc = the entries of J that depend on the parameters alone */
+static void ss_tangent_jc(const casadi_real* p, casadi_real* jc) {
+  jc[0] = -p[0];
+  jc[1] = -p[1];
+  jc[2] = p[2];
+  jc[3] = -p[3];
+  jc[4] = p[4];
+  jc[5] = -p[5];
+  jc[6] = p[6];
+  jc[7] = -p[7] - p[11];
+  jc[8] = p[8];
+  jc[9] = p[11];
+  jc[10] = -p[12];
+  jc[11] = -p[13];
+  jc[12] = p[14];
+  jc[13] = -p[15];
+  jc[14] = p[16];
+  jc[15] = p[25];
+  jc[16] = -p[17];
+  jc[17] = p[18];
+  jc[18] = -p[19] - p[25];
+  jc[19] = p[20];
+  jc[20] = p[21];
+  jc[21] = -p[21];
+}
+
+/* dy = f(y) and jv = the state-dependent entries of J(y) */
+static void ss_tangent_f(const casadi_real* y, const casadi_real* p, casadi_real* dy, casadi_real* jv) {
   const casadi_real w0 = (1.0/(p[30]));
   const casadi_real w1 = p[31] - y[11];
   const casadi_real w2 = p[32] - y[15];
@@ -11771,80 +11758,129 @@ static void ss_tangent_rhs(const casadi_real* y, const casadi_real* p, casadi_re
   dy[13] = -y[5]*p[15] + p[16]*y[6] - p[26];
   dy[14] = -y[4]*p[17] + y[7]*p[20] + y[5]*p[18] - p[19]*y[6] + p[25]*w7;
   dy[15] = y[4]*p[21] - y[7]*p[21] + p[22]*y[6] + w15*w5;
-  j0_8 = 1;
-  j1_9 = 1;
-  j2_10 = 1;
-  j3_11 = 1;
-  j4_12 = 1;
-  j5_13 = 1;
-  j6_14 = 1;
-  j7_15 = 1;
-  j8_0 = -p[0];
-  j8_2 = -p[1];
-  j8_3 = p[2];
-  j9_1 = -p[3];
-  j9_2 = p[4];
-  j10_0 = -p[5];
-  j10_1 = p[6];
-  j10_2 = -p[7] - p[11];
-  j10_3 = p[8];
-  j10_6 = p[11];
-  j11_0 = 1;
-  j11_1 = -p[9]*w11 - p[9]*w17;
-  j11_2 = p[10]*w11 + p[10]*w17 + 1;
-  j11_3 = -1;
-  j11_11 = w3*w8*w9*(-ss_pow2(w1)*w19 - w18 - w20*(1 - ss_pow2(tv[0])));
-  j12_4 = -p[12];
-  j12_6 = -p[13];
-  j12_7 = p[14];
-  j13_5 = -p[15];
-  j13_6 = p[16];
-  j14_2 = p[25];
-  j14_4 = -p[17];
-  j14_5 = p[18];
-  j14_6 = -p[19] - p[25];
-  j14_7 = p[20];
-  j15_4 = p[21];
-  j15_5 = -p[23]*w15 - p[23]*w22;
-  j15_6 = p[22] + p[24]*w15 + p[24]*w22;
-  j15_7 = -p[21];
-  j15_15 = w12*w13*w5*(-w18 - w19*ss_pow2(w2) - w20*(1 - ss_pow2(tv[1])));
-  for (c = 0; c < nc; ++c) dQ[0][c] = j0_8 * Q[8][c];
-  for (c = 0; c < nc; ++c) dQ[1][c] = j1_9 * Q[9][c];
-  for (c = 0; c < nc; ++c) dQ[2][c] = j2_10 * Q[10][c];
-  for (c = 0; c < nc; ++c) dQ[3][c] = j3_11 * Q[11][c];
-  for (c = 0; c < nc; ++c) dQ[4][c] = j4_12 * Q[12][c];
-  for (c = 0; c < nc; ++c) dQ[5][c] = j5_13 * Q[13][c];
-  for (c = 0; c < nc; ++c) dQ[6][c] = j6_14 * Q[14][c];
-  for (c = 0; c < nc; ++c) dQ[7][c] = j7_15 * Q[15][c];
-  for (c = 0; c < nc; ++c) dQ[8][c] = j8_0 * Q[0][c] + j8_2 * Q[2][c] + j8_3 * Q[3][c];
-  for (c = 0; c < nc; ++c) dQ[9][c] = j9_1 * Q[1][c] + j9_2 * Q[2][c];
-  for (c = 0; c < nc; ++c) dQ[10][c] = j10_0 * Q[0][c] + j10_1 * Q[1][c] + j10_2 * Q[2][c] + j10_3 * Q[3][c] + j10_6 * Q[6][c];
-  for (c = 0; c < nc; ++c) dQ[11][c] = j11_0 * Q[0][c] + j11_1 * Q[1][c] + j11_2 * Q[2][c] + j11_3 * Q[3][c] + j11_11 * Q[11][c];
-  for (c = 0; c < nc; ++c) dQ[12][c] = j12_4 * Q[4][c] + j12_6 * Q[6][c] + j12_7 * Q[7][c];
-  for (c = 0; c < nc; ++c) dQ[13][c] = j13_5 * Q[5][c] + j13_6 * Q[6][c];
-  for (c = 0; c < nc; ++c) dQ[14][c] = j14_2 * Q[2][c] + j14_4 * Q[4][c] + j14_5 * Q[5][c] + j14_6 * Q[6][c] + j14_7 * Q[7][c];
-  for (c = 0; c < nc; ++c) dQ[15][c] = j15_4 * Q[4][c] + j15_5 * Q[5][c] + j15_6 * Q[6][c] + j15_7 * Q[7][c] + j15_15 * Q[15][c];
+  jv[0] = -p[9]*w11 - p[9]*w17;
+  jv[1] = p[10]*w11 + p[10]*w17 + 1;
+  jv[2] = w3*w8*w9*(-ss_pow2(w1)*w19 - w18 - w20*(1 - ss_pow2(tv[0])));
+  jv[3] = -p[23]*w15 - p[23]*w22;
+  jv[4] = p[22] + p[24]*w15 + p[24]*w22;
+  jv[5] = w12*w13*w5*(-w18 - w19*ss_pow2(w2) - w20*(1 - ss_pow2(tv[1])));
+}
+
+/* RK4 stage 0 of the first nc columns of the tangent matrix (see _TANGENT_STAGE_OUT in
+ * derivation/lanes.py): v = (J Zin)[i][c]; 0: S = v, Z = Zin + a v (Zin is Q); 1: S += 2 v,
+ * Z = Q + a v; 2: Q += a (S + v). */
+static inline void ss_tangent_stage0(const casadi_real* restrict jc, const casadi_real* restrict jv,
+    casadi_real (*restrict Zin)[16], int nc, casadi_real a, casadi_real (*restrict Q)[16],
+    casadi_real (*restrict S)[16], casadi_real (*restrict Z)[16]) {
+  int c;
+  (void) Q; (void) Z; (void) jc; (void) jv;
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#pragma omp simd
+#endif
+  for (c = 0; c < nc; ++c) {
+    { const casadi_real v = Zin[8][c]; S[0][c] = v; Z[0][c] = Zin[0][c] + a * v; }
+    { const casadi_real v = Zin[9][c]; S[1][c] = v; Z[1][c] = Zin[1][c] + a * v; }
+    { const casadi_real v = Zin[10][c]; S[2][c] = v; Z[2][c] = Zin[2][c] + a * v; }
+    { const casadi_real v = Zin[11][c]; S[3][c] = v; Z[3][c] = Zin[3][c] + a * v; }
+    { const casadi_real v = Zin[12][c]; S[4][c] = v; Z[4][c] = Zin[4][c] + a * v; }
+    { const casadi_real v = Zin[13][c]; S[5][c] = v; Z[5][c] = Zin[5][c] + a * v; }
+    { const casadi_real v = Zin[14][c]; S[6][c] = v; Z[6][c] = Zin[6][c] + a * v; }
+    { const casadi_real v = Zin[15][c]; S[7][c] = v; Z[7][c] = Zin[7][c] + a * v; }
+    { const casadi_real v = jc[0] * Zin[0][c] + jc[1] * Zin[2][c] + jc[2] * Zin[3][c]; S[8][c] = v; Z[8][c] = Zin[8][c] + a * v; }
+    { const casadi_real v = jc[3] * Zin[1][c] + jc[4] * Zin[2][c]; S[9][c] = v; Z[9][c] = Zin[9][c] + a * v; }
+    { const casadi_real v = jc[5] * Zin[0][c] + jc[6] * Zin[1][c] + jc[7] * Zin[2][c] + jc[8] * Zin[3][c] + jc[9] * Zin[6][c]; S[10][c] = v; Z[10][c] = Zin[10][c] + a * v; }
+    { const casadi_real v = Zin[0][c] + jv[0] * Zin[1][c] + jv[1] * Zin[2][c] + -1 * Zin[3][c] + jv[2] * Zin[11][c]; S[11][c] = v; Z[11][c] = Zin[11][c] + a * v; }
+    { const casadi_real v = jc[10] * Zin[4][c] + jc[11] * Zin[6][c] + jc[12] * Zin[7][c]; S[12][c] = v; Z[12][c] = Zin[12][c] + a * v; }
+    { const casadi_real v = jc[13] * Zin[5][c] + jc[14] * Zin[6][c]; S[13][c] = v; Z[13][c] = Zin[13][c] + a * v; }
+    { const casadi_real v = jc[15] * Zin[2][c] + jc[16] * Zin[4][c] + jc[17] * Zin[5][c] + jc[18] * Zin[6][c] + jc[19] * Zin[7][c]; S[14][c] = v; Z[14][c] = Zin[14][c] + a * v; }
+    { const casadi_real v = jc[20] * Zin[4][c] + jv[3] * Zin[5][c] + jv[4] * Zin[6][c] + jc[21] * Zin[7][c] + jv[5] * Zin[15][c]; S[15][c] = v; Z[15][c] = Zin[15][c] + a * v; }
+  }
+}
+
+/* RK4 stage 1 of the first nc columns of the tangent matrix (see _TANGENT_STAGE_OUT in
+ * derivation/lanes.py): v = (J Zin)[i][c]; 0: S = v, Z = Zin + a v (Zin is Q); 1: S += 2 v,
+ * Z = Q + a v; 2: Q += a (S + v). */
+static inline void ss_tangent_stage1(const casadi_real* restrict jc, const casadi_real* restrict jv,
+    casadi_real (*restrict Zin)[16], int nc, casadi_real a, casadi_real (*restrict Q)[16],
+    casadi_real (*restrict S)[16], casadi_real (*restrict Z)[16]) {
+  int c;
+  (void) Q; (void) Z; (void) jc; (void) jv;
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#pragma omp simd
+#endif
+  for (c = 0; c < nc; ++c) {
+    { const casadi_real v = Zin[8][c]; S[0][c] += 2 * v; Z[0][c] = Q[0][c] + a * v; }
+    { const casadi_real v = Zin[9][c]; S[1][c] += 2 * v; Z[1][c] = Q[1][c] + a * v; }
+    { const casadi_real v = Zin[10][c]; S[2][c] += 2 * v; Z[2][c] = Q[2][c] + a * v; }
+    { const casadi_real v = Zin[11][c]; S[3][c] += 2 * v; Z[3][c] = Q[3][c] + a * v; }
+    { const casadi_real v = Zin[12][c]; S[4][c] += 2 * v; Z[4][c] = Q[4][c] + a * v; }
+    { const casadi_real v = Zin[13][c]; S[5][c] += 2 * v; Z[5][c] = Q[5][c] + a * v; }
+    { const casadi_real v = Zin[14][c]; S[6][c] += 2 * v; Z[6][c] = Q[6][c] + a * v; }
+    { const casadi_real v = Zin[15][c]; S[7][c] += 2 * v; Z[7][c] = Q[7][c] + a * v; }
+    { const casadi_real v = jc[0] * Zin[0][c] + jc[1] * Zin[2][c] + jc[2] * Zin[3][c]; S[8][c] += 2 * v; Z[8][c] = Q[8][c] + a * v; }
+    { const casadi_real v = jc[3] * Zin[1][c] + jc[4] * Zin[2][c]; S[9][c] += 2 * v; Z[9][c] = Q[9][c] + a * v; }
+    { const casadi_real v = jc[5] * Zin[0][c] + jc[6] * Zin[1][c] + jc[7] * Zin[2][c] + jc[8] * Zin[3][c] + jc[9] * Zin[6][c]; S[10][c] += 2 * v; Z[10][c] = Q[10][c] + a * v; }
+    { const casadi_real v = Zin[0][c] + jv[0] * Zin[1][c] + jv[1] * Zin[2][c] + -1 * Zin[3][c] + jv[2] * Zin[11][c]; S[11][c] += 2 * v; Z[11][c] = Q[11][c] + a * v; }
+    { const casadi_real v = jc[10] * Zin[4][c] + jc[11] * Zin[6][c] + jc[12] * Zin[7][c]; S[12][c] += 2 * v; Z[12][c] = Q[12][c] + a * v; }
+    { const casadi_real v = jc[13] * Zin[5][c] + jc[14] * Zin[6][c]; S[13][c] += 2 * v; Z[13][c] = Q[13][c] + a * v; }
+    { const casadi_real v = jc[15] * Zin[2][c] + jc[16] * Zin[4][c] + jc[17] * Zin[5][c] + jc[18] * Zin[6][c] + jc[19] * Zin[7][c]; S[14][c] += 2 * v; Z[14][c] = Q[14][c] + a * v; }
+    { const casadi_real v = jc[20] * Zin[4][c] + jv[3] * Zin[5][c] + jv[4] * Zin[6][c] + jc[21] * Zin[7][c] + jv[5] * Zin[15][c]; S[15][c] += 2 * v; Z[15][c] = Q[15][c] + a * v; }
+  }
+}
+
+/* RK4 stage 2 of the first nc columns of the tangent matrix (see _TANGENT_STAGE_OUT in
+ * derivation/lanes.py): v = (J Zin)[i][c]; 0: S = v, Z = Zin + a v (Zin is Q); 1: S += 2 v,
+ * Z = Q + a v; 2: Q += a (S + v). */
+static inline void ss_tangent_stage2(const casadi_real* restrict jc, const casadi_real* restrict jv,
+    casadi_real (*restrict Zin)[16], int nc, casadi_real a, casadi_real (*restrict Q)[16],
+    casadi_real (*restrict S)[16], casadi_real (*restrict Z)[16]) {
+  int c;
+  (void) Q; (void) Z; (void) jc; (void) jv;
+#if defined(SS_SIMD) || defined(SS_SIMD_LOOP)
+#pragma omp simd
+#endif
+  for (c = 0; c < nc; ++c) {
+    { const casadi_real v = Zin[8][c]; Q[0][c] += a * (S[0][c] + v); }
+    { const casadi_real v = Zin[9][c]; Q[1][c] += a * (S[1][c] + v); }
+    { const casadi_real v = Zin[10][c]; Q[2][c] += a * (S[2][c] + v); }
+    { const casadi_real v = Zin[11][c]; Q[3][c] += a * (S[3][c] + v); }
+    { const casadi_real v = Zin[12][c]; Q[4][c] += a * (S[4][c] + v); }
+    { const casadi_real v = Zin[13][c]; Q[5][c] += a * (S[5][c] + v); }
+    { const casadi_real v = Zin[14][c]; Q[6][c] += a * (S[6][c] + v); }
+    { const casadi_real v = Zin[15][c]; Q[7][c] += a * (S[7][c] + v); }
+    { const casadi_real v = jc[0] * Zin[0][c] + jc[1] * Zin[2][c] + jc[2] * Zin[3][c]; Q[8][c] += a * (S[8][c] + v); }
+    { const casadi_real v = jc[3] * Zin[1][c] + jc[4] * Zin[2][c]; Q[9][c] += a * (S[9][c] + v); }
+    { const casadi_real v = jc[5] * Zin[0][c] + jc[6] * Zin[1][c] + jc[7] * Zin[2][c] + jc[8] * Zin[3][c] + jc[9] * Zin[6][c]; Q[10][c] += a * (S[10][c] + v); }
+    { const casadi_real v = Zin[0][c] + jv[0] * Zin[1][c] + jv[1] * Zin[2][c] + -1 * Zin[3][c] + jv[2] * Zin[11][c]; Q[11][c] += a * (S[11][c] + v); }
+    { const casadi_real v = jc[10] * Zin[4][c] + jc[11] * Zin[6][c] + jc[12] * Zin[7][c]; Q[12][c] += a * (S[12][c] + v); }
+    { const casadi_real v = jc[13] * Zin[5][c] + jc[14] * Zin[6][c]; Q[13][c] += a * (S[13][c] + v); }
+    { const casadi_real v = jc[15] * Zin[2][c] + jc[16] * Zin[4][c] + jc[17] * Zin[5][c] + jc[18] * Zin[6][c] + jc[19] * Zin[7][c]; Q[14][c] += a * (S[14][c] + v); }
+    { const casadi_real v = jc[20] * Zin[4][c] + jv[3] * Zin[5][c] + jv[4] * Zin[6][c] + jc[21] * Zin[7][c] + jv[5] * Zin[15][c]; Q[15][c] += a * (S[15][c] + v); }
+  }
 }
 
 /* One RK4 step of the state x[NX] and the first nc columns of the tangent matrix Q[NX][NX] (row =
  * state component, column = tangent vector; each column's arithmetic is the same whatever nc), both
- * in place.  Returns whether x stayed finite. */
-static int ss_tangent_step(casadi_real* x, casadi_real (*Q)[16], const casadi_real* p, casadi_real h, int nc) {
-  casadi_real k1[16], k2[16], k3[16], k4[16], z[16];
-  casadi_real K1[16][16], K2[16][16], K3[16][16], K4[16][16], Z[16][16];
+ * in place; jc from ss_tangent_jc.  Returns whether x stayed finite. */
+static inline int ss_tangent_step(casadi_real* x, casadi_real (*Q)[16], const casadi_real* p,
+    const casadi_real* jc, casadi_real h, int nc) {
+  casadi_real k1[16], k2[16], k3[16], k4[16], z[16], jv[6];
+  casadi_real S[16][16], Z1[16][16], Z2[16][16];
   casadi_real sum = 0;
-  int i, c;
-  ss_tangent_rhs(x, p, Q, k1, K1, nc);
-  for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k1[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h / 2 * K1[i][c]; }
-  ss_tangent_rhs(z, p, Z, k2, K2, nc);
-  for (i = 0; i < 16; ++i) { z[i] = x[i] + h / 2 * k2[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h / 2 * K2[i][c]; }
-  ss_tangent_rhs(z, p, Z, k3, K3, nc);
-  for (i = 0; i < 16; ++i) { z[i] = x[i] + h * k3[i]; for (c = 0; c < nc; ++c) Z[i][c] = Q[i][c] + h * K3[i][c]; }
-  ss_tangent_rhs(z, p, Z, k4, K4, nc);
+  int i;
+  ss_tangent_f(x, p, k1, jv);
+  ss_tangent_stage0(jc, jv, Q, nc, h / 2, NULL, S, Z1);
+  for (i = 0; i < 16; ++i) z[i] = x[i] + h / 2 * k1[i];
+  ss_tangent_f(z, p, k2, jv);
+  ss_tangent_stage1(jc, jv, Z1, nc, h / 2, Q, S, Z2);
+  for (i = 0; i < 16; ++i) z[i] = x[i] + h / 2 * k2[i];
+  ss_tangent_f(z, p, k3, jv);
+  ss_tangent_stage1(jc, jv, Z2, nc, h, Q, S, Z1);
+  for (i = 0; i < 16; ++i) z[i] = x[i] + h * k3[i];
+  ss_tangent_f(z, p, k4, jv);
+  ss_tangent_stage2(jc, jv, Z1, nc, h / 6, Q, S, Z2);
   for (i = 0; i < 16; ++i) {
     x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-    for (c = 0; c < nc; ++c) Q[i][c] += h / 6 * (K1[i][c] + 2 * K2[i][c] + 2 * K3[i][c] + K4[i][c]);
     sum += x[i];
   }
   return isfinite(sum);
@@ -11855,9 +11891,11 @@ static int ss_tangent_step(casadi_real* x, casadi_real (*Q)[16], const casadi_re
 CASADI_SYMBOL_EXPORT long long stickslip_tangent_run(casadi_real* x, casadi_real* Qflat,
     const casadi_real* p, casadi_real h, long long nsteps) {
   casadi_real (*Q)[16] = (casadi_real (*)[16]) Qflat;
+  casadi_real jc[22];
   long long s;
+  ss_tangent_jc(p, jc);
   for (s = 1; s <= nsteps; ++s)
-    if (!ss_tangent_step(x, Q, p, h, 16)) return s;
+    if (!ss_tangent_step(x, Q, p, jc, h, 16)) return s;
   return 0;
 }
 
@@ -11871,8 +11909,9 @@ static inline casadi_real ss_dot(const casadi_real* a, const casadi_real* b) {
   return ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
 }
 
-/* Orthonormalise the columns [c0, c1) of Q by classical Gram-Schmidt applied twice to each
- * column ("twice is enough": orthogonal to round-off however ill-conditioned, like Householder),
+/* Orthonormalise the columns [c0, c1) of Q by classical Gram-Schmidt, applied to a column a second
+ * time when the first pass left it at most 1/sqrt(2) of its norm (Kahan-Parlett's "twice is
+ * enough", as in ARPACK: orthogonal to round-off however ill-conditioned, like Householder),
  * on a transposed copy padded to 16 so that every dot product and update is a vector loop;
  * inc[c] = log of the norm column c had after removing the earlier ones (log|R_cc| of Q = Q' R,
  * R_cc > 0).  Returns 0, or 1 when a column had a zero or non-finite norm. */
@@ -11882,12 +11921,16 @@ static int ss_gram_schmidt(casadi_real (*Q)[16], int c0, int c1, casadi_real* in
   for (c = c0; c < c1; ++c)
     for (i = 0; i < 16; ++i) T[c][i] = i < 16 ? Q[i][c] : 0;
   for (c = c0; c < c1; ++c) {
-    for (pass = 0; pass < 2; ++pass) {
+    casadi_real before = ss_dot(T[c], T[c]), after = before;
+    for (pass = 0; pass < 2 && c > c0; ++pass) {
       for (j = c0; j < c; ++j) d[j] = ss_dot(T[j], T[c]);
       for (j = c0; j < c; ++j)
         for (i = 0; i < 16; ++i) T[c][i] -= d[j] * T[j][i];
+      after = ss_dot(T[c], T[c]);
+      if (after > before / 2) break;  /* kept more than 1/sqrt(2) of its norm: orthogonal to round-off */
+      before = after;
     }
-    norm = sqrt(ss_dot(T[c], T[c]));
+    norm = sqrt(after);
     if (!(norm > 0) || !isfinite(norm)) return 1;
     for (i = 0; i < 16; ++i) T[c][i] /= norm;
     inc[c] = log(norm);
@@ -11911,13 +11954,15 @@ CASADI_SYMBOL_EXPORT long long stickslip_tangent_run_qr(casadi_real* x, casadi_r
     long long split, const long long* perm, casadi_real spread_max, casadi_real spread_min, casadi_real* logs) {
   casadi_real (*Q)[16] = (casadi_real (*)[16]) Qflat;
   casadi_real inc[16], y[16], P[16][16];
+  casadi_real jc[22];
   long long s = 0, k, j;
   int i, c;
+  ss_tangent_jc(p, jc);
   while (s < nsteps) {
     casadi_real lo = INFINITY, hi = -INFINITY;
     k = nsteps - s < *mk ? nsteps - s : *mk;
     for (j = 1; j <= k; ++j)  /* the whole spectrum with a constant column count (unrolled loops) */
-      if (!(ncol == 16 ? ss_tangent_step(x, Q, p, h, 16) : ss_tangent_step(x, Q, p, h, (int) ncol)))
+      if (!(ncol == 16 ? ss_tangent_step(x, Q, p, jc, h, 16) : ss_tangent_step(x, Q, p, jc, h, (int) ncol)))
         return s + j;
     s += k;
     if (perm) {
@@ -12061,7 +12106,7 @@ static void ss_tangent_f_lanes(const casadi_real (*restrict y)[8], const casadi_
  * (see _STAGE_OUT in derivation/tangent_lanes.py) 0 = 0: S = v, Z = Zin + a v (Zin is Q, Q
  * unused); 1: S += 2 v, Z = Q + a v; 2: Q += a (S + v). */
 static void ss_tangent_stage0_lanes(const casadi_real (*restrict jc)[8],
-    const casadi_real (*restrict jv)[8], const casadi_real (*Zin)[16][8], int ncol, casadi_real a, casadi_real (*restrict Q)[16][8],
+    const casadi_real (*restrict jv)[8], const casadi_real (*restrict Zin)[16][8], int ncol, casadi_real a, casadi_real (*restrict Q)[16][8],
     casadi_real (*restrict S)[16][8], casadi_real (*restrict Z)[16][8]) {
   int b, c;
   (void) Q; (void) Z; (void) jc; (void) jv;
@@ -12129,7 +12174,7 @@ static void ss_tangent_stage0_lanes(const casadi_real (*restrict jc)[8],
  * (see _STAGE_OUT in derivation/tangent_lanes.py) 1 = 0: S = v, Z = Zin + a v (Zin is Q, Q
  * unused); 1: S += 2 v, Z = Q + a v; 2: Q += a (S + v). */
 static void ss_tangent_stage1_lanes(const casadi_real (*restrict jc)[8],
-    const casadi_real (*restrict jv)[8], const casadi_real (*Zin)[16][8], int ncol, casadi_real a, casadi_real (*restrict Q)[16][8],
+    const casadi_real (*restrict jv)[8], const casadi_real (*restrict Zin)[16][8], int ncol, casadi_real a, casadi_real (*restrict Q)[16][8],
     casadi_real (*restrict S)[16][8], casadi_real (*restrict Z)[16][8]) {
   int b, c;
   (void) Q; (void) Z; (void) jc; (void) jv;
@@ -12197,7 +12242,7 @@ static void ss_tangent_stage1_lanes(const casadi_real (*restrict jc)[8],
  * (see _STAGE_OUT in derivation/tangent_lanes.py) 2 = 0: S = v, Z = Zin + a v (Zin is Q, Q
  * unused); 1: S += 2 v, Z = Q + a v; 2: Q += a (S + v). */
 static void ss_tangent_stage2_lanes(const casadi_real (*restrict jc)[8],
-    const casadi_real (*restrict jv)[8], const casadi_real (*Zin)[16][8], int ncol, casadi_real a, casadi_real (*restrict Q)[16][8],
+    const casadi_real (*restrict jv)[8], const casadi_real (*restrict Zin)[16][8], int ncol, casadi_real a, casadi_real (*restrict Q)[16][8],
     casadi_real (*restrict S)[16][8], casadi_real (*restrict Z)[16][8]) {
   int b, c;
   (void) Q; (void) Z; (void) jc; (void) jv;
@@ -12302,23 +12347,28 @@ static inline void ss_dot_lanes(casadi_real (*a)[8], casadi_real (*v)[8], casadi
 }
 
 /* ss_gram_schmidt for the lanes with due[b]: the columns [0, split[b]) and [split[b], ncol)
- * orthonormalised separately (classical Gram-Schmidt twice per column), other lanes untouched;
+ * orthonormalised separately (classical Gram-Schmidt, a second pass for a lane's column that
+ * kept at most 1/sqrt(2) of its norm), other lanes untouched;
  * inc[c][b] = log|R_cc|.  bad[b]: a used column of lane b had a zero or non-finite norm. */
 static void ss_gram_schmidt_lanes(casadi_real (*Q)[16][8], int ncol, const long long* split,
     const long long* used, const int* due, casadi_real (*inc)[8], int* bad) {
-  casadi_real d[16][8], norm[8];
-  int act[8];
-  int i, j, c, b, pass;
+  casadi_real d[16][8], norm[8], before[8];
+  int act[8], again[8];
+  int i, j, c, b, pass, any;
   for (c = 0; c < ncol; ++c) {
-    for (pass = 0; pass < 2; ++pass) {
+    ss_dot_lanes(Q[c], Q[c], norm);
+    for (b = 0, any = 0; b < 8; ++b) { again[b] = due[b] && c > 0 && c != split[b]; any |= again[b]; }
+    for (pass = 0; pass < 2 && any; ++pass) {
       for (j = 0; j < c; ++j) ss_dot_lanes(Q[j], Q[c], d[j]);
       for (j = 0; j < c; ++j) {
-        for (b = 0; b < 8; ++b) act[b] = due[b] && ((j < split[b]) == (c < split[b]));
+        for (b = 0; b < 8; ++b) act[b] = again[b] && ((j < split[b]) == (c < split[b]));
         for (i = 0; i < 16; ++i)
           for (b = 0; b < 8; ++b) Q[c][i][b] = act[b] ? Q[c][i][b] - d[j][b] * Q[j][i][b] : Q[c][i][b];
       }
+      for (b = 0; b < 8; ++b) before[b] = norm[b];
+      ss_dot_lanes(Q[c], Q[c], norm);
+      for (b = 0, any = 0; b < 8; ++b) { again[b] = again[b] && !(norm[b] > before[b] / 2); any |= again[b]; }
     }
-    ss_dot_lanes(Q[c], Q[c], norm);
     for (b = 0; b < 8; ++b) {
       norm[b] = sqrt(norm[b]);
       act[b] = due[b] && norm[b] > 0 && isfinite(norm[b]);

@@ -196,18 +196,20 @@ def test_a_point_is_labelled_by_regime_from_its_final_state(lorenz):
     """A Lorenz sweep over r with known answers: r = 28 is chaotic with lambda1 = 0.9056 (Sprott,
     Chaos and Time-Series Analysis, 2003, Table A.1), r = 0.5 rests on the origin (stable for r < 1:
     no exponents needed).  Independent path: each point's stored label, exponents and decision are
-    those of a direct :func:`stickslip.regime` call from the point's final state with the same options."""
+    those of a direct :func:`stickslip.regime` call from the point's final state with the same options.
+    The budget, 3,000 tau, leaves room: at 1,000 tau the zero exponent's error bar ended at the
+    tolerance (-0.0002 +- 0.0027 against 0.01 at 4 sigma), so a round-off change left it undecided."""
     from stickslip.motion import regime
 
     spec = SweepSpec(param="r", values=(28.0, 0.5), x0=(1.0, 1.0, 1.0), t_transient=5.0, t_end=10.0, h=0.005,
                      state="x", method="section", section_state="z", section_value=27.0, direction=-1,
-                     budget=1000.0, window=100.0, members=4, tol=0.01, model=str(lorenz.folder))
+                     budget=3000.0, window=100.0, members=4, tol=0.01, model=str(lorenz.folder))
     chaos, rest = compute_batch(spec.to_dict(), spec.point_list())
     assert chaos["error"] is None and chaos["regime"] == "chaotic", chaos["label"]
     assert chaos["lambda1"] == pytest.approx(0.9056, abs=4 * chaos["stderr"][0] + 0.01)
     assert rest["regime"] == "fixed point" and rest["lambda1"] is None and rest["exponents"] is None
     for point, r in ((chaos, 28.0), (rest, 0.5)):
-        direct = regime(lorenz, {"r": r}, x0=point["x_end"], budget=1000.0, window=100.0, members=4, h=0.005,
+        direct = regime(lorenz, {"r": r}, x0=point["x_end"], budget=3000.0, window=100.0, members=4, h=0.005,
                         section=("z", 27.0, -1, "x"), tol=0.01)
         assert point["label"] == direct.label.text and point["full_space"] == direct.full_space
         assert point["span"] == direct.span and point["stopped"] == direct.stopped
