@@ -45,7 +45,7 @@ def _builds(against: str, tmp: Path) -> dict[str, ctypes.CDLL]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--against", default="946927f", help="git revision of the other build")
-    ap.add_argument("--steps", type=int, default=300_000)
+    ap.add_argument("--steps", type=int, default=300_000, help="steps per timed run (shorter is noisy)")
     ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
     params = Parameters.paper(V0=0.002, k=0.1)
@@ -58,6 +58,9 @@ def main() -> None:
 
 def _compare(libs: dict, x0: np.ndarray, p: np.ndarray, n: int, repeat: int, spread: tuple[float, float]) -> None:
     D, L = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_longlong)
+    for lib in libs.values():
+        for f in (lib.stickslip_run, lib.stickslip_tangent_run, lib.stickslip_tangent_run_qr):
+            f.restype = ctypes.c_longlong
     h, N = ctypes.c_double(1e-3), ctypes.c_longlong(n)
 
     def ptr(a: np.ndarray):
@@ -65,7 +68,9 @@ def _compare(libs: dict, x0: np.ndarray, p: np.ndarray, n: int, repeat: int, spr
 
     def timed(call) -> float:
         c = time.process_time()
-        call()
+        status = call()
+        if status:
+            raise SystemExit(f"a run failed (status {status}): not timed")
         return time.process_time() - c
 
     best = {name: {"plain": np.inf, "bare": np.inf, "qr": np.inf} for name in libs}

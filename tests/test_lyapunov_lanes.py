@@ -218,17 +218,18 @@ def _graded(rng, n: int, cond: float) -> np.ndarray:
 
 def test_gram_schmidt_of_nearly_dependent_columns_against_householder(system):
     """The compiled re-orthonormalisation alone (one step of h = 0 leaves Q as it was), scalar and
-    in lanes, on columns of condition number 1e10 (a log|R_ii| spread of ~23, SPREAD_MAX's scale),
-    against NumPy's Householder QR: Q orthonormal to 1e-14 and Q R = A, as a second Gram-Schmidt
-    pass gives where a column lost most of its norm; one classical pass (NumPy, here) is off by
-    more than 1e-4.  log|R_ii| agree to round-off amplified by the conditioning (1e-5 at 1e10)."""
+    in lanes, on columns of condition number 1e10 (a log|R_ii| spread of ~23, SPREAD_MAX's scale)
+    in odd lanes and 3 in even ones (their columns mostly keep their norm: one pass each), against
+    NumPy's Householder QR: Q orthonormal to 1e-14 and Q R = A, as a second Gram-Schmidt pass
+    gives where a column lost most of its norm; one classical pass (NumPy, here) is off by more
+    than 1e-4 at 1e10.  log|R_ii| agree to round-off amplified by the conditioning (1e-5 at 1e10)."""
     if not system.batched:
         pytest.skip("no compiler: the Python loop uses NumPy's QR itself")
     rng = np.random.default_rng(7)
     N, W = system.n_states, system.lanes
-    A = np.stack([_graded(rng, N, 1e10) for _ in range(W)])
+    A = np.stack([_graded(rng, N, 1e10 if b % 2 else 3.0) for b in range(W)])
     P = np.ascontiguousarray(np.repeat(system.check_parameters({"V0": 0.002})[:, None], W, axis=1))
-    one = A[0].copy()
+    one = A[1].copy()
     for c in range(1, N):  # classical Gram-Schmidt, one pass
         one[:, c] -= one[:, :c] @ (one[:, :c].T @ one[:, c])
         one[:, c] /= np.linalg.norm(one[:, c])

@@ -11911,7 +11911,7 @@ static inline casadi_real ss_dot(const casadi_real* a, const casadi_real* b) {
 
 /* Orthonormalise the columns [c0, c1) of Q by classical Gram-Schmidt, applied to a column a second
  * time when the first pass left it at most 1/sqrt(2) of its norm (Kahan-Parlett's "twice is
- * enough", as in ARPACK: orthogonal to round-off however ill-conditioned, like Householder),
+ * enough" criterion: orthogonal to round-off however ill-conditioned, like Householder),
  * on a transposed copy padded to 16 so that every dot product and update is a vector loop;
  * inc[c] = log of the norm column c had after removing the earlier ones (log|R_cc| of Q = Q' R,
  * R_cc > 0).  Returns 0, or 1 when a column had a zero or non-finite norm. */
