@@ -149,6 +149,16 @@ def jacobian_parts(states: list[sp.Symbol], rhs: list[sp.Expr]) -> tuple[sp.Matr
     return J, entries, numeric, const, varying
 
 
+def jq_factors(J: sp.Matrix, numeric: list, const: list, varying: list, printer: _LanePrinter,
+               lane: str = "") -> dict:
+    """The C text of each non-zero entry (i, k) of J in J Q (:func:`jacobian_parts`' groups): a
+    number's literal, ``jc[e]`` or ``jv[e]`` followed by ``lane`` (e.g. ``"[b]"``)."""
+    factor = {ik: printer._print(J[ik]) for ik in numeric}
+    factor.update({ik: f"jc[{e}]{lane}" for e, ik in enumerate(const)})
+    factor.update({ik: f"jv[{e}]{lane}" for e, ik in enumerate(varying)})
+    return factor
+
+
 def tangent_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
                    prefix: str = "stickslip_") -> str:
     """C text of ``<prefix>tangent_run``: RK4 of x' = f(x) with the tangent matrix
@@ -166,9 +176,7 @@ def tangent_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list
     body = body_lines(printer, list(rhs) + [J[ik] for ik in varying],
                       [f"dy[{i}]" for i in range(n)] + [f"jv[{e}]" for e in range(len(varying))], "  ", hoist=True)
     jc = body_lines(printer, [J[ik] for ik in const], [f"jc[{e}]" for e in range(len(const))], "  ")
-    factor = {ik: printer._print(J[ik]) for ik in numeric}
-    factor.update({ik: f"jc[{e}]" for e, ik in enumerate(const)})
-    factor.update({ik: f"jv[{e}]" for e, ik in enumerate(varying)})
+    factor = jq_factors(J, numeric, const, varying, printer)
     sizes = {"nx": n, "nc": max(1, len(const)), "nv": max(1, len(varying))}
     stages = "".join(_TANGENT_STAGE % dict(sizes, mode=mode, rows=_jq_columns(n, entries, factor, out))
                      for mode, out in enumerate(_TANGENT_STAGE_OUT))

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .lanes import LANES, _LanePrinter, body_lines, jacobian_parts, lane_loops
+from .lanes import LANES, _LanePrinter, body_lines, jacobian_parts, jq_factors, lane_loops
 
 
 def tangent_lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters: list[sp.Symbol],
@@ -38,9 +38,7 @@ def tangent_lanes_source(states: list[sp.Symbol], rhs: list[sp.Expr], parameters
     body = lane_loops(printer, list(rhs) + [J[ik] for ik in varying],
                       [f"dy[{i}][b]" for i in range(n)] + [f"jv[{e}][b]" for e in range(len(varying))], LANES)
     jc = "\n".join(body_lines(printer, [J[ik] for ik in const], [f"jc[{e}][b]" for e in range(len(const))]))
-    factor = {ik: printer._print(J[ik]) for ik in numeric}
-    factor.update({ik: f"jc[{e}][b]" for e, ik in enumerate(const)})
-    factor.update({ik: f"jv[{e}][b]" for e, ik in enumerate(varying)})
+    factor = jq_factors(J, numeric, const, varying, printer, "[b]")
     sizes = {"w": LANES, "nx": n, "nc": max(1, len(const)), "nv": max(1, len(varying))}
     stages = "".join(_STAGE % dict(sizes, mode=mode, pair=_jq_rows(n, entries, factor, ("c", "c + 1"), out),
                                    one=_jq_rows(n, entries, factor, ("c",), out))

@@ -160,7 +160,7 @@ def _guarded(call, t0: float, what: str) -> list[np.ndarray]:
                               f"{MIN_STEP:g} tau, or no convergence: a blow-up or a singular state): "
                               f"{str(exc).strip().splitlines()[-1]}") from None
     if not all(np.all(np.isfinite(v)) for v in out):
-        err = SimulationError(f"the CVODES{what} run diverged after tau = {t0:.6g} (non-finite states)")
+        err = SimulationError(f"the CVODES{what} run diverged after tau = {t0:.6g} (non-finite values)")
         err.non_finite = True
         raise err
     return out
